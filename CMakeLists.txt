@@ -1,0 +1,30 @@
+# pam-ilc: adaptive iterative learning control for a joint driven by two antagonistic PAMs.
+cmake_minimum_required(VERSION 3.22)
+project(pam_ilc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(CTest)
+option(PAM_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+
+# Warnings as errors on our own code only (generated DDS code gets the compiler defaults).
+add_library(pam_warnings INTERFACE)
+target_compile_options(pam_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Werror)
+
+add_subdirectory(idl)
+add_subdirectory(common)
+add_subdirectory(services)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,523 @@
+#include "config/experiment_config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <sstream>
+
+#include "io/reference_csv.hpp"
+
+namespace pam::config {
+
+namespace {
+
+enum class Kind { Real, Integer, Text, RealList };
+
+struct Entry {
+  std::string key;
+  Kind kind = Kind::Real;
+  double lo = -INFINITY, hi = INFINITY;  // numbers: accepted range
+  bool lo_open = false, hi_open = false;
+  std::vector<std::string> choices;      // text: accepted values
+  std::string unit, description;
+  std::function<void(Experiment&, double)> set_number;
+  std::function<void(Experiment&, const std::string&)> set_text;
+  std::function<void(Experiment&, const std::vector<double>&)> set_list;
+  std::function<std::string(const Experiment&)> get;
+};
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+std::string range_text(const Entry& e) {
+  if (e.kind == Kind::Text) {
+    std::string s = "one of ";
+    for (std::size_t i = 0; i < e.choices.size(); ++i) s += (i ? ", " : "") + e.choices[i];
+    return s;
+  }
+  if (e.kind == Kind::RealList) return "increasing list of numbers";
+  const bool has_lo = std::isfinite(e.lo), has_hi = std::isfinite(e.hi);
+  if (has_lo && has_hi) return (e.lo_open ? "(" : "[") + fmt(e.lo) + ", " + fmt(e.hi) + (e.hi_open ? ")" : "]");
+  if (has_lo) return std::string(e.lo_open ? "> " : ">= ") + fmt(e.lo);
+  if (has_hi) return std::string(e.hi_open ? "< " : "<= ") + fmt(e.hi);
+  return "any finite number";
+}
+
+// Builders, so the table below reads as a schema.
+using RealRef = double& (*)(Experiment&);
+Entry real(const char* key, RealRef ref, double lo, double hi, bool lo_open, bool hi_open,
+           const char* unit, const char* description) {
+  Entry e;
+  e.key = key;
+  e.kind = Kind::Real;
+  e.lo = lo, e.hi = hi, e.lo_open = lo_open, e.hi_open = hi_open;
+  e.unit = unit;
+  e.description = description;
+  e.set_number = [ref](Experiment& x, double v) { ref(x) = v; };
+  e.get = [ref](const Experiment& x) { return fmt(ref(const_cast<Experiment&>(x))); };
+  return e;
+}
+Entry positive(const char* key, RealRef ref, const char* unit, const char* description) {
+  return real(key, ref, 0.0, INFINITY, true, false, unit, description);
+}
+Entry any(const char* key, RealRef ref, const char* unit, const char* description) {
+  return real(key, ref, -INFINITY, INFINITY, false, false, unit, description);
+}
+
+std::vector<Entry> build_schema() {
+  std::vector<Entry> s;
+  // --- rig and trial
+  {
+    Entry e;
+    e.key = "rig";
+    e.kind = Kind::Text;
+    e.description = "name of the rig (part of topic names and of the learning lineage)";
+    e.set_text = [](Experiment& x, const std::string& v) { x.rig = v; };
+    e.get = [](const Experiment& x) { return x.rig; };
+    s.push_back(e);
+  }
+  s.push_back(positive("trial.duration", [](Experiment& x) -> double& { return x.trial.duration; },
+                       "s", "length T of one iteration"));
+  s.push_back(real("trial.period", [](Experiment& x) -> double& { return x.trial.period; }, 1e-6, 0.1,
+                   false, false, "s", "control period Ts (one sample); see README: Period sweep"));
+  {
+    Entry e;
+    e.key = "trial.iterations";
+    e.kind = Kind::Integer;
+    e.lo = 1, e.hi = 1000000;
+    e.description = "number of iterations to run";
+    e.set_number = [](Experiment& x, double v) { x.trial.iterations = static_cast<std::uint32_t>(v); };
+    e.get = [](const Experiment& x) { return std::to_string(x.trial.iterations); };
+    s.push_back(e);
+  }
+  {
+    Entry e;
+    e.key = "trial.seed";
+    e.kind = Kind::Integer;
+    e.lo = 0, e.hi = 9007199254740992.0;  // 2^53: every seed is exact in the file and the flag
+    e.description = "seed of every random number (initial state, disturbance noise)";
+    e.set_number = [](Experiment& x, double v) { x.trial.seed = static_cast<std::uint64_t>(v); };
+    e.get = [](const Experiment& x) { return std::to_string(x.trial.seed); };
+    s.push_back(e);
+  }
+  // --- reference
+  {
+    Entry e;
+    e.key = "reference.kind";
+    e.kind = Kind::Text;
+    e.choices = {"cosine", "csv"};
+    e.description = "cosine: offset + amplitude cos(2 pi t / period); csv: a table from reference.file";
+    e.set_text = [](Experiment& x, const std::string& v) { x.reference.kind = v; };
+    e.get = [](const Experiment& x) { return x.reference.kind; };
+    s.push_back(e);
+  }
+  s.push_back(any("reference.amplitude", [](Experiment& x) -> double& { return x.reference.amplitude; },
+                  "rad", "cosine amplitude (Section V: 0.5)"));
+  s.push_back(positive("reference.period", [](Experiment& x) -> double& { return x.reference.period; },
+                       "s", "cosine period (Section V: 5, i.e. pi t / 2.5)"));
+  s.push_back(any("reference.offset", [](Experiment& x) -> double& { return x.reference.offset; }, "rad",
+                  "cosine offset"));
+  {
+    Entry e;
+    e.key = "reference.file";
+    e.kind = Kind::Text;
+    e.description = "CSV trajectory (header, then time[s],angle[rad][,velocity][,acceleration]); relative to the experiment file";
+    e.set_text = [](Experiment& x, const std::string& v) { x.reference.file = v; };
+    e.get = [](const Experiment& x) { return x.reference.file; };
+    s.push_back(e);
+  }
+  // --- law
+  {
+    Entry e;
+    e.key = "law.name";
+    e.kind = Kind::Text;
+    e.choices = {"blf", "unconstrained", "fixed-layer", "pd-ilc"};
+    e.description = "blf (22)-(28), unconstrained (59)-(65), fixed-layer (66)-(72), pd-ilc baseline";
+    e.set_text = [](Experiment& x, const std::string& v) { x.law.kind = *math::law_kind_from_name(v); };
+    e.get = [](const Experiment& x) { return std::string(math::law_name(x.law.kind)); };
+    s.push_back(e);
+  }
+  s.push_back(positive("law.lambda", [](Experiment& x) -> double& { return x.law.adaptive.lambda; }, "1/s",
+                       "filtering error s = lambda e1 + e2"));
+  s.push_back(positive("law.mu", [](Experiment& x) -> double& { return x.law.adaptive.mu; }, "1/s",
+                       "decay of the boundary layer phi = |s(0)| e^{-mu t} (13)"));
+  s.push_back(positive("law.gamma1", [](Experiment& x) -> double& { return x.law.adaptive.gamma1; }, "",
+                       "feedback gain (23)"));
+  s.push_back(positive("law.gamma2", [](Experiment& x) -> double& { return x.law.adaptive.gamma2; }, "",
+                       "learning gain of w (25)"));
+  s.push_back(positive("law.gamma3", [](Experiment& x) -> double& { return x.law.adaptive.gamma3; }, "",
+                       "learning gain of the fuzzy weights theta (26)"));
+  s.push_back(positive("law.gamma4", [](Experiment& x) -> double& { return x.law.adaptive.gamma4; }, "",
+                       "learning gain of rho (27)"));
+  s.push_back(positive("law.gamma5", [](Experiment& x) -> double& { return x.law.adaptive.gamma5; }, "",
+                       "learning gain of varrho (28)"));
+  s.push_back(positive("law.b_s", [](Experiment& x) -> double& { return x.law.adaptive.b_s; }, "1/s",
+                       "barrier: |s_phi| < b_s on every iteration (15)"));
+  s.push_back(positive("law.eta", [](Experiment& x) -> double& { return x.law.adaptive.eta; }, "1/s",
+                       "fixed boundary layer of fixed-layer (Comparison B)"));
+  s.push_back(any("law.bounds.w_min", [](Experiment& x) -> double& { return x.law.adaptive.w_min; }, "",
+                  "lower sat bound of w (25)"));
+  s.push_back(any("law.bounds.w_max", [](Experiment& x) -> double& { return x.law.adaptive.w_max; }, "",
+                  "upper sat bound of w (25)"));
+  s.push_back(any("law.bounds.theta_min", [](Experiment& x) -> double& { return x.law.adaptive.theta_min; },
+                  "", "lower sat bound of theta (26)"));
+  s.push_back(any("law.bounds.theta_max", [](Experiment& x) -> double& { return x.law.adaptive.theta_max; },
+                  "", "upper sat bound of theta (26)"));
+  s.push_back(positive("law.bounds.rho_max", [](Experiment& x) -> double& { return x.law.adaptive.rho_max; },
+                       "", "upper sat bound of rho (27); true rho = g2/g1 = 0.008"));
+  s.push_back(positive("law.bounds.varrho_max",
+                       [](Experiment& x) -> double& { return x.law.adaptive.varrho_max; }, "",
+                       "upper sat bound of varrho (28)"));
+  for (int input = 0; input < 2; ++input) {
+    const std::string name = input == 0 ? "x1" : "x2";
+    Entry c;
+    c.key = "law.fuzzy." + name + ".centres";
+    c.kind = Kind::RealList;
+    c.unit = input == 0 ? "rad" : "rad/s";
+    c.description = "centres of the Gaussian sets on " + name + " (Section V: -1.5..1.5 step 0.5)";
+    c.set_list = [input](Experiment& x, const std::vector<double>& v) { x.law.adaptive.fuzzy[input].centres = v; };
+    c.get = [input](const Experiment& x) {
+      std::string t = "[";
+      for (std::size_t i = 0; i < x.law.adaptive.fuzzy[input].centres.size(); ++i)
+        t += (i ? ", " : "") + fmt(x.law.adaptive.fuzzy[input].centres[i]);
+      return t + "]";
+    };
+    s.push_back(c);
+    Entry w;
+    w.key = "law.fuzzy." + name + ".width";
+    w.kind = Kind::Real;
+    w.lo = 0, w.lo_open = true;
+    w.unit = c.unit;
+    w.description = "width (standard deviation) of the Gaussian sets on " + name;
+    w.set_number = [input](Experiment& x, double v) { x.law.adaptive.fuzzy[input].width = v; };
+    w.get = [input](const Experiment& x) { return fmt(x.law.adaptive.fuzzy[input].width); };
+    s.push_back(w);
+  }
+  {
+    Entry e;
+    e.key = "law.safeguard.mode";
+    e.kind = Kind::Text;
+    e.choices = {"off", "cap", "normalize"};
+    e.description = "discrete-time safeguard of blf: off (paper as printed), cap, normalize";
+    e.set_text = [](Experiment& x, const std::string& v) {
+      x.law.adaptive.safeguard = v == "cap" ? math::SafeguardMode::Cap
+                                 : v == "normalize" ? math::SafeguardMode::Normalize
+                                                    : math::SafeguardMode::Off;
+    };
+    e.get = [](const Experiment& x) {
+      switch (x.law.adaptive.safeguard) {
+        case math::SafeguardMode::Cap: return std::string("cap");
+        case math::SafeguardMode::Normalize: return std::string("normalize");
+        default: return std::string("off");
+      }
+    };
+    s.push_back(e);
+  }
+  s.push_back(real("law.safeguard.kappa", [](Experiment& x) -> double& { return x.law.adaptive.kappa; }, 0.0,
+                   2.0, true, true, "", "bound of the per-sample learning loop gain"));
+  s.push_back(positive("law.safeguard.g1_max", [](Experiment& x) -> double& { return x.law.adaptive.g1_max; },
+                       "", "upper bound of the input gain g1 (Section V: g1 = 3.6)"));
+  s.push_back(real("law.pd_ilc.kp", [](Experiment& x) -> double& { return x.law.pd.kp; }, 0, INFINITY, false,
+                   false, "V/rad", "pd-ilc learning gain on e1"));
+  s.push_back(real("law.pd_ilc.kd", [](Experiment& x) -> double& { return x.law.pd.kd; }, 0, INFINITY, false,
+                   false, "V s/rad", "pd-ilc learning gain on e2"));
+  s.push_back(real("law.pd_ilc.kp_fb", [](Experiment& x) -> double& { return x.law.pd.kp_fb; }, 0, INFINITY,
+                   false, false, "V/rad", "pd-ilc current-iteration feedback gain on e1"));
+  s.push_back(real("law.pd_ilc.kd_fb", [](Experiment& x) -> double& { return x.law.pd.kd_fb; }, 0, INFINITY,
+                   false, false, "V s/rad", "pd-ilc current-iteration feedback gain on e2"));
+  s.push_back(real("law.pd_ilc.q_cutoff_hz", [](Experiment& x) -> double& { return x.law.pd.q_cutoff_hz; }, 0,
+                   INFINITY, false, false, "Hz", "zero-phase Q filter cut-off between iterations; 0 = off"));
+  // --- plant
+  {
+    Entry e;
+    e.key = "plant.backend";
+    e.kind = Kind::Text;
+    e.choices = {"sim"};
+    e.description = "sim: the model (6) of Section V";
+    e.set_text = [](Experiment&, const std::string&) {};
+    e.get = [](const Experiment&) { return std::string("sim"); };
+    s.push_back(e);
+  }
+  s.push_back(positive("plant.alpha0", [](Experiment& x) -> double& { return x.plant.pam.alpha0; }, "",
+                       "pressure per valve volt (2) (Table 1: k0)"));
+  s.push_back(any("plant.alpha1", [](Experiment& x) -> double& { return x.plant.pam.alpha1; }, "",
+                  "force coefficient (3) (Table 1: k1)"));
+  s.push_back(any("plant.alpha2", [](Experiment& x) -> double& { return x.plant.pam.alpha2; }, "",
+                  "force coefficient (3) (Table 1: k2)"));
+  s.push_back(any("plant.alpha3", [](Experiment& x) -> double& { return x.plant.pam.alpha3; }, "",
+                  "force coefficient (3) (Table 1: k3)"));
+  s.push_back(any("plant.eps0", [](Experiment& x) -> double& { return x.plant.pam.eps0; }, "",
+                  "initial shrinking rate"));
+  s.push_back(real("plant.b_v", [](Experiment& x) -> double& { return x.plant.pam.b_v; }, 0, INFINITY, false,
+                   false, "", "damping coefficient"));
+  s.push_back(positive("plant.r", [](Experiment& x) -> double& { return x.plant.pam.r; }, "cm", "pulley radius"));
+  s.push_back(positive("plant.l0", [](Experiment& x) -> double& { return x.plant.pam.l0; }, "cm",
+                       "initial muscle length"));
+  s.push_back(positive("plant.J", [](Experiment& x) -> double& { return x.plant.pam.J; }, "kg cm^2",
+                       "moment of inertia"));
+  {
+    Entry e;
+    e.key = "plant.substeps";
+    e.kind = Kind::Integer;
+    e.lo = 1, e.hi = 1000;
+    e.description = "RK4 steps per control period (zero-order hold on the valves)";
+    e.set_number = [](Experiment& x, double v) { x.plant.substeps = static_cast<int>(v); };
+    e.get = [](const Experiment& x) { return std::to_string(x.plant.substeps); };
+    s.push_back(e);
+  }
+  s.push_back(positive("plant.x1_limit", [](Experiment& x) -> double& { return x.plant.x1_limit; }, "rad",
+                       "|x1| beyond this stops the run as diverged"));
+  s.push_back(positive("plant.x2_limit", [](Experiment& x) -> double& { return x.plant.x2_limit; }, "rad/s",
+                       "|x2| beyond this stops the run as diverged"));
+  s.push_back(any("plant.disturbance.c0", [](Experiment& x) -> double& { return x.plant.disturbance.c0; }, "",
+                  "d_v = c0 + c1 x1^2 x2^2 + c2 sin(x1) x2 + c3 sgn(x1 x2) + c4 rand1 (Section V: 2)"));
+  s.push_back(any("plant.disturbance.c1", [](Experiment& x) -> double& { return x.plant.disturbance.c1; }, "",
+                  "(Section V: 0.5)"));
+  s.push_back(any("plant.disturbance.c2", [](Experiment& x) -> double& { return x.plant.disturbance.c2; }, "",
+                  "(Section V: 0.8)"));
+  s.push_back(any("plant.disturbance.c3", [](Experiment& x) -> double& { return x.plant.disturbance.c3; }, "",
+                  "(Section V: 0.2)"));
+  s.push_back(any("plant.disturbance.c4", [](Experiment& x) -> double& { return x.plant.disturbance.c4; }, "",
+                  "noise amplitude, rand1 uniform on [0, 1) each period (Section V: 0.2)"));
+  s.push_back(any("plant.initial_state.x1", [](Experiment& x) -> double& { return x.plant.initial.x1_0; },
+                  "rad", "x1(0) = x1 + x1_spread rand2 (Section V: 0.7)"));
+  s.push_back(real("plant.initial_state.x1_spread",
+                   [](Experiment& x) -> double& { return x.plant.initial.x1_spread; }, 0, INFINITY, false,
+                   false, "rad", "(Section V: 0.1)"));
+  s.push_back(any("plant.initial_state.x2", [](Experiment& x) -> double& { return x.plant.initial.x2_0; },
+                  "rad/s", "x2(0) = x2 + x2_spread rand3 (Section V: -0.05)"));
+  s.push_back(real("plant.initial_state.x2_spread",
+                   [](Experiment& x) -> double& { return x.plant.initial.x2_spread; }, 0, INFINITY, false,
+                   false, "rad/s", "(Section V: 0.05)"));
+  // --- valves (shared by the plant and the law)
+  s.push_back(positive("valves.u_o", [](Experiment& x) -> double& { return x.plant.pam.u_o; }, "V",
+                       "preload voltage u_o of (1) (Table 1: u_p)"));
+  s.push_back(positive("valves.alpha_u", [](Experiment& x) -> double& { return x.plant.pam.alpha_u; }, "V",
+                       "voltage distribution coefficient of (1) (Table 1: k_u)"));
+  s.push_back(any("valves.v_min", [](Experiment& x) -> double& { return x.plant.valves.v_min; }, "V",
+                  "lowest valve voltage; commands below are clamped and counted"));
+  s.push_back(any("valves.v_max", [](Experiment& x) -> double& { return x.plant.valves.v_max; }, "V",
+                  "highest valve voltage; commands above are clamped and counted"));
+  s.push_back(real("metrics.settle_time", [](Experiment& x) -> double& { return x.settle_time; }, 0, INFINITY,
+                   false, false, "s", "max_abs_e1_after_2s counts samples from this time on"));
+  return s;
+}
+
+const std::vector<Entry>& schema() {
+  static const std::vector<Entry> s = build_schema();
+  return s;
+}
+
+const Entry* find(const std::string& key) {
+  for (const auto& e : schema())
+    if (e.key == key) return &e;
+  return nullptr;
+}
+
+[[noreturn]] void fail(const std::string& key, const std::string& value, const std::string& why) {
+  throw ConfigError(key, "config: " + key + " = '" + value + "': " + why);
+}
+
+double parse_number(const Entry& e, const std::string& text) {
+  double v = 0.0;
+  std::size_t used = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  while (used < text.size() && std::isspace(static_cast<unsigned char>(text[used]))) ++used;
+  if (text.empty() || used != text.size() || !std::isfinite(v))
+    fail(e.key, text, std::string("not a ") + (e.kind == Kind::Integer ? "whole number" : "finite number") +
+                          "; accepted: " + range_text(e));
+  if (e.kind == Kind::Integer && v != std::floor(v))
+    fail(e.key, text, "not a whole number; accepted: " + range_text(e));
+  const bool below = e.lo_open ? !(v > e.lo) : !(v >= e.lo);
+  const bool above = e.hi_open ? !(v < e.hi) : !(v <= e.hi);
+  if (below || above)
+    fail(e.key, text, "out of range; accepted: " + range_text(e) + (e.unit.empty() ? "" : " " + e.unit) +
+                          " (" + e.description + ")");
+  return v;
+}
+
+void set_entry(Experiment& x, const Entry& e, const std::string& text) {
+  switch (e.kind) {
+    case Kind::Real:
+    case Kind::Integer:
+      e.set_number(x, parse_number(e, text));
+      return;
+    case Kind::Text:
+      if (!e.choices.empty() && std::find(e.choices.begin(), e.choices.end(), text) == e.choices.end())
+        fail(e.key, text, "not accepted; accepted: " + range_text(e));
+      e.set_text(x, text);
+      return;
+    case Kind::RealList:
+      fail(e.key, text, "expects a YAML list of numbers, e.g. [-1, 0, 1]");
+  }
+}
+
+void walk(Experiment& x, const YAML::Node& node, const std::string& prefix) {
+  for (const auto& item : node) {
+    const std::string key = (prefix.empty() ? "" : prefix + ".") + item.first.as<std::string>();
+    const YAML::Node& value = item.second;
+    const Entry* e = find(key);
+    if (!e) {
+      if (value.IsMap()) {
+        bool is_section = false;
+        for (const auto& s : schema()) is_section = is_section || s.key.rfind(key + ".", 0) == 0;
+        if (is_section) {
+          walk(x, value, key);
+          continue;
+        }
+      }
+      throw ConfigError(key, "config: unknown key '" + key + "' (pam-sim --print-config lists every key)");
+    }
+    if (e->kind == Kind::RealList) {
+      if (!value.IsSequence()) fail(key, YAML::Dump(value), "expects a list of numbers, e.g. [-1, 0, 1]");
+      std::vector<double> list;
+      for (const auto& v : value) {
+        Entry probe = *e;
+        probe.kind = Kind::Real;
+        list.push_back(parse_number(probe, v.IsScalar() ? v.Scalar() : YAML::Dump(v)));
+      }
+      e->set_list(x, list);
+      continue;
+    }
+    if (!value.IsScalar()) fail(key, YAML::Dump(value), "expects a single value; accepted: " + range_text(*e));
+    set_entry(x, *e, value.Scalar());
+  }
+}
+
+Experiment load(const YAML::Node& root, const std::string& origin) {
+  Experiment x;
+  if (root.IsNull()) return x;
+  if (!root.IsMap()) throw ConfigError("", "config: " + origin + " is not a YAML mapping of keys");
+  walk(x, root, "");
+  return x;
+}
+
+}  // namespace
+
+std::vector<ParamInfo> experiment_schema() {
+  const Experiment defaults;
+  std::vector<ParamInfo> out;
+  for (const auto& e : schema()) out.push_back({e.key, e.get(defaults), e.unit, range_text(e), e.description});
+  return out;
+}
+
+std::string default_experiment_yaml() {
+  std::ostringstream os;
+  os << "# pam-ilc experiment: every key at its default. Units in brackets.\n";
+  std::vector<std::string> open;  // current section path
+  for (const auto& p : experiment_schema()) {
+    std::vector<std::string> parts;
+    std::stringstream ks(p.key);
+    for (std::string part; std::getline(ks, part, '.');) parts.push_back(part);
+    std::size_t common = 0;
+    while (common < open.size() && common + 1 < parts.size() && open[common] == parts[common]) ++common;
+    open.resize(common);
+    for (std::size_t i = common; i + 1 < parts.size(); ++i) {
+      os << std::string(2 * i, ' ') << parts[i] << ":\n";
+      open.push_back(parts[i]);
+    }
+    std::string value = p.default_value;
+    if (value.empty()) value = "\"\"";
+    os << std::string(2 * (parts.size() - 1), ' ') << parts.back() << ": " << value << "  # "
+       << (p.unit.empty() ? "" : "[" + p.unit + "] ") << p.description << "; " << p.range << "\n";
+  }
+  return os.str();
+}
+
+Experiment load_experiment_file(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError("", "config: cannot read experiment file '" + path + "'");
+  } catch (const YAML::Exception& ex) {
+    throw ConfigError("", "config: " + path + " is not valid YAML: " + ex.what());
+  }
+  Experiment x = load(root, path);
+  // A relative reference file is relative to the experiment file.
+  if (!x.reference.file.empty() && x.reference.file.front() != '/') {
+    const auto slash = path.find_last_of('/');
+    if (slash != std::string::npos) x.reference.file = path.substr(0, slash + 1) + x.reference.file;
+  }
+  return x;
+}
+
+Experiment load_experiment_string(const std::string& yaml) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& ex) {
+    throw ConfigError("", std::string("config: not valid YAML: ") + ex.what());
+  }
+  return load(root, "the experiment");
+}
+
+void set_value(Experiment& e, const std::string& key, const std::string& value) {
+  const Entry* entry = find(key);
+  if (!entry) throw ConfigError(key, "config: unknown key '" + key + "'");
+  set_entry(e, *entry, value);
+}
+
+void validate(Experiment& e) {
+  auto& a = e.law.adaptive;
+  const std::uint64_t n = e.trial.samples();
+  if (n < 2 || std::abs(static_cast<double>(n) * e.trial.period - e.trial.duration) > 1e-9 * e.trial.duration)
+    fail("trial.duration", fmt(e.trial.duration),
+         "must be a whole multiple (at least 2) of trial.period = " + fmt(e.trial.period) + " s");
+  if (!(a.w_min < a.w_max)) fail("law.bounds.w_min", fmt(a.w_min), "must be below law.bounds.w_max = " + fmt(a.w_max));
+  if (!(a.theta_min < a.theta_max))
+    fail("law.bounds.theta_min", fmt(a.theta_min), "must be below law.bounds.theta_max = " + fmt(a.theta_max));
+  if (!(e.plant.valves.v_min < e.plant.valves.v_max))
+    fail("valves.v_min", fmt(e.plant.valves.v_min), "must be below valves.v_max = " + fmt(e.plant.valves.v_max));
+  if (e.plant.pam.u_o < e.plant.valves.v_min || e.plant.pam.u_o > e.plant.valves.v_max)
+    fail("valves.u_o", fmt(e.plant.pam.u_o),
+         "the preload must lie in [valves.v_min, valves.v_max] = [" + fmt(e.plant.valves.v_min) + ", " +
+             fmt(e.plant.valves.v_max) + "] V (it is the safe output)");
+  for (int i = 0; i < 2; ++i) {
+    const auto& c = a.fuzzy[static_cast<std::size_t>(i)].centres;
+    const std::string key = std::string("law.fuzzy.") + (i == 0 ? "x1" : "x2") + ".centres";
+    if (c.empty() || c.size() > 64) fail(key, std::to_string(c.size()) + " centres", "needs 1 to 64 centres");
+    for (std::size_t j = 1; j < c.size(); ++j)
+      if (!(c[j] > c[j - 1])) fail(key, fmt(c[j]), "centres must be strictly increasing");
+  }
+  if (e.reference.kind == "csv" && e.reference.file.empty())
+    fail("reference.file", "", "reference.kind is csv, so a trajectory file is required");
+  // Values the law shares with the trial, the valves and each other.
+  a.period = e.trial.period;
+  a.u_o = e.plant.pam.u_o;
+  e.law.pd.period = e.trial.period;
+  e.law.pd.lambda = a.lambda;
+  e.law.pd.mu = a.mu;
+  if (e.reference.kind == "csv") {
+    const auto ref = make_reference(e);
+    (void)ref;
+  }
+}
+
+std::unique_ptr<math::Reference> make_reference(const Experiment& e) {
+  if (e.reference.kind == "cosine")
+    return std::make_unique<math::CosineReference>(e.reference.amplitude, e.reference.period, e.reference.offset);
+  try {
+    auto table = io::load_reference_csv(e.reference.file);
+    if (table->start_time() > 0.0 || table->end_time() < e.trial.duration - e.trial.period)
+      fail("reference.file", e.reference.file,
+           "the trajectory covers [" + fmt(table->start_time()) + ", " + fmt(table->end_time()) +
+               "] s but the trial needs [0, " + fmt(e.trial.duration - e.trial.period) + "] s");
+    return table;
+  } catch (const io::CsvError& ex) {
+    fail("reference.file", e.reference.file, ex.what());
+  }
+}
+
+}  // namespace pam::config

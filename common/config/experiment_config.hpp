@@ -1,0 +1,44 @@
+// The experiment schema: every key with its default, unit, accepted range and a one-line
+// description; loading from YAML, overriding single keys (command-line flags), validation.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "config/experiment.hpp"
+#include "math/reference.hpp"
+
+namespace pam::config {
+
+struct ParamInfo {
+  std::string key;
+  std::string default_value;
+  std::string unit;
+  std::string range;
+  std::string description;
+};
+
+// All keys, in file order, with the defaults of Experiment{}.
+std::vector<ParamInfo> experiment_schema();
+
+// A YAML document of all keys at their defaults, each with its comment (pam-sim --print-config).
+std::string default_experiment_yaml();
+
+// Reads a YAML experiment file over the defaults. Unknown keys, wrong types and values out of
+// range throw ConfigError naming the key. Does not run validate().
+Experiment load_experiment_file(const std::string& path);
+Experiment load_experiment_string(const std::string& yaml);
+
+// Sets one key from its text form, with the same checks as the file ("law.name", "blf").
+void set_value(Experiment& e, const std::string& key, const std::string& value);
+
+// Cross-key checks (duration a multiple of the period, bounds ordered, reference file
+// readable, ...) and propagation of shared values (period, u_o, lambda, mu) into the law.
+// Throws ConfigError.
+void validate(Experiment& e);
+
+// The reference of an experiment (reads the CSV file for kind csv). Throws ConfigError.
+std::unique_ptr<math::Reference> make_reference(const Experiment& e);
+
+}  // namespace pam::config

@@ -1,0 +1,130 @@
+#include "math/adaptive_ilc_law.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace pam::math {
+
+namespace {
+bool finite(const StepInput& in) {
+  return std::isfinite(in.t) && std::isfinite(in.x1) && std::isfinite(in.x2) &&
+         std::isfinite(in.ref.x1d) && std::isfinite(in.ref.x2d) && std::isfinite(in.ref.x1dd);
+}
+}  // namespace
+
+AdaptiveIlcLaw::AdaptiveIlcLaw(AdaptiveVariant variant, AdaptiveLawParams params)
+    : variant_(variant), p_(std::move(params)), basis_(p_.fuzzy), rules_(basis_.rule_count()) {
+  if (basis_.input_count() != 2)
+    throw std::invalid_argument("the adaptive laws approximate f(x1, x2): the fuzzy system needs 2 inputs");
+  phi_ = Eigen::VectorXd::Zero(rules_);
+}
+
+const char* AdaptiveIlcLaw::name() const noexcept {
+  switch (variant_) {
+    case AdaptiveVariant::Barrier: return "blf";
+    case AdaptiveVariant::Unconstrained: return "unconstrained";
+    case AdaptiveVariant::FixedLayer: return "fixed-layer";
+  }
+  return "?";
+}
+
+StepOutput AdaptiveIlcLaw::step(const StepInput& in, const double* prev, double* next) noexcept {
+  const int n = profile_width();
+  StepOutput out;
+  if (!finite(in)) {
+    // A non-finite measurement or reference: command nothing and carry the learned
+    // parameters over unchanged, so one bad sample cannot poison the stored profile.
+    for (int i = 0; i < n; ++i) next[i] = prev[i];
+    out.fault = true;
+    return out;
+  }
+
+  const TrackingError e = tracking_error(in.x1, in.x2, in.ref, p_.lambda);
+  if (!have_s0_) {
+    abs_s0_ = std::abs(e.s);
+    have_s0_ = true;
+  }
+  // (12)-(13); Comparison B: s_eta = s - eta sat(s / eta).
+  const double width =
+      variant_ == AdaptiveVariant::FixedLayer ? p_.eta : boundary_width(abs_s0_, p_.mu, in.t);
+  const double ratio = sat_ratio(e.s, width);
+  const double s_l = e.s - width * ratio;
+
+  // xi_k of (18), printed sign of the 4th entry (ERRATA).
+  const Eigen::Vector4d xi(p_.lambda * e.e2 - in.ref.x1dd, p_.u_o * in.x1, in.x2, s_l - e.s);
+  const double chi[2] = {in.x1, in.x2};
+  basis_.evaluate(chi, phi_);  // varphi(x_k), (8)
+
+  // Learning factor and feedback gain: the barrier law (23)-(28) vs. Comparisons A and B.
+  double factor = 1.0;      // varpi1/varpi2^3 in (25)-(26)
+  double abs_factor = 1.0;  // varpi1/|varpi2|^3 in (27)-(28)
+  double feedback = p_.gamma1;
+  double u2_sign = 1.0;     // varpi2/|varpi2| in (24)
+  if (variant_ == AdaptiveVariant::Barrier) {
+    const BarrierTerms b = barrier_terms(s_l, p_.b_s);
+    const double v2_cubed = b.varpi2 * b.varpi2 * b.varpi2;
+    if (p_.safeguard == SafeguardMode::Off) {
+      factor = b.varpi1 / v2_cubed;
+      abs_factor = b.varpi1 / std::abs(v2_cubed);
+      feedback = p_.gamma1 * b.varpi2;
+      u2_sign = sign(b.varpi2);
+    } else {
+      // G = Ts g1_max F (gamma2 |xi|^2 + gamma3 |phi|^2 + gamma5) = F / f_max.
+      const double excitation =
+          p_.gamma2 * xi.squaredNorm() + p_.gamma3 * phi_.squaredNorm() + p_.gamma5;
+      const double f_max = p_.kappa / (p_.period * p_.g1_max * excitation);
+      const double inf = std::numeric_limits<double>::infinity();
+      // Past the barrier (reachable only in discrete time) the sample counts as on it.
+      const double f = b.varpi2 > 0.0 ? b.varpi1 / v2_cubed : inf;
+      double capped = 0.0;
+      if (p_.safeguard == SafeguardMode::Cap) {
+        capped = std::min(f, f_max);
+      } else {
+        capped = std::isfinite(f) ? f / (1.0 + f / f_max) : f_max;
+      }
+      if (!std::isfinite(capped)) capped = 0.0;
+      factor = abs_factor = capped;
+      feedback = p_.gamma1 * std::max(b.varpi2, 0.0);
+      u2_sign = 1.0;
+    }
+  }
+  last_factor_ = factor;
+
+  const Eigen::Map<const Eigen::Vector4d> w_prev(prev);
+  const Eigen::Map<const Eigen::VectorXd> theta_prev(prev + 4, rules_);
+  const double rho_prev = prev[4 + rules_];
+  const double varrho_prev = prev[5 + rules_];
+  Eigen::Map<Eigen::Vector4d> w(next);
+  Eigen::Map<Eigen::VectorXd> theta(next + 4, rules_);
+
+  // (25) / (62) / (69): w_k = sat(w_{k-1}) + F gamma2 s xi.
+  w = w_prev.cwiseMax(p_.w_min).cwiseMin(p_.w_max) + (factor * p_.gamma2 * s_l) * xi;
+  // (26) / (63) / (70): theta_k = sat(theta_{k-1}) + F gamma3 s varphi.
+  theta = theta_prev.cwiseMax(p_.theta_min).cwiseMin(p_.theta_max) + (factor * p_.gamma3 * s_l) * phi_;
+  // (23) / (60) / (67), with w_k and theta_k of this same sample.
+  const double u1 = -feedback * s_l - w.dot(xi) - theta.dot(phi_);
+  // (27) / (64) / (71), using |u_1,k| of this sample.
+  const double x1sq = in.x1 * in.x1;
+  const double rho =
+      sat(rho_prev, 0.0, p_.rho_max) + abs_factor * p_.gamma4 * std::abs(s_l) * x1sq * std::abs(u1);
+  // (28) / (65) / (72).
+  const double varrho = sat(varrho_prev, 0.0, p_.varrho_max) + abs_factor * p_.gamma5 * std::abs(s_l);
+  next[4 + rules_] = rho;
+  next[5 + rules_] = varrho;
+  // (24) / (61) / (68).
+  const double u2 = -u2_sign * (rho * x1sq * std::abs(u1) + varrho) * ratio;
+
+  out.e1 = e.e1;
+  out.e2 = e.e2;
+  out.s = e.s;
+  out.s_layer = s_l;
+  out.width = width;
+  out.u1 = u1;
+  out.u2 = u2;
+  out.u = u1 + u2;  // (22) / (59) / (66)
+  return out;
+}
+
+}  // namespace pam::math

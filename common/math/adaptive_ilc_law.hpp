@@ -1,0 +1,73 @@
+// The adaptive learning fuzzy ILC laws of the paper, sharing one implementation:
+//   Barrier       - the proposed law (22)-(28) with the barrier factor varpi1/varpi2^3;
+//   Unconstrained - Comparison A (59)-(65): the same law without the barrier;
+//   FixedLayer    - Comparison B (66)-(72): a time-invariant boundary layer eta.
+// Profile per sample (the difference-learned parameters): [w (4), theta (N rules), rho, varrho].
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "math/control_law.hpp"
+#include "math/fuzzy_system.hpp"
+
+namespace pam::math {
+
+enum class AdaptiveVariant { Barrier, Unconstrained, FixedLayer };
+
+// Discrete-time safeguard of the barrier law (off reproduces the paper as printed).
+//   Cap:       the barrier factor F = varpi1/varpi2^3 is reduced so that the per-sample loop gain
+//              G = Ts g1_max F (gamma2 |xi|^2 + gamma3 |phi|^2 + gamma5) never exceeds kappa.
+//   Normalize: F is divided by (1 + G / kappa), a smooth version of the cap (as in normalised LMS).
+// With a safeguard on, a sample outside the barrier (|s_phi| >= b_s) uses the capped factor
+// with its sign kept positive instead of the sign-flipped factor of the printed law.
+enum class SafeguardMode { Off, Cap, Normalize };
+
+struct AdaptiveLawParams {
+  double lambda = 2.0;   // filtering error gain (Sec. III)
+  double mu = 5.0;       // boundary layer decay rate (13) [1/s]
+  double gamma1 = 5.0;   // feedback gain (23)
+  double gamma2 = 1.0;   // learning gain of w (25)
+  double gamma3 = 1.0;   // learning gain of theta (26)
+  double gamma4 = 0.01;  // learning gain of rho (27)
+  double gamma5 = 0.01;  // learning gain of varrho (28)
+  double b_s = 0.25;     // barrier on |s_phi| (15)
+  double eta = 0.1;      // fixed boundary layer of Comparison B
+  double u_o = 2.5;      // preload voltage in xi (18) [V]
+  double w_min = -10.0, w_max = 10.0;          // sat bounds of w (25)
+  double theta_min = -10.0, theta_max = 10.0;  // sat bounds of theta (26)
+  double rho_max = 1.0;                        // sat_{0,rho_max} (27)
+  double varrho_max = 2.0;                     // sat_{0,varrho_max} (28)
+  std::vector<FuzzyInputSets> fuzzy = {section5_fuzzy_sets(), section5_fuzzy_sets()};
+  SafeguardMode safeguard = SafeguardMode::Off;
+  double kappa = 1.0;      // loop-gain bound of the safeguard, 0 < kappa < 2
+  double g1_max = 4.0;     // configured upper bound of g1 for the safeguard
+  double period = 2e-4;    // control period Ts [s] (used by the safeguard only)
+};
+
+class AdaptiveIlcLaw final : public ControlLaw {
+ public:
+  AdaptiveIlcLaw(AdaptiveVariant variant, AdaptiveLawParams params);
+
+  const char* name() const noexcept override;
+  int profile_width() const noexcept override { return 4 + rules_ + 2; }
+  void begin_iteration() noexcept override { have_s0_ = false; }
+  StepOutput step(const StepInput& in, const double* prev, double* next) noexcept override;
+
+  int rule_count() const noexcept { return rules_; }
+  const AdaptiveLawParams& params() const noexcept { return p_; }
+  // The factor the learning laws used at the last step (after the safeguard), for tests.
+  double last_learning_factor() const noexcept { return last_factor_; }
+
+ private:
+  AdaptiveVariant variant_;
+  AdaptiveLawParams p_;
+  FuzzyBasis basis_;
+  int rules_;
+  bool have_s0_ = false;
+  double abs_s0_ = 0.0;
+  double last_factor_ = 0.0;
+  Eigen::VectorXd phi_;  // fuzzy basis at the current state (work buffer, sized once)
+};
+
+}  // namespace pam::math

@@ -1,0 +1,76 @@
+#include "sim/sim_runner.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace pam::sim {
+
+std::uint64_t TrialParams::samples() const noexcept {
+  return static_cast<std::uint64_t>(std::llround(duration / period));
+}
+
+SimRunner::SimRunner(const math::PlantParams& plant, math::ControlLaw& law,
+                     const math::Reference& reference, TrialParams trial, math::MetricsParams metrics)
+    : plant_(plant), law_(law), reference_(reference), trial_(trial), metrics_(metrics) {}
+
+IterationResult SimRunner::run_iteration(std::uint32_t iteration, const double* prev, double* next,
+                                         SimSink* sink) {
+  const std::uint64_t n = trial_.samples();
+  const std::size_t width = static_cast<std::size_t>(law_.profile_width());
+  const math::PamParams& pam = plant_.params().pam;
+  const math::ValveLimits& valves = plant_.params().valves;
+  IterationResult result;
+
+  plant_.reset(trial_.seed, iteration);
+  law_.begin_iteration();
+  metrics_.begin(iteration);
+  if (sink) sink->begin_iteration(iteration);
+  for (std::uint64_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * trial_.period;
+    const math::PlantState x = plant_.state();
+    math::StepInput in;
+    in.t = t;
+    in.x1 = x.x1;
+    in.x2 = x.x2;
+    in.ref = reference_.at(t);
+    const math::StepOutput out = law_.step(in, prev + k * width, next + k * width);
+    const math::ValveVoltages v = math::valve_map(out.u, pam, valves);
+    metrics_.add({t, out.e1, out.s, out.s_layer, out.u, v.clipped, out.fault});
+    if (sink) {
+      sink->sample({t, x.x1, x.x2, in.ref.x1d, in.ref.x2d, out.e1, out.e2, out.s, out.s_layer,
+                    out.u1, out.u2, out.u, v.u_l, v.u_r});
+    }
+    plant_.step(v.u_l, v.u_r, trial_.period, k);
+    if (!plant_.state_ok()) {
+      result.diverged = true;
+      result.diverged_at = t;
+      // The rest of this iteration's profile is meaningless; keep the previous one there.
+      for (std::size_t i = (k + 1) * width; i < n * width; ++i) next[i] = prev[i];
+      break;
+    }
+  }
+  law_.end_iteration(next, n);
+  result.metrics = metrics_.result();
+  if (result.diverged) {
+    result.metrics.J = std::numeric_limits<double>::infinity();
+    result.metrics.constraint_ok = false;
+    result.metrics.theorem_bound_ok = false;
+  }
+  if (sink) sink->end_iteration(result);
+  return result;
+}
+
+std::vector<IterationResult> SimRunner::run(SimSink* sink) {
+  const std::size_t size = trial_.samples() * static_cast<std::size_t>(law_.profile_width());
+  prev_.assign(size, 0.0);  // w_{-1} = 0, theta_{-1} = 0, rho_{-1} = 0, varrho_{-1} = 0
+  next_.assign(size, 0.0);
+  std::vector<IterationResult> results;
+  for (std::uint32_t i = 1; i <= trial_.iterations; ++i) {
+    results.push_back(run_iteration(i, prev_.data(), next_.data(), sink));
+    prev_.swap(next_);
+    if (results.back().diverged) break;
+  }
+  return results;
+}
+
+}  // namespace pam::sim

@@ -1,0 +1,185 @@
+#include "services/sim/sim_app.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "config/experiment_config.hpp"
+#include "io/run_files.hpp"
+#include "sim/sim_runner.hpp"
+
+namespace pam::services {
+
+namespace fs = std::filesystem;
+
+bool parse_sim_options(int argc, char** argv, SimOptions& o, int& exit_code) {
+  CLI::App app{"pam-sim: the paper's Section V experiment in one process (no DDS)"};
+  std::string law, iterations, seed, period;
+  bool print_config = false, no_traces = false;
+  app.add_option("--config", o.config_file, "YAML experiment file (defaults: Section V)");
+  app.add_option("--law", law, "blf | unconstrained | fixed-layer | pd-ilc | paper (the first three) | all");
+  app.add_option("--iterations", iterations, "number of iterations (trial.iterations)");
+  app.add_option("--seed", seed, "random seed (trial.seed)");
+  app.add_option("--period", period, "control period in seconds (trial.period)");
+  app.add_option("--set", o.overrides, "override any key: --set law.gamma1=4 (repeatable)");
+  app.add_option("--out", o.out_dir, "output folder")->capture_default_str();
+  app.add_flag("--no-traces", no_traces, "do not write iteration_K.csv traces");
+  app.add_flag("--quiet", o.quiet, "no progress line per iteration");
+  app.add_flag("--print-config", print_config, "print every key with its default, unit and range, and exit");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    exit_code = app.exit(e) == 0 ? kOk : kConfigError;
+    return false;
+  }
+  if (print_config) {
+    std::cout << config::default_experiment_yaml();
+    exit_code = kOk;
+    return false;
+  }
+  o.traces = !no_traces;
+  if (law == "paper") o.laws = {"blf", "unconstrained", "fixed-layer"};
+  else if (law == "all") o.laws = {"blf", "unconstrained", "fixed-layer", "pd-ilc"};
+  else if (!law.empty()) o.laws = {law};
+  if (!iterations.empty()) o.overrides.push_back("trial.iterations=" + iterations);
+  if (!seed.empty()) o.overrides.push_back("trial.seed=" + seed);
+  if (!period.empty()) o.overrides.push_back("trial.period=" + period);
+  return true;
+}
+
+std::vector<config::Experiment> make_experiments(const SimOptions& o) {
+  config::Experiment base = o.config_file.empty() ? config::Experiment{} : config::load_experiment_file(o.config_file);
+  for (const auto& kv : o.overrides) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw config::ConfigError(kv, "config: --set expects key=value, got '" + kv + "'");
+    config::set_value(base, kv.substr(0, eq), kv.substr(eq + 1));
+  }
+  std::vector<config::Experiment> out;
+  const std::vector<std::string> laws =
+      o.laws.empty() ? std::vector<std::string>{math::law_name(base.law.kind)} : o.laws;
+  for (const auto& law : laws) {
+    config::Experiment e = base;
+    config::set_value(e, "law.name", law);
+    config::validate(e);
+    out.push_back(e);
+  }
+  return out;
+}
+
+namespace {
+
+// Writes traces and prints progress while the runner runs.
+class FileSink final : public sim::SimSink {
+ public:
+  FileSink(std::string dir, bool traces, bool quiet, const config::Experiment& e, std::ostream& out)
+      : dir_(std::move(dir)), traces_(traces), quiet_(quiet), e_(e), out_(out) {}
+  void begin_iteration(std::uint32_t iteration) override {
+    start_ = std::chrono::steady_clock::now();
+    if (traces_) writer_ = std::make_unique<io::TraceWriter>(dir_ + "/iteration_" + std::to_string(iteration) + ".csv");
+  }
+  void sample(const sim::TraceSample& row) override {
+    if (writer_) writer_->write(row);
+  }
+  void end_iteration(const sim::IterationResult& r) override {
+    if (writer_) {
+      writer_->close();
+      writer_.reset();
+    }
+    rows.push_back(r.metrics);
+    if (quiet_) return;
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%-13s iteration %3u/%u  J=%-10.4g %s  max|e1|=%-9.4g max|u|=%-9.4g %.2f s%s\n",
+                  math::law_name(e_.law.kind), r.metrics.iteration, e_.trial.iterations, r.metrics.J,
+                  r.metrics.constraint_ok ? "< b_s" : ">= b_s", r.metrics.max_abs_e1, r.metrics.max_abs_u, secs,
+                  r.diverged ? "  DIVERGED" : "");
+    out_ << buf << std::flush;
+  }
+  std::vector<math::IterationMetrics> rows;
+
+ private:
+  std::string dir_;
+  bool traces_, quiet_;
+  const config::Experiment& e_;
+  std::ostream& out_;
+  std::unique_ptr<io::TraceWriter> writer_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace
+
+int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
+  std::vector<config::Experiment> experiments;
+  try {
+    experiments = make_experiments(o);
+  } catch (const config::ConfigError& ex) {
+    err << "pam-sim: " << ex.what() << "\n";
+    return kConfigError;
+  }
+  int code = kOk;
+  struct Done {
+    std::string law;
+    std::vector<math::IterationMetrics> rows;
+  };
+  std::vector<Done> done;
+  for (const auto& e : experiments) {
+    const std::string dir = experiments.size() == 1 ? o.out_dir : o.out_dir + "/" + math::law_name(e.law.kind);
+    try {
+      fs::create_directories(dir);
+      const auto reference = config::make_reference(e);
+      const auto law = math::make_law(e.law);
+      sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics());
+      FileSink sink(dir, o.traces, o.quiet, e, out);
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto results = runner.run(&sink);
+      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      io::write_summary_csv(dir + "/summary.csv", sink.rows);
+      out << "\n" << math::law_name(e.law.kind) << ": " << results.size() << " iterations of " << e.trial.duration
+          << " s at Ts = " << e.trial.period << " s in " << secs << " s; " << dir << "/summary.csv\n"
+          << io::summary_table(sink.rows, e.law.adaptive.b_s);
+      if (!results.empty() && results.back().diverged) {
+        err << "pam-sim: " << math::law_name(e.law.kind) << " diverged in iteration "
+            << results.back().metrics.iteration << " at t = " << results.back().diverged_at
+            << " s (the state left plant.x1_limit/x2_limit); later iterations were not run\n";
+        code = kDiverged;
+      }
+      done.push_back({math::law_name(e.law.kind), sink.rows});
+    } catch (const std::exception& ex) {
+      err << "pam-sim: " << ex.what() << "\n";
+      return kError;
+    }
+  }
+  if (done.size() > 1) {
+    out << "\nSide by side: J = max_t |s_phi| (fixed-layer: |s_eta|), b_s = " << experiments[0].law.adaptive.b_s
+        << "; and max|e1| for t >= " << experiments[0].settle_time << " s\n";
+    char buf[128];
+    out << " iter";
+    for (const auto& d : done) {
+      std::snprintf(buf, sizeof buf, " %14s J %14s e1", d.law.c_str(), d.law.c_str());
+      out << buf;
+    }
+    out << "\n";
+    std::size_t n = 0;
+    for (const auto& d : done) n = std::max(n, d.rows.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      std::snprintf(buf, sizeof buf, "%5zu", i + 1);
+      out << buf;
+      for (const auto& d : done) {
+        if (i < d.rows.size())
+          std::snprintf(buf, sizeof buf, " %16.4g %17.4g", d.rows[i].J, d.rows[i].max_abs_e1_after_settle);
+        else
+          std::snprintf(buf, sizeof buf, " %16s %17s", "-", "-");
+        out << buf;
+      }
+      out << "\n";
+    }
+  }
+  return code;
+}
+
+}  // namespace pam::services

@@ -1,0 +1,23 @@
+pam_test(pam_math_test
+  SOURCES
+    math/saturation_test.cpp
+    math/fuzzy_system_test.cpp
+    math/filtering_error_test.cpp
+    math/adaptive_ilc_law_test.cpp
+    math/pd_ilc_law_test.cpp
+    math/pam_plant_test.cpp
+    math/reference_test.cpp
+    math/metrics_test.cpp
+    math/rng_test.cpp
+  LIBS pam_math)
+
+# Its own program: it replaces the global operator new to count allocations.
+pam_test(pam_math_alloc_test SOURCES math/step_allocation_test.cpp LIBS pam_math)
+
+pam_test(pam_config_test SOURCES config/experiment_config_test.cpp LIBS pam_config)
+target_compile_definitions(pam_config_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+
+pam_test(pam_io_test SOURCES io/run_files_test.cpp io/reference_csv_test.cpp LIBS pam_io)
+target_compile_definitions(pam_io_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+
+pam_test(pam_sim_core_test SOURCES sim/sim_runner_test.cpp LIBS pam_sim_core pam_config)
