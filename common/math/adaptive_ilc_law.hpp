@@ -34,10 +34,10 @@ struct AdaptiveLawParams {
   double b_s = 0.25;     // barrier on |s_phi| (15)
   double eta = 0.1;      // fixed boundary layer of Comparison B
   double u_o = 2.5;      // preload voltage in xi (18) [V]
-  double w_min = -10.0, w_max = 10.0;          // sat bounds of w (25)
-  double theta_min = -10.0, theta_max = 10.0;  // sat bounds of theta (26)
-  double rho_max = 1.0;                        // sat_{0,rho_max} (27)
-  double varrho_max = 2.0;                     // sat_{0,varrho_max} (28)
+  double w_min = -5.0, w_max = 5.0;            // sat bounds of w (25)
+  double theta_min = -5.0, theta_max = 5.0;    // sat bounds of theta (26)
+  double rho_max = 0.1;                        // sat_{0,rho_max} (27)
+  double varrho_max = 0.1;                     // sat_{0,varrho_max} (28)
   std::vector<FuzzyInputSets> fuzzy = {section5_fuzzy_sets(), section5_fuzzy_sets()};
   SafeguardMode safeguard = SafeguardMode::Off;
   double kappa = 1.0;      // loop-gain bound of the safeguard, 0 < kappa < 2

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs every Debian package pam-ilc needs to build, test and run. Idempotent: installs only
+# what is missing, and runs apt-get update once, only when something is missing.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake pkg-config
+  libeigen3-dev            # the math
+  libfastrtps-dev fastddsgen libfastcdr-dev  # DDS (Fast DDS 2.9 on Debian 12) and its IDL generator
+  libspdlog-dev            # service logs
+  libyaml-cpp-dev          # experiment files
+  libcli11-dev             # command lines
+  libsqlite3-dev sqlite3   # the learning memory
+  libgtest-dev libgmock-dev googletest  # tests
+  libbenchmark-dev         # benchmarks
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+echo "setup: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+echo "setup: done"
