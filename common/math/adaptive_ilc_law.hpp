@@ -40,9 +40,9 @@ struct AdaptiveLawParams {
   double varrho_max = 0.1;                     // sat_{0,varrho_max} (28)
   std::vector<FuzzyInputSets> fuzzy = {section5_fuzzy_sets(), section5_fuzzy_sets()};
   SafeguardMode safeguard = SafeguardMode::Off;
-  double kappa = 1.0;      // loop-gain bound of the safeguard, 0 < kappa < 2
+  double kappa = 0.1;      // loop-gain bound of the safeguard, 0 < kappa < 2 (README: why 0.1)
   double g1_max = 4.0;     // configured upper bound of g1 for the safeguard
-  double period = 2e-4;    // control period Ts [s] (used by the safeguard only)
+  double period = 1e-4;    // control period Ts [s] (used by the safeguard only)
 };
 
 class AdaptiveIlcLaw final : public ControlLaw {

@@ -47,14 +47,17 @@ void FuzzyBasis::evaluate(const double* chi, Eigen::Ref<Eigen::VectorXd> z) cons
     }
     offset += in.centres.size();
   }
-  // Outer product over the inputs, last input fastest.
-  z.setOnes();
-  int stride = rules_;
+  // Outer product over the inputs, last input fastest, expanded in place from the back.
+  int size = 1;
+  z[0] = 1.0;
   offset = 0;
   for (const auto& in : inputs_) {
     const int n = static_cast<int>(in.centres.size());
-    stride /= n;
-    for (int l = 0; l < rules_; ++l) z[l] *= normalised_[offset + (l / stride) % n];
+    for (int a = size - 1; a >= 0; --a) {
+      const double za = z[a];
+      for (int j = n - 1; j >= 0; --j) z[a * n + j] = za * normalised_[offset + static_cast<std::size_t>(j)];
+    }
+    size *= n;
     offset += in.centres.size();
   }
 }

@@ -2,7 +2,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -28,6 +30,9 @@ bool parse_sim_options(int argc, char** argv, SimOptions& o, int& exit_code) {
   app.add_option("--set", o.overrides, "override any key: --set law.gamma1=4 (repeatable)");
   app.add_option("--out", o.out_dir, "output folder")->capture_default_str();
   app.add_flag("--no-traces", no_traces, "do not write iteration_K.csv traces");
+  app.add_option("--trace-period", o.trace_period, "seconds between trace rows; 0 = every sample")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--quiet", o.quiet, "no progress line per iteration");
   app.add_flag("--print-config", print_config, "print every key with its default, unit and range, and exit");
   try {
@@ -76,14 +81,22 @@ namespace {
 // Writes traces and prints progress while the runner runs.
 class FileSink final : public sim::SimSink {
  public:
-  FileSink(std::string dir, bool traces, bool quiet, const config::Experiment& e, std::ostream& out)
-      : dir_(std::move(dir)), traces_(traces), quiet_(quiet), e_(e), out_(out) {}
+  FileSink(std::string dir, bool traces, double trace_period, bool quiet, const config::Experiment& e,
+           std::ostream& out)
+      : dir_(std::move(dir)),
+        traces_(traces),
+        stride_(std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(trace_period / e.trial.period)))),
+        quiet_(quiet),
+        e_(e),
+        out_(out) {}
   void begin_iteration(std::uint32_t iteration) override {
     start_ = std::chrono::steady_clock::now();
+    sample_ = 0;
     if (traces_) writer_ = std::make_unique<io::TraceWriter>(dir_ + "/iteration_" + std::to_string(iteration) + ".csv");
   }
   void sample(const sim::TraceSample& row) override {
-    if (writer_) writer_->write(row);
+    if (writer_ && sample_ % stride_ == 0) writer_->write(row);
+    ++sample_;
   }
   void end_iteration(const sim::IterationResult& r) override {
     if (writer_) {
@@ -104,7 +117,10 @@ class FileSink final : public sim::SimSink {
 
  private:
   std::string dir_;
-  bool traces_, quiet_;
+  bool traces_;
+  std::uint64_t stride_;
+  std::uint64_t sample_ = 0;
+  bool quiet_;
   const config::Experiment& e_;
   std::ostream& out_;
   std::unique_ptr<io::TraceWriter> writer_;
@@ -134,7 +150,7 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
       const auto reference = config::make_reference(e);
       const auto law = math::make_law(e.law);
       sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics());
-      FileSink sink(dir, o.traces, o.quiet, e, out);
+      FileSink sink(dir, o.traces, o.trace_period, o.quiet, e, out);
       const auto t0 = std::chrono::steady_clock::now();
       const auto results = runner.run(&sink);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

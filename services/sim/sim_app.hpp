@@ -17,6 +17,7 @@ struct SimOptions {
   std::vector<std::string> overrides; // --set key=value, then --iterations/--seed/--period
   std::string out_dir = "runs/sim";   // --out
   bool traces = true;                 // --no-traces turns them off
+  double trace_period = 1e-3;         // --trace-period: a trace row every this many seconds (0: every sample)
   bool quiet = false;                 // --quiet: no progress lines
 };
 
