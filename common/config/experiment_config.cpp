@@ -37,6 +37,7 @@ std::string fmt(double v) {
 }
 
 std::string range_text(const Entry& e) {
+  if (e.kind == Kind::Text && e.choices.empty()) return "text";
   if (e.kind == Kind::Text) {
     std::string s = "one of ";
     for (std::size_t i = 0; i < e.choices.size(); ++i) s += (i ? ", " : "") + e.choices[i];
@@ -491,6 +492,9 @@ void validate(Experiment& e) {
     for (std::size_t j = 1; j < c.size(); ++j)
       if (!(c[j] > c[j - 1])) fail(key, fmt(c[j]), "centres must be strictly increasing");
   }
+  if (e.rig.empty() || e.rig.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
+                           std::string::npos)
+    fail("rig", e.rig, "must be a non-empty name of letters, digits, '-' and '_' (it becomes part of topic names)");
   if (e.reference.kind == "csv" && e.reference.file.empty())
     fail("reference.file", "", "reference.kind is csv, so a trajectory file is required");
   // Values the law shares with the trial, the valves and each other.
