@@ -1,1 +1,340 @@
+// The experiment schema: defaults, single-key overrides, YAML files, cross-key validation.
+#include "config/experiment_config.hpp"
+
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace pam::config {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A file under the test data directory, unique per test (ctest runs tests in parallel).
+std::string temp_path(const std::string& name) {
+  const fs::path dir = fs::path(PAM_TEST_DATA_DIR) / "config_test_files";
+  fs::create_directories(dir);
+  return (dir / name).string();
+}
+
+void write_file(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::trunc);
+  out << text;
+}
+
+// what() of the ConfigError thrown by f, or "" if none was thrown.
+template <typename F>
+std::string config_error_of(F&& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ExperimentConfig, DefaultsValidate) {
+  Experiment e;
+  EXPECT_NO_THROW(validate(e));
+}
+
+TEST(ExperimentConfig, DefaultsAreSection5) {
+  const Experiment e;
+  EXPECT_EQ(e.reference.kind, "cosine");
+  EXPECT_DOUBLE_EQ(e.reference.amplitude, 0.5);
+  EXPECT_DOUBLE_EQ(e.reference.period, 5.0);
+  EXPECT_DOUBLE_EQ(e.trial.duration, 7.0);
+  EXPECT_EQ(e.law.kind, math::LawKind::Blf);
+  EXPECT_DOUBLE_EQ(e.law.adaptive.lambda, 2.0);
+  EXPECT_DOUBLE_EQ(e.law.adaptive.mu, 5.0);
+  EXPECT_DOUBLE_EQ(e.law.adaptive.b_s, 0.25);
+}
+
+TEST(ExperimentConfig, SetValueParsesANumber) {
+  Experiment e;
+  set_value(e, "law.gamma1", "4.5");
+  EXPECT_DOUBLE_EQ(e.law.adaptive.gamma1, 4.5);
+  set_value(e, "trial.iterations", "3");
+  EXPECT_EQ(e.trial.iterations, 3u);
+  set_value(e, "law.name", "fixed-layer");
+  EXPECT_EQ(e.law.kind, math::LawKind::FixedLayer);
+  set_value(e, "law.safeguard.mode", "normalize");
+  EXPECT_EQ(e.law.adaptive.safeguard, math::SafeguardMode::Normalize);
+}
+
+TEST(ExperimentConfig, OutOfRangeMessageNamesKeyValueAndRange) {
+  Experiment e;
+  try {
+    set_value(e, "law.gamma1", "-1");
+    FAIL() << "law.gamma1 = -1 was accepted";
+  } catch (const ConfigError& ex) {
+    const std::string m = ex.what();
+    EXPECT_NE(m.find("law.gamma1"), std::string::npos) << m;
+    EXPECT_NE(m.find("-1"), std::string::npos) << m;
+    EXPECT_NE(m.find("> 0"), std::string::npos) << m;
+    EXPECT_EQ(ex.key(), "law.gamma1");
+  }
+}
+
+TEST(ExperimentConfig, ZeroIsOutsideAnOpenPositiveRange) {
+  Experiment e;
+  const std::string m = config_error_of([&] { set_value(e, "law.lambda", "0"); });
+  EXPECT_NE(m.find("law.lambda"), std::string::npos) << m;
+  EXPECT_NE(m.find("> 0"), std::string::npos) << m;
+}
+
+TEST(ExperimentConfig, NonNumberIsRejectedAsNotAFiniteNumber) {
+  Experiment e;
+  const std::string m = config_error_of([&] { set_value(e, "trial.period", "abc"); });
+  EXPECT_NE(m.find("trial.period"), std::string::npos) << m;
+  EXPECT_NE(m.find("abc"), std::string::npos) << m;
+  EXPECT_NE(m.find("not a finite number"), std::string::npos) << m;
+}
+
+TEST(ExperimentConfig, TrailingGarbageAndInfinityAreNotNumbers) {
+  Experiment e;
+  EXPECT_NE(config_error_of([&] { set_value(e, "law.gamma2", "1.5x"); }).find("not a finite number"),
+            std::string::npos);
+  EXPECT_NE(config_error_of([&] { set_value(e, "law.gamma2", "inf"); }).find("not a finite number"),
+            std::string::npos);
+}
+
+TEST(ExperimentConfig, FractionalIterationCountIsNotAWholeNumber) {
+  Experiment e;
+  const std::string m = config_error_of([&] { set_value(e, "trial.iterations", "2.5"); });
+  EXPECT_NE(m.find("trial.iterations"), std::string::npos) << m;
+  EXPECT_NE(m.find("whole number"), std::string::npos) << m;
+}
+
+TEST(ExperimentConfig, UnknownLawNameListsTheAcceptedNames) {
+  Experiment e;
+  const std::string m = config_error_of([&] { set_value(e, "law.name", "foo"); });
+  EXPECT_NE(m.find("law.name"), std::string::npos) << m;
+  EXPECT_NE(m.find("foo"), std::string::npos) << m;
+  EXPECT_NE(m.find("blf"), std::string::npos) << m;
+  EXPECT_NE(m.find("pd-ilc"), std::string::npos) << m;
+}
+
+TEST(ExperimentConfig, SetValueRejectsAnUnknownKey) {
+  Experiment e;
+  const std::string m = config_error_of([&] { set_value(e, "law.gama1", "3"); });
+  EXPECT_NE(m.find("unknown key 'law.gama1'"), std::string::npos) << m;
+}
+
+TEST(ExperimentConfig, UnknownKeyInYamlIsNamedWithItsSection) {
+  const std::string m = config_error_of([] { load_experiment_string("law:\n  gama1: 3\n"); });
+  EXPECT_NE(m.find("unknown key 'law.gama1'"), std::string::npos) << m;
+}
+
+TEST(ExperimentConfig, YamlStringSetsNestedKeys) {
+  const Experiment e = load_experiment_string(
+      "trial:\n  duration: 1.5\n  iterations: 4\nlaw:\n  gamma1: 3\n  bounds:\n    w_max: 8\n"
+      "  fuzzy:\n    x1:\n      centres: [-1, 0, 1]\n");
+  EXPECT_DOUBLE_EQ(e.trial.duration, 1.5);
+  EXPECT_EQ(e.trial.iterations, 4u);
+  EXPECT_DOUBLE_EQ(e.law.adaptive.gamma1, 3.0);
+  EXPECT_DOUBLE_EQ(e.law.adaptive.w_max, 8.0);
+  EXPECT_EQ(e.law.adaptive.fuzzy[0].centres, (std::vector<double>{-1.0, 0.0, 1.0}));
+}
+
+TEST(ExperimentConfig, YamlValueOutOfRangeNamesTheKey) {
+  try {
+    load_experiment_string("law:\n  gamma3: -2\n");
+    FAIL() << "accepted";
+  } catch (const ConfigError& ex) {
+    EXPECT_EQ(ex.key(), "law.gamma3");
+    EXPECT_NE(std::string(ex.what()).find("-2"), std::string::npos);
+  }
+}
+
+TEST(ExperimentConfig, DurationNotAMultipleOfThePeriodFailsValidation) {
+  Experiment e;
+  set_value(e, "trial.duration", "0.5003");  // 2501.5 periods of 2e-4
+  set_value(e, "trial.period", "2e-4");
+  try {
+    validate(e);
+    FAIL() << "accepted";
+  } catch (const ConfigError& ex) {
+    EXPECT_EQ(ex.key(), "trial.duration");
+    EXPECT_NE(std::string(ex.what()).find("trial.duration"), std::string::npos);
+  }
+}
+
+TEST(ExperimentConfig, WMinNotBelowWMaxFailsValidation) {
+  Experiment e;
+  set_value(e, "law.bounds.w_min", "5");
+  set_value(e, "law.bounds.w_max", "5");
+  const std::string m = config_error_of([&] { validate(e); });
+  EXPECT_NE(m.find("law.bounds.w_min"), std::string::npos) << m;
+}
+
+TEST(ExperimentConfig, ThetaMinNotBelowThetaMaxFailsValidation) {
+  Experiment e;
+  set_value(e, "law.bounds.theta_min", "2");
+  set_value(e, "law.bounds.theta_max", "1");
+  const std::string m = config_error_of([&] { validate(e); });
+  EXPECT_NE(m.find("law.bounds.theta_min"), std::string::npos) << m;
+}
+
+TEST(ExperimentConfig, VMinNotBelowVMaxFailsValidation) {
+  Experiment e;
+  set_value(e, "valves.v_min", "10");
+  set_value(e, "valves.v_max", "0");
+  const std::string m = config_error_of([&] { validate(e); });
+  EXPECT_NE(m.find("valves.v_min"), std::string::npos) << m;
+}
+
+TEST(ExperimentConfig, PreloadOutsideTheValveRangeFailsValidation) {
+  Experiment e;
+  set_value(e, "valves.u_o", "11");  // v_max = 10
+  const std::string m = config_error_of([&] { validate(e); });
+  EXPECT_NE(m.find("valves.u_o"), std::string::npos) << m;
+  EXPECT_NE(m.find("11"), std::string::npos) << m;
+}
+
+TEST(ExperimentConfig, KappaOfTwoIsRejected) {
+  Experiment e;
+  const std::string m = config_error_of([&] { set_value(e, "law.safeguard.kappa", "2"); });
+  EXPECT_NE(m.find("law.safeguard.kappa"), std::string::npos) << m;
+  EXPECT_NE(m.find("(0, 2)"), std::string::npos) << m;
+  EXPECT_NO_THROW(set_value(e, "law.safeguard.kappa", "1.9"));
+}
+
+TEST(ExperimentConfig, FuzzyCentresNotIncreasingFailValidation) {
+  Experiment e = load_experiment_string("law:\n  fuzzy:\n    x2:\n      centres: [0, 1, 1]\n");
+  const std::string m = config_error_of([&] { validate(e); });
+  EXPECT_NE(m.find("law.fuzzy.x2.centres"), std::string::npos) << m;
+}
+
+TEST(ExperimentConfig, FuzzyCentresMustBeAList) {
+  const std::string m = config_error_of([] { load_experiment_string("law:\n  fuzzy:\n    x1:\n      centres: 3\n"); });
+  EXPECT_NE(m.find("law.fuzzy.x1.centres"), std::string::npos) << m;
+}
+
+TEST(ExperimentConfig, CsvReferenceWithoutFileFailsValidation) {
+  Experiment e;
+  set_value(e, "reference.kind", "csv");
+  const std::string m = config_error_of([&] { validate(e); });
+  EXPECT_NE(m.find("reference.file"), std::string::npos) << m;
+}
+
+TEST(ExperimentConfig, YamlFileOverridesOnlyTheGivenKeys) {
+  const std::string path = temp_path("overrides.yaml");
+  write_file(path, "rig: bench-2\ntrial:\n  duration: 2\n  seed: 17\nlaw:\n  name: unconstrained\n  gamma2: 0.5\n");
+  Experiment e = load_experiment_file(path);
+  EXPECT_EQ(e.rig, "bench-2");
+  EXPECT_DOUBLE_EQ(e.trial.duration, 2.0);
+  EXPECT_EQ(e.trial.seed, 17u);
+  EXPECT_EQ(e.law.kind, math::LawKind::Unconstrained);
+  EXPECT_DOUBLE_EQ(e.law.adaptive.gamma2, 0.5);
+  EXPECT_DOUBLE_EQ(e.law.adaptive.gamma1, Experiment{}.law.adaptive.gamma1);  // untouched
+  EXPECT_NO_THROW(validate(e));
+  fs::remove(path);
+}
+
+TEST(ExperimentConfig, MissingFileIsAConfigError) {
+  const std::string m = config_error_of([] { load_experiment_file(temp_path("does_not_exist.yaml")); });
+  EXPECT_NE(m.find("does_not_exist.yaml"), std::string::npos) << m;
+}
+
+TEST(ExperimentConfig, CsvReferenceFileIsRelativeToTheExperimentFile) {
+  const std::string csv = temp_path("relative_ref.csv");
+  write_file(csv, "time,angle\n0,0\n0.5,0.1\n1,0.2\n");
+  const std::string yaml = temp_path("relative_ref.yaml");
+  write_file(yaml, "trial:\n  duration: 1\n  period: 0.001\nreference:\n  kind: csv\n  file: relative_ref.csv\n");
+  Experiment e = load_experiment_file(yaml);
+  EXPECT_EQ(e.reference.file, csv);
+  ASSERT_NO_THROW(validate(e));
+  const auto ref = make_reference(e);
+  EXPECT_NEAR(ref->at(0.25).x1d, 0.05, 1e-12);  // halfway between 0 and 0.1
+  fs::remove(csv);
+  fs::remove(yaml);
+}
+
+TEST(ExperimentConfig, CsvReferenceTooShortForTheTrialFailsValidation) {
+  const std::string csv = temp_path("short_ref.csv");
+  write_file(csv, "time,angle\n0,0\n0.5,0.1\n");
+  Experiment e;
+  set_value(e, "trial.duration", "1");
+  set_value(e, "reference.kind", "csv");
+  set_value(e, "reference.file", csv);
+  const std::string m = config_error_of([&] { validate(e); });
+  EXPECT_NE(m.find("reference.file"), std::string::npos) << m;
+  fs::remove(csv);
+}
+
+TEST(ExperimentConfig, ValidatePropagatesThePeriodIntoTheLaws) {
+  Experiment e;
+  set_value(e, "trial.period", "0.001");
+  set_value(e, "trial.duration", "1");
+  set_value(e, "valves.u_o", "3");
+  set_value(e, "law.lambda", "1.5");
+  set_value(e, "law.mu", "4");
+  validate(e);
+  EXPECT_DOUBLE_EQ(e.law.adaptive.period, 0.001);
+  EXPECT_DOUBLE_EQ(e.law.pd.period, 0.001);
+  EXPECT_DOUBLE_EQ(e.law.adaptive.u_o, 3.0);
+  EXPECT_DOUBLE_EQ(e.law.pd.lambda, 1.5);
+  EXPECT_DOUBLE_EQ(e.law.pd.mu, 4.0);
+}
+
+TEST(ExperimentConfig, MetricsFollowTheLawBarrierAndDecay) {
+  Experiment e;
+  set_value(e, "law.b_s", "0.3");
+  set_value(e, "law.mu", "4");
+  set_value(e, "metrics.settle_time", "1.5");
+  const math::MetricsParams m = e.metrics();
+  EXPECT_DOUBLE_EQ(m.b_s, 0.3);
+  EXPECT_DOUBLE_EQ(m.mu, 4.0);
+  EXPECT_DOUBLE_EQ(m.settle_time, 1.5);
+}
+
+TEST(ExperimentConfig, DefaultYamlRoundTripsAndValidates) {
+  const std::string yaml = default_experiment_yaml();
+  EXPECT_NE(yaml.find("gamma1:"), std::string::npos);
+  Experiment e = load_experiment_string(yaml);
+  EXPECT_NO_THROW(validate(e));
+  const Experiment d;
+  EXPECT_EQ(e.rig, d.rig);
+  EXPECT_DOUBLE_EQ(e.trial.duration, d.trial.duration);
+  EXPECT_DOUBLE_EQ(e.trial.period, d.trial.period);
+  EXPECT_EQ(e.trial.iterations, d.trial.iterations);
+  EXPECT_EQ(e.law.kind, d.law.kind);
+  EXPECT_DOUBLE_EQ(e.law.adaptive.gamma1, d.law.adaptive.gamma1);
+  EXPECT_DOUBLE_EQ(e.law.adaptive.w_max, d.law.adaptive.w_max);
+  EXPECT_EQ(e.law.adaptive.fuzzy[1].centres, d.law.adaptive.fuzzy[1].centres);
+  EXPECT_EQ(e.law.adaptive.safeguard, d.law.adaptive.safeguard);
+  EXPECT_DOUBLE_EQ(e.plant.pam.J, d.plant.pam.J);
+  EXPECT_DOUBLE_EQ(e.plant.valves.v_max, d.plant.valves.v_max);
+}
+
+TEST(ExperimentSchema, ListsEveryKeyOnceWithARange) {
+  const auto schema = experiment_schema();
+  ASSERT_FALSE(schema.empty());
+  bool has_gamma1 = false;
+  for (std::size_t i = 0; i < schema.size(); ++i) {
+    EXPECT_FALSE(schema[i].range.empty()) << schema[i].key;
+    for (std::size_t j = i + 1; j < schema.size(); ++j) EXPECT_NE(schema[i].key, schema[j].key);
+    if (schema[i].key == "law.gamma1") {
+      has_gamma1 = true;
+      EXPECT_EQ(schema[i].range, "> 0");
+    }
+  }
+  EXPECT_TRUE(has_gamma1);
+}
+
+TEST(MakeReference, CosineFromTheExperiment) {
+  Experiment e;
+  set_value(e, "reference.amplitude", "0.3");
+  set_value(e, "reference.period", "4");
+  const auto r = make_reference(e);
+  // 0.3 cos(2 pi * 1 / 4) = 0.3 cos(pi / 2) = 0
+  EXPECT_NEAR(r->at(1.0).x1d, 0.0, 1e-12);
+  EXPECT_NEAR(r->at(0.0).x1d, 0.3, 1e-12);
+}
+
+}  // namespace
+}  // namespace pam::config

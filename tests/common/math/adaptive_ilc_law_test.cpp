@@ -1,1 +1,367 @@
+// One step of the adaptive fuzzy ILC laws (22)-(28), (59)-(65), (66)-(72), by hand.
+//
+// Every case uses ONE fuzzy set per input, so the fuzzy basis is phi = [1] (one rule) and the
+// profile per sample is [w0, w1, w2, w3, theta, rho, varrho] (7 doubles).
+#include "math/adaptive_ilc_law.hpp"
+
 #include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "math/law_factory.hpp"
+
+namespace pam::math {
+namespace {
+
+constexpr int kWidth = 7;
+using Profile = std::array<double, kWidth>;
+
+AdaptiveLawParams one_rule_params() {
+  AdaptiveLawParams p;
+  p.lambda = 2.0;
+  p.mu = 5.0;
+  p.gamma1 = 5.0;
+  p.gamma2 = 1.0;
+  p.gamma3 = 1.0;
+  p.gamma4 = 0.01;
+  p.gamma5 = 0.01;
+  p.b_s = 0.5;
+  p.eta = 0.15;
+  p.u_o = 2.5;
+  p.w_min = -5.0;
+  p.w_max = 5.0;
+  p.theta_min = -5.0;
+  p.theta_max = 5.0;
+  p.rho_max = 0.1;
+  p.varrho_max = 0.1;
+  p.fuzzy = {{{0.0}, 1.0}, {{0.0}, 1.0}};
+  p.safeguard = SafeguardMode::Off;
+  p.kappa = 1.0;
+  p.g1_max = 4.0;
+  p.period = 2e-4;
+  return p;
+}
+
+// The sample used by every hand computation:
+//   x1 = 0.5, x2 = 0.1, x1d = 0.45, x2d = 0, x1dd = -0.2
+//   e1 = 0.05, e2 = 0.1, s = lambda e1 + e2 = 0.2
+StepInput sample_at(double t) {
+  StepInput in;
+  in.t = t;
+  in.x1 = 0.5;
+  in.x2 = 0.1;
+  in.ref.x1d = 0.45;
+  in.ref.x2d = 0.0;
+  in.ref.x1dd = -0.2;
+  return in;
+}
+
+// The stored profile of iteration k-1 at this sample.
+constexpr Profile kPrev = {0.1, -0.2, 0.3, 0.05, 0.2, 0.01, 0.02};
+
+// The time at which phi = |s(0)| e^{-5 t} = 0.2 e^{-5 t} has halved to 0.1.
+const double kHalfLife = std::log(2.0) / 5.0;
+
+// First step at t = 0 records |s(0)| = 0.2, then the hand-computed step at t = ln2/5 where
+// phi = 0.1 and s = 0.2 > phi, so s_phi = 0.2 - 0.1 = 0.1 and sat(s/phi) = 1.
+StepOutput second_step(AdaptiveIlcLaw& law, Profile& next) {
+  law.begin_iteration();
+  Profile scratch{};
+  const StepOutput first = law.step(sample_at(0.0), kPrev.data(), scratch.data());
+  EXPECT_EQ(first.s_layer, 0.0);
+  return law.step(sample_at(kHalfLife), kPrev.data(), next.data());
+}
+
+TEST(AdaptiveIlcLaw, ProfileHoldsW4ThetaPerRuleRhoVarrho) {
+  AdaptiveIlcLaw one(AdaptiveVariant::Barrier, one_rule_params());
+  EXPECT_EQ(one.rule_count(), 1);
+  EXPECT_EQ(one.profile_width(), 7);  // 4 + 1 + 2
+  AdaptiveLawParams p = one_rule_params();
+  p.fuzzy = {section5_fuzzy_sets(), section5_fuzzy_sets()};
+  AdaptiveIlcLaw section5(AdaptiveVariant::Barrier, p);
+  EXPECT_EQ(section5.profile_width(), 4 + 49 + 2);
+}
+
+TEST(AdaptiveIlcLaw, NamesFollowTheVariant) {
+  EXPECT_STREQ(AdaptiveIlcLaw(AdaptiveVariant::Barrier, one_rule_params()).name(), "blf");
+  EXPECT_STREQ(AdaptiveIlcLaw(AdaptiveVariant::Unconstrained, one_rule_params()).name(), "unconstrained");
+  EXPECT_STREQ(AdaptiveIlcLaw(AdaptiveVariant::FixedLayer, one_rule_params()).name(), "fixed-layer");
+}
+
+TEST(AdaptiveIlcLaw, ConstructorRejectsAFuzzySystemWithoutTwoInputs) {
+  AdaptiveLawParams p = one_rule_params();
+  p.fuzzy = {{{0.0}, 1.0}};
+  EXPECT_THROW(AdaptiveIlcLaw(AdaptiveVariant::Barrier, p), std::invalid_argument);
+}
+
+TEST(AdaptiveIlcLaw, BarrierStepMatchesHandComputation) {
+  AdaptiveIlcLaw law(AdaptiveVariant::Barrier, one_rule_params());
+  Profile next{};
+  const StepOutput out = second_step(law, next);
+  // e1 = 0.05, e2 = 0.1, s = 0.2, phi = 0.1, s_phi = 0.1
+  EXPECT_NEAR(out.e1, 0.05, 1e-12);
+  EXPECT_NEAR(out.e2, 0.1, 1e-12);
+  EXPECT_NEAR(out.s, 0.2, 1e-12);
+  EXPECT_NEAR(out.width, 0.1, 1e-12);
+  EXPECT_NEAR(out.s_layer, 0.1, 1e-12);
+  // b_s = 0.5: varpi1 = 0.25 + 0.01 = 0.26, varpi2 = 0.25 - 0.01 = 0.24,
+  // F = varpi1 / varpi2^3 = 0.26 / 0.013824 = 18.80787037
+  const double F = 0.26 / (0.24 * 0.24 * 0.24);
+  EXPECT_NEAR(law.last_learning_factor(), 18.80787037, 1e-7);
+  // xi = [lambda e2 - x1dd, u_o x1, x2, s_phi - s] = [0.4, 1.25, 0.1, -0.1]
+  // (25): w = w_prev + F gamma2 s_phi xi = w_prev + 1.880787037 xi
+  EXPECT_NEAR(next[0], 0.1 + 0.1 * F * 0.4, 1e-9);    // 0.852314815
+  EXPECT_NEAR(next[1], -0.2 + 0.1 * F * 1.25, 1e-9);  // 2.150983796
+  EXPECT_NEAR(next[2], 0.3 + 0.1 * F * 0.1, 1e-9);    // 0.488078704
+  EXPECT_NEAR(next[3], 0.05 - 0.1 * F * 0.1, 1e-9);   // -0.138078704
+  EXPECT_NEAR(next[0], 0.852314815, 1e-8);
+  EXPECT_NEAR(next[1], 2.150983796, 1e-8);
+  // (26): theta = 0.2 + F gamma3 s_phi * 1 = 2.080787037
+  EXPECT_NEAR(next[4], 2.080787037, 1e-8);
+  // (23) with w_k, theta_k of this sample:
+  //   w_k.xi = w_prev.xi + 0.1 F |xi|^2 = -0.185 + 0.1 F 1.7425
+  //   u1 = -gamma1 varpi2 s_phi - w_k.xi - theta_k
+  //      = -5 * 0.24 * 0.1 + 0.185 - 0.17425 F - 0.2 - 0.1 F = -0.135 - 0.27425 F = -5.293058449
+  EXPECT_NEAR(out.u1, -0.135 - 0.27425 * F, 1e-9);
+  EXPECT_NEAR(out.u1, -5.293058449, 1e-8);
+  // (27): rho = 0.01 + F gamma4 |s_phi| x1^2 |u1| = 0.01 + F * 0.01 * 0.1 * 0.25 * 5.293058449
+  //           = 0.034887789
+  EXPECT_NEAR(next[5], 0.034887789, 1e-8);
+  // (28): varrho = 0.02 + F gamma5 |s_phi| = 0.02 + F * 0.001 = 0.038807870
+  EXPECT_NEAR(next[6], 0.038807870, 1e-8);
+  // (24), varpi2 > 0, sat(s/phi) = 1: u2 = -(rho x1^2 |u1| + varrho)
+  //      = -(0.034887789 * 0.25 * 5.293058449 + 0.038807870) = -0.084973647
+  EXPECT_NEAR(out.u2, -0.084973647, 1e-8);
+  EXPECT_NEAR(out.u, -5.378032096, 1e-8);  // (22)
+  EXPECT_FALSE(out.fault);
+}
+
+TEST(AdaptiveIlcLaw, U1UsesThisSamplesWAndThetaNotThePreviousOnes) {
+  AdaptiveIlcLaw law(AdaptiveVariant::Unconstrained, one_rule_params());
+  Profile next{};
+  const StepOutput out = second_step(law, next);
+  // With w_prev, theta_prev instead: u1 = -0.5 + 0.185 - 0.2 = -0.515; with w_k, theta_k
+  // (see UnconstrainedStepMatchesHandComputation): -0.78925.
+  EXPECT_GT(std::abs(out.u1 - (-0.515)), 0.2);
+  double dot = 0.0;
+  const double xi[4] = {0.4, 1.25, 0.1, -0.1};
+  for (int i = 0; i < 4; ++i) dot += next[static_cast<std::size_t>(i)] * xi[i];
+  EXPECT_NEAR(out.u1, -5.0 * 0.1 - dot - next[4], 1e-12);
+}
+
+TEST(AdaptiveIlcLaw, UnconstrainedStepMatchesHandComputation) {
+  AdaptiveIlcLaw law(AdaptiveVariant::Unconstrained, one_rule_params());
+  Profile next{};
+  const StepOutput out = second_step(law, next);
+  EXPECT_NEAR(out.s_layer, 0.1, 1e-12);
+  EXPECT_EQ(law.last_learning_factor(), 1.0);  // no barrier factor
+  // (62): w = w_prev + gamma2 s_phi xi = w_prev + 0.1 [0.4, 1.25, 0.1, -0.1]
+  EXPECT_NEAR(next[0], 0.14, 1e-12);
+  EXPECT_NEAR(next[1], -0.075, 1e-12);
+  EXPECT_NEAR(next[2], 0.31, 1e-12);
+  EXPECT_NEAR(next[3], 0.04, 1e-12);
+  // (63): theta = 0.2 + 0.1 = 0.3
+  EXPECT_NEAR(next[4], 0.3, 1e-12);
+  // (60): u1 = -gamma1 s_phi - w.xi - theta
+  //   w.xi = 0.056 - 0.09375 + 0.031 - 0.004 = -0.01075
+  //   u1 = -0.5 + 0.01075 - 0.3 = -0.78925
+  EXPECT_NEAR(out.u1, -0.78925, 1e-12);
+  // (64): rho = 0.01 + 0.01 * 0.1 * 0.25 * 0.78925 = 0.0101973125
+  EXPECT_NEAR(next[5], 0.0101973125, 1e-12);
+  // (65): varrho = 0.02 + 0.01 * 0.1 = 0.021
+  EXPECT_NEAR(next[6], 0.021, 1e-12);
+  // (61): u2 = -(0.0101973125 * 0.25 * 0.78925 + 0.021) * 1 = -0.0230120572
+  EXPECT_NEAR(out.u2, -0.0230120572, 1e-10);
+  EXPECT_NEAR(out.u, -0.8122620572, 1e-10);
+}
+
+TEST(AdaptiveIlcLaw, FixedLayerStepMatchesHandComputation) {
+  AdaptiveIlcLaw law(AdaptiveVariant::FixedLayer, one_rule_params());
+  law.begin_iteration();
+  Profile next{};
+  const StepOutput out = law.step(sample_at(kHalfLife), kPrev.data(), next.data());
+  // eta = 0.15, s = 0.2: s_eta = 0.2 - 0.15 = 0.05, sat(s/eta) = 1, width reported = eta
+  EXPECT_NEAR(out.width, 0.15, 1e-15);
+  EXPECT_NEAR(out.s_layer, 0.05, 1e-12);
+  // xi = [0.4, 1.25, 0.1, s_eta - s = -0.15]
+  // (69): w = w_prev + 0.05 xi = [0.12, -0.1375, 0.305, 0.0425]
+  EXPECT_NEAR(next[0], 0.12, 1e-12);
+  EXPECT_NEAR(next[1], -0.1375, 1e-12);
+  EXPECT_NEAR(next[2], 0.305, 1e-12);
+  EXPECT_NEAR(next[3], 0.0425, 1e-12);
+  // (70): theta = 0.2 + 0.05 = 0.25
+  EXPECT_NEAR(next[4], 0.25, 1e-12);
+  // (67): u1 = -gamma1 s_eta - w.xi - theta
+  //   w.xi = 0.048 - 0.171875 + 0.0305 - 0.006375 = -0.09975
+  //   u1 = -0.25 + 0.09975 - 0.25 = -0.40025
+  EXPECT_NEAR(out.u1, -0.40025, 1e-12);
+  // (71): rho = 0.01 + 0.01 * 0.05 * 0.25 * 0.40025 = 0.01005003125
+  EXPECT_NEAR(next[5], 0.01005003125, 1e-12);
+  // (72): varrho = 0.02 + 0.01 * 0.05 = 0.0205
+  EXPECT_NEAR(next[6], 0.0205, 1e-12);
+  // (68): u2 = -(0.01005003125 * 0.25 * 0.40025 + 0.0205) = -0.0215056313
+  EXPECT_NEAR(out.u2, -0.0215056313, 1e-10);
+  EXPECT_NEAR(out.u, -0.4217556313, 1e-10);
+}
+
+TEST(AdaptiveIlcLaw, FixedLayerIsNotZeroAtTimeZero) {
+  // The time-invariant layer of Comparison B does not absorb the initial error.
+  AdaptiveIlcLaw law(AdaptiveVariant::FixedLayer, one_rule_params());
+  law.begin_iteration();
+  Profile next{};
+  const StepOutput out = law.step(sample_at(0.0), kPrev.data(), next.data());
+  EXPECT_NEAR(out.s_layer, 0.05, 1e-12);  // 0.2 - 0.15
+}
+
+TEST(AdaptiveIlcLaw, FirstStepAtTimeZeroHasZeroLayerErrorAndKeepsSaturatedPrevious) {
+  for (AdaptiveVariant v : {AdaptiveVariant::Barrier, AdaptiveVariant::Unconstrained}) {
+    AdaptiveIlcLaw law(v, one_rule_params());
+    law.begin_iteration();
+    Profile next{};
+    const StepOutput out = law.step(sample_at(0.0), kPrev.data(), next.data());
+    EXPECT_EQ(out.s_layer, 0.0);
+    EXPECT_NEAR(out.width, 0.2, 1e-12);  // phi(0) = |s(0)|
+    for (std::size_t i = 0; i < kWidth; ++i) EXPECT_DOUBLE_EQ(next[i], kPrev[i]) << i;
+    // u1 = -w.xi - theta with xi = [0.4, 1.25, 0.1, 0 - 0.2]:
+    //   w.xi = 0.04 - 0.25 + 0.03 - 0.01 = -0.19, u1 = 0.19 - 0.2 = -0.01
+    EXPECT_NEAR(out.u1, -0.01, 1e-12);
+    // u2 = -(rho x1^2 |u1| + varrho) sat(s/phi) = -(0.01 * 0.25 * 0.01 + 0.02) * 1 = -0.020025
+    EXPECT_NEAR(out.u2, -0.020025, 1e-12);
+  }
+}
+
+TEST(AdaptiveIlcLaw, PreviousValuesOutsideTheBoundsAreSaturatedBeforeUse) {
+  AdaptiveIlcLaw law(AdaptiveVariant::Barrier, one_rule_params());
+  law.begin_iteration();
+  const Profile wild = {7.0, -9.0, 3.0, 5.5, -12.0, -0.3, 0.7};
+  Profile next{};
+  const StepOutput out = law.step(sample_at(0.0), wild.data(), next.data());
+  ASSERT_EQ(out.s_layer, 0.0);  // no learning increment at t = 0
+  EXPECT_EQ(next[0], 5.0);      // sat_{-5,5}(7)
+  EXPECT_EQ(next[1], -5.0);     // sat_{-5,5}(-9)
+  EXPECT_EQ(next[2], 3.0);
+  EXPECT_EQ(next[3], 5.0);      // sat_{-5,5}(5.5)
+  EXPECT_EQ(next[4], -5.0);     // theta: sat_{-5,5}(-12)
+  EXPECT_EQ(next[5], 0.0);      // rho: sat_{0,0.1}(-0.3)
+  EXPECT_EQ(next[6], 0.1);      // varrho: sat_{0,0.1}(0.7)
+  // u1 uses the saturated values: w.xi = 5*0.4 - 5*1.25 + 3*0.1 + 5*(-0.2) = -4.95,
+  // u1 = 4.95 - (-5) = 9.95
+  EXPECT_NEAR(out.u1, 9.95, 1e-12);
+}
+
+TEST(AdaptiveIlcLaw, BeginIterationRecordsANewS0) {
+  AdaptiveIlcLaw law(AdaptiveVariant::Barrier, one_rule_params());
+  Profile next{};
+  law.begin_iteration();
+  law.step(sample_at(0.0), kPrev.data(), next.data());  // |s0| = 0.2
+  law.begin_iteration();
+  StepInput in = sample_at(0.0);
+  in.x1 = 0.75;  // e1 = 0.3, s = 0.7
+  const StepOutput out = law.step(in, kPrev.data(), next.data());
+  EXPECT_NEAR(out.width, 0.7, 1e-12);
+  EXPECT_EQ(out.s_layer, 0.0);
+}
+
+// G = Ts g1_max F (gamma2 |xi|^2 + gamma3 |phi|^2 + gamma5) at the hand sample:
+//   |xi|^2 = 0.16 + 1.5625 + 0.01 + 0.01 = 1.7425, |phi|^2 = 1, gamma5 = 0.01 -> 2.7525
+constexpr double kExcitation = 1.7425 + 1.0 + 0.01;
+
+TEST(AdaptiveIlcLawSafeguard, CapLimitsTheLoopGainToKappa) {
+  AdaptiveLawParams p = one_rule_params();
+  p.safeguard = SafeguardMode::Cap;
+  p.period = 0.01;  // f_max = 1 / (0.01 * 4 * 2.7525) = 9.082652 < F = 18.807870
+  AdaptiveIlcLaw law(AdaptiveVariant::Barrier, p);
+  Profile next{};
+  const StepOutput out = second_step(law, next);
+  const double F = law.last_learning_factor();
+  EXPECT_NEAR(F, 9.082652134, 1e-8);
+  EXPECT_NEAR(p.period * p.g1_max * F * kExcitation, p.kappa, 1e-12);  // active: equality
+  // w = w_prev + 0.1 F xi with the capped F: w0 = 0.1 + 0.9082652 * 0.4 = 0.463306085
+  EXPECT_NEAR(next[0], 0.463306085, 1e-8);
+  // u1 = -0.135 - 0.27425 F = -2.625917348
+  EXPECT_NEAR(out.u1, -2.625917348, 1e-8);
+}
+
+TEST(AdaptiveIlcLawSafeguard, CapLeavesASmallFactorUnchanged) {
+  AdaptiveLawParams p = one_rule_params();
+  p.safeguard = SafeguardMode::Cap;
+  p.period = 2e-4;  // f_max = 1 / (2e-4 * 4 * 2.7525) = 454.13 > F
+  AdaptiveIlcLaw law(AdaptiveVariant::Barrier, p);
+  Profile next{};
+  second_step(law, next);
+  EXPECT_NEAR(law.last_learning_factor(), 0.26 / (0.24 * 0.24 * 0.24), 1e-9);
+  EXPECT_LE(p.period * p.g1_max * law.last_learning_factor() * kExcitation, p.kappa);
+}
+
+TEST(AdaptiveIlcLawSafeguard, NormalizeDividesTheFactorByOnePlusGOverKappa) {
+  AdaptiveLawParams p = one_rule_params();
+  p.safeguard = SafeguardMode::Normalize;
+  p.period = 0.01;
+  AdaptiveIlcLaw law(AdaptiveVariant::Barrier, p);
+  Profile next{};
+  second_step(law, next);
+  const double F = 0.26 / (0.24 * 0.24 * 0.24);         // 18.807870
+  const double G = p.period * p.g1_max * F * kExcitation;  // 0.04 * 2.7525 * F = 2.070746
+  // F / (1 + G / kappa) = 18.807870 / 3.070746 = 6.124852768
+  EXPECT_NEAR(law.last_learning_factor(), F / (1.0 + G / p.kappa), 1e-9);
+  EXPECT_NEAR(law.last_learning_factor(), 6.124852768, 1e-8);
+}
+
+TEST(AdaptiveIlcLawSafeguard, PastTheBarrierTheFactorStaysPositiveAndBounded) {
+  AdaptiveLawParams p = one_rule_params();
+  p.b_s = 0.05;  // s_phi = 0.1 > b_s: varpi2 < 0
+  p.safeguard = SafeguardMode::Cap;
+  p.period = 0.01;
+  AdaptiveIlcLaw law(AdaptiveVariant::Barrier, p);
+  Profile next{};
+  const StepOutput out = second_step(law, next);
+  // The factor is the cap f_max = 9.082652; feedback gamma1 max(varpi2, 0) = 0.
+  EXPECT_NEAR(law.last_learning_factor(), 9.082652134, 1e-8);
+  EXPECT_TRUE(std::isfinite(out.u));
+}
+
+TEST(AdaptiveIlcLaw, NanInputCommandsZeroAndCarriesTheProfileOver) {
+  for (AdaptiveVariant v : {AdaptiveVariant::Barrier, AdaptiveVariant::Unconstrained, AdaptiveVariant::FixedLayer}) {
+    AdaptiveIlcLaw law(v, one_rule_params());
+    law.begin_iteration();
+    StepInput in = sample_at(0.1);
+    in.x2 = std::numeric_limits<double>::quiet_NaN();
+    Profile next{};
+    next.fill(-99.0);
+    const StepOutput out = law.step(in, kPrev.data(), next.data());
+    EXPECT_TRUE(out.fault);
+    EXPECT_EQ(out.u, 0.0);
+    for (std::size_t i = 0; i < kWidth; ++i) EXPECT_EQ(next[i], kPrev[i]) << i;
+  }
+}
+
+TEST(AdaptiveIlcLaw, InfiniteReferenceIsAFaultToo) {
+  AdaptiveIlcLaw law(AdaptiveVariant::Barrier, one_rule_params());
+  law.begin_iteration();
+  StepInput in = sample_at(0.1);
+  in.ref.x1dd = std::numeric_limits<double>::infinity();
+  Profile next{};
+  const StepOutput out = law.step(in, kPrev.data(), next.data());
+  EXPECT_TRUE(out.fault);
+  EXPECT_EQ(out.u, 0.0);
+  EXPECT_EQ(next, kPrev);
+}
+
+TEST(LawFactory, BuildsEveryLawByName) {
+  for (const char* name : {"blf", "unconstrained", "fixed-layer", "pd-ilc"}) {
+    const auto kind = law_kind_from_name(name);
+    ASSERT_TRUE(kind.has_value()) << name;
+    EXPECT_STREQ(law_name(*kind), name);
+    LawParams lp;
+    lp.kind = *kind;
+    const auto law = make_law(lp);
+    ASSERT_NE(law, nullptr);
+    EXPECT_STREQ(law->name(), name);
+  }
+  EXPECT_FALSE(law_kind_from_name("foo").has_value());
+}
+
+}  // namespace
+}  // namespace pam::math

@@ -1,1 +1,216 @@
+// The real-time path allocates nothing: law->step, plant.step, valve_map, reference.at and
+// MetricsAccumulator::add over 1000 samples, counted by replacing the global operator new (all
+// forms) and, on glibc, malloc/calloc/realloc (Eigen allocates through malloc, not new).
 #include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <new>
+#include <vector>
+
+#include "math/law_factory.hpp"
+#include "math/metrics.hpp"
+#include "math/pam_plant.hpp"
+#include "math/reference.hpp"
+
+namespace {
+std::atomic<long> g_new_calls{0};
+std::atomic<long> g_malloc_calls{0};
+
+void* counted_new(std::size_t n) {
+  g_new_calls.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void* counted_new_aligned(std::size_t n, std::align_val_t al) {
+  g_new_calls.fetch_add(1, std::memory_order_relaxed);
+  const std::size_t a = static_cast<std::size_t>(al);
+  void* p = nullptr;
+  if (posix_memalign(&p, a < sizeof(void*) ? sizeof(void*) : a, n == 0 ? 1 : n) != 0) throw std::bad_alloc();
+  return p;
+}
+}  // namespace
+
+void* operator new(std::size_t n) { return counted_new(n); }
+void* operator new[](std::size_t n) { return counted_new(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  try {
+    return counted_new(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  try {
+    return counted_new(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new(std::size_t n, std::align_val_t al) { return counted_new_aligned(n, al); }
+void* operator new[](std::size_t n, std::align_val_t al) { return counted_new_aligned(n, al); }
+void* operator new(std::size_t n, std::align_val_t al, const std::nothrow_t&) noexcept {
+  try {
+    return counted_new_aligned(n, al);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t n, std::align_val_t al, const std::nothrow_t&) noexcept {
+  try {
+    return counted_new_aligned(n, al);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+
+#if defined(__GLIBC__)
+// glibc's own entry points, so the replacements below can forward to the real allocator.
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void __libc_free(void*);
+
+void* malloc(std::size_t n) noexcept {
+  g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t n, std::size_t size) noexcept {
+  g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t n) noexcept {
+  g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, n);
+}
+void free(void* p) noexcept { __libc_free(p); }
+}
+#define PAM_COUNTS_MALLOC 1
+#else
+#define PAM_COUNTS_MALLOC 0
+#endif
+
+namespace pam::math {
+namespace {
+
+struct Counts {
+  long news;
+  long mallocs;
+};
+Counts counts() {
+  return {g_new_calls.load(std::memory_order_relaxed), g_malloc_calls.load(std::memory_order_relaxed)};
+}
+
+TEST(AllocationCounter, CountsANewInt) {
+  const Counts before = counts();
+  int* p = new int(3);
+  const Counts after = counts();
+  EXPECT_EQ(*p, 3);
+  delete p;
+  EXPECT_EQ(after.news - before.news, 1);
+}
+
+TEST(AllocationCounter, CountsAVectorGrowingAndAMalloc) {
+  const Counts before = counts();
+  std::vector<double> v;
+  v.resize(100);
+  v[0] = 1.0;
+  void* raw = std::malloc(64);
+  const Counts after = counts();
+  std::free(raw);
+  EXPECT_GE(after.news - before.news, 1);
+  if (PAM_COUNTS_MALLOC) {
+    EXPECT_GE(after.mallocs - before.mallocs, 1);
+  }
+  EXPECT_EQ(v[0], 1.0);
+}
+
+// 1000 samples of the real-time loop for one law; returns the allocations counted in it.
+Counts count_real_time_loop(LawKind kind) {
+  LawParams lp;
+  lp.kind = kind;
+  lp.adaptive.safeguard = SafeguardMode::Cap;  // the safeguard branch is exercised too
+  const std::unique_ptr<ControlLaw> law = make_law(lp);
+  PlantParams pp;
+  PamPlant plant(pp);
+  const CosineReference reference(0.5, 5.0);
+  MetricsAccumulator metrics(MetricsParams{});
+  const std::size_t width = static_cast<std::size_t>(law->profile_width());
+  const std::size_t samples = 1000;
+  std::vector<double> prev(samples * width, 0.01), next(samples * width, 0.0);
+  const double period = 2e-4;
+
+  plant.reset(1, 1);
+  law->begin_iteration();
+  metrics.begin(1);
+  const Counts before = counts();
+  for (std::size_t k = 0; k < samples; ++k) {
+    const double t = static_cast<double>(k) * period;
+    StepInput in;
+    in.t = t;
+    in.x1 = plant.state().x1;
+    in.x2 = plant.state().x2;
+    in.ref = reference.at(t);
+    const StepOutput out = law->step(in, prev.data() + k * width, next.data() + k * width);
+    const ValveVoltages v = valve_map(out.u, pp.pam, pp.valves);
+    metrics.add({t, out.e1, out.s, out.s_layer, out.u, v.clipped, out.fault});
+    plant.step(v.u_l, v.u_r, period, k);
+  }
+  const Counts after = counts();
+  EXPECT_TRUE(plant.state_ok()) << law_name(kind);  // the loop ran for real
+  EXPECT_EQ(metrics.result().samples, samples);
+  return {after.news - before.news, after.mallocs - before.mallocs};
+}
+
+TEST(RealTimeLoop, BlfStepAllocatesNothing) {
+  const Counts c = count_real_time_loop(LawKind::Blf);
+  EXPECT_EQ(c.news, 0);
+  EXPECT_EQ(c.mallocs, 0);
+}
+
+TEST(RealTimeLoop, UnconstrainedStepAllocatesNothing) {
+  const Counts c = count_real_time_loop(LawKind::Unconstrained);
+  EXPECT_EQ(c.news, 0);
+  EXPECT_EQ(c.mallocs, 0);
+}
+
+TEST(RealTimeLoop, FixedLayerStepAllocatesNothing) {
+  const Counts c = count_real_time_loop(LawKind::FixedLayer);
+  EXPECT_EQ(c.news, 0);
+  EXPECT_EQ(c.mallocs, 0);
+}
+
+TEST(RealTimeLoop, PdIlcStepAllocatesNothing) {
+  const Counts c = count_real_time_loop(LawKind::PdIlc);
+  EXPECT_EQ(c.news, 0);
+  EXPECT_EQ(c.mallocs, 0);
+}
+
+TEST(RealTimeLoop, TableReferenceLookupAllocatesNothing) {
+  const TableReference reference({0.0, 0.5, 1.0, 1.5}, {0.0, 0.2, 0.1, -0.3});
+  double sum = 0.0;
+  const Counts before = counts();
+  for (int k = 0; k < 1000; ++k) sum += reference.at(0.0015 * k).x1d;
+  const Counts after = counts();
+  EXPECT_EQ(after.news - before.news, 0);
+  EXPECT_EQ(after.mallocs - before.mallocs, 0);
+  EXPECT_TRUE(std::isfinite(sum));
+}
+
+}  // namespace
+}  // namespace pam::math
