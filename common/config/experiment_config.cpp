@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <fstream>
+#include <cstdio>
 #include <functional>
+#include <iterator>
 #include <limits>
 #include <sstream>
 
@@ -507,6 +509,33 @@ void validate(Experiment& e) {
     const auto ref = make_reference(e);
     (void)ref;
   }
+}
+
+std::string law_config_hash(const Experiment& e) {
+  const bool pd = e.law.kind == math::LawKind::PdIlc;
+  std::string text;
+  for (const auto& entry : schema()) {
+    const std::string& k = entry.key;
+    const bool law_key = k.rfind("law.", 0) == 0;
+    const bool pd_key = k.rfind("law.pd_ilc.", 0) == 0;
+    bool relevant = k == "trial.period" || k == "trial.duration" || k.rfind("reference.", 0) == 0 ||
+                    k == "valves.u_o" || k == "valves.alpha_u";
+    if (law_key) relevant = k == "law.name" || (pd ? (pd_key || k == "law.lambda" || k == "law.mu") : !pd_key);
+    if (k == "reference.file") continue;
+    if (relevant) text += k + "=" + entry.get(e) + "\n";
+  }
+  if (e.reference.kind == "csv") {
+    std::ifstream in(e.reference.file, std::ios::binary);
+    text += "reference.file.content=" + std::string(std::istreambuf_iterator<char>(in), {}) + "\n";
+  }
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
 }
 
 std::unique_ptr<math::Reference> make_reference(const Experiment& e) {

@@ -38,6 +38,11 @@ void set_value(Experiment& e, const std::string& key, const std::string& value);
 // Throws ConfigError.
 void validate(Experiment& e);
 
+// Hash (16 hex digits) of everything the learned profile depends on: the law and its parameters,
+// the trial's period and duration, the reference (the CSV file's content, not its name) and the
+// valve mapping. Part of the learning lineage key: a profile learned under another hash is not used.
+std::string law_config_hash(const Experiment& e);
+
 // The reference of an experiment (reads the CSV file for kind csv). Throws ConfigError.
 std::unique_ptr<math::Reference> make_reference(const Experiment& e);
 

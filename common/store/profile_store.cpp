@@ -1,0 +1,297 @@
+#include "store/profile_store.hpp"
+
+#include <sqlite3.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+
+namespace pam::store {
+
+namespace {
+
+// RAII for one prepared statement.
+class Statement {
+ public:
+  Statement(sqlite3* db, const char* sql) : db_(db) {
+    if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK)
+      throw StoreError(std::string("store: cannot prepare '") + sql + "': " + sqlite3_errmsg(db));
+  }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+  Statement& bind(int i, std::int64_t v) {
+    check(sqlite3_bind_int64(stmt_, i, v));
+    return *this;
+  }
+  Statement& bind(int i, const std::string& v) {
+    check(sqlite3_bind_text(stmt_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
+    return *this;
+  }
+  Statement& bind_blob(int i, const void* data, std::size_t bytes) {
+    check(sqlite3_bind_blob64(stmt_, i, data, bytes, SQLITE_STATIC));
+    return *this;
+  }
+  // True while there is a row.
+  bool step() {
+    const int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw StoreError(std::string("store: ") + sqlite3_errmsg(db_));
+  }
+  std::int64_t integer(int col) { return sqlite3_column_int64(stmt_, col); }
+  std::string text(int col) {
+    const unsigned char* t = sqlite3_column_text(stmt_, col);
+    return t ? reinterpret_cast<const char*>(t) : "";
+  }
+  const void* blob(int col, std::size_t& bytes) {
+    const void* p = sqlite3_column_blob(stmt_, col);
+    bytes = static_cast<std::size_t>(sqlite3_column_bytes(stmt_, col));
+    return p;
+  }
+
+ private:
+  void check(int rc) {
+    if (rc != SQLITE_OK) throw StoreError(std::string("store: bind failed: ") + sqlite3_errmsg(db_));
+  }
+  sqlite3* db_;
+  sqlite3_stmt* stmt_ = nullptr;
+};
+
+// The checksum travels as a signed 64-bit integer in SQLite; the bits are the same.
+std::int64_t to_db(std::uint64_t v) {
+  std::int64_t s;
+  std::memcpy(&s, &v, sizeof s);
+  return s;
+}
+std::uint64_t from_db(std::int64_t v) {
+  std::uint64_t u;
+  std::memcpy(&u, &v, sizeof u);
+  return u;
+}
+
+}  // namespace
+
+std::uint64_t profile_checksum(const double* data, std::size_t count) noexcept {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  const auto* bytes = reinterpret_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < count * sizeof(double); ++i) {
+    h ^= bytes[i];
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+ProfileStore::ProfileStore(const std::string& path) : path_(path) {
+  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
+                      nullptr) != SQLITE_OK) {
+    const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw StoreError("store: cannot open " + path + ": " + msg);
+  }
+  sqlite3_busy_timeout(db_, 5000);
+  try {
+    exec("PRAGMA journal_mode=WAL");
+    exec("PRAGMA synchronous=FULL");
+    exec("PRAGMA foreign_keys=ON");
+    exec(
+        "CREATE TABLE IF NOT EXISTS lineage ("
+        " id INTEGER PRIMARY KEY,"
+        " rig TEXT NOT NULL, law TEXT NOT NULL, config_hash TEXT NOT NULL,"
+        " width INTEGER NOT NULL, samples INTEGER NOT NULL, created_at TEXT NOT NULL,"
+        " UNIQUE (rig, law, config_hash))");
+    exec(
+        "CREATE TABLE IF NOT EXISTS iteration ("
+        " lineage_id INTEGER NOT NULL REFERENCES lineage(id) ON DELETE CASCADE,"
+        " iteration INTEGER NOT NULL, checksum INTEGER NOT NULL, committed_at TEXT NOT NULL,"
+        " data BLOB NOT NULL, PRIMARY KEY (lineage_id, iteration))");
+  } catch (...) {
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw;
+  }
+}
+
+ProfileStore::~ProfileStore() {
+  if (db_) sqlite3_close(db_);
+}
+
+void ProfileStore::exec(const char* sql) {
+  char* err = nullptr;
+  if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+    const std::string msg = err ? err : "unknown error";
+    sqlite3_free(err);
+    throw StoreError("store: " + path_ + ": " + msg + " (in '" + sql + "')");
+  }
+}
+
+std::optional<Lineage> ProfileStore::find_lineage(const LineageKey& key) {
+  Statement q(db_, "SELECT id FROM lineage WHERE rig = ? AND law = ? AND config_hash = ?");
+  q.bind(1, key.rig).bind(2, key.law).bind(3, key.config_hash);
+  if (!q.step()) return std::nullopt;
+  return lineage_by_id(q.integer(0));
+}
+
+std::optional<Lineage> ProfileStore::lineage_by_id(std::int64_t id) {
+  Statement q(db_,
+              "SELECT l.rig, l.law, l.config_hash, l.width, l.samples, l.created_at,"
+              " (SELECT COUNT(*) FROM iteration i WHERE i.lineage_id = l.id),"
+              " (SELECT COALESCE(MAX(iteration), 0) FROM iteration i WHERE i.lineage_id = l.id)"
+              " FROM lineage l WHERE l.id = ?");
+  q.bind(1, id);
+  if (!q.step()) return std::nullopt;
+  Lineage l;
+  l.id = id;
+  l.key = {q.text(0), q.text(1), q.text(2)};
+  l.width = static_cast<std::uint32_t>(q.integer(3));
+  l.samples = static_cast<std::uint64_t>(q.integer(4));
+  l.created_at = q.text(5);
+  l.iterations = static_cast<std::uint32_t>(q.integer(6));
+  l.latest_iteration = static_cast<std::uint32_t>(q.integer(7));
+  return l;
+}
+
+Lineage ProfileStore::open_lineage(const LineageKey& key, std::uint32_t width, std::uint64_t samples) {
+  if (key.rig.empty() || key.law.empty() || key.config_hash.empty())
+    throw StoreError("store: a lineage needs a rig, a law and a configuration hash");
+  if (width == 0 || samples == 0) throw StoreError("store: a lineage needs a width and a sample count > 0");
+  if (auto existing = find_lineage(key)) {
+    if (existing->width != width || existing->samples != samples)
+      throw StoreError("store: lineage " + key.rig + "/" + key.law + "/" + key.config_hash + " holds profiles of " +
+                       std::to_string(existing->samples) + " x " + std::to_string(existing->width) +
+                       ", refusing " + std::to_string(samples) + " x " + std::to_string(width));
+    return *existing;
+  }
+  Statement ins(db_,
+                "INSERT INTO lineage (rig, law, config_hash, width, samples, created_at)"
+                " VALUES (?, ?, ?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))");
+  ins.bind(1, key.rig).bind(2, key.law).bind(3, key.config_hash).bind(4, width).bind(5, static_cast<std::int64_t>(samples));
+  ins.step();
+  return *lineage_by_id(sqlite3_last_insert_rowid(db_));
+}
+
+std::vector<Lineage> ProfileStore::lineages() {
+  std::vector<std::int64_t> ids;
+  {
+    Statement q(db_, "SELECT id FROM lineage ORDER BY id");
+    while (q.step()) ids.push_back(q.integer(0));
+  }
+  std::vector<Lineage> out;
+  for (auto id : ids) out.push_back(*lineage_by_id(id));
+  return out;
+}
+
+bool ProfileStore::commit(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data) {
+  const auto l = lineage_by_id(lineage_id);
+  if (!l) throw StoreError("store: no lineage " + std::to_string(lineage_id));
+  if (data.size() != l->samples * l->width)
+    throw StoreError("store: iteration " + std::to_string(iteration) + " has " + std::to_string(data.size()) +
+                     " values, lineage expects " + std::to_string(l->samples * l->width));
+  for (std::size_t i = 0; i < data.size(); ++i)
+    if (!std::isfinite(data[i]))
+      throw StoreError("store: iteration " + std::to_string(iteration) + " has a non-finite value at sample " +
+                       std::to_string(i / l->width) + "; not committed");
+  const std::uint64_t sum = profile_checksum(data.data(), data.size());
+  exec("BEGIN IMMEDIATE");
+  try {
+    std::uint32_t latest = 0;
+    {
+      Statement q(db_, "SELECT COALESCE(MAX(iteration), 0) FROM iteration WHERE lineage_id = ?");
+      q.bind(1, lineage_id);
+      q.step();
+      latest = static_cast<std::uint32_t>(q.integer(0));
+    }
+    if (iteration <= latest) {
+      Statement q(db_, "SELECT checksum FROM iteration WHERE lineage_id = ? AND iteration = ?");
+      q.bind(1, lineage_id).bind(2, iteration);
+      const bool same = q.step() && from_db(q.integer(0)) == sum;
+      exec("ROLLBACK");
+      if (same) return false;
+      throw StoreError("store: iteration " + std::to_string(iteration) +
+                       " is already committed with another profile (latest is " + std::to_string(latest) + ")");
+    }
+    if (iteration != latest + 1) {
+      exec("ROLLBACK");
+      throw StoreError("store: iteration " + std::to_string(iteration) + " does not follow the latest committed (" +
+                       std::to_string(latest) + ")");
+    }
+    Statement ins(db_,
+                  "INSERT INTO iteration (lineage_id, iteration, checksum, committed_at, data)"
+                  " VALUES (?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?)");
+    ins.bind(1, lineage_id).bind(2, iteration).bind(3, to_db(sum));
+    ins.bind_blob(4, data.data(), data.size() * sizeof(double));
+    ins.step();
+    exec("COMMIT");
+    return true;
+  } catch (const StoreError&) {
+    if (!sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+std::optional<StoredIteration> ProfileStore::load(std::int64_t lineage_id, std::uint32_t iteration) {
+  Statement q(db_, "SELECT checksum, committed_at, data FROM iteration WHERE lineage_id = ? AND iteration = ?");
+  q.bind(1, lineage_id).bind(2, iteration);
+  if (!q.step()) return std::nullopt;
+  StoredIteration s;
+  s.iteration = iteration;
+  s.checksum = from_db(q.integer(0));
+  s.committed_at = q.text(1);
+  std::size_t bytes = 0;
+  const void* p = q.blob(2, bytes);
+  if (bytes % sizeof(double) != 0)
+    throw StoreError("store: iteration " + std::to_string(iteration) + " is truncated (" + std::to_string(bytes) + " bytes)");
+  s.data.resize(bytes / sizeof(double));
+  if (bytes) std::memcpy(s.data.data(), p, bytes);
+  if (profile_checksum(s.data.data(), s.data.size()) != s.checksum)
+    throw StoreError("store: iteration " + std::to_string(iteration) + " of lineage " + std::to_string(lineage_id) +
+                     " fails its checksum: the database file is damaged");
+  return s;
+}
+
+std::optional<StoredIteration> ProfileStore::latest(std::int64_t lineage_id) {
+  const auto l = lineage_by_id(lineage_id);
+  if (!l || l->latest_iteration == 0) return std::nullopt;
+  return load(lineage_id, l->latest_iteration);
+}
+
+std::vector<IterationInfo> ProfileStore::iterations(std::int64_t lineage_id) {
+  Statement q(db_,
+              "SELECT iteration, checksum, length(data), committed_at FROM iteration WHERE lineage_id = ?"
+              " ORDER BY iteration");
+  q.bind(1, lineage_id);
+  std::vector<IterationInfo> out;
+  while (q.step())
+    out.push_back({static_cast<std::uint32_t>(q.integer(0)), from_db(q.integer(1)),
+                   static_cast<std::uint64_t>(q.integer(2)), q.text(3)});
+  return out;
+}
+
+bool ProfileStore::delete_lineage(std::int64_t lineage_id) {
+  Statement del(db_, "DELETE FROM lineage WHERE id = ?");
+  del.bind(1, lineage_id);
+  del.step();
+  return sqlite3_changes(db_) > 0;
+}
+
+void ProfileStore::export_csv(std::int64_t lineage_id, std::uint32_t iteration, const std::string& path) {
+  const auto l = lineage_by_id(lineage_id);
+  if (!l) throw StoreError("store: no lineage " + std::to_string(lineage_id));
+  const auto it = load(lineage_id, iteration);
+  if (!it) throw StoreError("store: lineage " + std::to_string(lineage_id) + " has no iteration " + std::to_string(iteration));
+  std::ofstream out(path);
+  if (!out) throw StoreError("store: cannot write " + path);
+  out << "sample";
+  for (std::uint32_t c = 0; c < l->width; ++c) out << ",p" << c;
+  out << "\n";
+  out.precision(17);
+  for (std::uint64_t s = 0; s < l->samples; ++s) {
+    out << s;
+    for (std::uint32_t c = 0; c < l->width; ++c) out << "," << it->data[s * l->width + c];
+    out << "\n";
+  }
+  if (!out.flush()) throw StoreError("store: cannot write " + path);
+}
+
+}  // namespace pam::store

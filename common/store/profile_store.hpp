@@ -1,0 +1,95 @@
+// The iteration-domain parameter store of pam-memory: one SQLite file (WAL, synchronous FULL).
+// A profile is the samples x width doubles a law learned in one iteration. Profiles are kept per
+// lineage (rig, law, hash of the law's configuration), so a profile learned under one
+// configuration is never served to another. An iteration is committed whole, in one transaction,
+// with a checksum that is verified on every read; a half-written iteration never becomes visible.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+struct sqlite3;
+
+namespace pam::store {
+
+class StoreError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct LineageKey {
+  std::string rig;
+  std::string law;
+  std::string config_hash;
+};
+
+struct Lineage {
+  std::int64_t id = 0;
+  LineageKey key;
+  std::uint32_t width = 0;     // doubles per sample
+  std::uint64_t samples = 0;   // samples per iteration
+  std::string created_at;      // UTC, ISO 8601
+  std::uint32_t iterations = 0;       // committed iterations
+  std::uint32_t latest_iteration = 0; // 0 when none
+};
+
+struct StoredIteration {
+  std::uint32_t iteration = 0;
+  std::uint64_t checksum = 0;
+  std::string committed_at;
+  std::vector<double> data;  // samples x width, sample-major
+};
+
+struct IterationInfo {
+  std::uint32_t iteration = 0;
+  std::uint64_t checksum = 0;
+  std::uint64_t bytes = 0;
+  std::string committed_at;
+};
+
+// FNV-1a 64 over the bytes of the doubles: the checksum stored with and checked on every profile.
+std::uint64_t profile_checksum(const double* data, std::size_t count) noexcept;
+
+class ProfileStore {
+ public:
+  // Opens (creating if needed) the database file. Throws StoreError with the path and SQLite's message.
+  explicit ProfileStore(const std::string& path);
+  ~ProfileStore();
+  ProfileStore(const ProfileStore&) = delete;
+  ProfileStore& operator=(const ProfileStore&) = delete;
+
+  // The lineage of key, created if absent. An existing lineage with another width or sample count
+  // is refused (StoreError): same key, different shape means the configuration hash is wrong.
+  Lineage open_lineage(const LineageKey& key, std::uint32_t width, std::uint64_t samples);
+  std::optional<Lineage> find_lineage(const LineageKey& key);
+  std::vector<Lineage> lineages();
+
+  // Commits iteration `iteration` of a lineage whole, in one transaction. Refuses (StoreError) a
+  // wrong size, a non-finite value, or an iteration that is not latest + 1 - except that committing
+  // the latest iteration again with the same checksum is accepted as a duplicate and changes nothing
+  // (returns false); a different profile for a committed iteration is refused. Returns true when written.
+  bool commit(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data);
+
+  // The latest (or a named) committed iteration, checksum verified (StoreError if it does not match).
+  std::optional<StoredIteration> latest(std::int64_t lineage_id);
+  std::optional<StoredIteration> load(std::int64_t lineage_id, std::uint32_t iteration);
+  std::vector<IterationInfo> iterations(std::int64_t lineage_id);
+
+  // Deletes a lineage and all its iterations. Returns false if it did not exist.
+  bool delete_lineage(std::int64_t lineage_id);
+  // Writes one iteration as CSV (sample, then one column per profile entry).
+  void export_csv(std::int64_t lineage_id, std::uint32_t iteration, const std::string& path);
+
+  const std::string& path() const noexcept { return path_; }
+
+ private:
+  void exec(const char* sql);
+  std::optional<Lineage> lineage_by_id(std::int64_t id);
+  std::string path_;
+  sqlite3* db_ = nullptr;
+};
+
+}  // namespace pam::store

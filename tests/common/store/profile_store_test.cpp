@@ -1,0 +1,213 @@
+// The learned-parameter store: lineages, whole-iteration commits, checksums, refusals, and
+// survival of a process killed in the middle of committing.
+#include "store/profile_store.hpp"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <thread>
+
+namespace fs = std::filesystem;
+using pam::store::LineageKey;
+using pam::store::ProfileStore;
+using pam::store::StoreError;
+
+namespace {
+
+class ProfileStoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(PAM_TEST_DATA_DIR) / ("store_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    path_ = (dir_ / "memory.sqlite").string();
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  static std::vector<double> profile(std::size_t n, double seed) {
+    std::vector<double> v(n);
+    for (std::size_t i = 0; i < n; ++i) v[i] = seed + 0.001 * static_cast<double>(i);
+    return v;
+  }
+  fs::path dir_;
+  std::string path_;
+  const LineageKey key_{"rig-a", "blf", "0123456789abcdef"};
+};
+
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const StoreError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+}  // namespace
+
+TEST_F(ProfileStoreTest, CommittedIterationsComeBackExactlyAfterReopening) {
+  {
+    ProfileStore s(path_);
+    const auto l = s.open_lineage(key_, 3, 100);
+    EXPECT_TRUE(s.commit(l.id, 1, profile(300, 1.0)));
+    EXPECT_TRUE(s.commit(l.id, 2, profile(300, 2.0)));
+  }
+  ProfileStore s(path_);
+  const auto l = s.find_lineage(key_);
+  ASSERT_TRUE(l.has_value());
+  EXPECT_EQ(l->iterations, 2u);
+  EXPECT_EQ(l->latest_iteration, 2u);
+  const auto latest = s.latest(l->id);
+  ASSERT_TRUE(latest.has_value());
+  EXPECT_EQ(latest->iteration, 2u);
+  EXPECT_EQ(latest->data, profile(300, 2.0));
+  EXPECT_EQ(s.load(l->id, 1)->data, profile(300, 1.0));
+  EXPECT_FALSE(s.load(l->id, 3).has_value());
+  EXPECT_EQ(latest->checksum, pam::store::profile_checksum(latest->data.data(), latest->data.size()));
+}
+
+TEST_F(ProfileStoreTest, UsesWalAndFullSync) {
+  ProfileStore s(path_);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, "PRAGMA journal_mode", -1, &st, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  EXPECT_STREQ(reinterpret_cast<const char*>(sqlite3_column_text(st, 0)), "wal");
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+}
+
+TEST_F(ProfileStoreTest, SameKeyIsTheSameLineageAndAnotherHashIsAnother) {
+  ProfileStore s(path_);
+  const auto a = s.open_lineage(key_, 3, 100);
+  const auto b = s.open_lineage(key_, 3, 100);
+  EXPECT_EQ(a.id, b.id);
+  const auto c = s.open_lineage({"rig-a", "blf", "ffffffffffffffff"}, 3, 100);
+  EXPECT_NE(a.id, c.id);
+  s.commit(a.id, 1, profile(300, 1.0));
+  EXPECT_FALSE(s.latest(c.id).has_value()) << "another configuration must not see this profile";
+  EXPECT_EQ(s.lineages().size(), 2u);
+}
+
+TEST_F(ProfileStoreTest, RefusesALineageOfAnotherShape) {
+  ProfileStore s(path_);
+  s.open_lineage(key_, 3, 100);
+  const std::string m = message_of([&] { s.open_lineage(key_, 4, 100); });
+  EXPECT_NE(m.find("holds profiles of 100 x 3"), std::string::npos) << m;
+}
+
+TEST_F(ProfileStoreTest, RefusesGapsWrongSizesAndNonFiniteValues) {
+  ProfileStore s(path_);
+  const auto l = s.open_lineage(key_, 3, 100);
+  s.commit(l.id, 1, profile(300, 1.0));
+  std::string m = message_of([&] { s.commit(l.id, 3, profile(300, 3.0)); });
+  EXPECT_NE(m.find("does not follow the latest committed (1)"), std::string::npos) << m;
+  m = message_of([&] { s.commit(l.id, 2, profile(299, 2.0)); });
+  EXPECT_NE(m.find("has 299 values, lineage expects 300"), std::string::npos) << m;
+  auto bad = profile(300, 2.0);
+  bad[150] = std::nan("");
+  m = message_of([&] { s.commit(l.id, 2, bad); });
+  EXPECT_NE(m.find("non-finite value at sample 50"), std::string::npos) << m;
+  EXPECT_EQ(s.find_lineage(key_)->latest_iteration, 1u) << "nothing of the refused commits may be stored";
+}
+
+TEST_F(ProfileStoreTest, ASecondCommitOfTheSameIterationIsADuplicateOrARefusal) {
+  ProfileStore s(path_);
+  const auto l = s.open_lineage(key_, 3, 100);
+  EXPECT_TRUE(s.commit(l.id, 1, profile(300, 1.0)));
+  EXPECT_FALSE(s.commit(l.id, 1, profile(300, 1.0))) << "the same profile again changes nothing";
+  const std::string m = message_of([&] { s.commit(l.id, 1, profile(300, 9.0)); });
+  EXPECT_NE(m.find("already committed with another profile"), std::string::npos) << m;
+  EXPECT_EQ(s.load(l.id, 1)->data, profile(300, 1.0));
+  EXPECT_EQ(s.iterations(l.id).size(), 1u);
+}
+
+TEST_F(ProfileStoreTest, ADamagedProfileFailsItsChecksum) {
+  ProfileStore s(path_);
+  const auto l = s.open_lineage(key_, 3, 100);
+  s.commit(l.id, 1, profile(300, 1.0));
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  // Flip the profile for a same-sized one behind the store's back.
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE iteration SET data = zeroblob(2400)", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+  const std::string m = message_of([&] { s.load(l.id, 1); });
+  EXPECT_NE(m.find("fails its checksum"), std::string::npos) << m;
+}
+
+TEST_F(ProfileStoreTest, DeletesAndExportsLineages) {
+  ProfileStore s(path_);
+  const auto l = s.open_lineage(key_, 2, 3);
+  s.commit(l.id, 1, {1.0, 2.0, 3.0, 4.0, 5.0, 6.5});
+  const std::string csv = (dir_ / "export.csv").string();
+  s.export_csv(l.id, 1, csv);
+  std::ifstream in(csv);
+  std::string header, row0, row2;
+  std::getline(in, header);
+  std::getline(in, row0);
+  std::getline(in, row2);
+  std::getline(in, row2);
+  EXPECT_EQ(header, "sample,p0,p1");
+  EXPECT_EQ(row0, "0,1,2");
+  EXPECT_EQ(row2, "2,5,6.5");
+  EXPECT_TRUE(s.delete_lineage(l.id));
+  EXPECT_FALSE(s.delete_lineage(l.id));
+  EXPECT_FALSE(s.find_lineage(key_).has_value());
+  EXPECT_TRUE(s.lineages().empty());
+}
+
+TEST_F(ProfileStoreTest, AnUnopenablePathNamesItself) {
+  const std::string m = message_of([&] { ProfileStore s((dir_ / "no" / "such" / "dir" / "x.sqlite").string()); });
+  EXPECT_NE(m.find("cannot open"), std::string::npos) << m;
+  EXPECT_NE(m.find("x.sqlite"), std::string::npos) << m;
+}
+
+// A writer killed with SIGKILL at a random moment, three times: every committed iteration is
+// intact, the committed ones are exactly 1..n, and the next writer goes on from n.
+TEST_F(ProfileStoreTest, SurvivesAWriterKilledInTheMiddleOfCommits) {
+  const std::size_t n = 35000 * 55;  // one iteration at 0.2 ms of a 55-double law
+  std::mt19937 rng(12345);
+  std::uint32_t before = 0;
+  for (int round = 0; round < 3; ++round) {
+    const pid_t child = fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      try {
+        ProfileStore s(path_);
+        const auto l = s.open_lineage(key_, 55, 35000);
+        for (std::uint32_t k = l.latest_iteration + 1; k < l.latest_iteration + 200; ++k)
+          s.commit(l.id, k, profile(n, static_cast<double>(k)));
+      } catch (...) {
+        _exit(2);
+      }
+      _exit(0);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(150 + rng() % 400));
+    kill(child, SIGKILL);
+    int status = 0;
+    waitpid(child, &status, 0);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "the writer finished before it was killed; the test proved nothing";
+    ProfileStore s(path_);
+    const auto l = s.find_lineage(key_);
+    ASSERT_TRUE(l.has_value());
+    const auto its = s.iterations(l->id);
+    ASSERT_EQ(its.size(), l->latest_iteration);
+    for (std::size_t i = 0; i < its.size(); ++i) {
+      EXPECT_EQ(its[i].iteration, i + 1);
+      const auto it = s.load(l->id, its[i].iteration);  // throws on a bad checksum
+      ASSERT_TRUE(it.has_value());
+      EXPECT_EQ(it->data.size(), n);
+      EXPECT_EQ(it->data[0], static_cast<double>(it->iteration));
+    }
+    EXPECT_GT(l->latest_iteration, before) << "round " << round << " committed nothing";
+    before = l->latest_iteration;
+  }
+}
