@@ -21,3 +21,4 @@ pam_test(pam_io_test SOURCES io/run_files_test.cpp io/reference_csv_test.cpp LIB
 target_compile_definitions(pam_io_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
 pam_test(pam_sim_core_test SOURCES sim/sim_runner_test.cpp LIBS pam_sim_core pam_config)
+add_subdirectory(store)
