@@ -13,6 +13,7 @@ PACKAGES=(
   libsqlite3-dev sqlite3   # the learning memory
   libgtest-dev libgmock-dev googletest  # tests
   libbenchmark-dev         # benchmarks
+  strace                   # the loopback-only traffic test
 )
 
 missing=()

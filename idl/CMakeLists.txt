@@ -2,7 +2,7 @@
 # into the build tree at build time. Nothing generated is committed.
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
-set(PAM_IDL_FILES pam_plant.idl)
+set(PAM_IDL_FILES pam_plant.idl pam_trial.idl pam_telemetry.idl pam_memory.idl pam_health.idl)
 set(PAM_IDL_OUT ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(PAM_IDL_SOURCES)
 foreach(idl ${PAM_IDL_FILES})

@@ -22,3 +22,4 @@ target_compile_definitions(pam_io_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURREN
 
 pam_test(pam_sim_core_test SOURCES sim/sim_runner_test.cpp LIBS pam_sim_core pam_config)
 add_subdirectory(store)
+add_subdirectory(dds)

@@ -1,0 +1,87 @@
+#include "dds/dds_context.hpp"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <mutex>
+
+#ifndef PAM_DEFAULT_DDS_PROFILES
+#define PAM_DEFAULT_DDS_PROFILES "deploy/profiles/pam_loopback.xml"
+#endif
+
+namespace pam::bus {
+
+std::string default_profiles_file() {
+  const char* env = std::getenv("PAM_DDS_PROFILES");
+  return env && *env ? env : PAM_DEFAULT_DDS_PROFILES;
+}
+
+int default_domain() {
+  const char* env = std::getenv("PAM_DDS_DOMAIN");
+  if (!env || !*env) return 0;
+  char* end = nullptr;
+  const long d = std::strtol(env, &end, 10);
+  if (*end != '\0' || d < 0 || d > 232)
+    throw DdsError(std::string("dds: PAM_DDS_DOMAIN = '") + env + "': must be a whole number in [0, 232]");
+  return static_cast<int>(d);
+}
+
+DdsContext::DdsContext(const DdsOptions& options, const std::string& name) {
+  const std::string file = options.profiles_file.empty() ? default_profiles_file() : options.profiles_file;
+  if (!std::ifstream(file))
+    throw DdsError("dds: cannot read the DDS profiles file '" + file +
+                   "' (set PAM_DDS_PROFILES or --dds-profiles); refusing to run on built-in defaults");
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  static std::mutex load_mutex;  // the factory keeps loaded profiles process-wide
+  {
+    std::lock_guard<std::mutex> lock(load_mutex);
+    if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK)
+      throw DdsError("dds: the DDS profiles file '" + file + "' does not parse");
+  }
+  if (options.domain < 0 || options.domain > 232)
+    throw DdsError("dds: domain " + std::to_string(options.domain) + " is outside [0, 232]");
+  participant_ = factory->create_participant_with_profile(static_cast<fdds::DomainId_t>(options.domain),
+                                                          options.participant_profile);
+  if (!participant_)
+    throw DdsError("dds: cannot create participant '" + name + "' with profile '" + options.participant_profile +
+                   "' from " + file);
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (!publisher_ || !subscriber_) {
+    participant_->delete_contained_entities();
+    factory->delete_participant(participant_);
+    throw DdsError("dds: cannot create the publisher or subscriber of '" + name + "'");
+  }
+  waitset_.attach_condition(guard_);
+}
+
+DdsContext::~DdsContext() {
+  if (!participant_) return;
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+fdds::DataWriter* DdsContext::make_writer(fdds::Topic* topic, const std::string& profile) {
+  auto* w = publisher_->create_datawriter_with_profile(topic, profile);
+  if (!w) throw DdsError("dds: cannot create a writer of " + topic->get_name() + " with profile '" + profile + "'");
+  return w;
+}
+
+fdds::DataReader* DdsContext::make_reader(fdds::Topic* topic, const std::string& profile) {
+  auto* r = subscriber_->create_datareader_with_profile(topic, profile);
+  if (!r) throw DdsError("dds: cannot create a reader of " + topic->get_name() + " with profile '" + profile + "'");
+  r->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
+  return r;
+}
+
+void DdsContext::wait(double timeout_s) {
+  fdds::ConditionSeq active;
+  const double secs = std::floor(timeout_s);
+  const eprosima::fastrtps::Duration_t timeout(static_cast<int32_t>(secs), static_cast<uint32_t>((timeout_s - secs) * 1e9));
+  waitset_.wait(active, timeout);
+  guard_.set_trigger_value(false);
+}
+
+}  // namespace pam::bus

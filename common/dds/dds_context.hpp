@@ -1,0 +1,132 @@
+// One DDS participant of a pam-ilc process, created from the project's XML profiles (loopback
+// only), with typed writers and readers made by profile name. Every creation that fails throws
+// DdsError naming what failed: a process never runs on Fast DDS's built-in defaults (which would
+// announce by multicast on every interface).
+#pragma once
+
+#include <fastdds/dds/core/condition/GuardCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace pam::bus {
+
+namespace fdds = eprosima::fastdds::dds;
+
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct DdsOptions {
+  std::string profiles_file;                     // empty: default_profiles_file()
+  std::string participant_profile = "pam_loopback";
+  int domain = 0;                                // 0..232
+};
+
+// $PAM_DDS_PROFILES if set, else deploy/profiles/pam_loopback.xml of this source tree.
+std::string default_profiles_file();
+// $PAM_DDS_DOMAIN if set (checked), else 0.
+int default_domain();
+
+template <typename T>
+class Writer {
+ public:
+  explicit Writer(fdds::DataWriter* w = nullptr) : w_(w) {}
+  bool write(const T& sample) { return w_->write(const_cast<T*>(&sample)); }
+  fdds::DataWriter* get() const { return w_; }
+  std::size_t matched() const {
+    fdds::PublicationMatchedStatus s;
+    w_->get_publication_matched_status(s);
+    return static_cast<std::size_t>(s.current_count);
+  }
+
+ private:
+  fdds::DataWriter* w_;
+};
+
+template <typename T>
+class Reader {
+ public:
+  explicit Reader(fdds::DataReader* r = nullptr) : r_(r) {}
+  // Takes the next valid sample; false when none is left.
+  bool take(T& out) {
+    fdds::SampleInfo info;
+    while (r_->take_next_sample(&out, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) return true;
+    }
+    return false;
+  }
+  fdds::DataReader* get() const { return r_; }
+  std::size_t matched() const {
+    fdds::SubscriptionMatchedStatus s;
+    r_->get_subscription_matched_status(s);
+    return static_cast<std::size_t>(s.current_count);
+  }
+
+ private:
+  fdds::DataReader* r_;
+};
+
+class DdsContext {
+ public:
+  DdsContext(const DdsOptions& options, const std::string& name);
+  ~DdsContext();
+  DdsContext(const DdsContext&) = delete;
+  DdsContext& operator=(const DdsContext&) = delete;
+
+  // A writer/reader of topic `topic_name` with the data_writer/data_reader profile `profile`.
+  template <typename PubSubType>
+  Writer<typename PubSubType::type> writer(const std::string& topic_name, const std::string& profile) {
+    return Writer<typename PubSubType::type>(make_writer(topic<PubSubType>(topic_name), profile));
+  }
+  template <typename PubSubType>
+  Reader<typename PubSubType::type> reader(const std::string& topic_name, const std::string& profile) {
+    auto* r = make_reader(topic<PubSubType>(topic_name), profile);
+    waitset_.attach_condition(r->get_statuscondition());
+    return Reader<typename PubSubType::type>(r);
+  }
+
+  // Blocks until a reader of this context has data, wake() was called, or the timeout passed.
+  void wait(double timeout_s);
+  // Wakes wait() from another thread or a signal-safe flag poller.
+  void wake() { guard_.set_trigger_value(true); }
+
+  fdds::DomainParticipant* participant() const { return participant_; }
+
+ private:
+  template <typename PubSubType>
+  fdds::Topic* topic(const std::string& name) {
+    auto it = topics_.find(name);
+    if (it != topics_.end()) return it->second;
+    fdds::TypeSupport type(new PubSubType());
+    if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK)
+      throw DdsError("dds: cannot register type " + std::string(type.get_type_name()));
+    auto* t = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    if (!t) throw DdsError("dds: cannot create topic " + name);
+    topics_[name] = t;
+    return t;
+  }
+  fdds::DataWriter* make_writer(fdds::Topic* topic, const std::string& profile);
+  fdds::DataReader* make_reader(fdds::Topic* topic, const std::string& profile);
+
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, fdds::Topic*> topics_;
+  fdds::WaitSet waitset_;
+  fdds::GuardCondition guard_;
+};
+
+}  // namespace pam::bus

@@ -1,0 +1,22 @@
+// Topic names: pam/<rig>/<what>. The rig's name is in the topic name, not in a key, so the
+// per-sample types stay unkeyed (a condition for zero-copy data-sharing).
+#pragma once
+
+#include <string>
+
+namespace pam::bus::topic {
+
+inline std::string plant_state(const std::string& rig) { return "pam/" + rig + "/plant/state"; }
+inline std::string valve_command(const std::string& rig) { return "pam/" + rig + "/valve/command"; }
+inline std::string trial_command(const std::string& rig) { return "pam/" + rig + "/trial/command"; }
+inline std::string trial_status(const std::string& rig) { return "pam/" + rig + "/trial/status"; }
+inline std::string telemetry(const std::string& rig) { return "pam/" + rig + "/controller/telemetry"; }
+inline std::string metrics(const std::string& rig) { return "pam/" + rig + "/controller/metrics"; }
+inline std::string memory_request(const std::string& rig) { return "pam/" + rig + "/memory/request"; }
+inline std::string memory_reply(const std::string& rig) { return "pam/" + rig + "/memory/reply"; }
+inline std::string memory_upload(const std::string& rig) { return "pam/" + rig + "/memory/upload"; }
+inline std::string memory_download(const std::string& rig) { return "pam/" + rig + "/memory/download"; }
+inline std::string memory_status(const std::string& rig) { return "pam/" + rig + "/memory/status"; }
+inline std::string health(const std::string& rig) { return "pam/" + rig + "/health"; }
+
+}  // namespace pam::bus::topic

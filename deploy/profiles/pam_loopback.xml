@@ -1,0 +1,190 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  pam-ilc DDS profiles. Every process and test loads this file and asks for profiles by name.
+  Nothing here sends to any address but loopback: shared memory between processes, UDP bound to
+  127.0.0.1 only, discovery by unicast to 127.0.0.1 (no multicast locators, no multicast peers).
+  A multi-host set-up needs another file (a discovery server), not an edit of this one.
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <!-- Shared memory: the fast path between processes on this host. 8 MiB segments hold the
+           per-sample history plus a burst of 32 KiB profile chunks. -->
+      <transport_descriptor>
+        <transport_id>pam_shm</transport_id>
+        <type>SHM</type>
+        <segment_size>8388608</segment_size>
+      </transport_descriptor>
+      <!-- UDP, but only on the loopback interface: sockets are bound to 127.0.0.1. -->
+      <transport_descriptor>
+        <transport_id>pam_udp_lo</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <!-- The default participant: SHM + UDP on loopback. -->
+    <participant profile_name="pam_loopback" is_default_profile="true">
+      <rtps>
+        <name>pam</name>
+        <userTransports>
+          <transport_id>pam_shm</transport_id>
+          <transport_id>pam_udp_lo</transport_id>
+        </userTransports>
+        <!-- The built-in transports would open UDP on every interface: off. -->
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <!-- Discovery traffic only by unicast on loopback. Giving this list (and no multicast
+               list) keeps Fast DDS from adding its default multicast locator 239.255.0.1. -->
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+          <!-- Announce to the participants of this host only (ports of participant ids 0..31). -->
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+          <!-- A dead process is noticed within 3 s; announcements every second. -->
+          <discovery_config>
+            <leaseDuration><sec>3</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+        <!-- Up to 32 participants on one host (services, tools, tests). -->
+        <participantID>-1</participantID>
+      </rtps>
+    </participant>
+
+    <!-- The same with UDP on loopback only (no shared memory), for the benchmark's comparison. -->
+    <participant profile_name="pam_udp_only">
+      <rtps>
+        <name>pam</name>
+        <userTransports>
+          <transport_id>pam_udp_lo</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+          <discovery_config>
+            <leaseDuration><sec>3</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!-- Per-sample topics (plant/state, valve/command): every sample matters in lockstep, so
+         reliable; only the newest few are worth keeping (KEEP_LAST 16: a writer never blocks on a
+         slow reader); volatile: a sample of a past iteration means nothing to a late joiner.
+         Data-sharing on: the types are plain, so readers on this host get them without a copy. -->
+    <data_writer profile_name="per_sample">
+      <qos>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="per_sample">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- Telemetry (controller/telemetry): a dashboard's stream. Reliable with a deep KEEP_LAST
+         history so the monitor sees every sample in normal operation, yet a slow or dead reader
+         can never block the control loop (old samples are overwritten, never waited for). -->
+    <data_writer profile_name="telemetry">
+      <qos>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>4096</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="telemetry">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>4096</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- State that a late joiner must see (trial/status, trial/command, memory/status,
+         controller/metrics): reliable, transient-local, the last few kept. -->
+    <data_writer profile_name="latched">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="latched">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- Requests, replies, health: reliable, volatile (a stale request must not be replayed). -->
+    <data_writer profile_name="request">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos></topic>
+    </data_writer>
+    <data_reader profile_name="request">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos></topic>
+    </data_reader>
+
+    <!-- Profile chunks (memory/upload, memory/download): a whole iteration is up to ~1000
+         chunks of 32 KiB; reliable and KEEP_ALL so none is overwritten before it is acknowledged;
+         a slow reader makes the writer wait up to 1 s per chunk, then the transfer fails and is retried. -->
+    <data_writer profile_name="chunks">
+      <qos>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>1</sec></max_blocking_time></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos><max_samples>256</max_samples></resourceLimitsQos>
+      </topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="chunks">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos><max_samples>256</max_samples></resourceLimitsQos>
+      </topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+  </profiles>
+</dds>

@@ -1,0 +1,110 @@
+// The project's DDS participant: loads the loopback profile, talks between two participants,
+// binds nothing but 127.0.0.1, and refuses to run without its profile file.
+#include "dds/dds_context.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <dirent.h>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "dds/topics.hpp"
+#include "pam_plantPubSubTypes.h"
+
+using namespace pam;
+
+namespace {
+
+bus::DdsOptions options() {
+  bus::DdsOptions o;
+  o.domain = 71;  // a domain of its own, so that parallel tests do not meet
+  return o;
+}
+
+// Socket inodes of this process.
+std::set<std::string> socket_inodes() {
+  std::set<std::string> out;
+  DIR* d = opendir("/proc/self/fd");
+  if (!d) return out;
+  while (dirent* e = readdir(d)) {
+    char buf[256];
+    const std::string p = std::string("/proc/self/fd/") + e->d_name;
+    const ssize_t n = readlink(p.c_str(), buf, sizeof buf - 1);
+    if (n <= 0) continue;
+    buf[n] = '\0';
+    const std::string link(buf);
+    if (link.rfind("socket:[", 0) == 0) out.insert(link.substr(8, link.size() - 9));
+  }
+  closedir(d);
+  return out;
+}
+
+}  // namespace
+
+TEST(DdsContext, TwoParticipantsExchangeASampleOverTheLoopbackProfile) {
+  bus::DdsContext a(options(), "test-a");
+  bus::DdsContext b(options(), "test-b");
+  auto w = a.writer<msg::PlantStatePubSubType>(bus::topic::plant_state("dds-test"), "per_sample");
+  auto r = b.reader<msg::PlantStatePubSubType>(bus::topic::plant_state("dds-test"), "per_sample");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (w.matched() == 0 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(w.matched(), 1u) << "the participants did not discover each other over 127.0.0.1";
+  msg::PlantState s;
+  s.iteration(3);
+  s.sample(42);
+  s.x1(0.7);
+  ASSERT_TRUE(w.write(s));
+  msg::PlantState got;
+  bool received = false;
+  while (!received && std::chrono::steady_clock::now() < deadline) {
+    b.wait(0.1);
+    received = r.take(got);
+  }
+  ASSERT_TRUE(received);
+  EXPECT_EQ(got.iteration(), 3u);
+  EXPECT_EQ(got.sample(), 42u);
+  EXPECT_DOUBLE_EQ(got.x1(), 0.7);
+}
+
+TEST(DdsContext, BindsUdpOnLoopbackOnly) {
+  bus::DdsContext a(options(), "test-sockets");
+  auto w = a.writer<msg::PlantStatePubSubType>(bus::topic::plant_state("dds-sockets"), "per_sample");
+  ASSERT_NE(w.get(), nullptr);
+  const auto mine = socket_inodes();
+  std::ifstream udp("/proc/self/net/udp");
+  std::string line;
+  std::getline(udp, line);  // header
+  int checked = 0;
+  while (std::getline(udp, line)) {
+    std::istringstream ss(line);
+    std::string slot, local, remote, st, queues, tr, retr, uid, timeout, inode;
+    ss >> slot >> local >> remote >> st >> queues >> tr >> retr >> uid >> timeout >> inode;
+    if (!mine.count(inode)) continue;
+    ++checked;
+    EXPECT_EQ(local.substr(0, 8), "0100007F") << "a UDP socket is bound to " << local << ", not 127.0.0.1";
+  }
+  EXPECT_GT(checked, 0) << "found none of this process's UDP sockets; the check proved nothing";
+}
+
+TEST(DdsContext, RefusesToRunWithoutItsProfileFile) {
+  bus::DdsOptions o = options();
+  o.profiles_file = "/nonexistent/pam_loopback.xml";
+  try {
+    bus::DdsContext c(o, "test-missing");
+    FAIL() << "created a participant without the profile file";
+  } catch (const bus::DdsError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/pam_loopback.xml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("refusing to run on built-in defaults"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DdsContext, RefusesAnUnknownParticipantProfile) {
+  bus::DdsOptions o = options();
+  o.participant_profile = "no_such_profile";
+  EXPECT_THROW(bus::DdsContext(o, "test-profile"), bus::DdsError);
+}
