@@ -472,6 +472,18 @@ void set_value(Experiment& e, const std::string& key, const std::string& value) 
   set_entry(e, *entry, value);
 }
 
+Experiment load_experiment(const std::string& path, const std::vector<std::string>& overrides) {
+  Experiment e = path.empty() ? Experiment{} : load_experiment_file(path);
+  for (const auto& kv : overrides) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw ConfigError(kv, "config: --set expects key=value, got '" + kv + "'");
+    set_value(e, kv.substr(0, eq), kv.substr(eq + 1));
+  }
+  validate(e);
+  return e;
+}
+
 void validate(Experiment& e) {
   auto& a = e.law.adaptive;
   const std::uint64_t n = e.trial.samples();

@@ -33,6 +33,10 @@ Experiment load_experiment_string(const std::string& yaml);
 // Sets one key from its text form, with the same checks as the file ("law.name", "blf").
 void set_value(Experiment& e, const std::string& key, const std::string& value);
 
+// The experiment of a service: the file (or the defaults when path is empty), then each
+// "key=value" override, then validate(). Throws ConfigError.
+Experiment load_experiment(const std::string& path, const std::vector<std::string>& overrides);
+
 // Cross-key checks (duration a multiple of the period, bounds ordered, reference file
 // readable, ...) and propagation of shared values (period, u_o, lambda, mu) into the law.
 // Throws ConfigError.

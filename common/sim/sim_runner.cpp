@@ -9,6 +9,22 @@ std::uint64_t TrialParams::samples() const noexcept {
   return static_cast<std::uint64_t>(std::llround(duration / period));
 }
 
+ControlSample control_sample(math::ControlLaw& law, const math::Reference& reference, const math::PamParams& pam,
+                             const math::ValveLimits& limits, double t, const math::PlantState& x, const double* prev,
+                             double* next) noexcept {
+  ControlSample c;
+  math::StepInput in;
+  in.t = t;
+  in.x1 = x.x1;
+  in.x2 = x.x2;
+  in.ref = reference.at(t);
+  c.out = law.step(in, prev, next);
+  c.valves = math::valve_map(c.out.u, pam, limits);
+  c.row = {t, x.x1, x.x2, in.ref.x1d, in.ref.x2d, c.out.e1, c.out.e2, c.out.s, c.out.s_layer,
+           c.out.u1, c.out.u2, c.out.u, c.valves.u_l, c.valves.u_r};
+  return c;
+}
+
 SimRunner::SimRunner(const math::PlantParams& plant, math::ControlLaw& law,
                      const math::Reference& reference, TrialParams trial, math::MetricsParams metrics)
     : plant_(plant), law_(law), reference_(reference), trial_(trial), metrics_(metrics) {}
@@ -27,20 +43,11 @@ IterationResult SimRunner::run_iteration(std::uint32_t iteration, const double* 
   if (sink) sink->begin_iteration(iteration);
   for (std::uint64_t k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * trial_.period;
-    const math::PlantState x = plant_.state();
-    math::StepInput in;
-    in.t = t;
-    in.x1 = x.x1;
-    in.x2 = x.x2;
-    in.ref = reference_.at(t);
-    const math::StepOutput out = law_.step(in, prev + k * width, next + k * width);
-    const math::ValveVoltages v = math::valve_map(out.u, pam, valves);
-    metrics_.add({t, out.e1, out.s, out.s_layer, out.u, v.clipped, out.fault});
-    if (sink) {
-      sink->sample({t, x.x1, x.x2, in.ref.x1d, in.ref.x2d, out.e1, out.e2, out.s, out.s_layer,
-                    out.u1, out.u2, out.u, v.u_l, v.u_r});
-    }
-    plant_.step(v.u_l, v.u_r, trial_.period, k);
+    const ControlSample c =
+        control_sample(law_, reference_, pam, valves, t, plant_.state(), prev + k * width, next + k * width);
+    metrics_.add(metrics_sample(c));
+    if (sink) sink->sample(c.row);
+    plant_.step(c.valves.u_l, c.valves.u_r, trial_.period, k);
     if (!plant_.state_ok()) {
       result.diverged = true;
       result.diverged_at = t;

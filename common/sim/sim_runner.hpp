@@ -25,6 +25,20 @@ struct TraceSample {
   double t, x1, x2, x1d, x2d, e1, e2, s, s_phi, u1, u2, u, u_l, u_r;
 };
 
+// One sample of the control loop, as pam-sim and pam-controller both run it: the law's step at
+// time t from the measured state, then the valve mapping (1). No allocation.
+struct ControlSample {
+  math::StepOutput out;
+  math::ValveVoltages valves;
+  TraceSample row;
+};
+ControlSample control_sample(math::ControlLaw& law, const math::Reference& reference, const math::PamParams& pam,
+                             const math::ValveLimits& limits, double t, const math::PlantState& x, const double* prev,
+                             double* next) noexcept;
+inline math::MetricsSample metrics_sample(const ControlSample& c) noexcept {
+  return {c.row.t, c.out.e1, c.out.s, c.out.s_layer, c.out.u, c.valves.clipped, c.out.fault};
+}
+
 struct IterationResult {
   math::IterationMetrics metrics;
   bool diverged = false;       // the state left the plant's limits or stopped being finite

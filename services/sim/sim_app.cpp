@@ -57,13 +57,8 @@ bool parse_sim_options(int argc, char** argv, SimOptions& o, int& exit_code) {
 }
 
 std::vector<config::Experiment> make_experiments(const SimOptions& o) {
-  config::Experiment base = o.config_file.empty() ? config::Experiment{} : config::load_experiment_file(o.config_file);
-  for (const auto& kv : o.overrides) {
-    const auto eq = kv.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw config::ConfigError(kv, "config: --set expects key=value, got '" + kv + "'");
-    config::set_value(base, kv.substr(0, eq), kv.substr(eq + 1));
-  }
+  // Validate the file with its own law first, so an error names what the file says.
+  const config::Experiment base = config::load_experiment(o.config_file, o.overrides);
   std::vector<config::Experiment> out;
   const std::vector<std::string> laws =
       o.laws.empty() ? std::vector<std::string>{math::law_name(base.law.kind)} : o.laws;
