@@ -17,6 +17,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
+find_package(spdlog REQUIRED)
 
 # Warnings as errors on our own code only (generated DDS code gets the compiler defaults).
 add_library(pam_warnings INTERFACE)

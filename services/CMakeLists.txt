@@ -1,1 +1,6 @@
+add_subdirectory(common)
 add_subdirectory(sim)
+add_subdirectory(plant)
+add_subdirectory(controller)
+add_subdirectory(memory)
+add_subdirectory(monitor)

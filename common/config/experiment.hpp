@@ -20,12 +20,24 @@ struct ReferenceSpec {
   std::string file;             // csv: columns time, angle[, velocity[, acceleration]]
 };
 
+// How the plant service runs (pam-plant; pam-sim ignores it).
+struct PlantServiceSpec {
+  std::string clock = "lockstep";  // lockstep | realtime
+  double watchdog = 0.0;           // [s] no valid command for this long -> safe output; 0 = auto
+  // The watchdog deadline in force: lockstep 0.5 s, realtime 5 periods, unless set.
+  double watchdog_deadline(double period) const {
+    if (watchdog > 0.0) return watchdog;
+    return clock == "realtime" ? 5.0 * period : 0.5;
+  }
+};
+
 struct Experiment {
   std::string rig = "sim-rig";
   sim::TrialParams trial;
   ReferenceSpec reference;
   math::LawParams law;
   math::PlantParams plant;
+  PlantServiceSpec plant_service;
   double settle_time = 2.0;  // metrics.settle_time [s]
 
   math::MetricsParams metrics() const {

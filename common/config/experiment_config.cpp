@@ -248,6 +248,18 @@ std::vector<Entry> build_schema() {
     e.get = [](const Experiment&) { return std::string("sim"); };
     s.push_back(e);
   }
+  {
+    Entry e;
+    e.key = "plant.clock";
+    e.kind = Kind::Text;
+    e.choices = {"lockstep", "realtime"};
+    e.description = "pam-plant: lockstep (one period per command, deterministic) or realtime (monotonic clock, hold last command)";
+    e.set_text = [](Experiment& x, const std::string& v) { x.plant_service.clock = v; };
+    e.get = [](const Experiment& x) { return x.plant_service.clock; };
+    s.push_back(e);
+  }
+  s.push_back(real("plant.watchdog", [](Experiment& x) -> double& { return x.plant_service.watchdog; }, 0, 60,
+                   false, false, "s", "pam-plant: no valid command for this long -> safe output; 0 = lockstep 0.5 s, realtime 5 periods"));
   s.push_back(positive("plant.alpha0", [](Experiment& x) -> double& { return x.plant.pam.alpha0; }, "",
                        "pressure per valve volt (2) (Table 1: k0)"));
   s.push_back(any("plant.alpha1", [](Experiment& x) -> double& { return x.plant.pam.alpha1; }, "",

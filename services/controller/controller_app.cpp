@@ -1,0 +1,369 @@
+// pam-controller: the control law and the orchestration of iterations.
+// Reads pam/<rig>/plant/state, pam/<rig>/trial/status, pam/<rig>/memory/reply and
+// pam/<rig>/memory/download; writes pam/<rig>/valve/command, pam/<rig>/trial/command,
+// pam/<rig>/controller/telemetry (every sample), pam/<rig>/controller/metrics (every iteration),
+// pam/<rig>/memory/request, pam/<rig>/memory/upload and pam/<rig>/health.
+// Before iteration k it loads the latest committed profile of its lineage (rig, law, hash of the
+// law's configuration) from pam-memory; after it, it uploads iteration k's profile and commits it.
+// A restarted controller goes on from the last committed iteration; the interrupted one is rerun.
+// Exits 0 when the experiment is done, 3 when the law diverged.
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+
+#include "config/experiment_config.hpp"
+#include "dds/topics.hpp"
+#include "io/run_files.hpp"
+#include "pam_memoryPubSubTypes.h"
+#include "pam_plantPubSubTypes.h"
+#include "pam_telemetryPubSubTypes.h"
+#include "pam_trialPubSubTypes.h"
+#include "services/common/health.hpp"
+#include "services/common/profile_transfer.hpp"
+#include "services/common/service_main.hpp"
+#include "services/controller/controller_core.hpp"
+
+namespace pam::services {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+class ControllerApp {
+ public:
+  ControllerApp(const config::Experiment& e, const ServiceOptions& o)
+      : e_(e),
+        o_(o),
+        core_(e),
+        ctx_(o.dds, "pam-controller"),
+        state_r_(ctx_.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(e.rig), "per_sample")),
+        status_r_(ctx_.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(e.rig), "latched")),
+        reply_r_(ctx_.reader<msg::MemoryReplyPubSubType>(bus::topic::memory_reply(e.rig), "request")),
+        download_r_(ctx_.reader<msg::ProfileChunkPubSubType>(bus::topic::memory_download(e.rig), "chunks")),
+        command_w_(ctx_.writer<msg::ValveCommandPubSubType>(bus::topic::valve_command(e.rig), "per_sample")),
+        trial_w_(ctx_.writer<msg::TrialCommandPubSubType>(bus::topic::trial_command(e.rig), "request")),
+        telemetry_w_(ctx_.writer<msg::ControllerTelemetryPubSubType>(bus::topic::telemetry(e.rig), "telemetry")),
+        metrics_w_(ctx_.writer<msg::IterationSummaryPubSubType>(bus::topic::metrics(e.rig), "latched")),
+        request_w_(ctx_.writer<msg::MemoryRequestPubSubType>(bus::topic::memory_request(e.rig), "request")),
+        upload_w_(ctx_.writer<msg::ProfileChunkPubSubType>(bus::topic::memory_upload(e.rig), "chunks")),
+        health_(ctx_, e.rig, "controller"),
+        // Request ids unique across restarts: the start time in microseconds, then counting.
+        next_id_(static_cast<std::uint64_t>(
+            std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+                .count())) {}
+
+  int run() {
+    const std::string hash = config::law_config_hash(e_);
+    spdlog::info("rig '{}', law {}, config hash {}, {} iterations of {} samples", e_.rig, core_.law_name(), hash,
+                 e_.trial.iterations, core_.samples());
+    // Lineage, and what it already holds.
+    msg::MemoryRequest open;
+    open.kind(msg::MEM_OPEN);
+    open.law(core_.law_name());
+    open.config_hash(hash);
+    open.width(core_.width());
+    open.samples(core_.samples());
+    auto reply = request(open, "open the lineage");
+    if (!reply) return 1;
+    if (!reply->ok()) {
+      spdlog::error("memory refused the lineage: {}", reply->error().to_string());
+      return 2;
+    }
+    lineage_ = reply->lineage_id();
+    std::uint32_t committed = reply->iteration();
+    spdlog::info("lineage {}: latest committed iteration {}", lineage_, committed);
+    read_summary();
+    if (committed > 0 && !load_latest(committed)) return 1;
+
+    for (std::uint32_t k = committed + 1; k <= e_.trial.iterations && !g_stop; ++k) {
+      const auto result = run_iteration(k);
+      if (!result) return g_stop ? 0 : 1;
+      if (*result == Outcome::Diverged) return 3;
+      if (*result == Outcome::Rerun) {
+        --k;
+        continue;
+      }
+      if (!commit(k)) return g_stop ? 0 : 1;
+      core_.advance();
+    }
+    if (g_stop) return 0;
+    msg::TrialCommand finish;
+    finish.request_id(++next_id_);
+    finish.action(msg::TRIAL_FINISH);
+    trial_w_.write(finish);
+    health_.event(e_.trial.iterations, "experiment done: " + std::to_string(e_.trial.iterations) + " iterations");
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let the last messages go out
+    return 0;
+  }
+
+ private:
+  enum class Outcome { Done, Rerun, Diverged };
+
+  // Sends a memory request until its reply comes (every second), or until a stop.
+  std::optional<msg::MemoryReply> request(msg::MemoryRequest req, const std::string& what) {
+    req.request_id(++next_id_);
+    req.lineage_id(lineage_);
+    auto sent = Clock::now() - std::chrono::seconds(10);
+    auto waiting_since = Clock::now();
+    bool warned = false;
+    msg::MemoryReply r;
+    while (!g_stop) {
+      if (seconds_since(sent) > 1.0) {
+        request_w_.write(req);
+        sent = Clock::now();
+      }
+      if (!warned && seconds_since(waiting_since) > 3.0) {
+        health_.fault(0, "waiting for pam-memory to " + what);
+        warned = true;
+      }
+      ctx_.wait(0.1);
+      while (reply_r_.take(r))
+        if (r.request_id() == req.request_id()) return r;
+      drain_states();
+      health_.tick(0);
+    }
+    return std::nullopt;
+  }
+
+  bool load_latest(std::uint32_t committed) {
+    for (int attempt = 1; !g_stop; ++attempt) {
+      msg::MemoryRequest req;
+      req.kind(msg::MEM_LOAD_LATEST);
+      auto r = request(req, "load the latest profile");
+      if (!r) return false;
+      if (!r->ok()) {
+        spdlog::error("memory cannot serve the latest profile: {}", r->error().to_string());
+        return false;
+      }
+      ProfileAssembler in;
+      in.expect(r->transfer_id(), core_.samples() * core_.width());
+      const auto start = Clock::now();
+      msg::ProfileChunk c;
+      while (!in.complete() && !in.bad() && seconds_since(start) < 10.0 && !g_stop) {
+        ctx_.wait(0.1);
+        while (download_r_.take(c)) in.add(c);
+      }
+      if (in.complete() && store::profile_checksum(in.data().data(), in.data().size()) == r->checksum()) {
+        core_.set_previous(std::move(in.data()));
+        spdlog::info("loaded iteration {} ({} values) from memory", r->iteration(), core_.previous().size());
+        if (r->iteration() != committed) spdlog::warn("memory served iteration {}, expected {}", r->iteration(), committed);
+        return true;
+      }
+      health_.fault(0, "download of the latest profile failed (attempt " + std::to_string(attempt) + "), retrying");
+    }
+    return false;
+  }
+
+  void drain_states() {
+    msg::PlantState s;
+    while (state_r_.take(s)) {
+    }
+  }
+
+  // Runs iteration k on the plant. Nothing on success means stopped or a fatal error.
+  std::optional<Outcome> run_iteration(std::uint32_t k) {
+    core_.begin(k);
+    drain_states();
+    msg::TrialCommand start;
+    start.request_id(++next_id_);
+    start.action(msg::TRIAL_START);
+    start.iteration(k);
+    start.seed(e_.trial.seed);
+    const auto t0 = Clock::now();
+    auto sent = Clock::now() - std::chrono::seconds(10);
+    bool running = false, warned = false;
+    msg::PlantState s;
+    msg::TrialStatus st;
+    msg::ValveCommand last;
+    bool have_last = false;
+    auto last_state = Clock::now();
+    while (!g_stop) {
+      if (!running && seconds_since(sent) > 0.5) {
+        trial_w_.write(start);
+        sent = Clock::now();
+        if (!warned && seconds_since(t0) > 3.0) {
+          health_.fault(k, "waiting for pam-plant to start iteration " + std::to_string(k));
+          warned = true;
+        }
+      }
+      ctx_.wait(running ? 0.05 : 0.1);
+      while (status_r_.take(st)) {
+        if (st.request_id() != start.request_id()) continue;
+        if (st.state() == msg::PLANT_RUNNING) running = true;
+        if (st.state() == msg::PLANT_DONE && st.iteration() == k && core_.next_sample() == core_.samples())
+          return finish_iteration(k, t0);
+        if (st.state() == msg::PLANT_SAFE) {
+          if (st.safe_reason() == msg::SAFE_STATE_FAULT) {
+            health_.fault(k, "iteration " + std::to_string(k) + ": the plant state left its limits (diverged)");
+            return Outcome::Diverged;
+          }
+          health_.fault(k, "iteration " + std::to_string(k) + ": the plant went safe (reason " +
+                               std::to_string(st.safe_reason()) + "); rerunning it");
+          return Outcome::Rerun;
+        }
+      }
+      while (state_r_.take(s)) {
+        if (s.iteration() != k) continue;
+        running = true;
+        last_state = Clock::now();
+        if (s.sample() == core_.next_sample() && s.sample() < core_.samples()) {
+          const sim::ControlSample c = core_.step(s.sample(), {s.x1(), s.x2()});
+          last.iteration(k);
+          last.sample(s.sample());
+          last.u(c.out.u);
+          last.u_l(c.valves.u_l);
+          last.u_r(c.valves.u_r);
+          have_last = true;
+          command_w_.write(last);
+          publish_telemetry(k, s.sample(), c);
+        } else if (have_last && s.sample() == last.sample()) {
+          command_w_.write(last);  // the plant did not get it: the same answer again
+        }
+      }
+      if (running && seconds_since(last_state) > 5.0) {
+        health_.fault(k, "no state from pam-plant for 5 s in iteration " + std::to_string(k) + "; restarting it");
+        return Outcome::Rerun;
+      }
+      health_.tick(k);
+    }
+    return std::nullopt;
+  }
+
+  void publish_telemetry(std::uint32_t k, std::uint64_t n, const sim::ControlSample& c) {
+    msg::ControllerTelemetry t;
+    t.iteration(k);
+    t.sample(n);
+    t.t(c.row.t);
+    t.x1(c.row.x1);
+    t.x2(c.row.x2);
+    t.x1d(c.row.x1d);
+    t.x2d(c.row.x2d);
+    t.e1(c.row.e1);
+    t.e2(c.row.e2);
+    t.s(c.row.s);
+    t.s_phi(c.row.s_phi);
+    t.u1(c.row.u1);
+    t.u2(c.row.u2);
+    t.u(c.row.u);
+    t.u_l(c.row.u_l);
+    t.u_r(c.row.u_r);
+    const std::size_t w = core_.width();
+    if (w >= 2) {
+      t.rho(core_.current()[n * w + w - 2]);
+      t.varrho(core_.current()[n * w + w - 1]);
+    }
+    t.fault(c.out.fault);
+    t.clipped(c.valves.clipped);
+    telemetry_w_.write(t);
+  }
+
+  Outcome finish_iteration(std::uint32_t k, Clock::time_point t0) {
+    metrics_ = core_.finish();
+    spdlog::info("iteration {} done in {:.2f} s: J = {:.4g}, max|e1| (t >= 2 s) = {:.4g}", k, seconds_since(t0),
+                 metrics_.J, metrics_.max_abs_e1_after_settle);
+    return Outcome::Done;
+  }
+
+  bool commit(std::uint32_t k) {
+    const auto& profile = core_.current();
+    const std::uint64_t checksum = store::profile_checksum(profile.data(), profile.size());
+    for (int attempt = 1; !g_stop; ++attempt) {
+      const std::uint64_t transfer = ++next_id_;
+      if (!send_profile(upload_w_, lineage_, k, transfer, profile)) {
+        health_.fault(k, "upload of iteration " + std::to_string(k) + " did not go out whole; retrying");
+        std::this_thread::sleep_for(std::chrono::milliseconds(500));
+        continue;
+      }
+      msg::MemoryRequest req;
+      req.kind(msg::MEM_COMMIT);
+      req.iteration(k);
+      req.transfer_id(transfer);
+      req.checksum(checksum);
+      auto r = request(req, "commit iteration " + std::to_string(k));
+      if (!r) return false;
+      if (r->ok()) {
+        publish_summary(k);
+        return true;
+      }
+      health_.fault(k, "commit of iteration " + std::to_string(k) + " refused: " + r->error().to_string() + "; retrying");
+      if (attempt >= 20) {
+        spdlog::error("giving up on committing iteration {}", k);
+        return false;
+      }
+    }
+    return false;
+  }
+
+  void publish_summary(std::uint32_t k) {
+    msg::IterationSummary m;
+    m.iteration(k);
+    m.J(metrics_.J);
+    m.constraint_ok(metrics_.constraint_ok);
+    m.theorem_bound_ok(metrics_.theorem_bound_ok);
+    m.max_abs_e1(metrics_.max_abs_e1);
+    m.max_abs_e1_after_2s(metrics_.max_abs_e1_after_settle);
+    m.rms_e1(metrics_.rms_e1);
+    m.max_abs_u(metrics_.max_abs_u);
+    m.rms_u(metrics_.rms_u);
+    m.valve_clipped_samples(metrics_.valve_clipped_samples);
+    m.samples(metrics_.samples);
+    metrics_w_.write(m);
+    metrics_.iteration = k;
+    // The controller's own summary: rows of committed iterations only, rewritten whole.
+    while (!rows_.empty() && rows_.back().iteration >= k) rows_.pop_back();
+    rows_.push_back(metrics_);
+    io::write_summary_csv(summary_path(), rows_);
+    health_.event(k, "committed iteration " + std::to_string(k));
+  }
+
+  std::string summary_path() const { return o_.run_dir + "/controller_summary.csv"; }
+
+  // After a restart, the rows written before it.
+  void read_summary() {
+    if (!std::filesystem::exists(summary_path())) return;
+    try {
+      rows_ = io::read_summary_csv(summary_path());
+    } catch (const std::exception& ex) {
+      spdlog::warn("ignoring {}: {}", summary_path(), ex.what());
+      rows_.clear();
+    }
+  }
+
+  config::Experiment e_;
+  ServiceOptions o_;
+  ControllerCore core_;
+  bus::DdsContext ctx_;
+  bus::Reader<msg::PlantState> state_r_;
+  bus::Reader<msg::TrialStatus> status_r_;
+  bus::Reader<msg::MemoryReply> reply_r_;
+  bus::Reader<msg::ProfileChunk> download_r_;
+  bus::Writer<msg::ValveCommand> command_w_;
+  bus::Writer<msg::TrialCommand> trial_w_;
+  bus::Writer<msg::ControllerTelemetry> telemetry_w_;
+  bus::Writer<msg::IterationSummary> metrics_w_;
+  bus::Writer<msg::MemoryRequest> request_w_;
+  bus::Writer<msg::ProfileChunk> upload_w_;
+  HealthPublisher health_;
+  std::uint64_t next_id_;
+  std::uint64_t lineage_ = 0;
+  math::IterationMetrics metrics_;
+  std::vector<math::IterationMetrics> rows_;
+};
+
+int run_controller(const config::Experiment& e, const ServiceOptions& o) {
+  ControllerApp app(e, o);
+  return app.run();
+}
+
+}  // namespace
+}  // namespace pam::services
+
+int main(int argc, char** argv) {
+  return pam::services::service_main(argc, argv, "pam-controller", "the learning control law and the iterations",
+                                     nullptr, pam::services::run_controller);
+}

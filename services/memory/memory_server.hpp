@@ -1,0 +1,68 @@
+// pam-memory's request handling, apart from DDS: lineages, uploads assembled from chunks (each
+// chunk checksummed; a corrupt, misplaced or missing chunk fails the transfer), commits of whole
+// iterations, and downloads cut into chunks.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "store/profile_store.hpp"
+
+namespace pam::services {
+
+struct Chunk {
+  std::uint64_t lineage_id = 0;
+  std::uint32_t iteration = 0;
+  std::uint64_t transfer_id = 0;
+  std::uint32_t chunk = 0;
+  std::uint32_t chunks = 0;
+  std::uint32_t count = 0;
+  std::uint64_t offset = 0;
+  std::uint64_t checksum = 0;
+  const double* data = nullptr;
+};
+
+struct Reply {
+  bool ok = false;
+  std::string error;
+  std::uint64_t lineage_id = 0;
+  std::uint32_t iteration = 0;
+  std::uint64_t transfer_id = 0;
+  std::uint64_t checksum = 0;
+};
+
+class MemoryServer {
+ public:
+  MemoryServer(store::ProfileStore& store, std::string rig);
+
+  Reply open(const std::string& law, const std::string& config_hash, std::uint32_t width, std::uint64_t samples);
+  // LOAD / LOAD_LATEST (iteration 0): the profile to send, in `out`.
+  Reply load(std::uint64_t lineage_id, std::uint32_t iteration, std::vector<double>& out);
+  // An upload chunk. Returns false (and counts it) when it is rejected.
+  bool chunk(const Chunk& c);
+  Reply commit(std::uint64_t lineage_id, std::uint32_t iteration, std::uint64_t transfer_id, std::uint64_t checksum);
+
+  std::uint64_t commits() const noexcept { return commits_; }
+  std::uint64_t rejected_chunks() const noexcept { return rejected_; }
+  std::uint64_t last_lineage() const noexcept { return last_lineage_; }
+
+ private:
+  struct Transfer {
+    std::uint64_t lineage_id = 0;
+    std::uint32_t iteration = 0;
+    std::uint32_t chunks = 0;
+    std::vector<bool> received;
+    std::uint32_t received_count = 0;
+    bool bad = false;
+    std::string why;
+    std::vector<double> data;
+  };
+  store::ProfileStore& store_;
+  std::string rig_;
+  std::map<std::uint64_t, Transfer> transfers_;
+  std::uint64_t commits_ = 0, rejected_ = 0, last_lineage_ = 0;
+};
+
+}  // namespace pam::services

@@ -1,0 +1,1 @@
+# pam-monitor: see monitor_app.cpp

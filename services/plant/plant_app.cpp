@@ -1,0 +1,156 @@
+// pam-plant: owns the rig. Reads pam/<rig>/trial/command and pam/<rig>/valve/command; writes
+// pam/<rig>/plant/state (every sample), pam/<rig>/trial/status (on change and every second) and
+// pam/<rig>/health. Lockstep: one period per command answering the current sample. Realtime: a
+// period per tick of the monotonic clock, holding the last command. Watchdog: no valid command
+// within the deadline -> safe output (both valves at the preload), status SAFE, an event.
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <thread>
+
+#include "dds/topics.hpp"
+#include "pam_plantPubSubTypes.h"
+#include "pam_trialPubSubTypes.h"
+#include "services/common/health.hpp"
+#include "services/common/service_main.hpp"
+#include "services/plant/plant_core.hpp"
+
+namespace pam::services {
+namespace {
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::uint32_t wire_state(PlantMode m) {
+  switch (m) {
+    case PlantMode::Idle: return msg::PLANT_IDLE;
+    case PlantMode::Running: return msg::PLANT_RUNNING;
+    case PlantMode::Done: return msg::PLANT_DONE;
+    case PlantMode::Safe: return msg::PLANT_SAFE;
+    case PlantMode::Finished: return msg::PLANT_FINISHED;
+  }
+  return msg::PLANT_IDLE;
+}
+
+int run_plant(const config::Experiment& e, const ServiceOptions& o) {
+  bus::DdsContext ctx(o.dds, "pam-plant");
+  auto state_w = ctx.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(e.rig), "per_sample");
+  auto status_w = ctx.writer<msg::TrialStatusPubSubType>(bus::topic::trial_status(e.rig), "latched");
+  auto command_r = ctx.reader<msg::ValveCommandPubSubType>(bus::topic::valve_command(e.rig), "per_sample");
+  auto trial_r = ctx.reader<msg::TrialCommandPubSubType>(bus::topic::trial_command(e.rig), "request");
+  HealthPublisher health(ctx, e.rig, "plant");
+
+  auto backend = make_backend(e);
+  PlantCore core(*backend, e);
+  const bool realtime = e.plant_service.clock == "realtime";
+  spdlog::info("rig '{}', backend {}, clock {}, period {} s, watchdog {} s, {} samples per iteration", e.rig,
+               backend->name(), e.plant_service.clock, e.trial.period, core.deadline(), core.samples_total());
+
+  std::uint64_t request_id = 0;
+  auto publish_status = [&] {
+    msg::TrialStatus s;
+    s.request_id(request_id);
+    s.state(wire_state(core.mode()));
+    s.iteration(core.iteration());
+    s.samples_done(core.sample());
+    s.samples_total(core.samples_total());
+    s.late_commands(core.counters().late);
+    s.dropped_commands(core.counters().dropped);
+    s.safe_events(core.counters().safe_events);
+    s.valve_clipped(core.counters().clipped);
+    s.safe_reason(static_cast<std::uint32_t>(core.safe_reason()));
+    status_w.write(s);
+  };
+  auto publish_state = [&] {
+    const math::PlantState x = core.state();
+    msg::PlantState s;
+    s.iteration(core.iteration());
+    s.sample(core.sample());
+    s.t(core.time());
+    s.x1(x.x1);
+    s.x2(x.x2);
+    s.flags(core.mode() == PlantMode::Safe ? msg::STATE_SAFE_OUTPUT : 0);
+    state_w.write(s);
+  };
+  auto after_change = [&](PlantMode before) {
+    if (core.mode() == before) return;
+    if (core.mode() == PlantMode::Safe) health.fault(core.iteration(), "iteration " + std::to_string(core.iteration()) + ": " + core.reason());
+    if (core.mode() == PlantMode::Done) spdlog::info("iteration {} done ({} samples)", core.iteration(), core.sample());
+    publish_status();
+  };
+
+  publish_status();
+  double last_status = now_s();
+  double last_progress = now_s();
+  double next_tick = 0.0;
+  msg::ValveCommand c;
+  msg::TrialCommand t;
+  while (!g_stop) {
+    double timeout = 0.05;
+    if (realtime && core.mode() == PlantMode::Running) timeout = std::max(0.0, next_tick - now_s());
+    if (timeout > 0.0) ctx.wait(timeout);
+    const PlantMode before = core.mode();
+    while (trial_r.take(t)) {
+      if (t.request_id() == request_id) continue;  // a repeat of the command in force
+      request_id = t.request_id();
+      if (t.action() == msg::TRIAL_START) {
+        core.start(t.iteration(), t.seed(), now_s());
+        spdlog::info("iteration {} started (request {})", t.iteration(), t.request_id());
+        publish_status();
+        if (core.mode() == PlantMode::Running) publish_state();
+        next_tick = now_s() + e.trial.period;
+        last_progress = now_s();
+      } else if (t.action() == msg::TRIAL_ABORT) {
+        if (core.mode() == PlantMode::Running) core.abort(SafeReason::Aborted, "aborted by the controller");
+        publish_status();
+      } else if (t.action() == msg::TRIAL_FINISH) {
+        core.finish();
+        health.event(core.iteration(), "the experiment is finished");
+        publish_status();
+      }
+    }
+    while (command_r.take(c)) {
+      const Command cmd{c.iteration(), c.sample(), c.u_l(), c.u_r()};
+      const double now = now_s();
+      if (!realtime) {
+        if (core.command(cmd, now)) {
+          last_progress = now;
+          if (core.mode() == PlantMode::Running) publish_state();
+        }
+      } else {
+        core.offer(cmd, now);
+      }
+    }
+    const double now = now_s();
+    if (realtime && core.mode() == PlantMode::Running && now >= next_tick) {
+      core.tick(now);
+      next_tick += e.trial.period;
+      if (core.mode() == PlantMode::Running) publish_state();
+    }
+    // Lockstep: a state lost on the way is sent again, so nothing stalls on one lost message.
+    if (!realtime && core.mode() == PlantMode::Running && now - last_progress > 0.1) {
+      publish_state();
+      last_progress = now;
+    }
+    core.watchdog(now);
+    after_change(before);
+    if (now - last_status > 1.0) {
+      publish_status();
+      last_status = now;
+    }
+    health.tick(core.iteration());
+  }
+  backend->safe_output();
+  spdlog::info("stopped: {} late, {} dropped commands, {} safe events", core.counters().late,
+               core.counters().dropped, core.counters().safe_events);
+  return 0;
+}
+
+}  // namespace
+}  // namespace pam::services
+
+int main(int argc, char** argv) {
+  return pam::services::service_main(argc, argv, "pam-plant", "the rig: simulated plant, trial lifecycle, watchdog",
+                                     nullptr, pam::services::run_plant);
+}

@@ -1,0 +1,106 @@
+#include "services/plant/plant_core.hpp"
+
+#include <cmath>
+
+#include "math/saturation.hpp"
+
+namespace pam::services {
+
+std::unique_ptr<PlantBackend> make_backend(const config::Experiment& e) {
+  return std::make_unique<SimBackend>(e.plant);
+}
+
+PlantCore::PlantCore(PlantBackend& backend, const config::Experiment& e)
+    : backend_(backend),
+      limits_(e.plant.valves),
+      preload_(e.plant.pam.u_o),
+      period_(e.trial.period),
+      deadline_(e.plant_service.watchdog_deadline(e.trial.period)),
+      total_(e.trial.samples()) {}
+
+void PlantCore::start(std::uint32_t iteration, std::uint64_t seed, double now) {
+  backend_.reset(seed, iteration);
+  iteration_ = iteration;
+  sample_ = 0;
+  last_valid_ = now;
+  have_held_ = false;
+  reason_.clear();
+  safe_reason_ = SafeReason::None;
+  mode_ = PlantMode::Running;
+  if (!backend_.state_ok()) abort(SafeReason::StateFault, "the start state is not valid");
+}
+
+bool PlantCore::valid(const Command& c) {
+  if (c.iteration != iteration_ || !std::isfinite(c.u_l) || !std::isfinite(c.u_r)) {
+    ++counters_.dropped;
+    return false;
+  }
+  return true;
+}
+
+void PlantCore::apply(double u_l, double u_r) {
+  // Voltages are clamped to the valves' range here too, whatever the sender did.
+  const double l = math::sat(u_l, limits_.v_min, limits_.v_max);
+  const double r = math::sat(u_r, limits_.v_min, limits_.v_max);
+  if (l != u_l || r != u_r) ++counters_.clipped;
+  backend_.apply(l, r, period_, sample_);
+  ++sample_;
+  if (!backend_.state_ok()) {
+    abort(SafeReason::StateFault, "the state left the plant's limits at sample " + std::to_string(sample_) + " (diverged or sensor fault)");
+  } else if (sample_ == total_) {
+    backend_.safe_output();
+    mode_ = PlantMode::Done;
+  }
+}
+
+bool PlantCore::command(const Command& c, double now) {
+  if (mode_ != PlantMode::Running) {
+    ++counters_.dropped;
+    return false;
+  }
+  if (!valid(c)) return false;
+  if (c.sample != sample_) {  // a duplicate or a command for another sample
+    ++counters_.dropped;
+    return false;
+  }
+  last_valid_ = now;
+  apply(c.u_l, c.u_r);
+  return true;
+}
+
+bool PlantCore::offer(const Command& c, double now) {
+  if (mode_ != PlantMode::Running || !valid(c)) return false;
+  if (c.sample + 1 < sample_ || c.sample > sample_) {  // stale or from the future
+    ++counters_.dropped;
+    return false;
+  }
+  held_ = c;
+  have_held_ = true;
+  last_valid_ = now;
+  return true;
+}
+
+bool PlantCore::tick(double /*now*/) {
+  if (mode_ != PlantMode::Running) return false;
+  if (!have_held_ || held_.sample != sample_) ++counters_.late;
+  if (have_held_) apply(held_.u_l, held_.u_r);
+  else apply(preload_, preload_);
+  return true;
+}
+
+bool PlantCore::watchdog(double now) {
+  if (mode_ != PlantMode::Running || now - last_valid_ <= deadline_) return false;
+  abort(SafeReason::Watchdog, "no valid command for " + std::to_string(now - last_valid_) + " s (deadline " + std::to_string(deadline_) +
+        " s): safe output");
+  return true;
+}
+
+void PlantCore::abort(SafeReason reason, const std::string& why) {
+  backend_.safe_output();
+  safe_reason_ = reason;
+  ++counters_.safe_events;
+  reason_ = why;
+  mode_ = PlantMode::Safe;
+}
+
+}  // namespace pam::services

@@ -1,0 +1,78 @@
+// The plant's trial lifecycle and safety, apart from DDS: start iteration k, apply the command
+// that answers the current sample (lockstep) or the latest one (realtime), drop what is for
+// another iteration or sample or not finite, clamp voltages, and go safe when the watchdog trips.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "math/pam_plant.hpp"
+#include "services/plant/plant_backend.hpp"
+
+namespace pam::services {
+
+enum class PlantMode { Idle, Running, Done, Safe, Finished };
+enum class SafeReason { None, Watchdog, StateFault, Aborted };
+
+struct PlantCounters {
+  std::uint64_t late = 0;       // realtime: ticks without the command for that sample
+  std::uint64_t dropped = 0;    // commands for another iteration/sample, or not finite
+  std::uint64_t safe_events = 0;
+  std::uint64_t clipped = 0;    // commands with a voltage outside [v_min, v_max] (clamped)
+};
+
+struct Command {
+  std::uint32_t iteration = 0;
+  std::uint64_t sample = 0;
+  double u_l = 0.0;
+  double u_r = 0.0;
+};
+
+class PlantCore {
+ public:
+  PlantCore(PlantBackend& backend, const config::Experiment& e);
+
+  void start(std::uint32_t iteration, std::uint64_t seed, double now);
+  // Lockstep: applies the command if it answers the current sample; returns true if applied.
+  bool command(const Command& c, double now);
+  // Realtime: remembers the latest valid command; tick() applies it.
+  bool offer(const Command& c, double now);
+  // Realtime: one period with the held command. Returns false if not running.
+  bool tick(double now);
+  // Trips the watchdog when no valid command came for the deadline. Returns true on a trip.
+  bool watchdog(double now);
+  void abort(SafeReason reason, const std::string& why);
+  void finish() { mode_ = PlantMode::Finished; }
+
+  PlantMode mode() const noexcept { return mode_; }
+  std::uint32_t iteration() const noexcept { return iteration_; }
+  std::uint64_t sample() const noexcept { return sample_; }  // the sample the plant is at
+  std::uint64_t samples_total() const noexcept { return total_; }
+  double time() const noexcept { return static_cast<double>(sample_) * period_; }
+  math::PlantState state() const noexcept { return backend_.state(); }
+  const PlantCounters& counters() const noexcept { return counters_; }
+  const std::string& reason() const noexcept { return reason_; }
+  SafeReason safe_reason() const noexcept { return safe_reason_; }
+  double deadline() const noexcept { return deadline_; }
+
+ private:
+  bool valid(const Command& c);
+  void apply(double u_l, double u_r);
+  PlantBackend& backend_;
+  math::ValveLimits limits_;
+  double preload_;
+  double period_;
+  double deadline_;
+  std::uint64_t total_;
+  PlantMode mode_ = PlantMode::Idle;
+  std::uint32_t iteration_ = 0;
+  std::uint64_t sample_ = 0;
+  double last_valid_ = 0.0;
+  Command held_;
+  bool have_held_ = false;
+  PlantCounters counters_;
+  std::string reason_;
+  SafeReason safe_reason_ = SafeReason::None;
+};
+
+}  // namespace pam::services
