@@ -103,7 +103,7 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
-    <!-- Telemetry (controller/telemetry): a dashboard's stream. Reliable with a deep KEEP_LAST
+    <!-- Telemetry (controller/telemetry, batches of 100 samples): a dashboard's stream. Reliable, KEEP_LAST 256 (2.5 s at 0.1 ms)
          history so the monitor sees every sample in normal operation, yet a slow or dead reader
          can never block the control loop (old samples are overwritten, never waited for). -->
     <data_writer profile_name="telemetry">
@@ -112,7 +112,7 @@
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
       </qos>
-      <topic><historyQos><kind>KEEP_LAST</kind><depth>4096</depth></historyQos></topic>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos></topic>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="telemetry">
@@ -120,7 +120,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
-      <topic><historyQos><kind>KEEP_LAST</kind><depth>4096</depth></historyQos></topic>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos></topic>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 

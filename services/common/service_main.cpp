@@ -25,6 +25,8 @@ int service_main(int argc, char** argv, const std::string& name, const std::stri
   app.add_option("--run-dir", o.run_dir, "folder for this run's files")->capture_default_str();
   app.add_option("--domain", o.dds.domain, "DDS domain (default $PAM_DDS_DOMAIN or 0)");
   app.add_option("--dds-profiles", o.dds.profiles_file, "DDS XML profiles (default $PAM_DDS_PROFILES or deploy/profiles/pam_loopback.xml)");
+  bool check_only = false;
+  app.add_flag("--check-config", check_only, "load and validate the experiment, then exit (0: valid, 2: not)");
   if (extra) extra(app);
   try {
     app.parse(argc, argv);
@@ -43,6 +45,7 @@ int service_main(int argc, char** argv, const std::string& name, const std::stri
     spdlog::error("{}", e.what());
     return 2;
   }
+  if (check_only) return 0;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGPIPE, SIG_IGN);

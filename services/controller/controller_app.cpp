@@ -79,6 +79,7 @@ class ControllerApp {
     spdlog::info("lineage {}: latest committed iteration {}", lineage_, committed);
     read_summary();
     if (committed > 0 && !load_latest(committed)) return 1;
+    wait_for_listeners();
 
     for (std::uint32_t k = committed + 1; k <= e_.trial.iterations && !g_stop; ++k) {
       const auto result = run_iteration(k);
@@ -159,6 +160,13 @@ class ControllerApp {
     return false;
   }
 
+  // Give a monitor that starts with us the time to match, so it sees the first iteration whole
+  // (bounded: the loop never waits for a monitor once it runs).
+  void wait_for_listeners() {
+    const auto start = Clock::now();
+    while (telemetry_w_.matched() == 0 && seconds_since(start) < 3.0 && !g_stop) ctx_.wait(0.05);
+  }
+
   void drain_states() {
     msg::PlantState s;
     while (state_r_.take(s)) {
@@ -234,9 +242,11 @@ class ControllerApp {
     return std::nullopt;
   }
 
+  // Adds sample n to the telemetry batch; sends the batch when full or at the iteration's end.
   void publish_telemetry(std::uint32_t k, std::uint64_t n, const sim::ControlSample& c) {
-    msg::ControllerTelemetry t;
-    t.iteration(k);
+    if (batch_.count() > 0 && batch_.iteration() != k) batch_.count(0);
+    batch_.iteration(k);
+    msg::TelemetryRow& t = batch_.rows()[batch_.count()];
     t.sample(n);
     t.t(c.row.t);
     t.x1(c.row.x1);
@@ -253,13 +263,15 @@ class ControllerApp {
     t.u_l(c.row.u_l);
     t.u_r(c.row.u_r);
     const std::size_t w = core_.width();
-    if (w >= 2) {
-      t.rho(core_.current()[n * w + w - 2]);
-      t.varrho(core_.current()[n * w + w - 1]);
-    }
+    t.rho(w >= 2 ? core_.current()[n * w + w - 2] : 0.0);
+    t.varrho(w >= 2 ? core_.current()[n * w + w - 1] : 0.0);
     t.fault(c.out.fault);
     t.clipped(c.valves.clipped);
-    telemetry_w_.write(t);
+    batch_.count(batch_.count() + 1);
+    if (batch_.count() == msg::TELEMETRY_ROWS || n + 1 == core_.samples()) {
+      telemetry_w_.write(batch_);
+      batch_.count(0);
+    }
   }
 
   Outcome finish_iteration(std::uint32_t k, Clock::time_point t0) {
@@ -353,6 +365,7 @@ class ControllerApp {
   std::uint64_t lineage_ = 0;
   math::IterationMetrics metrics_;
   std::vector<math::IterationMetrics> rows_;
+  msg::ControllerTelemetry batch_;
 };
 
 int run_controller(const config::Experiment& e, const ServiceOptions& o) {
