@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -217,6 +218,11 @@ class ControllerApp {
       }
       while (state_r_.take(s)) {
         if (s.iteration() != k) continue;
+        if (!std::isfinite(s.x1()) || !std::isfinite(s.x2()) || std::abs(s.x1()) > e_.plant.x1_limit ||
+            std::abs(s.x2()) > e_.plant.x2_limit) {
+          if (dropped_states_++ == 0) health_.fault(k, "dropped a plant state that is not finite or out of range");
+          continue;
+        }
         running = true;
         last_state = Clock::now();
         if (s.sample() == core_.next_sample() && s.sample() < core_.samples()) {
@@ -366,6 +372,7 @@ class ControllerApp {
   math::IterationMetrics metrics_;
   std::vector<math::IterationMetrics> rows_;
   msg::ControllerTelemetry batch_;
+  std::uint64_t dropped_states_ = 0;
 };
 
 int run_controller(const config::Experiment& e, const ServiceOptions& o) {

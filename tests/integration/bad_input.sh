@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Bad input at the service level: a bad configuration value stops every service before it
+# starts, with the key in the message; a command for the wrong iteration, a NaN voltage and a
+# corrupt profile chunk sent onto the live topics are dropped and counted, nothing committed is
+# lost, and a controller whose configuration differs gets its own lineage, never another's profile.
+TEST_DOMAIN=85
+source "$(dirname "$0")/lib.sh"
+out=$("$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set law.gamma1=-1 2>&1) && fail "pamctl up accepted law.gamma1=-1"
+echo "$out" | grep -q "law.gamma1" || fail "the error does not name the key: $out"
+[ -f "$RUN/controller.pid" ] && fail "a service was started despite the bad value"
+pass "a bad value stops pamctl up before anything starts: $(echo "$out" | grep -o 'config: .*' | head -1)"
+
+"$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=4 > /dev/null || fail "pamctl up"
+t=0
+while [ "$(committed)" -lt 1 ] && [ $t -lt 600 ]; do sleep 0.1; t=$((t + 1)); done
+"$BUILD/tests/integration/pam_inject" --rig "$RIG" --seconds 2 > "$WORK/inject.txt" 2>&1 || { cat "$WORK/inject.txt"; fail "pam_inject"; }
+cat "$WORK/inject.txt"
+wait_controller_exit 240
+[ "$(cat "$RUN/controller.exit")" = 0 ] || fail "the controller ended with $(cat "$RUN/controller.exit")"
+grep -q "rejected chunk" "$RUN/memory.log" || fail "memory did not report the corrupt chunk"
+run_sim --iterations 4 --no-traces
+same_files "$WORK/sim/summary.csv" "$RUN/controller_summary.csv"
+pass "injected wrong-iteration and NaN commands and a corrupt chunk: dropped, run equal to pam-sim"
+
+# Another configuration on the same database: a new lineage, which starts from iteration 1.
+db="$RUN/memory.sqlite"
+RUN2=$WORK/run2
+"$PAMCTL" run --run-dir "$RUN2" --database "$db" "${COMMON[@]}" --set trial.iterations=1 --set law.gamma1=4 > "$WORK/run2.out" 2>&1 ||
+  { cat "$WORK/run2.out"; fail "the second configuration did not run"; }
+"$MEMORY" list --database "$db" > "$WORK/list.txt"
+[ "$(grep -c "$RIG" "$WORK/list.txt")" = 2 ] || { cat "$WORK/list.txt"; fail "expected two lineages"; }
+grep -q "latest committed iteration 0" "$RUN2/controller.log" || fail "the new configuration did not start from scratch"
+pass "a different configuration got its own lineage and started from iteration 1"

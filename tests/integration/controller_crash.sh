@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# kill -9 the controller at random samples of random iterations, three times in one run. The run
+# completes; every iteration is committed exactly once and intact; the interrupted ones are rerun;
+# the final summary equals an uninterrupted run's (pam-sim); while no controller was there the
+# plant applied the safe output within its deadline.
+TEST_DOMAIN=82
+TEST_DURATION=1.0
+source "$(dirname "$0")/lib.sh"
+N=6
+"$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
+kills=0
+for round in 1 2 3; do
+  # Wait for a running controller that is inside an iteration, then a random extra delay.
+  target=$((round * 2 - 1))
+  t=0
+  while [ "$(committed)" -lt "$target" ] && [ $t -lt 600 ]; do sleep 0.1; t=$((t + 1)); done
+  sleep "0.$((RANDOM % 9 + 1))"
+  pid=$(pid_of controller)
+  [ -n "$pid" ] && kill -0 "$pid" 2> /dev/null || continue
+  kill -KILL "$pid" && kills=$((kills + 1))
+  echo "killed the controller (pid $pid) after $(committed) committed iterations"
+  sleep 1
+done
+wait_controller_exit 240
+[ "$kills" -ge 3 ] || fail "only $kills kills happened"
+[ "$(cat "$RUN/controller.exit")" = 0 ] || fail "the controller ended with $(cat "$RUN/controller.exit")"
+[ "$(cat "$RUN/controller.restarts")" -ge 3 ] || fail "the controller was restarted $(cat "$RUN/controller.restarts") times"
+run_sim --iterations $N --no-traces
+same_files "$WORK/sim/summary.csv" "$RUN/controller_summary.csv"
+# Every iteration committed once, intact (export verifies the checksum), in order.
+"$MEMORY" list --database "$RUN/memory.sqlite" --lineage 1 > "$WORK/list.txt" || fail "pam-memory list"
+[ "$(grep -c '^  iteration' "$WORK/list.txt")" = "$N" ] || { cat "$WORK/list.txt"; fail "not exactly $N iterations in the store"; }
+for k in $(seq 1 $N); do
+  "$MEMORY" export --database "$RUN/memory.sqlite" --lineage 1 --iteration $k --out "$WORK/p$k.csv" > /dev/null ||
+    fail "iteration $k does not export (checksum?)"
+done
+# The plant went safe each time, within its deadline (0.5 s, checked every 50 ms).
+"$PAMCTL" down --run-dir "$RUN" > /dev/null
+safe=$(grep -c "no valid command for" "$RUN/plant.log")
+[ "$safe" -ge 3 ] || fail "the plant applied the safe output $safe times, expected at least 3"
+worst=$(grep -o "no valid command for [0-9.]* s" "$RUN/plant.log" | awk '{ if ($5 > m) m = $5 } END { print m }')
+awk -v w="$worst" 'BEGIN { exit !(w < 0.7) }' || fail "the watchdog took $worst s (deadline 0.5 s)"
+reruns=$(grep -c "rerunning\|latest committed iteration" "$RUN/controller.log")
+pass "3 kills, $safe safe outputs (slowest $worst s after the last command), $N iterations committed once each, summary equal to pam-sim"

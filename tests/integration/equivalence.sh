@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Distributed lockstep equals pam-sim, sample for sample, for every law: the monitor's
+# summary.csv and traces and the controller's summary are identical to pam-sim's.
+TEST_DOMAIN=81
+source "$(dirname "$0")/lib.sh"
+for law in blf unconstrained fixed-layer pd-ilc; do
+  rm -rf "$RUN" "$WORK/sim"
+  "$PAMCTL" run --run-dir "$RUN" "${COMMON[@]}" --set law.name=$law --set trial.iterations=3 > "$WORK/run.out" 2>&1 ||
+    { cat "$WORK/run.out"; fail "$law: pamctl run failed"; }
+  run_sim --set law.name=$law --iterations 3
+  same_files "$WORK/sim/summary.csv" "$RUN/summary.csv"
+  same_files "$WORK/sim/summary.csv" "$RUN/controller_summary.csv"
+  for k in 1 2 3; do same_files "$WORK/sim/iteration_$k.csv" "$RUN/iteration_$k.csv"; done
+  pass "$law: 3 iterations, summary and traces identical to pam-sim"
+done

@@ -1,0 +1,98 @@
+// pam_inject: a test tool that joins a live run on loopback and sends bad input for a bounded
+// time: valve commands for a wrong iteration, for a future sample and with a NaN voltage, plant
+// states with a NaN angle, and profile chunks with a wrong checksum. Exits 1 if the plant did not
+// count the dropped commands.
+//   pam_inject --rig RIG [--seconds 2]
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <thread>
+
+#include "dds/dds_context.hpp"
+#include "dds/topics.hpp"
+#include "pam_memoryPubSubTypes.h"
+#include "pam_plantPubSubTypes.h"
+#include "pam_trialPubSubTypes.h"
+
+using namespace pam;
+
+int main(int argc, char** argv) {
+  CLI::App app{"pam_inject: bad input onto a live run (tests only)"};
+  std::string rig;
+  double seconds = 2.0;
+  app.add_option("--rig", rig, "rig name")->required();
+  app.add_option("--seconds", seconds, "how long")->check(CLI::Range(0.1, 30.0));
+  CLI11_PARSE(app, argc, argv);
+  bus::DdsOptions o;
+  o.domain = bus::default_domain();
+  bus::DdsContext ctx(o, "pam_inject");
+  auto state_r = ctx.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(rig), "per_sample");
+  auto status_r = ctx.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(rig), "latched");
+  auto command_w = ctx.writer<msg::ValveCommandPubSubType>(bus::topic::valve_command(rig), "per_sample");
+  auto state_w = ctx.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(rig), "per_sample");
+  auto upload_w = ctx.writer<msg::ProfileChunkPubSubType>(bus::topic::memory_upload(rig), "chunks");
+
+  std::uint64_t dropped_before = 0, dropped_after = 0;
+  bool have_before = false;
+  std::size_t commands = 0, states = 0, chunks = 0;
+  const auto start = std::chrono::steady_clock::now();
+  auto last_chunk = start;
+  msg::PlantState s;
+  msg::TrialStatus st;
+  const double nan = std::nan("");
+  while (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < seconds) {
+    ctx.wait(0.01);
+    while (status_r.take(st)) {
+      if (!have_before) {
+        dropped_before = st.dropped_commands();
+        have_before = true;
+      }
+      dropped_after = st.dropped_commands();
+    }
+    while (state_r.take(s)) {
+      if (!std::isfinite(s.x1())) continue;  // our own
+      msg::ValveCommand c;
+      c.iteration(s.iteration() + 1000);  // wrong iteration
+      c.sample(s.sample());
+      c.u_l(2.5);
+      c.u_r(2.5);
+      command_w.write(c);
+      c.iteration(s.iteration());  // a future sample
+      c.sample(s.sample() + 5);
+      command_w.write(c);
+      c.sample(s.sample());  // NaN voltage for the current sample
+      c.u_l(nan);
+      command_w.write(c);
+      commands += 3;
+      msg::PlantState bad = s;  // NaN angle for the current sample
+      bad.x1(nan);
+      state_w.write(bad);
+      ++states;
+    }
+    if (std::chrono::steady_clock::now() - last_chunk > std::chrono::milliseconds(300)) {
+      msg::ProfileChunk c;
+      c.lineage_id(1);
+      c.iteration(999);
+      c.transfer_id(0xbadbadULL + chunks);
+      c.chunk(0);
+      c.chunks(2);
+      c.count(16);
+      c.offset(0);
+      c.checksum(12345);  // wrong
+      upload_w.write(c);
+      ++chunks;
+      last_chunk = std::chrono::steady_clock::now();
+    }
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the plant's next status
+  while (status_r.take(st)) dropped_after = st.dropped_commands();
+  std::printf("sent %zu bad commands, %zu NaN states, %zu corrupt chunks; the plant counted %llu dropped commands\n",
+              commands, states, chunks, static_cast<unsigned long long>(dropped_after - dropped_before));
+  if (commands == 0) {
+    std::printf("saw no plant state: nothing was injected\n");
+    return 1;
+  }
+  return dropped_after > dropped_before ? 0 : 1;
+}

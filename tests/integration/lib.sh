@@ -1,0 +1,42 @@
+# Shared by the integration tests: each test gets its own DDS domain, rig name and run folder,
+# starts the real services with deploy/pamctl, and stops every process it started on exit,
+# whatever happened. Everything stays on loopback (deploy/profiles/pam_loopback.xml).
+set -uo pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+BUILD=${PAM_BUILD_DIR:-$ROOT/build}
+export PAM_BIN=$BUILD/services
+PAMCTL=$ROOT/deploy/pamctl
+SIM=$BUILD/services/sim/pam-sim
+MEMORY=$BUILD/services/memory/pam-memory
+NAME=$(basename "$0" .sh)
+WORK=$(mktemp -d "/tmp/pam-it-$NAME.XXXXXX")
+RUN=$WORK/run
+export PAM_DDS_DOMAIN=${TEST_DOMAIN:?each test sets TEST_DOMAIN}
+RIG="it-$NAME"
+# A short trial keeps the test quick: 0.5 s at 0.1 ms = 5,000 samples per iteration.
+COMMON=(--set "rig=$RIG" --set trial.duration=${TEST_DURATION:-0.5})
+
+cleanup() {
+  "$PAMCTL" down --run-dir "$RUN" > /dev/null 2>&1 || true
+  # Anything still alive that this test started (by its run folder) is killed.
+  pkill -KILL -f -- "--run-dir $RUN" 2> /dev/null || true
+  if [ "${KEEP:-0}" = 1 ] || [ "${FAILED:-0}" = 1 ]; then echo "files kept in $WORK"; else rm -rf "$WORK"; fi
+}
+trap cleanup EXIT
+
+fail() { echo "FAIL: $*"; FAILED=1; for f in "$RUN"/*.log; do [ -f "$f" ] && { echo "--- $f"; tail -n 15 "$f"; }; done; exit 1; }
+pass() { echo "PASS: $*"; }
+
+pid_of() { cat "$RUN/$1.pid" 2> /dev/null; }
+# Waits (at most $2 s) until file $1 exists.
+wait_file() { local t=0; while [ ! -e "$1" ]; do sleep 0.1; t=$((t + 1)); [ $t -gt $(($2 * 10)) ] && return 1; done; return 0; }
+committed() { [ -f "$RUN/controller_summary.csv" ] && echo $(($(wc -l < "$RUN/controller_summary.csv") - 1)) || echo 0; }
+# The sample the controller is at, from the plant's status (approximate: the plant log tells iterations).
+wait_controller_exit() { wait_file "$RUN/controller.exit" "$1" || fail "the controller did not finish within $1 s"; }
+
+# Runs pam-sim with the same settings into $WORK/sim.
+run_sim() { "$SIM" "${COMMON[@]}" "$@" --out "$WORK/sim" --quiet > /dev/null 2>&1 || fail "pam-sim failed"; }
+
+same_files() {
+  cmp -s "$1" "$2" || { diff "$1" "$2" | head -5; fail "$1 and $2 differ"; }
+}
