@@ -1,6 +1,11 @@
 #include "dds/dds_context.hpp"
 
+#include <arpa/inet.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastrtps/utils/IPLocator.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -16,6 +21,11 @@ namespace pam::bus {
 std::string default_profiles_file() {
   const char* env = std::getenv("PAM_DDS_PROFILES");
   return env && *env ? env : PAM_DEFAULT_DDS_PROFILES;
+}
+
+std::string default_participant_profile() {
+  const char* env = std::getenv("PAM_DDS_PARTICIPANT");
+  return env && *env ? env : "pam_loopback";
 }
 
 int default_domain() {
@@ -69,8 +79,38 @@ fdds::DataWriter* DdsContext::make_writer(fdds::Topic* topic, const std::string&
   return w;
 }
 
-fdds::DataReader* DdsContext::make_reader(fdds::Topic* topic, const std::string& profile) {
-  auto* r = subscriber_->create_datareader_with_profile(topic, profile);
+namespace {
+// A free UDP port on 127.0.0.1, found by binding port 0 (the kernel picks one).
+std::uint32_t free_loopback_port() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) throw DdsError("dds: cannot open a UDP socket to find a free port");
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  socklen_t len = sizeof a;
+  const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+                  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0;
+  ::close(fd);
+  if (!ok) throw DdsError("dds: cannot find a free UDP port on 127.0.0.1");
+  return ntohs(a.sin_port);
+}
+}  // namespace
+
+fdds::DataReader* DdsContext::make_reader(fdds::Topic* topic, const std::string& profile, Transport transport) {
+  fdds::DataReaderQos qos;
+  if (subscriber_->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
+    throw DdsError("dds: no data_reader profile '" + profile + "' for " + topic->get_name());
+  if (transport == Transport::UdpLoopback) {
+    eprosima::fastrtps::rtps::Locator_t loc;
+    loc.kind = LOCATOR_KIND_UDPv4;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, 127, 0, 0, 1);
+    loc.port = free_loopback_port();
+    qos.endpoint().unicast_locator_list.clear();
+    qos.endpoint().unicast_locator_list.push_back(loc);
+    qos.data_sharing().off();
+  }
+  auto* r = subscriber_->create_datareader(topic, qos);
   if (!r) throw DdsError("dds: cannot create a reader of " + topic->get_name() + " with profile '" + profile + "'");
   r->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
   return r;

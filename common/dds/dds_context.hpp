@@ -29,9 +29,12 @@ class DdsError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// $PAM_DDS_PARTICIPANT if set, else "pam_loopback".
+std::string default_participant_profile();
+
 struct DdsOptions {
   std::string profiles_file;                     // empty: default_profiles_file()
-  std::string participant_profile = "pam_loopback";
+  std::string participant_profile = default_participant_profile();
   int domain = 0;                                // 0..232
 };
 
@@ -39,6 +42,12 @@ struct DdsOptions {
 std::string default_profiles_file();
 // $PAM_DDS_DOMAIN if set (checked), else 0.
 int default_domain();
+
+// Which transport a reader asks its writers to use.
+enum class Transport {
+  Profile,      // whatever the participant profile offers (shared memory and UDP on loopback)
+  UdpLoopback,  // UDP on 127.0.0.1 only, on a port of its own
+};
 
 template <typename T>
 class Writer {
@@ -92,8 +101,9 @@ class DdsContext {
     return Writer<typename PubSubType::type>(make_writer(topic<PubSubType>(topic_name), profile));
   }
   template <typename PubSubType>
-  Reader<typename PubSubType::type> reader(const std::string& topic_name, const std::string& profile) {
-    auto* r = make_reader(topic<PubSubType>(topic_name), profile);
+  Reader<typename PubSubType::type> reader(const std::string& topic_name, const std::string& profile,
+                                           Transport transport = Transport::Profile) {
+    auto* r = make_reader(topic<PubSubType>(topic_name), profile, transport);
     waitset_.attach_condition(r->get_statuscondition());
     return Reader<typename PubSubType::type>(r);
   }
@@ -119,7 +129,7 @@ class DdsContext {
     return t;
   }
   fdds::DataWriter* make_writer(fdds::Topic* topic, const std::string& profile);
-  fdds::DataReader* make_reader(fdds::Topic* topic, const std::string& profile);
+  fdds::DataReader* make_reader(fdds::Topic* topic, const std::string& profile, Transport transport);
 
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;

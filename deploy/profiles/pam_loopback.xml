@@ -82,12 +82,16 @@
     <!-- Per-sample topics (plant/state, valve/command): every sample matters in lockstep, so
          reliable; only the newest few are worth keeping (KEEP_LAST 16: a writer never blocks on a
          slow reader); volatile: a sample of a past iteration means nothing to a late joiner.
-         Data-sharing on: the types are plain, so readers on this host get them without a copy. -->
+         Data-sharing off, and the code gives these readers a UDP locator on 127.0.0.1 only
+         (bus::Transport::UdpLoopback): a process killed while it held a shared-memory port lock
+         made its peer abort ("Interprocess mutex timeout", Fast DDS 2.9), and the plant must
+         outlive a dead controller to apply the safe output. UDP on loopback was also faster here
+         (246 vs 284 us per round trip). -->
     <data_writer profile_name="per_sample">
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos></topic>
@@ -97,7 +101,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos></topic>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>

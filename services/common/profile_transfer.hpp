@@ -51,7 +51,7 @@ class ProfileAssembler {
     if (c.transfer_id() != transfer_id_) return false;
     if (received_.empty()) received_.assign(c.chunks(), false);
     if (c.chunks() != received_.size() || c.chunk() >= c.chunks() || c.count() > msg::CHUNK_DOUBLES ||
-        c.offset() + c.count() > data_.size() ||
+        c.offset() > data_.size() || c.count() > data_.size() - c.offset() ||
         store::profile_checksum(c.data().data(), c.count()) != c.checksum()) {
       bad_ = true;
       return false;

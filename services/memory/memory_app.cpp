@@ -77,7 +77,7 @@ int run_memory(const config::Experiment& e, const ServiceOptions& o) {
     ctx.wait(0.2);
     while (upload_r.take(chunk)) {
       Chunk c{chunk.lineage_id(), chunk.iteration(), chunk.transfer_id(), chunk.chunk(), chunk.chunks(),
-              chunk.count(), chunk.offset(), chunk.checksum(), chunk.data().data()};
+              chunk.count(), chunk.offset(), chunk.checksum(), chunk.data().data(), msg::CHUNK_DOUBLES};
       if (!server.chunk(c)) spdlog::warn("rejected chunk {} of transfer {}", chunk.chunk(), chunk.transfer_id());
     }
     while (request_r.take(req)) {

@@ -78,7 +78,9 @@ bool MemoryServer::chunk(const Chunk& c) {
   Transfer& t = it->second;
   if (c.lineage_id != t.lineage_id || c.iteration != t.iteration || c.chunks != t.chunks)
     return reject(&t, "chunk " + std::to_string(c.chunk) + " does not belong to this transfer");
-  if (c.offset + c.count > t.data.size()) return reject(&t, "chunk " + std::to_string(c.chunk) + " runs past the profile");
+  // Written so that a huge offset cannot wrap around the sum.
+  if (c.count > c.capacity || c.offset > t.data.size() || c.count > t.data.size() - c.offset)
+    return reject(&t, "chunk " + std::to_string(c.chunk) + " runs past the profile or its message");
   if (store::profile_checksum(c.data, c.count) != c.checksum)
     return reject(&t, "chunk " + std::to_string(c.chunk) + " fails its checksum");
   std::copy(c.data, c.data + c.count, t.data.begin() + static_cast<std::ptrdiff_t>(c.offset));

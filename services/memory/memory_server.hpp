@@ -22,6 +22,7 @@ struct Chunk {
   std::uint64_t offset = 0;
   std::uint64_t checksum = 0;
   const double* data = nullptr;
+  std::uint32_t capacity = UINT32_MAX;  // doubles available at data (the message's array size)
 };
 
 struct Reply {

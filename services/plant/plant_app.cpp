@@ -37,7 +37,8 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   bus::DdsContext ctx(o.dds, "pam-plant");
   auto state_w = ctx.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(e.rig), "per_sample");
   auto status_w = ctx.writer<msg::TrialStatusPubSubType>(bus::topic::trial_status(e.rig), "latched");
-  auto command_r = ctx.reader<msg::ValveCommandPubSubType>(bus::topic::valve_command(e.rig), "per_sample");
+  auto command_r = ctx.reader<msg::ValveCommandPubSubType>(bus::topic::valve_command(e.rig), "per_sample",
+                                            bus::Transport::UdpLoopback);
   auto trial_r = ctx.reader<msg::TrialCommandPubSubType>(bus::topic::trial_command(e.rig), "request");
   HealthPublisher health(ctx, e.rig, "plant");
 

@@ -2,3 +2,21 @@ pam_test(pam_sim_service_test SOURCES sim/sim_app_test.cpp LIBS pam_sim_app pam_
 target_compile_definitions(pam_sim_service_test PRIVATE
   PAM_SIM_BINARY="$<TARGET_FILE:pam-sim>" PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 add_dependencies(pam_sim_service_test pam-sim)
+
+# The DDS-free cores of the services.
+pam_test(pam_plant_core_test SOURCES plant/plant_core_test.cpp
+  LIBS pam_plant_core pam_controller_core pam_sim_core pam_config)
+
+pam_test(pam_memory_server_test SOURCES memory/memory_server_test.cpp LIBS pam_memory_server pam_store)
+target_compile_definitions(pam_memory_server_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+
+# ProfileAssembler is header-only; the header includes the DDS context, so pam_dds for its include path.
+pam_test(pam_profile_assembler_test SOURCES common/profile_assembler_test.cpp
+  LIBS pam_memory_server pam_store pam_dds pam_idl)
+
+pam_test(pam_monitor_core_test SOURCES monitor/monitor_core_test.cpp
+  LIBS pam_monitor_core pam_sim_core pam_config pam_io pam_math)
+target_compile_definitions(pam_monitor_core_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+
+pam_test(pam_controller_core_test SOURCES controller/controller_core_test.cpp
+  LIBS pam_controller_core pam_sim_core pam_config pam_math)

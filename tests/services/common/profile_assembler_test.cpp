@@ -1,0 +1,173 @@
+// The receiving end of a profile transfer: chunks put back in place, each checked against its
+// checksum and its place; chunks of other transfers ignored. (send_profile needs DDS: not here.)
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "pam_memoryPubSubTypes.h"
+#include "services/common/profile_transfer.hpp"
+#include "store/profile_store.hpp"
+
+namespace pam::services {
+namespace {
+
+// Two full chunks and a short one.
+const std::size_t kSize = 2 * msg::CHUNK_DOUBLES + 100;
+
+std::vector<double> profile() {
+  std::vector<double> v(kSize);
+  for (std::size_t i = 0; i < kSize; ++i) v[i] = 0.5 * static_cast<double>(i) - 7.0;
+  return v;
+}
+
+// Chunk i of a transfer, cut as send_profile does.
+msg::ProfileChunk chunk_of(const std::vector<double>& data, std::uint64_t transfer, std::uint32_t i) {
+  const std::size_t per = msg::CHUNK_DOUBLES;
+  const std::size_t chunks = (data.size() + per - 1) / per;
+  const std::size_t offset = i * per;
+  const std::size_t count = std::min(per, data.size() - offset);
+  msg::ProfileChunk c;
+  c.lineage_id(1);
+  c.iteration(3);
+  c.transfer_id(transfer);
+  c.chunk(i);
+  c.chunks(static_cast<std::uint32_t>(chunks));
+  c.count(static_cast<std::uint32_t>(count));
+  c.offset(offset);
+  c.checksum(store::profile_checksum(data.data() + offset, count));
+  std::copy(data.begin() + static_cast<std::ptrdiff_t>(offset),
+            data.begin() + static_cast<std::ptrdiff_t>(offset + count), c.data().begin());
+  return c;
+}
+
+TEST(ProfileAssembler, IsCompleteAfterAllChunksWithTheSameData) {
+  const std::vector<double> data = profile();
+  ProfileAssembler a;
+  a.expect(9, kSize);
+  EXPECT_FALSE(a.complete());
+  EXPECT_FALSE(a.add(chunk_of(data, 9, 0)));
+  EXPECT_FALSE(a.add(chunk_of(data, 9, 1)));
+  EXPECT_FALSE(a.complete());
+  EXPECT_TRUE(a.add(chunk_of(data, 9, 2)));
+  EXPECT_TRUE(a.complete());
+  EXPECT_FALSE(a.bad());
+  EXPECT_EQ(a.data(), data);
+}
+
+TEST(ProfileAssembler, ChunksOutOfOrderAndRepeatedStillComplete) {
+  const std::vector<double> data = profile();
+  ProfileAssembler a;
+  a.expect(9, kSize);
+  EXPECT_FALSE(a.add(chunk_of(data, 9, 2)));
+  EXPECT_FALSE(a.add(chunk_of(data, 9, 2)));  // a repeat does not count twice
+  EXPECT_FALSE(a.add(chunk_of(data, 9, 0)));
+  EXPECT_TRUE(a.add(chunk_of(data, 9, 1)));
+  EXPECT_EQ(a.data(), data);
+}
+
+TEST(ProfileAssembler, AChunkWithABadChecksumMarksItBad) {
+  const std::vector<double> data = profile();
+  ProfileAssembler a;
+  a.expect(9, kSize);
+  msg::ProfileChunk c = chunk_of(data, 9, 1);
+  c.data()[5] += 1.0;  // corrupted on the way
+  EXPECT_FALSE(a.add(chunk_of(data, 9, 0)));
+  EXPECT_FALSE(a.add(c));
+  EXPECT_TRUE(a.bad());
+  EXPECT_FALSE(a.add(chunk_of(data, 9, 1)));
+  EXPECT_FALSE(a.add(chunk_of(data, 9, 2)));
+  EXPECT_FALSE(a.complete());  // bad stays bad until the next expect()
+}
+
+TEST(ProfileAssembler, AChunkOfAnotherTransferIsIgnored) {
+  const std::vector<double> data = profile();
+  std::vector<double> other = data;
+  for (double& x : other) x += 100.0;
+  ProfileAssembler a;
+  a.expect(9, kSize);
+  EXPECT_FALSE(a.add(chunk_of(other, 8, 0)));
+  EXPECT_FALSE(a.add(chunk_of(other, 8, 1)));
+  EXPECT_FALSE(a.add(chunk_of(other, 8, 2)));
+  EXPECT_FALSE(a.bad());
+  EXPECT_FALSE(a.complete());
+  EXPECT_FALSE(a.add(chunk_of(data, 9, 0)));
+  EXPECT_FALSE(a.add(chunk_of(data, 9, 1)));
+  EXPECT_TRUE(a.add(chunk_of(data, 9, 2)));
+  EXPECT_EQ(a.data(), data);
+}
+
+TEST(ProfileAssembler, AChunkPastTheEndOrOutOfItsCountMarksItBad) {
+  const std::vector<double> data = profile();
+  {
+    ProfileAssembler a;
+    a.expect(9, kSize - 1);  // one value shorter than what is sent
+    EXPECT_FALSE(a.add(chunk_of(data, 9, 2)));
+    EXPECT_TRUE(a.bad());
+  }
+  {
+    ProfileAssembler a;
+    a.expect(9, kSize);
+    msg::ProfileChunk c = chunk_of(data, 9, 1);
+    c.chunk(3);  // of 3
+    EXPECT_FALSE(a.add(c));
+    EXPECT_TRUE(a.bad());
+  }
+  {
+    ProfileAssembler a;
+    a.expect(9, kSize);
+    EXPECT_FALSE(a.add(chunk_of(data, 9, 0)));
+    msg::ProfileChunk c = chunk_of(data, 9, 1);
+    c.chunks(4);  // disagrees with the first chunk
+    EXPECT_FALSE(a.add(c));
+    EXPECT_TRUE(a.bad());
+  }
+}
+
+TEST(ProfileAssembler, ExpectStartsAFreshTransfer) {
+  const std::vector<double> data = profile();
+  ProfileAssembler a;
+  a.expect(9, kSize);
+  msg::ProfileChunk c = chunk_of(data, 9, 0);
+  c.checksum(c.checksum() + 1);
+  EXPECT_FALSE(a.add(c));
+  ASSERT_TRUE(a.bad());
+  a.expect(10, kSize);
+  EXPECT_FALSE(a.bad());
+  EXPECT_FALSE(a.complete());
+  EXPECT_FALSE(a.add(chunk_of(data, 10, 0)));
+  EXPECT_FALSE(a.add(chunk_of(data, 10, 1)));
+  EXPECT_TRUE(a.add(chunk_of(data, 10, 2)));
+  EXPECT_EQ(a.data(), data);
+}
+
+TEST(ProfileAssembler, AnEmptyProfileIsOneEmptyChunk) {
+  const std::vector<double> none;
+  ProfileAssembler a;
+  a.expect(4, 0);
+  msg::ProfileChunk c;
+  c.transfer_id(4);
+  c.chunk(0);
+  c.chunks(1);
+  c.count(0);
+  c.offset(0);
+  c.checksum(store::profile_checksum(none.data(), 0));
+  EXPECT_TRUE(a.add(c));
+  EXPECT_TRUE(a.data().empty());
+}
+
+// Last in the file on purpose: if the bounds check wraps, the chunk is written before the buffer.
+TEST(ProfileAssembler, AChunkWhoseOffsetWrapsAroundMarksItBad) {
+  const std::vector<double> data = profile();
+  ProfileAssembler a;
+  a.expect(9, kSize);
+  msg::ProfileChunk c = chunk_of(data, 9, 2);  // 100 values
+  c.offset(std::numeric_limits<std::uint64_t>::max() - 49);  // offset + count wraps to 50
+  EXPECT_FALSE(a.add(c));
+  EXPECT_TRUE(a.bad());
+}
+
+}  // namespace
+}  // namespace pam::services

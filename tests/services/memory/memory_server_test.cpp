@@ -1,0 +1,388 @@
+// pam-memory's request handling apart from DDS, over a real store file: lineages, uploads
+// assembled from checksummed chunks, what makes a transfer fail, commits and loads.
+#include "services/memory/memory_server.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "store/profile_store.hpp"
+
+namespace pam::services {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A lineage of 4 samples x 3 doubles: a profile of 12 values.
+constexpr std::uint32_t kWidth = 3;
+constexpr std::uint64_t kSamples = 4;
+constexpr std::size_t kSize = kWidth * kSamples;
+
+std::vector<double> profile(double base) {
+  std::vector<double> v(kSize);
+  for (std::size_t i = 0; i < kSize; ++i) v[i] = base + 0.25 * static_cast<double>(i);
+  return v;
+}
+
+// The chunks of one upload, `per` doubles each (the last one shorter), pointing into data.
+std::vector<Chunk> cut(std::uint64_t lineage, std::uint32_t iteration, std::uint64_t transfer,
+                       const std::vector<double>& data, std::size_t per) {
+  const std::size_t chunks = (data.size() + per - 1) / per;
+  std::vector<Chunk> out;
+  for (std::size_t i = 0; i < chunks; ++i) {
+    Chunk c;
+    c.lineage_id = lineage;
+    c.iteration = iteration;
+    c.transfer_id = transfer;
+    c.chunk = static_cast<std::uint32_t>(i);
+    c.chunks = static_cast<std::uint32_t>(chunks);
+    c.offset = i * per;
+    c.count = static_cast<std::uint32_t>(std::min(per, data.size() - i * per));
+    c.data = data.data() + c.offset;
+    c.checksum = store::profile_checksum(c.data, c.count);
+    out.push_back(c);
+  }
+  return out;
+}
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+class MemoryServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(PAM_TEST_DATA_DIR) /
+           ("memory_server_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    store_ = std::make_unique<store::ProfileStore>((dir_ / "memory.sqlite").string());
+    server_ = std::make_unique<MemoryServer>(*store_, "rig-a");
+  }
+  void TearDown() override {
+    server_.reset();
+    store_.reset();
+    fs::remove_all(dir_);
+  }
+
+  std::uint64_t open_lineage() {
+    const Reply r = server_->open("blf", "0123456789abcdef", kWidth, kSamples);
+    EXPECT_TRUE(r.ok) << r.error;
+    return r.lineage_id;
+  }
+  // Sends every chunk; returns how many were accepted.
+  std::size_t send(const std::vector<Chunk>& chunks) {
+    std::size_t accepted = 0;
+    for (const Chunk& c : chunks) accepted += server_->chunk(c) ? 1 : 0;
+    return accepted;
+  }
+  std::size_t committed(std::uint64_t lineage) { return store_->iterations(static_cast<std::int64_t>(lineage)).size(); }
+
+  fs::path dir_;
+  std::unique_ptr<store::ProfileStore> store_;
+  std::unique_ptr<MemoryServer> server_;
+};
+
+TEST_F(MemoryServerTest, OpenCreatesALineageWithNoIterationAndReturnsItAgain) {
+  const Reply a = server_->open("blf", "0123456789abcdef", kWidth, kSamples);
+  ASSERT_TRUE(a.ok) << a.error;
+  EXPECT_GT(a.lineage_id, 0u);
+  EXPECT_EQ(a.iteration, 0u);
+  EXPECT_EQ(a.checksum, 0u);
+  EXPECT_EQ(server_->last_lineage(), a.lineage_id);
+  const Reply b = server_->open("blf", "0123456789abcdef", kWidth, kSamples);
+  ASSERT_TRUE(b.ok) << b.error;
+  EXPECT_EQ(b.lineage_id, a.lineage_id);
+  EXPECT_EQ(store_->lineages().size(), 1u);
+}
+
+TEST_F(MemoryServerTest, AnotherConfigHashOrLawGetsAnotherLineage) {
+  const Reply a = server_->open("blf", "0123456789abcdef", kWidth, kSamples);
+  const Reply b = server_->open("blf", "fedcba9876543210", kWidth, kSamples);
+  const Reply c = server_->open("pd-ilc", "0123456789abcdef", 1, kSamples);
+  ASSERT_TRUE(a.ok && b.ok && c.ok) << a.error << b.error << c.error;
+  EXPECT_NE(a.lineage_id, b.lineage_id);
+  EXPECT_NE(a.lineage_id, c.lineage_id);
+  EXPECT_NE(b.lineage_id, c.lineage_id);
+  EXPECT_EQ(server_->last_lineage(), c.lineage_id);
+  EXPECT_EQ(store_->lineages().size(), 3u);
+}
+
+TEST_F(MemoryServerTest, AnotherWidthForTheSameKeyIsRefusedWithAReason) {
+  const std::uint64_t lineage = open_lineage();
+  const Reply r = server_->open("blf", "0123456789abcdef", kWidth + 1, kSamples);
+  EXPECT_FALSE(r.ok);
+  EXPECT_FALSE(r.error.empty());
+  EXPECT_EQ(r.lineage_id, 0u);
+  EXPECT_EQ(server_->last_lineage(), lineage);  // the refused open does not replace it
+  EXPECT_EQ(store_->lineages().size(), 1u);
+}
+
+TEST_F(MemoryServerTest, UploadInChunksThenCommitStoresTheIteration) {
+  const std::uint64_t lineage = open_lineage();
+  const std::vector<double> data = profile(1.0);
+  const auto chunks = cut(lineage, 1, 42, data, 5);  // 5 + 5 + 2
+  ASSERT_EQ(chunks.size(), 3u);
+  EXPECT_EQ(send(chunks), 3u);
+  EXPECT_EQ(server_->rejected_chunks(), 0u);
+  const std::uint64_t sum = store::profile_checksum(data.data(), data.size());
+  const Reply r = server_->commit(lineage, 1, 42, sum);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.iteration, 1u);
+  EXPECT_EQ(r.checksum, sum);
+  EXPECT_EQ(r.transfer_id, 42u);
+  EXPECT_EQ(server_->commits(), 1u);
+
+  std::vector<double> out;
+  const Reply l = server_->load(lineage, 1, out);
+  ASSERT_TRUE(l.ok) << l.error;
+  EXPECT_EQ(out, data);
+  EXPECT_EQ(l.iteration, 1u);
+  EXPECT_EQ(l.checksum, sum);
+  // Open now tells the latest iteration and its checksum.
+  const Reply o = server_->open("blf", "0123456789abcdef", kWidth, kSamples);
+  ASSERT_TRUE(o.ok) << o.error;
+  EXPECT_EQ(o.iteration, 1u);
+  EXPECT_EQ(o.checksum, sum);
+}
+
+TEST_F(MemoryServerTest, ChunksInAnyOrderAndRepeatedAssembleTheSameProfile) {
+  const std::uint64_t lineage = open_lineage();
+  const std::vector<double> data = profile(-3.0);
+  const auto chunks = cut(lineage, 1, 7, data, 4);
+  ASSERT_EQ(chunks.size(), 3u);
+  EXPECT_EQ(send({chunks[2], chunks[0], chunks[2], chunks[1]}), 4u);
+  const Reply r = server_->commit(lineage, 1, 7, store::profile_checksum(data.data(), data.size()));
+  ASSERT_TRUE(r.ok) << r.error;
+  std::vector<double> out;
+  ASSERT_TRUE(server_->load(lineage, 1, out).ok);
+  EXPECT_EQ(out, data);
+}
+
+TEST_F(MemoryServerTest, CommittingTheSameTransferAgainIsAnUnknownTransfer) {
+  const std::uint64_t lineage = open_lineage();
+  const std::vector<double> data = profile(1.0);
+  send(cut(lineage, 1, 42, data, 5));
+  const std::uint64_t sum = store::profile_checksum(data.data(), data.size());
+  ASSERT_TRUE(server_->commit(lineage, 1, 42, sum).ok);
+  const Reply again = server_->commit(lineage, 1, 42, sum);
+  EXPECT_FALSE(again.ok);
+  EXPECT_TRUE(contains(again.error, "unknown transfer")) << again.error;
+  EXPECT_EQ(server_->commits(), 1u);
+  EXPECT_EQ(committed(lineage), 1u);
+}
+
+TEST_F(MemoryServerTest, ReuploadOfTheCommittedIterationIsAcceptedWithoutANewCommit) {
+  const std::uint64_t lineage = open_lineage();
+  const std::vector<double> data = profile(1.0);
+  const std::uint64_t sum = store::profile_checksum(data.data(), data.size());
+  send(cut(lineage, 1, 42, data, 5));
+  ASSERT_TRUE(server_->commit(lineage, 1, 42, sum).ok);
+  send(cut(lineage, 1, 43, data, 5));  // the controller did not get the reply and sends again
+  const Reply r = server_->commit(lineage, 1, 43, sum);
+  EXPECT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.iteration, 1u);
+  EXPECT_EQ(server_->commits(), 1u);
+  EXPECT_EQ(committed(lineage), 1u);
+}
+
+TEST_F(MemoryServerTest, ADifferentProfileForACommittedIterationIsRefused) {
+  const std::uint64_t lineage = open_lineage();
+  const std::vector<double> a = profile(1.0), b = profile(2.0);
+  send(cut(lineage, 1, 42, a, 5));
+  ASSERT_TRUE(server_->commit(lineage, 1, 42, store::profile_checksum(a.data(), a.size())).ok);
+  send(cut(lineage, 1, 43, b, 5));
+  const Reply r = server_->commit(lineage, 1, 43, store::profile_checksum(b.data(), b.size()));
+  EXPECT_FALSE(r.ok);
+  EXPECT_FALSE(r.error.empty());
+  std::vector<double> out;
+  ASSERT_TRUE(server_->load(lineage, 1, out).ok);
+  EXPECT_EQ(out, a);
+}
+
+TEST_F(MemoryServerTest, ChunkWithAWrongChecksumIsRejectedAndTheCommitIsCorrupt) {
+  const std::uint64_t lineage = open_lineage();
+  const std::vector<double> data = profile(1.0);
+  auto chunks = cut(lineage, 1, 42, data, 5);
+  chunks[1].checksum ^= 1u;
+  EXPECT_EQ(send(chunks), 2u);
+  EXPECT_EQ(server_->rejected_chunks(), 1u);
+  const Reply r = server_->commit(lineage, 1, 42, store::profile_checksum(data.data(), data.size()));
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.error, "corrupt")) << r.error;
+  EXPECT_TRUE(contains(r.error, "chunk 1")) << r.error;
+  EXPECT_EQ(server_->commits(), 0u);
+  EXPECT_EQ(committed(lineage), 0u);
+  // A corrupt transfer is forgotten: it must be sent again under a new id.
+  EXPECT_TRUE(contains(server_->commit(lineage, 1, 42, 0).error, "unknown transfer"));
+}
+
+TEST_F(MemoryServerTest, AMissingChunkMakesTheCommitIncomplete) {
+  const std::uint64_t lineage = open_lineage();
+  const std::vector<double> data = profile(1.0);
+  const auto chunks = cut(lineage, 1, 42, data, 5);
+  EXPECT_EQ(send({chunks[0], chunks[2]}), 2u);
+  const std::uint64_t sum = store::profile_checksum(data.data(), data.size());
+  const Reply r = server_->commit(lineage, 1, 42, sum);
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.error, "incomplete")) << r.error;
+  EXPECT_TRUE(contains(r.error, "2 of 3")) << r.error;
+  EXPECT_EQ(committed(lineage), 0u);
+  // The transfer is kept: the missing chunk completes it.
+  EXPECT_TRUE(server_->chunk(chunks[1]));
+  const Reply done = server_->commit(lineage, 1, 42, sum);
+  EXPECT_TRUE(done.ok) << done.error;
+  EXPECT_EQ(committed(lineage), 1u);
+}
+
+TEST_F(MemoryServerTest, AWrongWholeChecksumFailsTheCommit) {
+  const std::uint64_t lineage = open_lineage();
+  const std::vector<double> data = profile(1.0);
+  send(cut(lineage, 1, 42, data, 5));
+  const std::uint64_t sum = store::profile_checksum(data.data(), data.size());
+  const Reply r = server_->commit(lineage, 1, 42, sum + 1);
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.error, "checksum")) << r.error;
+  EXPECT_EQ(server_->commits(), 0u);
+  EXPECT_EQ(committed(lineage), 0u);
+  std::vector<double> out;
+  EXPECT_FALSE(server_->load(lineage, 0, out).ok);
+}
+
+TEST_F(MemoryServerTest, CommitOfAnUnknownTransferFails) {
+  const std::uint64_t lineage = open_lineage();
+  const Reply r = server_->commit(lineage, 1, 999, 0);
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.error, "unknown transfer")) << r.error;
+  EXPECT_TRUE(contains(r.error, "999")) << r.error;
+  EXPECT_EQ(committed(lineage), 0u);
+}
+
+TEST_F(MemoryServerTest, CommitForAnotherIterationThanTheTransferFails) {
+  const std::uint64_t lineage = open_lineage();
+  const std::vector<double> data = profile(1.0);
+  send(cut(lineage, 1, 42, data, 5));
+  const Reply r = server_->commit(lineage, 2, 42, store::profile_checksum(data.data(), data.size()));
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.error, "another lineage or iteration")) << r.error;
+  EXPECT_EQ(committed(lineage), 0u);
+}
+
+TEST_F(MemoryServerTest, AChunkPastTheProfileEndIsRejectedAndCorruptsTheTransfer) {
+  const std::uint64_t lineage = open_lineage();
+  const std::vector<double> data = profile(1.0);
+  auto chunks = cut(lineage, 1, 42, data, 5);
+  chunks[2].offset = 11;  // 11 + 2 > 12
+  EXPECT_EQ(send(chunks), 2u);
+  EXPECT_EQ(server_->rejected_chunks(), 1u);
+  const Reply r = server_->commit(lineage, 1, 42, store::profile_checksum(data.data(), data.size()));
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.error, "corrupt")) << r.error;
+  EXPECT_TRUE(contains(r.error, "past the profile")) << r.error;
+  EXPECT_EQ(committed(lineage), 0u);
+}
+
+TEST_F(MemoryServerTest, AChunkThatDoesNotBelongToItsTransferCorruptsIt) {
+  const std::uint64_t lineage = open_lineage();
+  const std::vector<double> data = profile(1.0);
+  auto chunks = cut(lineage, 1, 42, data, 5);
+  chunks[1].iteration = 2;
+  EXPECT_EQ(send(chunks), 2u);
+  const Reply r = server_->commit(lineage, 1, 42, store::profile_checksum(data.data(), data.size()));
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(contains(r.error, "corrupt")) << r.error;
+  EXPECT_EQ(committed(lineage), 0u);
+}
+
+TEST_F(MemoryServerTest, MalformedChunksAndChunksOfAnUnknownLineageAreRejected) {
+  const std::uint64_t lineage = open_lineage();
+  const std::vector<double> data = profile(1.0);
+  const Chunk good = cut(lineage, 1, 42, data, 5)[0];
+  Chunk no_chunks = good;
+  no_chunks.chunks = 0;
+  Chunk out_of_range = good;
+  out_of_range.chunk = 3;
+  Chunk no_data = good;
+  no_data.data = nullptr;
+  Chunk unknown = good;
+  unknown.lineage_id = lineage + 100;
+  unknown.transfer_id = 43;
+  EXPECT_FALSE(server_->chunk(no_chunks));
+  EXPECT_FALSE(server_->chunk(out_of_range));
+  EXPECT_FALSE(server_->chunk(no_data));
+  EXPECT_FALSE(server_->chunk(unknown));
+  EXPECT_EQ(server_->rejected_chunks(), 4u);
+  EXPECT_FALSE(server_->commit(lineage + 100, 1, 43, 0).ok);
+  EXPECT_EQ(committed(lineage), 0u);
+}
+
+TEST_F(MemoryServerTest, AnIterationThatDoesNotFollowTheLatestIsRefused) {
+  const std::uint64_t lineage = open_lineage();
+  const std::vector<double> data = profile(1.0);
+  send(cut(lineage, 2, 42, data, 5));
+  const Reply r = server_->commit(lineage, 2, 42, store::profile_checksum(data.data(), data.size()));
+  EXPECT_FALSE(r.ok);
+  EXPECT_FALSE(r.error.empty());
+  EXPECT_EQ(server_->commits(), 0u);
+  EXPECT_EQ(committed(lineage), 0u);
+}
+
+TEST_F(MemoryServerTest, LoadOfIterationZeroServesTheLatest) {
+  const std::uint64_t lineage = open_lineage();
+  const std::vector<double> a = profile(1.0), b = profile(5.0);
+  send(cut(lineage, 1, 1, a, 5));
+  ASSERT_TRUE(server_->commit(lineage, 1, 1, store::profile_checksum(a.data(), a.size())).ok);
+  send(cut(lineage, 2, 2, b, 5));
+  ASSERT_TRUE(server_->commit(lineage, 2, 2, store::profile_checksum(b.data(), b.size())).ok);
+  EXPECT_EQ(server_->commits(), 2u);
+  std::vector<double> out;
+  const Reply latest = server_->load(lineage, 0, out);
+  ASSERT_TRUE(latest.ok) << latest.error;
+  EXPECT_EQ(latest.iteration, 2u);
+  EXPECT_EQ(latest.checksum, store::profile_checksum(b.data(), b.size()));
+  EXPECT_EQ(out, b);
+  const Reply first = server_->load(lineage, 1, out);
+  ASSERT_TRUE(first.ok) << first.error;
+  EXPECT_EQ(out, a);
+}
+
+TEST_F(MemoryServerTest, LoadOfAnAbsentIterationIsAnError) {
+  const std::uint64_t lineage = open_lineage();
+  std::vector<double> out{1.0, 2.0};
+  const Reply none = server_->load(lineage, 0, out);
+  EXPECT_FALSE(none.ok);
+  EXPECT_TRUE(contains(none.error, "no iteration committed")) << none.error;
+  const Reply absent = server_->load(lineage, 5, out);
+  EXPECT_FALSE(absent.ok);
+  EXPECT_TRUE(contains(absent.error, "no iteration 5")) << absent.error;
+  EXPECT_EQ(out, (std::vector<double>{1.0, 2.0}));  // untouched
+}
+
+TEST_F(MemoryServerTest, AFifthOpenTransferEvictsTheOldest) {
+  const std::uint64_t lineage = open_lineage();
+  const std::vector<double> data = profile(1.0);
+  for (std::uint64_t t = 1; t <= 5; ++t) {
+    const auto chunks = cut(lineage, 1, t, data, 5);
+    EXPECT_TRUE(server_->chunk(chunks[0]));
+  }
+  EXPECT_TRUE(contains(server_->commit(lineage, 1, 1, 0).error, "unknown transfer"));
+  EXPECT_TRUE(contains(server_->commit(lineage, 1, 2, 0).error, "incomplete"));
+}
+
+// Last in the file on purpose: if the bounds check wraps, the chunk is written before the buffer.
+TEST_F(MemoryServerTest, AChunkWhoseOffsetWrapsAroundIsRejected) {
+  const std::uint64_t lineage = open_lineage();
+  const std::vector<double> data = profile(1.0);
+  Chunk c = cut(lineage, 1, 42, data, 5)[2];  // 2 values
+  c.offset = std::numeric_limits<std::uint64_t>::max();  // offset + count wraps to 1
+  fs::remove_all(dir_);  // the files stay open; nothing is left behind if the process aborts
+  EXPECT_FALSE(server_->chunk(c));
+  EXPECT_EQ(server_->rejected_chunks(), 1u);
+}
+
+}  // namespace
+}  // namespace pam::services
