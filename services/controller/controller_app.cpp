@@ -228,6 +228,7 @@ class ControllerApp {
         last_state = Clock::now();
         if (s.sample() == core_.next_sample() && s.sample() < core_.samples()) {
           const sim::ControlSample c = core_.step(s.sample(), {s.x1(), s.x2()});
+          last.session(start.request_id());
           last.iteration(k);
           last.sample(s.sample());
           last.u(c.out.u);

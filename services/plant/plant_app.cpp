@@ -96,7 +96,7 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
       if (t.request_id() == request_id) continue;  // a repeat of the command in force
       request_id = t.request_id();
       if (t.action() == msg::TRIAL_START) {
-        core.start(t.iteration(), t.seed(), now_s());
+        core.start(t.iteration(), t.seed(), now_s(), t.request_id());
         spdlog::info("iteration {} started (request {})", t.iteration(), t.request_id());
         publish_status();
         if (core.mode() == PlantMode::Running) publish_state();
@@ -112,7 +112,7 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
       }
     }
     while (command_r.take(c)) {
-      const Command cmd{c.iteration(), c.sample(), c.u_l(), c.u_r()};
+      const Command cmd{c.iteration(), c.sample(), c.u_l(), c.u_r(), c.session()};
       const double now = now_s();
       if (!realtime) {
         if (core.command(cmd, now)) {

@@ -18,9 +18,10 @@ PlantCore::PlantCore(PlantBackend& backend, const config::Experiment& e)
       deadline_(e.plant_service.watchdog_deadline(e.trial.period)),
       total_(e.trial.samples()) {}
 
-void PlantCore::start(std::uint32_t iteration, std::uint64_t seed, double now) {
+void PlantCore::start(std::uint32_t iteration, std::uint64_t seed, double now, std::uint64_t session) {
   backend_.reset(seed, iteration);
   iteration_ = iteration;
+  session_ = session;
   sample_ = 0;
   last_valid_ = now;
   have_held_ = false;
@@ -31,7 +32,7 @@ void PlantCore::start(std::uint32_t iteration, std::uint64_t seed, double now) {
 }
 
 bool PlantCore::valid(const Command& c) {
-  if (c.iteration != iteration_ || !std::isfinite(c.u_l) || !std::isfinite(c.u_r)) {
+  if (c.session != session_ || c.iteration != iteration_ || !std::isfinite(c.u_l) || !std::isfinite(c.u_r)) {
     ++counters_.dropped;
     return false;
   }

@@ -26,13 +26,15 @@ struct Command {
   std::uint64_t sample = 0;
   double u_l = 0.0;
   double u_r = 0.0;
+  std::uint64_t session = 0;  // the request id of the start of this iteration
 };
 
 class PlantCore {
  public:
   PlantCore(PlantBackend& backend, const config::Experiment& e);
 
-  void start(std::uint32_t iteration, std::uint64_t seed, double now);
+  // Starts iteration `iteration`; only commands carrying `session` are accepted until the next start.
+  void start(std::uint32_t iteration, std::uint64_t seed, double now, std::uint64_t session = 0);
   // Lockstep: applies the command if it answers the current sample; returns true if applied.
   bool command(const Command& c, double now);
   // Realtime: remembers the latest valid command; tick() applies it.
@@ -66,6 +68,7 @@ class PlantCore {
   std::uint64_t total_;
   PlantMode mode_ = PlantMode::Idle;
   std::uint32_t iteration_ = 0;
+  std::uint64_t session_ = 0;
   std::uint64_t sample_ = 0;
   double last_valid_ = 0.0;
   Command held_;

@@ -1,6 +1,7 @@
 // pam_inject: a test tool that joins a live run on loopback and sends bad input for a bounded
-// time: valve commands for a wrong iteration, for a future sample and with a NaN voltage, plant
-// states with a NaN angle, and profile chunks with a wrong checksum. Exits 1 if the plant did not
+// time: valve commands for a wrong iteration, from a stale controller (wrong session), for a
+// future sample and with a NaN voltage, plant states with a NaN angle, and profile chunks with a
+// wrong checksum. Exits 1 if the plant did not
 // count the dropped commands.
 //   pam_inject --rig RIG [--seconds 2]
 #include <CLI/CLI.hpp>
@@ -36,6 +37,7 @@ int main(int argc, char** argv) {
 
   std::uint64_t dropped_before = 0, dropped_after = 0;
   bool have_before = false;
+  std::uint64_t session = 0;  // the running iteration's, from the plant's status
   std::size_t commands = 0, states = 0, chunks = 0;
   const auto start = std::chrono::steady_clock::now();
   auto last_chunk = start;
@@ -45,6 +47,7 @@ int main(int argc, char** argv) {
   while (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < seconds) {
     ctx.wait(0.01);
     while (status_r.take(st)) {
+      session = st.request_id();
       if (!have_before) {
         dropped_before = st.dropped_commands();
         have_before = true;
@@ -59,13 +62,16 @@ int main(int argc, char** argv) {
       c.u_l(2.5);
       c.u_r(2.5);
       command_w.write(c);
-      c.iteration(s.iteration());  // a future sample
+      c.session(session + 1);  // a stale or second controller: right iteration and sample
+      c.iteration(s.iteration());
+      command_w.write(c);
+      c.session(session);  // a future sample: the plant must not apply it now
       c.sample(s.sample() + 5);
+      c.u_l(nan);          // (NaN too, so that it can never be applied even if it arrives just in time)
       command_w.write(c);
-      c.sample(s.sample());  // NaN voltage for the current sample
-      c.u_l(nan);
+      c.sample(s.sample());  // NaN voltage for the current sample, right session
       command_w.write(c);
-      commands += 3;
+      commands += 4;
       msg::PlantState bad = s;  // NaN angle for the current sample
       bad.x1(nan);
       state_w.write(bad);

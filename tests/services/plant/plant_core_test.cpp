@@ -440,3 +440,23 @@ INSTANTIATE_TEST_SUITE_P(Laws, LockstepEquivalence, ::testing::Values("blf", "un
 
 }  // namespace
 }  // namespace pam::services
+
+namespace pam::services {
+namespace {
+
+// A command from a stale or second controller (another session) is dropped even when its
+// iteration and sample are right.
+TEST(PlantCoreSession, DropsACommandOfAnotherSession) {
+  const config::Experiment e = config::load_experiment("", {"trial.duration=0.001", "trial.period=0.0001"});
+  SimBackend backend(e.plant);
+  PlantCore core(backend, e);
+  core.start(1, 7, 0.0, 42);
+  EXPECT_FALSE(core.command({1, 0, 2.5, 2.5, 41}, 0.0));
+  EXPECT_EQ(core.sample(), 0u);
+  EXPECT_EQ(core.counters().dropped, 1u);
+  EXPECT_TRUE(core.command({1, 0, 2.5, 2.5, 42}, 0.0));
+  EXPECT_EQ(core.sample(), 1u);
+}
+
+}  // namespace
+}  // namespace pam::services
