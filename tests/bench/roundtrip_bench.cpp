@@ -1,0 +1,129 @@
+// Round trip between two processes, the plant -> controller -> plant pattern of lockstep: a
+// PlantState out, a ValveCommand back, over the project's DDS profile (shared memory, and UDP on
+// loopback only) and, as the floor this machine allows, over a pair of pipes. Prints median,
+// p99, p99.9 and max in microseconds.
+//   build/tests/bench/pam_roundtrip_bench [round_trips]
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "dds/dds_context.hpp"
+#include "pam_plantPubSubTypes.h"
+
+using namespace pam;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+void report(const char* name, std::vector<double> us) {
+  std::sort(us.begin(), us.end());
+  auto q = [&](double p) { return us[static_cast<std::size_t>(p * static_cast<double>(us.size() - 1))]; };
+  std::printf("%-34s n=%-6zu median %7.1f us  p99 %7.1f us  p99.9 %7.1f us  max %8.1f us  (%.0f round trips/s)\n",
+              name, us.size(), q(0.5), q(0.99), q(0.999), us.back(), 1e6 / q(0.5));
+  std::fflush(stdout);
+}
+
+std::vector<double> pipe_pingpong(int n) {
+  int up[2], down[2];
+  if (pipe(up) != 0 || pipe(down) != 0) std::exit(1);
+  const pid_t child = fork();
+  if (child == 0) {
+    char b[48];
+    for (int i = 0; i < n + 100; ++i) {
+      if (read(up[0], b, sizeof b) != sizeof b) _exit(1);
+      if (write(down[1], b, sizeof b) != sizeof b) _exit(1);
+    }
+    _exit(0);
+  }
+  std::vector<double> us;
+  char b[48] = {};
+  for (int i = 0; i < n + 100; ++i) {
+    const auto t0 = Clock::now();
+    if (write(up[1], b, sizeof b) != sizeof b || read(down[0], b, sizeof b) != sizeof b) std::exit(1);
+    if (i >= 100) us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
+  }
+  waitpid(child, nullptr, 0);
+  return us;
+}
+
+std::vector<double> dds_pingpong(int n, bus::Transport transport, int domain) {
+  const std::string ping = "pam/bench/plant/state", pong = "pam/bench/valve/command";
+  const pid_t child = fork();
+  if (child == 0) {  // the controller side: answers every state with a command
+    bus::DdsOptions o;
+    o.domain = domain;
+    bus::DdsContext ctx(o, "bench-echo");
+    auto r = ctx.reader<msg::PlantStatePubSubType>(ping, "per_sample", transport);
+    auto w = ctx.writer<msg::ValveCommandPubSubType>(pong, "per_sample");
+    msg::PlantState s;
+    msg::ValveCommand c;
+    int answered = 0;
+    const auto start = Clock::now();
+    while (answered < n + 100 && Clock::now() - start < std::chrono::seconds(120)) {
+      ctx.wait(0.5);
+      while (r.take(s)) {
+        c.sample(s.sample());
+        w.write(c);
+        ++answered;
+      }
+    }
+    _exit(0);
+  }
+  bus::DdsOptions o;
+  o.domain = domain;
+  bus::DdsContext ctx(o, "bench-plant");
+  auto w = ctx.writer<msg::PlantStatePubSubType>(ping, "per_sample");
+  auto r = ctx.reader<msg::ValveCommandPubSubType>(pong, "per_sample", transport);
+  const auto match_deadline = Clock::now() + std::chrono::seconds(10);
+  while ((w.matched() == 0 || r.matched() == 0) && Clock::now() < match_deadline) ctx.wait(0.05);
+  std::vector<double> us;
+  msg::PlantState s;
+  msg::ValveCommand c;
+  for (int i = 0; i < n + 100; ++i) {
+    s.sample(static_cast<unsigned long long>(i));
+    const auto t0 = Clock::now();
+    w.write(s);
+    bool got = false;
+    while (!got) {
+      ctx.wait(1.0);
+      while (r.take(c)) got = got || c.sample() == static_cast<unsigned long long>(i);
+      if (Clock::now() - t0 > std::chrono::seconds(5)) break;
+    }
+    if (!got) {
+      std::printf("lost round trip %d; stopping\n", i);
+      break;
+    }
+    if (i >= 100) us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
+  }
+  waitpid(child, nullptr, 0);
+  return us;
+}
+
+}  // namespace
+
+// Fast DDS must not be running in a process that forks, so each DDS measurement runs in a fresh
+// process of this program: `pam_roundtrip_bench N shm|udp`.
+int main(int argc, char** argv) {
+  const int n = argc > 1 ? std::max(100, std::atoi(argv[1])) : 20000;
+  const int domain = bus::default_domain() == 0 ? 90 : bus::default_domain();
+  if (argc > 2) {
+    const std::string mode = argv[2];
+    if (mode == "shm") report("DDS, profile transports (SHM)", dds_pingpong(n, bus::Transport::Profile, domain));
+    if (mode == "udp") report("DDS, UDP on 127.0.0.1 (default)", dds_pingpong(n, bus::Transport::UdpLoopback, domain));
+    return 0;
+  }
+  std::printf("round trips between two processes, %d each, after 100 warm-up\n", n);
+  report("pipe ping-pong (the floor)", pipe_pingpong(n));
+  for (const char* mode : {"shm", "udp"}) {
+    const std::string cmd = std::string(argv[0]) + " " + std::to_string(n) + " " + mode;
+    if (std::system(cmd.c_str()) != 0) std::printf("%s measurement failed\n", mode);
+  }
+  report("pipe ping-pong (again)", pipe_pingpong(n));
+  return 0;
+}
