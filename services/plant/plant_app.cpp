@@ -143,8 +143,8 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
     health.tick(core.iteration());
   }
   backend->safe_output();
-  spdlog::info("stopped: {} late, {} dropped commands, {} safe events", core.counters().late,
-               core.counters().dropped, core.counters().safe_events);
+  spdlog::info("stopped: {} late of {} ticks, {} dropped commands, {} safe events", core.counters().late,
+               core.counters().ticks, core.counters().dropped, core.counters().safe_events);
   return 0;
 }
 

@@ -83,6 +83,7 @@ bool PlantCore::offer(const Command& c, double now) {
 
 bool PlantCore::tick(double /*now*/) {
   if (mode_ != PlantMode::Running) return false;
+  ++counters_.ticks;
   if (!have_held_ || held_.sample != sample_) ++counters_.late;
   if (have_held_) apply(held_.u_l, held_.u_r);
   else apply(preload_, preload_);

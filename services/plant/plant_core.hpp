@@ -15,6 +15,7 @@ enum class PlantMode { Idle, Running, Done, Safe, Finished };
 enum class SafeReason { None, Watchdog, StateFault, Aborted };
 
 struct PlantCounters {
+  std::uint64_t ticks = 0;      // realtime: periods run
   std::uint64_t late = 0;       // realtime: ticks without the command for that sample
   std::uint64_t dropped = 0;    // commands for another iteration/sample, or not finite
   std::uint64_t safe_events = 0;
