@@ -15,6 +15,10 @@ for p in $PERIODS; do
   t0=$SECONDS
   "$ROOT/deploy/pamctl" run --run-dir "$dir" --set plant.clock=realtime --set trial.period=$p \
     --set law.safeguard.mode=cap --set trial.iterations=$N > "$dir/out.txt" 2>&1
+  if [ ! -f "$dir/plant.log" ]; then
+    echo "| $p s | refused: $(grep -o 'config: .*' "$dir/out.txt" | head -1) |||||| "
+    rm -rf "$dir"; continue
+  fi
   line=$(grep "stopped:" "$dir/plant.log" | tail -1)
   late=$(echo "$line" | sed -E 's/.*stopped: ([0-9]+) late.*/\1/')
   total=$(echo "$line" | sed -E 's/.* of ([0-9]+) ticks.*/\1/')
