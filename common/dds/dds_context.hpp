@@ -54,6 +54,12 @@ class Writer {
  public:
   explicit Writer(fdds::DataWriter* w = nullptr) : w_(w) {}
   bool write(const T& sample) { return w_->write(const_cast<T*>(&sample)); }
+  // Blocks until every matched reliable reader acknowledged all samples written (or timeout).
+  bool wait_acknowledged(double timeout_s) {
+    const auto secs = static_cast<int32_t>(timeout_s);
+    const eprosima::fastrtps::Duration_t t(secs, static_cast<uint32_t>((timeout_s - secs) * 1e9));
+    return w_->wait_for_acknowledgments(t) == ReturnCode_t::RETCODE_OK;
+  }
   fdds::DataWriter* get() const { return w_; }
   std::size_t matched() const {
     fdds::PublicationMatchedStatus s;

@@ -4,6 +4,15 @@
   Nothing here sends to any address but loopback: shared memory between processes, UDP bound to
   127.0.0.1 only, discovery by unicast to 127.0.0.1 (no multicast locators, no multicast peers).
   A multi-host set-up needs another file (a discovery server), not an edit of this one.
+
+  QoS choices that hold for every topic below:
+  - Deadline: not set. In lockstep the plant's watchdog (plant.watchdog) is the per-sample
+    deadline, with a safe output behind it; a DDS deadline would also fire in the idle gaps
+    between iterations and while a trial waits for memory.
+  - Liveliness: AUTOMATIC (the default), asserted by the participant, whose lease is 3 s (below):
+    a killed process is noticed by its peers within 3 s, and pam-monitor reports a service whose
+    health messages stop ("silent for ... s").
+  - Ownership, partitions, security: not used; the rig's name is in each topic name.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -107,7 +116,7 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
-    <!-- Telemetry (controller/telemetry, batches of 100 samples): a dashboard's stream. Reliable, KEEP_LAST 256 (2.5 s at 0.1 ms)
+    <!-- Telemetry (controller/telemetry, batches of 100 samples): a dashboard's stream. Reliable, KEEP_LAST 1000 (10 s at 0.1 ms)
          history so the monitor sees every sample in normal operation, yet a slow or dead reader
          can never block the control loop (old samples are overwritten, never waited for). -->
     <data_writer profile_name="telemetry">
@@ -116,7 +125,7 @@
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
       </qos>
-      <topic><historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos></topic>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos></topic>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="telemetry">
@@ -124,7 +133,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
-      <topic><historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos></topic>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos></topic>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
@@ -165,12 +174,15 @@
 
     <!-- Profile chunks (memory/upload, memory/download): a whole iteration is up to ~1000
          chunks of 32 KiB; reliable and KEEP_ALL so none is overwritten before it is acknowledged;
-         a slow reader makes the writer wait up to 1 s per chunk, then the transfer fails and is retried. -->
+         a slow reader makes the writer wait up to 1 s per chunk, then the transfer fails and is retried.
+         Data-sharing off and the readers on UDP loopback (in code), for the same reason as the
+         per-sample topics: with data-sharing, an upload after a controller restart stalled for good
+         (126 of 135 chunks arrived, the writer then blocked on every retry). -->
     <data_writer profile_name="chunks">
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>1</sec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
@@ -182,7 +194,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>

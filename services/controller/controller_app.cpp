@@ -46,7 +46,8 @@ class ControllerApp {
                                             bus::Transport::UdpLoopback)),
         status_r_(ctx_.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(e.rig), "latched")),
         reply_r_(ctx_.reader<msg::MemoryReplyPubSubType>(bus::topic::memory_reply(e.rig), "request")),
-        download_r_(ctx_.reader<msg::ProfileChunkPubSubType>(bus::topic::memory_download(e.rig), "chunks")),
+        download_r_(ctx_.reader<msg::ProfileChunkPubSubType>(bus::topic::memory_download(e.rig), "chunks",
+                                                             bus::Transport::UdpLoopback)),
         command_w_(ctx_.writer<msg::ValveCommandPubSubType>(bus::topic::valve_command(e.rig), "per_sample")),
         trial_w_(ctx_.writer<msg::TrialCommandPubSubType>(bus::topic::trial_command(e.rig), "request")),
         telemetry_w_(ctx_.writer<msg::ControllerTelemetryPubSubType>(bus::topic::telemetry(e.rig), "telemetry")),
@@ -166,7 +167,7 @@ class ControllerApp {
   // (bounded: the loop never waits for a monitor once it runs).
   void wait_for_listeners() {
     const auto start = Clock::now();
-    while (telemetry_w_.matched() == 0 && seconds_since(start) < 3.0 && !g_stop) ctx_.wait(0.05);
+    while (telemetry_w_.matched() == 0 && seconds_since(start) < 5.0 && !g_stop) ctx_.wait(0.05);
   }
 
   void drain_states() {
@@ -294,7 +295,8 @@ class ControllerApp {
     const std::uint64_t checksum = store::profile_checksum(profile.data(), profile.size());
     for (int attempt = 1; !g_stop; ++attempt) {
       const std::uint64_t transfer = ++next_id_;
-      if (!send_profile(upload_w_, lineage_, k, transfer, profile)) {
+      // The commit request must not overtake the chunks: wait until memory has them all.
+      if (!send_profile(upload_w_, lineage_, k, transfer, profile) || !upload_w_.wait_acknowledged(5.0)) {
         health_.fault(k, "upload of iteration " + std::to_string(k) + " did not go out whole; retrying");
         std::this_thread::sleep_for(std::chrono::milliseconds(500));
         continue;

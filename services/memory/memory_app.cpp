@@ -27,7 +27,8 @@ int run_memory(const config::Experiment& e, const ServiceOptions& o) {
   bus::DdsContext ctx(o.dds, "pam-memory");
   auto request_r = ctx.reader<msg::MemoryRequestPubSubType>(bus::topic::memory_request(e.rig), "request");
   auto reply_w = ctx.writer<msg::MemoryReplyPubSubType>(bus::topic::memory_reply(e.rig), "request");
-  auto upload_r = ctx.reader<msg::ProfileChunkPubSubType>(bus::topic::memory_upload(e.rig), "chunks");
+  auto upload_r = ctx.reader<msg::ProfileChunkPubSubType>(bus::topic::memory_upload(e.rig), "chunks",
+                                                          bus::Transport::UdpLoopback);
   auto download_w = ctx.writer<msg::ProfileChunkPubSubType>(bus::topic::memory_download(e.rig), "chunks");
   auto status_w = ctx.writer<msg::StoreStatusPubSubType>(bus::topic::memory_status(e.rig), "latched");
   HealthPublisher health(ctx, e.rig, "memory");

@@ -7,17 +7,22 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <thread>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
 
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+
 #include "dds/dds_context.hpp"
 #include "pam_plantPubSubTypes.h"
 
 using namespace pam;
 using Clock = std::chrono::steady_clock;
+using fdds_listener = eprosima::fastdds::dds::DataReaderListener;
 
 namespace {
 
@@ -105,6 +110,81 @@ std::vector<double> dds_pingpong(int n, bus::Transport transport, int domain) {
   return us;
 }
 
+// The same round trip with both sides answering inside the reader's listener, on Fast DDS's
+// receive thread: one thread wake-up per hop instead of two (receive thread, then the WaitSet).
+struct Echo : fdds_listener {
+  bus::Writer<msg::ValveCommand>* w = nullptr;
+  void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
+    msg::PlantState s;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (r->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      msg::ValveCommand c;
+      c.sample(s.sample());
+      w->write(c);
+    }
+  }
+};
+
+struct Ping : fdds_listener {
+  bus::Writer<msg::PlantState>* w = nullptr;
+  int n = 0, i = 0;
+  Clock::time_point t0;
+  std::vector<double> us;
+  std::atomic<bool> done{false};
+  void send() {
+    msg::PlantState s;
+    s.sample(static_cast<unsigned long long>(i));
+    t0 = Clock::now();
+    w->write(s);
+  }
+  void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
+    msg::ValveCommand c;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (r->take_next_sample(&c, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data || c.sample() != static_cast<unsigned long long>(i)) continue;
+      if (i >= 100) us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
+      if (++i < n + 100) send();
+      else done = true;
+    }
+  }
+};
+
+std::vector<double> dds_listener_pingpong(int n, int domain) {
+  const std::string ping = "pam/bench/plant/state", pong = "pam/bench/valve/command";
+  const pid_t child = fork();
+  if (child == 0) {
+    bus::DdsOptions o;
+    o.domain = domain;
+    bus::DdsContext ctx(o, "bench-echo");
+    auto w = ctx.writer<msg::ValveCommandPubSubType>(pong, "per_sample");
+    auto r = ctx.reader<msg::PlantStatePubSubType>(ping, "per_sample", bus::Transport::UdpLoopback);
+    Echo echo;
+    echo.w = &w;
+    r.get()->set_listener(&echo);
+    std::this_thread::sleep_for(std::chrono::seconds(1) * (5 + n / 2000));
+    r.get()->set_listener(nullptr);
+    _exit(0);
+  }
+  bus::DdsOptions o;
+  o.domain = domain;
+  bus::DdsContext ctx(o, "bench-plant");
+  auto w = ctx.writer<msg::PlantStatePubSubType>(ping, "per_sample");
+  auto r = ctx.reader<msg::ValveCommandPubSubType>(pong, "per_sample", bus::Transport::UdpLoopback);
+  const auto match_deadline = Clock::now() + std::chrono::seconds(10);
+  while ((w.matched() == 0 || r.matched() == 0) && Clock::now() < match_deadline) ctx.wait(0.05);
+  Ping p;
+  p.w = &w;
+  p.n = n;
+  r.get()->set_listener(&p);
+  p.send();
+  const auto start = Clock::now();
+  while (!p.done && Clock::now() - start < std::chrono::seconds(4 + n / 2000)) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  r.get()->set_listener(nullptr);
+  waitpid(child, nullptr, 0);
+  return p.us;
+}
+
 }  // namespace
 
 // Fast DDS must not be running in a process that forks, so each DDS measurement runs in a fresh
@@ -116,11 +196,12 @@ int main(int argc, char** argv) {
     const std::string mode = argv[2];
     if (mode == "shm") report("DDS, profile transports (SHM)", dds_pingpong(n, bus::Transport::Profile, domain));
     if (mode == "udp") report("DDS, UDP on 127.0.0.1 (default)", dds_pingpong(n, bus::Transport::UdpLoopback, domain));
+    if (mode == "listener") report("DDS, UDP, answered in the listener", dds_listener_pingpong(n, domain));
     return 0;
   }
   std::printf("round trips between two processes, %d each, after 100 warm-up\n", n);
   report("pipe ping-pong (the floor)", pipe_pingpong(n));
-  for (const char* mode : {"shm", "udp"}) {
+  for (const char* mode : {"shm", "udp", "listener"}) {
     const std::string cmd = std::string(argv[0]) + " " + std::to_string(n) + " " + mode;
     if (std::system(cmd.c_str()) != 0) std::printf("%s measurement failed\n", mode);
   }

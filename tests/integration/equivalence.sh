@@ -5,8 +5,11 @@ TEST_DOMAIN=81
 source "$(dirname "$0")/lib.sh"
 for law in blf unconstrained fixed-layer pd-ilc; do
   rm -rf "$RUN" "$WORK/sim"
-  "$PAMCTL" run --run-dir "$RUN" "${COMMON[@]}" --set law.name=$law --set trial.iterations=3 > "$WORK/run.out" 2>&1 ||
+  # A rig of its own per law: the participants of the previous law's run may linger in discovery
+  # for their lease (3 s), and the controller waits for a telemetry reader before it starts.
+  "$PAMCTL" run --run-dir "$RUN" "${COMMON[@]}" --set rig=$RIG-$law --set law.name=$law --set trial.iterations=3 > "$WORK/run.out" 2>&1 ||
     { cat "$WORK/run.out"; fail "$law: pamctl run failed"; }
+  grep -h "refused\|did not go out whole\|went safe" "$RUN/controller.log" && fail "$law: a transfer or an iteration had to be retried in a run without faults"
   run_sim --set law.name=$law --iterations 3
   same_files "$WORK/sim/summary.csv" "$RUN/summary.csv"
   same_files "$WORK/sim/summary.csv" "$RUN/controller_summary.csv"
