@@ -24,10 +24,13 @@
         <type>SHM</type>
         <segment_size>8388608</segment_size>
       </transport_descriptor>
-      <!-- UDP, but only on the loopback interface: sockets are bound to 127.0.0.1. -->
+      <!-- UDP, but only on the loopback interface: sockets are bound to 127.0.0.1. 4 MiB socket
+           buffers (Debian's net.core.rmem_max) so a burst of profile chunks is not dropped. -->
       <transport_descriptor>
         <transport_id>pam_udp_lo</transport_id>
         <type>UDPv4</type>
+        <sendBufferSize>4194304</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
@@ -174,13 +177,14 @@
 
     <!-- Profile chunks (memory/upload, memory/download): a whole iteration is up to ~1000
          chunks of 32 KiB; reliable and KEEP_ALL so none is overwritten before it is acknowledged;
-         a slow reader makes the writer wait up to 1 s per chunk, then the transfer fails and is retried.
+         at most 256 chunks in flight; a slow reader makes the
+         writer wait up to 5 s per chunk, then the transfer fails and is retried.
          Data-sharing off and the readers on UDP loopback (in code), for the same reason as the
          per-sample topics: with data-sharing, an upload after a controller restart stalled for good
          (126 of 135 chunks arrived, the writer then blocked on every retry). -->
     <data_writer profile_name="chunks">
       <qos>
-        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>1</sec></max_blocking_time></reliability>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>5</sec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>

@@ -296,7 +296,7 @@ class ControllerApp {
     for (int attempt = 1; !g_stop; ++attempt) {
       const std::uint64_t transfer = ++next_id_;
       // The commit request must not overtake the chunks: wait until memory has them all.
-      if (!send_profile(upload_w_, lineage_, k, transfer, profile) || !upload_w_.wait_acknowledged(5.0)) {
+      if (!send_profile(upload_w_, lineage_, k, transfer, profile) || !upload_w_.wait_acknowledged(20.0)) {
         health_.fault(k, "upload of iteration " + std::to_string(k) + " did not go out whole; retrying");
         std::this_thread::sleep_for(std::chrono::milliseconds(500));
         continue;
