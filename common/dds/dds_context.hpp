@@ -10,6 +10,7 @@
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
@@ -112,6 +113,14 @@ class DdsContext {
     auto* r = make_reader(topic<PubSubType>(topic_name), profile, transport);
     waitset_.attach_condition(r->get_statuscondition());
     return Reader<typename PubSubType::type>(r);
+  }
+
+  // Hands a reader over to a listener (its callbacks run on Fast DDS's receive thread) and stops
+  // wait() from waking on its data, which would cost a second wake-up per sample. nullptr undoes it.
+  void listen(fdds::DataReader* reader, fdds::DataReaderListener* listener) {
+    if (listener) waitset_.detach_condition(reader->get_statuscondition());
+    reader->set_listener(listener);
+    if (!listener) waitset_.attach_condition(reader->get_statuscondition());
   }
 
   // Blocks until a reader of this context has data, wake() was called, or the timeout passed.

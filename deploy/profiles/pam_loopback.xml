@@ -101,7 +101,7 @@
          (246 vs 284 us per round trip). -->
     <data_writer profile_name="per_sample">
       <qos>
-        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>10000000</nanosec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -193,6 +193,9 @@
         <resourceLimitsQos><max_samples>256</max_samples></resourceLimitsQos>
       </topic>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+      <!-- Heartbeats every 50 ms (default 3 s): the controller waits for every chunk to be
+           acknowledged before it asks to commit, and acknowledgments answer heartbeats. -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="chunks">
       <qos>

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <algorithm>
+#include <chrono>
+#include <thread>
 #include <cstdint>
 #include <vector>
 
@@ -12,7 +14,7 @@
 
 namespace pam::services {
 
-// Publishes a whole profile; false if a write failed (the reader is gone or too slow).
+// Publishes a whole profile; false if a chunk could not be written for 5 s (the reader is gone or stuck).
 inline bool send_profile(bus::Writer<msg::ProfileChunk>& w, std::uint64_t lineage_id, std::uint32_t iteration,
                          std::uint64_t transfer_id, const std::vector<double>& data) {
   const std::size_t per = msg::CHUNK_DOUBLES;
@@ -31,7 +33,14 @@ inline bool send_profile(bus::Writer<msg::ProfileChunk>& w, std::uint64_t lineag
     c.checksum(store::profile_checksum(data.data() + offset, count));
     std::copy(data.begin() + static_cast<std::ptrdiff_t>(offset),
               data.begin() + static_cast<std::ptrdiff_t>(offset + count), c.data().begin());
-    if (!w.write(c)) return false;
+    // A full history (the reader has not acknowledged enough yet) fails the write at once here
+    // rather than blocking: wait a little and try again, for up to 5 s per chunk.
+    bool written = false;
+    for (int attempt = 0; attempt < 500 && !written; ++attempt) {
+      written = w.write(c);
+      if (!written) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (!written) return false;
   }
   return true;
 }

@@ -10,8 +10,11 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -60,7 +63,11 @@ class ControllerApp {
             std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
                 .count())) {}
 
+  ~ControllerApp() { ctx_.listen(state_r_.get(), nullptr); }
+
   int run() {
+    listener_.app = this;
+    ctx_.listen(state_r_.get(), &listener_);
     const std::string hash = config::law_config_hash(e_);
     spdlog::info("rig '{}', law {}, config hash {}, {} iterations of {} samples", e_.rig, core_.law_name(), hash,
                  e_.trial.iterations, core_.samples());
@@ -128,7 +135,6 @@ class ControllerApp {
       ctx_.wait(0.1);
       while (reply_r_.take(r))
         if (r.request_id() == req.request_id()) return r;
-      drain_states();
       health_.tick(0);
     }
     return std::nullopt;
@@ -170,30 +176,84 @@ class ControllerApp {
     while (telemetry_w_.matched() == 0 && seconds_since(start) < 5.0 && !g_stop) ctx_.wait(0.05);
   }
 
-  void drain_states() {
+  // The per-sample path, run inside the state reader's listener (Fast DDS's receive thread): one
+  // thread wake-up per hop instead of two. The main thread only starts iterations, reads the
+  // plant's status and checks time-outs; loop_ and the core are shared under mutex_. The main
+  // thread never takes from state_r_ (that would deadlock with a listener holding the reader).
+  struct Loop {
+    bool active = false;
+    std::uint32_t k = 0;
+    std::uint64_t session = 0;
+    bool running = false;
+    Clock::time_point last_state;
+    msg::ValveCommand last;
+    bool have_last = false;
+  };
+
+  void on_states() {
+    std::lock_guard<std::mutex> lock(mutex_);
     msg::PlantState s;
     while (state_r_.take(s)) {
+      if (!loop_.active || s.iteration() != loop_.k) continue;
+      if (!std::isfinite(s.x1()) || !std::isfinite(s.x2()) || std::abs(s.x1()) > e_.plant.x1_limit ||
+          std::abs(s.x2()) > e_.plant.x2_limit) {
+        if (dropped_states_++ == 0) health_.fault(loop_.k, "dropped a plant state that is not finite or out of range");
+        continue;
+      }
+      loop_.running = true;
+      loop_.last_state = Clock::now();
+      if (s.sample() == core_.next_sample() && s.sample() < core_.samples()) {
+        const sim::ControlSample c = core_.step(s.sample(), {s.x1(), s.x2()});
+        loop_.last.session(loop_.session);
+        loop_.last.iteration(loop_.k);
+        loop_.last.sample(s.sample());
+        loop_.last.u(c.out.u);
+        loop_.last.u_l(c.valves.u_l);
+        loop_.last.u_r(c.valves.u_r);
+        loop_.have_last = true;
+        command_w_.write(loop_.last);
+        publish_telemetry(loop_.k, s.sample(), c);
+      } else if (loop_.have_last && s.sample() == loop_.last.sample()) {
+        command_w_.write(loop_.last);  // the plant did not get it: the same answer again
+      }
     }
   }
 
   // Runs iteration k on the plant. Nothing on success means stopped or a fatal error.
   std::optional<Outcome> run_iteration(std::uint32_t k) {
-    core_.begin(k);
-    drain_states();
     msg::TrialCommand start;
     start.request_id(++next_id_);
     start.action(msg::TRIAL_START);
     start.iteration(k);
     start.seed(e_.trial.seed);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      core_.begin(k);
+      loop_ = Loop{};
+      loop_.active = true;
+      loop_.k = k;
+      loop_.session = start.request_id();
+      loop_.last_state = Clock::now();
+    }
+    struct Deactivate {
+      ControllerApp& app;
+      ~Deactivate() {
+        std::lock_guard<std::mutex> lock(app.mutex_);
+        app.loop_.active = false;
+      }
+    } deactivate{*this};
     const auto t0 = Clock::now();
     auto sent = Clock::now() - std::chrono::seconds(10);
-    bool running = false, warned = false;
-    msg::PlantState s;
+    bool warned = false;
     msg::TrialStatus st;
-    msg::ValveCommand last;
-    bool have_last = false;
-    auto last_state = Clock::now();
     while (!g_stop) {
+      bool running = false;
+      double quiet = 0.0;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        running = loop_.running;
+        quiet = seconds_since(loop_.last_state);
+      }
       if (!running && seconds_since(sent) > 0.5) {
         trial_w_.write(start);
         sent = Clock::now();
@@ -205,9 +265,17 @@ class ControllerApp {
       ctx_.wait(running ? 0.05 : 0.1);
       while (status_r_.take(st)) {
         if (st.request_id() != start.request_id()) continue;
-        if (st.state() == msg::PLANT_RUNNING) running = true;
-        if (st.state() == msg::PLANT_DONE && st.iteration() == k && core_.next_sample() == core_.samples())
-          return finish_iteration(k, t0);
+        if (st.state() == msg::PLANT_RUNNING) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          loop_.running = true;
+        }
+        if (st.state() == msg::PLANT_DONE && st.iteration() == k) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          if (core_.next_sample() == core_.samples()) {
+            loop_.active = false;
+            return finish_iteration(k, t0);
+          }
+        }
         if (st.state() == msg::PLANT_SAFE) {
           if (st.safe_reason() == msg::SAFE_STATE_FAULT) {
             health_.fault(k, "iteration " + std::to_string(k) + ": the plant state left its limits (diverged)");
@@ -218,31 +286,7 @@ class ControllerApp {
           return Outcome::Rerun;
         }
       }
-      while (state_r_.take(s)) {
-        if (s.iteration() != k) continue;
-        if (!std::isfinite(s.x1()) || !std::isfinite(s.x2()) || std::abs(s.x1()) > e_.plant.x1_limit ||
-            std::abs(s.x2()) > e_.plant.x2_limit) {
-          if (dropped_states_++ == 0) health_.fault(k, "dropped a plant state that is not finite or out of range");
-          continue;
-        }
-        running = true;
-        last_state = Clock::now();
-        if (s.sample() == core_.next_sample() && s.sample() < core_.samples()) {
-          const sim::ControlSample c = core_.step(s.sample(), {s.x1(), s.x2()});
-          last.session(start.request_id());
-          last.iteration(k);
-          last.sample(s.sample());
-          last.u(c.out.u);
-          last.u_l(c.valves.u_l);
-          last.u_r(c.valves.u_r);
-          have_last = true;
-          command_w_.write(last);
-          publish_telemetry(k, s.sample(), c);
-        } else if (have_last && s.sample() == last.sample()) {
-          command_w_.write(last);  // the plant did not get it: the same answer again
-        }
-      }
-      if (running && seconds_since(last_state) > 5.0) {
+      if (running && quiet > 5.0) {
         health_.fault(k, "no state from pam-plant for 5 s in iteration " + std::to_string(k) + "; restarting it");
         return Outcome::Rerun;
       }
@@ -377,6 +421,12 @@ class ControllerApp {
   std::vector<math::IterationMetrics> rows_;
   msg::ControllerTelemetry batch_;
   std::uint64_t dropped_states_ = 0;
+  std::mutex mutex_;
+  Loop loop_;
+  struct StateListener final : bus::fdds::DataReaderListener {
+    ControllerApp* app = nullptr;
+    void on_data_available(bus::fdds::DataReader*) override { app->on_states(); }
+  } listener_;
 };
 
 int run_controller(const config::Experiment& e, const ServiceOptions& o) {

@@ -5,7 +5,11 @@
 // within the deadline -> safe output (both valves at the preload), status SAFE, an event.
 #include <spdlog/spdlog.h>
 
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+
 #include <chrono>
+#include <functional>
+#include <mutex>
 #include <thread>
 
 #include "dds/topics.hpp"
@@ -81,16 +85,55 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
     publish_status();
   };
 
+  // Lockstep answers each command inside the reader's listener, on Fast DDS's receive thread: one
+  // thread wake-up per hop instead of two (43 vs 154 us per round trip in pam_roundtrip_bench).
+  // Everything else runs on this thread; the mutex keeps the two apart.
+  std::mutex mutex;
+  double last_progress = now_s();
+  msg::ValveCommand c;
+  auto handle_commands = [&] {
+    while (command_r.take(c)) {
+      const Command cmd{c.iteration(), c.sample(), c.u_l(), c.u_r(), c.session()};
+      const double now = now_s();
+      if (!realtime) {
+        if (core.command(cmd, now)) {
+          last_progress = now;
+          if (core.mode() == PlantMode::Running) publish_state();
+        }
+      } else {
+        core.offer(cmd, now);
+      }
+    }
+  };
+  struct CommandListener final : bus::fdds::DataReaderListener {
+    std::function<void()> on_data;
+    void on_data_available(bus::fdds::DataReader*) override { on_data(); }
+  } listener;
+  listener.on_data = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    const PlantMode before = core.mode();
+    handle_commands();
+    after_change(before);
+  };
+  struct Detach {
+    bus::DdsContext& ctx;
+    bus::fdds::DataReader* reader;
+    bool on;
+    ~Detach() {
+      if (on) ctx.listen(reader, nullptr);
+    }
+  } detach{ctx, command_r.get(), !realtime};
+  if (!realtime) ctx.listen(command_r.get(), &listener);
+
   publish_status();
   double last_status = now_s();
-  double last_progress = now_s();
   double next_tick = 0.0;
-  msg::ValveCommand c;
   msg::TrialCommand t;
   while (!g_stop) {
     double timeout = 0.05;
     if (realtime && core.mode() == PlantMode::Running) timeout = std::max(0.0, next_tick - now_s());
     if (timeout > 0.0) ctx.wait(timeout);
+    std::lock_guard<std::mutex> lock(mutex);
     const PlantMode before = core.mode();
     while (trial_r.take(t)) {
       if (t.request_id() == request_id) continue;  // a repeat of the command in force
@@ -111,31 +154,23 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
         publish_status();
       }
     }
-    while (command_r.take(c)) {
-      const Command cmd{c.iteration(), c.sample(), c.u_l(), c.u_r(), c.session()};
-      const double now = now_s();
-      if (!realtime) {
-        if (core.command(cmd, now)) {
-          last_progress = now;
-          if (core.mode() == PlantMode::Running) publish_state();
-        }
-      } else {
-        core.offer(cmd, now);
-      }
-    }
+    // In lockstep only the listener takes commands: taking them here too, under the mutex, would
+    // deadlock with a listener that holds the reader's lock and waits for the mutex.
+    if (realtime) handle_commands();
     const double now = now_s();
     if (realtime && core.mode() == PlantMode::Running && now >= next_tick) {
       core.tick(now);
       next_tick += e.trial.period;
       if (core.mode() == PlantMode::Running) publish_state();
     }
+    // The watchdog first, so that nothing below can delay the safe output.
+    core.watchdog(now);
+    after_change(before);
     // Lockstep: a state lost on the way is sent again, so nothing stalls on one lost message.
     if (!realtime && core.mode() == PlantMode::Running && now - last_progress > 0.1) {
       publish_state();
       last_progress = now;
     }
-    core.watchdog(now);
-    after_change(before);
     if (now - last_status > 1.0) {
       publish_status();
       last_status = now;

@@ -4,22 +4,24 @@
 # the final summary equals an uninterrupted run's (pam-sim); while no controller was there the
 # plant applied the safe output within its deadline.
 TEST_DOMAIN=82
-TEST_DURATION=1.0
+TEST_DURATION=3.0
 source "$(dirname "$0")/lib.sh"
 N=6
 "$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
 kills=0
-for round in 1 2 3; do
-  # Wait for a running controller that is inside an iteration, then a random extra delay.
-  target=$((round * 2 - 1))
+for target in 2 4 6; do
+  # Wait until the plant runs iteration `target`, then kill at a random moment inside it
+  # (an iteration of 3 s takes about 2 s here).
   t=0
-  while [ "$(committed)" -lt "$target" ] && [ $t -lt 600 ]; do sleep 0.1; t=$((t + 1)); done
+  until grep -q "iteration $target started" "$RUN/plant.log" 2> /dev/null; do
+    sleep 0.05; t=$((t + 1)); [ $t -gt 2400 ] && fail "iteration $target never started"
+  done
   sleep "0.$((RANDOM % 9 + 1))"
   pid=$(pid_of controller)
-  [ -n "$pid" ] && kill -0 "$pid" 2> /dev/null || continue
+  alive=$(kill -0 "$pid" 2> /dev/null && echo yes)
+  [ "$alive" = yes ] || fail "no controller to kill in iteration $target"
   kill -KILL "$pid" && kills=$((kills + 1))
-  echo "killed the controller (pid $pid) after $(committed) committed iterations"
-  sleep 1
+  echo "killed the controller (pid $pid) in iteration $target, $(committed) iterations committed"
 done
 wait_controller_exit 240
 [ "$kills" -ge 3 ] || fail "only $kills kills happened"
