@@ -163,12 +163,17 @@ Lineage ProfileStore::open_lineage(const LineageKey& key, std::uint32_t width, s
                        ", refusing " + std::to_string(samples) + " x " + std::to_string(width));
     return *existing;
   }
+  // OR IGNORE: another process may have created it since the look-up above.
   Statement ins(db_,
-                "INSERT INTO lineage (rig, law, config_hash, width, samples, created_at)"
+                "INSERT OR IGNORE INTO lineage (rig, law, config_hash, width, samples, created_at)"
                 " VALUES (?, ?, ?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))");
   ins.bind(1, key.rig).bind(2, key.law).bind(3, key.config_hash).bind(4, width).bind(5, static_cast<std::int64_t>(samples));
   ins.step();
-  return *lineage_by_id(sqlite3_last_insert_rowid(db_));
+  const auto created = find_lineage(key);
+  if (!created || created->width != width || created->samples != samples)
+    throw StoreError("store: lineage " + key.rig + "/" + key.law + "/" + key.config_hash +
+                     " was created with another shape by another process");
+  return *created;
 }
 
 std::vector<Lineage> ProfileStore::lineages() {

@@ -23,6 +23,7 @@ same_files "$WORK/sim/summary.csv" "$RUN/controller_summary.csv"
 pass "injected wrong-iteration and NaN commands and a corrupt chunk: dropped, run equal to pam-sim"
 
 # Another configuration on the same database: a new lineage, which starts from iteration 1.
+"$PAMCTL" down --run-dir "$RUN" > /dev/null
 db="$RUN/memory.sqlite"
 RUN2=$WORK/run2
 "$PAMCTL" run --run-dir "$RUN2" --database "$db" "${COMMON[@]}" --set trial.iterations=1 --set law.gamma1=4 > "$WORK/run2.out" 2>&1 ||
