@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/metrics_expect.hpp"
+
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -53,19 +55,7 @@ class CountingSink final : public SimSink {
   TraceSample last{};
 };
 
-void expect_same_metrics(const math::IterationMetrics& a, const math::IterationMetrics& b) {
-  EXPECT_EQ(a.iteration, b.iteration);
-  EXPECT_EQ(a.J, b.J);
-  EXPECT_EQ(a.constraint_ok, b.constraint_ok);
-  EXPECT_EQ(a.theorem_bound_ok, b.theorem_bound_ok);
-  EXPECT_EQ(a.max_abs_e1, b.max_abs_e1);
-  EXPECT_EQ(a.max_abs_e1_after_settle, b.max_abs_e1_after_settle);
-  EXPECT_EQ(a.rms_e1, b.rms_e1);
-  EXPECT_EQ(a.max_abs_u, b.max_abs_u);
-  EXPECT_EQ(a.rms_u, b.rms_u);
-  EXPECT_EQ(a.valve_clipped_samples, b.valve_clipped_samples);
-  EXPECT_EQ(a.samples, b.samples);
-}
+using testing_support::expect_same_metrics;
 
 TEST(TrialParams, SamplesIsDurationOverPeriodRounded) {
   TrialParams t;

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/metrics_expect.hpp"
+
 #include <cstdint>
 #include <memory>
 #include <stdexcept>
@@ -22,20 +24,7 @@ config::Experiment experiment(const std::string& law, const std::string& duratio
   return config::load_experiment("", {"trial.duration=" + duration, "trial.period=0.0001", "law.name=" + law});
 }
 
-void expect_same_metrics(const math::IterationMetrics& a, const math::IterationMetrics& b) {
-  EXPECT_EQ(a.iteration, b.iteration);
-  EXPECT_EQ(a.J, b.J);
-  EXPECT_EQ(a.constraint_ok, b.constraint_ok);
-  EXPECT_EQ(a.theorem_bound_ok, b.theorem_bound_ok);
-  EXPECT_EQ(a.max_abs_e1, b.max_abs_e1);
-  EXPECT_EQ(a.max_abs_e1_after_settle, b.max_abs_e1_after_settle);
-  EXPECT_EQ(a.rms_e1, b.rms_e1);
-  EXPECT_EQ(a.max_abs_u, b.max_abs_u);
-  EXPECT_EQ(a.rms_u, b.rms_u);
-  EXPECT_EQ(a.valve_clipped_samples, b.valve_clipped_samples);
-  EXPECT_EQ(a.samples, b.samples);
-  EXPECT_EQ(a.fault_samples, b.fault_samples);
-}
+using testing_support::expect_same_metrics;
 
 void expect_same_row(const sim::TraceSample& a, const sim::TraceSample& b) {
   EXPECT_EQ(a.t, b.t);

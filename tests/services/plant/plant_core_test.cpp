@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/metrics_expect.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -374,20 +376,7 @@ TEST(PlantCore, RealtimeRunsToDoneAndTicksNoMore) {
   EXPECT_EQ(r.core.counters().late, 0u);
 }
 
-void expect_same_metrics(const math::IterationMetrics& a, const math::IterationMetrics& b) {
-  EXPECT_EQ(a.iteration, b.iteration);
-  EXPECT_EQ(a.J, b.J);
-  EXPECT_EQ(a.constraint_ok, b.constraint_ok);
-  EXPECT_EQ(a.theorem_bound_ok, b.theorem_bound_ok);
-  EXPECT_EQ(a.max_abs_e1, b.max_abs_e1);
-  EXPECT_EQ(a.max_abs_e1_after_settle, b.max_abs_e1_after_settle);
-  EXPECT_EQ(a.rms_e1, b.rms_e1);
-  EXPECT_EQ(a.max_abs_u, b.max_abs_u);
-  EXPECT_EQ(a.rms_u, b.rms_u);
-  EXPECT_EQ(a.valve_clipped_samples, b.valve_clipped_samples);
-  EXPECT_EQ(a.samples, b.samples);
-  EXPECT_EQ(a.fault_samples, b.fault_samples);
-}
+using testing_support::expect_same_metrics;
 
 // The distributed loop, in one thread: plant service and controller, sample by sample, against
 // pam-sim's runner on the same experiment.
