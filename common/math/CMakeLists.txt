@@ -6,7 +6,8 @@ add_library(pam_math
   metrics.cpp
   pam_plant.cpp
   pd_ilc_law.cpp
-  reference.cpp)
+  reference.cpp
+  velocity_estimator.cpp)
 add_library(pam::math ALIAS pam_math)
 target_include_directories(pam_math PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(pam_math PUBLIC Eigen3::Eigen PRIVATE pam_warnings)

@@ -9,6 +9,7 @@ pam_test(pam_math_test
     math/reference_test.cpp
     math/metrics_test.cpp
     math/rng_test.cpp
+    math/velocity_estimator_test.cpp
   LIBS pam_math)
 
 # Its own program: it replaces the global operator new to count allocations.

@@ -1,0 +1,35 @@
+#include "math/velocity_estimator.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace pam::math {
+
+AlphaBetaEstimator::AlphaBetaEstimator(double omega, double period) : period_(period) {
+  if (!(omega > 0.0) || !std::isfinite(omega)) throw std::invalid_argument("velocity estimator: omega must be > 0");
+  if (!(period > 0.0) || !std::isfinite(period)) throw std::invalid_argument("velocity estimator: period must be > 0");
+  // Critically damped alpha-beta: both closed-loop poles at theta = exp(-omega Ts).
+  const double theta = std::exp(-omega * period);
+  alpha_ = 1.0 - theta * theta;
+  beta_ = (1.0 - theta) * (1.0 - theta);
+}
+
+void AlphaBetaEstimator::reset(double x1) noexcept {
+  est_.x1 = x1;
+  est_.x2 = 0.0;
+}
+
+const VelocityEstimate& AlphaBetaEstimator::update(double z) noexcept {
+  const double predicted = est_.x1 + period_ * est_.x2;
+  if (!std::isfinite(z)) {
+    est_.x1 = predicted;
+    ++skipped_;
+    return est_;
+  }
+  const double residual = z - predicted;
+  est_.x1 = predicted + alpha_ * residual;
+  est_.x2 += beta_ / period_ * residual;
+  return est_;
+}
+
+}  // namespace pam::math
