@@ -84,6 +84,11 @@ std::string summary_table(const std::vector<math::IterationMetrics>& rows, doubl
   return os.str();
 }
 
+std::uint64_t trace_stride(double trace_period, double period) noexcept {
+  const long long n = std::llround(trace_period / period);
+  return n < 1 ? 1 : static_cast<std::uint64_t>(n);
+}
+
 TraceWriter::TraceWriter(const std::string& path) : path_(path), buffer_(1 << 20) {
   f_ = std::fopen(path.c_str(), "w");
   if (!f_) throw std::runtime_error("cannot write trace " + path);

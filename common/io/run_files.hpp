@@ -2,6 +2,7 @@
 // and the readable summary table. Shared by pam-sim and the monitor.
 #pragma once
 
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -23,6 +24,10 @@ std::vector<math::IterationMetrics> read_summary_csv(const std::string& path);
 
 // A readable table of the summary, with a header line per law when printed side by side.
 std::string summary_table(const std::vector<math::IterationMetrics>& rows, double b_s);
+
+// Samples between two trace rows for a trace period (0: every sample): pam-sim and the monitor
+// thin traces alike, so their files can be compared byte for byte.
+std::uint64_t trace_stride(double trace_period, double period) noexcept;
 
 // Writes one iteration's trace, a row per sample, through a large buffer.
 class TraceWriter {

@@ -8,7 +8,7 @@ MonitorCore::MonitorCore(const config::Experiment& e, std::string dir, bool trac
     : e_(e),
       dir_(std::move(dir)),
       traces_(traces),
-      stride_(std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(trace_period / e.trial.period)))),
+      stride_(io::trace_stride(trace_period, e.trial.period)),
       samples_(e.trial.samples()),
       acc_(e.metrics()) {}
 

@@ -80,7 +80,7 @@ class FileSink final : public sim::SimSink {
            std::ostream& out)
       : dir_(std::move(dir)),
         traces_(traces),
-        stride_(std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(trace_period / e.trial.period)))),
+        stride_(io::trace_stride(trace_period, e.trial.period)),
         quiet_(quiet),
         e_(e),
         out_(out) {}

@@ -1,8 +1,10 @@
 // Shared by the tests that compare a run with pam-sim's: two iterations' metrics are the same,
-// field by field and bit for bit.
+// field by field and bit for bit; and the names of tests run once per law.
 #pragma once
 
 #include <gtest/gtest.h>
+
+#include <string>
 
 #include "math/metrics.hpp"
 
@@ -21,6 +23,14 @@ inline void expect_same_metrics(const math::IterationMetrics& a, const math::Ite
   EXPECT_EQ(a.valve_clipped_samples, b.valve_clipped_samples);
   EXPECT_EQ(a.samples, b.samples);
   EXPECT_EQ(a.fault_samples, b.fault_samples);
+}
+
+// Test-name suffix for a law name: "fixed-layer" -> "fixed_layer".
+inline std::string law_param_name(const ::testing::TestParamInfo<const char*>& info) {
+  std::string s = info.param;
+  for (char& ch : s)
+    if (ch == '-') ch = '_';
+  return s;
 }
 
 }  // namespace pam::testing_support

@@ -183,12 +183,7 @@ TEST_P(ControllerMatchesSim, AdvanceMakesTheFinishedIterationThePrevious) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Laws, ControllerMatchesSim, ::testing::Values("blf", "unconstrained", "fixed-layer", "pd-ilc"),
-                         [](const ::testing::TestParamInfo<const char*>& i) {
-                           std::string s = i.param;
-                           for (char& ch : s)
-                             if (ch == '-') ch = '_';
-                           return s;
-                         });
+                         testing_support::law_param_name);
 
 }  // namespace
 }  // namespace pam::services

@@ -420,12 +420,7 @@ TEST_P(LockstepEquivalence, PlantDrivenByTheControllerGivesTheMetricsOfSimRunner
 }
 
 INSTANTIATE_TEST_SUITE_P(Laws, LockstepEquivalence, ::testing::Values("blf", "unconstrained", "fixed-layer", "pd-ilc"),
-                         [](const ::testing::TestParamInfo<const char*>& i) {
-                           std::string s = i.param;
-                           for (char& ch : s)
-                             if (ch == '-') ch = '_';
-                           return s;
-                         });
+                         testing_support::law_param_name);
 
 }  // namespace
 }  // namespace pam::services
