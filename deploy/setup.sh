@@ -14,6 +14,12 @@ PACKAGES=(
   libgtest-dev libgmock-dev googletest  # tests
   libbenchmark-dev         # benchmarks
   strace                   # the loopback-only traffic test
+  libmodbus-dev            # the hardware gateway (Modbus TCP) and the rig emulator
+  libcpp-httplib-dev       # the monitor's live page (HTTP + Server-Sent Events)
+  libjs-chart.js           # the live page's charts (served from /usr/share/javascript)
+  gnuplot-nox              # pamctl report: the paper's figures as PNG
+  chromium                 # the headless browser test of the live page
+  fonts-dejavu-core        # fonts for gnuplot's PNGs and the browser's screenshots
 )
 
 missing=()
