@@ -31,6 +31,46 @@ struct PlantServiceSpec {
   }
 };
 
+// The hardware gateway (plant.backend: gateway): how pam-plant talks to the rig's I/O module over
+// Modbus TCP, how registers scale to volts and radians, when the sensor counts as faulty, and how
+// the joint is brought to the start region between iterations. README "Running on a real rig".
+struct GatewaySpec {
+  std::string host = "127.0.0.1";
+  int port = 1502;
+  int unit_id = 1;
+  double connect_timeout = 2.0;    // [s]
+  double response_timeout = 0.02;  // [s] one Modbus request
+  // Outputs: two holding registers, counts = offset + volts * counts_per_volt (0-10 V on 0-32767).
+  int valve_l_register = 0;
+  int valve_r_register = 1;
+  double valve_counts_per_volt = 3276.7;
+  double valve_offset_counts = 0.0;
+  // Input: the angle in input registers; angle = offset + direction * radians_per_count * counts.
+  int angle_register = 0;
+  std::string angle_encoding = "int32";  // int16 | uint16 | int32 (high word first) | float32 (high word first)
+  double angle_radians_per_count = 0.0015339807878856412;  // 2 pi / 4096: a 12-bit encoder
+  double angle_offset = 0.0;       // [rad]
+  int angle_direction = 1;         // +1 or -1
+  int sequence_register = 2;       // input register the module increments per sensor update; -1 = none
+  std::string safe_output = "preload";  // preload: both valves at u_o; vent: both at 0 V
+  double velocity_omega = 100.0;   // [rad/s] bandwidth of the alpha-beta velocity estimator
+  // Sensor faults (each -> safe output, a fault event, latched until pamctl clear-fault).
+  double angle_min = -2.0;         // [rad] valid range of the measured angle
+  double angle_max = 2.0;
+  double max_jump = 0.2;           // [rad] largest credible change between two samples
+  double stuck_time = 0.5;         // [s] raw reading unchanged this long while running = stuck; 0 = off
+  double stale_time = 0.1;         // [s] no fresh reading (sequence counter or failed reads) = stale
+  // Homing: PID on the measured angle to plant.x1_0, bounded, then hold.
+  double homing_kp = 8.0;          // [1/rad]
+  double homing_ki = 8.0;          // [1/(rad s)]
+  double homing_kd = 1.5;          // [s/rad]
+  double homing_u_max = 2.0;       // bound of the homing input u of (1)
+  double homing_tolerance = 0.02;  // [rad] |x1 - x1_0| to count as in the start region
+  double homing_velocity_tolerance = 0.05;  // [rad/s]
+  double homing_hold = 0.3;        // [s] in the region this long -> ready
+  double homing_timeout = 10.0;    // [s] not ready by then -> fault
+};
+
 struct Experiment {
   std::string rig = "sim-rig";
   sim::TrialParams trial;
@@ -38,6 +78,8 @@ struct Experiment {
   math::LawParams law;
   math::PlantParams plant;
   PlantServiceSpec plant_service;
+  std::string plant_backend = "sim";  // sim | gateway
+  GatewaySpec gateway;
   double settle_time = 2.0;  // metrics.settle_time [s]
 
   math::MetricsParams metrics() const {

@@ -74,6 +74,30 @@ Entry any(const char* key, RealRef ref, const char* unit, const char* descriptio
   return real(key, ref, -INFINITY, INFINITY, false, false, unit, description);
 }
 
+using IntRef = int& (*)(Experiment&);
+Entry integer(const char* key, IntRef ref, double lo, double hi, const char* unit, const char* description) {
+  Entry e;
+  e.key = key;
+  e.kind = Kind::Integer;
+  e.lo = lo, e.hi = hi;
+  e.unit = unit;
+  e.description = description;
+  e.set_number = [ref](Experiment& x, double v) { ref(x) = static_cast<int>(v); };
+  e.get = [ref](const Experiment& x) { return std::to_string(ref(const_cast<Experiment&>(x))); };
+  return e;
+}
+using TextRef = std::string& (*)(Experiment&);
+Entry text(const char* key, TextRef ref, std::vector<std::string> choices, const char* description) {
+  Entry e;
+  e.key = key;
+  e.kind = Kind::Text;
+  e.choices = std::move(choices);
+  e.description = description;
+  e.set_text = [ref](Experiment& x, const std::string& v) { ref(x) = v; };
+  e.get = [ref](const Experiment& x) { return ref(const_cast<Experiment&>(x)); };
+  return e;
+}
+
 std::vector<Entry> build_schema() {
   std::vector<Entry> s;
   // --- rig and trial
@@ -238,16 +262,8 @@ std::vector<Entry> build_schema() {
   s.push_back(real("law.pd_ilc.q_cutoff_hz", [](Experiment& x) -> double& { return x.law.pd.q_cutoff_hz; }, 0,
                    INFINITY, false, false, "Hz", "zero-phase Q filter cut-off between iterations; 0 = off"));
   // --- plant
-  {
-    Entry e;
-    e.key = "plant.backend";
-    e.kind = Kind::Text;
-    e.choices = {"sim"};
-    e.description = "sim: the model (6) of Section V";
-    e.set_text = [](Experiment&, const std::string&) {};
-    e.get = [](const Experiment&) { return std::string("sim"); };
-    s.push_back(e);
-  }
+  s.push_back(text("plant.backend", [](Experiment& x) -> std::string& { return x.plant_backend; }, {"sim", "gateway"},
+                   "sim: the model (6) of Section V; gateway: real valves and angle sensor over Modbus TCP (gateway.*, needs plant.clock realtime)"));
   {
     Entry e;
     e.key = "plant.clock";
@@ -320,6 +336,56 @@ std::vector<Entry> build_schema() {
                   "lowest valve voltage; commands below are clamped and counted"));
   s.push_back(any("valves.v_max", [](Experiment& x) -> double& { return x.plant.valves.v_max; }, "V",
                   "highest valve voltage; commands above are clamped and counted"));
+  // --- the hardware gateway (plant.backend: gateway)
+#define PAM_G(field) [](Experiment& x) -> decltype(x.gateway.field)& { return x.gateway.field; }
+  s.push_back(text("gateway.host", PAM_G(host), {}, "IP address of the Modbus TCP I/O module"));
+  s.push_back(integer("gateway.port", PAM_G(port), 1, 65535, "", "TCP port of the I/O module (Modbus: 502)"));
+  s.push_back(integer("gateway.unit_id", PAM_G(unit_id), 0, 255, "", "Modbus unit (slave) id"));
+  s.push_back(real("gateway.connect_timeout", PAM_G(connect_timeout), 0, 60, true, false, "s",
+                   "give up connecting (and fail start-up) after this long"));
+  s.push_back(real("gateway.response_timeout", PAM_G(response_timeout), 0, 5, true, false, "s",
+                   "one Modbus request without an answer fails after this long"));
+  s.push_back(integer("gateway.valve_l_register", PAM_G(valve_l_register), 0, 65535, "",
+                      "holding register of the left valve's setpoint u_l"));
+  s.push_back(integer("gateway.valve_r_register", PAM_G(valve_r_register), 0, 65535, "",
+                      "holding register of the right valve's setpoint u_r"));
+  s.push_back(positive("gateway.valve_counts_per_volt", PAM_G(valve_counts_per_volt), "1/V",
+                       "output scaling: counts = offset + volts * this (0-10 V on 0-32767: 3276.7)"));
+  s.push_back(any("gateway.valve_offset_counts", PAM_G(valve_offset_counts), "", "output counts at 0 V"));
+  s.push_back(integer("gateway.angle_register", PAM_G(angle_register), 0, 65534, "",
+                      "first input register of the angle"));
+  s.push_back(text("gateway.angle_encoding", PAM_G(angle_encoding), {"int16", "uint16", "int32", "float32"},
+                   "angle registers: int16/uint16 (one), int32/float32 (two, high word first)"));
+  s.push_back(real("gateway.angle_radians_per_count", PAM_G(angle_radians_per_count), 0, INFINITY, true, false,
+                   "rad", "input scaling: angle = offset + direction * this * counts (12-bit encoder: 2 pi / 4096)"));
+  s.push_back(any("gateway.angle_offset", PAM_G(angle_offset), "rad", "angle at 0 counts (calibration)"));
+  s.push_back(integer("gateway.angle_direction", PAM_G(angle_direction), -1, 1, "",
+                      "+1, or -1 when the sensor counts the other way"));
+  s.push_back(integer("gateway.sequence_register", PAM_G(sequence_register), -1, 65535, "",
+                      "input register the module increments on each sensor update (stale check); -1 = none"));
+  s.push_back(text("gateway.safe_output", PAM_G(safe_output), {"preload", "vent"},
+                   "what a fault, the watchdog and exit apply: preload (both valves at u_o) or vent (both at 0 V)"));
+  s.push_back(positive("gateway.velocity_omega", PAM_G(velocity_omega), "rad/s",
+                       "bandwidth of the alpha-beta velocity estimate (lag 2/omega)"));
+  s.push_back(any("gateway.angle_min", PAM_G(angle_min), "rad", "lowest valid angle; below is a sensor fault"));
+  s.push_back(any("gateway.angle_max", PAM_G(angle_max), "rad", "highest valid angle; above is a sensor fault"));
+  s.push_back(positive("gateway.max_jump", PAM_G(max_jump), "rad", "a larger change between two readings is a sensor fault"));
+  s.push_back(real("gateway.stuck_time", PAM_G(stuck_time), 0, INFINITY, false, false, "s",
+                   "raw angle unchanged this long while running is a sensor fault; 0 = off"));
+  s.push_back(positive("gateway.stale_time", PAM_G(stale_time), "s",
+                       "no fresh reading this long (failed reads, sequence counter still) is a sensor fault"));
+  s.push_back(real("gateway.homing.kp", PAM_G(homing_kp), 0, INFINITY, false, false, "1/rad", "homing PID: proportional gain"));
+  s.push_back(real("gateway.homing.ki", PAM_G(homing_ki), 0, INFINITY, false, false, "1/(rad s)", "homing PID: integral gain"));
+  s.push_back(real("gateway.homing.kd", PAM_G(homing_kd), 0, INFINITY, false, false, "s/rad", "homing PID: derivative gain"));
+  s.push_back(positive("gateway.homing.u_max", PAM_G(homing_u_max), "", "bound of the homing input u of (1)"));
+  s.push_back(positive("gateway.homing.tolerance", PAM_G(homing_tolerance), "rad",
+                       "|x1 - plant.initial_state.x1| counted as in the start region"));
+  s.push_back(positive("gateway.homing.velocity_tolerance", PAM_G(homing_velocity_tolerance), "rad/s",
+                       "|x2| counted as at rest"));
+  s.push_back(real("gateway.homing.hold", PAM_G(homing_hold), 0, INFINITY, false, false, "s",
+                   "in the region this long -> ready"));
+  s.push_back(positive("gateway.homing.timeout", PAM_G(homing_timeout), "s", "not ready by then -> fault"));
+#undef PAM_G
   s.push_back(real("metrics.settle_time", [](Experiment& x) -> double& { return x.settle_time; }, 0, INFINITY,
                    false, false, "s", "max_abs_e1_after_2s counts samples from this time on"));
   return s;
@@ -523,6 +589,27 @@ void validate(Experiment& e) {
     fail("rig", e.rig, "must be a non-empty name of letters, digits, '-' and '_' (it becomes part of topic names)");
   if (e.reference.kind == "csv" && e.reference.file.empty())
     fail("reference.file", "", "reference.kind is csv, so a trajectory file is required");
+  if (e.plant_backend == "gateway") {
+    const auto& g = e.gateway;
+    if (e.plant_service.clock != "realtime")
+      fail("plant.clock", e.plant_service.clock, "plant.backend gateway drives a real rig: it needs plant.clock realtime");
+    if (g.angle_direction == 0) fail("gateway.angle_direction", "0", "must be +1 or -1");
+    if (!(g.angle_min < g.angle_max))
+      fail("gateway.angle_min", fmt(g.angle_min), "must be below gateway.angle_max = " + fmt(g.angle_max));
+    if (g.valve_l_register == g.valve_r_register)
+      fail("gateway.valve_r_register", std::to_string(g.valve_r_register), "must differ from gateway.valve_l_register");
+    for (double v : {e.plant.valves.v_min, e.plant.valves.v_max}) {
+      const double counts = g.valve_offset_counts + v * g.valve_counts_per_volt;
+      if (counts < 0.0 || counts > 65535.0)
+        fail("gateway.valve_counts_per_volt", fmt(g.valve_counts_per_volt),
+             "maps " + fmt(v) + " V (valves.v_min/v_max) to " + fmt(counts) + " counts, outside a register's 0..65535");
+    }
+    if (g.safe_output == "vent" && e.plant.valves.v_min > 0.0)
+      fail("gateway.safe_output", "vent", "vents at 0 V, below valves.v_min = " + fmt(e.plant.valves.v_min) + " V");
+    if (g.response_timeout >= g.stale_time)
+      fail("gateway.response_timeout", fmt(g.response_timeout),
+           "must be below gateway.stale_time = " + fmt(g.stale_time) + " s, or a slow reply is never noticed in time");
+  }
   // Values the law shares with the trial, the valves and each other.
   a.period = e.trial.period;
   a.u_o = e.plant.pam.u_o;

@@ -24,3 +24,7 @@ target_compile_definitions(pam_io_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURREN
 pam_test(pam_sim_core_test SOURCES sim/sim_runner_test.cpp LIBS pam_sim_core pam_config)
 add_subdirectory(store)
 add_subdirectory(dds)
+
+pam_test(pam_rig_test
+  SOURCES rig/register_codec_test.cpp rig/sensor_guard_test.cpp rig/emulator_test.cpp rig/gateway_test.cpp
+  LIBS pam_rig)

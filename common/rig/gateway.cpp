@@ -1,0 +1,140 @@
+#include "rig/gateway.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "math/saturation.hpp"
+#include "rig/register_codec.hpp"
+
+namespace pam::rig {
+
+Gateway::Gateway(const config::Experiment& e, std::unique_ptr<IoDriver> io)
+    : e_(e),
+      io_(std::move(io)),
+      est_(e.gateway.velocity_omega, e.trial.period),
+      guard_(e.gateway),
+      homing_(e.gateway, e.plant.initial.x1_0),
+      safe_(e.gateway.safe_output == "vent" ? 0.0 : e.plant.pam.u_o) {}
+
+Gateway::~Gateway() {
+  if (opened_) {
+    safe_output();
+    io_->close();
+  }
+}
+
+void Gateway::open(double now) {
+  io_->open();
+  opened_ = true;
+  safe_output();
+  const Reading r = io_->read_sensor();
+  if (!r.ok) throw RigError("gateway: " + io_->describe() + ": the first angle reading failed: " + io_->health().last_error);
+  const auto& g = e_.gateway;
+  if (!std::isfinite(r.angle) || r.angle < g.angle_min || r.angle > g.angle_max) {
+    char b[512];
+    std::snprintf(b, sizeof b,
+                  "the angle reads %.4g rad (raw 0x%08x), outside [gateway.angle_min, gateway.angle_max] = [%g, %g]; "
+                  "check gateway.angle_encoding, gateway.angle_radians_per_count, gateway.angle_offset and "
+                  "gateway.angle_direction (README: calibrating the sensor)",
+                  r.angle, r.raw, g.angle_min, g.angle_max);
+    throw RigError("gateway: " + io_->describe() + ": " + b);
+  }
+  angle_ = r.angle;
+  est_.reset(r.angle);
+  guard_.reset(now);
+  guard_.check(r, now, false);
+  last_write_ok_ = now;
+}
+
+void Gateway::trip(const std::string& why) {
+  safe_output();
+  if (!fault_) {
+    fault_ = why;
+    ++counters_.faults;
+  }
+}
+
+bool Gateway::read(double now, bool running) {
+  const Reading r = io_->read_sensor();
+  const SensorFault f = guard_.check(r, now, running);
+  if (f != SensorFault::None) {
+    trip(guard_.what());
+    return false;
+  }
+  if (r.ok) {
+    angle_ = r.angle;
+    est_.update(r.angle);
+  } else {
+    est_.update(std::nan(""));  // prediction only until the next good reading
+  }
+  return true;
+}
+
+bool Gateway::write(double u_l, double u_r, double now) {
+  const auto& v = e_.plant.valves;
+  const double l = math::sat(u_l, v.v_min, v.v_max);
+  const double r = math::sat(u_r, v.v_min, v.v_max);
+  if (l != u_l || r != u_r || !std::isfinite(u_l) || !std::isfinite(u_r)) ++counters_.clamped;
+  const double ls = std::isfinite(l) ? l : safe_, rs = std::isfinite(r) ? r : safe_;
+  ++counters_.writes;
+  if (io_->write_valves(volts_to_counts(ls, e_.gateway), volts_to_counts(rs, e_.gateway))) {
+    last_write_ok_ = now;
+    return true;
+  }
+  if (now - last_write_ok_ > e_.gateway.stale_time) {
+    trip("output fault: the valve setpoints could not be written for " + std::to_string(now - last_write_ok_) +
+         " s (" + io_->health().last_error + ")");
+    return false;
+  }
+  return true;
+}
+
+void Gateway::start_homing(double now) {
+  est_.reset(angle_);
+  homing_.start(now);
+}
+
+HomingState Gateway::home(double now) {
+  if (fault_) return HomingState::Failed;
+  if (!read(now, false)) return HomingState::Failed;
+  const math::PlantState x = state();
+  const double u = homing_.step(now, x.x1, x.x2, e_.trial.period);
+  if (homing_.state() == HomingState::Failed) {
+    char b[160];
+    std::snprintf(b, sizeof b, "homing failed: not within %g rad of %g rad at rest after %g s (angle %.4g rad)",
+                  e_.gateway.homing_tolerance, homing_.target(), e_.gateway.homing_timeout, x.x1);
+    trip(b);
+    return HomingState::Failed;
+  }
+  // (1): u_l = u_o + alpha_u u, u_r = u_o - alpha_u u.
+  const math::ValveVoltages vv = math::valve_map(u, e_.plant.pam, e_.plant.valves);
+  if (!write(vv.u_l, vv.u_r, now)) return HomingState::Failed;
+  return homing_.state();
+}
+
+void Gateway::begin_run(double now) { guard_.arm_stuck(now); }
+
+bool Gateway::apply(double u_l, double u_r, double now) {
+  if (fault_) return false;
+  if (!write(u_l, u_r, now)) return false;
+  return read(now, true);
+}
+
+void Gateway::keep_alive(double now) {
+  safe_output();
+  if (!fault_) read(now, false);
+}
+
+void Gateway::safe_output() noexcept {
+  ++counters_.safe_writes;
+  const std::uint16_t c = volts_to_counts(safe_, e_.gateway);
+  io_->write_valves(c, c);
+}
+
+void Gateway::clear_fault(double now) {
+  fault_.reset();
+  guard_.reset(now);
+  last_write_ok_ = now;
+}
+
+}  // namespace pam::rig

@@ -1,0 +1,75 @@
+// The hardware gateway, apart from DDS: drives the rig's two valves and reads its angle sensor
+// through an IoDriver, estimates the velocity (alpha-beta, common/math/velocity_estimator.hpp),
+// watches the sensor (sensor_guard.hpp), homes the joint between iterations (homing.hpp), and
+// applies the configured safe output on a fault, on request and when destroyed. A fault is
+// latched until clear_fault(). pam-plant wraps it as its "gateway" backend.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "config/experiment.hpp"
+#include "math/pam_plant.hpp"
+#include "math/velocity_estimator.hpp"
+#include "rig/homing.hpp"
+#include "rig/io_driver.hpp"
+#include "rig/sensor_guard.hpp"
+
+namespace pam::rig {
+
+struct GatewayCounters {
+  std::uint64_t writes = 0;
+  std::uint64_t clamped = 0;       // setpoints clamped to [valves.v_min, valves.v_max] before leaving
+  std::uint64_t faults = 0;
+  std::uint64_t safe_writes = 0;
+};
+
+class Gateway {
+ public:
+  Gateway(const config::Experiment& e, std::unique_ptr<IoDriver> io);
+  ~Gateway();  // the safe output, best effort
+
+  // Connects, checks the register map and the first reading, writes the safe output. Throws RigError.
+  void open(double now);
+  // Starts bringing the joint to the start region.
+  void start_homing(double now);
+  // One homing period: read, estimate, check, the homing law, write.
+  HomingState home(double now);
+  // The iteration begins (the stuck check counts from now).
+  void begin_run(double now);
+  // One running period: the setpoints go out (clamped), then the angle is read. False on a fault.
+  bool apply(double u_l, double u_r, double now);
+  // Between iterations: the safe output again (so the module's watchdog stays quiet) and a read.
+  void keep_alive(double now);
+  // Both valves to the safe output (preload: u_o; vent: 0 V). Best effort, never throws.
+  void safe_output() noexcept;
+
+  math::PlantState state() const noexcept { return {angle_, est_.estimate().x2}; }
+  bool faulted() const noexcept { return fault_.has_value(); }
+  const std::string& fault() const noexcept { return fault_ ? *fault_ : none_; }
+  void clear_fault(double now);
+  const GatewayCounters& counters() const noexcept { return counters_; }
+  const IoDriver& io() const noexcept { return *io_; }
+  double safe_volts() const noexcept { return safe_; }
+
+ private:
+  bool read(double now, bool running);
+  bool write(double u_l, double u_r, double now);
+  void trip(const std::string& why);
+  config::Experiment e_;
+  std::unique_ptr<IoDriver> io_;
+  math::AlphaBetaEstimator est_;
+  SensorGuard guard_;
+  Homing homing_;
+  double safe_;
+  double angle_ = 0.0;
+  double last_write_ok_ = 0.0;
+  std::optional<std::string> fault_;
+  std::string none_;
+  GatewayCounters counters_;
+  bool opened_ = false;
+};
+
+}  // namespace pam::rig

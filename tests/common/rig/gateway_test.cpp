@@ -1,0 +1,197 @@
+// The gateway against the emulated rig in-process, on a simulated clock: start-up checks, homing
+// to the start region within its bounds, the valve setpoints clamped before they leave, each
+// sensor fault -> the safe output and a latched fault, cleared only by clear_fault().
+#include "rig/gateway.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "rig/emulator.hpp"
+#include "rig/homing.hpp"
+#include "support/emulator_driver.hpp"
+
+namespace pam::rig {
+namespace {
+
+struct Rig {
+  config::Experiment e;
+  double clock = 0.0;
+  std::unique_ptr<EmulatorCore> core;
+  std::unique_ptr<Gateway> gw;
+  explicit Rig(config::Experiment ex, EmulatorOptions o = {}) : e(std::move(ex)) {
+    core = std::make_unique<EmulatorCore>(e, o);
+    gw = std::make_unique<Gateway>(e, std::make_unique<test::EmulatorDriver>(*core, e.gateway, clock));
+  }
+  void tick() { clock += e.trial.period; }
+  // Homes, returning the time it took (or a negative number on failure).
+  double home() {
+    const double t0 = clock;
+    gw->start_homing(clock);
+    for (int i = 0; i < 10000; ++i) {
+      tick();
+      const auto s = gw->home(clock);
+      if (s == HomingState::Ready) return clock - t0;
+      if (s == HomingState::Failed) return -1.0;
+    }
+    return -1.0;
+  }
+};
+
+config::Experiment experiment() {
+  config::Experiment e;
+  e.plant_backend = "gateway";
+  e.plant_service.clock = "realtime";
+  e.trial.period = 0.005;
+  return e;
+}
+
+TEST(Homing, BoundedPidBringsTheSimulatedJointToTheStartRegion) {
+  // Against the model itself (no sensor): from rest at 0 rad to x1_0 = 0.7 rad.
+  const auto e = experiment();
+  math::PlantParams p = e.plant;
+  p.initial = {0.0, 0.0, 0.0, 0.0};
+  p.substeps = 5;
+  math::PamPlant plant(p);
+  plant.reset(1, 0);
+  Homing h(e.gateway, 0.7);
+  h.start(0.0);
+  double t = 0.0, max_u = 0.0;
+  while (h.state() != HomingState::Ready && t < 20.0) {
+    const double u = h.step(t, plant.state().x1, plant.state().x2, 0.005);
+    max_u = std::max(max_u, std::abs(u));
+    const auto v = math::valve_map(u, p.pam, p.valves);
+    plant.step(v.u_l, v.u_r, 0.005, static_cast<std::uint64_t>(t / 0.005));
+    t += 0.005;
+  }
+  EXPECT_EQ(h.state(), HomingState::Ready) << "x1 " << plant.state().x1;
+  EXPECT_LE(max_u, e.gateway.homing_u_max + 1e-12);
+  EXPECT_NEAR(plant.state().x1, 0.7, e.gateway.homing_tolerance);
+  EXPECT_LT(t, e.gateway.homing_timeout);
+  std::printf("homing 0 -> 0.7 rad: ready after %.2f s, max |u| %.2f\n", t, max_u);
+}
+
+TEST(Homing, FailsAfterItsTimeoutWhenTheJointDoesNotMove) {
+  auto e = experiment();
+  Homing h(e.gateway, 0.7);
+  h.start(0.0);
+  double t = 0.0;
+  while (h.state() == HomingState::Moving && t < 20.0) {
+    h.step(t, 0.0, 0.0, 0.005);
+    t += 0.005;
+  }
+  EXPECT_EQ(h.state(), HomingState::Failed);
+  EXPECT_NEAR(t, e.gateway.homing_timeout, 0.01);
+}
+
+TEST(Gateway, HomesThroughTheEmulatedSensorAndRunsWithClampedSetpoints) {
+  Rig r(experiment());
+  r.gw->open(r.clock);
+  const double t = r.home();
+  ASSERT_GT(t, 0.0) << r.gw->fault();
+  EXPECT_NEAR(r.core->state().x1, 0.7, r.e.gateway.homing_tolerance + 0.01);
+  r.gw->begin_run(r.clock);
+  r.core->take_record();
+  for (int k = 0; k < 30; ++k) {
+    r.tick();
+    ASSERT_TRUE(r.gw->apply(12.0, -3.0, r.clock)) << r.gw->fault();  // both outside 0..10 V
+  }
+  EXPECT_EQ(r.gw->counters().clamped, 30u);
+  for (const auto& w : r.core->record()) EXPECT_TRUE(w.in_range);
+  EXPECT_NEAR(r.core->u_l(), 10.0, 1e-3);
+  EXPECT_NEAR(r.core->u_r(), 0.0, 1e-3);
+  // The velocity estimate follows the joint pushed to one side.
+  EXPECT_NEAR(r.gw->state().x2, r.core->state().x2, 0.1 + 0.1 * std::abs(r.core->state().x2));
+}
+
+class SensorFaults : public ::testing::TestWithParam<EmuFault> {};
+
+TEST_P(SensorFaults, GoSafeLatchAndNeedAClear) {
+  auto e = experiment();
+  e.gateway.stuck_time = 0.2;
+  EmulatorOptions o;
+  o.noise = 0.0;  // so that "stuck" cannot be told from noise by the emulator's own doing
+  Rig r(e, o);
+  r.gw->open(r.clock);
+  ASSERT_GT(r.home(), 0.0);
+  r.gw->begin_run(r.clock);
+  for (int k = 0; k < 20; ++k) {
+    r.tick();
+    ASSERT_TRUE(r.gw->apply(2.5 + 0.5 * std::sin(0.1 * k), 2.5 - 0.5 * std::sin(0.1 * k), r.clock));
+  }
+  r.core->set_fault(GetParam(), 0, r.clock);
+  const double injected = r.clock;
+  int k = 0;
+  while (r.gw->apply(3.5, 1.5, r.clock) && k < 400) {
+    r.tick();
+    ++k;
+  }
+  ASSERT_TRUE(r.gw->faulted()) << emu_fault_name(GetParam());
+  const double took = r.clock - injected;
+  std::printf("%s: fault after %.3f s: %s\n", emu_fault_name(GetParam()), took, r.gw->fault().c_str());
+  // Stated times: at once for a bad value, stale_time for stale data, stuck_time for a stuck sensor.
+  const double limit = GetParam() == EmuFault::Stuck ? e.gateway.stuck_time : e.gateway.stale_time;
+  EXPECT_LE(took, limit + 2 * e.trial.period);
+  // The safe output is the last thing written (unless the link itself is down), and it holds.
+  if (GetParam() != EmuFault::Dropout) {
+    EXPECT_NEAR(r.core->u_l(), e.plant.pam.u_o, 1e-3);
+    EXPECT_NEAR(r.core->u_r(), e.plant.pam.u_o, 1e-3);
+  }
+  EXPECT_FALSE(r.gw->apply(5.0, 0.0, r.clock));  // latched
+  r.core->set_fault(EmuFault::None, 0, r.clock);
+  r.tick();
+  EXPECT_FALSE(r.gw->apply(5.0, 0.0, r.clock));  // still latched after the sensor recovered
+  r.gw->clear_fault(r.clock);
+  EXPECT_FALSE(r.gw->faulted());
+  EXPECT_GT(r.home(), 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Each, SensorFaults,
+                         ::testing::Values(EmuFault::Stuck, EmuFault::Dropout, EmuFault::Jump, EmuFault::OutOfRange,
+                                           EmuFault::Nan, EmuFault::Stale),
+                         [](const ::testing::TestParamInfo<EmuFault>& p) {
+                           std::string n = emu_fault_name(p.param);
+                           for (auto& ch : n)
+                             if (ch == '-') ch = '_';
+                           return n;
+                         });
+
+TEST(Gateway, WrongRegisterMapOrScalingIsAClearStartUpError) {
+  auto e = experiment();
+  EmulatorCore core(e, {});
+  double clock = 0.0;
+  auto wrong = e;
+  wrong.gateway.angle_register = 40;
+  Gateway a(wrong, std::make_unique<test::EmulatorDriver>(core, wrong.gateway, clock));
+  try {
+    a.open(0.0);
+    FAIL() << "opened with a wrong map";
+  } catch (const RigError& err) {
+    EXPECT_NE(std::string(err.what()).find("gateway.angle_register"), std::string::npos) << err.what();
+  }
+  auto scaled = e;
+  scaled.gateway.angle_offset = 5.0;  // the angle reads 5 rad: outside the valid range
+  Gateway b(scaled, std::make_unique<test::EmulatorDriver>(core, scaled.gateway, clock));
+  try {
+    b.open(0.0);
+    FAIL() << "opened with a wrong scaling";
+  } catch (const RigError& err) {
+    EXPECT_NE(std::string(err.what()).find("gateway.angle_offset"), std::string::npos) << err.what();
+  }
+}
+
+TEST(Gateway, VentSafeOutputWritesZeroVolts) {
+  auto e = experiment();
+  e.gateway.safe_output = "vent";
+  Rig r(e);
+  r.gw->open(r.clock);
+  r.tick();
+  r.gw->apply(6.0, 1.0, r.clock);
+  r.gw->safe_output();
+  EXPECT_NEAR(r.core->u_l(), 0.0, 1e-9);
+  EXPECT_NEAR(r.core->u_r(), 0.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace pam::rig
