@@ -62,7 +62,12 @@ set ylabel 'J_k [rad/s]'
 plot for [i = 1:n] summary(i) using 'iteration':'J' title label(i) with linespoints lt i pt 7, \
      bs title sprintf('b_s = %g', bs) with lines lt 10
 
+# max |e1| for t >= 2 s; a trial shorter than 2 s has none (0): rms e1 instead.
+settled = 0
+do for [i = 1:n] { stats summary(i) using 'max_abs_e1_after_2s' nooutput; if (STATS_max > 0) { settled = 1 } }
+col = settled ? 'max_abs_e1_after_2s' : 'rms_e1'
+name = settled ? 'max_{t ≥ 2 s} |e_1|' : 'rms e_1'
 set output out . '/compare-tracking.png'
-set title 'Tracking error per iteration: max_{t ≥ 2 s} |e_1|'
-set ylabel 'max_{t ≥ 2 s} |e_1| [rad]'
-plot for [i = 1:n] summary(i) using 'iteration':'max_abs_e1_after_2s' title label(i) with linespoints lt i pt 7
+set title 'Tracking error per iteration: ' . name . (settled ? '' : ' (the trial is shorter than 2 s)')
+set ylabel name . ' [rad]'
+plot for [i = 1:n] summary(i) using 'iteration':col title label(i) with linespoints lt i pt 7

@@ -103,8 +103,19 @@ set key top right
 set output prefix . '-J.png'
 set title sprintf('J_k = max_t |s_{%s,k}(t)| per iteration, %s', jsub, label) . cf(6)
 set ylabel sprintf('J_k = max_t |%s| [rad/s]', jsym)
-plot summary using 'iteration':'J' title 'J_k' with linespoints lt 1 pt 7 ps 1.2, \
-     bs title sprintf('b_s = %g', bs) with lines lt 10
+# A diverged iteration (pam-sim exit 3) has J = inf: marked above the finite ones.
+finite(c) = strcol(c) eq 'inf' || strcol(c) eq 'nan' ? NaN : column(c)
+stats summary using (finite('J')) nooutput
+top = 3 * (STATS_max > bs ? STATS_max : bs)
+stats summary using (strcol('J') eq 'inf' ? 1 : 0) nooutput
+if (STATS_sum > 0) {
+  plot summary using 'iteration':(finite('J')) title 'J_k' with linespoints lt 1 pt 7 ps 1.2, \
+       bs title sprintf('b_s = %g', bs) with lines lt 10, \
+       '' using 'iteration':(strcol('J') eq 'inf' ? top : NaN) title 'diverged (J = ∞)' with points lt 2 pt 3 ps 2.5
+} else {
+  plot summary using 'iteration':'J' title 'J_k' with linespoints lt 1 pt 7 ps 1.2, \
+       bs title sprintf('b_s = %g', bs) with lines lt 10
+}
 
 set output prefix . '-tracking.png'
 set title 'Tracking error per iteration, ' . label

@@ -1,0 +1,3 @@
+# The deploy/ tools: pamctl report on pam-sim output (no services, no DDS).
+add_test(NAME Deploy.report COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report.sh)
+set_tests_properties(Deploy.report PROPERTIES TIMEOUT 120 ENVIRONMENT "PAM_BUILD_DIR=${PROJECT_BINARY_DIR}")
