@@ -2,12 +2,16 @@
 // pam/<rig>/trial/status, pam/<rig>/memory/status and pam/<rig>/health; writes nothing on DDS.
 // Recomputes every iteration's metrics from the wire with pam-sim's code (an independent check
 // of the constraint), writes RUN_DIR/summary.csv and RUN_DIR/iteration_K.csv like pam-sim, prints
-// a live table, and reports services that went silent.
+// a live table, and reports services that went silent. Serves the live page on 127.0.0.1
+// (--http-port; LiveFeed and LiveServer): this loop hands the page what it takes from DDS and
+// never waits for a browser.
 #include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
+#include <memory>
 
 #include "dds/topics.hpp"
 #include "pam_healthPubSubTypes.h"
@@ -15,6 +19,7 @@
 #include "pam_telemetryPubSubTypes.h"
 #include "pam_trialPubSubTypes.h"
 #include "services/common/service_main.hpp"
+#include "services/monitor/live_server.hpp"
 #include "services/monitor/monitor_core.hpp"
 
 namespace pam::services {
@@ -22,6 +27,52 @@ namespace {
 
 bool g_no_traces = false;
 double g_trace_period = 1e-3;
+int g_http_port = 8787;
+std::uint64_t g_http_points = 500;
+double g_http_rate = 20.0;
+std::size_t g_http_clients = 4;
+std::string g_chartjs = PAM_CHARTJS_FILE;
+
+double seconds_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// The live page, or nothing when --http-port 0 or the port cannot be had (the monitor's files
+// matter more than its page, so that is a warning, not an exit).
+struct LivePage {
+  std::unique_ptr<LiveFeed> feed;
+  std::unique_ptr<LiveServer> server;
+};
+
+LivePage start_live_page(const config::Experiment& e) {
+  LivePage p;
+  if (g_http_port == 0) return p;
+  LiveSettings s;
+  s.rig = e.rig;
+  s.law = math::law_name(e.law.kind);
+  s.period = e.trial.period;
+  s.samples = e.trial.samples();
+  s.b_s = e.law.adaptive.b_s;
+  s.settle_time = e.settle_time;
+  s.points = g_http_points;
+  s.rate = g_http_rate;
+  s.max_clients = g_http_clients;
+  p.feed = std::make_unique<LiveFeed>(s);
+  LiveServerOptions o;
+  o.port = g_http_port;
+  o.chartjs_file = g_chartjs;
+  try {
+    p.server = std::make_unique<LiveServer>(*p.feed, o);
+    p.server->start();
+    spdlog::info("live page on http://127.0.0.1:{}/ (every {}th sample, at most {} points per chart, {} updates/s)",
+                 p.server->port(), p.feed->decimator().stride(), s.points, s.rate);
+  } catch (const std::exception& x) {
+    spdlog::warn("{}; going on without the live page", x.what());
+    p.server.reset();
+    p.feed.reset();
+  }
+  return p;
+}
 
 int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
   bus::DdsContext ctx(o.dds, "pam-monitor");
@@ -31,6 +82,9 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
   auto store_r = ctx.reader<msg::StoreStatusPubSubType>(bus::topic::memory_status(e.rig), "latched");
   auto health_r = ctx.reader<msg::HealthPubSubType>(bus::topic::health(e.rig), "request");
   MonitorCore core(e, o.run_dir, !g_no_traces, g_trace_period);
+  LivePage page = start_live_page(e);
+  LiveFeed* live = page.feed.get();
+  std::uint64_t mismatches = 0;
   spdlog::info("rig '{}': writing {}/summary.csv", e.rig, o.run_dir);
   std::printf("%5s %10s %6s %7s %10s %10s %9s %8s\n", "iter", "J", "J<b_s", "thm(29)", "max|e1|", "max|e1|t>2",
               "max|u|", "clipped");
@@ -57,7 +111,9 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
                  x.u_l(), x.u_r()};
         s.fault = x.fault();
         s.clipped = x.clipped();
+        if (live) live->add(s);
         if (const auto done = core.add(s)) {
+          if (live) live->summary(*done);
           std::printf("%5u %10.4g %6s %7s %10.4g %10.4g %9.4g %8llu\n", done->iteration, done->J,
                       done->constraint_ok ? "yes" : "NO", done->theorem_bound_ok ? "yes" : "NO", done->max_abs_e1,
                       done->max_abs_e1_after_settle, done->max_abs_u,
@@ -79,9 +135,16 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
       r.rms_u = m.rms_u();
       r.valve_clipped_samples = m.valve_clipped_samples();
       r.samples = m.samples();
-      if (const auto diff = core.reported(r)) spdlog::warn("MISMATCH {}", *diff);
+      if (const auto diff = core.reported(r)) {
+        spdlog::warn("MISMATCH {}", *diff);
+        ++mismatches;
+      }
+      if (live) live->summary(r);
     }
     while (status_r.take(st)) {
+      if (live)
+        live->plant({st.state(), st.iteration(), st.samples_done(), st.samples_total(), st.late_commands(),
+                     st.dropped_commands(), st.safe_events(), st.valve_clipped(), st.safe_reason()});
       if (st.safe_events() > last_safe) {
         spdlog::warn("plant went safe in iteration {} (reason {}; {} safe events so far)", st.iteration(),
                      st.safe_reason(), st.safe_events());
@@ -89,6 +152,9 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
       }
     }
     while (store_r.take(ss)) {
+      if (live)
+        live->store({ss.database().to_string(), ss.lineages(), ss.lineage_id(), ss.latest_iteration(),
+                     ss.latest_bytes(), ss.commits(), ss.rejected_chunks()});
       if (ss.latest_iteration() != last_store_iteration) {
         spdlog::info("memory holds iteration {} of lineage {} ({} bytes, checksum {:016x})", ss.latest_iteration(),
                      ss.lineage_id(), ss.latest_bytes(), ss.latest_checksum());
@@ -97,6 +163,7 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
     }
     while (health_r.take(h)) {
       const std::string who = h.service().to_string();
+      if (live) live->health({who, h.pid(), h.kind(), h.iteration(), h.message().to_string()}, seconds_now());
       last_seen[who] = Clock::now();
       if (silent[who]) {
         spdlog::info("{} is back (pid {})", who, h.pid());
@@ -104,6 +171,7 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
       }
       if (h.kind() != msg::HEALTH_ALIVE) spdlog::info("[{}] {}", who, h.message().to_string());
     }
+    if (live) live->monitor_counts(core.gaps(), mismatches);
     for (auto& [who, seen] : last_seen) {
       const double quiet = std::chrono::duration<double>(Clock::now() - seen).count();
       if (quiet > 3.0 && !silent[who]) {
@@ -112,6 +180,7 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
       }
     }
   }
+  if (page.server) page.server->stop();
   if (core.gaps() > 0) spdlog::warn("{} iterations had gaps in the telemetry and were not recomputed", core.gaps());
   return 0;
 }
@@ -121,11 +190,34 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
 
 int main(int argc, char** argv) {
   using namespace pam::services;
+  if (const char* env = std::getenv("PAM_HTTP_PORT")) {  // so that pamctl can pass it: PAM_HTTP_PORT=N pamctl run
+    char* end = nullptr;
+    const long port = std::strtol(env, &end, 10);
+    if (*env == '\0' || *end != '\0' || port < 0 || port > 65535) {
+      std::fprintf(stderr, "pam-monitor: PAM_HTTP_PORT = '%s': not a port; accepted: [0, 65535] (0 = no page)\n", env);
+      return 2;
+    }
+    g_http_port = static_cast<int>(port);
+  }
   return service_main(
       argc, argv, "pam-monitor", "read-only: metrics recomputed from the wire, summary.csv, traces, a live table",
       [](CLI::App& app) {
         app.add_flag("--no-traces", g_no_traces, "do not write iteration_K.csv traces");
         app.add_option("--trace-period", g_trace_period, "seconds between trace rows; 0 = every sample")
+            ->capture_default_str();
+        app.add_option("--http-port", g_http_port,
+                       "port of the live page on 127.0.0.1 (default $PAM_HTTP_PORT or 8787); 0 = no page")
+            ->check(CLI::Range(0, 65535));
+        app.add_option("--http-points", g_http_points, "at most this many points per chart per iteration")
+            ->capture_default_str()
+            ->check(CLI::Range(std::uint64_t{10}, std::uint64_t{100000}));
+        app.add_option("--http-rate", g_http_rate, "at most this many updates per second to each browser")
+            ->capture_default_str()
+            ->check(CLI::Range(0.5, 50.0));
+        app.add_option("--http-clients", g_http_clients, "at most this many browsers at once (503 beyond)")
+            ->capture_default_str()
+            ->check(CLI::Range(std::size_t{1}, std::size_t{32}));
+        app.add_option("--chartjs", g_chartjs, "Chart.js file the page loads (Debian libjs-chart.js)")
             ->capture_default_str();
       },
       run_monitor);

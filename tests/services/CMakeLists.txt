@@ -18,5 +18,11 @@ pam_test(pam_monitor_core_test SOURCES monitor/monitor_core_test.cpp
   LIBS pam_monitor_core pam_sim_core pam_config pam_io pam_math)
 target_compile_definitions(pam_monitor_core_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
+# The live page: JSON, decimation and the feed (no DDS, no HTTP), then the HTTP shell on 127.0.0.1.
+pam_test(pam_live_feed_test SOURCES monitor/json_writer_test.cpp monitor/decimator_test.cpp monitor/live_feed_test.cpp
+  LIBS pam_live_feed)
+pam_test(pam_live_server_test SOURCES monitor/live_server_test.cpp LIBS pam_live_server PkgConfig::HTTPLIB)
+target_compile_definitions(pam_live_server_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+
 pam_test(pam_controller_core_test SOURCES controller/controller_core_test.cpp
   LIBS pam_controller_core pam_sim_core pam_config pam_math)
