@@ -18,5 +18,6 @@ inline std::string memory_upload(const std::string& rig) { return "pam/" + rig +
 inline std::string memory_download(const std::string& rig) { return "pam/" + rig + "/memory/download"; }
 inline std::string memory_status(const std::string& rig) { return "pam/" + rig + "/memory/status"; }
 inline std::string health(const std::string& rig) { return "pam/" + rig + "/health"; }
+inline std::string operator_command(const std::string& rig) { return "pam/" + rig + "/operator/command"; }
 
 }  // namespace pam::bus::topic

@@ -219,6 +219,21 @@ class ControllerApp {
     }
   }
 
+  // After a latched rig fault: nothing runs until the plant reports it cleared. False if stopped.
+  bool wait_for_clear(std::uint32_t k) {
+    msg::TrialStatus st;
+    while (!g_stop) {
+      ctx_.wait(0.2);
+      while (status_r_.take(st))
+        if (st.state() != msg::PLANT_SAFE) {
+          health_.event(k, "the rig fault was cleared; rerunning iteration " + std::to_string(k));
+          return true;
+        }
+      health_.tick(k);
+    }
+    return false;
+  }
+
   // Runs iteration k on the plant. Nothing on success means stopped or a fatal error.
   std::optional<Outcome> run_iteration(std::uint32_t k) {
     msg::TrialCommand start;
@@ -258,7 +273,7 @@ class ControllerApp {
         trial_w_.write(start);
         sent = Clock::now();
         if (!warned && seconds_since(t0) > 3.0) {
-          health_.fault(k, "waiting for pam-plant to start iteration " + std::to_string(k));
+          health_.fault(k, "waiting for pam-plant to start iteration " + std::to_string(k) + " (homing, or not there)");
           warned = true;
         }
       }
@@ -275,6 +290,12 @@ class ControllerApp {
             loop_.active = false;
             return finish_iteration(k, t0);
           }
+        }
+        if (st.state() == msg::PLANT_SAFE && st.safe_reason() == msg::SAFE_RIG_FAULT) {
+          health_.fault(k, "iteration " + std::to_string(k) +
+                               ": the rig reports a latched fault (pam-plant's log says which); waiting for an operator "
+                               "to inspect the rig and run pamctl clear-fault");
+          return wait_for_clear(k) ? Outcome::Rerun : std::optional<Outcome>{};
         }
         if (st.state() == msg::PLANT_SAFE) {
           if (st.safe_reason() == msg::SAFE_STATE_FAULT) {

@@ -33,6 +33,7 @@ std::uint32_t wire_state(PlantMode m) {
     case PlantMode::Done: return msg::PLANT_DONE;
     case PlantMode::Safe: return msg::PLANT_SAFE;
     case PlantMode::Finished: return msg::PLANT_FINISHED;
+    case PlantMode::Homing: return msg::PLANT_HOMING;
   }
   return msg::PLANT_IDLE;
 }
@@ -44,9 +45,17 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   auto command_r = ctx.reader<msg::ValveCommandPubSubType>(bus::topic::valve_command(e.rig), "per_sample",
                                             bus::Transport::UdpLoopback);
   auto trial_r = ctx.reader<msg::TrialCommandPubSubType>(bus::topic::trial_command(e.rig), "request");
+  auto operator_r = ctx.reader<msg::OperatorCommandPubSubType>(bus::topic::operator_command(e.rig), "request");
   HealthPublisher health(ctx, e.rig, "plant");
 
   auto backend = make_backend(e);
+  try {
+    backend->open(now_s());
+  } catch (const std::exception& err) {
+    spdlog::error("{}", err.what());
+    health.fault(0, err.what());
+    return 2;  // the operator must fix the wiring or the configuration: not restarted
+  }
   PlantCore core(*backend, e);
   const bool realtime = e.plant_service.clock == "realtime";
   spdlog::info("rig '{}', backend {}, clock {}, period {} s, watchdog {} s, {} samples per iteration", e.rig,
@@ -75,12 +84,15 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
     s.t(core.time());
     s.x1(x.x1);
     s.x2(x.x2);
-    s.flags(core.mode() == PlantMode::Safe ? msg::STATE_SAFE_OUTPUT : 0);
+    s.flags((core.mode() == PlantMode::Safe ? msg::STATE_SAFE_OUTPUT : 0u) |
+            (backend->estimates_velocity() ? msg::STATE_X2_ESTIMATED : 0u) |
+            (core.latched() ? msg::STATE_SENSOR_FAULT : 0u));
     state_w.write(s);
   };
   auto after_change = [&](PlantMode before) {
     if (core.mode() == before) return;
     if (core.mode() == PlantMode::Safe) health.fault(core.iteration(), "iteration " + std::to_string(core.iteration()) + ": " + core.reason());
+    if (core.mode() == PlantMode::Safe) spdlog::warn("iteration {}: safe output: {}", core.iteration(), core.reason());
     if (core.mode() == PlantMode::Done) spdlog::info("iteration {} done ({} samples)", core.iteration(), core.sample());
     publish_status();
   };
@@ -129,9 +141,12 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   double last_status = now_s();
   double next_tick = 0.0;
   msg::TrialCommand t;
+  msg::OperatorCommand op;
+  std::uint64_t operator_id = 0;
+  auto ticking = [&] { return core.mode() == PlantMode::Running || core.mode() == PlantMode::Homing; };
   while (!g_stop) {
     double timeout = 0.05;
-    if (realtime && core.mode() == PlantMode::Running) timeout = std::max(0.0, next_tick - now_s());
+    if (realtime && ticking()) timeout = std::max(0.0, next_tick - now_s());
     if (timeout > 0.0) ctx.wait(timeout);
     std::lock_guard<std::mutex> lock(mutex);
     const PlantMode before = core.mode();
@@ -154,15 +169,29 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
         publish_status();
       }
     }
+    while (operator_r.take(op)) {
+      if (op.request_id() == operator_id || op.action() != msg::OPERATOR_CLEAR_FAULT) continue;
+      operator_id = op.request_id();
+      if (core.clear_fault(now_s())) {
+        spdlog::warn("the operator cleared the latched rig fault");
+        health.event(core.iteration(), "the operator cleared the latched rig fault");
+      } else {
+        health.event(core.iteration(), "clear-fault: no latched fault");
+      }
+      publish_status();
+    }
     // In lockstep only the listener takes commands: taking them here too, under the mutex, would
     // deadlock with a listener that holds the reader's lock and waits for the mutex.
     if (realtime) handle_commands();
     const double now = now_s();
-    if (realtime && core.mode() == PlantMode::Running && now >= next_tick) {
+    if (realtime && ticking() && now >= next_tick) {
+      const bool was_running = core.mode() == PlantMode::Running;
       core.tick(now);
       next_tick += e.trial.period;
-      if (core.mode() == PlantMode::Running) publish_state();
+      if (now - next_tick > 10 * e.trial.period) next_tick = now + e.trial.period;  // after a stall: no burst
+      if (core.mode() == PlantMode::Running && (was_running || core.sample() == 0)) publish_state();
     }
+    if (!ticking()) backend->idle(now);
     // The watchdog first, so that nothing below can delay the safe output.
     core.watchdog(now);
     after_change(before);

@@ -3,10 +3,12 @@
 #include <cmath>
 
 #include "math/saturation.hpp"
+#include "services/plant/gateway_backend.hpp"
 
 namespace pam::services {
 
 std::unique_ptr<PlantBackend> make_backend(const config::Experiment& e) {
+  if (e.plant_backend == "gateway") return std::make_unique<GatewayBackend>(e);
   return std::make_unique<SimBackend>(e.plant);
 }
 
@@ -19,16 +21,42 @@ PlantCore::PlantCore(PlantBackend& backend, const config::Experiment& e)
       total_(e.trial.samples()) {}
 
 void PlantCore::start(std::uint32_t iteration, std::uint64_t seed, double now, std::uint64_t session) {
-  backend_.reset(seed, iteration);
   iteration_ = iteration;
   session_ = session;
   sample_ = 0;
   last_valid_ = now;
   have_held_ = false;
+  if (latched_) {  // nothing moves until an operator has looked at the rig
+    mode_ = PlantMode::Safe;
+    safe_reason_ = SafeReason::RigFault;
+    reason_ = latched_reason_ + " (latched: clear it with pamctl clear-fault)";
+    backend_.safe_output();
+    return;
+  }
   reason_.clear();
   safe_reason_ = SafeReason::None;
+  backend_.reset(seed, iteration);
+  mode_ = PlantMode::Homing;
+  tick(now);
+}
+
+void PlantCore::begin_running(double now) {
+  backend_.begin_run(now);
+  sample_ = 0;
+  last_valid_ = now;
   mode_ = PlantMode::Running;
   if (!backend_.state_ok()) abort(SafeReason::StateFault, "the start state is not valid");
+}
+
+bool PlantCore::clear_fault(double now) {
+  if (!latched_) return false;
+  backend_.clear_fault(now);
+  latched_ = false;
+  latched_reason_.clear();
+  reason_.clear();
+  safe_reason_ = SafeReason::None;
+  if (mode_ == PlantMode::Safe) mode_ = PlantMode::Idle;
+  return true;
 }
 
 bool PlantCore::valid(const Command& c) {
@@ -46,7 +74,9 @@ void PlantCore::apply(double u_l, double u_r) {
   if (l != u_l || r != u_r) ++counters_.clipped;
   backend_.apply(l, r, period_, sample_);
   ++sample_;
-  if (!backend_.state_ok()) {
+  if (const std::string* f = backend_.rig_fault()) {
+    abort(SafeReason::RigFault, "sample " + std::to_string(sample_) + ": " + *f);
+  } else if (!backend_.state_ok()) {
     abort(SafeReason::StateFault, "the state left the plant's limits at sample " + std::to_string(sample_) + " (diverged or sensor fault)");
   } else if (sample_ == total_) {
     backend_.safe_output();
@@ -81,7 +111,19 @@ bool PlantCore::offer(const Command& c, double now) {
   return true;
 }
 
-bool PlantCore::tick(double /*now*/) {
+bool PlantCore::tick(double now) {
+  if (mode_ == PlantMode::Homing) {
+    switch (backend_.home(now)) {
+      case HomeResult::Ready: begin_running(now); break;
+      case HomeResult::Moving: break;
+      case HomeResult::Failed: {
+        const std::string* f = backend_.rig_fault();
+        abort(SafeReason::RigFault, f ? *f : std::string("homing failed"));
+        break;
+      }
+    }
+    return true;
+  }
   if (mode_ != PlantMode::Running) return false;
   ++counters_.ticks;
   if (!have_held_ || held_.sample != sample_) ++counters_.late;
@@ -103,6 +145,10 @@ void PlantCore::abort(SafeReason reason, const std::string& why) {
   ++counters_.safe_events;
   reason_ = why;
   mode_ = PlantMode::Safe;
+  if (reason == SafeReason::RigFault) {
+    latched_ = true;
+    latched_reason_ = why;
+  }
 }
 
 }  // namespace pam::services

@@ -11,8 +11,9 @@
 
 namespace pam::services {
 
-enum class PlantMode { Idle, Running, Done, Safe, Finished };
-enum class SafeReason { None, Watchdog, StateFault, Aborted };
+enum class PlantMode { Idle, Running, Done, Safe, Finished, Homing };
+// The numbers are the wire's SAFE_* (pam_trial.idl). RigFault is latched until clear_fault().
+enum class SafeReason { None = 0, Watchdog = 1, StateFault = 2, Aborted = 3, RigFault = 4 };
 
 struct PlantCounters {
   std::uint64_t ticks = 0;      // realtime: periods run
@@ -34,13 +35,18 @@ class PlantCore {
  public:
   PlantCore(PlantBackend& backend, const config::Experiment& e);
 
-  // Starts iteration `iteration`; only commands carrying `session` are accepted until the next start.
+  // Starts iteration `iteration`: homing first (at once for the simulation), then Running; only
+  // commands carrying `session` are accepted until the next start. With a latched rig fault the
+  // plant stays Safe and says so.
   void start(std::uint32_t iteration, std::uint64_t seed, double now, std::uint64_t session = 0);
+  // An operator cleared the latched rig fault (pamctl clear-fault). False if none was latched.
+  bool clear_fault(double now);
+  bool latched() const noexcept { return latched_; }
   // Lockstep: applies the command if it answers the current sample; returns true if applied.
   bool command(const Command& c, double now);
   // Realtime: remembers the latest valid command; tick() applies it.
   bool offer(const Command& c, double now);
-  // Realtime: one period with the held command. Returns false if not running.
+  // Realtime: one period with the held command, or one period of homing. Returns false if neither.
   bool tick(double now);
   // Trips the watchdog when no valid command came for the deadline. Returns true on a trip.
   bool watchdog(double now);
@@ -77,6 +83,9 @@ class PlantCore {
   PlantCounters counters_;
   std::string reason_;
   SafeReason safe_reason_ = SafeReason::None;
+  bool latched_ = false;
+  std::string latched_reason_;
+  void begin_running(double now);
 };
 
 }  // namespace pam::services

@@ -1,0 +1,67 @@
+// pam-rig-emulator: an emulated PAM rig behind a Modbus TCP I/O module, on 127.0.0.1, with the
+// register map of the gateway's configuration (gateway.* of the same experiment file). For the
+// gateway's tests and for trying the gateway without hardware. README "Running on a real rig".
+//   pam-rig-emulator [--config FILE] [--set key=value]... [--port N] [--record FILE] [--fault-at stuck@3]
+//   pam-rig-emulator inject --port N --fault stuck [--arg 0]
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+
+#include "config/experiment_config.hpp"
+#include "services/rig_emulator/modbus_server.hpp"
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace pam;
+  CLI::App app{"pam-rig-emulator: an emulated PAM rig behind a Modbus TCP I/O module on 127.0.0.1"};
+  std::string config_file;
+  std::vector<std::string> overrides;
+  rig::EmulatorOptions eo;
+  rig::ServerOptions so;
+  so.port = -1;
+  app.add_option("--config", config_file, "experiment file (its gateway.* keys are the register map)");
+  app.add_option("--set", overrides, "override one key: key=value");
+  app.add_option("--port", so.port, "TCP port on 127.0.0.1 (default: gateway.port)");
+  app.add_option("--record", so.record_file, "CSV of every setpoint the valves receive");
+  app.add_option("--duration", so.duration, "stop after this many seconds (0: until SIGTERM)")->check(CLI::NonNegativeNumber);
+  app.add_option("--fault-at", so.fault_at, "NAME@SECONDS[:ARG]: inject a fault this long after the first write");
+  app.add_option("--step", eo.step, "internal integration step [s]")->capture_default_str();
+  app.add_option("--sensor-period", eo.sensor_period, "sensor update period [s]")->capture_default_str();
+  app.add_option("--noise", eo.noise, "sensor noise amplitude, uniform +- [rad]")->capture_default_str();
+  app.add_option("--valve-lag", eo.valve_lag, "first-order valve/pressure lag [s]; 0 = none")->capture_default_str();
+  app.add_option("--watchdog", eo.watchdog, "no write this long -> outputs to the safe values [s]")->capture_default_str();
+  app.add_option("--x1-start", eo.x1_start, "the joint at rest at this angle at start [rad]")->capture_default_str();
+  app.add_option("--control-register", eo.control_register, "holding registers of the fault code and its argument")->capture_default_str();
+  auto* inject = app.add_subcommand("inject", "set the fault of a running emulator through its control register");
+  std::string fault_name = "none", host = "127.0.0.1";
+  int arg = 0;
+  inject->add_option("--fault", fault_name, "none, stuck, dropout, delay, disconnect, jump, out-of-range, nan, stale")->required();
+  inject->add_option("--arg", arg, "delay/disconnect: ms; jump: mrad");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const config::Experiment e = config::load_experiment(config_file, overrides);
+    if (so.port < 0) so.port = e.gateway.port;
+    if (*inject) return rig::inject_fault(host, so.port, eo.control_register, rig::emu_fault_from_name(fault_name), arg);
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    eo.wall_offset = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    rig::EmulatorCore core(e, eo);
+    spdlog::info("rig emulator: step {} s, sensor every {} s, noise {} rad, valve lag {} s, watchdog {} s, safe output {}",
+                 eo.step, eo.sensor_period, eo.noise, eo.valve_lag, eo.watchdog, e.gateway.safe_output);
+    return rig::serve(core, so, g_stop);
+  } catch (const config::ConfigError& err) {
+    std::fprintf(stderr, "pam-rig-emulator: %s\n", err.what());
+    return 2;
+  } catch (const std::exception& err) {
+    std::fprintf(stderr, "pam-rig-emulator: %s\n", err.what());
+    return 1;
+  }
+}
