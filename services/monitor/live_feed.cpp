@@ -123,6 +123,7 @@ void LiveFeed::write_meta(JsonWriter& w) const {
   const LiveSettings& s = settings_;
   w.key("meta").begin_object();
   w.field("rig", s.rig).field("law", s.law).field("period", s.period).field("samples", s.samples);
+  w.field("iterations", s.iterations);
   w.field("duration", static_cast<double>(s.samples) * s.period).field("b_s", s.b_s);
   w.field("settle_time", s.settle_time).field("points", s.points).field("stride", decimator_.stride());
   w.field("max_clients", static_cast<std::uint64_t>(s.max_clients)).field("rate", s.rate);

@@ -30,6 +30,7 @@ struct LiveSettings {
   std::string law = "blf";
   double period = 1e-4;           // Ts [s]
   std::uint64_t samples = 70000;  // per iteration
+  std::uint32_t iterations = 15;  // in the experiment
   double b_s = 0.25;              // the band on |s_phi| [rad/s]
   double settle_time = 2.0;       // max |e1| is also given for t >= this [s]
   std::uint64_t points = 500;     // at most this many points per chart per iteration

@@ -52,6 +52,7 @@ LivePage start_live_page(const config::Experiment& e) {
   s.law = math::law_name(e.law.kind);
   s.period = e.trial.period;
   s.samples = e.trial.samples();
+  s.iterations = e.trial.iterations;
   s.b_s = e.law.adaptive.b_s;
   s.settle_time = e.settle_time;
   s.points = g_http_points;

@@ -96,6 +96,7 @@ function applyMeta(m) {
   setText('period', fmt(m.period * 1000) + ' ms');
   setText('b_s', fmt(m.b_s));
   setText('duration', fmt(m.duration));
+  setText('iterations', String(m.iterations));
   setText('stride', String(m.stride));
   setText('points', String(m.points));
   setText('rate', String(m.rate));
@@ -107,7 +108,10 @@ function applyMeta(m) {
     }
   }
   const tracking = trackingChart && trackingChart.data.datasets[0];
-  if (tracking) tracking.label = 'max |e\u2081| for t \u2265 ' + fmt(m.settle_time) + ' s';
+  if (tracking) {
+    tracking.label = 'max |e\u2081| for t \u2265 ' + fmt(m.settle_time) + ' s' +
+      (m.duration <= m.settle_time ? ' (none: the iteration is shorter)' : '');
+  }
 }
 
 function applyRows(u) {
@@ -182,8 +186,10 @@ function applyStatus(st) {
   body.replaceChildren();
   const mon = document.createElement('tr');
   cell(mon, 'monitor');
-  cell(mon, 'alive (serving this page)', 'ok');
-  for (let i = 0; i < 6; ++i) cell(mon, '');
+  cell(mon, 'alive', 'ok');
+  for (let i = 0; i < 4; ++i) cell(mon, '');
+  cell(mon, 'serving this page', 'msg dim');
+  cell(mon, '');
   body.appendChild(mon);
   for (const s of st.services) {
     const tr = document.createElement('tr');

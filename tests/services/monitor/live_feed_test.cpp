@@ -19,6 +19,7 @@ LiveSettings small_settings() {
   s.law = "blf";
   s.period = 1e-3;
   s.samples = 20;
+  s.iterations = 3;
   s.b_s = 0.25;
   s.settle_time = 2.0;
   s.points = 5;
@@ -42,7 +43,7 @@ void feed_samples(LiveFeed& f, std::uint32_t iteration, std::uint64_t from, std:
 }
 
 const std::string kMeta =
-    R"("meta":{"rig":"r","law":"blf","period":0.001,"samples":20,"duration":0.02,"b_s":0.25,"settle_time":2,)"
+    R"("meta":{"rig":"r","law":"blf","period":0.001,"samples":20,"iterations":3,"duration":0.02,"b_s":0.25,"settle_time":2,)"
     R"("points":5,"stride":4,"max_clients":2,"rate":20})";
 const std::string kNoSummary =
     R"("summary":{"iteration":[],"J":[],"max_abs_e1":[],"e1_after_settle":[],"rms_e1":[],"max_abs_u":[],)"
