@@ -34,9 +34,16 @@ function finish(code, text) {
   if (finished) return;
   finished = true;
   if (text) console.log(text);
-  try { chromium.kill('SIGKILL'); } catch (e) { /* already gone */ }
-  fs.rmSync(profile, { recursive: true, force: true });
-  process.exit(code);
+  process.exitCode = code;
+  // The profile goes once Chromium is gone (it writes into it until then).
+  const done = () => {
+    try { fs.rmSync(profile, { recursive: true, force: true }); } catch (e) { /* left in /tmp */ }
+    process.exit(code);
+  };
+  if (chromium.exitCode !== null || chromium.signalCode !== null) { done(); return; }
+  chromium.once('exit', done);
+  chromium.kill('SIGKILL');
+  setTimeout(done, 5000).unref();
 }
 chromium.on('error', (e) => finish(2, JSON.stringify({ ok: false, error: 'cannot start chromium: ' + e.message })));
 chromium.on('exit', (c) => finish(2, JSON.stringify({ ok: false, error: 'chromium exited with ' + c })));
