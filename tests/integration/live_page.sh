@@ -10,6 +10,8 @@ source "$(dirname "$0")/lib.sh"
 PROBE=$ROOT/tests/integration/live_page_probe.js
 ARTIFACT_DIR=$BUILD/tests/integration/live_page
 POINTS=500
+# Chromium too, should the probe be stopped before it could stop it (its profile is in $WORK).
+trap 'pkill -KILL -f -- "--user-data-dir=$WORK/" 2> /dev/null; cleanup' EXIT
 
 command -v node > /dev/null || fail "node is missing (Debian package nodejs): it drives Chromium for this test"
 command -v "${CHROMIUM:-chromium}" > /dev/null || fail "chromium is missing (Debian package chromium)"

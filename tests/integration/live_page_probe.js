@@ -10,7 +10,6 @@
 
 const { spawn } = require('child_process');
 const fs = require('fs');
-const os = require('os');
 const path = require('path');
 
 const [url, screenshot, timeoutArg] = process.argv.slice(2);
@@ -19,7 +18,8 @@ if (!url || !screenshot) {
   process.exit(2);
 }
 const timeout = 1000 * Number(timeoutArg || 60);
-const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'pam-live-chromium-'));
+// A fresh profile beside the screenshot (so a test can find and kill what it started).
+const profile = fs.mkdtempSync(path.join(path.dirname(path.resolve(screenshot)), 'chromium-profile-'));
 
 // The flags the project uses for Chromium: a fresh profile, nothing in the background, no QUIC.
 const chromium = spawn(process.env.CHROMIUM || 'chromium', [
