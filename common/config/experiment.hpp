@@ -48,12 +48,12 @@ struct GatewaySpec {
   // Input: the angle in input registers; angle = offset + direction * radians_per_count * counts.
   int angle_register = 0;
   std::string angle_encoding = "int32";  // int16 | uint16 | int32 (high word first) | float32 (high word first)
-  double angle_radians_per_count = 0.0015339807878856412;  // 2 pi / 4096: a 12-bit encoder
+  double angle_radians_per_count = 9.587379924285257e-05;  // 2 pi / 65536: a 16-bit absolute encoder
   double angle_offset = 0.0;       // [rad]
   int angle_direction = 1;         // +1 or -1
   int sequence_register = 2;       // input register the module increments per sensor update; -1 = none
   std::string safe_output = "preload";  // preload: both valves at u_o; vent: both at 0 V
-  double velocity_omega = 100.0;   // [rad/s] bandwidth of the alpha-beta velocity estimator
+  double velocity_omega = 300.0;   // [rad/s] bandwidth of the alpha-beta velocity estimator (lag 2/omega)
   // Sensor faults (each -> safe output, a fault event, latched until pamctl clear-fault).
   double angle_min = -2.0;         // [rad] valid range of the measured angle
   double angle_max = 2.0;

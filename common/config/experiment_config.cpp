@@ -357,7 +357,7 @@ std::vector<Entry> build_schema() {
   s.push_back(text("gateway.angle_encoding", PAM_G(angle_encoding), {"int16", "uint16", "int32", "float32"},
                    "angle registers: int16/uint16 (one), int32/float32 (two, high word first)"));
   s.push_back(real("gateway.angle_radians_per_count", PAM_G(angle_radians_per_count), 0, INFINITY, true, false,
-                   "rad", "input scaling: angle = offset + direction * this * counts (12-bit encoder: 2 pi / 4096)"));
+                   "rad", "input scaling: angle = offset + direction * this * counts (16-bit encoder: 2 pi / 65536)"));
   s.push_back(any("gateway.angle_offset", PAM_G(angle_offset), "rad", "angle at 0 counts (calibration)"));
   s.push_back(integer("gateway.angle_direction", PAM_G(angle_direction), -1, 1, "",
                       "+1, or -1 when the sensor counts the other way"));

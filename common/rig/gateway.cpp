@@ -114,11 +114,11 @@ HomingState Gateway::home(double now) {
 
 void Gateway::begin_run(double now) { guard_.arm_stuck(now); }
 
-bool Gateway::apply(double u_l, double u_r, double now) {
-  if (fault_) return false;
-  if (!write(u_l, u_r, now)) return false;
-  return read(now, true);
-}
+bool Gateway::apply(double u_l, double u_r, double now) { return output(u_l, u_r, now) && measure(now); }
+
+bool Gateway::output(double u_l, double u_r, double now) { return !fault_ && write(u_l, u_r, now); }
+
+bool Gateway::measure(double now) { return !fault_ && read(now, true); }
 
 void Gateway::keep_alive(double now) {
   safe_output();

@@ -41,6 +41,9 @@ class Gateway {
   void begin_run(double now);
   // One running period: the setpoints go out (clamped), then the angle is read. False on a fault.
   bool apply(double u_l, double u_r, double now);
+  // The two halves of apply(): setpoints out now (when a command arrives), the angle read at the tick.
+  bool output(double u_l, double u_r, double now);
+  bool measure(double now);
   // Between iterations: the safe output again (so the module's watchdog stays quiet) and a read.
   void keep_alive(double now);
   // Both valves to the safe output (preload: u_o; vent: 0 V). Best effort, never throws.

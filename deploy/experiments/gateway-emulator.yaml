@@ -27,6 +27,7 @@ gateway:
   valve_counts_per_volt: 3276.7   # 0-10 V on 0-32767
   angle_register: 0
   angle_encoding: int32
-  angle_radians_per_count: 0.0015339807878856412   # 2 pi / 4096
+  angle_radians_per_count: 9.587379924285257e-05   # 2 pi / 65536: a 16-bit absolute encoder
+  velocity_omega: 300                              # alpha-beta bandwidth: lag 2/omega = 6.7 ms
   sequence_register: 2
   safe_output: preload

@@ -13,11 +13,16 @@ double now_s() {
 }  // namespace
 
 GatewayBackend::GatewayBackend(const config::Experiment& e)
-    : GatewayBackend(e, std::make_unique<rig::ModbusTcpDriver>(e.gateway)) {}
+    : GatewayBackend(e, std::make_unique<rig::ModbusTcpDriver>(e.gateway), now_s) {}
 
-GatewayBackend::GatewayBackend(const config::Experiment& e, std::unique_ptr<rig::IoDriver> io) : gw_(e, std::move(io)) {}
+GatewayBackend::GatewayBackend(const config::Experiment& e, std::unique_ptr<rig::IoDriver> io,
+                               std::function<double()> clock)
+    : gw_(e, std::move(io)), clock_(std::move(clock)) {}
 
-void GatewayBackend::reset(std::uint64_t, std::uint32_t) { gw_.start_homing(now_s()); }
+void GatewayBackend::reset(std::uint64_t, std::uint32_t) {
+  sent_ = false;
+  gw_.start_homing(clock_());
+}
 
 HomeResult GatewayBackend::home(double now) {
   switch (gw_.home(now)) {
@@ -34,6 +39,16 @@ void GatewayBackend::idle(double now) noexcept {
   gw_.keep_alive(now);
 }
 
-void GatewayBackend::apply(double u_l, double u_r, double, std::uint64_t) noexcept { gw_.apply(u_l, u_r, now_s()); }
+void GatewayBackend::apply(double u_l, double u_r, double, std::uint64_t) noexcept {
+  const double now = clock_();
+  if (!sent_) gw_.output(u_l, u_r, now);  // the command came late (or not): the held one, now
+  sent_ = false;
+  gw_.measure(now);
+}
+
+void GatewayBackend::output(double u_l, double u_r) noexcept {
+  gw_.output(u_l, u_r, clock_());
+  sent_ = true;
+}
 
 }  // namespace pam::services

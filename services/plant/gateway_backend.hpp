@@ -3,6 +3,7 @@
 // command and reads the angle; x2 is the alpha-beta estimate (flag STATE_X2_ESTIMATED).
 #pragma once
 
+#include <functional>
 #include <memory>
 
 #include "rig/gateway.hpp"
@@ -13,8 +14,8 @@ namespace pam::services {
 class GatewayBackend final : public PlantBackend {
  public:
   explicit GatewayBackend(const config::Experiment& e);
-  // For tests: any driver (the in-process emulator).
-  GatewayBackend(const config::Experiment& e, std::unique_ptr<rig::IoDriver> io);
+  // For tests: any driver (the in-process emulator) and clock (seconds, monotonic).
+  GatewayBackend(const config::Experiment& e, std::unique_ptr<rig::IoDriver> io, std::function<double()> clock);
   const char* name() const noexcept override { return "gateway"; }
   void open(double now) override { gw_.open(now); }
   void reset(std::uint64_t seed, std::uint32_t iteration) override;
@@ -23,6 +24,8 @@ class GatewayBackend final : public PlantBackend {
   void idle(double now) noexcept override;
   math::PlantState state() const noexcept override { return gw_.state(); }
   void apply(double u_l, double u_r, double period, std::uint64_t sample) noexcept override;
+  bool outputs_on_arrival() const noexcept override { return true; }
+  void output(double u_l, double u_r) noexcept override;
   void safe_output() noexcept override { gw_.safe_output(); }
   bool state_ok() const noexcept override { return !gw_.faulted(); }
   const std::string* rig_fault() const noexcept override { return gw_.faulted() ? &gw_.fault() : nullptr; }
@@ -32,7 +35,9 @@ class GatewayBackend final : public PlantBackend {
 
  private:
   rig::Gateway gw_;
+  std::function<double()> clock_;
   double last_idle_ = -1.0;
+  bool sent_ = false;  // this period's setpoints already went out
 };
 
 }  // namespace pam::services

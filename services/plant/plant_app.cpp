@@ -62,6 +62,7 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
                backend->name(), e.plant_service.clock, e.trial.period, core.deadline(), core.samples_total());
 
   std::uint64_t request_id = 0;
+  double homing_since = 0.0;
   auto publish_status = [&] {
     msg::TrialStatus s;
     s.request_id(request_id);
@@ -92,6 +93,11 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   auto after_change = [&](PlantMode before) {
     if (core.mode() == before) return;
     if (core.mode() == PlantMode::Safe) health.fault(core.iteration(), "iteration " + std::to_string(core.iteration()) + ": " + core.reason());
+    if (before == PlantMode::Homing && core.mode() == PlantMode::Running) {
+      const math::PlantState x = core.state();
+      spdlog::info("iteration {}: homed in {:.2f} s, start state x1 = {:.4f} rad, x2 = {:.4f} rad/s", core.iteration(),
+                   now_s() - homing_since, x.x1, x.x2);
+    }
     if (core.mode() == PlantMode::Safe) spdlog::warn("iteration {}: safe output: {}", core.iteration(), core.reason());
     if (core.mode() == PlantMode::Done) spdlog::info("iteration {} done ({} samples)", core.iteration(), core.sample());
     publish_status();
@@ -154,6 +160,7 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
       if (t.request_id() == request_id) continue;  // a repeat of the command in force
       request_id = t.request_id();
       if (t.action() == msg::TRIAL_START) {
+        homing_since = now_s();
         core.start(t.iteration(), t.seed(), now_s(), t.request_id());
         spdlog::info("iteration {} started (request {})", t.iteration(), t.request_id());
         publish_status();

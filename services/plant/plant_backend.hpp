@@ -32,6 +32,12 @@ class PlantBackend {
   // A latched fault of the rig (sensor, homing, I/O), or nullptr. Cleared only by clear_fault().
   virtual const std::string* rig_fault() const noexcept { return nullptr; }
   virtual void clear_fault(double /*now*/) {}
+  // Real valves: the setpoints of the command answering the current state go out as soon as it
+  // arrives (output()), and the next tick only reads the sensor (apply() then skips the write);
+  // waiting for the tick would add a period of delay, which makes the learning drift
+  // (README "Running on a real rig"). The simulation integrates in apply() and ignores output().
+  virtual bool outputs_on_arrival() const noexcept { return false; }
+  virtual void output(double /*u_l*/, double /*u_r*/) noexcept {}
   // True when x2 is estimated from the angle (the state topic says so: STATE_X2_ESTIMATED).
   virtual bool estimates_velocity() const noexcept { return false; }
   virtual math::PlantState state() const noexcept = 0;

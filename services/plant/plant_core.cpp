@@ -108,6 +108,8 @@ bool PlantCore::offer(const Command& c, double now) {
   held_ = c;
   have_held_ = true;
   last_valid_ = now;
+  if (c.sample == sample_ && backend_.outputs_on_arrival())  // real valves: out now, not at the next tick
+    backend_.output(math::sat(c.u_l, limits_.v_min, limits_.v_max), math::sat(c.u_r, limits_.v_min, limits_.v_max));
   return true;
 }
 

@@ -4,3 +4,7 @@ target_link_libraries(pam_bench PRIVATE pam_math pam_sim_core pam_config benchma
 
 add_executable(pam_roundtrip_bench roundtrip_bench.cpp)
 target_link_libraries(pam_roundtrip_bench PRIVATE pam_dds pam_warnings)
+
+add_executable(gateway_loop_bench gateway_loop_bench.cpp)
+target_include_directories(gateway_loop_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(gateway_loop_bench PRIVATE pam_rig pam_sim_core pam_config CLI11::CLI11 pam_warnings)

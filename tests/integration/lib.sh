@@ -20,6 +20,7 @@ cleanup() {
   "$PAMCTL" down --run-dir "$RUN" > /dev/null 2>&1 || true
   # Anything still alive that this test started (by its run folder) is killed.
   pkill -KILL -f -- "--run-dir $RUN" 2> /dev/null || true
+  pkill -KILL -f -- "--record $RUN/" 2> /dev/null || true  # a pam-rig-emulator started by pamctl --emulator
   if [ "${KEEP:-0}" = 1 ] || [ "${FAILED:-0}" = 1 ]; then echo "files kept in $WORK"; else rm -rf "$WORK"; fi
 }
 trap cleanup EXIT

@@ -4,7 +4,7 @@ target_compile_definitions(pam_sim_service_test PRIVATE
 add_dependencies(pam_sim_service_test pam-sim)
 
 # The DDS-free cores of the services.
-pam_test(pam_plant_core_test SOURCES plant/plant_core_test.cpp
+pam_test(pam_plant_core_test SOURCES plant/plant_core_test.cpp plant/gateway_plant_test.cpp
   LIBS pam_plant_core pam_controller_core pam_sim_core pam_config)
 
 pam_test(pam_memory_server_test SOURCES memory/memory_server_test.cpp LIBS pam_memory_server pam_store)

@@ -24,7 +24,8 @@ TEST(RegisterCodec, VoltsToCountsByHand) {
 }
 
 TEST(RegisterCodec, Int32AngleByHand) {
-  config::GatewaySpec g;  // int32, 2 pi / 4096 per count
+  config::GatewaySpec g;  // int32
+  g.angle_radians_per_count = 2 * M_PI / 4096;
   const std::uint16_t quarter[2] = {0x0000, 0x0400};  // 1024 counts = pi / 2
   EXPECT_NEAR(decode_angle(quarter, g).angle, M_PI / 2, 1e-12);
   const std::uint16_t minus_one[2] = {0xffff, 0xffff};
@@ -38,6 +39,7 @@ TEST(RegisterCodec, Int32AngleByHand) {
 
 TEST(RegisterCodec, SixteenBitAndFloatEncodings) {
   config::GatewaySpec g;
+  g.angle_radians_per_count = 2 * M_PI / 4096;
   g.angle_encoding = "int16";
   const std::uint16_t neg[1] = {0xfc00};  // -1024
   EXPECT_NEAR(decode_angle(neg, g).angle, -M_PI / 2, 1e-12);
@@ -55,6 +57,7 @@ TEST(RegisterCodec, SixteenBitAndFloatEncodings) {
 TEST(RegisterCodec, EncodeDecodeRoundTripWithinHalfACount) {
   for (const char* enc : {"int16", "uint16", "int32", "float32"}) {
     config::GatewaySpec g;
+    g.angle_radians_per_count = 2 * M_PI / 4096;
     g.angle_encoding = enc;
     g.angle_offset = std::string(enc) == "uint16" ? -3.0 : 0.0;  // uint16 cannot go negative
     for (double a : {-1.234, -0.5, 0.0, 0.0007, 0.7, 1.9}) {

@@ -1,0 +1,91 @@
+// The gateway in the loop on a simulated clock: the law, the gateway (estimator, guard, homing)
+// and the rig emulator's core in one process, so that what the real-time chain changes (sensor
+// quantisation and noise, the velocity estimate, when a setpoint reaches the valves) can be
+// measured over many iterations in seconds instead of minutes. Prints the summary per iteration.
+//   gateway_loop_bench [--config FILE] [--set k=v]... [--timing arrival|next-tick] [--delay S]
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "config/experiment_config.hpp"
+#include "math/law_factory.hpp"
+#include "math/metrics.hpp"
+#include "rig/emulator.hpp"
+#include "rig/gateway.hpp"
+#include "sim/sim_runner.hpp"
+#include "support/emulator_driver.hpp"
+
+int main(int argc, char** argv) {
+  using namespace pam;
+  CLI::App app{"gateway_loop_bench: law + gateway + emulated rig on a simulated clock"};
+  std::string config_file, timing = "arrival";
+  std::vector<std::string> sets;
+  double delay = 0.0003, noise = rig::EmulatorOptions{}.noise;
+  app.add_option("--config", config_file);
+  app.add_option("--set", sets);
+  app.add_option("--timing", timing, "arrival: a setpoint goes out when it arrives; next-tick: at the next tick")
+      ->check(CLI::IsMember({"arrival", "next-tick"}));
+  app.add_option("--delay", delay, "arrival: state -> setpoint latency [s]")->capture_default_str();
+  app.add_option("--noise", noise, "sensor noise amplitude [rad]")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  config::Experiment e = config::load_experiment(config_file, sets);
+  rig::EmulatorOptions eo;
+  eo.noise = noise;
+  eo.watchdog = 1e9;
+  rig::EmulatorCore core(e, eo);
+  double clock = 0.0;
+  rig::Gateway gw(e, std::make_unique<test::EmulatorDriver>(core, e.gateway, clock));
+  gw.open(clock);
+  auto law = math::make_law(e.law);
+  auto ref = config::make_reference(e);
+  math::MetricsAccumulator metrics(e.metrics());
+  const std::uint64_t n = e.trial.samples();
+  const auto width = static_cast<std::size_t>(law->profile_width());
+  std::vector<double> prev(n * width, 0.0), next(n * width, 0.0);
+  const double T = e.trial.period;
+  std::printf("iter,J,ok,max_abs_e1_after_2s,rms_e1,max_abs_u\n");
+  for (std::uint32_t k = 1; k <= e.trial.iterations; ++k) {
+    gw.start_homing(clock);
+    rig::HomingState h = rig::HomingState::Moving;
+    while (h == rig::HomingState::Moving) {
+      clock += T;
+      h = gw.home(clock);
+    }
+    if (h != rig::HomingState::Ready) {
+      std::printf("homing failed: %s\n", gw.fault().c_str());
+      return 1;
+    }
+    gw.begin_run(clock);
+    law->begin_iteration();
+    metrics.begin(k);
+    math::ValveVoltages held{e.plant.pam.u_o, e.plant.pam.u_o, false};
+    for (std::uint64_t i = 0; i < n; ++i) {
+      const double t = static_cast<double>(i) * T;
+      const math::PlantState x = gw.state();  // read at this tick
+      const sim::ControlSample c = sim::control_sample(*law, *ref, e.plant.pam, e.plant.valves, t, x, &prev[i * width],
+                                                       &next[i * width]);
+      metrics.add(sim::metrics_sample(c));
+      if (timing == "arrival") {
+        gw.output(c.valves.u_l, c.valves.u_r, clock + delay);  // `delay` after the reading
+        clock += T;
+        gw.measure(clock);
+      } else {
+        clock += T;
+        gw.apply(held.u_l, held.u_r, clock);  // the tick writes the command held since the last one
+        held = c.valves;
+      }
+      if (gw.faulted()) {
+        std::printf("fault: %s\n", gw.fault().c_str());
+        return 1;
+      }
+    }
+    law->end_iteration(next.data(), n);
+    prev.swap(next);
+    const auto m = metrics.result();
+    std::printf("%u,%.4g,%d,%.4g,%.4g,%.4g\n", k, m.J, m.constraint_ok ? 1 : 0, m.max_abs_e1_after_settle, m.rms_e1,
+                m.max_abs_u);
+  }
+  return 0;
+}

@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# Issue 4, test 4: each sensor fault injected into the emulated rig while an iteration runs leads
+# to the safe output and a fault event within its stated time, stays latched (nothing moves)
+# until pamctl clear-fault, and then the run goes on. The link faults (dropout: no replies) end
+# in the same safe state, applied by the module's own watchdog. No setpoint outside the valve
+# range is ever written (the emulator's record of every write).
+TEST_DOMAIN=92
+TEST_DURATION=3.0
+source "$(dirname "$0")/lib.sh"
+source "$(dirname "$0")/gateway_lib.sh"
+N=2
+"$PAMCTL" up --emulator --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
+# fault  expected words in the plant's log  stated time [s] (gateway.* defaults: stale 0.1, stuck 0.5)
+FAULTS=("stuck|sensor fault (stuck)|0.5" "stale|sensor fault (stale)|0.1" "jump|sensor fault (jump)|0.005"
+        "out-of-range|sensor fault (out of range)|0.005" "nan|sensor fault (not finite)|0.005"
+        "dropout|sensor fault (stale)|0.2")
+report=""
+for spec in "${FAULTS[@]}"; do
+  IFS='|' read -r fault words stated <<< "$spec"
+  homed=$(grep -c ": homed in" "$RUN/plant.log" 2> /dev/null)
+  t=0
+  until [ "$(grep -c ": homed in" "$RUN/plant.log")" -gt "$homed" ] || { [ "$homed" -gt 0 ] && [ "$(grep -c 'sensor fault' "$RUN/plant.log")" -eq 0 ] && [ "$fault" = stuck ]; }; do
+    sleep 0.05; t=$((t + 1)); [ $t -gt 1200 ] && fail "no iteration started before injecting $fault"
+  done
+  sleep 0.5
+  faults_before=$(grep -c "safe output: sample" "$RUN/plant.log")
+  at=$(now_wall)
+  inject "$fault"
+  t=0
+  until [ "$(grep -c "safe output: sample" "$RUN/plant.log")" -gt "$faults_before" ]; do
+    sleep 0.05; t=$((t + 1)); [ $t -gt 200 ] && fail "no fault after injecting $fault"
+  done
+  line=$(grep "safe output: sample" "$RUN/plant.log" | tail -n 1)
+  echo "$fault -> $line" | cut -c1-220
+  [[ "$line" == *"$words"* ]] || fail "$fault: expected '$words' in: $line"
+  sleep 0.5  # the latched state holds: the emulator keeps getting the safe output
+  read -r safe_at by_wd <<< "$(first_safe_after "$at")"
+  [ -n "$safe_at" ] || fail "$fault: the emulator never saw the safe output"
+  took=$(awk -v a="$safe_at" -v b="$at" 'BEGIN { printf "%.3f", a - b }')
+  awk -v t="$took" -v s="$stated" 'BEGIN { exit !(t <= s + 0.1) }' || fail "$fault: safe output after $took s (stated $stated s)"
+  report+="$fault ${took}s; "
+  inject none
+  # Latched: the controller's restart request is refused until an operator clears the fault.
+  grep -q "latched" "$RUN/controller.log" || grep -q "waiting for an operator" "$RUN/controller.log" || sleep 1
+  grep -q "waiting for an operator" "$RUN/controller.log" || fail "$fault: the controller did not report the latched fault"
+  "$PAMCTL" clear-fault --run-dir "$RUN" > "$WORK/clear.txt" 2>&1 || { cat "$WORK/clear.txt"; fail "pamctl clear-fault"; }
+done
+wait_controller_exit 240
+[ "$(cat "$RUN/controller.exit")" = 0 ] || fail "the controller ended with $(cat "$RUN/controller.exit")"
+"$PAMCTL" down --run-dir "$RUN" > /dev/null
+[ "$(committed)" = "$N" ] || fail "$(committed) iterations committed, expected $N"
+cleared=$(grep -c "the operator cleared the latched rig fault" "$RUN/plant.log")
+[ "$cleared" = "${#FAULTS[@]}" ] || fail "$cleared faults cleared, expected ${#FAULTS[@]}"
+[ "$(out_of_range_writes)" = 0 ] || fail "$(out_of_range_writes) setpoints outside the valve range were written"
+pass "safe output after: $report each latched until pamctl clear-fault; $(valve_writes) setpoints written, none out of range"

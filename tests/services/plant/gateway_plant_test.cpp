@@ -1,0 +1,101 @@
+// pam-plant's core over the gateway backend, against the emulated rig in-process on a test clock:
+// homing before Running, the setpoints out as soon as the command arrives (not at the next tick),
+// a sensor fault -> safe output, latched across starts until clear_fault().
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "config/experiment_config.hpp"
+#include "rig/emulator.hpp"
+#include "rig/register_codec.hpp"
+#include "services/plant/gateway_backend.hpp"
+#include "services/plant/plant_core.hpp"
+#include "support/emulator_driver.hpp"
+
+namespace pam::services {
+namespace {
+
+struct GatewayRig {
+  config::Experiment e = config::load_experiment(
+      "", {"plant.backend=gateway", "plant.clock=realtime", "trial.period=0.005", "trial.duration=0.5"});
+  double clock = 0.0;
+  rig::EmulatorCore core{e, {}};
+  GatewayBackend backend{e, std::make_unique<test::EmulatorDriver>(core, e.gateway, clock), [this] { return clock; }};
+  PlantCore plant{backend, e};
+  GatewayRig() { backend.open(clock); }
+  void tick() {
+    clock += e.trial.period;
+    plant.tick(clock);
+  }
+  void home() {
+    for (int i = 0; i < 4000 && plant.mode() == PlantMode::Homing; ++i) tick();
+  }
+};
+
+TEST(GatewayPlant, HomesThenRunsWithSetpointsOutOnArrival) {
+  GatewayRig r;
+  r.plant.start(1, 1, r.clock, 7);
+  EXPECT_EQ(r.plant.mode(), PlantMode::Homing);
+  r.home();
+  ASSERT_EQ(r.plant.mode(), PlantMode::Running);
+  EXPECT_NEAR(r.plant.state().x1, r.e.plant.initial.x1_0, r.e.gateway.homing_tolerance + 0.005);
+  EXPECT_EQ(r.plant.sample(), 0u);
+  const auto writes = r.core.record().size();
+  ASSERT_TRUE(r.plant.offer({1, 0, 4.0, 1.0, 7}, r.clock));
+  ASSERT_EQ(r.core.record().size(), writes + 2);  // both valves written at once, before any tick
+  EXPECT_NEAR(r.core.u_l(), 4.0, 1e-3);
+  EXPECT_NEAR(r.core.u_r(), 1.0, 1e-3);
+  r.tick();
+  EXPECT_EQ(r.plant.sample(), 1u);
+  EXPECT_EQ(r.core.record().size(), writes + 2);  // the tick only read the sensor
+  EXPECT_EQ(r.plant.counters().late, 0u);
+  // No command for sample 1 before the tick: the held one goes out again, counted late.
+  r.tick();
+  EXPECT_EQ(r.plant.counters().late, 1u);
+  EXPECT_EQ(r.core.record().size(), writes + 4);
+}
+
+TEST(GatewayPlant, SensorFaultGoesSafeAndStaysLatchedUntilCleared) {
+  GatewayRig r;
+  r.plant.start(1, 1, r.clock, 7);
+  r.home();
+  ASSERT_EQ(r.plant.mode(), PlantMode::Running);
+  r.plant.offer({1, 0, 3.0, 2.0, 7}, r.clock);
+  r.core.set_fault(rig::EmuFault::Nan, 0, r.clock);
+  r.tick();
+  EXPECT_EQ(r.plant.mode(), PlantMode::Safe);
+  EXPECT_EQ(r.plant.safe_reason(), SafeReason::RigFault);
+  EXPECT_NE(r.plant.reason().find("not finite"), std::string::npos) << r.plant.reason();
+  EXPECT_NEAR(r.core.u_l(), r.e.plant.pam.u_o, 1e-3);
+  EXPECT_NEAR(r.core.u_r(), r.e.plant.pam.u_o, 1e-3);
+  r.core.set_fault(rig::EmuFault::None, 0, r.clock);
+  r.plant.start(1, 1, r.clock, 8);  // the controller asks again: refused while latched
+  EXPECT_EQ(r.plant.mode(), PlantMode::Safe);
+  EXPECT_NE(r.plant.reason().find("pamctl clear-fault"), std::string::npos) << r.plant.reason();
+  EXPECT_TRUE(r.plant.clear_fault(r.clock));
+  EXPECT_FALSE(r.plant.clear_fault(r.clock));  // nothing left to clear
+  EXPECT_EQ(r.plant.mode(), PlantMode::Idle);
+  r.plant.start(1, 1, r.clock, 9);
+  EXPECT_EQ(r.plant.mode(), PlantMode::Homing);
+  r.home();
+  EXPECT_EQ(r.plant.mode(), PlantMode::Running);
+}
+
+TEST(GatewayPlant, WatchdogStillAppliesWhileRunning) {
+  GatewayRig r;
+  r.plant.start(1, 1, r.clock, 7);
+  r.home();
+  ASSERT_EQ(r.plant.mode(), PlantMode::Running);
+  r.plant.offer({1, 0, 6.0, 0.0, 7}, r.clock);
+  for (int i = 0; i < 10; ++i) {
+    r.tick();
+    r.plant.watchdog(r.clock);
+  }
+  EXPECT_EQ(r.plant.mode(), PlantMode::Safe);
+  EXPECT_EQ(r.plant.safe_reason(), SafeReason::Watchdog);
+  EXPECT_FALSE(r.plant.latched());  // a missing controller is not a rig fault: the next start runs
+  EXPECT_NEAR(r.core.u_l(), r.e.plant.pam.u_o, 1e-3);
+}
+
+}  // namespace
+}  // namespace pam::services
