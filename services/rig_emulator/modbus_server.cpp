@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <set>
 #include <stdexcept>
@@ -60,8 +61,9 @@ int serve(EmulatorCore& core, const ServerOptions& o, const std::atomic<bool>& s
   }
   std::ofstream record;
   if (!o.record_file.empty()) {
-    record.open(o.record_file, std::ios::trunc);
-    record << "t_wall,left_counts,right_counts,u_l,u_r,by_watchdog,in_range\n";
+    const bool fresh = !std::ifstream(o.record_file).good();  // a restarted emulator appends
+    record.open(o.record_file, std::ios::app);
+    if (fresh) record << "t_wall,left_counts,right_counts,u_l,u_r,by_watchdog,in_range\n";
   }
   spdlog::info("listening on 127.0.0.1:{} ({} holding, {} input registers)", o.port, core.holding_count(),
                core.input_count());
