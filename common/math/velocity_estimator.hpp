@@ -22,6 +22,9 @@ class AlphaBetaEstimator {
   void reset(double x1) noexcept;
   // One measurement. A non-finite measurement is skipped (prediction only) and counted.
   const VelocityEstimate& update(double measured_x1) noexcept;
+  // One measurement taken dt after the previous one (the gains for that interval); dt <= 0 is
+  // ignored. update(z) is update(z, period).
+  const VelocityEstimate& update(double measured_x1, double dt) noexcept;
 
   const VelocityEstimate& estimate() const noexcept { return est_; }
   double alpha() const noexcept { return alpha_; }
@@ -29,6 +32,7 @@ class AlphaBetaEstimator {
   unsigned long skipped() const noexcept { return skipped_; }
 
  private:
+  double omega_;
   double period_;
   double alpha_;
   double beta_;

@@ -41,6 +41,7 @@ void Gateway::open(double now) {
   }
   angle_ = r.angle;
   est_.reset(r.angle);
+  last_read_ = now;
   guard_.reset(now);
   guard_.check(r, now, false);
   last_write_ok_ = now;
@@ -61,11 +62,15 @@ bool Gateway::read(double now, bool running) {
     trip(guard_.what());
     return false;
   }
+  // The estimator is told when the reading was taken: a late tick of a loaded machine would
+  // otherwise look like a velocity spike (seen: |s_phi| 4.5 after a 10 ms stall at 5 ms).
+  const double dt = now - last_read_;
+  last_read_ = now;
   if (r.ok) {
     angle_ = r.angle;
-    est_.update(r.angle);
+    est_.update(r.angle, dt);
   } else {
-    est_.update(std::nan(""));  // prediction only until the next good reading
+    est_.update(std::nan(""), dt);  // prediction only until the next good reading
   }
   return true;
 }
@@ -91,6 +96,7 @@ bool Gateway::write(double u_l, double u_r, double now) {
 
 void Gateway::start_homing(double now) {
   est_.reset(angle_);
+  last_read_ = now;
   homing_.start(now);
 }
 

@@ -68,6 +68,7 @@ class Gateway {
   Homing homing_;
   double safe_;
   double angle_ = 0.0;
+  double last_read_ = 0.0;  // when the last reading was taken
   double last_write_ok_ = 0.0;
   std::optional<std::string> fault_;
   std::string none_;

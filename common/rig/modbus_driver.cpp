@@ -62,6 +62,16 @@ void ModbusTcpDriver::failed(const char* what) noexcept {
   }
 }
 
+namespace {
+// What to check after a failed request at start-up: a time-out means nobody answers Modbus there.
+std::string check(const std::string& keys) {
+  if (errno == ETIMEDOUT)
+    return "no answer within gateway.response_timeout: check gateway.unit_id, that the device speaks Modbus TCP on "
+           "this port, and the timeout";
+  return "check " + keys;
+}
+}  // namespace
+
 void ModbusTcpDriver::open() {
   const std::string where = describe();
   if (!connect())
@@ -73,15 +83,15 @@ void ModbusTcpDriver::open() {
   if (modbus_read_input_registers(ctx_, g_.angle_register, n, regs) != n)
     throw RigError("gateway: " + where + ": reading input register(s) " + std::to_string(g_.angle_register) +
                    (n == 2 ? "-" + std::to_string(g_.angle_register + 1) : "") + " failed: " + modbus_strerror(errno) +
-                   "; check gateway.angle_register, gateway.angle_encoding and gateway.unit_id");
+                   "; " + check("gateway.angle_register, gateway.angle_encoding and gateway.unit_id"));
   if (g_.sequence_register >= 0 && modbus_read_input_registers(ctx_, g_.sequence_register, 1, regs) != 1)
     throw RigError("gateway: " + where + ": reading input register " + std::to_string(g_.sequence_register) +
-                   " failed: " + modbus_strerror(errno) + "; check gateway.sequence_register (-1 if the module has none)");
+                   " failed: " + modbus_strerror(errno) + "; " + check("gateway.sequence_register (-1 if the module has none)"));
   for (int reg : {g_.valve_l_register, g_.valve_r_register}) {
     std::uint16_t v = 0;
     if (modbus_read_registers(ctx_, reg, 1, &v) != 1)
       throw RigError("gateway: " + where + ": reading holding register " + std::to_string(reg) + " failed: " +
-                     modbus_strerror(errno) + "; check gateway.valve_l_register and gateway.valve_r_register");
+                     modbus_strerror(errno) + "; " + check("gateway.valve_l_register and gateway.valve_r_register"));
   }
 }
 

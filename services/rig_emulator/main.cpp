@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   auto* inject = app.add_subcommand("inject", "set the fault of a running emulator through its control register");
   std::string fault_name = "none", host = "127.0.0.1";
   int arg = 0;
+  inject->fallthrough();  // --port and --control-register may follow the subcommand
   inject->add_option("--fault", fault_name, "none, stuck, dropout, delay, disconnect, jump, out-of-range, nan, stale")->required();
   inject->add_option("--arg", arg, "delay/disconnect: ms; jump: mrad");
   CLI11_PARSE(app, argc, argv);

@@ -28,4 +28,11 @@ expect_error "gateway.angle_offset" 5 --set gateway.angle_offset=5
 expect_error "config: plant.clock = 'lockstep'" 5 --set plant.clock=lockstep
 expect_error "gateway.response_timeout" 5 --set gateway.response_timeout=0.5
 kill "$emu"
+# A device that accepts the connection but never answers: a time-out, not a hang.
+"$EMU" "${COMMON[@]}" --duration 60 > "$WORK/emu2.log" 2>&1 &
+emu=$!
+for _ in $(seq 1 50); do grep -q listening "$WORK/emu2.log" && break; sleep 0.1; done
+inject dropout
+expect_error "no answer within gateway.response_timeout" 5
+kill "$emu"
 pass "unreachable device, wrong register map, wrong scaling and wrong configuration: each a clear error, exit 2, no hang"

@@ -49,6 +49,29 @@ TEST(AlphaBetaEstimator, SkipsANonFiniteMeasurementAndPredicts) {
   EXPECT_TRUE(std::isfinite(f.update(0.3 * 0.001 * 2002).x2));
 }
 
+TEST(AlphaBetaEstimator, ALateReadingIsNoVelocitySpikeWhenItsIntervalIsGiven) {
+  // A ramp of 0.5 rad/s read every 5 ms, then one reading 15 ms late (a stalled tick), then two
+  // at the same instant (the catch-up). With the interval the estimate stays 0.5 (exact: the
+  // prediction x1 + dt x2 is the ramp); the fixed-period update sees a 2 rad/s step residual.
+  AlphaBetaEstimator timed(300.0, 0.005), fixed(300.0, 0.005);
+  timed.reset(0.0);
+  fixed.reset(0.0);
+  double t = 0.0;
+  for (int k = 1; k <= 400; ++k) {
+    t += 0.005;
+    timed.update(0.5 * t, 0.005);
+    fixed.update(0.5 * t);
+  }
+  EXPECT_NEAR(timed.estimate().x2, 0.5, 1e-9);
+  t += 0.015;
+  timed.update(0.5 * t, 0.015);
+  fixed.update(0.5 * t);
+  EXPECT_NEAR(timed.estimate().x2, 0.5, 1e-9);
+  EXPECT_GT(fixed.estimate().x2, 0.5 + 0.1);  // beta / Ts * (0.01 rad) = 0.3 rad/s too much
+  timed.update(0.5 * t, 0.0);  // the same instant again: ignored
+  EXPECT_NEAR(timed.estimate().x2, 0.5, 1e-9);
+}
+
 TEST(AlphaBetaEstimator, RefusesBadParameters) {
   EXPECT_THROW(AlphaBetaEstimator(0.0, 0.001), std::invalid_argument);
   EXPECT_THROW(AlphaBetaEstimator(50.0, -1.0), std::invalid_argument);
