@@ -12,11 +12,34 @@
 #include <fstream>
 #include <mutex>
 
+#include "pam_healthTypeObject.h"
+#include "pam_memoryTypeObject.h"
+#include "pam_plantTypeObject.h"
+#include "pam_telemetryTypeObject.h"
+#include "pam_trialTypeObject.h"
+
 #ifndef PAM_DEFAULT_DDS_PROFILES
 #define PAM_DEFAULT_DDS_PROFILES "deploy/profiles/pam_loopback.xml"
 #endif
 
 namespace pam::bus {
+
+namespace {
+
+// The generated TypeObjects of every pam type (idl/*.idl), into Fast DDS's TypeObjectFactory: the
+// writers announce them in discovery and the TypeLookup service serves them.
+void register_type_objects() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    registerpam_plantTypes();
+    registerpam_trialTypes();
+    registerpam_telemetryTypes();
+    registerpam_memoryTypes();
+    registerpam_healthTypes();
+  });
+}
+
+}  // namespace
 
 std::string default_profiles_file() {
   const char* env = std::getenv("PAM_DDS_PROFILES");
@@ -52,8 +75,15 @@ DdsContext::DdsContext(const DdsOptions& options, const std::string& name) {
   }
   if (options.domain < 0 || options.domain > 232)
     throw DdsError("dds: domain " + std::to_string(options.domain) + " is outside [0, 232]");
-  participant_ = factory->create_participant_with_profile(static_cast<fdds::DomainId_t>(options.domain),
-                                                          options.participant_profile);
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(options.participant_profile, qos) != ReturnCode_t::RETCODE_OK)
+    throw DdsError("dds: no participant profile '" + options.participant_profile + "' in " + file);
+  // Answer TypeLookup requests, so a generic subscriber can fetch our types' TypeObjects (Fast DDS
+  // 2.9's XML cannot set this: its parser rejects <typelookup_config>). The TypeObjects must be in
+  // the factory before the first writer announces its type.
+  qos.wire_protocol().builtin.typelookup_config.use_server = true;
+  register_type_objects();
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), qos);
   if (!participant_)
     throw DdsError("dds: cannot create participant '" + name + "' with profile '" + options.participant_profile +
                    "' from " + file);

@@ -136,6 +136,11 @@ class DdsContext {
     auto it = topics_.find(name);
     if (it != topics_.end()) return it->second;
     fdds::TypeSupport type(new PubSubType());
+    // Discovery announces the TypeInformation and a generic subscriber fetches the TypeObjects from
+    // our TypeLookup service. Not the TypeObject itself: Fast DDS 2.9 crashes a subscriber that
+    // builds a DynamicType from an inline TypeObject holding an array of structs (TelemetryRow[100]).
+    type->auto_fill_type_information(true);
+    type->auto_fill_type_object(false);
     if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK)
       throw DdsError("dds: cannot register type " + std::string(type.get_type_name()));
     auto* t = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);

@@ -31,6 +31,9 @@
         <type>UDPv4</type>
         <sendBufferSize>4194304</sendBufferSize>
         <receiveBufferSize>4194304</receiveBufferSize>
+        <!-- Initial peers: the discovery ports of participant ids 0..31 on 127.0.0.1 (Fast DDS's
+             default is 0..3, so two participants both past the fourth never found each other). -->
+        <maxInitialPeersRange>32</maxInitialPeersRange>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
@@ -57,6 +60,9 @@
           <initialPeersList>
             <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
           </initialPeersList>
+          <!-- The TypeLookup service (types for generic subscribers) is on too, but in code
+               (bus::DdsContext: use_server): Fast DDS 2.9's parser rejects <typelookup_config>.
+               A generic subscriber sets use_client the same way (examples/dynamic_subscriber.cpp). -->
           <!-- A dead process is noticed within 3 s; announcements every second. -->
           <discovery_config>
             <leaseDuration><sec>3</sec></leaseDuration>
