@@ -4,7 +4,7 @@ add_executable(pam_inject inject.cpp)
 target_link_libraries(pam_inject PRIVATE pam_dds CLI11::CLI11 pam_warnings)
 
 set(PAM_SERVICE_TARGETS pam-sim pam-plant pam-controller pam-memory pam-monitor pam_inject)
-foreach(t equivalence full_trial controller_crash memory_crash monitor_restart bad_input live_page)
+foreach(t equivalence full_trial controller_crash memory_crash monitor_restart bad_input live_page dynamic_types)
   add_test(NAME Distributed.${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
   set_tests_properties(Distributed.${t} PROPERTIES
     TIMEOUT 400
