@@ -24,6 +24,7 @@ struct ReferenceSpec {
 struct PlantServiceSpec {
   std::string clock = "lockstep";  // lockstep | realtime
   double watchdog = 0.0;           // [s] no valid command for this long -> safe output; 0 = auto
+  int realtime_priority = 0;       // SCHED_FIFO priority in realtime mode; 0 = normal scheduling
   // The watchdog deadline in force: lockstep 0.5 s, realtime 5 periods, unless set.
   double watchdog_deadline(double period) const {
     if (watchdog > 0.0) return watchdog;

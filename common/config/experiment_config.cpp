@@ -274,6 +274,8 @@ std::vector<Entry> build_schema() {
     e.get = [](const Experiment& x) { return x.plant_service.clock; };
     s.push_back(e);
   }
+  s.push_back(integer("plant.realtime_priority", [](Experiment& x) -> int& { return x.plant_service.realtime_priority; }, 0, 99, "",
+                      "realtime clock: SCHED_FIFO priority of pam-plant, pam-controller and pam-rig-emulator (root or CAP_SYS_NICE); 0 = normal"));
   s.push_back(real("plant.watchdog", [](Experiment& x) -> double& { return x.plant_service.watchdog; }, 0, 60,
                    false, false, "s", "pam-plant: no valid command for this long -> safe output; 0 = lockstep 0.5 s, realtime 5 periods"));
   s.push_back(positive("plant.alpha0", [](Experiment& x) -> double& { return x.plant.pam.alpha0; }, "",

@@ -17,6 +17,7 @@ law:
 plant:
   backend: gateway
   clock: realtime
+  realtime_priority: 20  # SCHED_FIFO for plant, controller and emulator (as root; otherwise a warning)
 gateway:
   host: 127.0.0.1
   port: 1502

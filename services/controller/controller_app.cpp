@@ -28,6 +28,7 @@
 #include "pam_trialPubSubTypes.h"
 #include "services/common/health.hpp"
 #include "services/common/profile_transfer.hpp"
+#include "services/common/realtime.hpp"
 #include "services/common/service_main.hpp"
 #include "services/controller/controller_core.hpp"
 
@@ -451,6 +452,7 @@ class ControllerApp {
 };
 
 int run_controller(const config::Experiment& e, const ServiceOptions& o) {
+  if (e.plant_service.clock == "realtime") apply_realtime_priority(e.plant_service.realtime_priority);
   ControllerApp app(e, o);
   return app.run();
 }

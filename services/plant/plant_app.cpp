@@ -16,6 +16,7 @@
 #include "pam_plantPubSubTypes.h"
 #include "pam_trialPubSubTypes.h"
 #include "services/common/health.hpp"
+#include "services/common/realtime.hpp"
 #include "services/common/service_main.hpp"
 #include "services/plant/plant_core.hpp"
 
@@ -39,6 +40,7 @@ std::uint32_t wire_state(PlantMode m) {
 }
 
 int run_plant(const config::Experiment& e, const ServiceOptions& o) {
+  if (e.plant_service.clock == "realtime") apply_realtime_priority(e.plant_service.realtime_priority);
   bus::DdsContext ctx(o.dds, "pam-plant");
   auto state_w = ctx.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(e.rig), "per_sample");
   auto status_w = ctx.writer<msg::TrialStatusPubSubType>(bus::topic::trial_status(e.rig), "latched");

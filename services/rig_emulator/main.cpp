@@ -12,6 +12,7 @@
 #include <cstdio>
 
 #include "config/experiment_config.hpp"
+#include "services/common/realtime.hpp"
 #include "services/rig_emulator/modbus_server.hpp"
 
 namespace {
@@ -54,6 +55,7 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     eo.wall_offset = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    services::apply_realtime_priority(e.plant_service.realtime_priority);
     rig::EmulatorCore core(e, eo);
     spdlog::info("rig emulator: step {} s, sensor every {} s, noise {} rad, valve lag {} s, watchdog {} s, safe output {}",
                  eo.step, eo.sensor_period, eo.noise, eo.valve_lag, eo.watchdog, e.gateway.safe_output);

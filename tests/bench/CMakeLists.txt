@@ -8,3 +8,6 @@ target_link_libraries(pam_roundtrip_bench PRIVATE pam_dds pam_warnings)
 add_executable(gateway_loop_bench gateway_loop_bench.cpp)
 target_include_directories(gateway_loop_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(gateway_loop_bench PRIVATE pam_rig pam_sim_core pam_config CLI11::CLI11 pam_warnings)
+
+add_executable(modbus_poll_bench modbus_poll_bench.cpp)
+target_link_libraries(modbus_poll_bench PRIVATE pam_rig pam_config CLI11::CLI11 pam_warnings)
