@@ -30,7 +30,7 @@ EmuFault emu_fault_from_name(const std::string& name);  // throws std::invalid_a
 
 struct EmulatorOptions {
   double step = 1e-4;           // [s] internal integration step (RK4)
-  double sensor_period = 1e-3;  // [s] the sensor's update period (sequence counter + 1)
+  double sensor_period = 2e-4;  // [s] the sensor's update period (sequence counter + 1): a 5 kHz module
   double noise = 0.0001;        // [rad] uniform sensor noise amplitude (+-), before quantisation
   double valve_lag = 0.0;       // [s] first-order lag of each valve's pressure; 0 = none
   double watchdog = 0.2;        // [s] no write this long -> outputs to the safe values

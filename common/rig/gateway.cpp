@@ -8,9 +8,10 @@
 
 namespace pam::rig {
 
-Gateway::Gateway(const config::Experiment& e, std::unique_ptr<IoDriver> io)
+Gateway::Gateway(const config::Experiment& e, std::unique_ptr<IoDriver> io, std::function<double()> clock)
     : e_(e),
       io_(std::move(io)),
+      clock_(std::move(clock)),
       est_(e.gateway.velocity_omega, e.trial.period),
       guard_(e.gateway),
       homing_(e.gateway, e.plant.initial.x1_0),
@@ -57,6 +58,7 @@ void Gateway::trip(const std::string& why) {
 
 bool Gateway::read(double now, bool running) {
   const Reading r = io_->read_sensor();
+  if (clock_) now = clock_();
   const SensorFault f = guard_.check(r, now, running);
   if (f != SensorFault::None) {
     trip(guard_.what());

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -28,7 +29,9 @@ struct GatewayCounters {
 
 class Gateway {
  public:
-  Gateway(const config::Experiment& e, std::unique_ptr<IoDriver> io);
+  // clock (optional): seconds, the same clock as the `now` arguments; a reading is then stamped
+  // with the time its reply came, not the time it was asked for (a late reply is a late sample).
+  Gateway(const config::Experiment& e, std::unique_ptr<IoDriver> io, std::function<double()> clock = {});
   ~Gateway();  // the safe output, best effort
 
   // Connects, checks the register map and the first reading, writes the safe output. Throws RigError.
@@ -63,6 +66,7 @@ class Gateway {
   void trip(const std::string& why);
   config::Experiment e_;
   std::unique_ptr<IoDriver> io_;
+  std::function<double()> clock_;
   math::AlphaBetaEstimator est_;
   SensorGuard guard_;
   Homing homing_;

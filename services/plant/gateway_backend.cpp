@@ -17,7 +17,7 @@ GatewayBackend::GatewayBackend(const config::Experiment& e)
 
 GatewayBackend::GatewayBackend(const config::Experiment& e, std::unique_ptr<rig::IoDriver> io,
                                std::function<double()> clock)
-    : gw_(e, std::move(io)), clock_(std::move(clock)) {}
+    : gw_(e, std::move(io), clock), clock_(std::move(clock)) {}
 
 void GatewayBackend::reset(std::uint64_t, std::uint32_t) {
   sent_ = false;
