@@ -16,8 +16,8 @@ endforeach()
 # The hardware gateway against pam-rig-emulator (Modbus TCP on 127.0.0.1), realtime at 5 ms.
 set(PAM_GATEWAY_TESTS gateway_run gateway_controller_crash gateway_plant_crash gateway_sensor_faults gateway_startup_errors)
 foreach(t ${PAM_GATEWAY_TESTS})
-  add_test(NAME Gateway.${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
-  set_tests_properties(Gateway.${t} PROPERTIES
+  add_test(NAME GatewayRig.${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
+  set_tests_properties(GatewayRig.${t} PROPERTIES
     TIMEOUT 600
     ENVIRONMENT "PAM_BUILD_DIR=${PROJECT_BINARY_DIR}"
     RESOURCE_LOCK pam_services)
