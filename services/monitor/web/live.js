@@ -33,6 +33,7 @@ function makeChart(id, datasets, scales, extra = {}) {
     options: Object.assign({
       animation: false, parsing: false, normalized: true, responsive: true, maintainAspectRatio: false,
       interaction: { mode: 'nearest', axis: 'x', intersect: false },
+      events: ['click'],  // no hover work on every mouse move; the legend still toggles a series
       plugins: { legend: { position: 'top', labels: { boxWidth: 14, boxHeight: 2 } } },
       scales,
     }, extra),
@@ -76,9 +77,25 @@ const trackingChart = makeChart('chart-tracking', [
   series('max |e\u2081| (whole iteration)', '#7f8c8d', Object.assign({ pointRadius: 2 }, dashed)),
 ], { x: iterAxis(), y: axis('angle error [rad] (log scale)', { type: 'logarithmic' }) });
 
-function markPoints(chart) {
+// Drawing is what costs (a browser on the rig's machine takes CPU from the loop), so the charts are
+// redrawn at most every DRAW_EVERY ms, however often updates come; ?draw=MS changes it.
+const DRAW_EVERY = Number(new URLSearchParams(location.search).get('draw')) || 250;
+const dirty = new Set();
+let drawTimer = null;
+function redraw(chart) {
   if (!chart) return;
-  chart.canvas.dataset.points = String(chart.data.datasets[0].data.length);
+  dirty.add(chart);
+  if (drawTimer === null) drawTimer = setTimeout(drawNow, DRAW_EVERY);
+}
+function drawNow() {
+  drawTimer = null;
+  requestAnimationFrame(() => {
+    for (const chart of dirty) {
+      chart.update('none');
+      chart.canvas.dataset.points = String(chart.data.datasets[0].data.length);
+    }
+    dirty.clear();
+  });
 }
 
 $('zoom-sphi').addEventListener('change', (ev) => {
@@ -100,6 +117,7 @@ function applyMeta(m) {
   setText('stride', String(m.stride));
   setText('points', String(m.points));
   setText('rate', String(m.rate));
+  setText('draw-every', String(DRAW_EVERY));
   for (const c of iterationCharts) {
     if (!c.chart) continue;
     c.chart.options.scales.x.max = m.duration;
@@ -107,6 +125,7 @@ function applyMeta(m) {
       if (d.band) d.data = [{ x: 0, y: d.band * m.b_s }, { x: m.duration, y: d.band * m.b_s }];
     }
   }
+  for (const c of [jChart, trackingChart]) if (c && m.iterations > 1) c.options.scales.x.max = m.iterations;
   const tracking = trackingChart && trackingChart.data.datasets[0];
   if (tracking) {
     tracking.label = 'max |e\u2081| for t \u2265 ' + fmt(m.settle_time) + ' s' +
@@ -127,8 +146,7 @@ function applyRows(u) {
       const col = r[d.key];
       for (let i = 0; i < n; ++i) d.data.push({ x: r.t[i], y: col[i] });
     }
-    c.chart.update('none');
-    markPoints(c.chart);
+    redraw(c.chart);
   }
 }
 
@@ -149,18 +167,16 @@ function applySummary(s) {
   const n = s.iteration.length;
   if (jChart) {
     jChart.data.datasets[0].data = s.iteration.map((k, i) => ({ x: k, y: positive(s.J[i]) }));
-    const first = n ? s.iteration[0] : 1, last = n ? s.iteration[n - 1] : 1;
-    jChart.data.datasets[1].data = seen.meta ? [{ x: first, y: seen.meta.b_s }, { x: Math.max(last, first + 1), y: seen.meta.b_s }] : [];
-    jChart.update('none');
-    markPoints(jChart);
+    const m = seen.meta, first = n ? s.iteration[0] : 1, last = Math.max(n ? s.iteration[n - 1] : 1, m ? m.iterations : 1);
+    jChart.data.datasets[1].data = m ? [{ x: first, y: m.b_s }, { x: Math.max(last, first + 1), y: m.b_s }] : [];
+    redraw(jChart);
   }
   if (trackingChart) {
     const ds = trackingChart.data.datasets;
     ds[0].data = s.iteration.map((k, i) => ({ x: k, y: positive(s.e1_after_settle[i]) }));
     ds[1].data = s.iteration.map((k, i) => ({ x: k, y: positive(s.rms_e1[i]) }));
     ds[2].data = s.iteration.map((k, i) => ({ x: k, y: positive(s.max_abs_e1[i]) }));
-    trackingChart.update('none');
-    markPoints(trackingChart);
+    redraw(trackingChart);
   }
   setText('summary-points', String(n));
   if (n) {
