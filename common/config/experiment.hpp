@@ -56,8 +56,8 @@ struct GatewaySpec {
   std::string safe_output = "preload";  // preload: both valves at u_o; vent: both at 0 V
   double velocity_omega = 300.0;   // [rad/s] bandwidth of the alpha-beta velocity estimator (lag 2/omega)
   // Sensor faults (each -> safe output, a fault event, latched until pamctl clear-fault).
-  double angle_min = -2.0;         // [rad] valid range of the measured angle
-  double angle_max = 2.0;
+  double angle_min = -3.0;         // [rad] valid range of the measured angle: a little beyond the
+  double angle_max = 3.0;          // end stops (the emulator's: +-2.5), where the joint rests when safe
   double max_jump = 0.2;           // [rad] largest credible change between two samples
   double stuck_time = 0.5;         // [s] raw reading unchanged this long while running = stuck; 0 = off
   double stale_time = 0.1;         // [s] no fresh reading (sequence counter or failed reads) = stale

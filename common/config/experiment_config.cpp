@@ -369,8 +369,8 @@ std::vector<Entry> build_schema() {
                    "what a fault, the watchdog and exit apply: preload (both valves at u_o) or vent (both at 0 V)"));
   s.push_back(positive("gateway.velocity_omega", PAM_G(velocity_omega), "rad/s",
                        "bandwidth of the alpha-beta velocity estimate (lag 2/omega)"));
-  s.push_back(any("gateway.angle_min", PAM_G(angle_min), "rad", "lowest valid angle; below is a sensor fault"));
-  s.push_back(any("gateway.angle_max", PAM_G(angle_max), "rad", "highest valid angle; above is a sensor fault"));
+  s.push_back(any("gateway.angle_min", PAM_G(angle_min), "rad", "lowest valid angle (a little beyond the end stop); below is a sensor fault"));
+  s.push_back(any("gateway.angle_max", PAM_G(angle_max), "rad", "highest valid angle (a little beyond the end stop); above is a sensor fault"));
   s.push_back(positive("gateway.max_jump", PAM_G(max_jump), "rad", "a larger change between two readings is a sensor fault"));
   s.push_back(real("gateway.stuck_time", PAM_G(stuck_time), 0, INFINITY, false, false, "s",
                    "raw angle unchanged this long while running is a sensor fault; 0 = off"));

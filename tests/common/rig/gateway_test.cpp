@@ -47,11 +47,14 @@ config::Experiment experiment() {
   return e;
 }
 
-TEST(Homing, BoundedPidBringsTheSimulatedJointToTheStartRegion) {
-  // Against the model itself (no sensor): from rest at 0 rad to x1_0 = 0.7 rad.
+class HomingFrom : public ::testing::TestWithParam<double> {};
+
+TEST_P(HomingFrom, BoundedPidBringsTheSimulatedJointToTheStartRegion) {
+  // Against the model itself (no sensor): from rest at the start angle to x1_0 = 0.7 rad; -2.5 and
+  // 2.5 are the emulator's end stops, where the joint lies after a long time at the safe output.
   const auto e = experiment();
   math::PlantParams p = e.plant;
-  p.initial = {0.0, 0.0, 0.0, 0.0};
+  p.initial = {GetParam(), 0.0, 0.0, 0.0};
   p.substeps = 5;
   math::PamPlant plant(p);
   plant.reset(1, 0);
@@ -69,7 +72,28 @@ TEST(Homing, BoundedPidBringsTheSimulatedJointToTheStartRegion) {
   EXPECT_LE(max_u, e.gateway.homing_u_max + 1e-12);
   EXPECT_NEAR(plant.state().x1, 0.7, e.gateway.homing_tolerance);
   EXPECT_LT(t, e.gateway.homing_timeout);
-  std::printf("homing 0 -> 0.7 rad: ready after %.2f s, max |u| %.2f\n", t, max_u);
+  std::printf("homing %g -> 0.7 rad: ready after %.2f s, max |u| %.2f\n", GetParam(), t, max_u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Starts, HomingFrom, ::testing::Values(0.0, -2.5, 2.5, 0.69),
+                         [](const ::testing::TestParamInfo<double>& p) {
+                           return std::string(p.param < 0 ? "minus_" : "plus_") +
+                                  std::to_string(static_cast<int>(std::abs(p.param) * 100)) + "crad";
+                         });
+
+TEST(Homing, TheJointAtTheSafeOutputRestsInsideTheValidRange) {
+  // The model is open-loop unstable at the preload: left at the safe output (the module's
+  // watchdog, a latched fault) the joint runs to an end stop. Lying there must not read as a
+  // sensor fault (the valid range contains the stops), and homing must bring it back (above).
+  const auto e = experiment();
+  EmulatorOptions o;
+  o.x1_start = 0.7;
+  EmulatorCore c(e, o);
+  c.advance(20.0);
+  std::printf("at the preload for 20 s: x1 = %.3f rad (end stops +-%.1f)\n", c.state().x1, o.end_stop);
+  EXPECT_NEAR(std::abs(c.state().x1), o.end_stop, 1e-9);
+  EXPECT_GT(c.state().x1, e.gateway.angle_min);
+  EXPECT_LT(c.state().x1, e.gateway.angle_max);
 }
 
 TEST(Homing, FailsAfterItsTimeoutWhenTheJointDoesNotMove) {
