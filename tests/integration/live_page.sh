@@ -23,12 +23,18 @@ for p in $(seq 28796 28836); do
 done
 [ -n "$PORT" ] || fail "no free port in 28796-28836"
 URL=http://127.0.0.1:$PORT
+# GET $1 into $2 (node, which the probe needs anyway); fails unless the answer is 200.
+get() {
+  node -e 'require("http").get(process.argv[1], (r) => { let b = ""; r.on("data", (d) => (b += d));
+    r.on("end", () => { require("fs").writeFileSync(process.argv[2], b); process.exit(r.statusCode === 200 ? 0 : 1); }); })
+    .on("error", () => process.exit(1));' "$1" "$2"
+}
 
 # More iterations than the test needs: it stops the services once the page has seen enough.
 PAM_HTTP_PORT=$PORT "$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=40 > "$WORK/up.out" 2>&1 ||
   { cat "$WORK/up.out"; fail "pamctl up failed"; }
 t=0
-until curl -sf "$URL/api/state" -o "$WORK/state.json"; do
+until get "$URL/api/state" "$WORK/state.json"; do
   sleep 0.1; t=$((t + 1)); [ $t -gt 200 ] && fail "the live page did not answer on $URL within 20 s"
 done
 grep -q "live page on $URL/" "$RUN/monitor.log" || fail "the monitor did not log the page's address"
