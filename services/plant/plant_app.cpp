@@ -91,6 +91,7 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
             (backend->estimates_velocity() ? msg::STATE_X2_ESTIMATED : 0u) |
             (core.latched() ? msg::STATE_SENSOR_FAULT : 0u));
     state_w.write(s);
+    core.published(now_s());
   };
   auto after_change = [&](PlantMode before) {
     if (core.mode() == before) return;

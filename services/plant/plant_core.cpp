@@ -1,5 +1,6 @@
 #include "services/plant/plant_core.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "math/saturation.hpp"
@@ -44,6 +45,7 @@ void PlantCore::begin_running(double now) {
   backend_.begin_run(now);
   sample_ = 0;
   last_valid_ = now;
+  awaiting_ = false;
   mode_ = PlantMode::Running;
   if (!backend_.state_ok()) abort(SafeReason::StateFault, "the start state is not valid");
 }
@@ -95,6 +97,7 @@ bool PlantCore::command(const Command& c, double now) {
     return false;
   }
   last_valid_ = now;
+  awaiting_ = false;
   apply(c.u_l, c.u_r);
   return true;
 }
@@ -108,6 +111,7 @@ bool PlantCore::offer(const Command& c, double now) {
   held_ = c;
   have_held_ = true;
   last_valid_ = now;
+  awaiting_ = false;
   if (c.sample == sample_ && backend_.outputs_on_arrival())  // real valves: out now, not at the next tick
     backend_.output(math::sat(c.u_l, limits_.v_min, limits_.v_max), math::sat(c.u_r, limits_.v_min, limits_.v_max));
   return true;
@@ -135,8 +139,9 @@ bool PlantCore::tick(double now) {
 }
 
 bool PlantCore::watchdog(double now) {
-  if (mode_ != PlantMode::Running || now - last_valid_ <= deadline_) return false;
-  abort(SafeReason::Watchdog, "no valid command for " + std::to_string(now - last_valid_) + " s (deadline " + std::to_string(deadline_) +
+  const double since = awaiting_ ? std::max(last_valid_, awaiting_since_) : last_valid_;
+  if (mode_ != PlantMode::Running || now - since <= deadline_) return false;
+  abort(SafeReason::Watchdog, "no valid command for " + std::to_string(now - since) + " s (deadline " + std::to_string(deadline_) +
         " s): safe output");
   return true;
 }

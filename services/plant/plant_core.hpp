@@ -48,6 +48,15 @@ class PlantCore {
   bool offer(const Command& c, double now);
   // Realtime: one period with the held command, or one period of homing. Returns false if neither.
   bool tick(double now);
+  // The state of the current sample went out at `now` (the controller can answer from now on).
+  // The watchdog counts from the later of the last valid command and the first state not yet
+  // answered: a plant stalled in its own I/O (a Modbus time-out) does not blame the controller.
+  void published(double now) noexcept {
+    if (!awaiting_) {
+      awaiting_ = true;
+      awaiting_since_ = now;
+    }
+  }
   // Trips the watchdog when no valid command came for the deadline. Returns true on a trip.
   bool watchdog(double now);
   void abort(SafeReason reason, const std::string& why);
@@ -84,6 +93,8 @@ class PlantCore {
   std::string reason_;
   SafeReason safe_reason_ = SafeReason::None;
   bool latched_ = false;
+  bool awaiting_ = false;        // a state went out and no valid command answered it yet
+  double awaiting_since_ = 0.0;
   std::string latched_reason_;
   void begin_running(double now);
 };

@@ -48,6 +48,7 @@ std::uint16_t be16(const std::uint8_t* p) { return static_cast<std::uint16_t>((p
 }  // namespace
 
 int serve(EmulatorCore& core, const ServerOptions& o, const std::atomic<bool>& stop) {
+  const int control_register = o.control_register;
   Scheduled scheduled = parse_fault_at(o.fault_at);
   modbus_t* ctx = modbus_new_tcp("127.0.0.1", o.port);  // loopback only, whatever the config says
   if (!ctx) throw std::runtime_error(std::string("modbus_new_tcp: ") + modbus_strerror(errno));
@@ -151,15 +152,18 @@ int serve(EmulatorCore& core, const ServerOptions& o, const std::atomic<bool>& s
       ++requests;
       const double t = mono() - t0;
       core.advance(t);
-      if (core.fault() == EmuFault::Dropout || core.fault() == EmuFault::Disconnect) {
-        ++dropped;
-        continue;
-      }
-      if (core.fault() == EmuFault::Delay)
-        std::this_thread::sleep_for(std::chrono::duration<double>((core.fault_arg() > 0 ? core.fault_arg() : 200.0) * 1e-3));
       const int header = modbus_get_header_length(ctx);
       const std::uint8_t function = query[static_cast<std::size_t>(header)];
       const std::uint8_t* body = &query[static_cast<std::size_t>(header) + 1];
+      // The control registers are the test's side channel: always served, whatever the fault.
+      const bool control = (function == MODBUS_FC_WRITE_SINGLE_REGISTER || function == MODBUS_FC_WRITE_MULTIPLE_REGISTERS) &&
+                           (be16(body) == control_register || be16(body) == control_register + 1);
+      if (!control && (core.fault() == EmuFault::Dropout || core.fault() == EmuFault::Disconnect)) {
+        ++dropped;
+        continue;
+      }
+      if (!control && core.fault() == EmuFault::Delay)
+        std::this_thread::sleep_for(std::chrono::duration<double>((core.fault_arg() > 0 ? core.fault_arg() : 200.0) * 1e-3));
       bool ok = true;
       if (function == MODBUS_FC_WRITE_SINGLE_REGISTER) {
         const std::uint16_t v = be16(body + 2);

@@ -17,6 +17,7 @@ struct ServerOptions {
   std::string record_file;     // CSV of every setpoint the valves received; empty = none
   double duration = 0.0;       // [s] stop after this long; 0 = until stopped
   std::string fault_at;        // "NAME@SECONDS[:ARG]": inject a fault this long after the first write
+  int control_register = 100;  // the fault code and argument (EmulatorOptions::control_register)
 };
 
 // Runs until `stop` or the duration; returns the process exit code. Throws std::runtime_error

@@ -12,10 +12,15 @@ SAFE_COUNTS=8192
 inject() { "$EMU" inject --port "$GW_PORT" --fault "$1" --arg "${2:-0}" || fail "could not inject $1"; }
 now_wall() { date +%s.%N; }
 # The first time at or after $1 from which the valves got the safe values (both at the preload)
-# in 3 records in a row, and how: "<time> <by_watchdog>".
+# in 3 records in a row (or once by the module's own watchdog, which holds them), and how:
+# "<time> <by_watchdog>".
 first_safe_after() {
   awk -F, -v t="$1" -v c="$SAFE_COUNTS" 'NR > 1 && $1 >= t {
-      if ($2 == c && $3 == c) { if (n == 0) { first = $1; wd = $6 } n++; if (n == 3) { print first, wd; exit } } else n = 0 }' "$RECORD"
+      if ($2 == c && $3 == c) {
+        if (n == 0) { first = $1; wd = $6 }
+        n++
+        if (n == 3 || $6 == 1) { print first, wd; exit }
+      } else n = 0 }' "$RECORD"
 }
 # Records with a setpoint outside [valves.v_min, valves.v_max] (the emulator's own check).
 out_of_range_writes() { awk -F, 'NR > 1 && $7 != 1' "$RECORD" | wc -l; }

@@ -10,13 +10,15 @@ source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/gateway_lib.sh"
 N=2
 "$PAMCTL" up --emulator --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
-# fault  expected words in the plant's log  stated time [s] (gateway.* defaults: stale 0.1, stuck 0.5)
-FAULTS=("stuck|sensor fault (stuck)|0.5" "stale|sensor fault (stale)|0.1" "jump|sensor fault (jump)|0.005"
-        "out-of-range|sensor fault (out of range)|0.005" "nan|sensor fault (not finite)|0.005"
-        "dropout|sensor fault (stale)|0.2")
+# fault; expected words in the plant's log; stated time [s] (gateway.* defaults: stale 0.1, stuck 0.5;
+# dropout: the module's own watchdog, 0.2 s, since the gateway's safe output cannot get through)
+# (the words are a regular expression; dropout: the reads or the writes fail first, either is right)
+FAULTS=("stuck;sensor fault .stuck.;0.5" "stale;sensor fault .stale.;0.1" "jump;sensor fault .jump.;0.005"
+        "out-of-range;sensor fault .out of range.;0.005" "nan;sensor fault .not finite.;0.005"
+        "dropout;sensor fault .stale.|output fault;0.2")
 report=""
 for spec in "${FAULTS[@]}"; do
-  IFS='|' read -r fault words stated <<< "$spec"
+  IFS=';' read -r fault words stated <<< "$spec"
   homed=$(grep -c ": homed in" "$RUN/plant.log" 2> /dev/null)
   t=0
   until [ "$(grep -c ": homed in" "$RUN/plant.log")" -gt "$homed" ] || { [ "$homed" -gt 0 ] && [ "$(grep -c 'sensor fault' "$RUN/plant.log")" -eq 0 ] && [ "$fault" = stuck ]; }; do
@@ -32,7 +34,7 @@ for spec in "${FAULTS[@]}"; do
   done
   line=$(grep "safe output: sample" "$RUN/plant.log" | tail -n 1)
   echo "$fault -> $line" | cut -c1-220
-  [[ "$line" == *"$words"* ]] || fail "$fault: expected '$words' in: $line"
+  [[ "$line" =~ $words ]] || fail "$fault: expected '$words' in: $line"
   sleep 0.5  # the latched state holds: the emulator keeps getting the safe output
   read -r safe_at by_wd <<< "$(first_safe_after "$at")"
   [ -n "$safe_at" ] || fail "$fault: the emulator never saw the safe output"
@@ -49,7 +51,7 @@ wait_controller_exit 240
 [ "$(cat "$RUN/controller.exit")" = 0 ] || fail "the controller ended with $(cat "$RUN/controller.exit")"
 "$PAMCTL" down --run-dir "$RUN" > /dev/null
 [ "$(committed)" = "$N" ] || fail "$(committed) iterations committed, expected $N"
-cleared=$(grep -c "the operator cleared the latched rig fault" "$RUN/plant.log")
+cleared=$(grep -c "warning: the operator cleared the latched rig fault" "$RUN/plant.log")
 [ "$cleared" = "${#FAULTS[@]}" ] || fail "$cleared faults cleared, expected ${#FAULTS[@]}"
 [ "$(out_of_range_writes)" = 0 ] || fail "$(out_of_range_writes) setpoints outside the valve range were written"
 pass "safe output after: $report each latched until pamctl clear-fault; $(valve_writes) setpoints written, none out of range"

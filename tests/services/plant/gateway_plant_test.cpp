@@ -97,5 +97,21 @@ TEST(GatewayPlant, WatchdogStillAppliesWhileRunning) {
   EXPECT_NEAR(r.core.u_l(), r.e.plant.pam.u_o, 1e-3);
 }
 
+TEST(GatewayPlant, WatchdogCountsFromTheStateThatWentOutNotFromAStallOfThePlantItself) {
+  GatewayRig r;
+  r.plant.start(1, 1, r.clock, 7);
+  r.home();
+  ASSERT_EQ(r.plant.mode(), PlantMode::Running);
+  r.plant.published(r.clock);
+  r.plant.offer({1, 0, 3.0, 2.0, 7}, r.clock);
+  // The plant's own tick blocks 40 ms in I/O (the deadline is 25 ms), then publishes the state.
+  r.clock += 0.040;
+  r.plant.tick(r.clock);
+  r.plant.published(r.clock);
+  EXPECT_FALSE(r.plant.watchdog(r.clock + 0.001));  // the controller has had 1 ms, not 41
+  EXPECT_FALSE(r.plant.watchdog(r.clock + 0.024));
+  EXPECT_TRUE(r.plant.watchdog(r.clock + 0.026));   // now it has had the deadline
+}
+
 }  // namespace
 }  // namespace pam::services
