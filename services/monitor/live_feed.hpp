@@ -3,8 +3,8 @@
 // and the JSON updates sent to each browser.
 //
 // Two sides share one mutex. The producer is the monitor's DDS loop: add() keeps one sample in
-// `stride` (Decimator) and takes the mutex only for a kept sample (to append one row) or a new
-// iteration; the status calls take it to copy a few fields. The consumers are the HTTP threads:
+// `stride` (Decimator) and takes the mutex only for a kept sample (to append one row), the last
+// sample of an iteration or a new iteration; the status calls take it to copy a few fields. The consumers are the HTTP threads:
 // update() copies what a client has not seen under the mutex (at most one iteration of rows) and
 // builds the JSON after releasing it. The producer never waits for a client: nothing it does
 // depends on how many clients there are, how fast they read, or whether they are still there.
