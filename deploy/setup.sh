@@ -19,6 +19,8 @@ PACKAGES=(
   libjs-chart.js           # the live page's charts (served from /usr/share/javascript)
   gnuplot-nox              # pamctl report: the paper's figures as PNG
   chromium                 # the headless browser test of the live page
+  nodejs                   # drives that Chromium over its DevTools pipe (no npm packages)
+  curl                     # the live page's bench (readers of /events)
   fonts-dejavu-core        # fonts for gnuplot's PNGs and the browser's screenshots
 )
 
