@@ -58,6 +58,7 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
     health.fault(0, err.what());
     return 2;  // the operator must fix the wiring or the configuration: not restarted
   }
+  if (e.plant_backend == "gateway") spdlog::info("gateway open: first angle {:.6f} rad", backend->state().x1);
   PlantCore core(*backend, e);
   const bool realtime = e.plant_service.clock == "realtime";
   spdlog::info("rig '{}', backend {}, clock {}, period {} s, watchdog {} s, {} samples per iteration", e.rig,
