@@ -53,6 +53,8 @@ struct GatewaySpec {
   double angle_offset = 0.0;       // [rad]
   int angle_direction = 1;         // +1 or -1
   int sequence_register = 2;       // input register the module increments per sensor update; -1 = none
+  double sequence_period = 0.0002; // [s] the module's sensor update period: the counter is then the time
+                                   // of the reading (exact under jitter); 0 = use the gateway's clock
   std::string safe_output = "preload";  // preload: both valves at u_o; vent: both at 0 V
   double velocity_omega = 300.0;   // [rad/s] bandwidth of the alpha-beta velocity estimator (lag 2/omega)
   // Sensor faults (each -> safe output, a fault event, latched until pamctl clear-fault).

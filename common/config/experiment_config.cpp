@@ -365,6 +365,8 @@ std::vector<Entry> build_schema() {
                       "+1, or -1 when the sensor counts the other way"));
   s.push_back(integer("gateway.sequence_register", PAM_G(sequence_register), -1, 65535, "",
                       "input register the module increments on each sensor update (stale check); -1 = none"));
+  s.push_back(real("gateway.sequence_period", PAM_G(sequence_period), 0, 1, false, false, "s",
+                   "the module's sensor update period: readings are timed by the counter (exact under jitter); 0 = by the clock"));
   s.push_back(text("gateway.safe_output", PAM_G(safe_output), {"preload", "vent"},
                    "what a fault, the watchdog and exit apply: preload (both valves at u_o) or vent (both at 0 V)"));
   s.push_back(positive("gateway.velocity_omega", PAM_G(velocity_omega), "rad/s",

@@ -66,8 +66,15 @@ bool Gateway::read(double now, bool running) {
   }
   // The estimator is told when the reading was taken: a late tick of a loaded machine would
   // otherwise look like a velocity spike (seen: |s_phi| 4.5 after a 10 ms stall at 5 ms).
-  const double dt = now - last_read_;
+  double dt = now - last_read_;
   last_read_ = now;
+  // With a sequence counter of known period, the time between two readings is the module's, not
+  // the gateway's: a reply that waited in a queue is not a sample taken late (seen: |s_phi| 0.51
+  // from such a reading on a loaded machine).
+  if (r.ok && r.sequence >= 0 && e_.gateway.sequence_period > 0.0) {
+    if (last_seq_ >= 0) dt = static_cast<double>((r.sequence - last_seq_ + 65536) % 65536) * e_.gateway.sequence_period;
+    last_seq_ = r.sequence;
+  }
   if (r.ok) {
     angle_ = r.angle;
     est_.update(r.angle, dt);

@@ -73,6 +73,7 @@ class Gateway {
   double safe_;
   double angle_ = 0.0;
   double last_read_ = 0.0;  // when the last reading was taken
+  int last_seq_ = -1;       // its sequence counter
   double last_write_ok_ = 0.0;
   std::optional<std::string> fault_;
   std::string none_;

@@ -51,6 +51,9 @@ int main(int argc, char** argv) {
   try {
     const config::Experiment e = config::load_experiment(config_file, overrides);
     if (so.port < 0) so.port = e.gateway.port;
+    // The module's sensor period is what the gateway's configuration says it is, unless given.
+    if (app.get_option("--sensor-period")->count() == 0 && e.gateway.sequence_period > 0.0)
+      eo.sensor_period = e.gateway.sequence_period;
     if (*inject) return rig::inject_fault(host, so.port, eo.control_register, rig::emu_fault_from_name(fault_name), arg);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);

@@ -129,6 +129,33 @@ TEST(Gateway, HomesThroughTheEmulatedSensorAndRunsWithClampedSetpoints) {
   EXPECT_NEAR(r.gw->state().x2, r.core->state().x2, 0.1 + 0.1 * std::abs(r.core->state().x2));
 }
 
+TEST(Gateway, ReadingsAreTimedByTheModulesSequenceCounterNotByWhenTheReplyCame) {
+  // A reply that reaches the gateway 10 ms after the module sampled (a queue, a preempted
+  // process): timed by the gateway's clock the velocity estimate jumps; timed by the counter not.
+  double worst[2] = {0.0, 0.0};
+  for (int by_counter = 0; by_counter < 2; ++by_counter) {
+    auto e = experiment();
+    if (!by_counter) e.gateway.sequence_period = 0.0;
+    EmulatorOptions o;
+    o.noise = 0.0;
+    Rig r(e, o);
+    r.gw->open(r.clock);
+    ASSERT_GT(r.home(), 0.0);
+    r.gw->begin_run(r.clock);
+    for (int k = 0; k < 200; ++k) {
+      r.tick();
+      r.gw->output(3.2, 1.8, r.clock);  // pushes the joint: it moves at a steady speed
+      const double late = k == 150 ? 0.010 : 0.0;
+      ASSERT_TRUE(r.gw->measure(r.clock + late)) << r.gw->fault();
+      if (k >= 150 && k < 160) worst[by_counter] = std::max(worst[by_counter], std::abs(r.gw->state().x2 - r.core->state().x2));
+    }
+  }
+  std::printf("velocity error after a reply 10 ms late: timed by the clock %.3f rad/s, by the counter %.3f rad/s\n", worst[0],
+              worst[1]);
+  EXPECT_LT(worst[1], 0.1);
+  EXPECT_GT(worst[0], 2 * worst[1]);
+}
+
 class SensorFaults : public ::testing::TestWithParam<EmuFault> {};
 
 TEST_P(SensorFaults, GoSafeLatchAndNeedAClear) {
