@@ -19,29 +19,18 @@ void AlphaBetaEstimator::reset(double x1) noexcept {
   est_.x2 = 0.0;
 }
 
-const VelocityEstimate& AlphaBetaEstimator::update(double z) noexcept {
-  const double predicted = est_.x1 + period_ * est_.x2;
-  if (!std::isfinite(z)) {
-    est_.x1 = predicted;
-    ++skipped_;
-    return est_;
-  }
-  const double residual = z - predicted;
-  est_.x1 = predicted + alpha_ * residual;
-  est_.x2 += beta_ / period_ * residual;
-  return est_;
-}
-
-}  // namespace pam::math
-
-namespace pam::math {
+const VelocityEstimate& AlphaBetaEstimator::update(double z) noexcept { return update(z, period_); }
 
 const VelocityEstimate& AlphaBetaEstimator::update(double z, double dt) noexcept {
   if (!(dt > 0.0) || !std::isfinite(dt)) return est_;  // two readings at the same instant: nothing new
   // The same filter for a sample that came after dt instead of the nominal period (a late or an
   // early tick of a soft real-time loop): the gains for theta = exp(-omega dt).
-  const double theta = std::exp(-omega_ * dt);
-  const double a = 1.0 - theta * theta, b = (1.0 - theta) * (1.0 - theta);
+  double a = alpha_, b = beta_;
+  if (dt != period_) {
+    const double theta = std::exp(-omega_ * dt);
+    a = 1.0 - theta * theta;
+    b = (1.0 - theta) * (1.0 - theta);
+  }
   const double predicted = est_.x1 + dt * est_.x2;
   if (!std::isfinite(z)) {
     est_.x1 = predicted;

@@ -9,13 +9,7 @@ source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/gateway_lib.sh"
 N=4
 "$PAMCTL" up --emulator --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
-wait_plant_log "iteration 2: homed" 120 || fail "iteration 2 never started"
-sleep "1.$((RANDOM % 9))"
-pid=$(pid_of controller)
-kill -0 "$pid" 2> /dev/null || fail "no controller to kill"
-killed_at=$(now_wall)
-kill -KILL "$pid"
-echo "killed the controller (pid $pid) in iteration 2 at $killed_at"
+kill_in_iteration controller 2 "1.$((RANDOM % 9))"
 wait_controller_exit 240
 [ "$(cat "$RUN/controller.exit")" = 0 ] || fail "the controller ended with $(cat "$RUN/controller.exit")"
 "$PAMCTL" down --run-dir "$RUN" > /dev/null

@@ -31,3 +31,15 @@ wait_plant_log() {
   until grep -q -- "$1" "$RUN/plant.log" 2> /dev/null; do sleep 0.05; t=$((t + 1)); [ $t -gt $(($2 * 20)) ] && return 1; done
   return 0
 }
+# Kills SERVICE (kill -9) at a random moment of iteration K once it has homed; sets killed_at
+# (wall clock) and killed_pid.
+kill_in_iteration() {
+  local service=$1 k=$2
+  wait_plant_log "iteration $k: homed" 120 || fail "iteration $k never started"
+  sleep "${3:-0.$((RANDOM % 9 + 1))}"
+  killed_pid=$(pid_of "$service")
+  kill -0 "$killed_pid" 2> /dev/null || fail "no $service to kill"
+  killed_at=$(now_wall)
+  kill -KILL "$killed_pid"
+  echo "killed $service (pid $killed_pid) in iteration $k at $killed_at"
+}

@@ -8,13 +8,7 @@ source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/gateway_lib.sh"
 N=3
 "$PAMCTL" up --emulator --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
-wait_plant_log "iteration 2: homed" 120 || fail "iteration 2 never started"
-sleep "0.$((RANDOM % 9 + 1))"
-pid=$(pid_of plant)
-kill -0 "$pid" 2> /dev/null || fail "no plant to kill"
-killed_at=$(now_wall)
-kill -KILL "$pid"
-echo "killed the gateway (pid $pid) in iteration 2 at $killed_at"
+kill_in_iteration plant 2
 wait_controller_exit 240
 [ "$(cat "$RUN/controller.exit")" = 0 ] || fail "the controller ended with $(cat "$RUN/controller.exit")"
 "$PAMCTL" down --run-dir "$RUN" > /dev/null
