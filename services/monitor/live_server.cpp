@@ -128,7 +128,15 @@ void LiveServer::start() {
                                " (in use? pam-monitor --http-port N, 0 = off)");
     port_ = o_.port;
   }
-  thread_ = std::thread([this] { server_->listen_after_bind(); });
+  listening_done_ = false;
+  thread_ = std::thread([this] {
+    server_->listen_after_bind();
+    listening_done_ = true;
+  });
+  // httplib's stop() does nothing until the listening loop runs: a stop() right after start()
+  // would leave that loop in accept() for good (seen: a test's TearDown hung). Wait for it.
+  for (int i = 0; i < 2000 && !server_->is_running() && !listening_done_; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
 }
 
 void LiveServer::stop() {
@@ -138,7 +146,11 @@ void LiveServer::stop() {
     stopping_ = true;
   }
   stop_cv_.notify_all();
-  server_->stop();
+  // Until the listening loop has returned (stop() is a no-op before it runs, see start()).
+  for (int i = 0; i < 5000 && thread_.joinable() && !listening_done_; ++i) {
+    server_->stop();
+    if (!listening_done_) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   if (thread_.joinable()) thread_.join();
   server_.reset();
 }

@@ -7,6 +7,7 @@
 // dead browser) is closed, and at most LiveSettings::max_clients streams run at once (503 beyond).
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <memory>
 #include <mutex>
@@ -47,6 +48,7 @@ class LiveServer {
   std::string chartjs_;
   std::unique_ptr<httplib::Server> server_;
   std::thread thread_;
+  std::atomic<bool> listening_done_{false};  // the listening thread has returned
   int port_ = 0;
   std::mutex stop_m_;
   std::condition_variable stop_cv_;

@@ -14,7 +14,8 @@ foreach(t equivalence full_trial controller_crash memory_crash monitor_restart b
 endforeach()
 
 # The hardware gateway against pam-rig-emulator (Modbus TCP on 127.0.0.1), realtime at 5 ms.
-set(PAM_GATEWAY_TESTS gateway_run gateway_controller_crash gateway_plant_crash gateway_sensor_faults gateway_startup_errors)
+set(PAM_GATEWAY_TESTS gateway_run gateway_controller_crash gateway_plant_crash gateway_sensor_faults gateway_startup_errors
+    gateway_sigterm)
 foreach(t ${PAM_GATEWAY_TESTS})
   add_test(NAME GatewayRig.${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
   set_tests_properties(GatewayRig.${t} PROPERTIES
