@@ -3,23 +3,20 @@
 add_executable(pam_inject inject.cpp)
 target_link_libraries(pam_inject PRIVATE pam_dds CLI11::CLI11 pam_warnings)
 
-set(PAM_SERVICE_TARGETS pam-sim pam-plant pam-controller pam-memory pam-monitor pam_inject)
-foreach(t equivalence full_trial controller_crash memory_crash monitor_restart bad_input live_page dynamic_types)
-  add_test(NAME Distributed.${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
-  set_tests_properties(Distributed.${t} PROPERTIES
-    TIMEOUT 400
-    ENVIRONMENT "PAM_BUILD_DIR=${PROJECT_BINARY_DIR}"
-    # One at a time: four services each on two cores; the watchdog must not trip from load.
-    RESOURCE_LOCK pam_services)
-endforeach()
+# One ctest per script, one at a time (RESOURCE_LOCK): four or five processes on two cores, and
+# the watchdogs must not trip from load.
+function(pam_service_tests prefix timeout)
+  foreach(t ${ARGN})
+    add_test(NAME ${prefix}.${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
+    set_tests_properties(${prefix}.${t} PROPERTIES
+      TIMEOUT ${timeout}
+      ENVIRONMENT "PAM_BUILD_DIR=${PROJECT_BINARY_DIR}"
+      RESOURCE_LOCK pam_services)
+  endforeach()
+endfunction()
 
+pam_service_tests(Distributed 400
+  equivalence full_trial controller_crash memory_crash monitor_restart bad_input live_page dynamic_types)
 # The hardware gateway against pam-rig-emulator (Modbus TCP on 127.0.0.1), realtime at 5 ms.
-set(PAM_GATEWAY_TESTS gateway_run gateway_controller_crash gateway_plant_crash gateway_sensor_faults gateway_startup_errors
-    gateway_sigterm)
-foreach(t ${PAM_GATEWAY_TESTS})
-  add_test(NAME GatewayRig.${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
-  set_tests_properties(GatewayRig.${t} PROPERTIES
-    TIMEOUT 600
-    ENVIRONMENT "PAM_BUILD_DIR=${PROJECT_BINARY_DIR}"
-    RESOURCE_LOCK pam_services)
-endforeach()
+pam_service_tests(GatewayRig 600
+  gateway_run gateway_controller_crash gateway_plant_crash gateway_sensor_faults gateway_startup_errors gateway_sigterm)
