@@ -51,7 +51,7 @@ const iterationCharts = [
   { id: 'chart-angle', sets: [series('x\u2081 (measured)', '#2e6fd8', { key: 'x1' }),
       series('x\u2081,d (reference)', '#222', Object.assign({ key: 'x1d' }, dashed))],
     scales: { x: timeAxis(), y: axis('angle [rad]') } },
-  { id: 'chart-velocity', sets: [series('x\u2082 (measured)', '#2e6fd8', { key: 'x2' }),
+  { id: 'chart-velocity', sets: [series('x\u2082 (measured, or estimated by the gateway)', '#2e6fd8', { key: 'x2' }),
       series('x\u2082,d (reference)', '#222', Object.assign({ key: 'x2d' }, dashed))],
     scales: { x: timeAxis(), y: axis('angular velocity [rad/s]') } },
   { id: 'chart-errors', sets: [series('e\u2081 [rad] (left axis)', '#2e6fd8', { key: 'e1', yAxisID: 'y' }),
