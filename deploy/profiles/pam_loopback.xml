@@ -1,8 +1,9 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
   pam-ilc DDS profiles. Every process and test loads this file and asks for profiles by name.
-  Nothing here sends to any address but loopback: shared memory between processes, UDP bound to
-  127.0.0.1 only, discovery by unicast to 127.0.0.1 (no multicast locators, no multicast peers).
+  Nothing here sends to any address but loopback: UDP bound to 127.0.0.1 only (no shared memory:
+  see the default participant), discovery by unicast to 127.0.0.1 (no multicast locators, no
+  multicast peers).
   A multi-host set-up needs another file (a discovery server), not an edit of this one.
 
   QoS choices that hold for every topic below:
@@ -17,7 +18,7 @@
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>
-      <!-- Shared memory: the fast path between processes on this host. 8 MiB segments hold the
+      <!-- Shared memory (used by pam_loopback_shm only, see the default participant). 8 MiB segments hold the
            per-sample history plus a burst of 32 KiB profile chunks. -->
       <transport_descriptor>
         <transport_id>pam_shm</transport_id>
@@ -40,12 +41,16 @@
       </transport_descriptor>
     </transport_descriptors>
 
-    <!-- The default participant: SHM + UDP on loopback. -->
+    <!-- The default participant: UDP on loopback only. Shared memory is not used: with Fast DDS 2.9
+         a process killed in the middle of a shared-memory receive leaves a port lock behind on
+         which its writers' process aborts ("Interprocess mutex timeout"); a killed monitor took
+         the controller down that way (Distributed.monitor_restart), and a user's dashboard could
+         do the same to the plant. UDP on loopback was not slower here (README: Performance). The
+         pam_shm descriptor stays for a comparison (participant profile pam_loopback_shm). -->
     <participant profile_name="pam_loopback" is_default_profile="true">
       <rtps>
         <name>pam</name>
         <userTransports>
-          <transport_id>pam_shm</transport_id>
           <transport_id>pam_udp_lo</transport_id>
         </userTransports>
         <!-- The built-in transports would open UDP on every interface: off. -->
@@ -74,11 +79,13 @@
       </rtps>
     </participant>
 
-    <!-- The same with UDP on loopback only (no shared memory), for the benchmark's comparison. -->
-    <participant profile_name="pam_udp_only">
+    <!-- The same with shared memory too (SHM + UDP on loopback), for a comparison only: see the
+         default's comment for why the services do not use it. -->
+    <participant profile_name="pam_loopback_shm">
       <rtps>
         <name>pam</name>
         <userTransports>
+          <transport_id>pam_shm</transport_id>
           <transport_id>pam_udp_lo</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
@@ -130,6 +137,8 @@
          can never block the control loop (old samples are overwritten, never waited for). -->
     <data_writer profile_name="telemetry">
       <qos>
+        <!-- No data-sharing (shared memory) either: the same killed-reader lock. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
@@ -150,6 +159,8 @@
          controller/metrics): reliable, transient-local, the last few kept. -->
     <data_writer profile_name="latched">
       <qos>
+        <!-- No data-sharing (shared memory) either: the same killed-reader lock. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
@@ -168,6 +179,8 @@
     <!-- Requests, replies, health: reliable, volatile (a stale request must not be replayed). -->
     <data_writer profile_name="request">
       <qos>
+        <!-- No data-sharing (shared memory) either: the same killed-reader lock. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>

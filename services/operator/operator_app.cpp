@@ -2,7 +2,7 @@
 //   pam-operator clear-fault [--config FILE] [--domain N]
 // clears a latched rig fault (sensor, homing, I/O) after the rig was inspected: it sends
 // OperatorCommand on pam/<rig>/operator/command until pam-plant's trial/status no longer says
-// SAFE with a rig fault, or 5 s pass. Exit 0: cleared (or nothing was latched), 1: no answer.
+// SAFE with a rig fault, or 8 s pass. Exit 0: cleared (or nothing was latched), 1: no answer.
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -29,26 +29,45 @@ int run_operator(const config::Experiment& e, const ServiceOptions& o) {
   c.action(msg::OPERATOR_CLEAR_FAULT);
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto is_latched = [](const msg::TrialStatus& s) {
+    return s.state() == msg::PLANT_SAFE && s.safe_reason() == msg::SAFE_RIG_FAULT;
+  };
+  // 1. What the plant says now: trial/status is transient-local, so the history comes first, in
+  //    bursts; the last sample once it has been quiet for 0.3 s is the current state. (Judging by
+  //    the first burst read an old HOMING as "nothing latched", seen in a test.)
   msg::TrialStatus st;
-  bool seen = false, latched = false;
+  bool seen = false;
+  double last_sample = 0.0;
+  while (!g_stop && elapsed() < 3.0 && (!seen || elapsed() - last_sample < 0.3)) {
+    ctx.wait(0.05);
+    while (status_r.take(st)) {
+      seen = true;
+      last_sample = elapsed();
+    }
+  }
+  if (!seen) {
+    std::printf("pam-operator: rig '%s': no answer from pam-plant (is it running, same domain?)\n", e.rig.c_str());
+    return 1;
+  }
+  if (!is_latched(st)) {
+    std::printf("pam-operator: rig '%s': no latched fault (plant state %u)\n", e.rig.c_str(), st.state());
+    return 0;
+  }
+  // 2. Clear it: send until the plant publishes a status that is not the latched fault.
   double sent = -1.0;
-  while (!g_stop && elapsed() < 5.0) {
-    if (elapsed() - sent > 0.5) {
+  while (!g_stop && elapsed() < 8.0) {
+    if (sent < 0.0 || elapsed() - sent > 0.5) {
       cmd_w.write(c);
       sent = elapsed();
     }
-    ctx.wait(0.1);
-    while (status_r.take(st)) {
-      seen = true;
-      latched = st.state() == msg::PLANT_SAFE && st.safe_reason() == msg::SAFE_RIG_FAULT;
-    }
-    if (seen && !latched && sent >= 0.0 && elapsed() - sent > 0.2) {
-      std::printf("pam-operator: rig '%s': no latched fault now (plant state %u)\n", e.rig.c_str(), st.state());
-      return 0;
-    }
+    ctx.wait(0.05);
+    while (status_r.take(st))
+      if (!is_latched(st)) {
+        std::printf("pam-operator: rig '%s': the latched fault is cleared (plant state %u)\n", e.rig.c_str(), st.state());
+        return 0;
+      }
   }
-  std::printf("pam-operator: rig '%s': %s\n", e.rig.c_str(),
-              seen ? "the plant still reports a latched rig fault" : "no answer from pam-plant (is it running, same domain?)");
+  std::printf("pam-operator: rig '%s': the plant still reports a latched rig fault\n", e.rig.c_str());
   return 1;
 }
 

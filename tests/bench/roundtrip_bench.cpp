@@ -194,7 +194,7 @@ int main(int argc, char** argv) {
   const int domain = bus::default_domain() == 0 ? 90 : bus::default_domain();
   if (argc > 2) {
     const std::string mode = argv[2];
-    if (mode == "shm") report("DDS, profile transports (SHM)", dds_pingpong(n, bus::Transport::Profile, domain));
+    if (mode == "shm") report("DDS, the profile's transports (UDP since pam_loopback dropped SHM)", dds_pingpong(n, bus::Transport::Profile, domain));
     if (mode == "udp") report("DDS, UDP on 127.0.0.1 (default)", dds_pingpong(n, bus::Transport::UdpLoopback, domain));
     if (mode == "listener") report("DDS, UDP, answered in the listener", dds_listener_pingpong(n, domain));
     return 0;

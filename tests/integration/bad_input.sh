@@ -10,7 +10,7 @@ echo "$out" | grep -q "law.gamma1" || fail "the error does not name the key: $ou
 [ -f "$RUN/controller.pid" ] && fail "a service was started despite the bad value"
 pass "a bad value stops pamctl up before anything starts: $(echo "$out" | grep -o 'config: .*' | head -1)"
 
-"$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=4 > /dev/null || fail "pamctl up"
+"$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=8 > /dev/null || fail "pamctl up"
 t=0
 while [ "$(committed)" -lt 1 ] && [ $t -lt 600 ]; do sleep 0.1; t=$((t + 1)); done
 "$BUILD/tests/integration/pam_inject" --rig "$RIG" --seconds 2 > "$WORK/inject.txt" 2>&1 || { cat "$WORK/inject.txt"; fail "pam_inject"; }
@@ -18,7 +18,7 @@ cat "$WORK/inject.txt"
 wait_controller_exit 240
 [ "$(cat "$RUN/controller.exit")" = 0 ] || fail "the controller ended with $(cat "$RUN/controller.exit")"
 grep -q "rejected chunk" "$RUN/memory.log" || fail "memory did not report the corrupt chunk"
-run_sim --iterations 4 --no-traces
+run_sim --iterations 8 --no-traces
 same_files "$WORK/sim/summary.csv" "$RUN/controller_summary.csv"
 pass "injected wrong-iteration and NaN commands and a corrupt chunk: dropped, run equal to pam-sim"
 

@@ -2,7 +2,8 @@
 # Issue 4, test 4: each sensor fault injected into the emulated rig while an iteration runs leads
 # to the safe output and a fault event within its stated time, stays latched (nothing moves)
 # until pamctl clear-fault, and then the run goes on. The link faults (dropout: no replies) end
-# in the same safe state, applied by the module's own watchdog. No setpoint outside the valve
+# in the same safe state, applied by the module's own watchdog; delayed replies (200 ms, above
+# gateway.response_timeout) and a disconnect (400 ms) too. No setpoint outside the valve
 # range is ever written (the emulator's record of every write).
 TEST_DOMAIN=92
 TEST_DURATION=3.0
@@ -15,7 +16,8 @@ N=2
 # (the words are a regular expression; dropout: the reads or the writes fail first, either is right)
 FAULTS=("stuck;sensor fault .stuck.;0.5" "stale;sensor fault .stale.;0.1" "jump;sensor fault .jump.;0.005"
         "out-of-range;sensor fault .out of range.;0.005" "nan;sensor fault .not finite.;0.005"
-        "dropout;sensor fault .stale.|output fault;0.2")
+        "dropout;sensor fault .stale.|output fault;0.2" "delay;sensor fault .stale.|output fault;0.5"
+        "disconnect;sensor fault .stale.|output fault;0.2")
 report=""
 for spec in "${FAULTS[@]}"; do
   IFS=';' read -r fault words stated <<< "$spec"
@@ -27,7 +29,7 @@ for spec in "${FAULTS[@]}"; do
   sleep 0.5
   faults_before=$(grep -c "safe output: sample" "$RUN/plant.log")
   at=$(now_wall)
-  inject "$fault"
+  inject "$fault" "$([ "$fault" = disconnect ] && echo 400 || echo 0)"
   t=0
   until [ "$(grep -c "safe output: sample" "$RUN/plant.log")" -gt "$faults_before" ]; do
     sleep 0.05; t=$((t + 1)); [ $t -gt 200 ] && fail "no fault after injecting $fault"
@@ -41,11 +43,13 @@ for spec in "${FAULTS[@]}"; do
   took=$(awk -v a="$safe_at" -v b="$at" 'BEGIN { printf "%.3f", a - b }')
   awk -v t="$took" -v s="$stated" 'BEGIN { exit !(t <= s + 0.1) }' || fail "$fault: safe output after $took s (stated $stated s)"
   report+="$fault ${took}s; "
-  inject none
+  # (a disconnect refuses connections for its 400 ms, so the clear may need a few tries)
+  for _ in $(seq 1 30); do "$EMU" inject --port "$GW_PORT" --fault none > /dev/null 2>&1 && break; sleep 0.1; done
   # Latched: the controller's restart request is refused until an operator clears the fault.
   grep -q "latched" "$RUN/controller.log" || grep -q "waiting for an operator" "$RUN/controller.log" || sleep 1
   grep -q "waiting for an operator" "$RUN/controller.log" || fail "$fault: the controller did not report the latched fault"
   "$PAMCTL" clear-fault --run-dir "$RUN" > "$WORK/clear.txt" 2>&1 || { cat "$WORK/clear.txt"; fail "pamctl clear-fault"; }
+  grep -q "is cleared" "$WORK/clear.txt" || { cat "$WORK/clear.txt"; fail "$fault: pamctl clear-fault did not clear it"; }
 done
 wait_controller_exit 240
 [ "$(cat "$RUN/controller.exit")" = 0 ] || fail "the controller ended with $(cat "$RUN/controller.exit")"
