@@ -26,7 +26,6 @@ target_compile_options(pam_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow 
 add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(services)
-add_subdirectory(examples)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()

@@ -67,7 +67,7 @@
           </initialPeersList>
           <!-- The TypeLookup service (types for generic subscribers) is on too, but in code
                (bus::DdsContext: use_server): Fast DDS 2.9's parser rejects <typelookup_config>.
-               A generic subscriber sets use_client the same way (examples/dynamic_subscriber.cpp). -->
+               A generic subscriber sets use_client the same way (tests/examples/dynamic_subscriber.cpp). -->
           <!-- A dead process is noticed within 3 s; announcements every second. -->
           <discovery_config>
             <leaseDuration><sec>3</sec></leaseDuration>

@@ -5,8 +5,8 @@
 # typed example (pam_typed_subscriber, our headers) prints the same values.
 TEST_DOMAIN=98
 source "$(dirname "$0")/lib.sh"
-DYN=$BUILD/examples/pam_dynamic_subscriber
-TYPED=$BUILD/examples/pam_typed_subscriber
+DYN=$BUILD/tests/examples/pam_dynamic_subscriber
+TYPED=$BUILD/tests/examples/pam_typed_subscriber
 PROFILES=$ROOT/deploy/profiles/pam_loopback.xml
 export PAM_DDS_PROFILES=$PROFILES
 ITERATIONS=3
