@@ -14,25 +14,36 @@
 
 namespace pam::services {
 
+// How many chunks a profile of `size` doubles takes (at least one).
+inline std::size_t chunk_count(std::size_t size) {
+  return std::max<std::size_t>(1, (size + msg::CHUNK_DOUBLES - 1) / msg::CHUNK_DOUBLES);
+}
+
+// Chunk i of a profile: its slice of the data, its place and its checksum.
+inline void fill_chunk(msg::ProfileChunk& c, std::uint64_t lineage_id, std::uint32_t iteration, std::uint64_t transfer_id,
+                       const std::vector<double>& data, std::size_t i) {
+  const std::size_t per = msg::CHUNK_DOUBLES;
+  const std::size_t offset = i * per;
+  const std::size_t count = std::min(per, data.size() - offset);
+  c.lineage_id(lineage_id);
+  c.iteration(iteration);
+  c.transfer_id(transfer_id);
+  c.chunk(static_cast<std::uint32_t>(i));
+  c.chunks(static_cast<std::uint32_t>(chunk_count(data.size())));
+  c.count(static_cast<std::uint32_t>(count));
+  c.offset(offset);
+  c.checksum(store::profile_checksum(data.data() + offset, count));
+  std::copy(data.begin() + static_cast<std::ptrdiff_t>(offset),
+            data.begin() + static_cast<std::ptrdiff_t>(offset + count), c.data().begin());
+}
+
 // Publishes a whole profile; false if a chunk could not be written for 5 s (the reader is gone or stuck).
 inline bool send_profile(bus::Writer<msg::ProfileChunk>& w, std::uint64_t lineage_id, std::uint32_t iteration,
                          std::uint64_t transfer_id, const std::vector<double>& data) {
-  const std::size_t per = msg::CHUNK_DOUBLES;
-  const std::size_t chunks = std::max<std::size_t>(1, (data.size() + per - 1) / per);
+  const std::size_t chunks = chunk_count(data.size());
   msg::ProfileChunk c;
   for (std::size_t i = 0; i < chunks; ++i) {
-    const std::size_t offset = i * per;
-    const std::size_t count = std::min(per, data.size() - offset);
-    c.lineage_id(lineage_id);
-    c.iteration(iteration);
-    c.transfer_id(transfer_id);
-    c.chunk(static_cast<std::uint32_t>(i));
-    c.chunks(static_cast<std::uint32_t>(chunks));
-    c.count(static_cast<std::uint32_t>(count));
-    c.offset(offset);
-    c.checksum(store::profile_checksum(data.data() + offset, count));
-    std::copy(data.begin() + static_cast<std::ptrdiff_t>(offset),
-              data.begin() + static_cast<std::ptrdiff_t>(offset + count), c.data().begin());
+    fill_chunk(c, lineage_id, iteration, transfer_id, data, i);
     // A full history (the reader has not acknowledged enough yet) fails the write at once here
     // rather than blocking: wait a little and try again, for up to 5 s per chunk.
     bool written = false;

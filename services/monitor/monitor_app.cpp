@@ -77,16 +77,13 @@ LivePage start_live_page(const config::Experiment& e) {
 
 int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
   bus::DdsContext ctx(o.dds, "pam-monitor");
-  // Every reader on UDP loopback, data-sharing off: the monitor is a process one may kill (or
-  // restart) at any time, and a reader killed in the middle of a shared-memory receive leaves a
-  // port lock behind on which the writer (the controller) aborts ("Interprocess mutex timeout",
-  // Fast DDS 2.9; seen in Distributed.monitor_restart).
-  const auto udp = bus::Transport::UdpLoopback;
-  auto telemetry_r = ctx.reader<msg::ControllerTelemetryPubSubType>(bus::topic::telemetry(e.rig), "telemetry", udp);
-  auto metrics_r = ctx.reader<msg::IterationSummaryPubSubType>(bus::topic::metrics(e.rig), "latched", udp);
-  auto status_r = ctx.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(e.rig), "latched", udp);
-  auto store_r = ctx.reader<msg::StoreStatusPubSubType>(bus::topic::memory_status(e.rig), "latched", udp);
-  auto health_r = ctx.reader<msg::HealthPubSubType>(bus::topic::health(e.rig), "request", udp);
+  // (No shared memory: the profile is UDP-only, so killing the monitor cannot take the controller
+  // down with a stale shared-memory lock; deploy/profiles/pam_loopback.xml.)
+  auto telemetry_r = ctx.reader<msg::ControllerTelemetryPubSubType>(bus::topic::telemetry(e.rig), "telemetry");
+  auto metrics_r = ctx.reader<msg::IterationSummaryPubSubType>(bus::topic::metrics(e.rig), "latched");
+  auto status_r = ctx.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(e.rig), "latched");
+  auto store_r = ctx.reader<msg::StoreStatusPubSubType>(bus::topic::memory_status(e.rig), "latched");
+  auto health_r = ctx.reader<msg::HealthPubSubType>(bus::topic::health(e.rig), "request");
   MonitorCore core(e, o.run_dir, !g_no_traces, g_trace_period);
   LivePage page = start_live_page(e);
   LiveFeed* live = page.feed.get();

@@ -25,21 +25,8 @@ std::vector<double> profile() {
 
 // Chunk i of a transfer, cut as send_profile does.
 msg::ProfileChunk chunk_of(const std::vector<double>& data, std::uint64_t transfer, std::uint32_t i) {
-  const std::size_t per = msg::CHUNK_DOUBLES;
-  const std::size_t chunks = (data.size() + per - 1) / per;
-  const std::size_t offset = i * per;
-  const std::size_t count = std::min(per, data.size() - offset);
   msg::ProfileChunk c;
-  c.lineage_id(1);
-  c.iteration(3);
-  c.transfer_id(transfer);
-  c.chunk(i);
-  c.chunks(static_cast<std::uint32_t>(chunks));
-  c.count(static_cast<std::uint32_t>(count));
-  c.offset(offset);
-  c.checksum(store::profile_checksum(data.data() + offset, count));
-  std::copy(data.begin() + static_cast<std::ptrdiff_t>(offset),
-            data.begin() + static_cast<std::ptrdiff_t>(offset + count), c.data().begin());
+  fill_chunk(c, 1, 3, transfer, data, i);
   return c;
 }
 
