@@ -283,6 +283,9 @@ class ControllerApp {
         if (st.request_id() != start.request_id()) continue;
         if (st.state() == msg::PLANT_RUNNING) {
           std::lock_guard<std::mutex> lock(mutex_);
+          // The silence check counts from the start of running, not from the start request:
+          // homing from an end stop takes 5.4 s, which read as "no state for 5 s" (seen in a test).
+          if (!loop_.running) loop_.last_state = Clock::now();
           loop_.running = true;
         }
         if (st.state() == msg::PLANT_DONE && st.iteration() == k) {
