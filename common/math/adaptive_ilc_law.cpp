@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "math/pd_ilc_law.hpp"
+
 namespace pam::math {
 
 namespace {
@@ -92,6 +94,15 @@ StepOutput AdaptiveIlcLaw::step(const StepInput& in, const double* prev, double*
   }
   last_factor_ = factor;
 
+  // The error the learning laws see: s_phi as printed; with the robust variant, nothing before
+  // learn_after and the continuous dead zone s_phi - delta sat(s_phi / delta).
+  double s_learn = s_l;
+  if (in.t < p_.robust.learn_after) {
+    s_learn = 0.0;
+  } else if (p_.robust.dead_zone > 0.0) {
+    s_learn = s_l - p_.robust.dead_zone * sat_ratio(s_l, p_.robust.dead_zone);
+  }
+
   const Eigen::Map<const Eigen::Vector4d> w_prev(prev);
   const Eigen::Map<const Eigen::VectorXd> theta_prev(prev + 4, rules_);
   const double rho_prev = prev[4 + rules_];
@@ -100,17 +111,25 @@ StepOutput AdaptiveIlcLaw::step(const StepInput& in, const double* prev, double*
   Eigen::Map<Eigen::VectorXd> theta(next + 4, rules_);
 
   // (25) / (62) / (69): w_k = sat(w_{k-1}) + F gamma2 s xi.
-  w = w_prev.cwiseMax(p_.w_min).cwiseMin(p_.w_max) + (factor * p_.gamma2 * s_l) * xi;
+  w = w_prev.cwiseMax(p_.w_min).cwiseMin(p_.w_max) + (factor * p_.gamma2 * s_learn) * xi;
   // (26) / (63) / (70): theta_k = sat(theta_{k-1}) + F gamma3 s varphi.
-  theta = theta_prev.cwiseMax(p_.theta_min).cwiseMin(p_.theta_max) + (factor * p_.gamma3 * s_l) * phi_;
+  theta = theta_prev.cwiseMax(p_.theta_min).cwiseMin(p_.theta_max) + (factor * p_.gamma3 * s_learn) * phi_;
+  if (p_.robust.projection) {
+    w = w.cwiseMax(p_.w_min).cwiseMin(p_.w_max);
+    theta = theta.cwiseMax(p_.theta_min).cwiseMin(p_.theta_max);
+  }
   // (23) / (60) / (67), with w_k and theta_k of this same sample.
   const double u1 = -feedback * s_l - w.dot(xi) - theta.dot(phi_);
   // (27) / (64) / (71), using |u_1,k| of this sample.
   const double x1sq = in.x1 * in.x1;
-  const double rho =
-      sat(rho_prev, 0.0, p_.rho_max) + abs_factor * p_.gamma4 * std::abs(s_l) * x1sq * std::abs(u1);
+  double rho =
+      sat(rho_prev, 0.0, p_.rho_max) + abs_factor * p_.gamma4 * std::abs(s_learn) * x1sq * std::abs(u1);
   // (28) / (65) / (72).
-  const double varrho = sat(varrho_prev, 0.0, p_.varrho_max) + abs_factor * p_.gamma5 * std::abs(s_l);
+  double varrho = sat(varrho_prev, 0.0, p_.varrho_max) + abs_factor * p_.gamma5 * std::abs(s_learn);
+  if (p_.robust.projection) {
+    rho = sat(rho, 0.0, p_.rho_max);
+    varrho = sat(varrho, 0.0, p_.varrho_max);
+  }
   next[4 + rules_] = rho;
   next[5 + rules_] = varrho;
   // (24) / (61) / (68).
@@ -125,6 +144,20 @@ StepOutput AdaptiveIlcLaw::step(const StepInput& in, const double* prev, double*
   out.u2 = u2;
   out.u = u1 + u2;  // (22) / (59) / (66)
   return out;
+}
+
+void AdaptiveIlcLaw::end_iteration(double* profile, std::size_t samples) noexcept {
+  const auto width = static_cast<std::size_t>(profile_width());
+  if (p_.robust.leakage > 0.0) {
+    // Sigma-modification between iterations: every learned value decays towards the prior 0.
+    const double keep = 1.0 - p_.robust.leakage;
+    for (std::size_t i = 0; i < samples * width; ++i) profile[i] *= keep;
+  }
+  if (p_.robust.q_cutoff_hz > 0.0) {
+    // The ILC robustness filter: each column (w_j, theta_j, rho, varrho) along the time axis.
+    for (std::size_t c = 0; c < width; ++c)
+      zero_phase_lowpass(profile + c, samples, width, p_.robust.q_cutoff_hz, p_.period);
+  }
 }
 
 }  // namespace pam::math

@@ -23,6 +23,30 @@ enum class AdaptiveVariant { Barrier, Unconstrained, FixedLayer };
 // with its sign kept positive instead of the sign-flipped factor of the printed law.
 enum class SafeguardMode { Off, Cap, Normalize };
 
+// The robust variant (law.robust.*, issue 9; common/math/ROBUST_LEARNING.md says why each piece is
+// there and what it does to the figures). Every field at its default leaves the law as printed.
+//   q_cutoff_hz   zero-phase low-pass Q of every learned column along time, between iterations
+//                 (the robustness filter of classic ILC): the per-sample learning has an iteration-
+//                 domain gain above 1 at high frequencies in discrete time, and Q removes them.
+//   leakage       sigma-modification in the iteration domain: profile <- (1 - sigma) profile
+//                 between iterations (towards the prior 0), so nothing can drift without bound.
+//   dead_zone     the learning laws (25)-(28) see s_phi - delta sat(s_phi / delta): no learning
+//                 from errors at the noise level (the feedback still sees s_phi).
+//   learn_after   no learning for t < learn_after [s]: the first samples' errors are set by the
+//                 initial state and by inputs that came before them, which no learning can change.
+//   projection    w_k, theta_k, rho_k, varrho_k kept inside their bounds after the update (the
+//                 printed laws saturate the previous iteration's value only).
+struct RobustParams {
+  double q_cutoff_hz = 0.0;
+  double leakage = 0.0;
+  double dead_zone = 0.0;
+  double learn_after = 0.0;
+  bool projection = false;
+  bool any() const noexcept {
+    return q_cutoff_hz > 0.0 || leakage > 0.0 || dead_zone > 0.0 || learn_after > 0.0 || projection;
+  }
+};
+
 struct AdaptiveLawParams {
   double lambda = 2.0;   // filtering error gain (Sec. III)
   double mu = 5.0;       // boundary layer decay rate (13) [1/s]
@@ -42,7 +66,8 @@ struct AdaptiveLawParams {
   SafeguardMode safeguard = SafeguardMode::Off;
   double kappa = 0.1;      // loop-gain bound of the safeguard, 0 < kappa < 2 (README: why 0.1)
   double g1_max = 4.0;     // configured upper bound of g1 for the safeguard
-  double period = 1e-4;    // control period Ts [s] (used by the safeguard only)
+  double period = 1e-4;    // control period Ts [s] (used by the safeguard and the Q filter)
+  RobustParams robust;     // all off: the law as printed
 };
 
 class AdaptiveIlcLaw final : public ControlLaw {
@@ -53,6 +78,8 @@ class AdaptiveIlcLaw final : public ControlLaw {
   int profile_width() const noexcept override { return 4 + rules_ + 2; }
   void begin_iteration() noexcept override { have_s0_ = false; }
   StepOutput step(const StepInput& in, const double* prev, double* next) noexcept override;
+  // The robust variant's work between iterations: leakage, then the Q filter (nothing when off).
+  void end_iteration(double* profile, std::size_t samples) noexcept override;
 
   int rule_count() const noexcept { return rules_; }
   const AdaptiveLawParams& params() const noexcept { return p_; }

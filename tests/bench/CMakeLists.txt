@@ -11,3 +11,6 @@ target_link_libraries(gateway_loop_bench PRIVATE pam_rig pam_sim_core pam_config
 
 add_executable(modbus_poll_bench modbus_poll_bench.cpp)
 target_link_libraries(modbus_poll_bench PRIVATE pam_rig pam_config CLI11::CLI11 pam_warnings)
+
+add_executable(long_run_bench long_run_bench.cpp)
+target_link_libraries(long_run_bench PRIVATE pam_sim_core pam_config CLI11::CLI11 pam_warnings)

@@ -338,3 +338,19 @@ TEST(MakeReference, CosineFromTheExperiment) {
 
 }  // namespace
 }  // namespace pam::config
+
+namespace pam::config {
+namespace {
+
+// The lineage hash of each law at the defaults, as computed before the robust keys (law.robust.*)
+// existed: keys added later must not change it, or every profile already stored is orphaned.
+TEST(LawConfigHash, UnchangedByKeysAddedAtTheirDefaults) {
+  const std::pair<const char*, const char*> pinned[] = {
+      {"blf", "48e99030f44b1fdc"}, {"unconstrained", "8cd760e85f9ee29d"}, {"fixed-layer", "b61ffb19e19ea0a2"}, {"pd-ilc", "f3a005c92245f709"}};
+  for (const auto& [law, hash] : pinned)
+    EXPECT_EQ(law_config_hash(load_experiment("", {std::string("law.name=") + law})), hash) << law;
+  EXPECT_EQ(law_config_hash(load_experiment("", {"trial.period=0.001", "law.safeguard.mode=cap"})), "dea6ead670337fbb");
+}
+
+}  // namespace
+}  // namespace pam::config
