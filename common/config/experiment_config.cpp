@@ -29,6 +29,9 @@ struct Entry {
   std::function<void(Experiment&, const std::string&)> set_text;
   std::function<void(Experiment&, const std::vector<double>&)> set_list;
   std::function<std::string(const Experiment&)> get;
+  // Keys added after stored lineages existed: part of the lineage hash only when they differ
+  // from their default, so an upgrade does not orphan the profiles already stored.
+  bool hashed_only_if_changed = false;
 };
 
 std::string fmt(double v) {
@@ -261,6 +264,35 @@ std::vector<Entry> build_schema() {
                    false, false, "V s/rad", "pd-ilc current-iteration feedback gain on e2"));
   s.push_back(real("law.pd_ilc.q_cutoff_hz", [](Experiment& x) -> double& { return x.law.pd.q_cutoff_hz; }, 0,
                    INFINITY, false, false, "Hz", "zero-phase Q filter cut-off between iterations; 0 = off"));
+  // --- the robust variant of the adaptive laws (issue 9; common/math/ROBUST_LEARNING.md): all off
+  // by default, so Section V runs as printed; hashed into the lineage only when changed.
+  {
+    std::vector<Entry> robust;
+    robust.push_back(real("law.robust.q_cutoff_hz", [](Experiment& x) -> double& { return x.law.adaptive.robust.q_cutoff_hz; },
+                          0, INFINITY, false, false, "Hz",
+                          "zero-phase low-pass Q of the learned profile along time between iterations; 0 = off"));
+    robust.push_back(real("law.robust.leakage", [](Experiment& x) -> double& { return x.law.adaptive.robust.leakage; },
+                          0, 1, false, true, "",
+                          "leakage per iteration: the learned profile decays by this fraction towards 0; 0 = off"));
+    robust.push_back(real("law.robust.dead_zone", [](Experiment& x) -> double& { return x.law.adaptive.robust.dead_zone; },
+                          0, INFINITY, false, false, "1/s",
+                          "no learning from |s_phi| below this (the noise level); 0 = off"));
+    robust.push_back(real("law.robust.learn_after", [](Experiment& x) -> double& { return x.law.adaptive.robust.learn_after; },
+                          0, INFINITY, false, false, "s",
+                          "no learning before this time of each iteration (the initial transient); 0 = off"));
+    Entry proj;
+    proj.key = "law.robust.projection";
+    proj.kind = Kind::Text;
+    proj.choices = {"false", "true"};
+    proj.description = "keep the learned parameters inside law.bounds after each update (not only before)";
+    proj.set_text = [](Experiment& x, const std::string& v) { x.law.adaptive.robust.projection = v == "true"; };
+    proj.get = [](const Experiment& x) { return std::string(x.law.adaptive.robust.projection ? "true" : "false"); };
+    robust.push_back(proj);
+    for (auto& r : robust) {
+      r.hashed_only_if_changed = true;
+      s.push_back(std::move(r));
+    }
+  }
   // --- plant
   s.push_back(text("plant.backend", [](Experiment& x) -> std::string& { return x.plant_backend; }, {"sim", "gateway"},
                    "sim: the model (6) of Section V; gateway: real valves and angle sensor over Modbus TCP (gateway.*, needs plant.clock realtime)"));
@@ -497,11 +529,12 @@ std::vector<ParamInfo> experiment_schema() {
   return out;
 }
 
-std::string default_experiment_yaml() {
+std::string experiment_yaml(const Experiment& x) {
   std::ostringstream os;
-  os << "# pam-ilc experiment: every key at its default. Units in brackets.\n";
+  os << "# pam-ilc experiment: every key with its value. Units in brackets.\n";
   std::vector<std::string> open;  // current section path
-  for (const auto& p : experiment_schema()) {
+  for (const auto& e : schema()) {
+    const ParamInfo p{e.key, e.get(x), e.unit, range_text(e), e.description};
     std::vector<std::string> parts;
     std::stringstream ks(p.key);
     for (std::string part; std::getline(ks, part, '.');) parts.push_back(part);
@@ -519,6 +552,8 @@ std::string default_experiment_yaml() {
   }
   return os.str();
 }
+
+std::string default_experiment_yaml() { return experiment_yaml(Experiment{}); }
 
 Experiment load_experiment_file(const std::string& path) {
   YAML::Node root;
@@ -614,6 +649,13 @@ void validate(Experiment& e) {
       fail("gateway.response_timeout", fmt(g.response_timeout),
            "must be below gateway.stale_time = " + fmt(g.stale_time) + " s, or a slow reply is never noticed in time");
   }
+  const auto& r = a.robust;
+  if (r.q_cutoff_hz > 0.0 && r.q_cutoff_hz >= 0.5 / e.trial.period)
+    fail("law.robust.q_cutoff_hz", fmt(r.q_cutoff_hz),
+         "must be below the Nyquist frequency 1/(2 trial.period) = " + fmt(0.5 / e.trial.period) + " Hz");
+  if (r.learn_after >= e.trial.duration)
+    fail("law.robust.learn_after", fmt(r.learn_after),
+         "must be below trial.duration = " + fmt(e.trial.duration) + " s, or nothing is ever learned");
   // Values the law shares with the trial, the valves and each other.
   a.period = e.trial.period;
   a.u_o = e.plant.pam.u_o;
@@ -629,8 +671,10 @@ void validate(Experiment& e) {
 std::string law_config_hash(const Experiment& e) {
   const bool pd = e.law.kind == math::LawKind::PdIlc;
   std::string text;
+  static const Experiment defaults;
   for (const auto& entry : schema()) {
     const std::string& k = entry.key;
+    if (entry.hashed_only_if_changed && entry.get(e) == entry.get(defaults)) continue;
     const bool law_key = k.rfind("law.", 0) == 0;
     const bool pd_key = k.rfind("law.pd_ilc.", 0) == 0;
     bool relevant = k == "trial.period" || k == "trial.duration" || k.rfind("reference.", 0) == 0 ||

@@ -24,6 +24,8 @@ std::vector<ParamInfo> experiment_schema();
 
 // A YAML document of all keys at their defaults, each with its comment (pam-sim --print-config).
 std::string default_experiment_yaml();
+// The same document with the values of x (pam-sim --config F --print-config), numbers to 10 digits.
+std::string experiment_yaml(const Experiment& x);
 
 // Reads a YAML experiment file over the defaults. Unknown keys, wrong types and values out of
 // range throw ConfigError naming the key. Does not run validate().

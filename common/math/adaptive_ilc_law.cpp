@@ -93,6 +93,7 @@ StepOutput AdaptiveIlcLaw::step(const StepInput& in, const double* prev, double*
     }
   }
   last_factor_ = factor;
+  xi_ = xi;
 
   // The error the learning laws see: s_phi as printed; with the robust variant, nothing before
   // learn_after and the continuous dead zone s_phi - delta sat(s_phi / delta).

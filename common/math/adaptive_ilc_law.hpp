@@ -85,6 +85,12 @@ class AdaptiveIlcLaw final : public ControlLaw {
   const AdaptiveLawParams& params() const noexcept { return p_; }
   // The factor the learning laws used at the last step (after the safeguard), for tests.
   double last_learning_factor() const noexcept { return last_factor_; }
+  // The per-sample loop gain of the learning at the last step, G = Ts g1 F (gamma2 |xi|^2 +
+  // gamma3 |varphi|^2), for an input gain g1: the iteration-domain analysis of
+  // ROBUST_LEARNING.md uses it. Not on the hot path (computed here, from the last step's terms).
+  double last_loop_gain(double g1) const noexcept {
+    return p_.period * g1 * last_factor_ * (p_.gamma2 * xi_.squaredNorm() + p_.gamma3 * phi_.squaredNorm());
+  }
 
  private:
   AdaptiveVariant variant_;
@@ -95,6 +101,7 @@ class AdaptiveIlcLaw final : public ControlLaw {
   double abs_s0_ = 0.0;
   double last_factor_ = 0.0;
   Eigen::VectorXd phi_;  // fuzzy basis at the current state (work buffer, sized once)
+  Eigen::Vector4d xi_ = Eigen::Vector4d::Zero();  // xi of the last step (for last_loop_gain)
 };
 
 }  // namespace pam::math

@@ -34,16 +34,12 @@ bool parse_sim_options(int argc, char** argv, SimOptions& o, int& exit_code) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--quiet", o.quiet, "no progress line per iteration");
-  app.add_flag("--print-config", print_config, "print every key with its default, unit and range, and exit");
+  app.add_flag("--print-config", print_config,
+               "print every key with its value (the defaults, --config and --set applied), unit and range, and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     exit_code = app.exit(e) == 0 ? kOk : kConfigError;
-    return false;
-  }
-  if (print_config) {
-    std::cout << config::default_experiment_yaml();
-    exit_code = kOk;
     return false;
   }
   o.traces = !no_traces;
@@ -53,6 +49,17 @@ bool parse_sim_options(int argc, char** argv, SimOptions& o, int& exit_code) {
   if (!iterations.empty()) o.overrides.push_back("trial.iterations=" + iterations);
   if (!seed.empty()) o.overrides.push_back("trial.seed=" + seed);
   if (!period.empty()) o.overrides.push_back("trial.period=" + period);
+  if (print_config) {
+    // The effective experiment: the file, then the flags and --set (one law: the first asked for).
+    try {
+      std::cout << config::experiment_yaml(make_experiments(o).front());
+      exit_code = kOk;
+    } catch (const config::ConfigError& ex) {
+      std::cerr << "pam-sim: " << ex.what() << "\n";
+      exit_code = kConfigError;
+    }
+    return false;
+  }
   return true;
 }
 

@@ -14,3 +14,6 @@ target_link_libraries(modbus_poll_bench PRIVATE pam_rig pam_config CLI11::CLI11 
 
 add_executable(long_run_bench long_run_bench.cpp)
 target_link_libraries(long_run_bench PRIVATE pam_sim_core pam_config CLI11::CLI11 pam_warnings)
+
+add_executable(learning_mechanism learning_mechanism.cpp)
+target_link_libraries(learning_mechanism PRIVATE pam_sim_core pam_config CLI11::CLI11 pam_warnings)
