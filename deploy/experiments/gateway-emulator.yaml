@@ -13,7 +13,10 @@ law:
   name: blf
   safeguard:
     mode: cap          # the discrete-time safeguard: the law as printed diverges at Ts >= 1 ms
-    kappa: 0.1
+    kappa: 0.3         # first iteration J 0.069 on the emulated rig (0.154 with 0.1)
+  robust:              # the robust-learning variant (common/math/ROBUST_LEARNING.md), as robust-5ms.yaml:
+    q_cutoff_hz: 5     # without it J crossed b_s at iteration 44 here; with it 200 iterations stay
+    leakage: 0.001     # below b_s/4 (tests/bench/gateway_loop_bench)
 plant:
   backend: gateway
   clock: realtime

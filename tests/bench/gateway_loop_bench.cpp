@@ -5,7 +5,10 @@
 //   gateway_loop_bench [--config FILE] [--set k=v]... [--timing arrival|next-tick] [--delay S]
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <string>
 #include <memory>
 #include <vector>
 
@@ -45,7 +48,9 @@ int main(int argc, char** argv) {
   const auto width = static_cast<std::size_t>(law->profile_width());
   std::vector<double> prev(n * width, 0.0), next(n * width, 0.0);
   const double T = e.trial.period;
-  std::printf("iter,J,ok,max_abs_e1_after_2s,rms_e1,max_abs_u\n");
+  std::printf("iter,J,ok,max_abs_e1_after_2s,rms_e1,max_abs_u,rms_u,valve_clipped_samples\n");
+  std::vector<double> js;
+  double worst_J = 0.0, J6 = 0.0, u6 = 0.0;
   for (std::uint32_t k = 1; k <= e.trial.iterations; ++k) {
     gw.start_homing(clock);
     rig::HomingState h = rig::HomingState::Moving;
@@ -84,8 +89,33 @@ int main(int argc, char** argv) {
     law->end_iteration(next.data(), n);
     prev.swap(next);
     const auto m = metrics.result();
-    std::printf("%u,%.4g,%d,%.4g,%.4g,%.4g\n", k, m.J, m.constraint_ok ? 1 : 0, m.max_abs_e1_after_settle, m.rms_e1,
-                m.max_abs_u);
+    std::printf("%u,%.4g,%d,%.4g,%.4g,%.4g,%.4g,%llu\n", k, m.J, m.constraint_ok ? 1 : 0, m.max_abs_e1_after_settle,
+                m.rms_e1, m.max_abs_u, m.rms_u, static_cast<unsigned long long>(m.valve_clipped_samples));
+    js.push_back(m.J);
+    worst_J = std::max(worst_J, m.J);
+    if (k >= 6) J6 = std::max(J6, m.J), u6 = std::max(u6, m.max_abs_u);
   }
+  // The gateway targets of issue 9: every J < b_s; from iteration 6 on J < b_s/4 and max|u| <= 3 V;
+  // no upward trend (mean J of the last fifth <= 1.2 x the second fifth's).
+  const double b_s = e.law.adaptive.b_s;
+  std::string verdict;
+  auto check = [&verdict](bool ok, const char* what) {
+    if (!ok) verdict += std::string(verdict.empty() ? "" : "; ") + what;
+  };
+  check(worst_J < b_s, "J >= b_s");
+  check(J6 < b_s / 4, "J >= b_s/4 after 5");
+  check(u6 <= 3.0, "max|u| > 3 after 5");
+  double trend = NAN;
+  if (js.size() >= 10) {
+    const std::size_t f = js.size() / 5;
+    double a = 0.0, b = 0.0;
+    for (std::size_t i = f; i < 2 * f; ++i) a += js[i];
+    for (std::size_t i = js.size() - f; i < js.size(); ++i) b += js[i];
+    trend = b / a;
+    check(trend <= 1.2, "upward trend");
+  }
+  std::printf("# worst J %.4g; from iteration 6: J %.4g, max|u| %.4g; trend (mean J last fifth / second fifth) %.3f; "
+              "targets: %s\n",
+              worst_J, J6, u6, trend, verdict.empty() ? "met" : ("NOT met (" + verdict + ")").c_str());
   return 0;
 }

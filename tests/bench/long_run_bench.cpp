@@ -72,6 +72,8 @@ int main(int argc, char** argv) {
   app.add_option("--seeds", seeds_text, "a seed or a range a-b")->capture_default_str();
   app.add_option("--csv", csv_dir, "write summary_<label>_seed<S>.csv there");
   app.add_option("--label", label, "name of this configuration in the output");
+  bool brief = false;
+  app.add_flag("--brief", brief, "per seed one line (worst figures and the verdict), not the table");
   CLI11_PARSE(app, argc, argv);
 
   std::vector<std::uint64_t> seeds;
@@ -110,17 +112,19 @@ int main(int argc, char** argv) {
     const auto& rows = sink.rows;
     const double b_s = e.law.adaptive.b_s;
 
+    if (!brief) {
     std::printf("\n== %s, seed %llu: %zu iterations of %g s at Ts = %g s in %.1f s%s\n", label.c_str(),
                 static_cast<unsigned long long>(seed), rows.size(), e.trial.duration, e.trial.period, secs,
                 results.size() < iterations ? "  (DIVERGED: stopped early)" : "");
     std::printf("%6s %11s %13s %9s %9s %8s\n", "iter", "J", "max|e1|>2s", "max|u|", "rms u", "clipped");
+    }
     for (std::uint32_t k : shown) {
-      if (k > rows.size()) break;
+      if (brief || k > rows.size()) break;
       const auto& m = rows[k - 1];
       std::printf("%6u %11.5f %13.6f %9.4f %9.4f %8llu\n", k, m.J, m.max_abs_e1_after_settle, m.max_abs_u, m.rms_u,
                   static_cast<unsigned long long>(m.valve_clipped_samples));
     }
-    if (rows.size() != shown.back() && std::find(shown.begin(), shown.end(), rows.size()) == shown.end()) {
+    if (!brief && rows.size() != shown.back() && std::find(shown.begin(), shown.end(), rows.size()) == shown.end()) {
       const auto& m = rows.back();
       std::printf("%6u %11.5f %13.6f %9.4f %9.4f %8llu\n", m.iteration, m.J, m.max_abs_e1_after_settle, m.max_abs_u,
                   m.rms_u, static_cast<unsigned long long>(m.valve_clipped_samples));
@@ -138,9 +142,10 @@ int main(int argc, char** argv) {
       e16 = std::max(e16, m.max_abs_e1_after_settle);
       clip6 = std::max(clip6, m.valve_clipped_samples);
     }
+    if (brief) std::printf("seed %2llu: ", static_cast<unsigned long long>(seed));
     std::printf("worst: J %.5f (all iterations); from iteration 6: J %.5f (it. %u), max|u| %.4f (it. %u), "
-                "rms u %.4f (it. %u), max|e1|>2s %.6f, clipped %llu\n",
-                J_all, J6, J6_at, u6, u6_at, rms6, rms6_at, e16, static_cast<unsigned long long>(clip6));
+                "rms u %.4f (it. %u), max|e1|>2s %.6f, clipped %llu%s",
+                J_all, J6, J6_at, u6, u6_at, rms6, rms6_at, e16, static_cast<unsigned long long>(clip6), brief ? "" : "\n");
     Targets t{b_s, ""};
     t.check(rows.size() == iterations, "diverged");
     t.check(J_all < b_s / 2, "J >= b_s/2");
@@ -152,15 +157,17 @@ int main(int argc, char** argv) {
     double ratio = NAN;
     if (rows.size() >= 1000) {
       ratio = mean_j(rows, rows.size() - 104, rows.size()) / mean_j(rows, 36, 135);
-      std::printf("trend: mean J over %zu-%zu / mean J over 36-135 = %.3f\n", rows.size() - 104, rows.size(), ratio);
+      if (!brief)
+        std::printf("trend: mean J over %zu-%zu / mean J over 36-135 = %.3f\n", rows.size() - 104, rows.size(), ratio);
       t.check(ratio <= 1.2, "upward trend");
     } else if (rows.size() >= 100) {
       // Shorter runs: the last fifth against the second fifth.
       const std::size_t f = rows.size() / 5;
       ratio = mean_j(rows, rows.size() - f + 1, rows.size()) / mean_j(rows, f + 1, 2 * f);
-      std::printf("trend: mean J over the last fifth / the second fifth = %.3f\n", ratio);
+      if (!brief) std::printf("trend: mean J over the last fifth / the second fifth = %.3f\n", ratio);
       t.check(ratio <= 1.2, "upward trend");
     }
+    if (brief) std::printf(", trend %.3f; ", ratio);
     std::printf("targets: %s\n", t.failures.empty() ? "met" : ("NOT met (" + t.failures + ")").c_str());
     if (!t.failures.empty()) ++failed_seeds;
     all_J = std::max(all_J, J6);

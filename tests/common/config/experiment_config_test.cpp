@@ -6,7 +6,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <string>
+#include <vector>
 
 namespace pam::config {
 namespace {
@@ -350,6 +352,54 @@ TEST(LawConfigHash, UnchangedByKeysAddedAtTheirDefaults) {
   for (const auto& [law, hash] : pinned)
     EXPECT_EQ(law_config_hash(load_experiment("", {std::string("law.name=") + law})), hash) << law;
   EXPECT_EQ(law_config_hash(load_experiment("", {"trial.period=0.001", "law.safeguard.mode=cap"})), "dea6ead670337fbb");
+  // Written out at their defaults, the robust keys change nothing either.
+  EXPECT_EQ(law_config_hash(load_experiment("", {"law.robust.q_cutoff_hz=0", "law.robust.leakage=0",
+                                                 "law.robust.dead_zone=0", "law.robust.learn_after=0",
+                                                 "law.robust.projection=false"})),
+            "48e99030f44b1fdc");
+}
+
+TEST(LawConfigHash, EachNonDefaultRobustKeyStartsANewLineage) {
+  const std::string base = law_config_hash(load_experiment("", {}));
+  std::vector<std::string> seen = {base};
+  for (const char* kv : {"law.robust.q_cutoff_hz=10", "law.robust.leakage=0.001", "law.robust.dead_zone=0.002",
+                         "law.robust.learn_after=0.05", "law.robust.projection=true"}) {
+    const std::string h = law_config_hash(load_experiment("", {kv}));
+    EXPECT_EQ(std::count(seen.begin(), seen.end(), h), 0) << kv;
+    seen.push_back(h);
+  }
+  // pd-ilc does not use them: its lineage ignores them.
+  EXPECT_EQ(law_config_hash(load_experiment("", {"law.name=pd-ilc", "law.robust.q_cutoff_hz=10"})), "f3a005c92245f709");
+}
+
+TEST(RobustKeys, RangesAndCrossChecksAreEnforced) {
+  EXPECT_NE(config_error_of([] { load_experiment("", {"law.robust.leakage=1"}); }).find("law.robust.leakage"),
+            std::string::npos);
+  EXPECT_NE(config_error_of([] { load_experiment("", {"law.robust.q_cutoff_hz=-1"}); }).find("out of range"),
+            std::string::npos);
+  EXPECT_NE(config_error_of([] { load_experiment("", {"law.robust.projection=yes"}); }).find("one of false, true"),
+            std::string::npos);
+  // Q at or above Nyquist (5 kHz at 0.1 ms) would not be a low-pass.
+  EXPECT_NE(config_error_of([] { load_experiment("", {"law.robust.q_cutoff_hz=5000"}); }).find("Nyquist"),
+            std::string::npos);
+  EXPECT_NE(config_error_of([] { load_experiment("", {"law.robust.learn_after=7"}); }).find("trial.duration"),
+            std::string::npos);
+  const Experiment e = load_experiment("", {"law.robust.q_cutoff_hz=10", "law.robust.projection=true"});
+  EXPECT_EQ(e.law.adaptive.robust.q_cutoff_hz, 10.0);
+  EXPECT_TRUE(e.law.adaptive.robust.projection);
+}
+
+TEST(ExperimentYaml, PrintsTheGivenValuesAndLoadsBackToThem) {
+  const Experiment e = load_experiment("", {"trial.period=0.001", "law.robust.q_cutoff_hz=10", "law.safeguard.mode=cap",
+                                            "rig=bench_2"});
+  const std::string yaml = experiment_yaml(e);
+  EXPECT_NE(yaml.find("q_cutoff_hz: 10  #"), std::string::npos);
+  EXPECT_NE(yaml.find("period: 0.001  #"), std::string::npos);
+  EXPECT_NE(yaml.find("mode: cap  #"), std::string::npos);
+  Experiment back = load_experiment_string(yaml);
+  validate(back);
+  EXPECT_EQ(law_config_hash(back), law_config_hash(e));
+  EXPECT_EQ(back.rig, "bench_2");
 }
 
 }  // namespace

@@ -365,3 +365,141 @@ TEST(LawFactory, BuildsEveryLawByName) {
 
 }  // namespace
 }  // namespace pam::math
+
+// The robust variant (law.robust.*), by hand. Same one-rule profile [w0..w3, theta, rho, varrho].
+namespace pam::math {
+namespace {
+
+// A second step at t = ln2/5 with s_phi = 0.1 (see second_step), for the Unconstrained variant
+// (factor 1), with the given robust settings.
+StepOutput robust_second_step(const RobustParams& r, Profile& next) {
+  AdaptiveLawParams p = one_rule_params();
+  p.robust = r;
+  AdaptiveIlcLaw law(AdaptiveVariant::Unconstrained, p);
+  return second_step(law, next);
+}
+
+TEST(AdaptiveIlcLawRobust, AllOffIsBitIdenticalToThePrintedLaw) {
+  // (second_step expects s_phi(0) = 0, which fixed-layer does not have; it shares the code path.)
+  for (auto v : {AdaptiveVariant::Barrier, AdaptiveVariant::Unconstrained}) {
+    AdaptiveIlcLaw printed(v, one_rule_params());
+    AdaptiveLawParams p = one_rule_params();
+    p.robust = RobustParams{};
+    AdaptiveIlcLaw robust_off(v, p);
+    Profile a{}, b{};
+    const StepOutput oa = second_step(printed, a);
+    const StepOutput ob = second_step(robust_off, b);
+    EXPECT_EQ(oa.u, ob.u);
+    EXPECT_EQ(a, b);
+    // end_iteration does nothing when every robust key is off.
+    Profile c = a;
+    robust_off.end_iteration(c.data(), 1);
+    EXPECT_EQ(c, a);
+  }
+}
+
+TEST(AdaptiveIlcLawRobust, DeadZoneLearnsFromTheErrorBeyondIt) {
+  // s_phi = 0.1, dead zone 0.04: the learning laws see 0.1 - 0.04 = 0.06 instead of 0.1.
+  Profile next{};
+  const StepOutput out = robust_second_step({0.0, 0.0, 0.04, 0.0, false}, next);
+  EXPECT_NEAR(out.s_layer, 0.1, 1e-12);  // reported and fed back unchanged
+  // (62): w = w_prev + 0.06 [0.4, 1.25, 0.1, -0.1] = [0.124, -0.125, 0.306, 0.044]
+  EXPECT_NEAR(next[0], 0.124, 1e-12);
+  EXPECT_NEAR(next[1], -0.125, 1e-12);
+  EXPECT_NEAR(next[2], 0.306, 1e-12);
+  EXPECT_NEAR(next[3], 0.044, 1e-12);
+  EXPECT_NEAR(next[4], 0.26, 1e-12);  // (63): theta = 0.2 + 0.06
+  // (60): u1 = -gamma1 s_phi - w.xi - theta, the feedback on s_phi = 0.1:
+  //   w.xi = 0.0496 - 0.15625 + 0.0306 - 0.0044 = -0.08045; u1 = -0.5 + 0.08045 - 0.26 = -0.67955
+  EXPECT_NEAR(out.u1, -0.67955, 1e-12);
+  EXPECT_NEAR(next[6], 0.0206, 1e-12);  // (65): varrho = 0.02 + 0.01 * 0.06
+}
+
+TEST(AdaptiveIlcLawRobust, InsideTheDeadZoneNothingIsLearned) {
+  // s_phi = 0.1 < dead zone 0.2: next = sat(prev), u1 = -gamma1 s_phi - w_prev.xi - theta_prev.
+  Profile next{};
+  const StepOutput out = robust_second_step({0.0, 0.0, 0.2, 0.0, false}, next);
+  for (int i = 0; i < kWidth; ++i) EXPECT_EQ(next[i], kPrev[i]) << i;
+  // w_prev.xi = 0.04 - 0.25 + 0.03 - 0.005 = -0.185; u1 = -0.5 + 0.185 - 0.2 = -0.515
+  EXPECT_NEAR(out.u1, -0.515, 1e-12);
+}
+
+TEST(AdaptiveIlcLawRobust, BeforeLearnAfterNothingIsLearnedButTheFeedbackActs) {
+  Profile next{};
+  const StepOutput early = robust_second_step({0.0, 0.0, 0.0, 1.0, false}, next);  // t = 0.139 < 1
+  for (int i = 0; i < kWidth; ++i) EXPECT_EQ(next[i], kPrev[i]) << i;
+  EXPECT_NEAR(early.u1, -0.515, 1e-12);
+  Profile later{};
+  robust_second_step({0.0, 0.0, 0.0, 0.1, false}, later);  // t = 0.139 >= 0.1: learns as printed
+  EXPECT_NEAR(later[0], 0.14, 1e-12);
+}
+
+TEST(AdaptiveIlcLawRobust, ProjectionKeepsTheUpdatedParametersInsideTheBounds) {
+  AdaptiveLawParams p = one_rule_params();
+  p.w_max = 0.32;      // w2 = 0.3 + 0.1 * 0.1 = 0.31 stays, w0 = 0.14 stays
+  p.theta_max = 0.25;  // theta = 0.3 is projected to 0.25
+  p.varrho_max = 0.0205;  // varrho = 0.02 + 0.001 = 0.021 is projected to 0.0205
+  Profile printed{}, projected{};
+  {
+    AdaptiveIlcLaw law(AdaptiveVariant::Unconstrained, p);
+    second_step(law, printed);
+  }
+  p.robust.projection = true;
+  AdaptiveIlcLaw law(AdaptiveVariant::Unconstrained, p);
+  const StepOutput out = second_step(law, projected);
+  EXPECT_NEAR(printed[4], 0.3, 1e-12);  // as printed: sat(theta_prev) + increment, past the bound
+  EXPECT_NEAR(printed[6], 0.021, 1e-12);
+  EXPECT_EQ(projected[4], 0.25);
+  EXPECT_EQ(projected[6], 0.0205);
+  EXPECT_NEAR(projected[0], 0.14, 1e-12);
+  EXPECT_NEAR(projected[2], 0.31, 1e-12);
+  // u1 uses the projected theta: -0.5 + 0.01075 - 0.25
+  EXPECT_NEAR(out.u1, -0.73925, 1e-12);
+}
+
+// A profile of 5 samples, width 7: column 0 an impulse, column 1 constant, the others 0.
+std::array<double, 5 * kWidth> impulse_profile() {
+  std::array<double, 5 * kWidth> a{};
+  a[2 * kWidth + 0] = 4.0;
+  for (int i = 0; i < 5; ++i) a[static_cast<std::size_t>(i * kWidth + 1)] = 3.0;
+  return a;
+}
+
+TEST(AdaptiveIlcLawRobust, QFilterIsAZeroPhaseLowPassOfEveryColumn) {
+  // a = exp(-2 pi fc Ts) = 0.5 for fc = ln 2 / (2 pi Ts). Column 0 = [0, 0, 4, 0, 0]:
+  //   forward  y = 0.5 y + 0.5 x from y = x0:  [0, 0, 2, 1, 0.5]
+  //   backward from y = 0.5:                   [0.34375, 0.6875, 1.375, 0.75, 0.5]
+  AdaptiveLawParams p = one_rule_params();
+  p.robust.q_cutoff_hz = std::log(2.0) / (2.0 * M_PI * p.period);
+  AdaptiveIlcLaw law(AdaptiveVariant::Barrier, p);
+  auto a = impulse_profile();
+  law.end_iteration(a.data(), 5);
+  const double expected[5] = {0.34375, 0.6875, 1.375, 0.75, 0.5};
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_NEAR(a[static_cast<std::size_t>(i * kWidth)], expected[i], 1e-12) << i;
+    EXPECT_NEAR(a[static_cast<std::size_t>(i * kWidth + 1)], 3.0, 1e-12) << i;  // a constant passes unchanged
+    for (int c = 2; c < kWidth; ++c) EXPECT_EQ(a[static_cast<std::size_t>(i * kWidth + c)], 0.0);
+  }
+}
+
+TEST(AdaptiveIlcLawRobust, LeakageScalesTheProfileTowardsZeroBeforeQ) {
+  AdaptiveLawParams p = one_rule_params();
+  p.robust.leakage = 0.25;
+  {
+    AdaptiveIlcLaw law(AdaptiveVariant::Barrier, p);
+    auto a = impulse_profile();
+    law.end_iteration(a.data(), 5);
+    EXPECT_EQ(a[2 * kWidth], 3.0);  // 4 * 0.75
+    EXPECT_EQ(a[1], 2.25);          // 3 * 0.75
+    EXPECT_EQ(a[0], 0.0);
+  }
+  p.robust.q_cutoff_hz = std::log(2.0) / (2.0 * M_PI * p.period);
+  AdaptiveIlcLaw law(AdaptiveVariant::Barrier, p);
+  auto a = impulse_profile();
+  law.end_iteration(a.data(), 5);
+  EXPECT_NEAR(a[2 * kWidth], 0.75 * 1.375, 1e-12);  // linear: leakage then Q = 0.75 Q
+  EXPECT_NEAR(a[4 * kWidth + 1], 2.25, 1e-12);
+}
+
+}  // namespace
+}  // namespace pam::math

@@ -141,10 +141,11 @@ TEST(AllocationCounter, CountsAVectorGrowingAndAMalloc) {
 }
 
 // 1000 samples of the real-time loop for one law; returns the allocations counted in it.
-Counts count_real_time_loop(LawKind kind) {
+Counts count_real_time_loop(LawKind kind, bool robust = false) {
   LawParams lp;
   lp.kind = kind;
   lp.adaptive.safeguard = SafeguardMode::Cap;  // the safeguard branch is exercised too
+  if (robust) lp.adaptive.robust = {10.0, 0.001, 0.002, 0.01, true};  // every robust branch, end_iteration too
   const std::unique_ptr<ControlLaw> law = make_law(lp);
   PlantParams pp;
   PamPlant plant(pp);
@@ -171,6 +172,7 @@ Counts count_real_time_loop(LawKind kind) {
     metrics.add({t, out.e1, out.s, out.s_layer, out.u, v.clipped, out.fault});
     plant.step(v.u_l, v.u_r, period, k);
   }
+  law->end_iteration(next.data(), samples);  // the work between iterations (Q filter, leakage)
   const Counts after = counts();
   EXPECT_TRUE(plant.state_ok()) << law_name(kind);  // the loop ran for real
   EXPECT_EQ(metrics.result().samples, samples);
@@ -179,6 +181,12 @@ Counts count_real_time_loop(LawKind kind) {
 
 TEST(RealTimeLoop, BlfStepAllocatesNothing) {
   const Counts c = count_real_time_loop(LawKind::Blf);
+  EXPECT_EQ(c.news, 0);
+  EXPECT_EQ(c.mallocs, 0);
+}
+
+TEST(RealTimeLoop, RobustBlfStepAndEndIterationAllocateNothing) {
+  const Counts c = count_real_time_loop(LawKind::Blf, true);
   EXPECT_EQ(c.news, 0);
   EXPECT_EQ(c.mallocs, 0);
 }

@@ -181,6 +181,33 @@ TEST_F(PamSim, PrintConfigExitsZeroAndPrintsTheKeys) {
   EXPECT_NO_THROW(config::load_experiment_string(out));
 }
 
+TEST_F(PamSim, PrintConfigWithAFilePrintsTheFilesValuesAndTheFlags) {
+  const std::string yaml = (dir_ / "robust.yaml").string();
+  {
+    std::ofstream f(yaml);
+    f << "trial:\n  period: 0.001\nlaw:\n  robust:\n    q_cutoff_hz: 10\n";
+  }
+  EXPECT_EQ(run("--config '" + yaml + "' --seed 4 --set law.robust.leakage=0.002 --print-config"), 0);
+  const std::string out = read_all(out_path());
+  EXPECT_NE(out.find("period: 0.001  #"), std::string::npos) << out;
+  EXPECT_NE(out.find("q_cutoff_hz: 10  #"), std::string::npos);
+  EXPECT_NE(out.find("leakage: 0.002  #"), std::string::npos);
+  EXPECT_NE(out.find("seed: 4  #"), std::string::npos);
+  const config::Experiment back = config::load_experiment_string(out);
+  EXPECT_EQ(back.trial.period, 0.001);
+  EXPECT_EQ(back.law.adaptive.robust.q_cutoff_hz, 10.0);
+}
+
+TEST_F(PamSim, PrintConfigWithABadFileExitsWithCode2) {
+  const std::string yaml = (dir_ / "bad.yaml").string();
+  {
+    std::ofstream f(yaml);
+    f << "law:\n  robust:\n    leakage: 2\n";
+  }
+  EXPECT_EQ(run("--config '" + yaml + "' --print-config"), 2);
+  EXPECT_NE(read_all(err_path()).find("law.robust.leakage"), std::string::npos);
+}
+
 TEST_F(PamSim, AnUnknownFlagExitsWithCode2) { EXPECT_EQ(run("--no-such-flag"), 2); }
 
 TEST_F(PamSim, ADivergingRunExitsWithCode3) {
