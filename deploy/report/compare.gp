@@ -48,18 +48,20 @@ if (nt > 0) {
 }
 
 set xlabel 'iteration k'
-set xtics 1
-set mxtics 1
 last = 0
 do for [i = 1:n] { stats summary(i) using 'iteration' nooutput; last = STATS_max > last ? STATS_max : last }
 set xrange [0.5:last + 0.5]
+# A tic and a point per iteration for a short run; lines and automatic tics for a long one.
+many = last > 40
+if (many) { set xtics autofreq; set mxtics default } else { set xtics 1; set mxtics 1 }
+sty = many ? 'lines' : 'linespoints'
 set logscale y
 set format y '10^{%T}'
 
 set output out . '/compare-J.png'
 set title 'J_k per iteration: max_t |s_φ| (fixed-layer: max_t |s_η|, cf. paper Figs. 7, 8, 11)'
 set ylabel 'J_k [rad/s]'
-plot for [i = 1:n] summary(i) using 'iteration':'J' title label(i) with linespoints lt i pt 7, \
+plot for [i = 1:n] summary(i) using 'iteration':'J' title label(i) with @sty lt i pt 7, \
      bs title sprintf('b_s = %g', bs) with lines lt 10
 
 # max |e1| for t >= 2 s; a trial shorter than 2 s has none (0): rms e1 instead.
@@ -70,4 +72,17 @@ name = settled ? 'max_{t ≥ 2 s} |e_1|' : 'rms e_1'
 set output out . '/compare-tracking.png'
 set title 'Tracking error per iteration: ' . name . (settled ? '' : ' (the trial is shorter than 2 s)')
 set ylabel name . ' [rad]'
-plot for [i = 1:n] summary(i) using 'iteration':col title label(i) with linespoints lt i pt 7
+plot for [i = 1:n] summary(i) using 'iteration':col title label(i) with @sty lt i pt 7
+
+# The control effort per iteration: rms u and max |u| (a growing chatter or start spike shows here).
+set output out . '/compare-control.png'
+set multiplot layout 2,1 title 'Control input per iteration'
+set title 'rms u'
+set ylabel 'rms u [V]'
+unset xlabel
+plot for [i = 1:n] summary(i) using 'iteration':'rms_u' title label(i) with @sty lt i pt 7
+set title 'max_t |u|'
+set ylabel 'max |u| [V]'
+set xlabel 'iteration k'
+plot for [i = 1:n] summary(i) using 'iteration':'max_abs_u' title label(i) with @sty lt i pt 7
+unset multiplot

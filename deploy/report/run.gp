@@ -92,10 +92,12 @@ if (trace ne '') {
 # Per iteration: Figs. 7, 8 and 11 (J), and the tracking error.
 set rmargin -1
 set xlabel 'iteration k'
-set xtics 1
-set mxtics 1
 stats summary using 'iteration' nooutput
 set xrange [0.5:STATS_max + 0.5]
+# A tic and a point per iteration for a short run; lines and automatic tics for a long one.
+many = STATS_max > 40
+if (many) { set xtics autofreq; set mxtics default } else { set xtics 1; set mxtics 1 }
+sty = many ? 'lines' : 'linespoints'
 set logscale y
 set format y '10^{%T}'
 set key top right
@@ -109,17 +111,17 @@ stats summary using (finite('J')) nooutput
 top = 3 * (STATS_max > bs ? STATS_max : bs)
 stats summary using (strcol('J') eq 'inf' ? 1 : 0) nooutput
 if (STATS_sum > 0) {
-  plot summary using 'iteration':(finite('J')) title 'J_k' with linespoints lt 1 pt 7 ps 1.2, \
+  plot summary using 'iteration':(finite('J')) title 'J_k' with @sty lt 1 pt 7 ps 1.2, \
        bs title sprintf('b_s = %g', bs) with lines lt 10, \
        '' using 'iteration':(strcol('J') eq 'inf' ? top : NaN) title 'diverged (J = ∞)' with points lt 2 pt 3 ps 2.5
 } else {
-  plot summary using 'iteration':'J' title 'J_k' with linespoints lt 1 pt 7 ps 1.2, \
+  plot summary using 'iteration':'J' title 'J_k' with @sty lt 1 pt 7 ps 1.2, \
        bs title sprintf('b_s = %g', bs) with lines lt 10
 }
 
 set output prefix . '-tracking.png'
 set title 'Tracking error per iteration, ' . label
 set ylabel 'angle error [rad]'
-plot summary using 'iteration':'max_abs_e1' title 'max_t |e_1|' with linespoints lt 2 pt 5, \
-     '' using 'iteration':'rms_e1' title 'rms e_1' with linespoints lt 3 pt 9, \
-     '' using 'iteration':'max_abs_e1_after_2s' title 'max_{t ≥ 2 s} |e_1|' with linespoints lt 1 pt 7
+plot summary using 'iteration':'max_abs_e1' title 'max_t |e_1|' with @sty lt 2 pt 5, \
+     '' using 'iteration':'rms_e1' title 'rms e_1' with @sty lt 3 pt 9, \
+     '' using 'iteration':'max_abs_e1_after_2s' title 'max_{t ≥ 2 s} |e_1|' with @sty lt 1 pt 7

@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # kill -9 the controller at random samples of random iterations, three times in one run. The run
 # completes; every iteration is committed exactly once and intact; the interrupted ones are rerun;
-# the final summary equals an uninterrupted run's (pam-sim); while no controller was there the
+# the final summary equals an uninterrupted run's (pam-sim), with the robust-learning variant on; while no controller was there the
 # plant applied the safe output within its deadline.
 TEST_DOMAIN=82
 TEST_DURATION=3.0
 source "$(dirname "$0")/lib.sh"
+# With the robust-learning variant: its Q filter and leakage act between iterations, on the
+# profile the controller uploads, so a restarted controller must continue bit-identically from it.
+COMMON+=(--set law.robust.q_cutoff_hz=20 --set law.robust.leakage=0.001)
 N=6
 "$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
 kills=0

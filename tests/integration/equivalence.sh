@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Distributed lockstep equals pam-sim, sample for sample, for every law: the monitor's
-# summary.csv and traces and the controller's summary are identical to pam-sim's.
+# Distributed lockstep equals pam-sim, sample for sample, for every law and for the robust-learning
+# variant (robust-1khz.yaml): the monitor's summary.csv and traces and the controller's summary are
+# identical to pam-sim's.
 TEST_DOMAIN=81
 source "$(dirname "$0")/lib.sh"
 for law in blf unconstrained fixed-layer pd-ilc; do
@@ -16,3 +17,14 @@ for law in blf unconstrained fixed-layer pd-ilc; do
   for k in 1 2 3; do same_files "$WORK/sim/iteration_$k.csv" "$RUN/iteration_$k.csv"; done
   pass "$law: 3 iterations, summary and traces identical to pam-sim"
 done
+# The robust variant: its work between iterations (Q filter, leakage) happens in the law's
+# end_iteration, which pam-sim's runner and the controller both call, so the runs stay identical.
+rm -rf "$RUN" "$WORK/sim"
+ROBUST=(--config "$ROOT/deploy/experiments/robust-1khz.yaml" --set trial.iterations=3)
+"$PAMCTL" run --run-dir "$RUN" "${ROBUST[@]}" "${COMMON[@]}" --set rig=$RIG-robust > "$WORK/run.out" 2>&1 ||
+  { cat "$WORK/run.out"; fail "robust: pamctl run failed"; }
+run_sim "${ROBUST[@]}"
+same_files "$WORK/sim/summary.csv" "$RUN/summary.csv"
+same_files "$WORK/sim/summary.csv" "$RUN/controller_summary.csv"
+for k in 1 2 3; do same_files "$WORK/sim/iteration_$k.csv" "$RUN/iteration_$k.csv"; done
+pass "robust-1khz: 3 iterations, summary and traces identical to pam-sim"

@@ -208,6 +208,18 @@ TEST_F(PamSim, PrintConfigWithABadFileExitsWithCode2) {
   EXPECT_NE(read_all(err_path()).find("law.robust.leakage"), std::string::npos);
 }
 
+// Section V, every law, 15 iterations: summary.csv byte for byte as pam-sim wrote it before the
+// robust-learning keys existed (golden/ holds the files of commit ae5686e). With law.robust.* at
+// their defaults nothing of the printed laws may change.
+TEST_F(PamSim, Section5SummariesAreByteIdenticalToThoseBeforeTheRobustKeys) {
+  ASSERT_EQ(run("--law all --iterations 15 --no-traces --quiet --out '" + out_dir() + "'"), 0) << read_all(err_path());
+  for (const char* law : {"blf", "unconstrained", "fixed-layer", "pd-ilc"}) {
+    const std::string golden = read_all(std::string(PAM_GOLDEN_DIR) + "/section5-" + law + "-summary.csv");
+    ASSERT_FALSE(golden.empty()) << law;
+    EXPECT_EQ(read_all(out_dir() + "/" + law + "/summary.csv"), golden) << law;
+  }
+}
+
 TEST_F(PamSim, AnUnknownFlagExitsWithCode2) { EXPECT_EQ(run("--no-such-flag"), 2); }
 
 TEST_F(PamSim, ADivergingRunExitsWithCode3) {
