@@ -29,7 +29,7 @@ n=0
 for law in blf unconstrained fixed-layer; do
   for f in angle velocity e1 e2 control s_phi J tracking; do check_png "$WORK/fig/$law-$f.png"; n=$((n + 1)); done
 done
-for f in angle e1 J tracking; do check_png "$WORK/fig/compare-$f.png"; n=$((n + 1)); done
+for f in angle e1 J tracking control; do check_png "$WORK/fig/compare-$f.png"; n=$((n + 1)); done
 [ "$(ls "$WORK/fig"/*.png | wc -l)" -eq $n ] || fail "expected $n figures, found $(ls "$WORK/fig"/*.png | wc -l)"
 # The index maps the paper's figures to the files.
 for want in "blf-angle.png 2" "blf-velocity.png 3" "blf-e1.png 4" "blf-e2.png 5" "blf-control.png 6" \
@@ -41,6 +41,17 @@ for want in "blf-angle.png 2" "blf-velocity.png 3" "blf-e1.png 4" "blf-e2.png 5"
 done
 grep -q "iteration 3" "$WORK/fig/index.txt" || fail "the traces plotted are not of the last iteration (3)"
 pass "$n figures of the paper's three laws (Figs. 2-11 mapped in index.txt), valid 900x600 PNGs"
+
+# 1b. A long run (more than 40 iterations: lines and automatic tics) against the robust variant, as
+# README "Long runs" draws them: the per-iteration figures and compare-control.
+"$SIM" --iterations 45 --set trial.duration=0.2 --no-traces --out "$WORK/long/printed" --quiet > /dev/null || fail "pam-sim (printed) failed"
+"$SIM" --iterations 45 --set trial.duration=0.2 --set law.robust.q_cutoff_hz=20 --no-traces --out "$WORK/long/robust" --quiet > /dev/null ||
+  fail "pam-sim (robust) failed"
+"$PAMCTL" report "$WORK/long/printed" --compare "$WORK/long/robust" --out "$WORK/longfig" > "$WORK/long.out" 2>&1 ||
+  { cat "$WORK/long.out"; fail "the long-run report failed"; }
+for f in printed-J printed-tracking robust-J robust-tracking compare-J compare-tracking compare-control; do check_png "$WORK/longfig/$f.png"; done
+grep -q "compare-control.png .*rms u and max |u|" "$WORK/longfig/index.txt" || fail "index.txt does not list compare-control.png"
+pass "a 45-iteration run against the robust variant: J, tracking and control per iteration"
 
 # 2. One law, an earlier iteration, a changed b_s.
 "$PAMCTL" report "$WORK/sim/blf" --iteration 2 --bs 0.5 --out "$WORK/one" > "$WORK/one.out" 2>&1 || { cat "$WORK/one.out"; fail "the one-law report failed"; }
