@@ -89,6 +89,17 @@ Entry integer(const char* key, IntRef ref, double lo, double hi, const char* uni
   e.get = [ref](const Experiment& x) { return std::to_string(ref(const_cast<Experiment&>(x))); };
   return e;
 }
+using BoolRef = bool& (*)(Experiment&);
+Entry boolean(const char* key, BoolRef ref, const char* description) {
+  Entry e;
+  e.key = key;
+  e.kind = Kind::Text;
+  e.choices = {"false", "true"};
+  e.description = description;
+  e.set_text = [ref](Experiment& x, const std::string& v) { ref(x) = v == "true"; };
+  e.get = [ref](const Experiment& x) { return std::string(ref(const_cast<Experiment&>(x)) ? "true" : "false"); };
+  return e;
+}
 using TextRef = std::string& (*)(Experiment&);
 Entry text(const char* key, TextRef ref, std::vector<std::string> choices, const char* description) {
   Entry e;
@@ -280,14 +291,8 @@ std::vector<Entry> build_schema() {
     robust.push_back(real("law.robust.learn_after", [](Experiment& x) -> double& { return x.law.adaptive.robust.learn_after; },
                           0, INFINITY, false, false, "s",
                           "no learning before this time of each iteration (the initial transient); 0 = off"));
-    Entry proj;
-    proj.key = "law.robust.projection";
-    proj.kind = Kind::Text;
-    proj.choices = {"false", "true"};
-    proj.description = "keep the learned parameters inside law.bounds after each update (not only before)";
-    proj.set_text = [](Experiment& x, const std::string& v) { x.law.adaptive.robust.projection = v == "true"; };
-    proj.get = [](const Experiment& x) { return std::string(x.law.adaptive.robust.projection ? "true" : "false"); };
-    robust.push_back(proj);
+    robust.push_back(boolean("law.robust.projection", [](Experiment& x) -> bool& { return x.law.adaptive.robust.projection; },
+                             "keep the learned parameters inside law.bounds after each update (not only before)"));
     for (auto& r : robust) {
       r.hashed_only_if_changed = true;
       s.push_back(std::move(r));
