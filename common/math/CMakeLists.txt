@@ -6,6 +6,7 @@ add_library(pam_math
   metrics.cpp
   pam_plant.cpp
   pd_ilc_law.cpp
+  profile_layout.cpp
   reference.cpp
   velocity_estimator.cpp)
 add_library(pam::math ALIAS pam_math)

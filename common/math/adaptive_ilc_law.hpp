@@ -76,6 +76,7 @@ class AdaptiveIlcLaw final : public ControlLaw {
 
   const char* name() const noexcept override;
   int profile_width() const noexcept override { return 4 + rules_ + 2; }
+  ProfileLayout layout() const override { return adaptive_layout(rules_); }
   void begin_iteration() noexcept override { have_s0_ = false; }
   StepOutput step(const StepInput& in, const double* prev, double* next) noexcept override;
   // The robust variant's work between iterations: leakage, then the Q filter (nothing when off).

@@ -5,6 +5,7 @@
 #include <cstddef>
 
 #include "math/filtering_error.hpp"
+#include "math/profile_layout.hpp"
 
 namespace pam::math {
 
@@ -38,6 +39,8 @@ class ControlLaw {
   virtual const char* name() const noexcept = 0;
   // Number of doubles stored per sample in an iteration profile.
   virtual int profile_width() const noexcept = 0;
+  // The name of each of those doubles (profile_layout.hpp): export, telemetry, dashboards.
+  virtual ProfileLayout layout() const = 0;
   // Resets the per-iteration state (s_k(0) is taken from the first step after this call).
   virtual void begin_iteration() noexcept = 0;
   // One sample. prev: profile_width() doubles of iteration k-1 at this sample (all zero for the

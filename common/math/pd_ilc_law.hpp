@@ -29,6 +29,7 @@ class PdIlcLaw final : public ControlLaw {
 
   const char* name() const noexcept override { return "pd-ilc"; }
   int profile_width() const noexcept override { return 1; }
+  ProfileLayout layout() const override { return pd_ilc_layout(); }
   void begin_iteration() noexcept override { have_s0_ = false; }
   StepOutput step(const StepInput& in, const double* prev, double* next) noexcept override;
   void end_iteration(double* profile, std::size_t samples) noexcept override;

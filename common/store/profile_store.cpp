@@ -280,7 +280,8 @@ bool ProfileStore::delete_lineage(std::int64_t lineage_id) {
   return sqlite3_changes(db_) > 0;
 }
 
-void ProfileStore::export_csv(std::int64_t lineage_id, std::uint32_t iteration, const std::string& path) {
+void ProfileStore::export_csv(std::int64_t lineage_id, std::uint32_t iteration, const std::string& path,
+                              const std::vector<std::string>& columns) {
   const auto l = lineage_by_id(lineage_id);
   if (!l) throw StoreError("store: no lineage " + std::to_string(lineage_id));
   const auto it = load(lineage_id, iteration);
@@ -288,7 +289,11 @@ void ProfileStore::export_csv(std::int64_t lineage_id, std::uint32_t iteration, 
   std::ofstream out(path);
   if (!out) throw StoreError("store: cannot write " + path);
   out << "sample";
-  for (std::uint32_t c = 0; c < l->width; ++c) out << ",p" << c;
+  const bool named = columns.size() == l->width;
+  for (std::uint32_t c = 0; c < l->width; ++c) {
+    if (named) out << "," << columns[c];
+    else out << ",p" << c;
+  }
   out << "\n";
   out.precision(17);
   for (std::uint64_t s = 0; s < l->samples; ++s) {

@@ -80,8 +80,10 @@ class ProfileStore {
 
   // Deletes a lineage and all its iterations. Returns false if it did not exist.
   bool delete_lineage(std::int64_t lineage_id);
-  // Writes one iteration as CSV (sample, then one column per profile entry).
-  void export_csv(std::int64_t lineage_id, std::uint32_t iteration, const std::string& path);
+  // Writes one iteration as CSV (sample, then one column per profile entry), the columns named
+  // `columns` when there is one name per entry (the law's math::ProfileLayout), else p0, p1, ...
+  void export_csv(std::int64_t lineage_id, std::uint32_t iteration, const std::string& path,
+                  const std::vector<std::string>& columns = {});
 
   const std::string& path() const noexcept { return path_; }
 

@@ -45,6 +45,8 @@ class ControllerApp {
       : e_(e),
         o_(o),
         core_(e),
+        rho_col_(core_.column("rho")),
+        varrho_col_(core_.column("varrho")),
         ctx_(o.dds, "pam-controller"),
         state_r_(ctx_.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(e.rig), "per_sample",
                                             bus::Transport::UdpLoopback)),
@@ -341,8 +343,8 @@ class ControllerApp {
     t.u_l(c.row.u_l);
     t.u_r(c.row.u_r);
     const std::size_t w = core_.width();
-    t.rho(w >= 2 ? core_.current()[n * w + w - 2] : 0.0);
-    t.varrho(w >= 2 ? core_.current()[n * w + w - 1] : 0.0);
+    t.rho(rho_col_ >= 0 ? core_.current()[n * w + static_cast<std::size_t>(rho_col_)] : 0.0);
+    t.varrho(varrho_col_ >= 0 ? core_.current()[n * w + static_cast<std::size_t>(varrho_col_)] : 0.0);
     t.fault(c.out.fault);
     t.clipped(c.valves.clipped);
     batch_.count(batch_.count() + 1);
@@ -428,6 +430,8 @@ class ControllerApp {
   config::Experiment e_;
   ServiceOptions o_;
   ControllerCore core_;
+  // Telemetry's rho and varrho: their columns in the law's profile layout (-1: the law has none).
+  int rho_col_, varrho_col_;
   bus::DdsContext ctx_;
   bus::Reader<msg::PlantState> state_r_;
   bus::Reader<msg::TrialStatus> status_r_;

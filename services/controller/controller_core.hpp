@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "config/experiment.hpp"
@@ -21,6 +22,8 @@ class ControllerCore {
   std::uint32_t width() const noexcept { return static_cast<std::uint32_t>(law_->profile_width()); }
   std::uint64_t samples() const noexcept { return samples_; }
   const char* law_name() const noexcept { return law_->name(); }
+  // The column of a named profile value (math::ProfileLayout), or -1 if the law has none.
+  int column(const std::string& name) const { return law_->layout().index(name); }
 
   // The profile of iteration k-1 (all zeros before the first iteration). Throws on a wrong size.
   void set_previous(std::vector<double> profile);

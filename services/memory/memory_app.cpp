@@ -10,6 +10,7 @@
 #include <iostream>
 
 #include "dds/topics.hpp"
+#include "math/profile_layout.hpp"
 #include "pam_memoryPubSubTypes.h"
 #include "services/common/health.hpp"
 #include "services/common/profile_transfer.hpp"
@@ -165,8 +166,14 @@ int run_tool(const std::string& command, std::int64_t lineage, std::uint32_t ite
     k = its.back().iteration;
   }
   const std::string path = out.empty() ? "lineage_" + std::to_string(lineage) + "_iteration_" + std::to_string(k) + ".csv" : out;
-  store.export_csv(lineage, k, path);
-  std::cout << "wrote " << path << "\n";
+  // Columns named by the law's profile layout (w0.., theta0.., rho, varrho; u_ff), p0.. otherwise.
+  std::vector<std::string> columns;
+  for (const auto& l : store.lineages())
+    if (l.id == lineage)
+      if (const auto layout = math::layout_for(l.key.law, static_cast<int>(l.width))) columns = layout->columns;
+  store.export_csv(lineage, k, path, columns);
+  std::cout << "wrote " << path << (columns.empty() ? " (columns p0..: not a layout of this project's laws)" : "")
+            << "\n";
   return 0;
 }
 

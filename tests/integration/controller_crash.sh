@@ -39,6 +39,9 @@ for k in $(seq 1 $N); do
   "$MEMORY" export --database "$RUN/memory.sqlite" --lineage 1 --iteration $k --out "$WORK/p$k.csv" > /dev/null ||
     fail "iteration $k does not export (checksum?)"
 done
+# The export names its columns by the law's profile layout (blf: w0..w3, theta0..theta48, rho, varrho).
+header=$(head -n 1 "$WORK/p1.csv")
+case "$header" in sample,w0,w1,w2,w3,theta0,*,theta48,rho,varrho) ;; *) fail "export header: ${header:0:80}..." ;; esac
 # The plant went safe each time, within its deadline (0.5 s, checked every 50 ms).
 "$PAMCTL" down --run-dir "$RUN" > /dev/null
 safe=$(grep -c "no valid command for" "$RUN/plant.log")

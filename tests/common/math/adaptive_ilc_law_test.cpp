@@ -503,3 +503,38 @@ TEST(AdaptiveIlcLawRobust, LeakageScalesTheProfileTowardsZeroBeforeQ) {
 
 }  // namespace
 }  // namespace pam::math
+
+// The named profile layout (profile_layout.hpp).
+namespace pam::math {
+namespace {
+
+TEST(ProfileLayout, AdaptiveLawsNameWThetaRhoVarrhoInTheirOrder) {
+  AdaptiveIlcLaw law(AdaptiveVariant::Barrier, AdaptiveLawParams{});  // 7 x 7 rules
+  const ProfileLayout l = law.layout();
+  ASSERT_EQ(l.width(), law.profile_width());
+  EXPECT_EQ(l.width(), 55);
+  EXPECT_EQ(l.columns[0], "w0");
+  EXPECT_EQ(l.columns[3], "w3");
+  EXPECT_EQ(l.columns[4], "theta0");
+  EXPECT_EQ(l.columns[52], "theta48");
+  EXPECT_EQ(l.index("rho"), 53);
+  EXPECT_EQ(l.index("varrho"), 54);
+  EXPECT_EQ(l.index("u_ff"), -1);
+  // The one-rule case of the hand computations above: [w0..w3, theta0, rho, varrho].
+  AdaptiveIlcLaw one(AdaptiveVariant::Unconstrained, one_rule_params());
+  EXPECT_EQ(one.layout().columns, (std::vector<std::string>{"w0", "w1", "w2", "w3", "theta0", "rho", "varrho"}));
+}
+
+TEST(ProfileLayout, FromTheStoredLawNameAndWidth) {
+  EXPECT_EQ(layout_for("blf", 55)->columns, adaptive_layout(49).columns);
+  EXPECT_EQ(layout_for("fixed-layer", 7)->index("theta0"), 4);
+  EXPECT_EQ(layout_for("pd-ilc", 1)->columns, std::vector<std::string>{"u_ff"});
+  EXPECT_FALSE(layout_for("pd-ilc", 2).has_value());
+  EXPECT_FALSE(layout_for("blf", 6).has_value());  // no room for a rule
+  EXPECT_FALSE(layout_for("nonsense", 55).has_value());
+  const auto pd = make_law(LawParams{LawKind::PdIlc, {}, {}});
+  EXPECT_EQ(pd->layout().width(), pd->profile_width());
+}
+
+}  // namespace
+}  // namespace pam::math

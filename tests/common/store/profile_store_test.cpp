@@ -158,6 +158,19 @@ TEST_F(ProfileStoreTest, DeletesAndExportsLineages) {
   EXPECT_EQ(header, "sample,p0,p1");
   EXPECT_EQ(row0, "0,1,2");
   EXPECT_EQ(row2, "2,5,6.5");
+  // With one name per column (the law's profile layout) the header names them; a wrong count falls back.
+  s.export_csv(l.id, 1, csv, {"rho", "varrho"});
+  {
+    std::ifstream named(csv);
+    std::getline(named, header);
+    EXPECT_EQ(header, "sample,rho,varrho");
+  }
+  s.export_csv(l.id, 1, csv, {"only_one"});
+  {
+    std::ifstream fallback(csv);
+    std::getline(fallback, header);
+    EXPECT_EQ(header, "sample,p0,p1");
+  }
   EXPECT_TRUE(s.delete_lineage(l.id));
   EXPECT_FALSE(s.delete_lineage(l.id));
   EXPECT_FALSE(s.find_lineage(key_).has_value());
