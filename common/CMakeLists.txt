@@ -1,3 +1,4 @@
+add_subdirectory(util)
 add_subdirectory(math)
 add_subdirectory(config)
 add_subdirectory(io)

@@ -6,4 +6,4 @@
 #   lineage.cpp       the lineage hash
 add_library(pam_config schema.cpp keys_law.cpp keys_plant.cpp yaml_io.cpp validate.cpp lineage.cpp)
 target_include_directories(pam_config PUBLIC ${PROJECT_SOURCE_DIR}/common)
-target_link_libraries(pam_config PUBLIC pam_math pam_sim_core pam_io PRIVATE yaml-cpp pam_warnings)
+target_link_libraries(pam_config PUBLIC pam_math pam_sim_core pam_io PRIVATE pam_util yaml-cpp pam_warnings)

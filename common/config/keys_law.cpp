@@ -74,7 +74,7 @@ void add_law_keys(std::vector<Entry>& s) {
     Entry e;
     e.key = "law.name";
     e.kind = Kind::Text;
-    e.choices = {"blf", "unconstrained", "fixed-layer", "pd-ilc"};
+    e.choices = math::law_names();
     e.description = "blf (22)-(28), unconstrained (59)-(65), fixed-layer (66)-(72), pd-ilc baseline";
     e.set_text = [](Experiment& x, const std::string& v) { x.law.kind = *math::law_kind_from_name(v); };
     e.get = [](const Experiment& x) { return std::string(math::law_name(x.law.kind)); };

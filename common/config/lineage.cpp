@@ -6,6 +6,7 @@
 
 #include "config/experiment_config.hpp"
 #include "config/schema.hpp"
+#include "util/fnv1a.hpp"
 
 namespace pam::config {
 
@@ -30,11 +31,7 @@ std::string law_config_hash(const Experiment& e) {
     std::ifstream in(e.reference.file, std::ios::binary);
     text += "reference.file.content=" + std::string(std::istreambuf_iterator<char>(in), {}) + "\n";
   }
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
-  }
+  const std::uint64_t h = util::fnv1a(text.data(), text.size());
   char buf[17];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
   return buf;

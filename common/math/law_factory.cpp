@@ -2,6 +2,17 @@
 
 namespace pam::math {
 
+const std::vector<std::string>& law_names() {
+  static const std::vector<std::string> names = {law_name(LawKind::Blf), law_name(LawKind::Unconstrained),
+                                                 law_name(LawKind::FixedLayer), law_name(LawKind::PdIlc)};
+  return names;
+}
+
+const std::vector<std::string>& paper_law_names() {
+  static const std::vector<std::string> names(law_names().begin(), law_names().begin() + 3);
+  return names;
+}
+
 std::optional<LawKind> law_kind_from_name(const std::string& name) {
   if (name == "blf") return LawKind::Blf;
   if (name == "unconstrained") return LawKind::Unconstrained;

@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "math/adaptive_ilc_law.hpp"
 #include "math/pd_ilc_law.hpp"
@@ -18,7 +19,10 @@ struct LawParams {
   PdIlcParams pd;
 };
 
-// "blf", "unconstrained", "fixed-layer", "pd-ilc".
+// Every law's name, in this order: "blf", "unconstrained", "fixed-layer", "pd-ilc" (the one list: the
+// schema's choices, pam-sim --law all); the first three are the paper's (pam-sim --law paper).
+const std::vector<std::string>& law_names();
+const std::vector<std::string>& paper_law_names();
 std::optional<LawKind> law_kind_from_name(const std::string& name);
 const char* law_name(LawKind kind) noexcept;
 std::unique_ptr<ControlLaw> make_law(const LawParams& params);

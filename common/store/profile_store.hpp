@@ -13,6 +13,8 @@
 
 struct sqlite3;
 
+#include "util/fnv1a.hpp"
+
 namespace pam::store {
 
 class StoreError : public std::runtime_error {
@@ -50,8 +52,9 @@ struct IterationInfo {
   std::string committed_at;
 };
 
-// FNV-1a 64 over the bytes of the doubles: the checksum stored with and checked on every profile.
-std::uint64_t profile_checksum(const double* data, std::size_t count) noexcept;
+// FNV-1a 64 over the bytes of the doubles: the checksum stored with and checked on every profile
+// (common/util/fnv1a.hpp, shared with the transfer).
+using util::profile_checksum;
 
 class ProfileStore {
  public:

@@ -10,7 +10,7 @@
 
 #include "dds/dds_context.hpp"
 #include "pam_memoryPubSubTypes.h"
-#include "store/profile_store.hpp"
+#include "util/fnv1a.hpp"
 
 namespace pam::services {
 
@@ -32,7 +32,7 @@ inline void fill_chunk(msg::ProfileChunk& c, std::uint64_t lineage_id, std::uint
   c.chunks(static_cast<std::uint32_t>(chunk_count(data.size())));
   c.count(static_cast<std::uint32_t>(count));
   c.offset(offset);
-  c.checksum(store::profile_checksum(data.data() + offset, count));
+  c.checksum(util::profile_checksum(data.data() + offset, count));
   std::copy(data.begin() + static_cast<std::ptrdiff_t>(offset),
             data.begin() + static_cast<std::ptrdiff_t>(offset + count), c.data().begin());
 }
@@ -72,7 +72,7 @@ class ProfileAssembler {
     if (received_.empty()) received_.assign(c.chunks(), false);
     if (c.chunks() != received_.size() || c.chunk() >= c.chunks() || c.count() > msg::CHUNK_DOUBLES ||
         c.offset() > data_.size() || c.count() > data_.size() - c.offset() ||
-        store::profile_checksum(c.data().data(), c.count()) != c.checksum()) {
+        util::profile_checksum(c.data().data(), c.count()) != c.checksum()) {
       bad_ = true;
       return false;
     }

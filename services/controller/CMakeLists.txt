@@ -3,4 +3,4 @@ target_include_directories(pam_controller_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pam_controller_core PUBLIC pam_sim_core pam_config PRIVATE pam_warnings)
 
 add_executable(pam-controller controller_app.cpp)
-target_link_libraries(pam-controller PRIVATE pam_controller_core pam_service pam_store pam_io pam_warnings)
+target_link_libraries(pam-controller PRIVATE pam_controller_core pam_service pam_io pam_warnings)

@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "util/clock.hpp"
 #include "config/experiment_config.hpp"
 #include "dds/topics.hpp"
 #include "io/run_files.hpp"
@@ -37,7 +38,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+using util::seconds_since;
 
 class ControllerApp {
  public:
@@ -161,7 +162,7 @@ class ControllerApp {
         ctx_.wait(0.1);
         while (download_r_.take(c)) in.add(c);
       }
-      if (in.complete() && store::profile_checksum(in.data().data(), in.data().size()) == r->checksum()) {
+      if (in.complete() && util::profile_checksum(in.data().data(), in.data().size()) == r->checksum()) {
         core_.set_previous(std::move(in.data()));
         spdlog::info("loaded iteration {} ({} values) from memory", r->iteration(), core_.previous().size());
         if (r->iteration() != committed) spdlog::warn("memory served iteration {}, expected {}", r->iteration(), committed);
@@ -363,7 +364,7 @@ class ControllerApp {
 
   bool commit(std::uint32_t k) {
     const auto& profile = core_.current();
-    const std::uint64_t checksum = store::profile_checksum(profile.data(), profile.size());
+    const std::uint64_t checksum = util::profile_checksum(profile.data(), profile.size());
     for (int attempt = 1; !g_stop; ++attempt) {
       const std::uint64_t transfer = ++next_id_;
       // The commit request must not overtake the chunks: wait until memory has them all.

@@ -34,7 +34,7 @@ endif()
 
 add_library(pam_live_server live_server.cpp ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
 target_include_directories(pam_live_server PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pam_live_server PUBLIC pam_live_feed PRIVATE PkgConfig::HTTPLIB spdlog::spdlog pam_warnings)
+target_link_libraries(pam_live_server PUBLIC pam_live_feed PRIVATE pam_util PkgConfig::HTTPLIB spdlog::spdlog pam_warnings)
 target_compile_definitions(pam_live_server PUBLIC PAM_CHARTJS_FILE="${PAM_CHARTJS_FILE}")
 
 add_executable(pam-monitor monitor_app.cpp)

@@ -1,3 +1,4 @@
+#include "util/clock.hpp"
 #include "services/monitor/live_server.hpp"
 
 #include <httplib.h>
@@ -16,9 +17,7 @@ namespace pam::services {
 
 namespace {
 
-double seconds_now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double seconds_now() { return util::monotonic_seconds(); }
 
 constexpr double kKeepAliveEvery = 5.0;  // [s] an SSE comment when nothing is new, so a dead client is noticed
 

@@ -13,6 +13,7 @@
 #include <map>
 #include <memory>
 
+#include "util/clock.hpp"
 #include "dds/topics.hpp"
 #include "pam_healthPubSubTypes.h"
 #include "pam_memoryPubSubTypes.h"
@@ -33,9 +34,7 @@ double g_http_rate = 20.0;
 std::size_t g_http_clients = 4;
 std::string g_chartjs = PAM_CHARTJS_FILE;
 
-double seconds_now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double seconds_now() { return util::monotonic_seconds(); }
 
 // The live page, or nothing when --http-port 0 or the port cannot be had (the monitor's files
 // matter more than its page, so that is a warning, not an exit).

@@ -7,6 +7,7 @@
 
 #include <chrono>
 
+#include "util/clock.hpp"
 #include "dds/topics.hpp"
 #include "pam_trialPubSubTypes.h"
 #include "services/common/service_main.hpp"
@@ -28,7 +29,7 @@ int run_operator(const config::Experiment& e, const ServiceOptions& o) {
   c.request_id(static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count()));
   c.action(msg::OPERATOR_CLEAR_FAULT);
   const auto t0 = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto elapsed = [&] { return util::seconds_since(t0); };
   auto is_latched = [](const msg::TrialStatus& s) {
     return s.state() == msg::PLANT_SAFE && s.safe_reason() == msg::SAFE_RIG_FAULT;
   };

@@ -1,3 +1,4 @@
+#include "util/clock.hpp"
 #include "services/plant/gateway_backend.hpp"
 
 #include <chrono>
@@ -7,9 +8,7 @@
 namespace pam::services {
 
 namespace {
-double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double now_s() { return util::monotonic_seconds(); }
 }  // namespace
 
 GatewayBackend::GatewayBackend(const config::Experiment& e)

@@ -12,6 +12,7 @@
 #include <mutex>
 #include <thread>
 
+#include "util/clock.hpp"
 #include "dds/topics.hpp"
 #include "pam_plantPubSubTypes.h"
 #include "pam_trialPubSubTypes.h"
@@ -23,9 +24,7 @@
 namespace pam::services {
 namespace {
 
-double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double now_s() { return util::monotonic_seconds(); }
 
 std::uint32_t wire_state(PlantMode m) {
   switch (m) {

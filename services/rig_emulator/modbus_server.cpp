@@ -1,3 +1,4 @@
+#include "util/clock.hpp"
 #include "services/rig_emulator/modbus_server.hpp"
 
 #include <modbus/modbus.h>
@@ -19,9 +20,7 @@ namespace pam::rig {
 
 namespace {
 
-double mono() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double mono() { return util::monotonic_seconds(); }
 
 struct Scheduled {
   bool pending = false;

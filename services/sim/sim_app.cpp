@@ -13,6 +13,7 @@
 #include "config/experiment_config.hpp"
 #include "io/run_files.hpp"
 #include "sim/sim_runner.hpp"
+#include "util/clock.hpp"
 
 namespace pam::services {
 
@@ -43,8 +44,8 @@ bool parse_sim_options(int argc, char** argv, SimOptions& o, int& exit_code) {
     return false;
   }
   o.traces = !no_traces;
-  if (law == "paper") o.laws = {"blf", "unconstrained", "fixed-layer"};
-  else if (law == "all") o.laws = {"blf", "unconstrained", "fixed-layer", "pd-ilc"};
+  if (law == "paper") o.laws = math::paper_law_names();
+  else if (law == "all") o.laws = math::law_names();
   else if (!law.empty()) o.laws = {law};
   if (!iterations.empty()) o.overrides.push_back("trial.iterations=" + iterations);
   if (!seed.empty()) o.overrides.push_back("trial.seed=" + seed);
@@ -107,7 +108,7 @@ class FileSink final : public sim::SimSink {
     }
     rows.push_back(r.metrics);
     if (quiet_) return;
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double secs = util::seconds_since(start_);
     char buf[256];
     std::snprintf(buf, sizeof buf, "%-13s iteration %3u/%u  J=%-10.4g %s  max|e1|=%-9.4g max|u|=%-9.4g %.2f s%s\n",
                   math::law_name(e_.law.kind), r.metrics.iteration, e_.trial.iterations, r.metrics.J,
@@ -155,7 +156,7 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
       FileSink sink(dir, o.traces, o.trace_period, o.quiet, e, out);
       const auto t0 = std::chrono::steady_clock::now();
       const auto results = runner.run(&sink);
-      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double secs = util::seconds_since(t0);
       io::write_summary_csv(dir + "/summary.csv", sink.rows);
       out << "\n" << math::law_name(e.law.kind) << ": " << results.size() << " iterations of " << e.trial.duration
           << " s at Ts = " << e.trial.period << " s in " << secs << " s; " << dir << "/summary.csv\n"
