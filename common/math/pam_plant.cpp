@@ -25,11 +25,16 @@ ValveVoltages valve_map(double u, const PamParams& p, const ValveLimits& limits)
     v.clipped = true;
     return v;
   }
-  const double l = p.u_o + p.alpha_u * u;  // (1)
-  const double r = p.u_o - p.alpha_u * u;
-  v.u_l = sat(l, limits.v_min, limits.v_max);
-  v.u_r = sat(r, limits.v_min, limits.v_max);
-  v.clipped = v.u_l != l || v.u_r != r;
+  // (1)
+  return clamp_valves(p.u_o + p.alpha_u * u, p.u_o - p.alpha_u * u, limits, p.u_o);
+}
+
+ValveVoltages clamp_valves(double u_l, double u_r, const ValveLimits& limits, double safe) noexcept {
+  ValveVoltages v;
+  const double s = sat(safe, limits.v_min, limits.v_max);
+  v.u_l = std::isfinite(u_l) ? sat(u_l, limits.v_min, limits.v_max) : s;
+  v.u_r = std::isfinite(u_r) ? sat(u_r, limits.v_min, limits.v_max) : s;
+  v.clipped = v.u_l != u_l || v.u_r != u_r;  // a NaN never equals its replacement
   return v;
 }
 

@@ -45,6 +45,10 @@ struct ValveVoltages {
 // (1): u_l = u_o + alpha_u u, u_r = u_o - alpha_u u, each clamped to [v_min, v_max].
 // A non-finite u gives the safe output u = 0 (both valves at the preload) and clipped = true.
 ValveVoltages valve_map(double u, const PamParams& p, const ValveLimits& limits) noexcept;
+// The one valve clamp (valve_map, pam-plant whatever the sender did, the gateway before a write): each
+// voltage clamped to [v_min, v_max], a non-finite one replaced by `safe` (itself clamped); clipped =
+// a voltage was changed. Every "clipped" counter counts this flag.
+ValveVoltages clamp_valves(double u_l, double u_r, const ValveLimits& limits, double safe) noexcept;
 
 // Section V: d_v = c0 + c1 x1^2 x2^2 + c2 sin(x1) x2 + c3 sgn(x1 x2) + c4 rand1, d_s = d_v / J
 // (ERRATA: evaluated at the current state; rand1 drawn anew every control period).

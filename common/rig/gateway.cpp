@@ -85,11 +85,9 @@ bool Gateway::read(double now, bool running) {
 }
 
 bool Gateway::write(double u_l, double u_r, double now) {
-  const auto& v = e_.plant.valves;
-  const double l = math::sat(u_l, v.v_min, v.v_max);
-  const double r = math::sat(u_r, v.v_min, v.v_max);
-  if (l != u_l || r != u_r || !std::isfinite(u_l) || !std::isfinite(u_r)) ++counters_.clamped;
-  const double ls = std::isfinite(l) ? l : safe_, rs = std::isfinite(r) ? r : safe_;
+  const math::ValveVoltages v = math::clamp_valves(u_l, u_r, e_.plant.valves, safe_);
+  if (v.clipped) ++counters_.clamped;
+  const double ls = v.u_l, rs = v.u_r;
   ++counters_.writes;
   if (io_->write_valves(volts_to_counts(ls, e_.gateway), volts_to_counts(rs, e_.gateway))) {
     last_write_ok_ = now;

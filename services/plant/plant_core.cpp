@@ -71,10 +71,9 @@ bool PlantCore::valid(const Command& c) {
 
 void PlantCore::apply(double u_l, double u_r) {
   // Voltages are clamped to the valves' range here too, whatever the sender did.
-  const double l = math::sat(u_l, limits_.v_min, limits_.v_max);
-  const double r = math::sat(u_r, limits_.v_min, limits_.v_max);
-  if (l != u_l || r != u_r) ++counters_.clipped;
-  backend_.apply(l, r, period_, sample_);
+  const math::ValveVoltages v = math::clamp_valves(u_l, u_r, limits_, preload_);
+  if (v.clipped) ++counters_.clipped;
+  backend_.apply(v.u_l, v.u_r, period_, sample_);
   ++sample_;
   if (const std::string* f = backend_.rig_fault()) {
     abort(SafeReason::RigFault, "sample " + std::to_string(sample_) + ": " + *f);
@@ -112,8 +111,10 @@ bool PlantCore::offer(const Command& c, double now) {
   have_held_ = true;
   last_valid_ = now;
   awaiting_ = false;
-  if (c.sample == sample_ && backend_.outputs_on_arrival())  // real valves: out now, not at the next tick
-    backend_.output(math::sat(c.u_l, limits_.v_min, limits_.v_max), math::sat(c.u_r, limits_.v_min, limits_.v_max));
+  if (c.sample == sample_ && backend_.outputs_on_arrival()) {  // real valves: out now, not at the next tick
+    const math::ValveVoltages v = math::clamp_valves(c.u_l, c.u_r, limits_, preload_);
+    backend_.output(v.u_l, v.u_r);
+  }
   return true;
 }
 

@@ -85,6 +85,25 @@ TEST(ValveMap, ClampsToTheValveRangeAndFlagsIt) {
   EXPECT_TRUE(v.clipped);
 }
 
+TEST(ClampValves, ClampsEachSideAndReplacesANonFiniteOneBySafe) {
+  const ValveLimits lim{1.0, 9.0};
+  ValveVoltages v = clamp_valves(3.0, 8.0, lim, 2.5);  // both inside
+  EXPECT_EQ(v.u_l, 3.0);
+  EXPECT_EQ(v.u_r, 8.0);
+  EXPECT_FALSE(v.clipped);
+  v = clamp_valves(0.5, 9.5, lim, 2.5);  // both outside
+  EXPECT_EQ(v.u_l, 1.0);
+  EXPECT_EQ(v.u_r, 9.0);
+  EXPECT_TRUE(v.clipped);
+  v = clamp_valves(std::numeric_limits<double>::quiet_NaN(), 4.0, lim, 2.5);
+  EXPECT_EQ(v.u_l, 2.5);
+  EXPECT_EQ(v.u_r, 4.0);
+  EXPECT_TRUE(v.clipped);
+  v = clamp_valves(4.0, -std::numeric_limits<double>::infinity(), lim, 0.0);  // a safe value outside: clamped
+  EXPECT_EQ(v.u_r, 1.0);
+  EXPECT_TRUE(v.clipped);
+}
+
 TEST(ValveMap, OnTheLimitIsNotClipped) {
   // u = 2.5: u_l = 5, u_r = 0 exactly on the lower limit
   const ValveVoltages v = valve_map(2.5, PamParams{}, ValveLimits{});
