@@ -8,8 +8,9 @@ add_dependencies(pam_sim_service_test pam-sim)
 pam_test(pam_plant_core_test SOURCES plant/plant_core_test.cpp plant/gateway_plant_test.cpp
   LIBS pam_plant_core pam_controller_core pam_sim_core pam_config)
 
-pam_test(pam_memory_server_test SOURCES memory/memory_server_test.cpp LIBS pam_memory_server pam_store)
-target_compile_definitions(pam_memory_server_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+pam_test(pam_memory_server_test SOURCES memory/memory_server_test.cpp LIBS pam_memory_server pam_store pam_sim_core pam_config)
+target_compile_definitions(pam_memory_server_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}"
+  PAM_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/memory/fixtures")
 
 # ProfileAssembler is header-only; the header includes the DDS context, so pam_dds for its include path.
 pam_test(pam_profile_assembler_test SOURCES common/profile_assembler_test.cpp

@@ -12,6 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "config/experiment_config.hpp"
+#include "math/law_factory.hpp"
+#include "sim/sim_runner.hpp"
 #include "store/profile_store.hpp"
 
 namespace pam::services {
@@ -382,6 +385,58 @@ TEST_F(MemoryServerTest, AChunkWhoseOffsetWrapsAroundIsRejected) {
   fs::remove_all(dir_);  // the files stay open; nothing is left behind if the process aborts
   EXPECT_FALSE(server_->chunk(c));
   EXPECT_EQ(server_->rejected_chunks(), 1u);
+}
+
+}  // namespace
+}  // namespace pam::services
+
+// A database written by the release of 2026-12-16 (fixtures/README.md): today's code finds its
+// lineage from the same experiment and continues it, bit for bit as an uninterrupted run would.
+namespace pam::services {
+namespace {
+
+TEST(LineageFixture, TodaysCodeFindsAndContinuesTheLineageOfTheReleaseOf20261216) {
+  const fs::path dir = fs::path(PAM_TEST_DATA_DIR) / "lineage_fixture";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path db = dir / "memory.sqlite";
+  fs::copy_file(fs::path(PAM_FIXTURES_DIR) / "lineage-2026-12-16.sqlite", db);
+  const std::vector<std::string> sets = {"rig=fixture_rig", "trial.period=0.001", "trial.duration=0.02",
+                                         "trial.iterations=3", "law.safeguard.mode=cap"};
+  const config::Experiment e = config::load_experiment("", sets);
+  const auto law = math::make_law(e.law);
+  const auto width = static_cast<std::uint32_t>(law->profile_width());
+  const std::uint64_t samples = e.trial.samples();
+
+  store::ProfileStore store(db.string());
+  MemoryServer server(store, e.rig);
+  const Reply open = server.open(law->name(), config::law_config_hash(e), width, samples);
+  ASSERT_TRUE(open.ok) << open.error;
+  EXPECT_EQ(open.lineage_id, 1u);
+  ASSERT_EQ(open.iteration, 2u) << "the lineage of the fixture was not found (a new, empty one was opened)";
+
+  std::vector<double> latest;
+  ASSERT_TRUE(server.load(open.lineage_id, 0, latest).ok);
+  ASSERT_EQ(latest.size(), samples * width);
+
+  // Iteration 3 from the stored iteration 2, as the controller would run it ...
+  const auto reference = config::make_reference(e);
+  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics());
+  std::vector<double> next(latest.size(), 0.0);
+  runner.run_iteration(3, latest.data(), next.data(), nullptr);
+  // ... equals iteration 3 of an uninterrupted run of today's code: the stored profile is the same.
+  const auto fresh_law = math::make_law(e.law);
+  sim::SimRunner fresh(e.plant, *fresh_law, *reference, e.trial, e.metrics());
+  fresh.run(nullptr);
+  EXPECT_EQ(next, fresh.profile());
+
+  // And the lineage continues: iteration 3 commits after the release's 1 and 2.
+  std::size_t accepted = 0;
+  for (const Chunk& c : cut(open.lineage_id, 3, 7, next, 256)) accepted += server.chunk(c) ? 1 : 0;
+  EXPECT_GT(accepted, 0u);
+  const Reply commit = server.commit(open.lineage_id, 3, 7, store::profile_checksum(next.data(), next.size()));
+  ASSERT_TRUE(commit.ok) << commit.error;
+  EXPECT_EQ(store.iterations(static_cast<std::int64_t>(open.lineage_id)).size(), 3u);
 }
 
 }  // namespace
