@@ -44,9 +44,15 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
 // Throws ConfigError.
 void validate(Experiment& e);
 
-// Hash (16 hex digits) of everything the learned profile depends on: the law and its parameters,
-// the trial's period and duration, the reference (the CSV file's content, not its name) and the
-// valve mapping. Part of the learning lineage key: a profile learned under another hash is not used.
+// The lineage identity (16 hex digits), the hash in the learning lineage's key: what a stored
+// profile means. The law, the trial's period and duration, the reference (the CSV file's content,
+// not its name), the valve mapping, and for the adaptive laws lambda, mu and the fuzzy sets. Not
+// the gains, bounds, safeguard or robust settings, and no key added later unless it changes what a
+// profile means: changing a gain continues what was learned; a profile of another identity is not used.
+std::string lineage_identity(const Experiment& e);
+
+// The former lineage hash (before 2026-12-16's law-scoped identity): every law key, the gains too.
+// pam-controller sends it beside the identity, and pam-memory continues a lineage stored under it.
 std::string law_config_hash(const Experiment& e);
 
 // The reference of an experiment (reads the CSV file for kind csv). Throws ConfigError.

@@ -1,4 +1,5 @@
-// The identity of what a profile was learned under: the lineage hash.
+// The identity of what a profile was learned under (the lineage key's hash), and the former
+// formula, kept so that lineages stored before the identity changed are found and continued.
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
@@ -11,6 +12,42 @@
 namespace pam::config {
 
 using namespace schema_detail;
+
+namespace {
+
+std::string hex(const std::string& text) {
+  const std::uint64_t h = util::fnv1a(text.data(), text.size());
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+// The reference file's content (its name does not matter, what it holds does).
+std::string reference_content(const Experiment& e) {
+  if (e.reference.kind != "csv") return "";
+  std::ifstream in(e.reference.file, std::ios::binary);
+  return "reference.file.content=" + std::string(std::istreambuf_iterator<char>(in), {}) + "\n";
+}
+
+}  // namespace
+
+std::string lineage_identity(const Experiment& e) {
+  // What a profile means: which law's parameters, on which time grid and trajectory, through which
+  // valve mapping; for the adaptive laws also the filtering error (lambda), the layer (mu, part of
+  // w's target mu/g1) and the fuzzy sets (what each theta weighs). Not the gains, bounds, safeguard
+  // or robust settings: they change how a profile is learned, not what it holds.
+  const bool adaptive = e.law.kind != math::LawKind::PdIlc;
+  std::string text = "lineage identity 2\n";
+  for (const auto& entry : schema()) {
+    const std::string& k = entry.key;
+    const bool relevant = k == "law.name" || k == "trial.period" || k == "trial.duration" ||
+                          (k.rfind("reference.", 0) == 0 && k != "reference.file") || k == "valves.u_o" ||
+                          k == "valves.alpha_u" ||
+                          (adaptive && (k == "law.lambda" || k == "law.mu" || k.rfind("law.fuzzy.", 0) == 0));
+    if (relevant) text += k + "=" + entry.get(e) + "\n";
+  }
+  return hex(text + reference_content(e));
+}
 
 std::string law_config_hash(const Experiment& e) {
   const bool pd = e.law.kind == math::LawKind::PdIlc;
@@ -27,14 +64,7 @@ std::string law_config_hash(const Experiment& e) {
     if (k == "reference.file") continue;
     if (relevant) text += k + "=" + entry.get(e) + "\n";
   }
-  if (e.reference.kind == "csv") {
-    std::ifstream in(e.reference.file, std::ios::binary);
-    text += "reference.file.content=" + std::string(std::istreambuf_iterator<char>(in), {}) + "\n";
-  }
-  const std::uint64_t h = util::fnv1a(text.data(), text.size());
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return hex(text + reference_content(e));
 }
 
 }  // namespace pam::config

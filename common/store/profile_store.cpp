@@ -166,6 +166,17 @@ Lineage ProfileStore::open_lineage(const LineageKey& key, std::uint32_t width, s
   return *created;
 }
 
+void ProfileStore::rekey_lineage(std::int64_t id, const std::string& config_hash) {
+  if (config_hash.empty()) throw StoreError("store: a lineage needs a configuration hash");
+  const auto l = lineage_by_id(id);
+  if (!l) throw StoreError("store: no lineage " + std::to_string(id));
+  if (find_lineage({l->key.rig, l->key.law, config_hash}))
+    throw StoreError("store: lineage " + l->key.rig + "/" + l->key.law + "/" + config_hash + " exists already");
+  Statement up(db_, "UPDATE lineage SET config_hash = ? WHERE id = ?");
+  up.bind(1, config_hash).bind(2, id);
+  up.step();
+}
+
 std::vector<Lineage> ProfileStore::lineages() {
   std::vector<std::int64_t> ids;
   {

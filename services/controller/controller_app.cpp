@@ -72,7 +72,7 @@ class ControllerApp {
   int run() {
     listener_.app = this;
     ctx_.listen(state_r_.get(), &listener_);
-    const std::string hash = config::law_config_hash(e_);
+    const std::string hash = config::lineage_identity(e_);
     spdlog::info("rig '{}', law {}, config hash {}, {} iterations of {} samples", e_.rig, core_.law_name(), hash,
                  e_.trial.iterations, core_.samples());
     // Lineage, and what it already holds.
@@ -80,6 +80,7 @@ class ControllerApp {
     open.kind(msg::MEM_OPEN);
     open.law(core_.law_name());
     open.config_hash(hash);
+    open.former_config_hash(config::law_config_hash(e_));  // finds a lineage stored before the identity changed
     open.width(core_.width());
     open.samples(core_.samples());
     auto reply = request(open, "open the lineage");

@@ -85,7 +85,11 @@ int run_memory(const config::Experiment& e, const ServiceOptions& o) {
     while (request_r.take(req)) {
       switch (req.kind()) {
         case msg::MEM_OPEN: {
-          const Reply r = server.open(req.law().to_string(), req.config_hash().to_string(), req.width(), req.samples());
+          const Reply r = server.open(req.law().to_string(), req.config_hash().to_string(), req.width(), req.samples(),
+                                      req.former_config_hash().to_string());
+          if (r.ok && server.last_open_migrated())
+            spdlog::info("lineage {}: found under its former config hash {}, continued as {}", r.lineage_id,
+                         req.former_config_hash().to_string(), req.config_hash().to_string());
           if (r.ok) spdlog::info("lineage {} ({}/{}/{}): latest committed iteration {}", r.lineage_id, e.rig, req.law().to_string(),
                                  req.config_hash().to_string(), r.iteration);
           send_reply(req.request_id(), r);

@@ -5,9 +5,16 @@ namespace pam::services {
 MemoryServer::MemoryServer(store::ProfileStore& store, std::string rig) : store_(store), rig_(std::move(rig)) {}
 
 Reply MemoryServer::open(const std::string& law, const std::string& config_hash, std::uint32_t width,
-                         std::uint64_t samples) {
+                         std::uint64_t samples, const std::string& former_hash) {
   Reply r;
+  migrated_ = false;
   try {
+    if (!former_hash.empty() && former_hash != config_hash && !store_.find_lineage({rig_, law, config_hash})) {
+      if (const auto former = store_.find_lineage({rig_, law, former_hash})) {
+        store_.rekey_lineage(former->id, config_hash);
+        migrated_ = true;
+      }
+    }
     const auto l = store_.open_lineage({rig_, law, config_hash}, width, samples);
     r.ok = true;
     r.lineage_id = static_cast<std::uint64_t>(l.id);

@@ -38,7 +38,11 @@ class MemoryServer {
  public:
   MemoryServer(store::ProfileStore& store, std::string rig);
 
-  Reply open(const std::string& law, const std::string& config_hash, std::uint32_t width, std::uint64_t samples);
+  // The lineage (rig, law, config_hash), created if there is none. When there is none but one under
+  // `former_hash` (the same experiment's hash by the identity's former formula), that one is
+  // re-keyed and continued: what was learned before an upgrade is found again.
+  Reply open(const std::string& law, const std::string& config_hash, std::uint32_t width, std::uint64_t samples,
+             const std::string& former_hash = "");
   // LOAD / LOAD_LATEST (iteration 0): the profile to send, in `out`.
   Reply load(std::uint64_t lineage_id, std::uint32_t iteration, std::vector<double>& out);
   // An upload chunk. Returns false (and counts it) when it is rejected.
@@ -48,6 +52,8 @@ class MemoryServer {
   std::uint64_t commits() const noexcept { return commits_; }
   std::uint64_t rejected_chunks() const noexcept { return rejected_; }
   std::uint64_t last_lineage() const noexcept { return last_lineage_; }
+  // The last open() continued a lineage found under its former hash.
+  bool last_open_migrated() const noexcept { return migrated_; }
 
  private:
   struct Transfer {
@@ -64,6 +70,7 @@ class MemoryServer {
   std::string rig_;
   std::map<std::uint64_t, Transfer> transfers_;
   std::uint64_t commits_ = 0, rejected_ = 0, last_lineage_ = 0;
+  bool migrated_ = false;
 };
 
 }  // namespace pam::services

@@ -143,6 +143,21 @@ TEST_F(ProfileStoreTest, ADamagedProfileFailsItsChecksum) {
   EXPECT_NE(m.find("fails its checksum"), std::string::npos) << m;
 }
 
+TEST_F(ProfileStoreTest, RekeyKeepsTheIterationsAndRefusesATakenKey) {
+  ProfileStore s(path_);
+  const auto a = s.open_lineage(key_, 2, 3);
+  s.commit(a.id, 1, {1.0, 2.0, 3.0, 4.0, 5.0, 6.5});
+  s.rekey_lineage(a.id, "newhash000000001");
+  EXPECT_FALSE(s.find_lineage(key_).has_value());
+  const auto moved = s.find_lineage({key_.rig, key_.law, "newhash000000001"});
+  ASSERT_TRUE(moved.has_value());
+  EXPECT_EQ(moved->id, a.id);
+  EXPECT_EQ(moved->latest_iteration, 1u);
+  const auto b = s.open_lineage(key_, 2, 3);  // the old key is free again
+  EXPECT_THROW(s.rekey_lineage(b.id, "newhash000000001"), StoreError);
+  EXPECT_THROW(s.rekey_lineage(9999, "x"), StoreError);
+}
+
 TEST_F(ProfileStoreTest, DeletesAndExportsLineages) {
   ProfileStore s(path_);
   const auto l = s.open_lineage(key_, 2, 3);

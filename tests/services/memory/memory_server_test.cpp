@@ -115,6 +115,37 @@ TEST_F(MemoryServerTest, AnotherConfigHashOrLawGetsAnotherLineage) {
   EXPECT_EQ(store_->lineages().size(), 3u);
 }
 
+TEST_F(MemoryServerTest, ALineageStoredUnderTheFormerHashIsReKeyedAndContinued) {
+  const Reply old = server_->open("blf", "former0000000001", kWidth, kSamples);
+  ASSERT_TRUE(old.ok);
+  const auto data = profile(1.0);
+  send(cut(old.lineage_id, 1, 5, data, 5));
+  ASSERT_TRUE(server_->commit(old.lineage_id, 1, 5, store::profile_checksum(data.data(), data.size())).ok);
+  const Reply r = server_->open("blf", "identity00000001", kWidth, kSamples, "former0000000001");
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.lineage_id, old.lineage_id);
+  EXPECT_EQ(r.iteration, 1u);
+  EXPECT_TRUE(server_->last_open_migrated());
+  EXPECT_FALSE(store_->find_lineage({"rig-a", "blf", "former0000000001"}).has_value());
+  // Another law never takes it, and a former hash nobody has gives a new lineage.
+  const Reply other = server_->open("unconstrained", "identity00000001", kWidth, kSamples, "identity00000001");
+  EXPECT_NE(other.lineage_id, old.lineage_id);
+  const Reply fresh = server_->open("blf", "identity00000002", kWidth, kSamples, "nobody0000000000");
+  EXPECT_NE(fresh.lineage_id, old.lineage_id);
+  EXPECT_EQ(fresh.iteration, 0u);
+  EXPECT_FALSE(server_->last_open_migrated());
+}
+
+TEST_F(MemoryServerTest, WhenTheIdentityHasALineageTheFormerHashIsNotLookedAt) {
+  const Reply former = server_->open("blf", "former0000000001", kWidth, kSamples);
+  const Reply current = server_->open("blf", "identity00000001", kWidth, kSamples);
+  const Reply r = server_->open("blf", "identity00000001", kWidth, kSamples, "former0000000001");
+  EXPECT_EQ(r.lineage_id, current.lineage_id);
+  EXPECT_FALSE(server_->last_open_migrated());
+  EXPECT_TRUE(store_->find_lineage({"rig-a", "blf", "former0000000001"}).has_value());
+  EXPECT_NE(former.lineage_id, current.lineage_id);
+}
+
 TEST_F(MemoryServerTest, AnotherWidthForTheSameKeyIsRefusedWithAReason) {
   const std::uint64_t lineage = open_lineage();
   const Reply r = server_->open("blf", "0123456789abcdef", kWidth + 1, kSamples);
@@ -410,10 +441,18 @@ TEST(LineageFixture, TodaysCodeFindsAndContinuesTheLineageOfTheReleaseOf20261216
 
   store::ProfileStore store(db.string());
   MemoryServer server(store, e.rig);
-  const Reply open = server.open(law->name(), config::law_config_hash(e), width, samples);
+  // The fixture's lineage is keyed by the former hash; the controller sends the identity and it.
+  const Reply open = server.open(law->name(), config::lineage_identity(e), width, samples, config::law_config_hash(e));
   ASSERT_TRUE(open.ok) << open.error;
   EXPECT_EQ(open.lineage_id, 1u);
   ASSERT_EQ(open.iteration, 2u) << "the lineage of the fixture was not found (a new, empty one was opened)";
+  EXPECT_TRUE(server.last_open_migrated());
+  // Re-keyed: the identity alone finds it now, and no second lineage was made.
+  const Reply again = server.open(law->name(), config::lineage_identity(e), width, samples);
+  EXPECT_EQ(again.lineage_id, 1u);
+  EXPECT_EQ(again.iteration, 2u);
+  EXPECT_FALSE(server.last_open_migrated());
+  EXPECT_EQ(store.lineages().size(), 1u);
 
   std::vector<double> latest;
   ASSERT_TRUE(server.load(open.lineage_id, 0, latest).ok);
