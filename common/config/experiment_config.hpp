@@ -47,8 +47,9 @@ void validate(Experiment& e);
 // The lineage identity (16 hex digits), the hash in the learning lineage's key: what a stored
 // profile means. The law, the trial's period and duration, the reference (the CSV file's content,
 // not its name), the valve mapping, and for the adaptive laws lambda, mu and the fuzzy sets. Not
-// the gains, bounds, safeguard or robust settings, and no key added later unless it changes what a
-// profile means: changing a gain continues what was learned; a profile of another identity is not used.
+// the gains, bounds or safeguard: changing a gain continues what was learned. Keys added later (the
+// robust variant's) count only when they differ from their default. A profile of another identity is
+// not used.
 std::string lineage_identity(const Experiment& e);
 
 // The former lineage hash (before 2026-12-16's law-scoped identity): every law key, the gains too.

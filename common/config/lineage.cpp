@@ -34,12 +34,19 @@ std::string reference_content(const Experiment& e) {
 std::string lineage_identity(const Experiment& e) {
   // What a profile means: which law's parameters, on which time grid and trajectory, through which
   // valve mapping; for the adaptive laws also the filtering error (lambda), the layer (mu, part of
-  // w's target mu/g1) and the fuzzy sets (what each theta weighs). Not the gains, bounds, safeguard
-  // or robust settings: they change how a profile is learned, not what it holds.
+  // w's target mu/g1) and the fuzzy sets (what each theta weighs). Not the gains, bounds or safeguard
+  // settings: they change how a profile is learned, not what it holds. Keys added after lineages were
+  // stored (hashed_only_if_changed: the robust variant's) count only when they differ from their
+  // default: a robust profile is filtered between iterations, so it starts a lineage of its own.
   const bool adaptive = e.law.kind != math::LawKind::PdIlc;
+  static const Experiment defaults;
   std::string text = "lineage identity 2\n";
   for (const auto& entry : schema()) {
     const std::string& k = entry.key;
+    if (entry.hashed_only_if_changed) {
+      if (adaptive && entry.get(e) != entry.get(defaults)) text += k + "=" + entry.get(e) + "\n";
+      continue;
+    }
     const bool relevant = k == "law.name" || k == "trial.period" || k == "trial.duration" ||
                           (k.rfind("reference.", 0) == 0 && k != "reference.file") || k == "valves.u_o" ||
                           k == "valves.alpha_u" ||

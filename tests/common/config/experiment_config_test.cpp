@@ -372,11 +372,11 @@ TEST(LawConfigHash, EachNonDefaultRobustKeyStartsANewLineage) {
   EXPECT_EQ(law_config_hash(load_experiment("", {"law.name=pd-ilc", "law.robust.q_cutoff_hz=10"})), "f3a005c92245f709");
 }
 
-TEST(LineageIdentity, GainsBoundsSafeguardAndRobustKeysDoNotChangeIt) {
+TEST(LineageIdentity, GainsBoundsAndTheSafeguardDoNotChangeIt) {
   const std::string base = lineage_identity(load_experiment("", {}));
   for (const char* kv : {"law.gamma1=4", "law.gamma2=2", "law.gamma5=0.02", "law.b_s=0.3", "law.bounds.w_max=10",
-                         "law.safeguard.mode=cap", "law.safeguard.kappa=0.3", "law.robust.q_cutoff_hz=10",
-                         "law.robust.leakage=0.001", "trial.iterations=99", "trial.seed=5", "rig=other",
+                         "law.safeguard.mode=cap", "law.safeguard.kappa=0.3", "law.robust.q_cutoff_hz=0",
+                         "law.robust.projection=false", "trial.iterations=99", "trial.seed=5", "rig=other",
                          "plant.disturbance.c4=0.4", "plant.clock=realtime"})
     EXPECT_EQ(lineage_identity(load_experiment("", {kv})), base) << kv;
 }
@@ -386,14 +386,16 @@ TEST(LineageIdentity, WhatAProfileMeansChangesIt) {
   std::vector<std::string> seen = {base};
   for (const char* kv : {"law.name=unconstrained", "law.lambda=3", "law.mu=4", "law.fuzzy.x1.width=0.5",
                          "trial.period=0.001", "trial.duration=5", "reference.amplitude=0.3", "valves.u_o=3",
-                         "valves.alpha_u=0.5"}) {
+                         "valves.alpha_u=0.5", "law.robust.q_cutoff_hz=10", "law.robust.leakage=0.001"}) {
     const std::string h = lineage_identity(load_experiment("", {kv}));
     EXPECT_EQ(std::count(seen.begin(), seen.end(), h), 0) << kv;
     seen.push_back(h);
   }
   // pd-ilc learns a feed-forward: lambda and mu (its diagnostics) do not change what it holds.
   const std::string pd = lineage_identity(load_experiment("", {"law.name=pd-ilc"}));
-  EXPECT_EQ(lineage_identity(load_experiment("", {"law.name=pd-ilc", "law.lambda=3", "law.pd_ilc.kp=2"})), pd);
+  EXPECT_EQ(lineage_identity(load_experiment("", {"law.name=pd-ilc", "law.lambda=3", "law.pd_ilc.kp=2",
+                                                  "law.robust.q_cutoff_hz=10"})),
+            pd);
   // The former hash differs from the identity (a lineage is found under either, see pam-memory).
   EXPECT_NE(law_config_hash(load_experiment("", {})), base);
 }
