@@ -19,7 +19,6 @@
 #include <filesystem>
 #include <optional>
 
-#include "util/clock.hpp"
 #include "config/experiment_config.hpp"
 #include "dds/topics.hpp"
 #include "io/run_files.hpp"
@@ -32,6 +31,7 @@
 #include "services/common/realtime.hpp"
 #include "services/common/service_main.hpp"
 #include "services/controller/controller_core.hpp"
+#include "util/clock.hpp"
 
 namespace pam::services {
 namespace {

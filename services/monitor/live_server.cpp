@@ -1,4 +1,3 @@
-#include "util/clock.hpp"
 #include "services/monitor/live_server.hpp"
 
 #include <httplib.h>
@@ -12,6 +11,7 @@
 #include <stdexcept>
 
 #include "services/monitor/web_assets.hpp"
+#include "util/clock.hpp"
 
 namespace pam::services {
 

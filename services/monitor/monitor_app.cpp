@@ -13,7 +13,6 @@
 #include <map>
 #include <memory>
 
-#include "util/clock.hpp"
 #include "dds/topics.hpp"
 #include "pam_healthPubSubTypes.h"
 #include "pam_memoryPubSubTypes.h"
@@ -22,6 +21,7 @@
 #include "services/common/service_main.hpp"
 #include "services/monitor/live_server.hpp"
 #include "services/monitor/monitor_core.hpp"
+#include "util/clock.hpp"
 
 namespace pam::services {
 namespace {

@@ -7,10 +7,10 @@
 
 #include <chrono>
 
-#include "util/clock.hpp"
 #include "dds/topics.hpp"
 #include "pam_trialPubSubTypes.h"
 #include "services/common/service_main.hpp"
+#include "util/clock.hpp"
 
 namespace pam::services {
 namespace {

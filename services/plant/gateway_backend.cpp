@@ -1,9 +1,9 @@
-#include "util/clock.hpp"
 #include "services/plant/gateway_backend.hpp"
 
 #include <chrono>
 
 #include "rig/modbus_driver.hpp"
+#include "util/clock.hpp"
 
 namespace pam::services {
 

@@ -12,7 +12,6 @@
 #include <mutex>
 #include <thread>
 
-#include "util/clock.hpp"
 #include "dds/topics.hpp"
 #include "pam_plantPubSubTypes.h"
 #include "pam_trialPubSubTypes.h"
@@ -20,6 +19,7 @@
 #include "services/common/realtime.hpp"
 #include "services/common/service_main.hpp"
 #include "services/plant/plant_core.hpp"
+#include "util/clock.hpp"
 
 namespace pam::services {
 namespace {

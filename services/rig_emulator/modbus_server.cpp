@@ -1,4 +1,3 @@
-#include "util/clock.hpp"
 #include "services/rig_emulator/modbus_server.hpp"
 
 #include <modbus/modbus.h>
@@ -15,6 +14,8 @@
 #include <stdexcept>
 #include <thread>
 #include <vector>
+
+#include "util/clock.hpp"
 
 namespace pam::rig {
 
