@@ -19,12 +19,23 @@ FAULTS=("stuck;sensor fault .stuck.;0.5" "stale;sensor fault .stale.;0.1" "jump;
         "dropout;sensor fault .stale.|output fault;0.2" "delay;sensor fault .stale.|output fault;0.5"
         "disconnect;sensor fault .stale.|output fault;0.2")
 report=""
+extra_clears=0
 for spec in "${FAULTS[@]}"; do
   IFS=';' read -r fault words stated <<< "$spec"
   homed=$(grep -c ": homed in" "$RUN/plant.log" 2> /dev/null)
   t=0
+  safe_lines=$(grep -c "safe output" "$RUN/plant.log" 2> /dev/null)
   until [ "$(grep -c ": homed in" "$RUN/plant.log")" -gt "$homed" ] || { [ "$homed" -gt 0 ] && [ "$(grep -c 'sensor fault' "$RUN/plant.log")" -eq 0 ] && [ "$fault" = stuck ]; }; do
     sleep 0.05; t=$((t + 1)); [ $t -gt 1200 ] && fail "no iteration started before injecting $fault"
+    # A fault of its own while homing (seen once on a loaded machine: a reading 0.106 s late after the
+    # dropout) is latched like any other: clear it as an operator would, count it, and wait again.
+    if [ "$(grep -c "safe output" "$RUN/plant.log")" -gt "$safe_lines" ]; then
+      echo "a fault while homing before $fault: $(grep "safe output" "$RUN/plant.log" | tail -n 1 | cut -c1-160)"
+      sleep 0.5
+      "$PAMCTL" clear-fault --run-dir "$RUN" > "$WORK/clear.txt" 2>&1 || { cat "$WORK/clear.txt"; fail "pamctl clear-fault (homing)"; }
+      extra_clears=$((extra_clears + 1))
+      safe_lines=$(grep -c "safe output" "$RUN/plant.log")
+    fi
   done
   sleep 0.5
   faults_before=$(grep -c "safe output: sample" "$RUN/plant.log")
@@ -56,6 +67,6 @@ wait_controller_exit 240
 "$PAMCTL" down --run-dir "$RUN" > /dev/null
 [ "$(committed)" = "$N" ] || fail "$(committed) iterations committed, expected $N"
 cleared=$(grep -c "warning: the operator cleared the latched rig fault" "$RUN/plant.log")
-[ "$cleared" = "${#FAULTS[@]}" ] || fail "$cleared faults cleared, expected ${#FAULTS[@]}"
+[ "$cleared" = "$((${#FAULTS[@]} + extra_clears))" ] || fail "$cleared faults cleared, expected ${#FAULTS[@]} + $extra_clears while homing"
 [ "$(out_of_range_writes)" = 0 ] || fail "$(out_of_range_writes) setpoints outside the valve range were written"
 pass "safe output after: $report each latched until pamctl clear-fault; $(valve_writes) setpoints written, none out of range"
