@@ -55,7 +55,9 @@ StepOutput AdaptiveIlcLaw::step(const StepInput& in, const double* prev, double*
   const double s_l = e.s - width * ratio;
 
   // xi_k of (18), printed sign of the 4th entry (ERRATA).
-  const Eigen::Vector4d xi(p_.lambda * e.e2 - in.ref.x1dd, p_.u_o * in.x1, in.x2, s_l - e.s);
+  // Written into the member (as phi_ is), so last_loop_gain() can read it without a copy here.
+  xi_ << p_.lambda * e.e2 - in.ref.x1dd, p_.u_o * in.x1, in.x2, s_l - e.s;
+  const Eigen::Vector4d& xi = xi_;
   const double chi[2] = {in.x1, in.x2};
   basis_.evaluate(chi, phi_);  // varphi(x_k), (8)
 
@@ -93,7 +95,6 @@ StepOutput AdaptiveIlcLaw::step(const StepInput& in, const double* prev, double*
     }
   }
   last_factor_ = factor;
-  xi_ = xi;
 
   // The error the learning laws see: s_phi as printed; with the robust variant, nothing before
   // learn_after and the continuous dead zone s_phi - delta sat(s_phi / delta).

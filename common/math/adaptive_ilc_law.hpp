@@ -102,7 +102,7 @@ class AdaptiveIlcLaw final : public ControlLaw {
   double abs_s0_ = 0.0;
   double last_factor_ = 0.0;
   Eigen::VectorXd phi_;  // fuzzy basis at the current state (work buffer, sized once)
-  Eigen::Vector4d xi_ = Eigen::Vector4d::Zero();  // xi of the last step (for last_loop_gain)
+  Eigen::Vector4d xi_ = Eigen::Vector4d::Zero();  // xi of (18) at the current step (work buffer)
 };
 
 }  // namespace pam::math

@@ -68,6 +68,7 @@ class ProfileStore {
   // is refused (StoreError): same key, different shape means the configuration hash is wrong.
   Lineage open_lineage(const LineageKey& key, std::uint32_t width, std::uint64_t samples);
   std::optional<Lineage> find_lineage(const LineageKey& key);
+  std::optional<Lineage> lineage_by_id(std::int64_t id);
   // Gives lineage `id` a new configuration hash (the lineage identity changed its formula): its
   // iterations stay. Throws StoreError if another lineage already has that key.
   void rekey_lineage(std::int64_t id, const std::string& config_hash);
@@ -95,7 +96,6 @@ class ProfileStore {
 
  private:
   void exec(const char* sql);
-  std::optional<Lineage> lineage_by_id(std::int64_t id);
   std::string path_;
   sqlite3* db_ = nullptr;
 };

@@ -172,9 +172,8 @@ int run_tool(const std::string& command, std::int64_t lineage, std::uint32_t ite
   const std::string path = out.empty() ? "lineage_" + std::to_string(lineage) + "_iteration_" + std::to_string(k) + ".csv" : out;
   // Columns named by the law's profile layout (w0.., theta0.., rho, varrho; u_ff), p0.. otherwise.
   std::vector<std::string> columns;
-  for (const auto& l : store.lineages())
-    if (l.id == lineage)
-      if (const auto layout = math::layout_for(l.key.law, static_cast<int>(l.width))) columns = layout->columns;
+  if (const auto l = store.lineage_by_id(lineage))
+    if (const auto layout = math::layout_for(l->key.law, static_cast<int>(l->width))) columns = layout->columns;
   store.export_csv(lineage, k, path, columns);
   std::cout << "wrote " << path << (columns.empty() ? " (columns p0..: not a layout of this project's laws)" : "")
             << "\n";

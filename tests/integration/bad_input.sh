@@ -28,17 +28,20 @@ pass "injected wrong-iteration and NaN commands and a corrupt chunk: dropped, ru
 # continues the lineage of the first run (the law-scoped lineage identity).
 "$PAMCTL" down --run-dir "$RUN" > /dev/null
 db="$RUN/memory.sqlite"
+# A run on the first run's database with other settings; lists the lineages into list.txt.
+run_on_db() {
+  local dir=$1; shift
+  "$PAMCTL" run --run-dir "$dir" --database "$db" "${COMMON[@]}" "$@" > "$dir.out" 2>&1 ||
+    { cat "$dir.out"; fail "the run with $* did not run"; }
+  "$MEMORY" list --database "$db" > "$WORK/list.txt"
+}
 RUN2=$WORK/run2
-"$PAMCTL" run --run-dir "$RUN2" --database "$db" "${COMMON[@]}" --set trial.iterations=1 --set law.mu=4 > "$WORK/run2.out" 2>&1 ||
-  { cat "$WORK/run2.out"; fail "the second configuration did not run"; }
-"$MEMORY" list --database "$db" > "$WORK/list.txt"
+run_on_db "$RUN2" --set trial.iterations=1 --set law.mu=4
 [ "$(grep -c "$RIG" "$WORK/list.txt")" = 2 ] || { cat "$WORK/list.txt"; fail "expected two lineages"; }
 grep -q "latest committed iteration 0" "$RUN2/controller.log" || fail "the new configuration did not start from scratch"
 pass "a configuration that changes what a profile means got its own lineage and started from iteration 1"
 RUN3=$WORK/run3
-"$PAMCTL" run --run-dir "$RUN3" --database "$db" "${COMMON[@]}" --set trial.iterations=9 --set law.gamma1=4 > "$WORK/run3.out" 2>&1 ||
-  { cat "$WORK/run3.out"; fail "the third configuration did not run"; }
-"$MEMORY" list --database "$db" > "$WORK/list.txt"
+run_on_db "$RUN3" --set trial.iterations=9 --set law.gamma1=4
 [ "$(grep -c "$RIG" "$WORK/list.txt")" = 2 ] || { cat "$WORK/list.txt"; fail "a gain change made a new lineage"; }
 grep -q "latest committed iteration 8" "$RUN3/controller.log" || fail "the gain change did not continue the first lineage"
 "$MEMORY" list --database "$db" --lineage 1 | grep -q "^  iteration *9" || { "$MEMORY" list --database "$db" --lineage 1; fail "iteration 9 was not committed to lineage 1"; }
