@@ -10,29 +10,6 @@ namespace {
 constexpr double kStatusEvery = 1.0;  // [s] the status goes out at least this often (ages change)
 }  // namespace
 
-const char* plant_state_name(std::uint32_t state) noexcept {
-  switch (state) {  // PLANT_* of pam_trial.idl
-    case 0: return "idle";
-    case 1: return "running";
-    case 2: return "done";
-    case 3: return "safe";
-    case 4: return "finished";
-    case 5: return "homing";
-    default: return "unknown";
-  }
-}
-
-const char* safe_reason_name(std::uint32_t reason) noexcept {
-  switch (reason) {  // SAFE_* of pam_trial.idl
-    case 0: return "none";
-    case 1: return "watchdog";
-    case 2: return "state fault";
-    case 3: return "aborted";
-    case 4: return "rig fault";
-    default: return "unknown";
-  }
-}
-
 LiveFeed::LiveFeed(LiveSettings s) : settings_(std::move(s)), decimator_(settings_.samples, settings_.points) {
   rows_.reserve(settings_.points);
 }

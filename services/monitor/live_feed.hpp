@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "math/metrics.hpp"
+#include "services/common/wire_enums.hpp"
 #include "services/monitor/decimator.hpp"
 #include "services/monitor/json_writer.hpp"
 #include "services/monitor/monitor_core.hpp"
@@ -151,8 +152,5 @@ class LiveFeed {
   std::uint64_t gaps_ = 0, mismatches_ = 0;
   std::uint64_t status_version_ = 0;
 };
-
-const char* plant_state_name(std::uint32_t state) noexcept;
-const char* safe_reason_name(std::uint32_t reason) noexcept;
 
 }  // namespace pam::services

@@ -26,18 +26,6 @@ namespace {
 
 double now_s() { return util::monotonic_seconds(); }
 
-std::uint32_t wire_state(PlantMode m) {
-  switch (m) {
-    case PlantMode::Idle: return msg::PLANT_IDLE;
-    case PlantMode::Running: return msg::PLANT_RUNNING;
-    case PlantMode::Done: return msg::PLANT_DONE;
-    case PlantMode::Safe: return msg::PLANT_SAFE;
-    case PlantMode::Finished: return msg::PLANT_FINISHED;
-    case PlantMode::Homing: return msg::PLANT_HOMING;
-  }
-  return msg::PLANT_IDLE;
-}
-
 int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   if (e.plant_service.clock == "realtime") apply_realtime_priority(e.plant_service.realtime_priority);
   bus::DdsContext ctx(o.dds, "pam-plant");
@@ -68,7 +56,7 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   auto publish_status = [&] {
     msg::TrialStatus s;
     s.request_id(request_id);
-    s.state(wire_state(core.mode()));
+    s.state(to_wire(core.mode()));
     s.iteration(core.iteration());
     s.samples_done(core.sample());
     s.samples_total(core.samples_total());
@@ -76,7 +64,7 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
     s.dropped_commands(core.counters().dropped);
     s.safe_events(core.counters().safe_events);
     s.valve_clipped(core.counters().clipped);
-    s.safe_reason(static_cast<std::uint32_t>(core.safe_reason()));
+    s.safe_reason(to_wire(core.safe_reason()));
     status_w.write(s);
   };
   auto publish_state = [&] {

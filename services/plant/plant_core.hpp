@@ -7,13 +7,12 @@
 #include <string>
 
 #include "math/pam_plant.hpp"
+#include "services/common/wire_enums.hpp"
 #include "services/plant/plant_backend.hpp"
 
 namespace pam::services {
 
-enum class PlantMode { Idle, Running, Done, Safe, Finished, Homing };
-// The numbers are the wire's SAFE_* (pam_trial.idl). RigFault is latched until clear_fault().
-enum class SafeReason { None = 0, Watchdog = 1, StateFault = 2, Aborted = 3, RigFault = 4 };
+// PlantMode and SafeReason (RigFault is latched until clear_fault()) are the wire's PLANT_* and SAFE_*.
 
 struct PlantCounters {
   std::uint64_t ticks = 0;      // realtime: periods run
