@@ -10,39 +10,36 @@
 #include "dds/dds_context.hpp"
 #include "dds/topics.hpp"
 #include "pam_healthPubSubTypes.h"
+#include "services/common/health_sink.hpp"
+#include "services/common/wire.hpp"
+#include "services/common/wire_enums.hpp"
 
 namespace pam::services {
 
-class HealthPublisher {
+class HealthPublisher final : public HealthSink {
  public:
   HealthPublisher(bus::DdsContext& ctx, const std::string& rig, std::string service)
       : writer_(ctx.writer<msg::HealthPubSubType>(bus::topic::health(rig), "request")), service_(std::move(service)) {}
 
   // Alive message if a second has passed since the last one.
-  void tick(std::uint32_t iteration) {
+  void tick(std::uint32_t iteration) override {
     const auto now = std::chrono::steady_clock::now();
     if (now - last_ < std::chrono::seconds(1)) return;
     last_ = now;
-    send(msg::HEALTH_ALIVE, iteration, "alive");
+    send(HealthKind::Alive, iteration, "alive");
   }
-  void event(std::uint32_t iteration, const std::string& text) {
+  void event(std::uint32_t iteration, const std::string& text) override {
     spdlog::info("{}", text);
-    send(msg::HEALTH_EVENT, iteration, text);
+    send(HealthKind::Event, iteration, text);
   }
-  void fault(std::uint32_t iteration, const std::string& text) {
+  void fault(std::uint32_t iteration, const std::string& text) override {
     spdlog::warn("{}", text);
-    send(msg::HEALTH_FAULT, iteration, text);
+    send(HealthKind::Fault, iteration, text);
   }
 
  private:
-  void send(std::uint32_t kind, std::uint32_t iteration, const std::string& text) {
-    msg::Health h;
-    h.service(service_);
-    h.pid(static_cast<std::uint32_t>(getpid()));
-    h.kind(kind);
-    h.iteration(iteration);
-    h.message(text.substr(0, 255));
-    writer_.write(h);
+  void send(HealthKind kind, std::uint32_t iteration, const std::string& text) {
+    writer_.write(wire::to_wire(HealthView{service_, static_cast<std::uint32_t>(getpid()), to_wire(kind), iteration, text}));
   }
   bus::Writer<msg::Health> writer_;
   std::string service_;

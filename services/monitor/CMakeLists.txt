@@ -1,11 +1,11 @@
 add_library(pam_monitor_core monitor_core.cpp)
 target_include_directories(pam_monitor_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pam_monitor_core PUBLIC pam_io pam_config PRIVATE pam_warnings)
+target_link_libraries(pam_monitor_core PUBLIC pam_io pam_config pam_domain PRIVATE pam_warnings)
 
 # The live page apart from DDS and HTTP: decimation, the per-iteration rows, the service state, JSON.
 add_library(pam_live_feed json_writer.cpp live_feed.cpp)
 target_include_directories(pam_live_feed PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pam_live_feed PUBLIC pam_monitor_core pam_wire_enums PRIVATE pam_warnings)
+target_link_libraries(pam_live_feed PUBLIC pam_monitor_core pam_domain PRIVATE pam_warnings)
 
 # The page's own files, compiled in (web/embed.cmake); Chart.js comes from Debian's libjs-chart.js.
 set(PAM_WEB_FILES index.html live.js live.css)
@@ -38,4 +38,4 @@ target_link_libraries(pam_live_server PUBLIC pam_live_feed PRIVATE pam_util PkgC
 target_compile_definitions(pam_live_server PUBLIC PAM_CHARTJS_FILE="${PAM_CHARTJS_FILE}")
 
 add_executable(pam-monitor monitor_app.cpp)
-target_link_libraries(pam-monitor PRIVATE pam_monitor_core pam_live_server pam_service pam_warnings)
+target_link_libraries(pam-monitor PRIVATE pam_wire pam_monitor_core pam_live_server pam_service pam_warnings)

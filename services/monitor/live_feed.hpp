@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "math/metrics.hpp"
+#include "services/common/domain.hpp"
 #include "services/common/wire_enums.hpp"
 #include "services/monitor/decimator.hpp"
 #include "services/monitor/json_writer.hpp"
@@ -45,33 +46,6 @@ struct LiveSettings {
 struct LiveRow {
   std::uint64_t sample = 0;
   double t = 0, x1 = 0, x1d = 0, x2 = 0, x2d = 0, e1 = 0, e2 = 0, u = 0, u_l = 0, u_r = 0, s_phi = 0;
-};
-
-// pam/<rig>/trial/status, as the page shows it.
-struct PlantView {
-  std::uint32_t state = 0;  // PLANT_* of pam_trial.idl
-  std::uint32_t iteration = 0;
-  std::uint64_t samples_done = 0, samples_total = 0;
-  std::uint64_t late = 0, dropped = 0, safe_events = 0, clipped = 0;
-  std::uint32_t safe_reason = 0;  // SAFE_*
-};
-
-// pam/<rig>/memory/status.
-struct StoreView {
-  std::string database;
-  std::uint32_t lineages = 0;
-  std::uint64_t lineage_id = 0;
-  std::uint32_t latest_iteration = 0;  // the latest committed iteration of that lineage
-  std::uint64_t latest_bytes = 0, commits = 0, rejected_chunks = 0;
-};
-
-// One message on pam/<rig>/health.
-struct HealthView {
-  std::string service;
-  std::uint32_t pid = 0;
-  std::uint32_t kind = 0;  // 0 alive, 1 event, 2 fault (HEALTH_* of pam_health.idl)
-  std::uint32_t iteration = 0;
-  std::string message;
 };
 
 // What one client has been sent; update() advances it.

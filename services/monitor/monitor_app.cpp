@@ -19,6 +19,7 @@
 #include "pam_telemetryPubSubTypes.h"
 #include "pam_trialPubSubTypes.h"
 #include "services/common/service_main.hpp"
+#include "services/common/wire.hpp"
 #include "services/monitor/live_server.hpp"
 #include "services/monitor/monitor_core.hpp"
 #include "util/clock.hpp"
@@ -105,14 +106,7 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
     ctx.wait(0.2);
     while (telemetry_r.take(t)) {
       for (std::uint32_t i = 0; i < t.count() && i < msg::TELEMETRY_ROWS; ++i) {
-        const msg::TelemetryRow& x = t.rows()[i];
-        TelemetrySample s;
-        s.iteration = t.iteration();
-        s.sample = x.sample();
-        s.row = {x.t(), x.x1(), x.x2(), x.x1d(), x.x2d(), x.e1(), x.e2(), x.s(), x.s_phi(), x.u1(), x.u2(), x.u(),
-                 x.u_l(), x.u_r()};
-        s.fault = x.fault();
-        s.clipped = x.clipped();
+        const TelemetrySample s = wire::from_wire(t.iteration(), t.rows()[i]);
         if (live) live->add(s);
         if (const auto done = core.add(s)) {
           if (live) live->summary(*done);
@@ -125,18 +119,7 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
       }
     }
     while (metrics_r.take(m)) {
-      math::IterationMetrics r;
-      r.iteration = m.iteration();
-      r.J = m.J();
-      r.constraint_ok = m.constraint_ok();
-      r.theorem_bound_ok = m.theorem_bound_ok();
-      r.max_abs_e1 = m.max_abs_e1();
-      r.max_abs_e1_after_settle = m.max_abs_e1_after_2s();
-      r.rms_e1 = m.rms_e1();
-      r.max_abs_u = m.max_abs_u();
-      r.rms_u = m.rms_u();
-      r.valve_clipped_samples = m.valve_clipped_samples();
-      r.samples = m.samples();
+      const math::IterationMetrics r = wire::from_wire(m);
       if (const auto diff = core.reported(r)) {
         spdlog::warn("MISMATCH {}", *diff);
         ++mismatches;
@@ -145,8 +128,7 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
     }
     while (status_r.take(st)) {
       if (live)
-        live->plant({st.state(), st.iteration(), st.samples_done(), st.samples_total(), st.late_commands(),
-                     st.dropped_commands(), st.safe_events(), st.valve_clipped(), st.safe_reason()});
+        live->plant(wire::from_wire(st));
       if (st.safe_events() > last_safe) {
         spdlog::warn("plant went safe in iteration {} (reason {}; {} safe events so far)", st.iteration(),
                      st.safe_reason(), st.safe_events());
@@ -155,8 +137,7 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
     }
     while (store_r.take(ss)) {
       if (live)
-        live->store({ss.database().to_string(), ss.lineages(), ss.lineage_id(), ss.latest_iteration(),
-                     ss.latest_bytes(), ss.commits(), ss.rejected_chunks()});
+        live->store(wire::from_wire(ss));
       if (ss.latest_iteration() != last_store_iteration) {
         spdlog::info("memory holds iteration {} of lineage {} ({} bytes, checksum {:016x})", ss.latest_iteration(),
                      ss.lineage_id(), ss.latest_bytes(), ss.latest_checksum());
@@ -165,13 +146,13 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
     }
     while (health_r.take(h)) {
       const std::string who = h.service().to_string();
-      if (live) live->health({who, h.pid(), h.kind(), h.iteration(), h.message().to_string()}, seconds_now());
+      if (live) live->health(wire::from_wire(h), seconds_now());
       last_seen[who] = Clock::now();
       if (silent[who]) {
         spdlog::info("{} is back (pid {})", who, h.pid());
         silent[who] = false;
       }
-      if (h.kind() != msg::HEALTH_ALIVE) spdlog::info("[{}] {}", who, h.message().to_string());
+      if (h.kind() != to_wire(HealthKind::Alive)) spdlog::info("[{}] {}", who, h.message().to_string());
     }
     if (live) live->monitor_counts(core.gaps(), mismatches);
     for (auto& [who, seen] : last_seen) {

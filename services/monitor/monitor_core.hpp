@@ -12,16 +12,9 @@
 #include "config/experiment.hpp"
 #include "io/run_files.hpp"
 #include "math/metrics.hpp"
+#include "services/common/domain.hpp"
 
 namespace pam::services {
-
-struct TelemetrySample {
-  std::uint32_t iteration = 0;
-  std::uint64_t sample = 0;
-  sim::TraceSample row{};
-  bool fault = false;
-  bool clipped = false;
-};
 
 class MonitorCore {
  public:

@@ -1,0 +1,52 @@
+// What the services say to each other, as the domain sees it: plain C++ (no DDS, no generated
+// types). services/common/wire.{hpp,cpp} is the one place that maps these to and from the IDL.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "sim/sim_runner.hpp"
+
+namespace pam::services {
+
+// One sample of pam/<rig>/controller/telemetry.
+struct TelemetrySample {
+  std::uint32_t iteration = 0;
+  std::uint64_t sample = 0;
+  sim::TraceSample row{};
+  double rho = 0.0;     // rho_k(t) (27); 0 when the law has none
+  double varrho = 0.0;  // varrho_k(t) (28); 0 when the law has none
+  bool fault = false;   // the input was not finite
+  bool clipped = false; // a valve was clamped
+};
+
+// pam/<rig>/trial/status.
+struct PlantView {
+  std::uint32_t state = 0;  // PLANT_* of pam_trial.idl (PlantMode)
+  std::uint32_t iteration = 0;
+  std::uint64_t samples_done = 0, samples_total = 0;
+  std::uint64_t late = 0, dropped = 0, safe_events = 0, clipped = 0;
+  std::uint32_t safe_reason = 0;  // SAFE_* (SafeReason)
+  std::uint64_t request_id = 0;   // the command this status answers
+};
+
+// pam/<rig>/memory/status.
+struct StoreView {
+  std::string database;
+  std::uint32_t lineages = 0;
+  std::uint64_t lineage_id = 0;
+  std::uint32_t latest_iteration = 0;  // the latest committed iteration of that lineage
+  std::uint64_t latest_bytes = 0, commits = 0, rejected_chunks = 0;
+  std::uint64_t latest_checksum = 0;
+};
+
+// One message on pam/<rig>/health.
+struct HealthView {
+  std::string service;
+  std::uint32_t pid = 0;
+  std::uint32_t kind = 0;  // HEALTH_* of pam_health.idl (HealthKind)
+  std::uint32_t iteration = 0;
+  std::string message;
+};
+
+}  // namespace pam::services

@@ -1,0 +1,50 @@
+#include "services/common/profile_assembly.hpp"
+
+#include <algorithm>
+
+#include "util/fnv1a.hpp"
+
+namespace pam::services {
+
+void ProfileAssembler::expect(std::uint64_t transfer_id, std::size_t size, std::uint64_t lineage_id,
+                              std::uint32_t iteration) {
+  transfer_id_ = transfer_id;
+  lineage_id_ = lineage_id;
+  iteration_ = iteration;
+  data_.assign(size, 0.0);
+  received_.clear();
+  count_ = 0;
+  bad_ = false;
+  why_.clear();
+}
+
+ChunkResult ProfileAssembler::reject(const std::string& why) {
+  if (!bad_) why_ = why;
+  bad_ = true;
+  return ChunkResult::Rejected;
+}
+
+ChunkResult ProfileAssembler::offer(const Chunk& c) {
+  if (c.transfer_id != transfer_id_) return ChunkResult::Ignored;
+  const std::string which = "chunk " + std::to_string(c.chunk);
+  if (c.chunks == 0 || c.chunk >= c.chunks || !c.data) return reject("malformed chunk");
+  if (received_.empty()) {
+    received_.assign(c.chunks, false);
+    if (lineage_id_ == 0) lineage_id_ = c.lineage_id;
+    if (iteration_ == 0) iteration_ = c.iteration;
+  }
+  if (c.lineage_id != lineage_id_ || c.iteration != iteration_ || c.chunks != received_.size())
+    return reject(which + " does not belong to this transfer");
+  // Written so that a huge offset cannot wrap around the sum.
+  if (c.count > c.capacity || c.offset > data_.size() || c.count > data_.size() - c.offset)
+    return reject(which + " runs past the profile or its message");
+  if (util::profile_checksum(c.data, c.count) != c.checksum) return reject(which + " fails its checksum");
+  std::copy(c.data, c.data + c.count, data_.begin() + static_cast<std::ptrdiff_t>(c.offset));
+  if (!received_[c.chunk]) {
+    received_[c.chunk] = true;
+    ++count_;
+  }
+  return ChunkResult::Accepted;
+}
+
+}  // namespace pam::services

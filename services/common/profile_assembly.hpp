@@ -1,0 +1,65 @@
+// Putting a profile back together from its chunks: the one re-assembler, for both ends of the
+// transfer (pam-memory's uploads, pam-controller's downloads). No DDS: a Chunk points into the
+// message's array (wire::view() makes one of a msg::ProfileChunk).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace pam::services {
+
+// One chunk of a transfer, as the wire carries it (pam_memory.idl ProfileChunk).
+struct Chunk {
+  std::uint64_t lineage_id = 0;
+  std::uint32_t iteration = 0;
+  std::uint64_t transfer_id = 0;
+  std::uint32_t chunk = 0;
+  std::uint32_t chunks = 0;
+  std::uint32_t count = 0;
+  std::uint64_t offset = 0;
+  std::uint64_t checksum = 0;
+  const double* data = nullptr;
+  std::uint32_t capacity = UINT32_MAX;  // doubles available at data (the message's array size)
+};
+
+enum class ChunkResult { Ignored, Accepted, Rejected };
+
+// Receives one transfer; every chunk is checked against its checksum and its place, and against
+// the lineage and iteration of the transfer. A rejected chunk marks the transfer bad until the
+// next expect(): it is sent again whole.
+class ProfileAssembler {
+ public:
+  // A transfer of `size` doubles. Its lineage and iteration: those given, or (0) those of its
+  // first chunk.
+  void expect(std::uint64_t transfer_id, std::size_t size, std::uint64_t lineage_id = 0, std::uint32_t iteration = 0);
+  // Ignored: another transfer. Rejected: malformed, misplaced, of another lineage or iteration,
+  // or failing its checksum (why() says which).
+  ChunkResult offer(const Chunk& c);
+  // offer(), then: is the transfer complete?
+  bool add(const Chunk& c) {
+    offer(c);
+    return complete();
+  }
+  bool complete() const { return !bad_ && !received_.empty() && count_ == received_.size(); }
+  bool bad() const { return bad_; }
+  const std::string& why() const { return why_; }
+  std::uint64_t transfer_id() const { return transfer_id_; }
+  std::uint64_t lineage_id() const { return lineage_id_; }
+  std::uint32_t iteration() const { return iteration_; }
+  std::uint32_t chunks() const { return static_cast<std::uint32_t>(received_.size()); }
+  std::uint32_t received() const { return static_cast<std::uint32_t>(count_); }
+  std::vector<double>& data() { return data_; }
+
+ private:
+  ChunkResult reject(const std::string& why);
+  std::uint64_t transfer_id_ = 0, lineage_id_ = 0;
+  std::uint32_t iteration_ = 0;
+  std::vector<double> data_;
+  std::vector<bool> received_;
+  std::size_t count_ = 0;
+  bool bad_ = false;
+  std::string why_;
+};
+
+}  // namespace pam::services

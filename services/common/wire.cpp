@@ -1,0 +1,188 @@
+#include "services/common/wire.hpp"
+
+#include <algorithm>
+
+#include "services/common/wire_enums.hpp"
+#include "util/fnv1a.hpp"
+
+namespace pam::services {
+
+// The domain's numbers are the IDL's: a change of either breaks the build here, not a dashboard.
+static_assert(to_wire(PlantMode::Idle) == msg::PLANT_IDLE && to_wire(PlantMode::Running) == msg::PLANT_RUNNING &&
+              to_wire(PlantMode::Done) == msg::PLANT_DONE && to_wire(PlantMode::Safe) == msg::PLANT_SAFE &&
+              to_wire(PlantMode::Finished) == msg::PLANT_FINISHED && to_wire(PlantMode::Homing) == msg::PLANT_HOMING);
+static_assert(to_wire(SafeReason::None) == msg::SAFE_NONE && to_wire(SafeReason::Watchdog) == msg::SAFE_WATCHDOG &&
+              to_wire(SafeReason::StateFault) == msg::SAFE_STATE_FAULT &&
+              to_wire(SafeReason::Aborted) == msg::SAFE_ABORTED && to_wire(SafeReason::RigFault) == msg::SAFE_RIG_FAULT);
+static_assert(to_wire(HealthKind::Alive) == msg::HEALTH_ALIVE && to_wire(HealthKind::Event) == msg::HEALTH_EVENT &&
+              to_wire(HealthKind::Fault) == msg::HEALTH_FAULT);
+
+}  // namespace pam::services
+
+namespace pam::services::wire {
+
+void to_wire(const TelemetrySample& s, msg::TelemetryRow& t) noexcept {
+  const sim::TraceSample& r = s.row;
+  t.sample(s.sample);
+  t.t(r.t);
+  t.x1(r.x1);
+  t.x2(r.x2);
+  t.x1d(r.x1d);
+  t.x2d(r.x2d);
+  t.e1(r.e1);
+  t.e2(r.e2);
+  t.s(r.s);
+  t.s_phi(r.s_phi);
+  t.u1(r.u1);
+  t.u2(r.u2);
+  t.u(r.u);
+  t.u_l(r.u_l);
+  t.u_r(r.u_r);
+  t.rho(s.rho);
+  t.varrho(s.varrho);
+  t.fault(s.fault);
+  t.clipped(s.clipped);
+}
+
+TelemetrySample from_wire(std::uint32_t iteration, const msg::TelemetryRow& x) noexcept {
+  TelemetrySample s;
+  s.iteration = iteration;
+  s.sample = x.sample();
+  s.row = {x.t(),  x.x1(), x.x2(), x.x1d(), x.x2d(), x.e1(),  x.e2(),
+           x.s(),  x.s_phi(), x.u1(), x.u2(),  x.u(),   x.u_l(), x.u_r()};
+  s.rho = x.rho();
+  s.varrho = x.varrho();
+  s.fault = x.fault();
+  s.clipped = x.clipped();
+  return s;
+}
+
+msg::IterationSummary to_wire(const math::IterationMetrics& r) noexcept {
+  msg::IterationSummary m;
+  m.iteration(r.iteration);
+  m.J(r.J);
+  m.constraint_ok(r.constraint_ok);
+  m.theorem_bound_ok(r.theorem_bound_ok);
+  m.max_abs_e1(r.max_abs_e1);
+  m.max_abs_e1_after_2s(r.max_abs_e1_after_settle);
+  m.rms_e1(r.rms_e1);
+  m.max_abs_u(r.max_abs_u);
+  m.rms_u(r.rms_u);
+  m.valve_clipped_samples(r.valve_clipped_samples);
+  m.samples(r.samples);
+  return m;
+}
+
+math::IterationMetrics from_wire(const msg::IterationSummary& m) noexcept {
+  math::IterationMetrics r;
+  r.iteration = m.iteration();
+  r.J = m.J();
+  r.constraint_ok = m.constraint_ok();
+  r.theorem_bound_ok = m.theorem_bound_ok();
+  r.max_abs_e1 = m.max_abs_e1();
+  r.max_abs_e1_after_settle = m.max_abs_e1_after_2s();
+  r.rms_e1 = m.rms_e1();
+  r.max_abs_u = m.max_abs_u();
+  r.rms_u = m.rms_u();
+  r.valve_clipped_samples = m.valve_clipped_samples();
+  r.samples = m.samples();
+  return r;
+}
+
+msg::TrialStatus to_wire(const PlantView& v) noexcept {
+  msg::TrialStatus s;
+  s.request_id(v.request_id);
+  s.state(v.state);
+  s.iteration(v.iteration);
+  s.samples_done(v.samples_done);
+  s.samples_total(v.samples_total);
+  s.late_commands(v.late);
+  s.dropped_commands(v.dropped);
+  s.safe_events(v.safe_events);
+  s.valve_clipped(v.clipped);
+  s.safe_reason(v.safe_reason);
+  return s;
+}
+
+PlantView from_wire(const msg::TrialStatus& s) noexcept {
+  PlantView v;
+  v.state = s.state();
+  v.iteration = s.iteration();
+  v.samples_done = s.samples_done();
+  v.samples_total = s.samples_total();
+  v.late = s.late_commands();
+  v.dropped = s.dropped_commands();
+  v.safe_events = s.safe_events();
+  v.clipped = s.valve_clipped();
+  v.safe_reason = s.safe_reason();
+  v.request_id = s.request_id();
+  return v;
+}
+
+msg::StoreStatus to_wire(const StoreView& v) {
+  msg::StoreStatus s;
+  s.database(v.database.substr(0, 255));
+  s.lineages(v.lineages);
+  s.lineage_id(v.lineage_id);
+  s.latest_iteration(v.latest_iteration);
+  s.latest_checksum(v.latest_checksum);
+  s.latest_bytes(v.latest_bytes);
+  s.commits(v.commits);
+  s.rejected_chunks(v.rejected_chunks);
+  return s;
+}
+
+StoreView from_wire(const msg::StoreStatus& s) {
+  StoreView v;
+  v.database = s.database().to_string();
+  v.lineages = s.lineages();
+  v.lineage_id = s.lineage_id();
+  v.latest_iteration = s.latest_iteration();
+  v.latest_bytes = s.latest_bytes();
+  v.commits = s.commits();
+  v.rejected_chunks = s.rejected_chunks();
+  v.latest_checksum = s.latest_checksum();
+  return v;
+}
+
+msg::Health to_wire(const HealthView& v) {
+  msg::Health h;
+  h.service(v.service.substr(0, 32));
+  h.pid(v.pid);
+  h.kind(v.kind);
+  h.iteration(v.iteration);
+  h.message(v.message.substr(0, 255));
+  return h;
+}
+
+HealthView from_wire(const msg::Health& h) {
+  return {h.service().to_string(), h.pid(), h.kind(), h.iteration(), h.message().to_string()};
+}
+
+Chunk view(const msg::ProfileChunk& c) noexcept {
+  return {c.lineage_id(), c.iteration(), c.transfer_id(), c.chunk(), c.chunks(), c.count(),
+          c.offset(),     c.checksum(),  c.data().data(), msg::CHUNK_DOUBLES};
+}
+
+std::size_t chunk_count(std::size_t size) noexcept {
+  return std::max<std::size_t>(1, (size + msg::CHUNK_DOUBLES - 1) / msg::CHUNK_DOUBLES);
+}
+
+void fill_chunk(msg::ProfileChunk& c, std::uint64_t lineage_id, std::uint32_t iteration, std::uint64_t transfer_id,
+                const std::vector<double>& data, std::size_t i) {
+  const std::size_t per = msg::CHUNK_DOUBLES;
+  const std::size_t offset = i * per;
+  const std::size_t count = std::min(per, data.size() - offset);
+  c.lineage_id(lineage_id);
+  c.iteration(iteration);
+  c.transfer_id(transfer_id);
+  c.chunk(static_cast<std::uint32_t>(i));
+  c.chunks(static_cast<std::uint32_t>(chunk_count(data.size())));
+  c.count(static_cast<std::uint32_t>(count));
+  c.offset(offset);
+  c.checksum(util::profile_checksum(data.data() + offset, count));
+  std::copy(data.begin() + static_cast<std::ptrdiff_t>(offset),
+            data.begin() + static_cast<std::ptrdiff_t>(offset + count), c.data().begin());
+}
+
+}  // namespace pam::services::wire

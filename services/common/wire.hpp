@@ -1,0 +1,48 @@
+// The one wire adapter: the domain's types (services/common/domain.hpp, math::IterationMetrics,
+// Chunk) to and from the IDL's (idl/*.idl), both directions, in one place. Dashboards compiled
+// against the IDL read what these functions write. No DDS entities: the generated plain types only.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "math/metrics.hpp"
+#include "pam_health.h"
+#include "pam_memory.h"
+#include "pam_plant.h"
+#include "pam_telemetry.h"
+#include "pam_trial.h"
+#include "services/common/domain.hpp"
+#include "services/common/profile_assembly.hpp"
+
+namespace pam::services::wire {
+
+// pam/<rig>/controller/telemetry: one row.
+void to_wire(const TelemetrySample& s, msg::TelemetryRow& out) noexcept;
+TelemetrySample from_wire(std::uint32_t iteration, const msg::TelemetryRow& r) noexcept;
+
+// pam/<rig>/controller/metrics. The iteration travels in the message.
+msg::IterationSummary to_wire(const math::IterationMetrics& m) noexcept;
+math::IterationMetrics from_wire(const msg::IterationSummary& m) noexcept;
+
+// pam/<rig>/trial/status.
+msg::TrialStatus to_wire(const PlantView& v) noexcept;
+PlantView from_wire(const msg::TrialStatus& s) noexcept;
+
+// pam/<rig>/memory/status (the database's name is cut to the IDL's 255 characters).
+msg::StoreStatus to_wire(const StoreView& v);
+StoreView from_wire(const msg::StoreStatus& s);
+
+// pam/<rig>/health (the message is cut to 255 characters).
+msg::Health to_wire(const HealthView& v);
+HealthView from_wire(const msg::Health& h);
+
+// pam/<rig>/memory/upload and download: a view into the message (valid while it lives).
+Chunk view(const msg::ProfileChunk& c) noexcept;
+// How many chunks a profile of `size` doubles takes (at least one).
+std::size_t chunk_count(std::size_t size) noexcept;
+// Chunk i of a profile: its slice of the data, its place and its checksum.
+void fill_chunk(msg::ProfileChunk& c, std::uint64_t lineage_id, std::uint32_t iteration, std::uint64_t transfer_id,
+                const std::vector<double>& data, std::size_t i);
+
+}  // namespace pam::services::wire

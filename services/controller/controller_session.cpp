@@ -1,0 +1,250 @@
+#include "services/controller/controller_session.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "config/experiment_config.hpp"
+#include "io/run_files.hpp"
+#include "services/common/wire.hpp"
+
+namespace pam::services {
+
+ControllerSession::ControllerSession(const config::Experiment& e, ControllerPort& port, std::string run_dir,
+                                     std::uint64_t first_id)
+    : e_(e),
+      port_(port),
+      health_(port.health()),
+      run_dir_(std::move(run_dir)),
+      ids_(first_id),
+      memory_(port, ids_),
+      core_(e),
+      rho_col_(core_.column("rho")),
+      varrho_col_(core_.column("varrho")) {}
+
+int ControllerSession::run() {
+  const std::string hash = config::lineage_identity(e_);
+  spdlog::info("rig '{}', law {}, config hash {}, {} iterations of {} samples", e_.rig, core_.law_name(), hash,
+               e_.trial.iterations, core_.samples());
+  // Lineage, and what it already holds.
+  std::optional<Lineage> lineage;
+  try {
+    lineage = memory_.open(core_.law_name(), hash, config::law_config_hash(e_), core_.width(), core_.samples());
+  } catch (const std::runtime_error& err) {
+    spdlog::error("{}", err.what());
+    return 2;
+  }
+  if (!lineage) return 1;
+  const std::uint32_t committed = lineage->committed;
+  spdlog::info("lineage {}: latest committed iteration {}", lineage->id, committed);
+  read_summary();
+  if (committed > 0) {
+    auto profile = memory_.load_latest(core_.samples() * core_.width(), committed);
+    if (!profile) return 1;
+    core_.set_previous(std::move(*profile));
+  }
+  wait_for_listeners();
+
+  for (std::uint32_t k = committed + 1; k <= e_.trial.iterations && !port_.stop_requested(); ++k) {
+    const auto result = run_iteration(k);
+    if (!result) return port_.stop_requested() ? 0 : 1;
+    if (*result == Outcome::Diverged) return 3;
+    if (*result == Outcome::Rerun) {
+      --k;
+      continue;
+    }
+    if (!memory_.commit(k, core_.current())) return port_.stop_requested() ? 0 : 1;
+    publish_summary(k);
+    core_.advance();
+  }
+  if (port_.stop_requested()) return 0;
+  msg::TrialCommand finish;
+  finish.request_id(ids_.next());
+  finish.action(msg::TRIAL_FINISH);
+  port_.send(finish);
+  health_.event(e_.trial.iterations, "experiment done: " + std::to_string(e_.trial.iterations) + " iterations");
+  port_.sleep(0.2);  // let the last messages go out
+  return 0;
+}
+
+// Give a monitor that starts with us the time to match, so it sees the first iteration whole
+// (bounded: the loop never waits for a monitor once it runs).
+void ControllerSession::wait_for_listeners() {
+  const double start = port_.now();
+  while (port_.telemetry_readers() == 0 && port_.now() - start < 5.0 && !port_.stop_requested()) port_.wait(0.05);
+}
+
+void ControllerSession::on_state(const msg::PlantState& s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!loop_.active || s.iteration() != loop_.k) return;
+  if (!std::isfinite(s.x1()) || !std::isfinite(s.x2()) || std::abs(s.x1()) > e_.plant.x1_limit ||
+      std::abs(s.x2()) > e_.plant.x2_limit) {
+    if (dropped_states_++ == 0) health_.fault(loop_.k, "dropped a plant state that is not finite or out of range");
+    return;
+  }
+  loop_.running = true;
+  loop_.last_state = port_.now();
+  if (s.sample() == core_.next_sample() && s.sample() < core_.samples()) {
+    const sim::ControlSample c = core_.step(s.sample(), {s.x1(), s.x2()});
+    loop_.last.session(loop_.session);
+    loop_.last.iteration(loop_.k);
+    loop_.last.sample(s.sample());
+    loop_.last.u(c.out.u);
+    loop_.last.u_l(c.valves.u_l);
+    loop_.last.u_r(c.valves.u_r);
+    loop_.have_last = true;
+    port_.send(loop_.last);
+    publish_telemetry(loop_.k, s.sample(), c);
+  } else if (loop_.have_last && s.sample() == loop_.last.sample()) {
+    port_.send(loop_.last);  // the plant did not get it: the same answer again
+  }
+}
+
+// After a latched rig fault: nothing runs until the plant reports it cleared. False if stopped.
+bool ControllerSession::wait_for_clear(std::uint32_t k) {
+  msg::TrialStatus st;
+  while (!port_.stop_requested()) {
+    port_.wait(0.2);
+    while (port_.take(st))
+      if (st.state() != msg::PLANT_SAFE) {
+        health_.event(k, "the rig fault was cleared; rerunning iteration " + std::to_string(k));
+        return true;
+      }
+    health_.tick(k);
+  }
+  return false;
+}
+
+// Runs iteration k on the plant. Nothing on success means stopped or a fatal error.
+std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::uint32_t k) {
+  msg::TrialCommand start;
+  start.request_id(ids_.next());
+  start.action(msg::TRIAL_START);
+  start.iteration(k);
+  start.seed(e_.trial.seed);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    core_.begin(k);
+    loop_ = Loop{};
+    loop_.active = true;
+    loop_.k = k;
+    loop_.session = start.request_id();
+    loop_.last_state = port_.now();
+  }
+  struct Deactivate {
+    ControllerSession& s;
+    ~Deactivate() {
+      std::lock_guard<std::mutex> lock(s.mutex_);
+      s.loop_.active = false;
+    }
+  } deactivate{*this};
+  const double t0 = port_.now();
+  double sent = t0 - 10.0;
+  bool warned = false;
+  msg::TrialStatus st;
+  while (!port_.stop_requested()) {
+    bool running = false;
+    double quiet = 0.0;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      running = loop_.running;
+      quiet = port_.now() - loop_.last_state;
+    }
+    if (!running && port_.now() - sent > 0.5) {
+      port_.send(start);
+      sent = port_.now();
+      if (!warned && port_.now() - t0 > 3.0) {
+        health_.fault(k, "waiting for pam-plant to start iteration " + std::to_string(k) + " (homing, or not there)");
+        warned = true;
+      }
+    }
+    port_.wait(running ? 0.05 : 0.1);
+    while (port_.take(st)) {
+      if (st.request_id() != start.request_id()) continue;
+      if (st.state() == msg::PLANT_RUNNING) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        // The silence check counts from the start of running, not from the start request:
+        // homing from an end stop takes 5.4 s, which read as "no state for 5 s" (seen in a test).
+        if (!loop_.running) loop_.last_state = port_.now();
+        loop_.running = true;
+      }
+      if (st.state() == msg::PLANT_DONE && st.iteration() == k) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (core_.next_sample() == core_.samples()) {
+          loop_.active = false;
+          metrics_ = core_.finish();
+          spdlog::info("iteration {} done in {:.2f} s: J = {:.4g}, max|e1| (t >= 2 s) = {:.4g}", k, port_.now() - t0,
+                       metrics_.J, metrics_.max_abs_e1_after_settle);
+          return Outcome::Done;
+        }
+      }
+      if (st.state() == msg::PLANT_SAFE && st.safe_reason() == msg::SAFE_RIG_FAULT) {
+        health_.fault(k, "iteration " + std::to_string(k) +
+                             ": the rig reports a latched fault (pam-plant's log says which); waiting for an operator "
+                             "to inspect the rig and run pamctl clear-fault");
+        return wait_for_clear(k) ? Outcome::Rerun : std::optional<Outcome>{};
+      }
+      if (st.state() == msg::PLANT_SAFE) {
+        if (st.safe_reason() == msg::SAFE_STATE_FAULT) {
+          health_.fault(k, "iteration " + std::to_string(k) + ": the plant state left its limits (diverged)");
+          return Outcome::Diverged;
+        }
+        health_.fault(k, "iteration " + std::to_string(k) + ": the plant went safe (reason " +
+                             std::to_string(st.safe_reason()) + "); rerunning it");
+        return Outcome::Rerun;
+      }
+    }
+    if (running && quiet > 5.0) {
+      health_.fault(k, "no state from pam-plant for 5 s in iteration " + std::to_string(k) + "; restarting it");
+      return Outcome::Rerun;
+    }
+    health_.tick(k);
+  }
+  return std::nullopt;
+}
+
+// Adds sample n to the telemetry batch; sends the batch when full or at the iteration's end.
+void ControllerSession::publish_telemetry(std::uint32_t k, std::uint64_t n, const sim::ControlSample& c) {
+  if (batch_.count() > 0 && batch_.iteration() != k) batch_.count(0);
+  batch_.iteration(k);
+  TelemetrySample t;
+  t.iteration = k;
+  t.sample = n;
+  t.row = c.row;
+  const std::size_t w = core_.width();
+  if (rho_col_ >= 0) t.rho = core_.current()[n * w + static_cast<std::size_t>(rho_col_)];
+  if (varrho_col_ >= 0) t.varrho = core_.current()[n * w + static_cast<std::size_t>(varrho_col_)];
+  t.fault = c.out.fault;
+  t.clipped = c.valves.clipped;
+  wire::to_wire(t, batch_.rows()[batch_.count()]);
+  batch_.count(batch_.count() + 1);
+  if (batch_.count() == msg::TELEMETRY_ROWS || n + 1 == core_.samples()) {
+    port_.send(batch_);
+    batch_.count(0);
+  }
+}
+
+void ControllerSession::publish_summary(std::uint32_t k) {
+  metrics_.iteration = k;
+  port_.send(wire::to_wire(metrics_));
+  // The controller's own summary: rows of committed iterations only, rewritten whole.
+  while (!rows_.empty() && rows_.back().iteration >= k) rows_.pop_back();
+  rows_.push_back(metrics_);
+  io::write_summary_csv(summary_path(), rows_);
+  health_.event(k, "committed iteration " + std::to_string(k));
+}
+
+// After a restart, the rows written before it.
+void ControllerSession::read_summary() {
+  if (!std::filesystem::exists(summary_path())) return;
+  try {
+    rows_ = io::read_summary_csv(summary_path());
+  } catch (const std::exception& ex) {
+    spdlog::warn("ignoring {}: {}", summary_path(), ex.what());
+    rows_.clear();
+  }
+}
+
+}  // namespace pam::services

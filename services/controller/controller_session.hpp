@@ -1,0 +1,77 @@
+// pam-controller's protocol, apart from DDS: the lineage opened and continued, then for every
+// iteration: start it on the plant, answer each state sample with the law's command (in the state
+// reader's callback: on_state()), watch the plant's status and silence, finish, commit the
+// profile to memory, publish the metrics and the telemetry. Driven by the messages and the clock
+// of a ControllerPort. A restarted controller goes on from the last committed iteration; the
+// interrupted one is rerun.
+#pragma once
+
+#include <cstdint>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "config/experiment.hpp"
+#include "math/metrics.hpp"
+#include "services/controller/controller_core.hpp"
+#include "services/controller/controller_port.hpp"
+#include "services/controller/memory_client.hpp"
+
+namespace pam::services {
+
+class ControllerSession {
+ public:
+  // `first_id`: request ids start after it (unique across restarts: the app passes the start time
+  // in microseconds). controller_summary.csv goes to `run_dir`.
+  ControllerSession(const config::Experiment& e, ControllerPort& port, std::string run_dir, std::uint64_t first_id);
+
+  // The whole experiment. Exit codes: 0 done (or stopped), 1 a fatal error, 2 memory refused the
+  // lineage, 3 the law diverged.
+  int run();
+
+  // One state sample of pam/<rig>/plant/state, from any thread (Fast DDS's receive thread in the
+  // app): answered at once with the valve command, and the telemetry row.
+  void on_state(const msg::PlantState& s);
+
+  std::uint64_t dropped_states() const { return dropped_states_; }
+  const ControllerCore& core() const { return core_; }
+
+ private:
+  enum class Outcome { Done, Rerun, Diverged };
+  struct Loop {
+    bool active = false;
+    std::uint32_t k = 0;
+    std::uint64_t session = 0;
+    bool running = false;
+    double last_state = 0.0;
+    msg::ValveCommand last;
+    bool have_last = false;
+  };
+  std::optional<Outcome> run_iteration(std::uint32_t k);
+  bool wait_for_clear(std::uint32_t k);
+  void wait_for_listeners();
+  void publish_telemetry(std::uint32_t k, std::uint64_t n, const sim::ControlSample& c);
+  void publish_summary(std::uint32_t k);
+  void read_summary();
+  std::string summary_path() const { return run_dir_ + "/controller_summary.csv"; }
+
+  config::Experiment e_;
+  ControllerPort& port_;
+  HealthSink& health_;
+  std::string run_dir_;
+  RequestIds ids_;
+  MemoryClient memory_;
+  ControllerCore core_;
+  // Telemetry's rho and varrho: their columns in the law's profile layout (-1: the law has none).
+  int rho_col_, varrho_col_;
+  math::IterationMetrics metrics_;
+  std::vector<math::IterationMetrics> rows_;
+  msg::ControllerTelemetry batch_;
+  std::uint64_t dropped_states_ = 0;
+  // The per-sample path (on_state) and the main thread share loop_ and the core under mutex_.
+  std::mutex mutex_;
+  Loop loop_;
+};
+
+}  // namespace pam::services

@@ -1,0 +1,127 @@
+#include "services/controller/memory_client.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <stdexcept>
+
+#include "services/common/profile_assembly.hpp"
+#include "services/common/wire.hpp"
+#include "util/fnv1a.hpp"
+
+namespace pam::services {
+
+std::optional<msg::MemoryReply> MemoryClient::request(msg::MemoryRequest req, const std::string& what) {
+  req.request_id(ids_.next());
+  req.lineage_id(lineage_);
+  double sent = port_.now() - 10.0;
+  const double waiting_since = port_.now();
+  bool warned = false;
+  msg::MemoryReply r;
+  while (!port_.stop_requested()) {
+    if (port_.now() - sent > 1.0) {
+      port_.send(req);
+      sent = port_.now();
+    }
+    if (!warned && port_.now() - waiting_since > 3.0) {
+      port_.health().fault(0, "waiting for pam-memory to " + what);
+      warned = true;
+    }
+    port_.wait(0.1);
+    while (port_.take(r))
+      if (r.request_id() == req.request_id()) return r;
+    port_.health().tick(0);
+  }
+  return std::nullopt;
+}
+
+std::optional<Lineage> MemoryClient::open(const std::string& law, const std::string& config_hash,
+                                          const std::string& former_hash, std::uint32_t width, std::uint64_t samples) {
+  msg::MemoryRequest open;
+  open.kind(msg::MEM_OPEN);
+  open.law(law);
+  open.config_hash(config_hash);
+  open.former_config_hash(former_hash);  // finds a lineage stored before the identity changed
+  open.width(width);
+  open.samples(samples);
+  auto reply = request(open, "open the lineage");
+  if (!reply) return std::nullopt;
+  if (!reply->ok()) throw std::runtime_error("memory refused the lineage: " + reply->error().to_string());
+  lineage_ = reply->lineage_id();
+  return Lineage{reply->lineage_id(), reply->iteration()};
+}
+
+std::optional<std::vector<double>> MemoryClient::load_latest(std::size_t size, std::uint32_t committed) {
+  for (int attempt = 1; !port_.stop_requested(); ++attempt) {
+    msg::MemoryRequest req;
+    req.kind(msg::MEM_LOAD_LATEST);
+    auto r = request(req, "load the latest profile");
+    if (!r) return std::nullopt;
+    if (!r->ok()) {
+      spdlog::error("memory cannot serve the latest profile: {}", r->error().to_string());
+      return std::nullopt;
+    }
+    ProfileAssembler in;
+    in.expect(r->transfer_id(), size, r->lineage_id(), r->iteration());
+    const double start = port_.now();
+    msg::ProfileChunk c;
+    while (!in.complete() && !in.bad() && port_.now() - start < 10.0 && !port_.stop_requested()) {
+      port_.wait(0.1);
+      while (port_.take(c)) in.offer(wire::view(c));
+    }
+    if (in.complete() && util::profile_checksum(in.data().data(), in.data().size()) == r->checksum()) {
+      spdlog::info("loaded iteration {} ({} values) from memory", r->iteration(), in.data().size());
+      if (r->iteration() != committed) spdlog::warn("memory served iteration {}, expected {}", r->iteration(), committed);
+      return std::move(in.data());
+    }
+    port_.health().fault(0, "download of the latest profile failed (attempt " + std::to_string(attempt) + "), retrying");
+  }
+  return std::nullopt;
+}
+
+// Publishes a whole profile; false if a chunk could not be written for 5 s (the reader is gone or stuck).
+bool MemoryClient::upload(std::uint32_t k, std::uint64_t transfer, const std::vector<double>& profile) {
+  const std::size_t chunks = wire::chunk_count(profile.size());
+  msg::ProfileChunk c;
+  for (std::size_t i = 0; i < chunks; ++i) {
+    wire::fill_chunk(c, lineage_, k, transfer, profile, i);
+    // A full history (the reader has not acknowledged enough yet) fails the write at once rather
+    // than blocking: wait a little and try again, for up to 5 s per chunk.
+    bool written = false;
+    for (int attempt = 0; attempt < 500 && !written; ++attempt) {
+      written = port_.send(c);
+      if (!written) port_.sleep(0.01);
+    }
+    if (!written) return false;
+  }
+  return true;
+}
+
+bool MemoryClient::commit(std::uint32_t k, const std::vector<double>& profile) {
+  const std::uint64_t checksum = util::profile_checksum(profile.data(), profile.size());
+  for (int attempt = 1; !port_.stop_requested(); ++attempt) {
+    const std::uint64_t transfer = ids_.next();
+    // The commit request must not overtake the chunks: wait until memory has them all.
+    if (!upload(k, transfer, profile) || !port_.upload_acknowledged(20.0)) {
+      port_.health().fault(k, "upload of iteration " + std::to_string(k) + " did not go out whole; retrying");
+      port_.sleep(0.5);
+      continue;
+    }
+    msg::MemoryRequest req;
+    req.kind(msg::MEM_COMMIT);
+    req.iteration(k);
+    req.transfer_id(transfer);
+    req.checksum(checksum);
+    auto r = request(req, "commit iteration " + std::to_string(k));
+    if (!r) return false;
+    if (r->ok()) return true;
+    port_.health().fault(k, "commit of iteration " + std::to_string(k) + " refused: " + r->error().to_string() +
+                                "; retrying");
+    if (attempt >= 20) {
+      spdlog::error("giving up on committing iteration {}", k);
+      return false;
+    }
+  }
+  return false;
+}
+
+}  // namespace pam::services

@@ -1,0 +1,55 @@
+// pam-controller's side of pam-memory's protocol, apart from DDS: open the lineage, load the
+// latest committed profile (downloaded in chunks, re-assembled and checked), upload and commit an
+// iteration. Requests are sent again every second until their reply comes.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "services/controller/controller_port.hpp"
+
+namespace pam::services {
+
+// Request ids unique across restarts: the app starts them at the start time in microseconds.
+class RequestIds {
+ public:
+  explicit RequestIds(std::uint64_t start) : last_(start) {}
+  std::uint64_t next() { return ++last_; }
+
+ private:
+  std::uint64_t last_;
+};
+
+struct Lineage {
+  std::uint64_t id = 0;
+  std::uint32_t committed = 0;  // its latest committed iteration
+};
+
+class MemoryClient {
+ public:
+  MemoryClient(ControllerPort& port, RequestIds& ids) : port_(port), ids_(ids) {}
+
+  // Opens (or creates) the lineage. Nothing when stopped; throws std::runtime_error with memory's
+  // words when it refuses.
+  std::optional<Lineage> open(const std::string& law, const std::string& config_hash, const std::string& former_hash,
+                              std::uint32_t width, std::uint64_t samples);
+  // The latest committed profile of `size` doubles, downloaded until it arrives whole and matches
+  // its checksum. Nothing when stopped or when memory cannot serve it (logged).
+  std::optional<std::vector<double>> load_latest(std::size_t size, std::uint32_t committed);
+  // Uploads `profile` as iteration k and commits it; retries a failed upload, gives up after 20
+  // refused commits. False when stopped or given up.
+  bool commit(std::uint32_t k, const std::vector<double>& profile);
+
+  // A request, sent every second until its reply comes (or a stop).
+  std::optional<msg::MemoryReply> request(msg::MemoryRequest req, const std::string& what);
+
+ private:
+  bool upload(std::uint32_t k, std::uint64_t transfer, const std::vector<double>& profile);
+  ControllerPort& port_;
+  RequestIds& ids_;
+  std::uint64_t lineage_ = 0;
+};
+
+}  // namespace pam::services

@@ -1,0 +1,403 @@
+// pam-controller's protocol against a fake bus: a fake plant (a PamPlant stepped by the commands
+// it gets, lockstep) and a fake pam-memory (lineages, chunked transfers, commits) behind a
+// ControllerPort with a fake clock. No DDS: each test runs in milliseconds.
+#include "services/controller/controller_session.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <deque>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "config/experiment_config.hpp"
+#include "io/run_files.hpp"
+#include "math/law_factory.hpp"
+#include "math/pam_plant.hpp"
+#include "services/common/profile_assembly.hpp"
+#include "services/common/wire.hpp"
+#include "sim/sim_runner.hpp"
+#include "support/metrics_expect.hpp"
+#include "util/fnv1a.hpp"
+
+namespace pam::services {
+namespace {
+
+config::Experiment experiment(const std::string& law = "blf", std::uint32_t iterations = 3) {
+  return config::load_experiment("", {"trial.duration=0.03", "trial.period=0.0001", "law.name=" + law,
+                                      "trial.iterations=" + std::to_string(iterations)});
+}
+
+class FakeRig final : public ControllerPort, public HealthSink {
+ public:
+  explicit FakeRig(const config::Experiment& e) : e_(e), plant_(e.plant) {}
+  void attach(ControllerSession& s) { session_ = &s; }
+
+  // --- what a test sets up
+  std::uint32_t safe_once_at_sample = 0;  // > 0: the plant goes safe (safe_reason) once there
+  std::uint32_t safe_reason = msg::SAFE_WATCHDOG;
+  bool nan_state_once = false;             // one non-finite state before the first sample
+  bool stray_states = false;               // states of another iteration before each iteration
+  bool refuse_open = false;
+  int refuse_commits = 0;
+  int corrupt_downloads = 0;
+  int plant_silent_iterations = 0;         // the plant never starts these many iterations
+  std::map<std::uint32_t, std::vector<double>> stored;  // pam-memory's lineage: iteration -> profile
+
+  // --- what a test reads
+  std::vector<msg::TrialCommand> trial;
+  std::vector<msg::IterationSummary> summaries;
+  std::vector<msg::ControllerTelemetry> telemetry;
+  std::vector<msg::ValveCommand> commands;
+  std::vector<std::string> faults, events;
+  int downloads = 0, commits_refused = 0;
+  double clock = 0.0;
+
+  // --- ControllerPort
+  void send(const msg::TrialCommand& m) override {
+    trial.push_back(m);
+    if (m.action() != msg::TRIAL_START || m.request_id() == running_request_) return;
+    if (plant_silent_iterations > 0) {
+      --plant_silent_iterations;
+      return;
+    }
+    running_request_ = m.request_id();
+    k_ = m.iteration();
+    n_ = 0;
+    plant_.reset(m.seed(), k_);
+    status(msg::PLANT_RUNNING);
+    if (stray_states) pending_.push_back(state_for(k_ + 1, 0));
+    if (nan_state_once) {
+      msg::PlantState bad = state_for(k_, 0);
+      bad.x1(std::numeric_limits<double>::quiet_NaN());
+      pending_.push_back(bad);
+      nan_state_once = false;
+    }
+    pending_.push_back(state_for(k_, 0));
+  }
+  void send(const msg::ValveCommand& m) override {
+    commands.push_back(m);
+    if (m.session() != running_request_ || m.iteration() != k_ || m.sample() != n_) return;
+    plant_.step(m.u_l(), m.u_r(), e_.trial.period, n_);
+    ++n_;
+    if (safe_once_at_sample > 0 && n_ == safe_once_at_sample) {
+      safe_once_at_sample = 0;
+      status(msg::PLANT_SAFE, safe_reason);
+      running_request_ = 0;
+      return;
+    }
+    if (n_ == e_.trial.samples()) {
+      status(msg::PLANT_DONE);
+      return;
+    }
+    pending_.push_back(state_for(k_, n_));
+  }
+  void send(const msg::ControllerTelemetry& m) override { telemetry.push_back(m); }
+  void send(const msg::IterationSummary& m) override { summaries.push_back(m); }
+  void send(const msg::MemoryRequest& m) override {
+    msg::MemoryReply r;
+    r.request_id(m.request_id());
+    r.lineage_id(7);
+    const std::uint32_t latest = stored.empty() ? 0 : stored.rbegin()->first;
+    if (m.kind() == msg::MEM_OPEN) {
+      r.ok(!refuse_open);
+      if (refuse_open) r.error("memory: lineage refused (a test)");
+      r.iteration(latest);
+    } else if (m.kind() == msg::MEM_LOAD_LATEST) {
+      ++downloads;
+      const std::vector<double>& p = stored.at(latest);
+      r.ok(true);
+      r.iteration(latest);
+      r.transfer_id(1000 + static_cast<std::uint64_t>(downloads));
+      r.checksum(util::profile_checksum(p.data(), p.size()));
+      for (std::size_t i = 0; i < wire::chunk_count(p.size()); ++i) {
+        msg::ProfileChunk c;
+        wire::fill_chunk(c, 7, latest, r.transfer_id(), p, i);
+        if (corrupt_downloads > 0 && i == 0) {
+          c.data()[0] += 1.0;
+          --corrupt_downloads;
+        }
+        download_.push_back(c);
+      }
+    } else if (m.kind() == msg::MEM_COMMIT) {
+      ProfileAssembler a;
+      a.expect(m.transfer_id(), session_->core().samples() * session_->core().width());
+      for (const auto& c : uploads_) a.offer(wire::view(c));
+      if (refuse_commits > 0) {
+        --refuse_commits;
+        ++commits_refused;
+        r.ok(false);
+        r.error("memory: refused (a test)");
+      } else if (a.complete() && util::profile_checksum(a.data().data(), a.data().size()) == m.checksum()) {
+        stored[m.iteration()] = a.data();
+        r.ok(true);
+        r.iteration(m.iteration());
+      } else {
+        r.ok(false);
+        r.error("memory: transfer incomplete");
+      }
+      uploads_.clear();
+    }
+    replies_.push_back(r);
+  }
+  bool send(const msg::ProfileChunk& m) override {
+    uploads_.push_back(m);
+    return true;
+  }
+  bool upload_acknowledged(double) override { return true; }
+  bool take(msg::TrialStatus& m) override { return pop(statuses_, m); }
+  bool take(msg::MemoryReply& m) override { return pop(replies_, m); }
+  bool take(msg::ProfileChunk& m) override { return pop(download_, m); }
+  void wait(double seconds) override {
+    // The plant answers every command at once: a whole iteration runs inside one wait.
+    while (!pending_.empty()) {
+      const msg::PlantState s = pending_.front();
+      pending_.pop_front();
+      session_->on_state(s);
+    }
+    clock += seconds;
+  }
+  void sleep(double seconds) override { clock += seconds; }
+  double now() override { return clock; }
+  bool stop_requested() override { return clock > 3600.0; }  // a hang ends the test, and fails it
+  std::size_t telemetry_readers() override { return 1; }
+  HealthSink& health() override { return *this; }
+
+  // --- HealthSink
+  void tick(std::uint32_t) override {}
+  void event(std::uint32_t, const std::string& text) override { events.push_back(text); }
+  void fault(std::uint32_t, const std::string& text) override { faults.push_back(text); }
+
+  std::vector<std::uint32_t> started() const {
+    std::vector<std::uint32_t> k;
+    std::uint64_t last = 0;
+    for (const auto& t : trial)
+      if (t.action() == msg::TRIAL_START && t.request_id() != last) {
+        k.push_back(t.iteration());
+        last = t.request_id();
+      }
+    return k;
+  }
+  bool finished() const { return !trial.empty() && trial.back().action() == msg::TRIAL_FINISH; }
+
+ private:
+  template <class T>
+  static bool pop(std::deque<T>& q, T& out) {
+    if (q.empty()) return false;
+    out = q.front();
+    q.pop_front();
+    return true;
+  }
+  msg::PlantState state_for(std::uint32_t k, std::uint64_t n) const {
+    msg::PlantState s;
+    s.iteration(k);
+    s.sample(n);
+    s.t(static_cast<double>(n) * e_.trial.period);
+    s.x1(plant_.state().x1);
+    s.x2(plant_.state().x2);
+    return s;
+  }
+  void status(std::uint32_t state, std::uint32_t reason = msg::SAFE_NONE) {
+    msg::TrialStatus s;
+    s.request_id(running_request_);
+    s.state(state);
+    s.iteration(k_);
+    s.samples_done(n_);
+    s.samples_total(e_.trial.samples());
+    s.safe_reason(reason);
+    statuses_.push_back(s);
+  }
+
+  config::Experiment e_;
+  math::PamPlant plant_;
+  ControllerSession* session_ = nullptr;
+  std::uint64_t running_request_ = 0;
+  std::uint32_t k_ = 0;
+  std::uint64_t n_ = 0;
+  std::deque<msg::PlantState> pending_;
+  std::deque<msg::TrialStatus> statuses_;
+  std::deque<msg::MemoryReply> replies_;
+  std::deque<msg::ProfileChunk> download_;
+  std::vector<msg::ProfileChunk> uploads_;
+};
+
+std::string run_dir(const std::string& name) {
+  const std::string d = std::string(PAM_TEST_DATA_DIR) + "/controller_session_" + name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+// pam-sim's runner on the same experiment: the metrics and the profiles the session must reach.
+struct SimRun {
+  std::vector<math::IterationMetrics> metrics;
+  std::vector<std::vector<double>> profiles;  // [k-1]: after iteration k
+};
+SimRun sim_run(const config::Experiment& e) {
+  const auto law = math::make_law(e.law);
+  const auto reference = config::make_reference(e);
+  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics());
+  const std::size_t size = e.trial.samples() * static_cast<std::size_t>(law->profile_width());
+  std::vector<double> prev(size, 0.0), next(size, 0.0);
+  SimRun out;
+  for (std::uint32_t k = 1; k <= e.trial.iterations; ++k) {
+    out.metrics.push_back(runner.run_iteration(k, prev.data(), next.data(), nullptr).metrics);
+    out.profiles.push_back(next);
+    prev.swap(next);
+  }
+  return out;
+}
+
+TEST(ControllerSession, RunsEveryIterationCommitsItAndMatchesPamSimBitForBit) {
+  const config::Experiment e = experiment();
+  FakeRig rig(e);
+  const std::string dir = run_dir("plain");
+  ControllerSession s(e, rig, dir, 100);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 0);
+  EXPECT_EQ(rig.started(), (std::vector<std::uint32_t>{1, 2, 3}));
+  EXPECT_TRUE(rig.finished());
+  const SimRun expected = sim_run(e);
+  ASSERT_EQ(rig.stored.size(), 3u);
+  for (std::uint32_t k = 1; k <= 3; ++k) EXPECT_EQ(rig.stored.at(k), expected.profiles[k - 1]) << "iteration " << k;
+  ASSERT_EQ(rig.summaries.size(), 3u);
+  for (std::uint32_t k = 1; k <= 3; ++k) {
+    math::IterationMetrics m = wire::from_wire(rig.summaries[k - 1]);
+    math::IterationMetrics x = expected.metrics[k - 1];
+    x.fault_samples = m.fault_samples;  // not on the wire
+    testing_support::expect_same_metrics(m, x);
+  }
+  // controller_summary.csv: one row per committed iteration (written with 9 significant digits).
+  const auto rows = io::read_summary_csv(dir + "/controller_summary.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[2].iteration, 3u);
+  EXPECT_NEAR(rows[2].J, expected.metrics[2].J, 1e-6 * expected.metrics[2].J);
+  EXPECT_TRUE(rig.faults.empty()) << rig.faults.front();
+  // Request ids count up from the one given.
+  EXPECT_EQ(rig.trial.front().request_id(), 102u);  // 101: the lineage's open
+}
+
+TEST(ControllerSession, TelemetryComesInBatchesOfAHundredWithTheLawsRhoAndVarrho) {
+  const config::Experiment e = experiment("blf", 1);
+  FakeRig rig(e);
+  ControllerSession s(e, rig, run_dir("telemetry"), 0);
+  rig.attach(s);
+  ASSERT_EQ(s.run(), 0);
+  ASSERT_EQ(rig.telemetry.size(), 3u);  // 300 samples
+  std::uint64_t n = 0;
+  for (const auto& b : rig.telemetry) {
+    EXPECT_EQ(b.iteration(), 1u);
+    ASSERT_EQ(b.count(), 100u);
+    for (std::uint32_t i = 0; i < b.count(); ++i) EXPECT_EQ(b.rows()[i].sample(), n++);
+  }
+  const int rho = s.core().column("rho"), varrho = s.core().column("varrho");
+  ASSERT_GE(rho, 0);
+  ASSERT_GE(varrho, 0);
+  const std::vector<double>& p = rig.stored.at(1);
+  const std::size_t w = s.core().width();
+  const msg::TelemetryRow& last = rig.telemetry.back().rows()[99];
+  EXPECT_EQ(last.rho(), p[299 * w + static_cast<std::size_t>(rho)]);
+  EXPECT_EQ(last.varrho(), p[299 * w + static_cast<std::size_t>(varrho)]);
+  EXPECT_NE(last.rho(), 0.0);
+}
+
+TEST(ControllerSession, ARestartContinuesFromTheLatestCommittedProfile) {
+  const config::Experiment e = experiment();
+  const SimRun expected = sim_run(e);
+  FakeRig rig(e);
+  rig.stored[1] = expected.profiles[0];
+  rig.stored[2] = expected.profiles[1];
+  rig.corrupt_downloads = 1;  // the first download arrives damaged: fetched again
+  ControllerSession s(e, rig, run_dir("restart"), 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 0);
+  EXPECT_EQ(rig.downloads, 2);
+  ASSERT_EQ(rig.faults.size(), 1u);
+  EXPECT_NE(rig.faults[0].find("download of the latest profile failed"), std::string::npos);
+  EXPECT_EQ(rig.started(), (std::vector<std::uint32_t>{3}));
+  EXPECT_EQ(rig.stored.at(3), expected.profiles[2]);  // from the loaded profile, as pam-sim
+}
+
+TEST(ControllerSession, AnIterationThePlantAbortsIsRerunFromTheSameProfile) {
+  const config::Experiment e = experiment("blf", 2);
+  const SimRun expected = sim_run(e);
+  FakeRig rig(e);
+  rig.safe_once_at_sample = 150;  // the watchdog, in iteration 1
+  ControllerSession s(e, rig, run_dir("rerun"), 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 0);
+  EXPECT_EQ(rig.started(), (std::vector<std::uint32_t>{1, 1, 2}));
+  ASSERT_EQ(rig.faults.size(), 1u);
+  EXPECT_NE(rig.faults[0].find("went safe (reason 1); rerunning it"), std::string::npos);
+  EXPECT_EQ(rig.stored.at(1), expected.profiles[0]);
+  EXPECT_EQ(rig.stored.at(2), expected.profiles[1]);
+}
+
+TEST(ControllerSession, AStateFaultEndsTheRunAsDivergedWithNothingCommitted) {
+  const config::Experiment e = experiment("blf", 2);
+  FakeRig rig(e);
+  rig.safe_once_at_sample = 10;
+  rig.safe_reason = msg::SAFE_STATE_FAULT;
+  ControllerSession s(e, rig, run_dir("diverged"), 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 3);
+  EXPECT_TRUE(rig.stored.empty());
+  EXPECT_FALSE(rig.finished());
+}
+
+TEST(ControllerSession, ANonFiniteStateAndStatesOfAnotherIterationAreNotAnswered) {
+  const config::Experiment e = experiment("blf", 1);
+  const SimRun expected = sim_run(e);
+  FakeRig rig(e);
+  rig.nan_state_once = true;
+  rig.stray_states = true;
+  ControllerSession s(e, rig, run_dir("bad_states"), 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 0);
+  EXPECT_EQ(s.dropped_states(), 1u);
+  ASSERT_EQ(rig.faults.size(), 1u);
+  EXPECT_NE(rig.faults[0].find("not finite or out of range"), std::string::npos);
+  EXPECT_EQ(rig.commands.size(), e.trial.samples());  // one per good state, none for the others
+  EXPECT_EQ(rig.stored.at(1), expected.profiles[0]);
+}
+
+TEST(ControllerSession, ARefusedCommitIsSentAgain) {
+  const config::Experiment e = experiment("pd-ilc", 1);
+  FakeRig rig(e);
+  rig.refuse_commits = 2;
+  ControllerSession s(e, rig, run_dir("refused"), 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 0);
+  EXPECT_EQ(rig.commits_refused, 2);
+  EXPECT_EQ(rig.stored.size(), 1u);
+  EXPECT_EQ(rig.summaries.size(), 1u);  // published once, after the commit that took
+}
+
+TEST(ControllerSession, ARefusedLineageExitsWithTwo) {
+  const config::Experiment e = experiment("blf", 1);
+  FakeRig rig(e);
+  rig.refuse_open = true;
+  ControllerSession s(e, rig, run_dir("refused_lineage"), 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 2);
+  EXPECT_TRUE(rig.trial.empty());
+}
+
+TEST(ControllerSession, APlantThatDoesNotAnswerIsAskedAgainAndReported) {
+  const config::Experiment e = experiment("pd-ilc", 1);
+  FakeRig rig(e);
+  rig.plant_silent_iterations = 1;  // the first start request is lost
+  ControllerSession s(e, rig, run_dir("silent"), 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 0);
+  std::size_t starts = 0;
+  for (const auto& t : rig.trial) starts += t.action() == msg::TRIAL_START;
+  EXPECT_GE(starts, 2u);  // sent again every 0.5 s until the plant answers
+  EXPECT_EQ(rig.stored.size(), 1u);
+}
+
+}  // namespace
+}  // namespace pam::services
