@@ -189,6 +189,16 @@ std::vector<Lineage> ProfileStore::lineages() {
 }
 
 bool ProfileStore::commit(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data) {
+  return commit_checked(lineage_id, iteration, data, std::nullopt);
+}
+
+bool ProfileStore::commit(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data,
+                          std::uint64_t expected_checksum) {
+  return commit_checked(lineage_id, iteration, data, expected_checksum);
+}
+
+bool ProfileStore::commit_checked(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data,
+                                  std::optional<std::uint64_t> expected) {
   const auto l = lineage_by_id(lineage_id);
   if (!l) throw StoreError("store: no lineage " + std::to_string(lineage_id));
   if (data.size() != l->samples * l->width)
@@ -199,6 +209,9 @@ bool ProfileStore::commit(std::int64_t lineage_id, std::uint32_t iteration, cons
       throw StoreError("store: iteration " + std::to_string(iteration) + " has a non-finite value at sample " +
                        std::to_string(i / l->width) + "; not committed");
   const std::uint64_t sum = profile_checksum(data.data(), data.size());
+  if (expected && *expected != sum)
+    throw ChecksumMismatch("store: iteration " + std::to_string(iteration) +
+                           " does not match the checksum it was sent with; not committed");
   exec("BEGIN IMMEDIATE");
   try {
     std::uint32_t latest = 0;

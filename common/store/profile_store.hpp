@@ -21,6 +21,11 @@ class StoreError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+// commit() with an expected checksum that the profile does not have.
+class ChecksumMismatch : public StoreError {
+ public:
+  using StoreError::StoreError;
+};
 
 struct LineageKey {
   std::string rig;
@@ -79,6 +84,10 @@ class ProfileStore {
   // the latest iteration again with the same checksum is accepted as a duplicate and changes nothing
   // (returns false); a different profile for a committed iteration is refused. Returns true when written.
   bool commit(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data);
+  // The same, for a profile that travelled with its checksum: the one the store computes to keep
+  // is compared with it (ChecksumMismatch, nothing written, if they differ).
+  bool commit(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data,
+              std::uint64_t expected_checksum);
 
   // The latest (or a named) committed iteration, checksum verified (StoreError if it does not match).
   std::optional<StoredIteration> latest(std::int64_t lineage_id);
@@ -95,6 +104,8 @@ class ProfileStore {
   const std::string& path() const noexcept { return path_; }
 
  private:
+  bool commit_checked(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data,
+                      std::optional<std::uint64_t> expected);
   void exec(const char* sql);
   std::string path_;
   sqlite3* db_ = nullptr;

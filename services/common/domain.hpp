@@ -49,4 +49,14 @@ struct HealthView {
   std::string message;
 };
 
+// pam-memory's answer to a request (pam/<rig>/memory/reply without its request id).
+struct Reply {
+  bool ok = false;
+  std::string error;
+  std::uint64_t lineage_id = 0;
+  std::uint32_t iteration = 0;
+  std::uint64_t transfer_id = 0;
+  std::uint64_t checksum = 0;
+};
+
 }  // namespace pam::services

@@ -159,6 +159,18 @@ HealthView from_wire(const msg::Health& h) {
   return {h.service().to_string(), h.pid(), h.kind(), h.iteration(), h.message().to_string()};
 }
 
+msg::MemoryReply to_wire(std::uint64_t request_id, const Reply& r) {
+  msg::MemoryReply m;
+  m.request_id(request_id);
+  m.ok(r.ok);
+  m.error(r.error.substr(0, 255));
+  m.lineage_id(r.lineage_id);
+  m.iteration(r.iteration);
+  m.transfer_id(r.transfer_id);
+  m.checksum(r.checksum);
+  return m;
+}
+
 Chunk view(const msg::ProfileChunk& c) noexcept {
   return {c.lineage_id(), c.iteration(), c.transfer_id(), c.chunk(), c.chunks(), c.count(),
           c.offset(),     c.checksum(),  c.data().data(), msg::CHUNK_DOUBLES};
@@ -183,6 +195,23 @@ void fill_chunk(msg::ProfileChunk& c, std::uint64_t lineage_id, std::uint32_t it
   c.checksum(util::profile_checksum(data.data() + offset, count));
   std::copy(data.begin() + static_cast<std::ptrdiff_t>(offset),
             data.begin() + static_cast<std::ptrdiff_t>(offset + count), c.data().begin());
+}
+
+bool send_profile(const std::function<bool(const msg::ProfileChunk&)>& write, const std::function<void()>& pause,
+                  std::uint64_t lineage_id, std::uint32_t iteration, std::uint64_t transfer_id,
+                  const std::vector<double>& data) {
+  const std::size_t chunks = chunk_count(data.size());
+  msg::ProfileChunk c;
+  for (std::size_t i = 0; i < chunks; ++i) {
+    fill_chunk(c, lineage_id, iteration, transfer_id, data, i);
+    bool written = false;
+    for (int attempt = 0; attempt < 500 && !written; ++attempt) {
+      written = write(c);
+      if (!written) pause();
+    }
+    if (!written) return false;
+  }
+  return true;
 }
 
 }  // namespace pam::services::wire

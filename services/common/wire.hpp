@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "math/metrics.hpp"
@@ -37,6 +38,9 @@ StoreView from_wire(const msg::StoreStatus& s);
 msg::Health to_wire(const HealthView& v);
 HealthView from_wire(const msg::Health& h);
 
+// pam/<rig>/memory/reply (the error is cut to 255 characters).
+msg::MemoryReply to_wire(std::uint64_t request_id, const Reply& r);
+
 // pam/<rig>/memory/upload and download: a view into the message (valid while it lives).
 Chunk view(const msg::ProfileChunk& c) noexcept;
 // How many chunks a profile of `size` doubles takes (at least one).
@@ -44,5 +48,11 @@ std::size_t chunk_count(std::size_t size) noexcept;
 // Chunk i of a profile: its slice of the data, its place and its checksum.
 void fill_chunk(msg::ProfileChunk& c, std::uint64_t lineage_id, std::uint32_t iteration, std::uint64_t transfer_id,
                 const std::vector<double>& data, std::size_t i);
+// Cuts a whole profile into chunks and hands each to `write`. A write that fails (a full history:
+// the reader has not acknowledged enough yet) is tried again after `pause()`, up to 500 times per
+// chunk (5 s with a 10 ms pause). False when a chunk could not be written (the reader is gone or stuck).
+bool send_profile(const std::function<bool(const msg::ProfileChunk&)>& write, const std::function<void()>& pause,
+                  std::uint64_t lineage_id, std::uint32_t iteration, std::uint64_t transfer_id,
+                  const std::vector<double>& data);
 
 }  // namespace pam::services::wire

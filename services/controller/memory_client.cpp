@@ -78,30 +78,14 @@ std::optional<std::vector<double>> MemoryClient::load_latest(std::size_t size, s
   return std::nullopt;
 }
 
-// Publishes a whole profile; false if a chunk could not be written for 5 s (the reader is gone or stuck).
-bool MemoryClient::upload(std::uint32_t k, std::uint64_t transfer, const std::vector<double>& profile) {
-  const std::size_t chunks = wire::chunk_count(profile.size());
-  msg::ProfileChunk c;
-  for (std::size_t i = 0; i < chunks; ++i) {
-    wire::fill_chunk(c, lineage_, k, transfer, profile, i);
-    // A full history (the reader has not acknowledged enough yet) fails the write at once rather
-    // than blocking: wait a little and try again, for up to 5 s per chunk.
-    bool written = false;
-    for (int attempt = 0; attempt < 500 && !written; ++attempt) {
-      written = port_.send(c);
-      if (!written) port_.sleep(0.01);
-    }
-    if (!written) return false;
-  }
-  return true;
-}
-
 bool MemoryClient::commit(std::uint32_t k, const std::vector<double>& profile) {
   const std::uint64_t checksum = util::profile_checksum(profile.data(), profile.size());
   for (int attempt = 1; !port_.stop_requested(); ++attempt) {
     const std::uint64_t transfer = ids_.next();
     // The commit request must not overtake the chunks: wait until memory has them all.
-    if (!upload(k, transfer, profile) || !port_.upload_acknowledged(20.0)) {
+    const bool sent = wire::send_profile([this](const msg::ProfileChunk& c) { return port_.send(c); },
+                                         [this] { port_.sleep(0.01); }, lineage_, k, transfer, profile);
+    if (!sent || !port_.upload_acknowledged(20.0)) {
       port_.health().fault(k, "upload of iteration " + std::to_string(k) + " did not go out whole; retrying");
       port_.sleep(0.5);
       continue;

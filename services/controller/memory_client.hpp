@@ -46,7 +46,6 @@ class MemoryClient {
   std::optional<msg::MemoryReply> request(msg::MemoryRequest req, const std::string& what);
 
  private:
-  bool upload(std::uint32_t k, std::uint64_t transfer, const std::vector<double>& profile);
   ControllerPort& port_;
   RequestIds& ids_;
   std::uint64_t lineage_ = 0;

@@ -52,50 +52,31 @@ Reply MemoryServer::load(std::uint64_t lineage_id, std::uint32_t iteration, std:
 }
 
 bool MemoryServer::chunk(const Chunk& c) {
-  auto reject = [&](Transfer* t, const std::string& why) {
+  if (c.chunks == 0 || c.chunk >= c.chunks || !c.data) {  // malformed: no transfer is charged with it
     ++rejected_;
-    if (t) {
-      t->bad = true;
-      t->why = why;
-    }
     return false;
-  };
-  if (c.chunks == 0 || c.chunk >= c.chunks || !c.data) return reject(nullptr, "malformed chunk");
+  }
   auto it = transfers_.find(c.transfer_id);
   if (it == transfers_.end()) {
     // Keep a handful of transfers: a controller uploads one at a time.
     while (transfers_.size() >= 4) transfers_.erase(transfers_.begin());
+    std::uint64_t size = 0;
     try {
-      const auto l = store_.lineages();
-      std::uint64_t size = 0;
-      for (const auto& x : l)
-        if (static_cast<std::uint64_t>(x.id) == c.lineage_id) size = x.samples * x.width;
-      if (size == 0) return reject(nullptr, "chunk for an unknown lineage");
-      Transfer t;
-      t.lineage_id = c.lineage_id;
-      t.iteration = c.iteration;
-      t.chunks = c.chunks;
-      t.received.assign(c.chunks, false);
-      t.data.assign(size, 0.0);
-      it = transfers_.emplace(c.transfer_id, std::move(t)).first;
+      if (const auto l = store_.lineage_by_id(static_cast<std::int64_t>(c.lineage_id))) size = l->samples * l->width;
     } catch (const store::StoreError&) {
-      return reject(nullptr, "store error");
+      ++rejected_;
+      return false;
     }
+    if (size == 0) {  // a chunk for an unknown lineage
+      ++rejected_;
+      return false;
+    }
+    it = transfers_.emplace(c.transfer_id, ProfileAssembler{}).first;
+    it->second.expect(c.transfer_id, size, c.lineage_id, c.iteration);
   }
-  Transfer& t = it->second;
-  if (c.lineage_id != t.lineage_id || c.iteration != t.iteration || c.chunks != t.chunks)
-    return reject(&t, "chunk " + std::to_string(c.chunk) + " does not belong to this transfer");
-  // Written so that a huge offset cannot wrap around the sum.
-  if (c.count > c.capacity || c.offset > t.data.size() || c.count > t.data.size() - c.offset)
-    return reject(&t, "chunk " + std::to_string(c.chunk) + " runs past the profile or its message");
-  if (store::profile_checksum(c.data, c.count) != c.checksum)
-    return reject(&t, "chunk " + std::to_string(c.chunk) + " fails its checksum");
-  std::copy(c.data, c.data + c.count, t.data.begin() + static_cast<std::ptrdiff_t>(c.offset));
-  if (!t.received[c.chunk]) {
-    t.received[c.chunk] = true;
-    ++t.received_count;
-  }
-  return true;
+  if (it->second.offer(c) == ChunkResult::Accepted) return true;
+  ++rejected_;
+  return false;
 }
 
 Reply MemoryServer::commit(std::uint64_t lineage_id, std::uint32_t iteration, std::uint64_t transfer_id,
@@ -108,27 +89,29 @@ Reply MemoryServer::commit(std::uint64_t lineage_id, std::uint32_t iteration, st
     r.error = "memory: unknown transfer " + std::to_string(transfer_id) + " (send the profile again)";
     return r;
   }
-  Transfer& t = it->second;
-  if (t.lineage_id != lineage_id || t.iteration != iteration) {
+  ProfileAssembler& t = it->second;
+  if (t.lineage_id() != lineage_id || t.iteration() != iteration) {
     r.error = "memory: transfer " + std::to_string(transfer_id) + " is for another lineage or iteration";
-  } else if (t.bad) {
-    r.error = "memory: transfer " + std::to_string(transfer_id) + " is corrupt: " + t.why + " (send it again)";
-  } else if (t.received_count != t.chunks) {
-    r.error = "memory: transfer " + std::to_string(transfer_id) + " is incomplete: " + std::to_string(t.received_count) +
-              " of " + std::to_string(t.chunks) + " chunks (send it again)";
-  } else if (store::profile_checksum(t.data.data(), t.data.size()) != checksum) {
-    r.error = "memory: transfer " + std::to_string(transfer_id) + " does not match its checksum (send it again)";
+  } else if (t.bad()) {
+    r.error = "memory: transfer " + std::to_string(transfer_id) + " is corrupt: " + t.why() + " (send it again)";
+  } else if (!t.complete()) {
+    r.error = "memory: transfer " + std::to_string(transfer_id) + " is incomplete: " + std::to_string(t.received()) +
+              " of " + std::to_string(t.chunks()) + " chunks (send it again)";
   } else {
+    // The store checks the whole profile against the checksum the controller sent, as it computes
+    // the one it keeps: one pass over the data here.
     try {
-      if (store_.commit(static_cast<std::int64_t>(lineage_id), iteration, t.data)) ++commits_;
+      if (store_.commit(static_cast<std::int64_t>(lineage_id), iteration, t.data(), checksum)) ++commits_;
       r.ok = true;
       r.iteration = iteration;
       r.checksum = checksum;
+    } catch (const store::ChecksumMismatch&) {
+      r.error = "memory: transfer " + std::to_string(transfer_id) + " does not match its checksum (send it again)";
     } catch (const store::StoreError& e) {
       r.error = e.what();
     }
   }
-  if (r.ok || t.bad) transfers_.erase(it);
+  if (r.ok || t.bad()) transfers_.erase(it);
   return r;
 }
 

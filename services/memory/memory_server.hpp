@@ -8,31 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "services/common/domain.hpp"
+#include "services/common/profile_assembly.hpp"
 #include "store/profile_store.hpp"
 
 namespace pam::services {
-
-struct Chunk {
-  std::uint64_t lineage_id = 0;
-  std::uint32_t iteration = 0;
-  std::uint64_t transfer_id = 0;
-  std::uint32_t chunk = 0;
-  std::uint32_t chunks = 0;
-  std::uint32_t count = 0;
-  std::uint64_t offset = 0;
-  std::uint64_t checksum = 0;
-  const double* data = nullptr;
-  std::uint32_t capacity = UINT32_MAX;  // doubles available at data (the message's array size)
-};
-
-struct Reply {
-  bool ok = false;
-  std::string error;
-  std::uint64_t lineage_id = 0;
-  std::uint32_t iteration = 0;
-  std::uint64_t transfer_id = 0;
-  std::uint64_t checksum = 0;
-};
 
 class MemoryServer {
  public:
@@ -56,19 +36,9 @@ class MemoryServer {
   bool last_open_migrated() const noexcept { return migrated_; }
 
  private:
-  struct Transfer {
-    std::uint64_t lineage_id = 0;
-    std::uint32_t iteration = 0;
-    std::uint32_t chunks = 0;
-    std::vector<bool> received;
-    std::uint32_t received_count = 0;
-    bool bad = false;
-    std::string why;
-    std::vector<double> data;
-  };
   store::ProfileStore& store_;
   std::string rig_;
-  std::map<std::uint64_t, Transfer> transfers_;
+  std::map<std::uint64_t, ProfileAssembler> transfers_;  // by transfer id
   std::uint64_t commits_ = 0, rejected_ = 0, last_lineage_ = 0;
   bool migrated_ = false;
 };

@@ -1,5 +1,6 @@
-// The receiving end of a profile transfer: chunks put back in place, each checked against its
-// checksum and its place; chunks of other transfers ignored. (send_profile needs DDS: not here.)
+// The receiving end of a profile transfer (the one re-assembler, for uploads and downloads): chunks
+// put back in place, each checked against its checksum and its place; chunks of other transfers
+// ignored. And the sending end: wire::send_profile's retries.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,9 +8,9 @@
 #include <limits>
 #include <vector>
 
-#include "pam_memoryPubSubTypes.h"
-#include "services/common/profile_transfer.hpp"
-#include "store/profile_store.hpp"
+#include "services/common/profile_assembly.hpp"
+#include "services/common/wire.hpp"
+#include "util/fnv1a.hpp"
 
 namespace pam::services {
 namespace {
@@ -26,13 +27,19 @@ std::vector<double> profile() {
 // Chunk i of a transfer, cut as send_profile does.
 msg::ProfileChunk chunk_of(const std::vector<double>& data, std::uint64_t transfer, std::uint32_t i) {
   msg::ProfileChunk c;
-  fill_chunk(c, 1, 3, transfer, data, i);
+  wire::fill_chunk(c, 1, 3, transfer, data, i);
   return c;
 }
 
+// The assembler's input is a view of the message (wire::view).
+class Assembler : public ProfileAssembler {
+ public:
+  bool add(const msg::ProfileChunk& c) { return ProfileAssembler::add(wire::view(c)); }
+};
+
 TEST(ProfileAssembler, IsCompleteAfterAllChunksWithTheSameData) {
   const std::vector<double> data = profile();
-  ProfileAssembler a;
+  Assembler a;
   a.expect(9, kSize);
   EXPECT_FALSE(a.complete());
   EXPECT_FALSE(a.add(chunk_of(data, 9, 0)));
@@ -46,7 +53,7 @@ TEST(ProfileAssembler, IsCompleteAfterAllChunksWithTheSameData) {
 
 TEST(ProfileAssembler, ChunksOutOfOrderAndRepeatedStillComplete) {
   const std::vector<double> data = profile();
-  ProfileAssembler a;
+  Assembler a;
   a.expect(9, kSize);
   EXPECT_FALSE(a.add(chunk_of(data, 9, 2)));
   EXPECT_FALSE(a.add(chunk_of(data, 9, 2)));  // a repeat does not count twice
@@ -57,7 +64,7 @@ TEST(ProfileAssembler, ChunksOutOfOrderAndRepeatedStillComplete) {
 
 TEST(ProfileAssembler, AChunkWithABadChecksumMarksItBad) {
   const std::vector<double> data = profile();
-  ProfileAssembler a;
+  Assembler a;
   a.expect(9, kSize);
   msg::ProfileChunk c = chunk_of(data, 9, 1);
   c.data()[5] += 1.0;  // corrupted on the way
@@ -73,7 +80,7 @@ TEST(ProfileAssembler, AChunkOfAnotherTransferIsIgnored) {
   const std::vector<double> data = profile();
   std::vector<double> other = data;
   for (double& x : other) x += 100.0;
-  ProfileAssembler a;
+  Assembler a;
   a.expect(9, kSize);
   EXPECT_FALSE(a.add(chunk_of(other, 8, 0)));
   EXPECT_FALSE(a.add(chunk_of(other, 8, 1)));
@@ -89,13 +96,13 @@ TEST(ProfileAssembler, AChunkOfAnotherTransferIsIgnored) {
 TEST(ProfileAssembler, AChunkPastTheEndOrOutOfItsCountMarksItBad) {
   const std::vector<double> data = profile();
   {
-    ProfileAssembler a;
+    Assembler a;
     a.expect(9, kSize - 1);  // one value shorter than what is sent
     EXPECT_FALSE(a.add(chunk_of(data, 9, 2)));
     EXPECT_TRUE(a.bad());
   }
   {
-    ProfileAssembler a;
+    Assembler a;
     a.expect(9, kSize);
     msg::ProfileChunk c = chunk_of(data, 9, 1);
     c.chunk(3);  // of 3
@@ -103,7 +110,7 @@ TEST(ProfileAssembler, AChunkPastTheEndOrOutOfItsCountMarksItBad) {
     EXPECT_TRUE(a.bad());
   }
   {
-    ProfileAssembler a;
+    Assembler a;
     a.expect(9, kSize);
     EXPECT_FALSE(a.add(chunk_of(data, 9, 0)));
     msg::ProfileChunk c = chunk_of(data, 9, 1);
@@ -115,7 +122,7 @@ TEST(ProfileAssembler, AChunkPastTheEndOrOutOfItsCountMarksItBad) {
 
 TEST(ProfileAssembler, ExpectStartsAFreshTransfer) {
   const std::vector<double> data = profile();
-  ProfileAssembler a;
+  Assembler a;
   a.expect(9, kSize);
   msg::ProfileChunk c = chunk_of(data, 9, 0);
   c.checksum(c.checksum() + 1);
@@ -132,7 +139,7 @@ TEST(ProfileAssembler, ExpectStartsAFreshTransfer) {
 
 TEST(ProfileAssembler, AnEmptyProfileIsOneEmptyChunk) {
   const std::vector<double> none;
-  ProfileAssembler a;
+  Assembler a;
   a.expect(4, 0);
   msg::ProfileChunk c;
   c.transfer_id(4);
@@ -140,7 +147,7 @@ TEST(ProfileAssembler, AnEmptyProfileIsOneEmptyChunk) {
   c.chunks(1);
   c.count(0);
   c.offset(0);
-  c.checksum(store::profile_checksum(none.data(), 0));
+  c.checksum(util::profile_checksum(none.data(), 0));
   EXPECT_TRUE(a.add(c));
   EXPECT_TRUE(a.data().empty());
 }
@@ -148,12 +155,63 @@ TEST(ProfileAssembler, AnEmptyProfileIsOneEmptyChunk) {
 // Last in the file on purpose: if the bounds check wraps, the chunk is written before the buffer.
 TEST(ProfileAssembler, AChunkWhoseOffsetWrapsAroundMarksItBad) {
   const std::vector<double> data = profile();
-  ProfileAssembler a;
+  Assembler a;
   a.expect(9, kSize);
   msg::ProfileChunk c = chunk_of(data, 9, 2);  // 100 values
   c.offset(std::numeric_limits<std::uint64_t>::max() - 49);  // offset + count wraps to 50
   EXPECT_FALSE(a.add(c));
   EXPECT_TRUE(a.bad());
+}
+
+TEST(ProfileAssembler, AChunkOfAnotherLineageOrIterationMarksItBad) {
+  const std::vector<double> data = profile();
+  Assembler a;
+  a.expect(9, kSize, 1, 3);  // chunk_of cuts for lineage 1, iteration 3
+  EXPECT_FALSE(a.add(chunk_of(data, 9, 0)));
+  EXPECT_FALSE(a.bad());
+  msg::ProfileChunk c = chunk_of(data, 9, 1);
+  c.iteration(4);
+  EXPECT_EQ(a.offer(wire::view(c)), ChunkResult::Rejected);
+  EXPECT_TRUE(a.bad());
+  EXPECT_NE(a.why().find("does not belong to this transfer"), std::string::npos);
+  // Without a lineage and iteration given, the first chunk's are the transfer's.
+  Assembler b;
+  b.expect(9, kSize);
+  c = chunk_of(data, 9, 0);
+  c.lineage_id(5);
+  EXPECT_EQ(b.offer(wire::view(c)), ChunkResult::Accepted);
+  EXPECT_EQ(b.lineage_id(), 5u);
+  EXPECT_EQ(b.offer(wire::view(chunk_of(data, 9, 1))), ChunkResult::Rejected);  // lineage 1
+}
+
+TEST(SendProfile, CutsTheProfileAndRetriesAWriteThatFailsUntilItIsTaken) {
+  const std::vector<double> data = profile();
+  std::vector<msg::ProfileChunk> sent;
+  int refusals = 2, pauses = 0;
+  auto write = [&](const msg::ProfileChunk& c) {
+    if (refusals > 0) {
+      --refusals;
+      return false;
+    }
+    sent.push_back(c);
+    return true;
+  };
+  EXPECT_TRUE(wire::send_profile(write, [&] { ++pauses; }, 1, 3, 9, data));
+  EXPECT_EQ(pauses, 2);
+  ASSERT_EQ(sent.size(), 3u);
+  Assembler a;
+  a.expect(9, kSize);
+  for (const auto& c : sent) a.add(c);
+  EXPECT_TRUE(a.complete());
+  EXPECT_EQ(a.data(), data);
+}
+
+TEST(SendProfile, GivesUpAfterFiveHundredRefusalsOfOneChunk) {
+  int writes = 0, pauses = 0;
+  EXPECT_FALSE(wire::send_profile([&](const msg::ProfileChunk&) { return ++writes, false; }, [&] { ++pauses; }, 1, 3, 9,
+                                  profile()));
+  EXPECT_EQ(writes, 500);
+  EXPECT_EQ(pauses, 500);
 }
 
 }  // namespace

@@ -1,0 +1,101 @@
+#include "services/memory/memory_service.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include "services/common/wire.hpp"
+
+namespace pam::services {
+
+MemoryService::MemoryService(store::ProfileStore& store, const std::string& rig, std::string database,
+                             MemoryPort& port)
+    : store_(store), server_(store, rig), rig_(rig), database_(std::move(database)), port_(port) {}
+
+void MemoryService::start(double now) {
+  publish_status();
+  last_status_ = now;
+}
+
+void MemoryService::poll(double now) {
+  msg::ProfileChunk chunk;
+  while (port_.take(chunk))
+    if (!server_.chunk(wire::view(chunk)))
+      spdlog::warn("rejected chunk {} of transfer {}", chunk.chunk(), chunk.transfer_id());
+  msg::MemoryRequest req;
+  while (port_.take(req)) handle(req);
+  if (now - last_status_ > 1.0) {
+    publish_status();
+    last_status_ = now;
+  }
+  port_.health().tick(last_iteration_);
+}
+
+void MemoryService::handle(const msg::MemoryRequest& req) {
+  switch (req.kind()) {
+    case msg::MEM_OPEN: {
+      const Reply r = server_.open(req.law().to_string(), req.config_hash().to_string(), req.width(), req.samples(),
+                                   req.former_config_hash().to_string());
+      if (r.ok && server_.last_open_migrated())
+        spdlog::info("lineage {}: found under its former config hash {}, continued as {}", r.lineage_id,
+                     req.former_config_hash().to_string(), req.config_hash().to_string());
+      if (r.ok)
+        spdlog::info("lineage {} ({}/{}/{}): latest committed iteration {}", r.lineage_id, rig_, req.law().to_string(),
+                     req.config_hash().to_string(), r.iteration);
+      reply(req.request_id(), r);
+      publish_status();
+      break;
+    }
+    case msg::MEM_LOAD:
+    case msg::MEM_LOAD_LATEST: {
+      Reply r = server_.load(req.lineage_id(), req.kind() == msg::MEM_LOAD ? req.iteration() : 0, profile_);
+      r.transfer_id = ++download_id_;
+      reply(req.request_id(), r);
+      if (r.ok && !wire::send_profile([this](const msg::ProfileChunk& c) { return port_.send(c); },
+                                      [this] { port_.sleep(0.01); }, r.lineage_id, r.iteration, r.transfer_id,
+                                      profile_))
+        spdlog::warn("download {} of iteration {} did not go out whole", r.transfer_id, r.iteration);
+      break;
+    }
+    case msg::MEM_COMMIT: {
+      const Reply r = server_.commit(req.lineage_id(), req.iteration(), req.transfer_id(), req.checksum());
+      if (r.ok)
+        port_.health().event(r.iteration, "committed iteration " + std::to_string(r.iteration) + " of lineage " +
+                                              std::to_string(r.lineage_id));
+      reply(req.request_id(), r);
+      publish_status();
+      break;
+    }
+    default: {
+      Reply r;
+      r.error = "memory: unknown request kind " + std::to_string(req.kind());
+      reply(req.request_id(), r);
+    }
+  }
+}
+
+void MemoryService::reply(std::uint64_t request_id, const Reply& r) {
+  port_.send(wire::to_wire(request_id, r));
+  if (!r.ok) spdlog::warn("request {}: {}", request_id, r.error);
+}
+
+void MemoryService::publish_status() {
+  StoreView s;
+  s.database = database_;
+  const auto lineages = store_.lineages();
+  s.lineages = static_cast<std::uint32_t>(lineages.size());
+  s.lineage_id = server_.last_lineage();
+  for (const auto& l : lineages) {
+    if (static_cast<std::uint64_t>(l.id) != server_.last_lineage()) continue;
+    s.latest_iteration = l.latest_iteration;
+    last_iteration_ = l.latest_iteration;
+    for (const auto& it : store_.iterations(l.id))
+      if (it.iteration == l.latest_iteration) {
+        s.latest_checksum = it.checksum;
+        s.latest_bytes = it.bytes;
+      }
+  }
+  s.commits = server_.commits();
+  s.rejected_chunks = server_.rejected_chunks();
+  port_.send(wire::to_wire(s));
+}
+
+}  // namespace pam::services

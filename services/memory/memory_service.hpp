@@ -1,0 +1,54 @@
+// pam-memory's service loop, apart from DDS: takes the upload chunks and the requests that
+// arrived, answers them with MemoryServer (open, load, commit), sends downloads in chunks, and
+// publishes the store's status after every change and once a second. Driven through a MemoryPort
+// and the time given to poll(); pam-memory's app puts DDS behind the port.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pam_memory.h"
+#include "services/common/health_sink.hpp"
+#include "services/memory/memory_server.hpp"
+
+namespace pam::services {
+
+class MemoryPort {
+ public:
+  virtual ~MemoryPort() = default;
+  virtual void send(const msg::MemoryReply& m) = 0;   // pam/<rig>/memory/reply
+  virtual void send(const msg::StoreStatus& m) = 0;   // pam/<rig>/memory/status
+  // pam/<rig>/memory/download. False when the writer cannot take it now (its history is full).
+  virtual bool send(const msg::ProfileChunk& m) = 0;
+  virtual bool take(msg::MemoryRequest& m) = 0;
+  virtual bool take(msg::ProfileChunk& m) = 0;        // pam/<rig>/memory/upload
+  virtual void sleep(double seconds) = 0;
+  virtual HealthSink& health() = 0;
+};
+
+class MemoryService {
+ public:
+  MemoryService(store::ProfileStore& store, const std::string& rig, std::string database, MemoryPort& port);
+  // The status once, at start.
+  void start(double now);
+  // Everything that arrived since the last poll, then the status if a second has passed.
+  void poll(double now);
+  const MemoryServer& server() const noexcept { return server_; }
+
+ private:
+  void handle(const msg::MemoryRequest& req);
+  void reply(std::uint64_t request_id, const Reply& r);
+  void publish_status();
+
+  store::ProfileStore& store_;
+  MemoryServer server_;
+  std::string rig_, database_;
+  MemoryPort& port_;
+  std::uint64_t download_id_ = 0;
+  std::uint32_t last_iteration_ = 0;
+  double last_status_ = 0.0;
+  std::vector<double> profile_;
+};
+
+}  // namespace pam::services
