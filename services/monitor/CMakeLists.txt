@@ -37,5 +37,10 @@ target_include_directories(pam_live_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pam_live_server PUBLIC pam_live_feed PRIVATE pam_util PkgConfig::HTTPLIB spdlog::spdlog pam_warnings)
 target_compile_definitions(pam_live_server PUBLIC PAM_CHARTJS_FILE="${PAM_CHARTJS_FILE}")
 
+# pam-monitor's loop apart from DDS: the messages of its topics in, the table, the page and the logs out.
+add_library(pam_monitor_service monitor_service.cpp)
+target_include_directories(pam_monitor_service PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pam_monitor_service PUBLIC pam_live_feed pam_wire spdlog::spdlog PRIVATE pam_warnings)
+
 add_executable(pam-monitor monitor_app.cpp)
-target_link_libraries(pam-monitor PRIVATE pam_wire pam_monitor_core pam_live_server pam_service pam_warnings)
+target_link_libraries(pam-monitor PRIVATE pam_monitor_service pam_live_server pam_service pam_warnings)

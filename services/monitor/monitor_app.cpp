@@ -2,15 +2,13 @@
 // pam/<rig>/trial/status, pam/<rig>/memory/status and pam/<rig>/health; writes nothing on DDS.
 // Recomputes every iteration's metrics from the wire with pam-sim's code (an independent check
 // of the constraint), writes RUN_DIR/summary.csv and RUN_DIR/iteration_K.csv like pam-sim, prints
-// a live table, and reports services that went silent. Serves the live page on 127.0.0.1
-// (--http-port; LiveFeed and LiveServer): this loop hands the page what it takes from DDS and
-// never waits for a browser.
+// a live table, and reports services that went silent (MonitorService, monitor_service.hpp).
+// Serves the live page on 127.0.0.1 (--http-port; LiveFeed and LiveServer): this loop hands the
+// page what it takes from DDS and never waits for a browser.
 #include <spdlog/spdlog.h>
 
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <map>
 #include <memory>
 
 #include "dds/topics.hpp"
@@ -19,9 +17,8 @@
 #include "pam_telemetryPubSubTypes.h"
 #include "pam_trialPubSubTypes.h"
 #include "services/common/service_main.hpp"
-#include "services/common/wire.hpp"
 #include "services/monitor/live_server.hpp"
-#include "services/monitor/monitor_core.hpp"
+#include "services/monitor/monitor_service.hpp"
 #include "util/clock.hpp"
 
 namespace pam::services {
@@ -84,87 +81,25 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
   auto status_r = ctx.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(e.rig), "latched");
   auto store_r = ctx.reader<msg::StoreStatusPubSubType>(bus::topic::memory_status(e.rig), "latched");
   auto health_r = ctx.reader<msg::HealthPubSubType>(bus::topic::health(e.rig), "request");
-  MonitorCore core(e, o.run_dir, !g_no_traces, g_trace_period);
   LivePage page = start_live_page(e);
-  LiveFeed* live = page.feed.get();
-  std::uint64_t mismatches = 0;
   spdlog::info("rig '{}': writing {}/summary.csv", e.rig, o.run_dir);
-  std::printf("%5s %10s %6s %7s %10s %10s %9s %8s\n", "iter", "J", "J<b_s", "thm(29)", "max|e1|", "max|e1|t>2",
-              "max|u|", "clipped");
-  std::fflush(stdout);
-
-  using Clock = std::chrono::steady_clock;
-  std::map<std::string, Clock::time_point> last_seen;
-  std::map<std::string, bool> silent;
+  MonitorService service(e, o.run_dir, !g_no_traces, g_trace_period, page.feed.get(), stdout);
   msg::ControllerTelemetry t;
   msg::IterationSummary m;
   msg::TrialStatus st;
   msg::StoreStatus ss;
   msg::Health h;
-  std::uint64_t last_safe = 0, last_store_iteration = 0;
   while (!g_stop) {
     ctx.wait(0.2);
-    while (telemetry_r.take(t)) {
-      for (std::uint32_t i = 0; i < t.count() && i < msg::TELEMETRY_ROWS; ++i) {
-        const TelemetrySample s = wire::from_wire(t.iteration(), t.rows()[i]);
-        if (live) live->add(s);
-        if (const auto done = core.add(s)) {
-          if (live) live->summary(*done);
-          std::printf("%5u %10.4g %6s %7s %10.4g %10.4g %9.4g %8llu\n", done->iteration, done->J,
-                      done->constraint_ok ? "yes" : "NO", done->theorem_bound_ok ? "yes" : "NO", done->max_abs_e1,
-                      done->max_abs_e1_after_settle, done->max_abs_u,
-                      static_cast<unsigned long long>(done->valve_clipped_samples));
-          std::fflush(stdout);
-        }
-      }
-    }
-    while (metrics_r.take(m)) {
-      const math::IterationMetrics r = wire::from_wire(m);
-      if (const auto diff = core.reported(r)) {
-        spdlog::warn("MISMATCH {}", *diff);
-        ++mismatches;
-      }
-      if (live) live->summary(r);
-    }
-    while (status_r.take(st)) {
-      if (live)
-        live->plant(wire::from_wire(st));
-      if (st.safe_events() > last_safe) {
-        spdlog::warn("plant went safe in iteration {} (reason {}; {} safe events so far)", st.iteration(),
-                     st.safe_reason(), st.safe_events());
-        last_safe = st.safe_events();
-      }
-    }
-    while (store_r.take(ss)) {
-      if (live)
-        live->store(wire::from_wire(ss));
-      if (ss.latest_iteration() != last_store_iteration) {
-        spdlog::info("memory holds iteration {} of lineage {} ({} bytes, checksum {:016x})", ss.latest_iteration(),
-                     ss.lineage_id(), ss.latest_bytes(), ss.latest_checksum());
-        last_store_iteration = ss.latest_iteration();
-      }
-    }
-    while (health_r.take(h)) {
-      const std::string who = h.service().to_string();
-      if (live) live->health(wire::from_wire(h), seconds_now());
-      last_seen[who] = Clock::now();
-      if (silent[who]) {
-        spdlog::info("{} is back (pid {})", who, h.pid());
-        silent[who] = false;
-      }
-      if (h.kind() != to_wire(HealthKind::Alive)) spdlog::info("[{}] {}", who, h.message().to_string());
-    }
-    if (live) live->monitor_counts(core.gaps(), mismatches);
-    for (auto& [who, seen] : last_seen) {
-      const double quiet = std::chrono::duration<double>(Clock::now() - seen).count();
-      if (quiet > 3.0 && !silent[who]) {
-        spdlog::warn("{} has been silent for {:.1f} s", who, quiet);
-        silent[who] = true;
-      }
-    }
+    while (telemetry_r.take(t)) service.on_telemetry(t);
+    while (metrics_r.take(m)) service.on_summary(m);
+    while (status_r.take(st)) service.on_status(st);
+    while (store_r.take(ss)) service.on_store(ss);
+    while (health_r.take(h)) service.on_health(h, seconds_now());
+    service.check_silence(seconds_now());
   }
   if (page.server) page.server->stop();
-  if (core.gaps() > 0) spdlog::warn("{} iterations had gaps in the telemetry and were not recomputed", core.gaps());
+  service.finish();
   return 0;
 }
 
