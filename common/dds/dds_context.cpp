@@ -12,11 +12,7 @@
 #include <fstream>
 #include <mutex>
 
-#include "pam_healthTypeObject.h"
-#include "pam_memoryTypeObject.h"
-#include "pam_plantTypeObject.h"
-#include "pam_telemetryTypeObject.h"
-#include "pam_trialTypeObject.h"
+#include "pam_register_types.h"
 
 #ifndef PAM_DEFAULT_DDS_PROFILES
 #define PAM_DEFAULT_DDS_PROFILES "deploy/profiles/pam_loopback.xml"
@@ -30,13 +26,7 @@ namespace {
 // writers announce them in discovery and the TypeLookup service serves them.
 void register_type_objects() {
   static std::once_flag once;
-  std::call_once(once, [] {
-    registerpam_plantTypes();
-    registerpam_trialTypes();
-    registerpam_telemetryTypes();
-    registerpam_memoryTypes();
-    registerpam_healthTypes();
-  });
+  std::call_once(once, [] { pam_register_types(); });  // generated from idl/*.idl (idl/CMakeLists.txt)
 }
 
 }  // namespace
