@@ -79,6 +79,11 @@ void ControllerSession::wait_for_listeners() {
 void ControllerSession::on_state(const msg::PlantState& s) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (!loop_.active || s.iteration() != loop_.k) return;
+  // A measurement the plant flags as not valid (STATE_SENSOR_FAULT) is dropped like one that is not finite.
+  if ((s.flags() & msg::STATE_SENSOR_FAULT) != 0) {
+    if (dropped_states_++ == 0) health_.fault(loop_.k, "dropped a plant state flagged as a sensor fault");
+    return;
+  }
   if (!std::isfinite(s.x1()) || !std::isfinite(s.x2()) || std::abs(s.x1()) > e_.plant.x1_limit ||
       std::abs(s.x2()) > e_.plant.x2_limit) {
     if (dropped_states_++ == 0) health_.fault(loop_.k, "dropped a plant state that is not finite or out of range");

@@ -1,3 +1,4 @@
+// (Over 15 KB: the fake rig is most of it, and it serves every test here.)
 // pam-controller's protocol against a fake bus: a fake plant (a PamPlant stepped by the commands
 // it gets, lockstep) and a fake pam-memory (lineages, chunked transfers, commits) behind a
 // ControllerPort with a fake clock. No DDS: each test runs in milliseconds.
@@ -40,6 +41,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
   std::uint32_t safe_once_at_sample = 0;  // > 0: the plant goes safe (safe_reason) once there
   std::uint32_t safe_reason = msg::SAFE_WATCHDOG;
   bool nan_state_once = false;             // one non-finite state before the first sample
+  bool flagged_state_once = false;         // one state flagged STATE_SENSOR_FAULT before the first sample
   bool stray_states = false;               // states of another iteration before each iteration
   bool refuse_open = false;
   int refuse_commits = 0;
@@ -75,6 +77,12 @@ class FakeRig final : public ControllerPort, public HealthSink {
       bad.x1(std::numeric_limits<double>::quiet_NaN());
       pending_.push_back(bad);
       nan_state_once = false;
+    }
+    if (flagged_state_once) {
+      msg::PlantState bad = state_for(k_, 0);
+      bad.flags(msg::STATE_SENSOR_FAULT);
+      pending_.push_back(bad);
+      flagged_state_once = false;
     }
     pending_.push_back(state_for(k_, 0));
   }
@@ -361,6 +369,21 @@ TEST(ControllerSession, ANonFiniteStateAndStatesOfAnotherIterationAreNotAnswered
   ASSERT_EQ(rig.faults.size(), 1u);
   EXPECT_NE(rig.faults[0].find("not finite or out of range"), std::string::npos);
   EXPECT_EQ(rig.commands.size(), e.trial.samples());  // one per good state, none for the others
+  EXPECT_EQ(rig.stored.at(1), expected.profiles[0]);
+}
+
+TEST(ControllerSession, AStateFlaggedAsASensorFaultIsNotAnswered) {
+  const config::Experiment e = experiment("blf", 1);
+  const SimRun expected = sim_run(e);
+  FakeRig rig(e);
+  rig.flagged_state_once = true;
+  ControllerSession s(e, rig, run_dir("flagged"), 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 0);
+  EXPECT_EQ(s.dropped_states(), 1u);
+  ASSERT_EQ(rig.faults.size(), 1u);
+  EXPECT_NE(rig.faults[0].find("flagged as a sensor fault"), std::string::npos);
+  EXPECT_EQ(rig.commands.size(), e.trial.samples());
   EXPECT_EQ(rig.stored.at(1), expected.profiles[0]);
 }
 
