@@ -1,8 +1,12 @@
 // The keys of the rig, the trial, the reference and the law (and its robust variant), each with its
 // default (the value in Experiment{}), unit, accepted range and a one-line description. Adding a key:
 // one push_back here (for a key added after stored lineages exist, hashed_only_if_changed = true).
+// At the end, the config side of the law registry (law_config.hpp): a row per law saying which of
+// these keys define its lineage, what it shares and what it checks. Adding a law: its keys and its row.
 #include <cmath>
+#include <stdexcept>
 
+#include "config/law_config.hpp"
 #include "config/schema.hpp"
 #include "math/law_factory.hpp"
 
@@ -75,8 +79,9 @@ void add_law_keys(std::vector<Entry>& s) {
     e.key = "law.name";
     e.kind = Kind::Text;
     e.choices = math::law_names();
-    e.description = "blf (22)-(28), unconstrained (59)-(65), fixed-layer (66)-(72), pd-ilc baseline";
-    e.set_text = [](Experiment& x, const std::string& v) { x.law.kind = *math::law_kind_from_name(v); };
+    for (const math::LawEntry& l : math::kLawTable)  // "blf (22)-(28), unconstrained (59)-(65), ..."
+      e.description += (e.description.empty() ? "" : ", ") + std::string(l.name) + " " + l.summary;
+    e.set_text = [](Experiment& x, const std::string& v) { x.law.kind = math::law_entry(v).kind; };
     e.get = [](const Experiment& x) { return std::string(math::law_name(x.law.kind)); };
     s.push_back(e);
   }
@@ -196,3 +201,62 @@ void add_law_keys(std::vector<Entry>& s) {
 }
 
 }  // namespace pam::config::schema_detail
+
+// --- the config side of the law registry (law_config.hpp): one row per law of math::kLawTable
+namespace pam::config {
+
+namespace {
+
+bool starts(const std::string& key, const char* prefix) { return key.rfind(prefix, 0) == 0; }
+
+// The adaptive laws learn w, theta, rho and varrho of the filtering error s = lambda e1 + e2 in the
+// layer mu, theta weighing the fuzzy sets; the robust variant filters the profile between
+// iterations (its keys count only when changed). Not the gains, bounds or safeguard.
+bool adaptive_lineage(const std::string& k) {
+  return k == "law.lambda" || k == "law.mu" || starts(k, "law.fuzzy.") || starts(k, "law.robust.");
+}
+// Formerly every law key but pd-ilc's, the gains too: the keys there were then, by name, so that
+// another law's keys added later do not change the former hash of the lineages stored under it.
+bool adaptive_former(const std::string& k) {
+  static const char* const keys[] = {"law.name",   "law.lambda", "law.mu",     "law.gamma1", "law.gamma2",
+                                     "law.gamma3", "law.gamma4", "law.gamma5", "law.b_s",    "law.eta"};
+  for (const char* key : keys)
+    if (k == key) return true;
+  return starts(k, "law.bounds.") || starts(k, "law.fuzzy.") || starts(k, "law.safeguard.") || starts(k, "law.robust.");
+}
+void adaptive_share(Experiment& e) {
+  e.law.adaptive.period = e.trial.period;
+  e.law.adaptive.u_o = e.plant.pam.u_o;
+}
+
+// pd-ilc learns a feed-forward: none of its keys changes what it holds (lambda and mu are its
+// diagnostics' only). Formerly its gains and lambda and mu.
+bool pd_lineage(const std::string&) { return false; }
+bool pd_former(const std::string& k) { return starts(k, "law.pd_ilc.") || k == "law.lambda" || k == "law.mu"; }
+void pd_share(Experiment& e) {
+  e.law.pd.period = e.trial.period;
+  e.law.pd.lambda = e.law.adaptive.lambda;
+  e.law.pd.mu = e.law.adaptive.mu;
+}
+
+}  // namespace
+
+const std::vector<LawConfig>& law_configs() {
+  // kind, defines_lineage, in_former_hash, share, check
+  static const std::vector<LawConfig> rows = {
+      {math::LawKind::Blf, adaptive_lineage, adaptive_former, adaptive_share, nullptr},
+      {math::LawKind::Unconstrained, adaptive_lineage, adaptive_former, adaptive_share, nullptr},
+      {math::LawKind::FixedLayer, adaptive_lineage, adaptive_former, adaptive_share, nullptr},
+      {math::LawKind::PdIlc, pd_lineage, pd_former, pd_share, nullptr},
+  };
+  return rows;
+}
+
+const LawConfig& law_config(math::LawKind kind) {
+  for (const LawConfig& row : law_configs())
+    if (row.kind == kind) return row;
+  throw std::logic_error(std::string("law '") + math::law_name(kind) +
+                         "' has no row in config's law table (law_configs() in common/config/keys_law.cpp)");
+}
+
+}  // namespace pam::config

@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "config/experiment_config.hpp"
+#include "config/law_config.hpp"
 #include "config/schema.hpp"
 #include "io/reference_csv.hpp"
 
@@ -64,12 +65,12 @@ void validate(Experiment& e) {
   if (r.learn_after >= e.trial.duration)
     fail("law.robust.learn_after", fmt(r.learn_after),
          "must be below trial.duration = " + fmt(e.trial.duration) + " s, or nothing is ever learned");
-  // Values the law shares with the trial, the valves and each other.
-  a.period = e.trial.period;
-  a.u_o = e.plant.pam.u_o;
-  e.law.pd.period = e.trial.period;
-  e.law.pd.lambda = a.lambda;
-  e.law.pd.mu = a.mu;
+  // Each law's own cross-key checks, then the values it shares with the trial, the valves and the
+  // other laws' keys (its row in keys_law.cpp's law table): every law's, as every law's keys are set.
+  for (const LawConfig& law : law_configs())
+    if (law.check) law.check(e);
+  for (const LawConfig& law : law_configs())
+    if (law.share) law.share(e);
   if (e.reference.kind == "csv") {
     const auto ref = make_reference(e);
     (void)ref;

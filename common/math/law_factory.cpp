@@ -1,48 +1,68 @@
+// The look-ups of the law registry (the table is kLawTable in law_factory.hpp).
 #include "math/law_factory.hpp"
+
+#include <stdexcept>
 
 namespace pam::math {
 
+namespace {
+
+std::string joined_names() {
+  std::string text;
+  for (const auto& name : law_names()) text += (text.empty() ? "" : ", ") + name;
+  return text;
+}
+
+}  // namespace
+
+const LawEntry* find_law(const std::string& name) noexcept {
+  for (const LawEntry& l : kLawTable)
+    if (name == l.name) return &l;
+  return nullptr;
+}
+
+const LawEntry& law_entry(const std::string& name) {
+  if (const LawEntry* l = find_law(name)) return *l;
+  throw std::invalid_argument("unknown law '" + name + "' (the laws: " + joined_names() + ")");
+}
+
+const LawEntry& law_entry(LawKind kind) {
+  for (const LawEntry& l : kLawTable)
+    if (l.kind == kind) return l;
+  throw std::invalid_argument("law kind " + std::to_string(static_cast<int>(kind)) +
+                              " has no row in the law registry (the laws: " + joined_names() + ")");
+}
+
 const std::vector<std::string>& law_names() {
-  static const std::vector<std::string> names = {law_name(LawKind::Blf), law_name(LawKind::Unconstrained),
-                                                 law_name(LawKind::FixedLayer), law_name(LawKind::PdIlc)};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const LawEntry& l : kLawTable) n.emplace_back(l.name);
+    return n;
+  }();
   return names;
 }
 
 const std::vector<std::string>& paper_law_names() {
-  static const std::vector<std::string> names(law_names().begin(), law_names().begin() + 3);
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const LawEntry& l : kLawTable)
+      if (l.paper) n.emplace_back(l.name);
+    return n;
+  }();
   return names;
 }
 
 std::optional<LawKind> law_kind_from_name(const std::string& name) {
-  if (name == "blf") return LawKind::Blf;
-  if (name == "unconstrained") return LawKind::Unconstrained;
-  if (name == "fixed-layer") return LawKind::FixedLayer;
-  if (name == "pd-ilc") return LawKind::PdIlc;
+  if (const LawEntry* l = find_law(name)) return l->kind;
   return std::nullopt;
 }
 
 const char* law_name(LawKind kind) noexcept {
-  switch (kind) {
-    case LawKind::Blf: return "blf";
-    case LawKind::Unconstrained: return "unconstrained";
-    case LawKind::FixedLayer: return "fixed-layer";
-    case LawKind::PdIlc: return "pd-ilc";
-  }
+  for (const LawEntry& l : kLawTable)
+    if (l.kind == kind) return l.name;
   return "?";
 }
 
-std::unique_ptr<ControlLaw> make_law(const LawParams& params) {
-  switch (params.kind) {
-    case LawKind::Blf:
-      return std::make_unique<AdaptiveIlcLaw>(AdaptiveVariant::Barrier, params.adaptive);
-    case LawKind::Unconstrained:
-      return std::make_unique<AdaptiveIlcLaw>(AdaptiveVariant::Unconstrained, params.adaptive);
-    case LawKind::FixedLayer:
-      return std::make_unique<AdaptiveIlcLaw>(AdaptiveVariant::FixedLayer, params.adaptive);
-    case LawKind::PdIlc:
-      return std::make_unique<PdIlcLaw>(params.pd);
-  }
-  return nullptr;
-}
+std::unique_ptr<ControlLaw> make_law(const LawParams& params) { return law_entry(params.kind).make(params); }
 
 }  // namespace pam::math

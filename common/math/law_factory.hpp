@@ -1,4 +1,13 @@
-// Builds any law of the library from plain parameters, by name.
+// The law registry: every control law of the library, one row each in kLawTable below (its kind,
+// name, where it is in the paper, whether it is one of the paper's three, how it is made from its
+// parameters, the layout of its stored profile), and the look-ups built on it (law_names(),
+// make_law, layout_for). An explicit table, not self-registering objects: pam_math is a static
+// library, and the linker drops registration objects nothing references.
+//
+// Adding a law, on the math side, is this file only (the law's own class goes in its own files,
+// and their .cpp in CMakeLists.txt): a LawKind, its parameters in LawParams if it has its own, and
+// its row in kLawTable. Its keys, what of them defines its lineage and the values it shares go in
+// its row of config's law table (common/config/keys_law.cpp). services/README.md "A control law".
 #pragma once
 
 #include <memory>
@@ -8,23 +17,70 @@
 
 #include "math/adaptive_ilc_law.hpp"
 #include "math/pd_ilc_law.hpp"
+#include "math/profile_layout.hpp"
 
 namespace pam::math {
 
 enum class LawKind { Blf, Unconstrained, FixedLayer, PdIlc };
 
+// The parameters of every law (each law reads its own member; the config fills all of them).
 struct LawParams {
   LawKind kind = LawKind::Blf;
-  AdaptiveLawParams adaptive;
-  PdIlcParams pd;
+  AdaptiveLawParams adaptive;  // blf, unconstrained, fixed-layer
+  PdIlcParams pd;              // pd-ilc
 };
 
-// Every law's name, in this order: "blf", "unconstrained", "fixed-layer", "pd-ilc" (the one list: the
-// schema's choices, pam-sim --law all); the first three are the paper's (pam-sim --law paper).
+struct LawEntry {
+  LawKind kind;
+  const char* name;     // law.name, ControlLaw::name(), the lineage key's law, pam-sim's folder
+  const char* summary;  // after the name in law.name's description: where the law is in the paper
+  bool paper;           // one of the paper's three laws (pam-sim --law paper)
+  // The law, from the parameters (it reads its own member of LawParams).
+  std::unique_ptr<ControlLaw> (*make)(const LawParams& params);
+  // The layout of a stored profile of this law from its width (what the store keeps of a
+  // lineage), or nullopt when no profile of the law has that width. It equals make(p)->layout()
+  // for make(p)->profile_width().
+  std::optional<ProfileLayout> (*layout)(int width);
+};
+
+// Every law, in the order of law_names().
+inline constexpr LawEntry kLawTable[] = {
+    {LawKind::Blf, "blf", "(22)-(28)", true,
+     [](const LawParams& p) -> std::unique_ptr<ControlLaw> {
+       return std::make_unique<AdaptiveIlcLaw>(AdaptiveVariant::Barrier, p.adaptive);
+     },
+     adaptive_layout_of_width},
+    {LawKind::Unconstrained, "unconstrained", "(59)-(65)", true,
+     [](const LawParams& p) -> std::unique_ptr<ControlLaw> {
+       return std::make_unique<AdaptiveIlcLaw>(AdaptiveVariant::Unconstrained, p.adaptive);
+     },
+     adaptive_layout_of_width},
+    {LawKind::FixedLayer, "fixed-layer", "(66)-(72)", true,
+     [](const LawParams& p) -> std::unique_ptr<ControlLaw> {
+       return std::make_unique<AdaptiveIlcLaw>(AdaptiveVariant::FixedLayer, p.adaptive);
+     },
+     adaptive_layout_of_width},
+    {LawKind::PdIlc, "pd-ilc", "baseline", false,
+     [](const LawParams& p) -> std::unique_ptr<ControlLaw> { return std::make_unique<PdIlcLaw>(p.pd); },
+     pd_ilc_layout_of_width},
+};
+
+// The row of a law, or nullptr when no law has that name.
+const LawEntry* find_law(const std::string& name) noexcept;
+// The row of a law; throws std::invalid_argument "unknown law 'NAME' (the laws: blf, ...)".
+const LawEntry& law_entry(const std::string& name);
+// The row of a kind; throws std::invalid_argument for a value that is not in the table.
+const LawEntry& law_entry(LawKind kind);
+
+// Every law's name, in the table's order: "blf", "unconstrained", "fixed-layer", "pd-ilc" (the one
+// list: the schema's choices, pam-sim --law all and --list-laws, pam-report); the paper's three
+// (pam-sim --law paper).
 const std::vector<std::string>& law_names();
 const std::vector<std::string>& paper_law_names();
 std::optional<LawKind> law_kind_from_name(const std::string& name);
+// The name of a kind, "?" for a value that is not in the table.
 const char* law_name(LawKind kind) noexcept;
+// The law of params.kind, from params (its row's make). Throws std::invalid_argument as law_entry.
 std::unique_ptr<ControlLaw> make_law(const LawParams& params);
 
 }  // namespace pam::math

@@ -1,5 +1,7 @@
 #include "math/profile_layout.hpp"
 
+#include "math/law_factory.hpp"
+
 namespace pam::math {
 
 int ProfileLayout::index(const std::string& name) const noexcept {
@@ -19,13 +21,20 @@ ProfileLayout adaptive_layout(int rules) {
 
 ProfileLayout pd_ilc_layout() { return ProfileLayout{{"u_ff"}}; }
 
+std::optional<ProfileLayout> adaptive_layout_of_width(int width) {
+  if (width < 7) return std::nullopt;  // at least one rule
+  return adaptive_layout(width - 6);
+}
+
+std::optional<ProfileLayout> pd_ilc_layout_of_width(int width) {
+  if (width != 1) return std::nullopt;
+  return pd_ilc_layout();
+}
+
 std::optional<ProfileLayout> layout_for(const std::string& law_name, int width) {
-  if (law_name == "blf" || law_name == "unconstrained" || law_name == "fixed-layer") {
-    if (width < 7) return std::nullopt;  // at least one rule
-    return adaptive_layout(width - 6);
-  }
-  if (law_name == "pd-ilc" && width == 1) return pd_ilc_layout();
-  return std::nullopt;
+  const LawEntry* law = find_law(law_name);
+  if (law == nullptr) return std::nullopt;
+  return law->layout(width);
 }
 
 }  // namespace pam::math

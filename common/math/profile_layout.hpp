@@ -23,8 +23,12 @@ struct ProfileLayout {
 ProfileLayout adaptive_layout(int rules);
 // pd-ilc's: the learned feed-forward.
 ProfileLayout pd_ilc_layout();
-// The layout of a stored profile from its law's name and width (what the store keeps of a lineage),
-// or nullopt when the name is not a law or the width does not fit it.
+// The same from a stored profile's width, or nullopt when it does not fit (the adaptive laws: at
+// least one rule, 7 columns; pd-ilc: 1). The law registry's layout of each law (law_factory.hpp).
+std::optional<ProfileLayout> adaptive_layout_of_width(int width);
+std::optional<ProfileLayout> pd_ilc_layout_of_width(int width);
+// The layout of a stored profile from its law's name and width (what the store keeps of a lineage):
+// the law's row in the registry says, or nullopt when the name is not a law or the width does not fit it.
 std::optional<ProfileLayout> layout_for(const std::string& law_name, int width);
 
 }  // namespace pam::math

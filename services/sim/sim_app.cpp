@@ -12,6 +12,7 @@
 
 #include "config/experiment_config.hpp"
 #include "io/run_files.hpp"
+#include "math/law_factory.hpp"
 #include "sim/sim_runner.hpp"
 #include "util/clock.hpp"
 
@@ -22,9 +23,14 @@ namespace fs = std::filesystem;
 bool parse_sim_options(int argc, char** argv, SimOptions& o, int& exit_code) {
   CLI::App app{"pam-sim: the paper's Section V experiment in one process (no DDS)"};
   std::string law, iterations, seed, period;
-  bool print_config = false, no_traces = false;
+  bool print_config = false, no_traces = false, list_laws = false;
+  // "blf | unconstrained | fixed-layer | pd-ilc | paper (blf, unconstrained, fixed-layer) | all"
+  std::string law_help, paper_help;
+  for (const auto& name : math::law_names()) law_help += name + " | ";
+  for (const auto& name : math::paper_law_names()) paper_help += (paper_help.empty() ? "" : ", ") + name;
+  law_help += "paper (" + paper_help + ") | all";
   app.add_option("--config", o.config_file, "YAML experiment file (defaults: Section V)");
-  app.add_option("--law", law, "blf | unconstrained | fixed-layer | pd-ilc | paper (the first three) | all");
+  app.add_option("--law", law, law_help);
   app.add_option("--iterations", iterations, "number of iterations (trial.iterations)");
   app.add_option("--seed", seed, "random seed (trial.seed)");
   app.add_option("--period", period, "control period in seconds (trial.period)");
@@ -37,10 +43,16 @@ bool parse_sim_options(int argc, char** argv, SimOptions& o, int& exit_code) {
   app.add_flag("--quiet", o.quiet, "no progress line per iteration");
   app.add_flag("--print-config", print_config,
                "print every key with its value (the defaults, --config and --set applied), unit and range, and exit");
+  app.add_flag("--list-laws", list_laws, "print the name of every law, one a line (the law registry's order), and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     exit_code = app.exit(e) == 0 ? kOk : kConfigError;
+    return false;
+  }
+  if (list_laws) {
+    for (const auto& name : math::law_names()) std::cout << name << "\n";
+    exit_code = kOk;
     return false;
   }
   o.traces = !no_traces;

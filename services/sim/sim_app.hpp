@@ -24,7 +24,7 @@ struct SimOptions {
 enum ExitCode { kOk = 0, kError = 1, kConfigError = 2, kDiverged = 3 };
 
 // Parses argv into options (CLI11). Returns false and sets exit_code when the program should end
-// (help, --print-config, a bad flag).
+// (help, --print-config, --list-laws, a bad flag).
 bool parse_sim_options(int argc, char** argv, SimOptions& options, int& exit_code);
 
 // Loads the file, applies the overrides and validates: one experiment per law. Throws ConfigError.

@@ -1,5 +1,7 @@
 // The experiment schema: defaults, single-key overrides, YAML files, cross-key validation.
 #include "config/experiment_config.hpp"
+#include "config/law_config.hpp"
+#include "math/law_factory.hpp"
 
 #include <gtest/gtest.h>
 
@@ -428,6 +430,92 @@ TEST(ExperimentYaml, PrintsTheGivenValuesAndLoadsBackToThem) {
   validate(back);
   EXPECT_EQ(law_config_hash(back), law_config_hash(e));
   EXPECT_EQ(back.rig, "bench_2");
+}
+
+}  // namespace
+}  // namespace pam::config
+
+// The law registry's config side (law_config.hpp, the rows in keys_law.cpp): what each law's
+// lineage is made of, pinned as lineage.cpp computed it before the registry (commit 2e0ccd4).
+namespace pam::config {
+namespace {
+
+TEST(LineageIdentity, PinnedPerLawAsBeforeTheRegistry) {
+  const std::pair<std::vector<std::string>, const char*> pinned[] = {
+      {{"law.name=blf"}, "c1b878060e4f7da6"},
+      {{"law.name=unconstrained"}, "96b9e17b09acdb01"},
+      {{"law.name=fixed-layer"}, "54fcfc64c7c661b4"},
+      {{"law.name=pd-ilc"}, "88746900a0f3a3e1"},
+      {{"law.name=blf", "law.robust.q_cutoff_hz=10", "law.fuzzy.x2.width=0.7", "reference.amplitude=0.4"}, "57ff23adcd5b71b8"},
+      {{"law.name=pd-ilc", "law.robust.q_cutoff_hz=10", "law.lambda=3", "trial.period=0.001"}, "5cfc8f4d7c7a2699"},
+      {{"law.name=fixed-layer", "law.mu=4", "valves.alpha_u=0.5", "law.eta=0.3"}, "257df265d3b899b7"},
+  };
+  for (const auto& [overrides, hash] : pinned) {
+    std::string what;
+    for (const auto& o : overrides) what += o + " ";
+    EXPECT_EQ(lineage_identity(load_experiment("", overrides)), hash) << what;
+  }
+}
+
+TEST(LawConfigHash, PinnedPerLawWithChangedKeysAsBeforeTheRegistry) {
+  const std::pair<std::vector<std::string>, const char*> pinned[] = {
+      {{"law.name=unconstrained", "law.pd_ilc.kp=2", "law.gamma2=2"}, "b76cfbb5207cbecc"},
+      {{"law.name=pd-ilc", "law.pd_ilc.kp=2", "law.gamma2=2", "law.mu=4"}, "e5a1d5e47cfcea2f"},
+      {{"law.name=fixed-layer", "law.robust.leakage=0.001", "law.eta=0.3"}, "d70ff0366a2ccd49"},
+  };
+  for (const auto& [overrides, hash] : pinned) {
+    std::string what;
+    for (const auto& o : overrides) what += o + " ";
+    EXPECT_EQ(law_config_hash(load_experiment("", overrides)), hash) << what;
+  }
+}
+
+TEST(LawConfigTable, EveryLawOfTheMathRegistryHasOneRowInItsOrder) {
+  const std::vector<LawConfig>& rows = law_configs();
+  ASSERT_EQ(rows.size(), std::size(math::kLawTable));
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].kind, math::kLawTable[i].kind) << math::kLawTable[i].name;
+    EXPECT_EQ(&law_config(math::kLawTable[i].kind), &rows[i]) << math::kLawTable[i].name;
+    EXPECT_NE(rows[i].defines_lineage, nullptr) << math::kLawTable[i].name;
+  }
+  EXPECT_THROW(law_config(static_cast<math::LawKind>(99)), std::logic_error);
+}
+
+TEST(LawConfigTable, LawNameAcceptsTheRegistrysNamesAndDescribesEachLaw) {
+  for (const auto& p : experiment_schema()) {
+    if (p.key != "law.name") continue;
+    // Each row's name and summary, in order: as the description read before the registry, then any law added.
+    EXPECT_EQ(p.description.rfind("blf (22)-(28), unconstrained (59)-(65), fixed-layer (66)-(72), pd-ilc baseline", 0), 0u)
+        << p.description;
+    for (const math::LawEntry& row : math::kLawTable)
+      EXPECT_NE(p.description.find(std::string(row.name) + " " + row.summary), std::string::npos) << row.name;
+    for (const auto& name : math::law_names()) EXPECT_NE(p.range.find(name), std::string::npos) << p.range;
+  }
+  for (const math::LawEntry& row : math::kLawTable) {
+    Experiment e;
+    set_value(e, "law.name", row.name);
+    EXPECT_EQ(e.law.kind, row.kind) << row.name;
+    // Every law's experiment validates, and its identities are its own.
+    EXPECT_NO_THROW(validate(e)) << row.name;
+  }
+}
+
+TEST(LawConfigTable, OnlyTheRowsKeysAndTheCommonOnesChangeALawsIdentity) {
+  // For every law and every law.* key: changing the key changes the identity exactly when the
+  // law's row says it defines the lineage.
+  const std::pair<const char*, const char*> changed[] = {
+      {"law.lambda", "3"}, {"law.mu", "4"}, {"law.gamma1", "4"}, {"law.b_s", "0.3"}, {"law.eta", "0.2"},
+      {"law.fuzzy.x1.width", "0.5"}, {"law.bounds.w_max", "9"}, {"law.safeguard.mode", "cap"},
+      {"law.pd_ilc.kp", "2"}, {"law.pd_ilc.q_cutoff_hz", "2"}, {"law.robust.leakage", "0.001"}};
+  for (const math::LawEntry& row : math::kLawTable) {
+    const std::string name = std::string("law.name=") + row.name;
+    const std::string base = lineage_identity(load_experiment("", {name}));
+    for (const auto& [key, value] : changed) {
+      const bool defines = law_config(row.kind).defines_lineage(key);
+      const std::string h = lineage_identity(load_experiment("", {name, std::string(key) + "=" + value}));
+      EXPECT_EQ(h != base, defines) << row.name << " " << key;
+    }
+  }
 }
 
 }  // namespace

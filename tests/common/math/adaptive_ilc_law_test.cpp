@@ -6,9 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <set>
+#include <stdexcept>
 
 #include "math/law_factory.hpp"
 
@@ -532,8 +535,95 @@ TEST(ProfileLayout, FromTheStoredLawNameAndWidth) {
   EXPECT_FALSE(layout_for("pd-ilc", 2).has_value());
   EXPECT_FALSE(layout_for("blf", 6).has_value());  // no room for a rule
   EXPECT_FALSE(layout_for("nonsense", 55).has_value());
-  const auto pd = make_law(LawParams{LawKind::PdIlc, {}, {}});
+  LawParams pd_params;  // by member, not positionally: a law with parameters of its own adds a member
+  pd_params.kind = LawKind::PdIlc;
+  const auto pd = make_law(pd_params);
   EXPECT_EQ(pd->layout().width(), pd->profile_width());
+}
+
+}  // namespace
+}  // namespace pam::math
+
+// The law registry (kLawTable in law_factory.hpp): each row makes the law it names, with the layout
+// it gives; the look-ups follow the table; an unknown name says which names there are.
+namespace pam::math {
+namespace {
+
+TEST(LawRegistry, EveryRowMakesALawWhoseNameAndLayoutMatchTheRow) {
+  ASSERT_GT(std::size(kLawTable), 0u);
+  for (const LawEntry& row : kLawTable) {
+    LawParams params;
+    params.kind = row.kind;
+    for (const auto& law : {row.make(params), make_law(params)}) {
+      ASSERT_NE(law, nullptr) << row.name;
+      EXPECT_STREQ(law->name(), row.name);
+      const ProfileLayout made = law->layout();
+      EXPECT_EQ(made.width(), law->profile_width()) << row.name;
+      const auto from_row = row.layout(law->profile_width());
+      ASSERT_TRUE(from_row.has_value()) << row.name;
+      EXPECT_EQ(from_row->columns, made.columns) << row.name;
+      // The store's export finds the same layout from the name and width alone.
+      ASSERT_TRUE(layout_for(row.name, law->profile_width()).has_value()) << row.name;
+      EXPECT_EQ(layout_for(row.name, law->profile_width())->columns, made.columns) << row.name;
+    }
+    EXPECT_FALSE(row.layout(0).has_value()) << row.name;  // no law stores an empty profile
+  }
+  // The adaptive rows follow the rule count: one rule (7 columns) as well as 49 (55).
+  AdaptiveLawParams one = one_rule_params();
+  for (const char* name : {"blf", "unconstrained", "fixed-layer"}) {
+    LawParams params;
+    params.kind = law_entry(name).kind;
+    params.adaptive = one;
+    const auto law = make_law(params);
+    EXPECT_EQ(law->profile_width(), 7) << name;
+    EXPECT_EQ(law_entry(name).layout(7)->columns, law->layout().columns) << name;
+  }
+}
+
+TEST(LawRegistry, KindsAndNamesAreEachOnceAndTheListsFollowTheTable) {
+  std::set<LawKind> kinds;
+  std::set<std::string> names;
+  std::vector<std::string> in_order, paper;
+  for (const LawEntry& row : kLawTable) {
+    EXPECT_TRUE(kinds.insert(row.kind).second) << row.name;
+    EXPECT_TRUE(names.insert(row.name).second) << row.name;
+    EXPECT_FALSE(std::string(row.summary).empty()) << row.name;
+    in_order.emplace_back(row.name);
+    if (row.paper) paper.emplace_back(row.name);
+    EXPECT_EQ(&law_entry(row.kind), &row);
+    EXPECT_EQ(&law_entry(row.name), &row);
+    EXPECT_EQ(find_law(row.name), &row);
+    EXPECT_STREQ(law_name(row.kind), row.name);
+    EXPECT_EQ(law_kind_from_name(row.name), row.kind);
+  }
+  EXPECT_EQ(law_names(), in_order);
+  EXPECT_EQ(paper_law_names(), paper);
+  // The laws there were before the registry keep their order (pam-sim --law all runs them so); the
+  // paper's are these three.
+  const std::vector<std::string> before = {"blf", "unconstrained", "fixed-layer", "pd-ilc"};
+  ASSERT_GE(law_names().size(), before.size());
+  EXPECT_TRUE(std::equal(before.begin(), before.end(), law_names().begin()));
+  EXPECT_EQ(paper_law_names(), (std::vector<std::string>{"blf", "unconstrained", "fixed-layer"}));
+}
+
+TEST(LawRegistry, AnUnknownNameIsAnErrorListingTheKnownOnes) {
+  EXPECT_EQ(find_law("foo"), nullptr);
+  EXPECT_FALSE(layout_for("foo", 7).has_value());
+  try {
+    (void)law_entry("foo");
+    FAIL() << "law_entry(\"foo\") did not throw";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("unknown law 'foo'"), std::string::npos) << m;
+    for (const auto& name : law_names()) EXPECT_NE(m.find(name), std::string::npos) << name << " not in: " << m;
+  }
+  // A kind outside the table (a cast, never a configured law): no name, no law.
+  const auto bogus = static_cast<LawKind>(99);
+  EXPECT_STREQ(law_name(bogus), "?");
+  LawParams params;
+  params.kind = bogus;
+  EXPECT_THROW(make_law(params), std::invalid_argument);
+  EXPECT_THROW(law_entry(bogus), std::invalid_argument);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 
 #include "config/experiment_config.hpp"
 #include "io/run_files.hpp"
+#include "math/law_factory.hpp"
 
 namespace pam::services {
 namespace {
@@ -221,6 +222,22 @@ TEST_F(PamSim, Section5SummariesAreByteIdenticalToThoseBeforeTheRobustKeys) {
 }
 
 TEST_F(PamSim, AnUnknownFlagExitsWithCode2) { EXPECT_EQ(run("--no-such-flag"), 2); }
+
+// The law registry's names, one a line (pam-report reads them), and nothing run or written.
+TEST_F(PamSim, ListLawsPrintsEveryLawOfTheRegistryOneALine) {
+  EXPECT_EQ(run("--list-laws --out '" + out_dir() + "'"), 0) << read_all(err_path());
+  EXPECT_EQ(read_lines(out_path()), math::law_names());
+  EXPECT_EQ(read_all(err_path()), "");
+  EXPECT_FALSE(fs::exists(out_dir()));
+}
+
+TEST_F(PamSim, LawHelpNamesEveryLawOfTheRegistry) {
+  EXPECT_EQ(run("--help"), 0);
+  const std::string out = read_all(out_path());
+  EXPECT_NE(out.find("--list-laws"), std::string::npos) << out;
+  for (const auto& law : math::law_names()) EXPECT_NE(out.find(law + " | "), std::string::npos) << law << "\n" << out;
+  EXPECT_NE(out.find("| paper (blf, unconstrained, fixed-layer) | all"), std::string::npos) << out;
+}
 
 TEST_F(PamSim, ADivergingRunExitsWithCode3) {
   EXPECT_EQ(run("--iterations 2 --set trial.duration=0.5 --set plant.x1_limit=0.01 --quiet --no-traces --out '" +
