@@ -81,7 +81,8 @@ struct Experiment {
   math::LawParams law;
   math::PlantParams plant;
   PlantServiceSpec plant_service;
-  std::string plant_backend = "sim";  // sim | gateway
+  std::string plant_backend = "sim";  // sim | gateway | sim_lag (services/plant/backend_registry.cpp)
+  double plant_valve_lag = 0.02;      // [s] plant.valve_lag: sim_lag's valve time constant
   GatewaySpec gateway;
   double settle_time = 2.0;  // metrics.settle_time [s]
 

@@ -1,5 +1,7 @@
 #include "services/plant/gateway_backend.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <chrono>
 
 #include "rig/modbus_driver.hpp"
@@ -17,6 +19,11 @@ GatewayBackend::GatewayBackend(const config::Experiment& e)
 GatewayBackend::GatewayBackend(const config::Experiment& e, std::unique_ptr<rig::IoDriver> io,
                                std::function<double()> clock)
     : gw_(e, std::move(io), clock), clock_(std::move(clock)) {}
+
+void GatewayBackend::open(double now) {
+  gw_.open(now);
+  spdlog::info("gateway open: first angle {:.6f} rad", gw_.state().x1);
+}
 
 void GatewayBackend::reset(std::uint64_t, std::uint32_t) {
   sent_ = false;

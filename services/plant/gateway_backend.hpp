@@ -17,7 +17,7 @@ class GatewayBackend final : public PlantBackend {
   // For tests: any driver (the in-process emulator) and clock (seconds, monotonic).
   GatewayBackend(const config::Experiment& e, std::unique_ptr<rig::IoDriver> io, std::function<double()> clock);
   const char* name() const noexcept override { return "gateway"; }
-  void open(double now) override { gw_.open(now); }
+  void open(double now) override;
   void reset(std::uint64_t seed, std::uint32_t iteration) override;
   HomeResult home(double now) override;
   void begin_run(double now) override { gw_.begin_run(now); }

@@ -1,5 +1,22 @@
-// What the plant service drives: the simulated PAM joint or the hardware gateway (Modbus TCP).
+// What the plant service drives: the simulated PAM joint, the hardware gateway (Modbus TCP), ...
 // The controller cannot tell which one is behind this interface.
+//
+// The lifecycle, in the terms of ros2_control's hardware interface (on_configure, on_activate,
+// read, write, on_deactivate):
+//   configure   the constructor, from the experiment: backend_registry.cpp makes the backend that
+//               plant.backend names (allocate and check here; throw with a message naming the key)
+//   activate    open(now): connect to the rig and check it
+//   read        state(), state_ok(), rig_fault(): the measurement of the current sample
+//   write       apply(): one period with the valve voltages (zero-order hold), and for real valves
+//               output(): the setpoints as soon as the command arrives
+//   deactivate  safe_output(): both valves at the preload; also on every fault, the watchdog and at
+//               the end of each iteration
+// Between iterations: reset() and home() bring the joint to the start region, begin_run() starts
+// the samples, idle() runs while no iteration does. PlantCore calls all of these (no DDS there).
+//
+// A new backend: its class in services/plant/<name>_backend.hpp (and a .cpp in CMakeLists.txt if it
+// needs one), a line in backend_registry.cpp's table, its name in plant.backend's choices
+// (common/config/keys_plant.cpp; a test keeps the two lists equal). services/README.md "Extending".
 #pragma once
 
 #include <cstdint>
@@ -17,7 +34,7 @@ class PlantBackend {
  public:
   virtual ~PlantBackend() = default;
   virtual const char* name() const noexcept = 0;
-  // Connects to the rig and checks it; throws std::runtime_error with a message for the operator.
+  // activate: connects to the rig and checks it; throws std::runtime_error with a message for the operator.
   virtual void open(double /*now*/) {}
   // Start bringing the joint to the start region of iteration `iteration` (the simulation: the
   // initial state drawn from (seed, iteration), at once).
@@ -40,31 +57,14 @@ class PlantBackend {
   virtual void output(double /*u_l*/, double /*u_r*/) noexcept {}
   // True when x2 is estimated from the angle (the state topic says so: STATE_X2_ESTIMATED).
   virtual bool estimates_velocity() const noexcept { return false; }
+  // read: the state of the current sample.
   virtual math::PlantState state() const noexcept = 0;
-  // Apply the valve voltages for one period (zero-order hold).
+  // write: apply the valve voltages for one period (zero-order hold).
   virtual void apply(double u_l, double u_r, double period, std::uint64_t sample) noexcept = 0;
-  // The safe output: both valves at the preload (u = 0 in (1)) or, for a gateway so configured, vented.
+  // deactivate: the safe output: both valves at the preload (u = 0 in (1)) or, for a gateway so configured, vented.
   virtual void safe_output() noexcept = 0;
-  // False when the measurement is not valid (not finite, or beyond the configured limits).
+  // read: false when the measurement is not valid (not finite, or beyond the configured limits).
   virtual bool state_ok() const noexcept = 0;
 };
-
-class SimBackend final : public PlantBackend {
- public:
-  explicit SimBackend(const math::PlantParams& p) : plant_(p) {}
-  const char* name() const noexcept override { return "sim"; }
-  void reset(std::uint64_t seed, std::uint32_t iteration) override { plant_.reset(seed, iteration); }
-  math::PlantState state() const noexcept override { return plant_.state(); }
-  void apply(double u_l, double u_r, double period, std::uint64_t sample) noexcept override {
-    plant_.step(u_l, u_r, period, sample);
-  }
-  void safe_output() noexcept override {}  // the simulation simply stops integrating
-  bool state_ok() const noexcept override { return plant_.state_ok(); }
-
- private:
-  math::PamPlant plant_;
-};
-
-std::unique_ptr<PlantBackend> make_backend(const config::Experiment& e);
 
 }  // namespace pam::services

@@ -4,14 +4,8 @@
 #include <cmath>
 
 #include "math/saturation.hpp"
-#include "services/plant/gateway_backend.hpp"
 
 namespace pam::services {
-
-std::unique_ptr<PlantBackend> make_backend(const config::Experiment& e) {
-  if (e.plant_backend == "gateway") return std::make_unique<GatewayBackend>(e);
-  return std::make_unique<SimBackend>(e.plant);
-}
 
 PlantCore::PlantCore(PlantBackend& backend, const config::Experiment& e)
     : backend_(backend),

@@ -7,6 +7,9 @@ add_dependencies(pam_sim_service_test pam-sim)
 # The DDS-free cores of the services.
 pam_test(pam_plant_core_test SOURCES plant/plant_core_test.cpp plant/gateway_plant_test.cpp
   LIBS pam_plant_core pam_controller_core pam_sim_core pam_config)
+# The plant's service loop against a recording port, the backend registry, plant.backend sim_lag.
+pam_test(pam_plant_service_test SOURCES plant/plant_service_test.cpp plant/backend_registry_test.cpp
+  plant/sim_lag_backend_test.cpp LIBS pam_plant_core pam_controller_core pam_config spdlog::spdlog)
 
 pam_test(pam_memory_server_test SOURCES memory/memory_server_test.cpp LIBS pam_memory_server pam_store pam_sim_core pam_config)
 target_compile_definitions(pam_memory_server_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}"

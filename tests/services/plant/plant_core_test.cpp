@@ -17,6 +17,8 @@
 #include "math/law_factory.hpp"
 #include "math/pam_plant.hpp"
 #include "services/controller/controller_core.hpp"
+#include "services/plant/backend_registry.hpp"
+#include "services/plant/sim_backend.hpp"
 #include "sim/sim_runner.hpp"
 
 namespace pam::services {

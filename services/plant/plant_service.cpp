@@ -1,0 +1,164 @@
+#include "services/plant/plant_service.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <exception>
+
+namespace pam::services {
+
+PlantService::PlantService(PlantBackend& backend, const config::Experiment& e, PlantPort& port)
+    : backend_(backend),
+      core_(backend, e),
+      port_(port),
+      rig_(e.rig),
+      clock_(e.plant_service.clock),
+      period_(e.trial.period),
+      realtime_(e.plant_service.clock == "realtime") {}
+
+bool PlantService::open(double now) {
+  try {
+    backend_.open(now);
+  } catch (const std::exception& err) {
+    spdlog::error("{}", err.what());
+    port_.health_fault(0, err.what());
+    return false;
+  }
+  spdlog::info("rig '{}', backend {}, clock {}, period {} s, watchdog {} s, {} samples per iteration", rig_,
+               backend_.name(), clock_, period_, core_.deadline(), core_.samples_total());
+  last_progress_ = now;
+  publish_status();
+  last_status_ = now;
+  return true;
+}
+
+void PlantService::publish_status() {
+  const PlantCounters& n = core_.counters();
+  msg::TrialStatus s;
+  s.request_id(request_id_);
+  s.state(to_wire(core_.mode()));
+  s.iteration(core_.iteration());
+  s.samples_done(core_.sample());
+  s.samples_total(core_.samples_total());
+  s.late_commands(n.late);
+  s.dropped_commands(n.dropped);
+  s.safe_events(n.safe_events);
+  s.valve_clipped(n.clipped);
+  s.safe_reason(to_wire(core_.safe_reason()));
+  port_.send_status(s);
+}
+
+void PlantService::publish_state(double now) {
+  const math::PlantState x = core_.state();
+  msg::PlantState s;
+  s.iteration(core_.iteration());
+  s.sample(core_.sample());
+  s.t(core_.time());
+  s.x1(x.x1);
+  s.x2(x.x2);
+  s.flags((core_.mode() == PlantMode::Safe ? msg::STATE_SAFE_OUTPUT : 0u) |
+          (backend_.estimates_velocity() ? msg::STATE_X2_ESTIMATED : 0u) |
+          (core_.latched() ? msg::STATE_SENSOR_FAULT : 0u));
+  port_.send_state(s);
+  core_.published(now);
+}
+
+void PlantService::on_trial(const msg::TrialCommand& t, double now) {
+  if (t.request_id() == request_id_) return;  // a repeat of the command in force
+  request_id_ = t.request_id();
+  if (t.action() == msg::TRIAL_START) {
+    homing_since_ = now;
+    core_.start(t.iteration(), t.seed(), now, t.request_id());
+    spdlog::info("iteration {} started (request {})", t.iteration(), t.request_id());
+    publish_status();
+    if (core_.mode() == PlantMode::Running) publish_state(now);
+    next_tick_ = now + period_;
+    last_progress_ = now;
+  } else if (t.action() == msg::TRIAL_ABORT) {
+    if (core_.mode() == PlantMode::Running) core_.abort(SafeReason::Aborted, "aborted by the controller");
+    publish_status();
+  } else if (t.action() == msg::TRIAL_FINISH) {
+    core_.finish();
+    port_.health_event(core_.iteration(), "the experiment is finished");
+    publish_status();
+  }
+}
+
+void PlantService::on_operator(const msg::OperatorCommand& op, double now) {
+  if (op.request_id() == operator_id_ || op.action() != msg::OPERATOR_CLEAR_FAULT) return;
+  operator_id_ = op.request_id();
+  if (core_.clear_fault(now)) {
+    spdlog::warn("the operator cleared the latched rig fault");
+    port_.health_event(core_.iteration(), "the operator cleared the latched rig fault");
+  } else {
+    port_.health_event(core_.iteration(), "clear-fault: no latched fault");
+  }
+  publish_status();
+}
+
+void PlantService::on_command(const msg::ValveCommand& c, double now) {
+  const Command cmd{c.iteration(), c.sample(), c.u_l(), c.u_r(), c.session()};
+  if (realtime_) {
+    core_.offer(cmd, now);
+    return;
+  }
+  if (core_.command(cmd, now)) {
+    last_progress_ = now;
+    if (core_.mode() == PlantMode::Running) publish_state(now);
+  }
+}
+
+void PlantService::report(double now) {
+  const PlantMode before = reported_;
+  const PlantMode mode = core_.mode();
+  reported_ = mode;
+  if (mode == before) return;
+  const std::uint32_t k = core_.iteration();
+  if (mode == PlantMode::Safe) port_.health_fault(k, "iteration " + std::to_string(k) + ": " + core_.reason());
+  if (before == PlantMode::Homing && mode == PlantMode::Running) {
+    const math::PlantState x = core_.state();
+    spdlog::info("iteration {}: homed in {:.2f} s, start state x1 = {:.4f} rad, x2 = {:.4f} rad/s", k,
+                 now - homing_since_, x.x1, x.x2);
+  }
+  if (mode == PlantMode::Safe) spdlog::warn("iteration {}: safe output: {}", k, core_.reason());
+  if (mode == PlantMode::Done) spdlog::info("iteration {} done ({} samples)", k, core_.sample());
+  publish_status();
+}
+
+void PlantService::poll(double now) {
+  if (realtime_ && ticking() && now >= next_tick_) {
+    const bool was_running = core_.mode() == PlantMode::Running;
+    core_.tick(now);
+    next_tick_ += period_;
+    if (now - next_tick_ > 10 * period_) next_tick_ = now + period_;  // after a stall: no burst
+    if (core_.mode() == PlantMode::Running && (was_running || core_.sample() == 0)) publish_state(now);
+  }
+  if (!ticking()) backend_.idle(now);
+  // The watchdog first, so that nothing below can delay the safe output.
+  core_.watchdog(now);
+  report(now);
+  // Lockstep: a state lost on the way is sent again, so nothing stalls on one lost message.
+  if (!realtime_ && core_.mode() == PlantMode::Running && now - last_progress_ > 0.1) {
+    publish_state(now);
+    last_progress_ = now;
+  }
+  if (now - last_status_ > 1.0) {
+    publish_status();
+    last_status_ = now;
+  }
+  port_.health_tick(core_.iteration());
+}
+
+double PlantService::next_wait(double now) const {
+  if (realtime_ && ticking()) return std::max(0.0, next_tick_ - now);
+  return 0.05;
+}
+
+void PlantService::stop() {
+  backend_.safe_output();
+  const PlantCounters& n = core_.counters();
+  spdlog::info("stopped: {} late of {} ticks, {} dropped commands, {} safe events", n.late, n.ticks, n.dropped,
+               n.safe_events);
+}
+
+}  // namespace pam::services

@@ -1,0 +1,88 @@
+// pam-plant's service loop apart from DDS: the trial commands (start, abort, finish, each request
+// once), the operator's clear-fault, the valve commands (lockstep: answered at once, the next state
+// out; realtime: held for the next tick), the realtime ticks, idling between iterations, the
+// watchdog, a lost state sent again, the status on every change and once a second, and health.
+// Driven by messages and a clock (seconds, monotonic); what it says goes through a PlantPort. The
+// messages are the IDL's plain types (pam_plant.h, pam_trial.h): no DDS entities here.
+//
+// Not thread-safe: pam-plant calls it under one mutex from its main thread and, in lockstep, from
+// the command reader's listener.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "config/experiment.hpp"
+#include "pam_plant.h"
+#include "pam_trial.h"
+#include "services/plant/plant_backend.hpp"
+#include "services/plant/plant_core.hpp"
+
+namespace pam::services {
+
+// Where the plant's messages go (pam-plant: the DDS writers and HealthPublisher; tests: a record).
+class PlantPort {
+ public:
+  virtual ~PlantPort() = default;
+  virtual void send_state(const msg::PlantState& s) = 0;    // pam/<rig>/plant/state
+  virtual void send_status(const msg::TrialStatus& s) = 0;  // pam/<rig>/trial/status
+  // pam/<rig>/health: called on every poll; the port sends an alive message at most once a second.
+  virtual void health_tick(std::uint32_t iteration) = 0;
+  virtual void health_event(std::uint32_t iteration, const std::string& text) = 0;  // and logged (info)
+  virtual void health_fault(std::uint32_t iteration, const std::string& text) = 0;  // and logged (warning)
+};
+
+class PlantService {
+ public:
+  PlantService(PlantBackend& backend, const config::Experiment& e, PlantPort& port);
+
+  // Activates the backend (the gateway connects and checks the rig), says what runs, and publishes
+  // the first status. False if the backend failed: a health fault went out, and the plant must not
+  // be restarted (the operator fixes the wiring or the configuration).
+  bool open(double now);
+  // pam/<rig>/trial/command. A repeat of the request in force is ignored.
+  void on_trial(const msg::TrialCommand& t, double now);
+  // pam/<rig>/operator/command: clear-fault, each request id once.
+  void on_operator(const msg::OperatorCommand& op, double now);
+  // pam/<rig>/valve/command. Lockstep: applied if it answers the current sample, and the next state
+  // goes out at once (from the reader's listener: one thread wake-up per hop). Realtime: held for
+  // the next tick (the gateway's setpoints go out at once).
+  void on_command(const msg::ValveCommand& c, double now);
+  // After a batch of messages: a change of mode since the last report is logged and published (a
+  // safe output also as a health fault). poll() ends with it; the listener calls it after its batch.
+  void report(double now);
+  // The main thread, after taking the trial, operator and (realtime) valve commands: the realtime
+  // tick when due, idle between iterations, the watchdog, report(), a lost lockstep state sent again
+  // after 0.1 s, the status once a second, health.
+  void poll(double now);
+  // How long the main thread may wait for messages before the next poll: until the next tick when
+  // ticking in realtime, else 50 ms (the backends' idle and the watchdog need no finer).
+  double next_wait(double now) const;
+  // The safe output, and the final line of the log.
+  void stop();
+
+  bool lockstep() const noexcept { return !realtime_; }
+  const PlantCore& core() const noexcept { return core_; }
+
+ private:
+  bool ticking() const noexcept { return core_.mode() == PlantMode::Running || core_.mode() == PlantMode::Homing; }
+  void publish_state(double now);
+  void publish_status();
+
+  PlantBackend& backend_;
+  PlantCore core_;
+  PlantPort& port_;
+  std::string rig_;
+  std::string clock_;
+  double period_;
+  bool realtime_;
+  PlantMode reported_ = PlantMode::Idle;  // the mode at the last report()
+  std::uint64_t request_id_ = 0;          // the trial command in force
+  std::uint64_t operator_id_ = 0;         // the last operator command acted on
+  double homing_since_ = 0.0;
+  double last_progress_ = 0.0;            // lockstep: the last state that went out or was answered
+  double last_status_ = 0.0;
+  double next_tick_ = 0.0;                // realtime
+};
+
+}  // namespace pam::services
