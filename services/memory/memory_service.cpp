@@ -30,6 +30,21 @@ void MemoryService::poll(double now) {
 }
 
 void MemoryService::handle(const msg::MemoryRequest& req) {
+  if (const auto seen = answered_.find(req.request_id()); seen != answered_.end()) {
+    ++repeated_;
+    reply(req.request_id(), seen->second);  // the same answer; a download is not sent again
+    return;
+  }
+  const Reply r = answer(req);
+  answered_[req.request_id()] = r;
+  answered_order_.push_back(req.request_id());
+  if (answered_order_.size() > kRemembered) {
+    answered_.erase(answered_order_.front());
+    answered_order_.pop_front();
+  }
+}
+
+Reply MemoryService::answer(const msg::MemoryRequest& req) {
   switch (req.kind()) {
     case msg::MEM_OPEN: {
       const Reply r = server_.open(req.law().to_string(), req.config_hash().to_string(), req.width(), req.samples(),
@@ -42,7 +57,7 @@ void MemoryService::handle(const msg::MemoryRequest& req) {
                      req.config_hash().to_string(), r.iteration);
       reply(req.request_id(), r);
       publish_status();
-      break;
+      return r;
     }
     case msg::MEM_LOAD:
     case msg::MEM_LOAD_LATEST: {
@@ -53,7 +68,7 @@ void MemoryService::handle(const msg::MemoryRequest& req) {
                                       [this] { port_.sleep(0.01); }, r.lineage_id, r.iteration, r.transfer_id,
                                       profile_))
         spdlog::warn("download {} of iteration {} did not go out whole", r.transfer_id, r.iteration);
-      break;
+      return r;
     }
     case msg::MEM_COMMIT: {
       const Reply r = server_.commit(req.lineage_id(), req.iteration(), req.transfer_id(), req.checksum());
@@ -62,12 +77,13 @@ void MemoryService::handle(const msg::MemoryRequest& req) {
                                               std::to_string(r.lineage_id));
       reply(req.request_id(), r);
       publish_status();
-      break;
+      return r;
     }
     default: {
       Reply r;
       r.error = "memory: unknown request kind " + std::to_string(req.kind());
       reply(req.request_id(), r);
+      return r;
     }
   }
 }

@@ -1,10 +1,14 @@
 // pam-memory's service loop, apart from DDS: takes the upload chunks and the requests that
 // arrived, answers them with MemoryServer (open, load, commit), sends downloads in chunks, and
-// publishes the store's status after every change and once a second. Driven through a MemoryPort
+// publishes the store's status after every change and once a second. Requests are idempotent: a
+// request seen again (the controller sends it again every second until its reply comes) gets the
+// reply it got the first time, and a download is not served twice. Driven through a MemoryPort
 // and the time given to poll(); pam-memory's app puts DDS behind the port.
 #pragma once
 
 #include <cstdint>
+#include <deque>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -38,6 +42,7 @@ class MemoryService {
 
  private:
   void handle(const msg::MemoryRequest& req);
+  Reply answer(const msg::MemoryRequest& req);
   void reply(std::uint64_t request_id, const Reply& r);
   void publish_status();
 
@@ -49,6 +54,16 @@ class MemoryService {
   std::uint32_t last_iteration_ = 0;
   double last_status_ = 0.0;
   std::vector<double> profile_;
+  // The replies to the last kRemembered requests, by request id.
+  static constexpr std::size_t kRemembered = 64;
+  std::map<std::uint64_t, Reply> answered_;
+  std::deque<std::uint64_t> answered_order_;
+
+ public:
+  std::uint64_t repeated_requests() const noexcept { return repeated_; }
+
+ private:
+  std::uint64_t repeated_ = 0;
 };
 
 }  // namespace pam::services

@@ -191,6 +191,36 @@ TEST_F(MemoryServiceTest, AWholeProfileThatDoesNotMatchItsChecksumIsRefused) {
   EXPECT_TRUE(store_->iterations(static_cast<std::int64_t>(lineage)).empty());
 }
 
+TEST_F(MemoryServiceTest, ARepeatedRequestGetsTheSameReplyAndNoSecondDownload) {
+  // A slow memory: the controller sent its load request again before the reply came (issue 11:
+  // the profile served twice, the second copy never drained, memory blocked).
+  const std::uint64_t lineage = open();
+  ASSERT_TRUE(commit(lineage, 1, profile(1.0)).ok());
+  msg::MemoryRequest load = request(20, msg::MEM_LOAD_LATEST);
+  load.lineage_id(lineage);
+  port_.requests.push_back(load);
+  port_.requests.push_back(load);
+  service_->poll(0.3);
+  port_.requests.push_back(load);
+  service_->poll(0.4);
+  ASSERT_GE(port_.replies.size(), 3u);
+  const auto n = port_.replies.size();
+  EXPECT_EQ(port_.replies[n - 1].transfer_id(), port_.replies[n - 3].transfer_id());
+  EXPECT_EQ(port_.replies[n - 2].transfer_id(), port_.replies[n - 3].transfer_id());
+  EXPECT_TRUE(port_.replies[n - 1].ok());
+  EXPECT_EQ(port_.downloads.size(), wire::chunk_count(profile(1.0).size()));  // served once
+  EXPECT_EQ(service_->repeated_requests(), 2u);
+  // A repeated commit: the same answer, one commit.
+  const std::size_t replies = port_.replies.size();
+  msg::MemoryRequest again = request(11, msg::MEM_COMMIT);  // the id commit() used for iteration 1
+  port_.requests.push_back(again);
+  service_->poll(0.5);
+  ASSERT_EQ(port_.replies.size(), replies + 1);
+  EXPECT_TRUE(port_.replies.back().ok());
+  EXPECT_EQ(port_.replies.back().iteration(), 1u);
+  EXPECT_EQ(service_->server().commits(), 1u);
+}
+
 TEST_F(MemoryServiceTest, AnUnknownRequestKindGetsAnError) {
   port_.requests.push_back(request(5, 99));
   service_->poll(0.1);
