@@ -196,14 +196,16 @@
 
     <!-- Profile chunks (memory/upload, memory/download): a whole iteration is up to ~1000
          chunks of 32 KiB; reliable and KEEP_ALL so none is overwritten before it is acknowledged;
-         at most 256 chunks in flight; a slow reader makes the
-         writer wait up to 5 s per chunk, then the transfer fails and is retried.
+         at most 256 chunks in flight. A write into a full history waits at most 20 ms, then the
+         sender tries again (wire::send_profile: 500 times per chunk, about 15 s at most) and the
+         transfer fails and is retried, a bounded number of times: nothing blocks for long inside
+         Fast DDS (a writer blocked for seconds deadlocked in 2.9.1 when a stuck reader went away).
          Data-sharing off and the readers on UDP loopback (in code), for the same reason as the
          per-sample topics: with data-sharing, an upload after a controller restart stalled for good
          (126 of 135 chunks arrived, the writer then blocked on every retry). -->
     <data_writer profile_name="chunks">
       <qos>
-        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>5</sec></max_blocking_time></reliability>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>20000000</nanosec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>

@@ -69,6 +69,7 @@ class DdsControllerPort final : public ControllerPort {
   double now() override { return util::monotonic_seconds(); }
   bool stop_requested() override { return g_stop; }
   std::size_t telemetry_readers() override { return telemetry_w_.matched(); }
+  std::size_t upload_readers() override { return upload_w_.matched(); }
   HealthSink& health() override { return health_; }
 
  private:

@@ -37,6 +37,8 @@ class ControllerPort {
   virtual bool stop_requested() = 0;
   // Readers matched on the telemetry topic (a monitor that starts with us).
   virtual std::size_t telemetry_readers() = 0;
+  // Readers matched on memory/upload (pam-memory's, and any other: each one must acknowledge).
+  virtual std::size_t upload_readers() = 0;
   virtual HealthSink& health() = 0;
 };
 

@@ -147,6 +147,7 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
   } deactivate{*this};
   const double t0 = port_.now();
   double sent = t0 - 10.0;
+  double last_heard = t0;  // the plant's last status for this start (homing counts as progress)
   bool warned = false;
   msg::TrialStatus st;
   while (!port_.stop_requested()) {
@@ -164,10 +165,16 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
         health_.fault(k, "waiting for pam-plant to start iteration " + std::to_string(k) + " (homing, or not there)");
         warned = true;
       }
+      if (port_.now() - last_heard > kPlantStartDeadline) {
+        health_.fault(k, "pam-plant did not start iteration " + std::to_string(k) + " in " +
+                             std::to_string(static_cast<int>(kPlantStartDeadline)) + " s; giving up");
+        return std::nullopt;
+      }
     }
     port_.wait(running ? 0.05 : 0.1);
     while (port_.take(st)) {
       if (st.request_id() != start.request_id()) continue;
+      if (st.state() == msg::PLANT_HOMING) last_heard = port_.now();
       if (st.state() == msg::PLANT_RUNNING) {
         std::lock_guard<std::mutex> lock(mutex_);
         // The silence check counts from the start of running, not from the start request:

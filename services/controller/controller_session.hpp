@@ -22,6 +22,10 @@ namespace pam::services {
 
 class ControllerSession {
  public:
+  // A plant that neither runs nor homes for this long after a start request is a final error
+  // (exit 1: the supervisor restarts the controller, which asks again).
+  static constexpr double kPlantStartDeadline = 60.0;
+
   // `first_id`: request ids start after it (unique across restarts: the app passes the start time
   // in microseconds). controller_summary.csv goes to `run_dir`.
   ControllerSession(const config::Experiment& e, ControllerPort& port, std::string run_dir, std::uint64_t first_id);

@@ -26,6 +26,11 @@ std::optional<msg::MemoryReply> MemoryClient::request(msg::MemoryRequest req, co
       port_.health().fault(0, "waiting for pam-memory to " + what);
       warned = true;
     }
+    if (port_.now() - waiting_since > kReplyDeadline) {
+      port_.health().fault(0, "pam-memory did not answer for " + std::to_string(static_cast<int>(kReplyDeadline)) +
+                                  " s (" + what + "); giving up");
+      return std::nullopt;
+    }
     port_.wait(0.1);
     while (port_.take(r))
       if (r.request_id() == req.request_id()) return r;
@@ -80,13 +85,23 @@ std::optional<std::vector<double>> MemoryClient::load_latest(std::size_t size, s
 
 bool MemoryClient::commit(std::uint32_t k, const std::vector<double>& profile) {
   const std::uint64_t checksum = util::profile_checksum(profile.data(), profile.size());
+  int failed_uploads = 0;
   for (int attempt = 1; !port_.stop_requested(); ++attempt) {
     const std::uint64_t transfer = ids_.next();
     // The commit request must not overtake the chunks: wait until memory has them all.
     const bool sent = wire::send_profile([this](const msg::ProfileChunk& c) { return port_.send(c); },
                                          [this] { port_.sleep(0.01); }, lineage_, k, transfer, profile);
     if (!sent || !port_.upload_acknowledged(20.0)) {
-      port_.health().fault(k, "upload of iteration " + std::to_string(k) + " did not go out whole; retrying");
+      ++failed_uploads;
+      // Every reliable reader of memory/upload must take the chunks: one that does not (a stuck
+      // dashboard) stalls the upload, which the number of readers shows.
+      const std::string why = "upload of iteration " + std::to_string(k) + " did not go out whole (" +
+                              std::to_string(port_.upload_readers()) + " readers on memory/upload; 1 expected)";
+      if (failed_uploads >= kUploadAttempts) {
+        port_.health().fault(k, why + "; giving up after " + std::to_string(failed_uploads) + " attempts");
+        return false;
+      }
+      port_.health().fault(k, why + "; retrying");
       port_.sleep(0.5);
       continue;
     }

@@ -29,6 +29,12 @@ struct Lineage {
 
 class MemoryClient {
  public:
+  // A request unanswered this long (sent again every second) is a final error: the caller exits
+  // and its supervisor restarts it.
+  static constexpr double kReplyDeadline = 60.0;
+  // An upload that does not go out whole this many times running is a final error.
+  static constexpr int kUploadAttempts = 10;
+
   MemoryClient(ControllerPort& port, RequestIds& ids) : port_(port), ids_(ids) {}
 
   // Opens (or creates) the lineage. Nothing when stopped; throws std::runtime_error with memory's
@@ -38,11 +44,11 @@ class MemoryClient {
   // The latest committed profile of `size` doubles, downloaded until it arrives whole and matches
   // its checksum. Nothing when stopped or when memory cannot serve it (logged).
   std::optional<std::vector<double>> load_latest(std::size_t size, std::uint32_t committed);
-  // Uploads `profile` as iteration k and commits it; retries a failed upload, gives up after 20
-  // refused commits. False when stopped or given up.
+  // Uploads `profile` as iteration k and commits it; retries a failed upload up to kUploadAttempts
+  // times and a refused commit up to 20 times. False when stopped or given up (logged).
   bool commit(std::uint32_t k, const std::vector<double>& profile);
 
-  // A request, sent every second until its reply comes (or a stop).
+  // A request, sent every second until its reply comes; nothing after kReplyDeadline (logged) or a stop.
   std::optional<msg::MemoryReply> request(msg::MemoryRequest req, const std::string& what);
 
  private:

@@ -47,6 +47,8 @@ class FakeRig final : public ControllerPort, public HealthSink {
   int refuse_commits = 0;
   int corrupt_downloads = 0;
   int plant_silent_iterations = 0;         // the plant never starts these many iterations
+  bool memory_silent = false;              // pam-memory never answers
+  int stuck_upload_readers = 0;            // readers of memory/upload that never acknowledge
   std::map<std::uint32_t, std::vector<double>> stored;  // pam-memory's lineage: iteration -> profile
 
   // --- what a test reads
@@ -55,7 +57,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
   std::vector<msg::ControllerTelemetry> telemetry;
   std::vector<msg::ValveCommand> commands;
   std::vector<std::string> faults, events;
-  int downloads = 0, commits_refused = 0;
+  int downloads = 0, commits_refused = 0, memory_requests = 0;
   double clock = 0.0;
 
   // --- ControllerPort
@@ -106,6 +108,8 @@ class FakeRig final : public ControllerPort, public HealthSink {
   void send(const msg::ControllerTelemetry& m) override { telemetry.push_back(m); }
   void send(const msg::IterationSummary& m) override { summaries.push_back(m); }
   void send(const msg::MemoryRequest& m) override {
+    ++memory_requests;
+    if (memory_silent) return;
     msg::MemoryReply r;
     r.request_id(m.request_id());
     r.lineage_id(7);
@@ -155,7 +159,11 @@ class FakeRig final : public ControllerPort, public HealthSink {
     uploads_.push_back(m);
     return true;
   }
-  bool upload_acknowledged(double) override { return true; }
+  bool upload_acknowledged(double timeout) override {
+    if (stuck_upload_readers == 0) return true;
+    clock += timeout;  // a reader that never acknowledges: the wait runs out
+    return false;
+  }
   bool take(msg::TrialStatus& m) override { return pop(statuses_, m); }
   bool take(msg::MemoryReply& m) override { return pop(replies_, m); }
   bool take(msg::ProfileChunk& m) override { return pop(download_, m); }
@@ -172,6 +180,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
   double now() override { return clock; }
   bool stop_requested() override { return clock > 3600.0; }  // a hang ends the test, and fails it
   std::size_t telemetry_readers() override { return 1; }
+  std::size_t upload_readers() override { return 1 + stuck_upload_readers; }
   HealthSink& health() override { return *this; }
 
   // --- HealthSink
@@ -420,6 +429,47 @@ TEST(ControllerSession, APlantThatDoesNotAnswerIsAskedAgainAndReported) {
   for (const auto& t : rig.trial) starts += t.action() == msg::TRIAL_START;
   EXPECT_GE(starts, 2u);  // sent again every 0.5 s until the plant answers
   EXPECT_EQ(rig.stored.size(), 1u);
+}
+
+TEST(ControllerSession, AMemoryThatNeverAnswersIsAFinalErrorAfterItsDeadline) {
+  const config::Experiment e = experiment("pd-ilc", 1);
+  FakeRig rig(e);
+  rig.memory_silent = true;
+  ControllerSession s(e, rig, run_dir("memory_silent"), 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 1);
+  EXPECT_NEAR(rig.clock, MemoryClient::kReplyDeadline, 1.0);
+  EXPECT_GE(rig.memory_requests, 55);  // sent again every second
+  ASSERT_FALSE(rig.faults.empty());
+  EXPECT_NE(rig.faults.back().find("pam-memory did not answer for 60 s (open the lineage); giving up"),
+            std::string::npos) << rig.faults.back();
+}
+
+TEST(ControllerSession, APlantThatNeverStartsIsAFinalErrorAfterItsDeadline) {
+  const config::Experiment e = experiment("pd-ilc", 1);
+  FakeRig rig(e);
+  rig.plant_silent_iterations = 1000;
+  ControllerSession s(e, rig, run_dir("plant_silent"), 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 1);
+  EXPECT_LT(rig.clock, ControllerSession::kPlantStartDeadline + 2.0);
+  EXPECT_NE(rig.faults.back().find("pam-plant did not start iteration 1 in 60 s; giving up"), std::string::npos)
+      << rig.faults.back();
+  EXPECT_TRUE(rig.stored.empty());
+}
+
+TEST(ControllerSession, AnUploadAStuckReaderHoldsUpIsRetriedThenAFinalErrorNamingTheReaders) {
+  const config::Experiment e = experiment("pd-ilc", 1);
+  FakeRig rig(e);
+  rig.stuck_upload_readers = 1;
+  ControllerSession s(e, rig, run_dir("stuck_reader"), 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 1);
+  EXPECT_TRUE(rig.stored.empty());
+  ASSERT_EQ(rig.faults.size(), static_cast<std::size_t>(MemoryClient::kUploadAttempts));
+  EXPECT_NE(rig.faults.front().find("(2 readers on memory/upload; 1 expected); retrying"), std::string::npos)
+      << rig.faults.front();
+  EXPECT_NE(rig.faults.back().find("giving up after 10 attempts"), std::string::npos) << rig.faults.back();
 }
 
 }  // namespace
