@@ -28,11 +28,9 @@ class DdsPlantPort final : public PlantPort {
       : state_(ctx.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(rig), "per_sample")),
         status_(ctx.writer<msg::TrialStatusPubSubType>(bus::topic::trial_status(rig), "latched")),
         health_(ctx, rig, "plant") {}
-  void send_state(const msg::PlantState& s) override { state_.write(s); }
-  void send_status(const msg::TrialStatus& s) override { status_.write(s); }
-  void health_tick(std::uint32_t iteration) override { health_.tick(iteration); }
-  void health_event(std::uint32_t iteration, const std::string& text) override { health_.event(iteration, text); }
-  void health_fault(std::uint32_t iteration, const std::string& text) override { health_.fault(iteration, text); }
+  void send(const msg::PlantState& s) override { state_.write(s); }
+  void send(const msg::TrialStatus& s) override { status_.write(s); }
+  HealthSink& health() override { return health_; }
 
  private:
   bus::Writer<msg::PlantState> state_;

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <exception>
 
+#include "services/common/wire.hpp"
+
 namespace pam::services {
 
 PlantService::PlantService(PlantBackend& backend, const config::Experiment& e, PlantPort& port)
@@ -21,7 +23,7 @@ bool PlantService::open(double now) {
     backend_.open(now);
   } catch (const std::exception& err) {
     spdlog::error("{}", err.what());
-    port_.health_fault(0, err.what());
+    port_.health().fault(0, err.what());
     return false;
   }
   spdlog::info("rig '{}', backend {}, clock {}, period {} s, watchdog {} s, {} samples per iteration", rig_,
@@ -34,18 +36,18 @@ bool PlantService::open(double now) {
 
 void PlantService::publish_status() {
   const PlantCounters& n = core_.counters();
-  msg::TrialStatus s;
-  s.request_id(request_id_);
-  s.state(to_wire(core_.mode()));
-  s.iteration(core_.iteration());
-  s.samples_done(core_.sample());
-  s.samples_total(core_.samples_total());
-  s.late_commands(n.late);
-  s.dropped_commands(n.dropped);
-  s.safe_events(n.safe_events);
-  s.valve_clipped(n.clipped);
-  s.safe_reason(to_wire(core_.safe_reason()));
-  port_.send_status(s);
+  PlantView v;
+  v.state = to_wire(core_.mode());
+  v.iteration = core_.iteration();
+  v.samples_done = core_.sample();
+  v.samples_total = core_.samples_total();
+  v.late = n.late;
+  v.dropped = n.dropped;
+  v.safe_events = n.safe_events;
+  v.clipped = n.clipped;
+  v.safe_reason = to_wire(core_.safe_reason());
+  v.request_id = request_id_;
+  port_.send(wire::to_wire(v));
 }
 
 void PlantService::publish_state(double now) {
@@ -59,7 +61,7 @@ void PlantService::publish_state(double now) {
   s.flags((core_.mode() == PlantMode::Safe ? msg::STATE_SAFE_OUTPUT : 0u) |
           (backend_.estimates_velocity() ? msg::STATE_X2_ESTIMATED : 0u) |
           (core_.latched() ? msg::STATE_SENSOR_FAULT : 0u));
-  port_.send_state(s);
+  port_.send(s);
   core_.published(now);
 }
 
@@ -79,7 +81,7 @@ void PlantService::on_trial(const msg::TrialCommand& t, double now) {
     publish_status();
   } else if (t.action() == msg::TRIAL_FINISH) {
     core_.finish();
-    port_.health_event(core_.iteration(), "the experiment is finished");
+    port_.health().event(core_.iteration(), "the experiment is finished");
     publish_status();
   }
 }
@@ -89,9 +91,9 @@ void PlantService::on_operator(const msg::OperatorCommand& op, double now) {
   operator_id_ = op.request_id();
   if (core_.clear_fault(now)) {
     spdlog::warn("the operator cleared the latched rig fault");
-    port_.health_event(core_.iteration(), "the operator cleared the latched rig fault");
+    port_.health().event(core_.iteration(), "the operator cleared the latched rig fault");
   } else {
-    port_.health_event(core_.iteration(), "clear-fault: no latched fault");
+    port_.health().event(core_.iteration(), "clear-fault: no latched fault");
   }
   publish_status();
 }
@@ -114,7 +116,7 @@ void PlantService::report(double now) {
   reported_ = mode;
   if (mode == before) return;
   const std::uint32_t k = core_.iteration();
-  if (mode == PlantMode::Safe) port_.health_fault(k, "iteration " + std::to_string(k) + ": " + core_.reason());
+  if (mode == PlantMode::Safe) port_.health().fault(k, "iteration " + std::to_string(k) + ": " + core_.reason());
   if (before == PlantMode::Homing && mode == PlantMode::Running) {
     const math::PlantState x = core_.state();
     spdlog::info("iteration {}: homed in {:.2f} s, start state x1 = {:.4f} rad, x2 = {:.4f} rad/s", k,
@@ -146,7 +148,7 @@ void PlantService::poll(double now) {
     publish_status();
     last_status_ = now;
   }
-  port_.health_tick(core_.iteration());
+  port_.health().tick(core_.iteration());
 }
 
 double PlantService::next_wait(double now) const {

@@ -15,6 +15,7 @@
 #include "config/experiment.hpp"
 #include "pam_plant.h"
 #include "pam_trial.h"
+#include "services/common/health_sink.hpp"
 #include "services/plant/plant_backend.hpp"
 #include "services/plant/plant_core.hpp"
 
@@ -24,12 +25,10 @@ namespace pam::services {
 class PlantPort {
  public:
   virtual ~PlantPort() = default;
-  virtual void send_state(const msg::PlantState& s) = 0;    // pam/<rig>/plant/state
-  virtual void send_status(const msg::TrialStatus& s) = 0;  // pam/<rig>/trial/status
-  // pam/<rig>/health: called on every poll; the port sends an alive message at most once a second.
-  virtual void health_tick(std::uint32_t iteration) = 0;
-  virtual void health_event(std::uint32_t iteration, const std::string& text) = 0;  // and logged (info)
-  virtual void health_fault(std::uint32_t iteration, const std::string& text) = 0;  // and logged (warning)
+  virtual void send(const msg::PlantState& s) = 0;    // pam/<rig>/plant/state
+  virtual void send(const msg::TrialStatus& s) = 0;   // pam/<rig>/trial/status
+  // pam/<rig>/health: ticked on every poll (an alive message at most once a second), events, faults.
+  virtual HealthSink& health() = 0;
 };
 
 class PlantService {

@@ -5,138 +5,16 @@
 #include "services/plant/plant_service.hpp"
 
 #include <gtest/gtest.h>
-#include <spdlog/sinks/ostream_sink.h>
-#include <spdlog/spdlog.h>
 
-#include <memory>
-#include <sstream>
-#include <stdexcept>
 #include <string>
-#include <vector>
 
-#include "config/experiment_config.hpp"
 #include "math/pam_plant.hpp"
-#include "services/plant/sim_backend.hpp"
+#include "plant_service_fixtures.hpp"
 
 namespace pam::services {
 namespace {
 
-constexpr double kPeriod = 1e-4;
-
-// 1 ms at 0.1 ms: 10 samples.
-config::Experiment ten_samples(std::vector<std::string> extra = {}) {
-  std::vector<std::string> o{"trial.duration=0.001", "trial.period=0.0001"};
-  o.insert(o.end(), extra.begin(), extra.end());
-  return config::load_experiment("", o);
-}
-
-struct RecordingPort final : PlantPort {
-  std::vector<msg::PlantState> states;
-  std::vector<msg::TrialStatus> statuses;
-  std::vector<std::string> events, faults;
-  int ticks = 0;
-  void send_state(const msg::PlantState& s) override { states.push_back(s); }
-  void send_status(const msg::TrialStatus& s) override { statuses.push_back(s); }
-  void health_tick(std::uint32_t) override { ++ticks; }
-  void health_event(std::uint32_t, const std::string& text) override { events.push_back(text); }
-  void health_fault(std::uint32_t, const std::string& text) override { faults.push_back(text); }
-  const msg::TrialStatus& status() const { return statuses.back(); }
-};
-
-// A rig without physics: x1 moves with u_l - u_r, homing takes `homing_ticks` ticks, a rig fault
-// appears after the `fault_after`-th period, opening can fail.
-struct FakeBackend final : PlantBackend {
-  std::string open_error;
-  int homing_ticks = 0;
-  std::size_t fault_after = 0;  // 0 = never
-  std::string fault;
-  math::PlantState x;
-  std::size_t periods = 0;
-  int idles = 0, safe_outputs = 0, clears = 0;
-  int homing_left = 0;
-  const char* name() const noexcept override { return "fake"; }
-  void open(double) override {
-    if (!open_error.empty()) throw std::runtime_error(open_error);
-  }
-  void reset(std::uint64_t, std::uint32_t) override {
-    x = {0.1, 0.0};
-    homing_left = homing_ticks;
-  }
-  HomeResult home(double) override { return homing_left-- > 0 ? HomeResult::Moving : HomeResult::Ready; }
-  void idle(double) noexcept override { ++idles; }
-  const std::string* rig_fault() const noexcept override { return fault.empty() ? nullptr : &fault; }
-  void clear_fault(double) override {
-    fault.clear();
-    ++clears;
-  }
-  math::PlantState state() const noexcept override { return x; }
-  void apply(double u_l, double u_r, double, std::uint64_t) noexcept override {
-    x.x1 += 1e-3 * (u_l - u_r);
-    if (++periods == fault_after) fault = "sensor stuck";
-  }
-  void safe_output() noexcept override { ++safe_outputs; }
-  bool state_ok() const noexcept override { return true; }
-};
-
-msg::TrialCommand trial(std::uint64_t request, std::uint32_t action, std::uint32_t iteration = 1, std::uint64_t seed = 7) {
-  msg::TrialCommand t;
-  t.request_id(request);
-  t.action(action);
-  t.iteration(iteration);
-  t.seed(seed);
-  return t;
-}
-
-msg::ValveCommand command(std::uint64_t session, std::uint32_t iteration, std::uint64_t sample, double u_l = 2.5,
-                          double u_r = 2.5) {
-  msg::ValveCommand c;
-  c.session(session);
-  c.iteration(iteration);
-  c.sample(sample);
-  c.u_l(u_l);
-  c.u_r(u_r);
-  return c;
-}
-
-msg::OperatorCommand clear_fault(std::uint64_t request) {
-  msg::OperatorCommand op;
-  op.request_id(request);
-  op.action(msg::OPERATOR_CLEAR_FAULT);
-  return op;
-}
-
-// The plant service over the simulation.
-struct SimRig {
-  explicit SimRig(const config::Experiment& experiment) : e(experiment), backend(e.plant), service(backend, e, port) {}
-  config::Experiment e;
-  SimBackend backend;
-  RecordingPort port;
-  PlantService service;
-};
-
-struct FakeRig {
-  explicit FakeRig(const config::Experiment& experiment) : e(experiment), service(backend, e, port) {}
-  config::Experiment e;
-  FakeBackend backend;
-  RecordingPort port;
-  PlantService service;
-};
-
-// Captures what the service logs (spdlog's default logger) while it lives.
-class LogCapture {
- public:
-  LogCapture() : previous_(spdlog::default_logger()) {
-    auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(out_);
-    sink->set_pattern("%l: %v");
-    spdlog::set_default_logger(std::make_shared<spdlog::logger>("capture", sink));
-  }
-  ~LogCapture() { spdlog::set_default_logger(previous_); }
-  std::string text() const { return out_.str(); }
-
- private:
-  std::ostringstream out_;
-  std::shared_ptr<spdlog::logger> previous_;
-};
+using namespace plant_test;  // NOLINT: the fixtures of this file
 
 TEST(PlantService, OpenPublishesTheFirstStatusIdle) {
   SimRig r(ten_samples());
@@ -152,8 +30,8 @@ TEST(PlantService, ABackendThatFailsToOpenIsAHealthFaultAndNothingRuns) {
   FakeRig r(ten_samples());
   r.backend.open_error = "gateway: cannot connect to 127.0.0.1:1502";
   EXPECT_FALSE(r.service.open(0.0));
-  ASSERT_EQ(r.port.faults.size(), 1u);
-  EXPECT_EQ(r.port.faults[0], "gateway: cannot connect to 127.0.0.1:1502");
+  ASSERT_EQ(r.port.record.faults.size(), 1u);
+  EXPECT_EQ(r.port.record.faults[0], "gateway: cannot connect to 127.0.0.1:1502");
   EXPECT_TRUE(r.port.statuses.empty());
 }
 
@@ -240,8 +118,8 @@ TEST(PlantService, AbortGoesSafeWithReasonAbortedAndAHealthFault) {
   EXPECT_EQ(r.port.status().request_id(), 2u);
   EXPECT_EQ(r.port.status().safe_events(), 1u);
   r.service.poll(0.0);
-  ASSERT_EQ(r.port.faults.size(), 1u);
-  EXPECT_EQ(r.port.faults[0], "iteration 2: aborted by the controller");
+  ASSERT_EQ(r.port.record.faults.size(), 1u);
+  EXPECT_EQ(r.port.record.faults[0], "iteration 2: aborted by the controller");
   EXPECT_NE(log.text().find("warning: iteration 2: safe output: aborted by the controller\n"), std::string::npos)
       << log.text();
   // An abort when nothing runs only answers with the status.
@@ -255,12 +133,12 @@ TEST(PlantService, FinishSaysSoAndTheStatusIsFinished) {
   ASSERT_TRUE(r.service.open(0.0));
   r.service.on_trial(trial(1, msg::TRIAL_FINISH), 0.0);
   EXPECT_EQ(r.port.status().state(), msg::PLANT_FINISHED);
-  ASSERT_EQ(r.port.events.size(), 1u);
-  EXPECT_EQ(r.port.events[0], "the experiment is finished");
+  ASSERT_EQ(r.port.record.events.size(), 1u);
+  EXPECT_EQ(r.port.record.events[0], "the experiment is finished");
   const std::size_t statuses = r.port.statuses.size();
   r.service.poll(0.01);  // Idle -> Finished: reported once more, no fault
   EXPECT_EQ(r.port.statuses.size(), statuses + 1);
-  EXPECT_TRUE(r.port.faults.empty());
+  EXPECT_TRUE(r.port.record.faults.empty());
 }
 
 TEST(PlantService, WatchdogGoesSafeAndTheStatusGivesTheReason) {
@@ -270,18 +148,18 @@ TEST(PlantService, WatchdogGoesSafeAndTheStatusGivesTheReason) {
   r.service.on_command(command(1, 1, 0), 10.0);
   r.service.poll(10.45);  // 0.45 s after the command: the deadline is 0.5 s
   EXPECT_EQ(r.port.status().state(), msg::PLANT_RUNNING);
-  EXPECT_TRUE(r.port.faults.empty());
+  EXPECT_TRUE(r.port.record.faults.empty());
   r.service.poll(10.55);
   EXPECT_EQ(r.port.status().state(), msg::PLANT_SAFE);
   EXPECT_EQ(r.port.status().safe_reason(), msg::SAFE_WATCHDOG);
   EXPECT_EQ(r.port.status().safe_events(), 1u);
-  ASSERT_EQ(r.port.faults.size(), 1u);
-  EXPECT_EQ(r.port.faults[0].rfind("iteration 1: no valid command for 0.55", 0), 0u) << r.port.faults[0];
+  ASSERT_EQ(r.port.record.faults.size(), 1u);
+  EXPECT_EQ(r.port.record.faults[0].rfind("iteration 1: no valid command for 0.55", 0), 0u) << r.port.record.faults[0];
   // Safe: no state is sent again and nothing trips twice.
   const std::size_t states = r.port.states.size();
   r.service.poll(11.0);
   EXPECT_EQ(r.port.states.size(), states);
-  EXPECT_EQ(r.port.faults.size(), 1u);
+  EXPECT_EQ(r.port.record.faults.size(), 1u);
 }
 
 TEST(PlantService, TheOperatorClearsALatchedRigFaultOncePerRequest) {
@@ -295,8 +173,8 @@ TEST(PlantService, TheOperatorClearsALatchedRigFaultOncePerRequest) {
   r.service.report(0.0);
   EXPECT_EQ(r.port.status().state(), msg::PLANT_SAFE);
   EXPECT_EQ(r.port.status().safe_reason(), msg::SAFE_RIG_FAULT);
-  ASSERT_EQ(r.port.faults.size(), 1u);
-  EXPECT_EQ(r.port.faults[0], "iteration 1: sample 2: sensor stuck");
+  ASSERT_EQ(r.port.record.faults.size(), 1u);
+  EXPECT_EQ(r.port.record.faults[0], "iteration 1: sample 2: sensor stuck");
   // Latched: a new start is refused until the operator has looked.
   r.service.on_trial(trial(2, msg::TRIAL_START), 0.1);
   EXPECT_EQ(r.port.status().state(), msg::PLANT_SAFE);
@@ -305,8 +183,8 @@ TEST(PlantService, TheOperatorClearsALatchedRigFaultOncePerRequest) {
   EXPECT_EQ(r.backend.clears, 1);
   EXPECT_EQ(r.port.status().state(), msg::PLANT_IDLE);
   EXPECT_EQ(r.port.status().safe_reason(), msg::SAFE_NONE);
-  ASSERT_EQ(r.port.events.size(), 1u);
-  EXPECT_EQ(r.port.events[0], "the operator cleared the latched rig fault");
+  ASSERT_EQ(r.port.record.events.size(), 1u);
+  EXPECT_EQ(r.port.record.events[0], "the operator cleared the latched rig fault");
   EXPECT_NE(log.text().find("warning: the operator cleared the latched rig fault\n"), std::string::npos) << log.text();
   const std::size_t statuses = r.port.statuses.size();
   r.service.on_operator(clear_fault(9), 0.3);  // the same request again: acted on once
@@ -316,8 +194,8 @@ TEST(PlantService, TheOperatorClearsALatchedRigFaultOncePerRequest) {
   r.service.on_operator(other, 0.3);
   EXPECT_EQ(r.port.statuses.size(), statuses);
   r.service.on_operator(clear_fault(11), 0.4);  // nothing latched now
-  ASSERT_EQ(r.port.events.size(), 2u);
-  EXPECT_EQ(r.port.events[1], "clear-fault: no latched fault");
+  ASSERT_EQ(r.port.record.events.size(), 2u);
+  EXPECT_EQ(r.port.record.events[1], "clear-fault: no latched fault");
   EXPECT_EQ(r.backend.clears, 1);
   r.service.on_trial(trial(3, msg::TRIAL_START), 0.5);
   EXPECT_EQ(r.port.status().state(), msg::PLANT_RUNNING);
@@ -361,7 +239,7 @@ TEST(PlantService, TheStatusGoesOutOnceASecondAndHealthTicksOnEveryPoll) {
   r.service.poll(7.02);
   EXPECT_EQ(r.port.statuses.size(), 3u);
   EXPECT_EQ(r.port.status().state(), msg::PLANT_IDLE);
-  EXPECT_EQ(r.port.ticks, 5);
+  EXPECT_EQ(r.port.record.ticks, 5);
 }
 
 TEST(PlantService, IdlesTheBackendOnlyWhileNoIterationRuns) {

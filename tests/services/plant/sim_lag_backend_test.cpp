@@ -116,15 +116,16 @@ TEST(PlantBackendSimLag, NoLagIsTheSimulationBitForBit) {
 }
 
 // The plant service's messages straight to the controller, as pam-controller would answer them.
-struct LoopPort final : PlantPort {
+struct LoopPort final : PlantPort, HealthSink {
   std::vector<msg::PlantState> states;
   msg::TrialStatus last;
   std::vector<std::string> faults;
-  void send_state(const msg::PlantState& s) override { states.push_back(s); }
-  void send_status(const msg::TrialStatus& s) override { last = s; }
-  void health_tick(std::uint32_t) override {}
-  void health_event(std::uint32_t, const std::string&) override {}
-  void health_fault(std::uint32_t, const std::string& text) override { faults.push_back(text); }
+  void send(const msg::PlantState& s) override { states.push_back(s); }
+  void send(const msg::TrialStatus& s) override { last = s; }
+  HealthSink& health() override { return *this; }
+  void tick(std::uint32_t) override {}
+  void event(std::uint32_t, const std::string&) override {}
+  void fault(std::uint32_t, const std::string& text) override { faults.push_back(text); }
 };
 
 math::IterationMetrics run_one_iteration(const config::Experiment& e, LoopPort& port) {
