@@ -15,9 +15,10 @@ pam_test(pam_memory_server_test SOURCES memory/memory_server_test.cpp LIBS pam_m
 target_compile_definitions(pam_memory_server_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}"
   PAM_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/memory/fixtures")
 
-# ProfileAssembler is header-only; the header includes the DDS context, so pam_dds for its include path.
-pam_test(pam_profile_assembler_test SOURCES common/profile_assembler_test.cpp
-  LIBS pam_memory_server pam_store pam_dds pam_idl)
+pam_test(pam_memory_service_test SOURCES memory/memory_service_test.cpp LIBS pam_memory_server)
+target_compile_definitions(pam_memory_service_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+
+pam_test(pam_profile_assembler_test SOURCES common/profile_assembler_test.cpp LIBS pam_wire)
 
 pam_test(pam_monitor_core_test SOURCES monitor/monitor_core_test.cpp
   LIBS pam_monitor_core pam_sim_core pam_config pam_io pam_math)
@@ -26,8 +27,12 @@ target_compile_definitions(pam_monitor_core_test PRIVATE PAM_TEST_DATA_DIR="${CM
 # The live page: JSON, decimation and the feed (no DDS, no HTTP), then the HTTP shell on 127.0.0.1.
 pam_test(pam_live_feed_test SOURCES monitor/json_writer_test.cpp monitor/decimator_test.cpp monitor/live_feed_test.cpp
   LIBS pam_live_feed)
+pam_test(pam_monitor_service_test SOURCES monitor/monitor_service_test.cpp LIBS pam_monitor_service)
+target_compile_definitions(pam_monitor_service_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 pam_test(pam_live_server_test SOURCES monitor/live_server_test.cpp LIBS pam_live_server PkgConfig::HTTPLIB)
 target_compile_definitions(pam_live_server_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
 pam_test(pam_controller_core_test SOURCES controller/controller_core_test.cpp
   LIBS pam_controller_core pam_sim_core pam_config pam_math)
+pam_test(pam_controller_session_test SOURCES controller/controller_session_test.cpp LIBS pam_controller_core)
+target_compile_definitions(pam_controller_session_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
