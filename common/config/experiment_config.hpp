@@ -2,6 +2,7 @@
 // description; loading from YAML, overriding single keys (command-line flags), validation.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -43,6 +44,38 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
 // readable, ...) and propagation of shared values (period, u_o, lambda, mu) into the law.
 // Throws ConfigError.
 void validate(Experiment& e);
+
+// An experiment file is at most this big (a trajectory goes in reference.file, a CSV).
+inline constexpr std::uintmax_t kMaxExperimentFileBytes = 1u << 20;
+
+// The most samples an iteration may have: 2^32 (a sample index then fits every counter, the
+// sample times k Ts are exact, and the profile's size fits a size_t many times over).
+inline constexpr std::uint64_t kMaxSamples = 4294967296ull;
+
+// What an experiment needs in memory, counted from the buffers the programs hold, with
+// P = samples x the law's profile width x 8 bytes (one learned profile):
+//   pam-controller 3 P: ControllerCore's prev and next, and the download being re-assembled at
+//                       start (ProfileAssembler) before it replaces prev;
+//   pam-memory     3 P: the upload being assembled, and on a load SQLite's copy of the blob and
+//                       the profile read from it (ProfileStore::load);
+//   pam-sim        2 P: SimRunner's prev and next (traces go to the file as they are made);
+//   pam-plant, pam-monitor: no per-sample buffers (the live page keeps at most --http-points rows).
+// The services run on one host (pamctl up): the total is controller + memory = 6 P. validate()
+// refuses an experiment whose total is above the limit: half of this machine's memory (the
+// smaller of the physical RAM, sysconf(_SC_PHYS_PAGES), and the cgroup's memory.max).
+struct MemoryEstimate {
+  std::uint64_t samples = 0;
+  int width = 0;                  // doubles per sample of the law's profile
+  double profile_bytes = 0;       // P
+  double controller_bytes = 0, memory_bytes = 0, sim_bytes = 0, total_bytes = 0;
+  double limit_bytes = 0;
+  std::string limit_source;       // "half of this machine's 23.4 GiB of RAM"
+  std::string text() const;       // one line for --check-config
+};
+// The estimate of e (whose trial and law are in range; samples within kMaxSamples). Does not check.
+MemoryEstimate memory_estimate(const Experiment& e);
+// "29.4 MiB", "1.5 GiB": bytes for messages.
+std::string format_bytes(double bytes);
 
 // The lineage identity (16 hex digits), the hash in the learning lineage's key: what a stored
 // profile means. The law, the trial's period and duration, the reference (the CSV file's content,

@@ -1,17 +1,117 @@
 // Cross-key validation of an experiment and the reference it describes.
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <utility>
 
 #include "config/experiment_config.hpp"
 #include "config/law_config.hpp"
 #include "config/schema.hpp"
 #include "io/reference_csv.hpp"
+#include "math/law_factory.hpp"
 
 namespace pam::config {
 
 using namespace schema_detail;
 
+namespace {
+
+// This machine's memory in bytes and where the figure comes from: the physical RAM, or the
+// cgroup's memory.max when that is smaller (a container).
+std::pair<double, std::string> machine_memory() {
+  double bytes = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  std::string what = "RAM";
+  std::ifstream cg("/sys/fs/cgroup/memory.max");
+  std::string v;
+  if (cg >> v && v != "max") {
+    char* end = nullptr;
+    const double c = std::strtod(v.c_str(), &end);
+    if (end && *end == '\0' && c > 0 && (!(bytes > 0) || c < bytes)) bytes = c, what = "memory (cgroup memory.max)";
+  }
+  if (!(bytes > 0)) bytes = 8.0 * 1024 * 1024 * 1024, what = "memory (unknown: 8 GiB assumed)";
+  return {bytes, what};
+}
+
+// The estimate for a sample count (a double: it may be beyond any integer type) and a width.
+MemoryEstimate estimate(double samples, int width) {
+  MemoryEstimate m;
+  m.samples = samples <= static_cast<double>(kMaxSamples) ? static_cast<std::uint64_t>(samples) : kMaxSamples;
+  m.width = width;
+  m.profile_bytes = samples * width * static_cast<double>(sizeof(double));
+  m.controller_bytes = 3 * m.profile_bytes;
+  m.memory_bytes = 3 * m.profile_bytes;
+  m.sim_bytes = 2 * m.profile_bytes;
+  m.total_bytes = m.controller_bytes + m.memory_bytes;
+  const auto [machine, what] = machine_memory();
+  m.limit_bytes = machine / 2;
+  m.limit_source = "half of this machine's " + format_bytes(machine) + " of " + what;
+  return m;
+}
+
+int law_width(const Experiment& e) {
+  try {
+    return math::make_law(e.law)->profile_width();
+  } catch (const std::exception& ex) {
+    fail("law.name", math::law_name(e.law.kind), std::string("the law cannot be made: ") + ex.what());
+  }
+}
+
+// Refuses a trial whose sample count does not fit (checked before it is computed) or whose
+// memory estimate is above the limit.
+void check_size(const Experiment& e) {
+  const double samples = e.trial.duration / e.trial.period;
+  const MemoryEstimate m = estimate(samples, law_width(e));
+  const std::string need = "the experiment would need about " + format_bytes(m.total_bytes) +
+                           " of memory (a profile of " + fmt(samples) + " samples x " + std::to_string(m.width) +
+                           " values = " + format_bytes(m.profile_bytes) +
+                           "; pam-controller and pam-memory hold 3 profiles each), and the limit is " +
+                           format_bytes(m.limit_bytes) + " (" + m.limit_source + ")";
+  if (!(samples <= static_cast<double>(kMaxSamples)))
+    fail("trial.duration", fmt(e.trial.duration),
+         "gives " + fmt(samples) + " samples of trial.period = " + fmt(e.trial.period) + " s, above the most an iteration may have, " +
+             std::to_string(kMaxSamples) + "; " + need);
+  if (m.total_bytes > m.limit_bytes)
+    fail("trial.duration", fmt(e.trial.duration),
+         "too big: " + need + "; shorten trial.duration, lengthen trial.period or use fewer fuzzy sets");
+}
+
+}  // namespace
+
+std::string format_bytes(double b) {
+  const char* units[] = {"bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
+  int u = 0;
+  while (b >= 1024.0 && u < 6) b /= 1024.0, ++u;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, u == 0 ? "%.0f %s" : "%.1f %s", b, units[u]);
+  return buf;
+}
+
+std::string MemoryEstimate::text() const {
+  return "memory estimate: a profile of " + std::to_string(samples) + " samples x " + std::to_string(width) +
+         " values = " + format_bytes(profile_bytes) + "; pam-controller ~" + format_bytes(controller_bytes) +
+         ", pam-memory ~" + format_bytes(memory_bytes) + ", pam-sim ~" + format_bytes(sim_bytes) +
+         "; the services on one host ~" + format_bytes(total_bytes) + " (limit " + format_bytes(limit_bytes) + ": " +
+         limit_source + ")";
+}
+
+MemoryEstimate memory_estimate(const Experiment& e) {
+  return estimate(static_cast<double>(e.trial.samples()), law_width(e));
+}
+
 void validate(Experiment& e) {
   auto& a = e.law.adaptive;
+  for (int i = 0; i < 2; ++i) {
+    const auto& c = a.fuzzy[static_cast<std::size_t>(i)].centres;
+    const std::string key = std::string("law.fuzzy.") + (i == 0 ? "x1" : "x2") + ".centres";
+    if (c.empty() || c.size() > 64) fail(key, std::to_string(c.size()) + " centres", "needs 1 to 64 centres");
+    for (std::size_t j = 1; j < c.size(); ++j)
+      if (!(c[j] > c[j - 1])) fail(key, fmt(c[j]), "centres must be strictly increasing");
+  }
+  // The sample count, before samples() computes it (the law's width needs the centres checked).
+  if (!(e.trial.duration / e.trial.period <= static_cast<double>(kMaxSamples))) check_size(e);
   const std::uint64_t n = e.trial.samples();
   if (n < 2 || std::abs(static_cast<double>(n) * e.trial.period - e.trial.duration) > 1e-9 * e.trial.duration)
     fail("trial.duration", fmt(e.trial.duration),
@@ -25,13 +125,6 @@ void validate(Experiment& e) {
     fail("valves.u_o", fmt(e.plant.pam.u_o),
          "the preload must lie in [valves.v_min, valves.v_max] = [" + fmt(e.plant.valves.v_min) + ", " +
              fmt(e.plant.valves.v_max) + "] V (it is the safe output)");
-  for (int i = 0; i < 2; ++i) {
-    const auto& c = a.fuzzy[static_cast<std::size_t>(i)].centres;
-    const std::string key = std::string("law.fuzzy.") + (i == 0 ? "x1" : "x2") + ".centres";
-    if (c.empty() || c.size() > 64) fail(key, std::to_string(c.size()) + " centres", "needs 1 to 64 centres");
-    for (std::size_t j = 1; j < c.size(); ++j)
-      if (!(c[j] > c[j - 1])) fail(key, fmt(c[j]), "centres must be strictly increasing");
-  }
   if (e.rig.empty() || e.rig.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
                            std::string::npos)
     fail("rig", e.rig, "must be a non-empty name of letters, digits, '-' and '_' (it becomes part of topic names)");
@@ -71,6 +164,8 @@ void validate(Experiment& e) {
     if (law.check) law.check(e);
   for (const LawConfig& law : law_configs())
     if (law.share) law.share(e);
+  // Last, when every key is known good: refuse what cannot fit in memory before anything allocates.
+  check_size(e);
   if (e.reference.kind == "csv") {
     const auto ref = make_reference(e);
     (void)ref;

@@ -2,6 +2,9 @@
 // single-key overrides, the printed experiment (pam-sim --print-config), and load_experiment.
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "config/experiment_config.hpp"
@@ -10,46 +13,118 @@
 namespace pam::config {
 
 using namespace schema_detail;
+namespace fs = std::filesystem;
 
 namespace {
 
+// What a YAML node is, for messages: "a map", "a list", "nothing (null)", "a value".
+std::string found(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Map: return "a map of keys";
+    case YAML::NodeType::Sequence: return "a list";
+    case YAML::NodeType::Null: return "nothing (null)";
+    case YAML::NodeType::Scalar: return "a single value";
+    default: return "nothing";
+  }
+}
+
+// What a key expects, for messages.
+std::string expected(const Entry& e) {
+  switch (e.kind) {
+    case Kind::Real: return "a number (" + range_text(e) + ")";
+    case Kind::Integer: return "a whole number (" + range_text(e) + ")";
+    case Kind::Text: return e.choices.empty() ? std::string("a text") : "a text (" + range_text(e) + ")";
+    case Kind::RealList: return "a list of numbers, e.g. [-1, 0, 1]";
+  }
+  return "a value";
+}
+
+// A node as it appears in a message: its YAML, on one line, at most 60 characters.
+std::string shown(const YAML::Node& n) {
+  std::string t;
+  try {
+    YAML::Emitter out;
+    out << YAML::Flow << n;
+    t = out.c_str();
+  } catch (const std::exception&) {
+    t = "?";
+  }
+  for (char& c : t)
+    if (c == '\n' || c == '\r') c = ' ';
+  if (t.size() > 60) t = t.substr(0, 57) + "...";
+  return t;
+}
+
+// "trial" is a section when some key starts with "trial.".
+bool is_section(const std::string& key) {
+  for (const auto& s : schema())
+    if (s.key.rfind(key + ".", 0) == 0) return true;
+  return false;
+}
+
 void walk(Experiment& x, const YAML::Node& node, const std::string& prefix) {
+  std::vector<std::string> seen;
   for (const auto& item : node) {
-    const std::string key = (prefix.empty() ? "" : prefix + ".") + item.first.as<std::string>();
+    const std::string where = prefix.empty() ? "the top level" : "'" + prefix + "'";
+    if (!item.first.IsScalar())
+      throw ConfigError(prefix, "config: a key in " + where + " is " + found(item.first) + " (" + shown(item.first) +
+                                    "), expected a name such as trial or duration");
+    const std::string key = (prefix.empty() ? "" : prefix + ".") + item.first.Scalar();
+    if (std::find(seen.begin(), seen.end(), key) != seen.end())
+      throw ConfigError(key, "config: key '" + key + "' is given twice");
+    seen.push_back(key);
     const YAML::Node& value = item.second;
     const Entry* e = find(key);
     if (!e) {
-      if (value.IsMap()) {
-        bool is_section = false;
-        for (const auto& s : schema()) is_section = is_section || s.key.rfind(key + ".", 0) == 0;
-        if (is_section) {
+      if (is_section(key)) {
+        if (value.IsMap()) {
           walk(x, value, key);
           continue;
         }
+        if (value.IsNull()) continue;  // "trial:" with every key commented out: no keys
+        fail(key, shown(value), "expected a section (a map of the keys " + key + ".*), found " + found(value));
       }
       throw ConfigError(key, "config: unknown key '" + key + "' (pam-sim --print-config lists every key)");
     }
     if (e->kind == Kind::RealList) {
-      if (!value.IsSequence()) fail(key, YAML::Dump(value), "expects a list of numbers, e.g. [-1, 0, 1]");
+      if (!value.IsSequence()) fail(key, shown(value), "expected " + expected(*e) + ", found " + found(value));
       std::vector<double> list;
+      Entry probe = *e;
+      probe.kind = Kind::Real;
       for (const auto& v : value) {
-        Entry probe = *e;
-        probe.kind = Kind::Real;
-        list.push_back(parse_number(probe, v.IsScalar() ? v.Scalar() : YAML::Dump(v)));
+        if (!v.IsScalar())
+          fail(key, shown(value), "expected " + expected(*e) + ", found " + found(v) + " (" + shown(v) + ") in it");
+        list.push_back(parse_number(probe, v.Scalar()));
       }
       e->set_list(x, list);
       continue;
     }
-    if (!value.IsScalar()) fail(key, YAML::Dump(value), "expects a single value; accepted: " + range_text(*e));
+    if (!value.IsScalar()) fail(key, shown(value), "expected " + expected(*e) + ", found " + found(value));
     set_entry(x, *e, value.Scalar());
   }
 }
 
-Experiment load(const YAML::Node& root, const std::string& origin) {
+// The experiment file or string parsed over the defaults. Every yaml-cpp exception (a bad
+// conversion, too deep a nesting) becomes a ConfigError: nothing escapes as an abort.
+Experiment load(const std::string& text, const std::string& origin) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& ex) {
+    throw ConfigError("", "config: " + origin + " is not valid YAML: " + ex.what());
+  }
+  if (!root.IsDefined() || root.IsNull())
+    throw ConfigError("", "config: " + origin +
+                              " is empty (no keys); leave out --config for the defaults, or write {} for none");
+  if (!root.IsMap())
+    throw ConfigError("", "config: " + origin + " is not a YAML mapping of keys: found " + found(root) + " (" +
+                              shown(root) + ") at the top level, expected keys such as trial: {duration: 7}");
   Experiment x;
-  if (root.IsNull()) return x;
-  if (!root.IsMap()) throw ConfigError("", "config: " + origin + " is not a YAML mapping of keys");
-  walk(x, root, "");
+  try {
+    walk(x, root, "");
+  } catch (const YAML::Exception& ex) {
+    throw ConfigError("", "config: " + origin + ": " + ex.what());
+  }
   return x;
 }
 
@@ -89,15 +164,22 @@ std::string experiment_yaml(const Experiment& x) {
 std::string default_experiment_yaml() { return experiment_yaml(Experiment{}); }
 
 Experiment load_experiment_file(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError("", "config: cannot read experiment file '" + path + "'");
-  } catch (const YAML::Exception& ex) {
-    throw ConfigError("", "config: " + path + " is not valid YAML: " + ex.what());
-  }
-  Experiment x = load(root, path);
+  std::error_code ec;
+  const auto status = fs::status(path, ec);
+  if (ec || !fs::exists(status)) throw ConfigError("", "config: cannot read experiment file '" + path + "': no such file");
+  if (!fs::is_regular_file(status))
+    throw ConfigError("", "config: experiment file '" + path + "' is not a regular file (a folder or a device?)");
+  const auto size = fs::file_size(path, ec);
+  if (ec) throw ConfigError("", "config: cannot read experiment file '" + path + "': " + ec.message());
+  if (size > kMaxExperimentFileBytes)
+    throw ConfigError("", "config: experiment file '" + path + "' is " + std::to_string(size) +
+                              " bytes; an experiment file is at most " + std::to_string(kMaxExperimentFileBytes) +
+                              " bytes (a trajectory goes in reference.file)");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError("", "config: cannot read experiment file '" + path + "'");
+  std::ostringstream all;
+  if (size > 0) all << in.rdbuf();
+  Experiment x = load(all.str(), path);
   // A relative reference file is relative to the experiment file.
   if (!x.reference.file.empty() && x.reference.file.front() != '/') {
     const auto slash = path.find_last_of('/');
@@ -106,19 +188,21 @@ Experiment load_experiment_file(const std::string& path) {
   return x;
 }
 
-Experiment load_experiment_string(const std::string& yaml) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::Exception& ex) {
-    throw ConfigError("", std::string("config: not valid YAML: ") + ex.what());
-  }
-  return load(root, "the experiment");
-}
+Experiment load_experiment_string(const std::string& yaml) { return load(yaml, "the experiment"); }
 
 void set_value(Experiment& e, const std::string& key, const std::string& value) {
   const Entry* entry = find(key);
-  if (!entry) throw ConfigError(key, "config: unknown key '" + key + "'");
+  if (!entry) {
+    if (is_section(key))
+      throw ConfigError(key, "config: '" + key + "' is a section, not a key; set one of its keys, e.g. " + key + "." +
+                                 [&] {
+                                   for (const auto& s : schema())
+                                     if (s.key.rfind(key + ".", 0) == 0) return s.key.substr(key.size() + 1);
+                                   return std::string();
+                                 }() +
+                                 "=...");
+    throw ConfigError(key, "config: unknown key '" + key + "' (pam-sim --print-config lists every key)");
+  }
   set_entry(e, *entry, value);
 }
 

@@ -518,5 +518,133 @@ TEST(LawConfigTable, OnlyTheRowsKeysAndTheCommonOnesChangeALawsIdentity) {
   }
 }
 
+// Bad input (issue 11, item 4): a map, a list or nothing where a value is expected, a key that is
+// not a name, a YAML syntax error, an empty file, a list at the top level, a folder or an endless
+// file: each a ConfigError naming the key, what it expects and what it found, never an abort.
+struct BadYaml {
+  const char* yaml;
+  const char* key;                  // ConfigError::key()
+  std::vector<const char*> words;   // in what()
+};
+
+TEST(ConfigBadInput, EveryWrongTypeIsAConfigErrorNamingKeyExpectedAndFound) {
+  const BadYaml cases[] = {
+      {"trial: {duration: [1,2]}", "trial.duration", {"trial.duration", "expected a number (> 0)", "found a list"}},
+      {"law: {gamma1: {a: 1}}", "law.gamma1", {"law.gamma1", "expected a number (> 0)", "found a map"}},
+      {"trial: {iterations: [3]}", "trial.iterations", {"trial.iterations", "expected a whole number", "found a list"}},
+      {"law: {name: [blf]}", "law.name", {"law.name", "expected a text (one of blf", "found a list"}},
+      {"rig: ~", "rig", {"rig", "expected a text", "found nothing (null)"}},
+      {"law: {fuzzy: {x1: {centres: {a: 1}}}}", "law.fuzzy.x1.centres",
+       {"law.fuzzy.x1.centres", "expected a list of numbers", "found a map"}},
+      {"law: {fuzzy: {x1: {centres: [[1], 2]}}}", "law.fuzzy.x1.centres",
+       {"law.fuzzy.x1.centres", "expected a list of numbers", "found a list ([1]) in it"}},
+      {"trial: [1, 2]", "trial", {"trial", "expected a section", "found a list"}},
+      {"trial: 5", "trial", {"trial", "expected a section", "found a single value"}},
+      {"law: {fuzzy: 3}", "law.fuzzy", {"law.fuzzy", "expected a section", "found a single value"}},
+      {"{[1]: 2}", "", {"a key in the top level is a list", "expected a name"}},
+      {"law: {{a: 1}: 2}", "law", {"a key in 'law' is a map of keys"}},
+      {"law: {gamma1: 2, gamma1: 3}", "law.gamma1", {"'law.gamma1' is given twice"}},
+      {"trial: {duration: &x [*x]}", "trial.duration", {"trial.duration", "found a list"}},
+      {"[1, 2]", "", {"not a YAML mapping of keys", "found a list", "at the top level"}},
+      {"just text", "", {"not a YAML mapping of keys", "found a single value"}},
+      {"trial: {duration: 1", "", {"not valid YAML", "line"}},
+      {"", "", {"is empty (no keys)"}},
+      {"# nothing but a comment\n", "", {"is empty (no keys)"}},
+  };
+  for (const auto& c : cases) {
+    try {
+      load_experiment_string(c.yaml);
+      ADD_FAILURE() << "accepted: " << c.yaml;
+    } catch (const ConfigError& ex) {
+      const std::string m = ex.what();
+      EXPECT_EQ(ex.key(), c.key) << c.yaml << " -> " << m;
+      EXPECT_EQ(m.rfind("config: ", 0), 0u) << m;
+      for (const char* w : c.words) EXPECT_NE(m.find(w), std::string::npos) << c.yaml << " -> " << m << "\n  lacks: " << w;
+      EXPECT_LT(m.size(), 400u) << "a message of one line, not the document: " << m;
+    } catch (const std::exception& ex) {
+      ADD_FAILURE() << c.yaml << ": not a ConfigError: " << ex.what();
+    }
+  }
+}
+
+TEST(ConfigBadInput, ASectionWithNothingInItIsNoKeys) {
+  EXPECT_NO_THROW(load_experiment_string("trial:\nlaw:\n  gamma1: 3\n"));
+  EXPECT_NO_THROW(load_experiment_string("{}"));
+}
+
+TEST(ConfigBadInput, DeepNestingIsAConfigError) {
+  const std::string deep = "trial: {duration: " + std::string(100000, '[') + std::string(100000, ']') + "}";
+  EXPECT_NE(config_error_of([&] { load_experiment_string(deep); }), "");
+}
+
+TEST(ConfigBadInput, AFolderADeviceAnEmptyAndAnOversizedFileAreConfigErrors) {
+  EXPECT_NE(config_error_of([] { load_experiment_file(PAM_TEST_DATA_DIR); }).find("is not a regular file"),
+            std::string::npos);
+  EXPECT_NE(config_error_of([] { load_experiment_file("/dev/zero"); }).find("is not a regular file"),
+            std::string::npos);
+  const std::string empty = temp_path("empty.yaml");
+  write_file(empty, "");
+  EXPECT_NE(config_error_of([&] { load_experiment_file(empty); }).find("empty.yaml is empty (no keys)"),
+            std::string::npos);
+  const std::string big = temp_path("big.yaml");
+  write_file(big, "# " + std::string(kMaxExperimentFileBytes, 'x') + "\n");
+  EXPECT_NE(config_error_of([&] { load_experiment_file(big); }).find("an experiment file is at most 1048576 bytes"),
+            std::string::npos);
+  fs::remove(empty);
+  fs::remove(big);
+}
+
+TEST(ConfigBadInput, SetOfASectionOrAnUnknownKeyOrWithoutEqualsIsAConfigError) {
+  EXPECT_NE(config_error_of([] { load_experiment("", {"trial=5"}); }).find("'trial' is a section, not a key"),
+            std::string::npos);
+  EXPECT_NE(config_error_of([] { load_experiment("", {"law.gama1=3"}); }).find("unknown key 'law.gama1'"),
+            std::string::npos);
+  EXPECT_NE(config_error_of([] { load_experiment("", {"trial.iterations"}); }).find("--set expects key=value"),
+            std::string::npos);
+  EXPECT_NE(config_error_of([] { load_experiment("", {"=3"}); }).find("--set expects key=value"), std::string::npos);
+}
+
+// Absurd sizes: refused at validation with the estimate and the limit, before anything allocates.
+TEST(ConfigBadInput, AnAbsurdDurationIsRefusedWithTheEstimateAndTheLimit) {
+  for (const char* d : {"1e12", "1e300"}) {
+    try {
+      load_experiment("", {std::string("trial.duration=") + d});
+      ADD_FAILURE() << d << " accepted";
+    } catch (const ConfigError& ex) {
+      const std::string m = ex.what();
+      EXPECT_EQ(ex.key(), "trial.duration");
+      EXPECT_NE(m.find("above the most an iteration may have, 4294967296"), std::string::npos) << m;
+      EXPECT_NE(m.find("the experiment would need about"), std::string::npos) << m;
+      EXPECT_NE(m.find("and the limit is"), std::string::npos) << m;
+      EXPECT_NE(m.find("half of this machine's"), std::string::npos) << m;
+    }
+  }
+  // Within the sample count but beyond memory: 1e9 samples x 55 values x 8 bytes x 6 = 2.4 TiB.
+  const std::string m = config_error_of([] { load_experiment("", {"trial.duration=1e5"}); });
+  EXPECT_NE(m.find("too big: the experiment would need about 2.4 TiB of memory (a profile of 1000000000 samples x 55 "
+                   "values = 409.8 GiB"),
+            std::string::npos)
+      << m;
+  EXPECT_NE(m.find("shorten trial.duration"), std::string::npos) << m;
+}
+
+TEST(ConfigBadInput, TheMemoryEstimateCountsTheBuffersOfEachProgram) {
+  const Experiment e = load_experiment("", {});
+  const MemoryEstimate m = memory_estimate(e);
+  EXPECT_EQ(m.samples, 70000u);
+  EXPECT_EQ(m.width, 4 + 49 + 2);
+  EXPECT_DOUBLE_EQ(m.profile_bytes, 70000.0 * 55 * 8);
+  EXPECT_DOUBLE_EQ(m.controller_bytes, 3 * m.profile_bytes);
+  EXPECT_DOUBLE_EQ(m.memory_bytes, 3 * m.profile_bytes);
+  EXPECT_DOUBLE_EQ(m.sim_bytes, 2 * m.profile_bytes);
+  EXPECT_DOUBLE_EQ(m.total_bytes, 6 * m.profile_bytes);
+  EXPECT_GT(m.limit_bytes, m.total_bytes);
+  EXPECT_NE(m.text().find("a profile of 70000 samples x 55 values = 29.4 MiB; pam-controller ~88.1 MiB"),
+            std::string::npos)
+      << m.text();
+  EXPECT_EQ(format_bytes(512), "512 bytes");
+  EXPECT_EQ(format_bytes(1536.0 * 1024 * 1024), "1.5 GiB");
+}
+
 }  // namespace
 }  // namespace pam::config
