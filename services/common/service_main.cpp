@@ -2,8 +2,12 @@
 
 #include <spdlog/spdlog.h>
 
+#include <unistd.h>
+
 #include <csignal>
 #include <filesystem>
+#include <fstream>
+#include <iostream>
 
 #include "config/experiment_config.hpp"
 
@@ -13,17 +17,33 @@ std::atomic<bool> g_stop{false};
 
 namespace {
 void on_signal(int) { g_stop = true; }
+
+// --run-dir: a folder, or a path where one can be made; not a file. Throws ConfigError.
+void check_run_dir(const std::string& dir) {
+  namespace fs = std::filesystem;
+  if (dir.empty()) throw config::ConfigError("", "--run-dir: an empty path");
+  std::error_code ec;
+  const auto st = fs::status(dir, ec);
+  if (fs::exists(st) && !fs::is_directory(st))
+    throw config::ConfigError("", "--run-dir '" + dir + "' exists and is not a folder");
+  // The nearest existing parent must be a folder (a path through a file cannot be made).
+  fs::path p = fs::absolute(fs::path(dir), ec).parent_path();
+  while (!p.empty() && !fs::exists(p, ec) && p != p.parent_path()) p = p.parent_path();
+  if (!p.empty() && fs::exists(p, ec) && !fs::is_directory(p, ec))
+    throw config::ConfigError("", "--run-dir '" + dir + "': '" + p.string() + "' is a file, not a folder");
+}
 }  // namespace
 
 int service_main(int argc, char** argv, const std::string& name, const std::string& description,
                  const std::function<void(CLI::App&)>& extra, const ServiceRun& run) {
   CLI::App app{name + ": " + description};
   ServiceOptions o;
-  o.dds.domain = -1;
+  int domain = -1;  // -1: not given, $PAM_DDS_DOMAIN or 0
   app.add_option("--config", o.config_file, "YAML experiment file (defaults: Section V)");
   app.add_option("--set", o.overrides, "override any key: --set trial.iterations=3 (repeatable)");
   app.add_option("--run-dir", o.run_dir, "folder for this run's files")->capture_default_str();
-  app.add_option("--domain", o.dds.domain, "DDS domain (default $PAM_DDS_DOMAIN or 0)");
+  app.add_option("--domain", domain, "DDS domain, 0..232 (default $PAM_DDS_DOMAIN or 0)")
+      ->check(CLI::Range(0, 232, "a DDS domain id in [0, 232]"));
   app.add_option("--dds-profiles", o.dds.profiles_file, "DDS XML profiles (default $PAM_DDS_PROFILES or deploy/profiles/pam_loopback.xml)");
   bool check_only = false;
   app.add_flag("--check-config", check_only, "load and validate the experiment, then exit (0: valid, 2: not)");
@@ -34,23 +54,47 @@ int service_main(int argc, char** argv, const std::string& name, const std::stri
     return app.exit(e) == 0 ? 0 : 2;
   }
   spdlog::set_pattern("%Y-%m-%d %H:%M:%S.%e " + name + " %l: %v");
+  // Everything a bad input can break is checked here, before run() creates a DDS participant:
+  // exit 2 with one line that says what is wrong.
   config::Experiment experiment;
+  std::string estimate;
   try {
     experiment = config::load_experiment(o.config_file, o.overrides);
-    if (o.dds.domain < 0) o.dds.domain = bus::default_domain();
+    estimate = config::memory_estimate(experiment).text();
+    o.dds.domain = domain >= 0 ? domain : bus::default_domain();
+    const std::string profiles = o.dds.profiles_file.empty() ? bus::default_profiles_file() : o.dds.profiles_file;
+    if (!std::ifstream(profiles))
+      throw bus::DdsError("dds: cannot read the DDS profiles file '" + profiles +
+                          "' (--dds-profiles or PAM_DDS_PROFILES); refusing to run on built-in defaults");
+    check_run_dir(o.run_dir);
   } catch (const config::ConfigError& e) {
     spdlog::error("{}", e.what());
     return 2;
   } catch (const bus::DdsError& e) {
     spdlog::error("{}", e.what());
     return 2;
+  } catch (const std::exception& e) {  // nothing a bad input does may end in an abort
+    spdlog::error("config: {}", e.what());
+    return 2;
   }
-  if (check_only) return 0;
+  if (check_only) {
+    std::cout << name << ": the configuration is valid; " << estimate << std::endl;
+    return 0;
+  }
+  try {
+    std::filesystem::create_directories(o.run_dir);
+  } catch (const std::exception& e) {
+    spdlog::error("--run-dir '{}': cannot create the folder: {}", o.run_dir, e.what());
+    return 2;
+  }
+  if (::access(o.run_dir.c_str(), W_OK | X_OK) != 0) {
+    spdlog::error("--run-dir '{}': the folder is not writable", o.run_dir);
+    return 2;
+  }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGPIPE, SIG_IGN);
   try {
-    std::filesystem::create_directories(o.run_dir);
     return run(experiment, o);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
