@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -9,6 +10,13 @@
 namespace pam::store {
 
 namespace {
+
+[[noreturn]] void throw_full(sqlite3* db) {
+  const char* file = sqlite3_db_filename(db, "main");
+  throw StoreFull(std::string("store: the disk holding ") + (file ? file : "the database") +
+                  " is full (SQLite: " + sqlite3_errmsg(db) +
+                  "); nothing more can be committed: free space, then start pam-memory again");
+}
 
 // RAII for one prepared statement.
 class Statement {
@@ -37,6 +45,7 @@ class Statement {
     const int rc = sqlite3_step(stmt_);
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
+    if (rc == SQLITE_FULL) throw_full(db_);
     throw StoreError(std::string("store: ") + sqlite3_errmsg(db_));
   }
   std::int64_t integer(int col) { return sqlite3_column_int64(stmt_, col); }
@@ -72,9 +81,11 @@ std::uint64_t from_db(std::int64_t v) {
 
 }  // namespace
 
-ProfileStore::ProfileStore(const std::string& path) : path_(path) {
-  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
-                      nullptr) != SQLITE_OK) {
+ProfileStore::ProfileStore(const std::string& path, Open mode) : path_(path) {
+  if (mode == Open::MustExist && (path.empty() || !std::ifstream(path).good()))
+    throw StoreError("store: no database at " + path + " (pam-memory creates it when it runs; check the path)");
+  const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_FULLMUTEX | (mode == Open::CreateIfMissing ? SQLITE_OPEN_CREATE : 0);
+  if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
     const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;
@@ -96,6 +107,12 @@ ProfileStore::ProfileStore(const std::string& path) : path_(path) {
         " lineage_id INTEGER NOT NULL REFERENCES lineage(id) ON DELETE CASCADE,"
         " iteration INTEGER NOT NULL, checksum INTEGER NOT NULL, committed_at TEXT NOT NULL,"
         " data BLOB NOT NULL, PRIMARY KEY (lineage_id, iteration))");
+    // Iterations found damaged: out of their lineage, kept for inspection.
+    exec(
+        "CREATE TABLE IF NOT EXISTS quarantine ("
+        " lineage_id INTEGER NOT NULL REFERENCES lineage(id) ON DELETE CASCADE,"
+        " iteration INTEGER NOT NULL, checksum INTEGER NOT NULL, committed_at TEXT NOT NULL,"
+        " data BLOB NOT NULL, reason TEXT NOT NULL, quarantined_at TEXT NOT NULL)");
   } catch (...) {
     sqlite3_close(db_);
     db_ = nullptr;
@@ -109,7 +126,12 @@ ProfileStore::~ProfileStore() {
 
 void ProfileStore::exec(const char* sql) {
   char* err = nullptr;
-  if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+  const int rc = sqlite3_exec(db_, sql, nullptr, nullptr, &err);
+  if (rc == SQLITE_FULL) {
+    sqlite3_free(err);
+    throw_full(db_);
+  }
+  if (rc != SQLITE_OK) {
     const std::string msg = err ? err : "unknown error";
     sqlite3_free(err);
     throw StoreError("store: " + path_ + ": " + msg + " (in '" + sql + "')");
@@ -146,6 +168,9 @@ Lineage ProfileStore::open_lineage(const LineageKey& key, std::uint32_t width, s
   if (key.rig.empty() || key.law.empty() || key.config_hash.empty())
     throw StoreError("store: a lineage needs a rig, a law and a configuration hash");
   if (width == 0 || samples == 0) throw StoreError("store: a lineage needs a width and a sample count > 0");
+  if (samples > kMaxProfileDoubles / width)
+    throw StoreError("store: a lineage of " + std::to_string(samples) + " samples x " + std::to_string(width) +
+                     " values is beyond the store's limit of " + std::to_string(kMaxProfileDoubles) + " values");
   if (auto existing = find_lineage(key)) {
     if (existing->width != width || existing->samples != samples)
       throw StoreError("store: lineage " + key.rig + "/" + key.law + "/" + key.config_hash + " holds profiles of " +
@@ -260,12 +285,13 @@ std::optional<StoredIteration> ProfileStore::load(std::int64_t lineage_id, std::
   std::size_t bytes = 0;
   const void* p = q.blob(2, bytes);
   if (bytes % sizeof(double) != 0)
-    throw StoreError("store: iteration " + std::to_string(iteration) + " is truncated (" + std::to_string(bytes) + " bytes)");
+    throw DamagedIteration("store: iteration " + std::to_string(iteration) + " of lineage " + std::to_string(lineage_id) +
+                           " is truncated (" + std::to_string(bytes) + " bytes)");
   s.data.resize(bytes / sizeof(double));
   if (bytes) std::memcpy(s.data.data(), p, bytes);
   if (profile_checksum(s.data.data(), s.data.size()) != s.checksum)
-    throw StoreError("store: iteration " + std::to_string(iteration) + " of lineage " + std::to_string(lineage_id) +
-                     " fails its checksum: the database file is damaged");
+    throw DamagedIteration("store: iteration " + std::to_string(iteration) + " of lineage " +
+                           std::to_string(lineage_id) + " fails its checksum: the database file is damaged");
   return s;
 }
 
@@ -273,6 +299,76 @@ std::optional<StoredIteration> ProfileStore::latest(std::int64_t lineage_id) {
   const auto l = lineage_by_id(lineage_id);
   if (!l || l->latest_iteration == 0) return std::nullopt;
   return load(lineage_id, l->latest_iteration);
+}
+
+std::optional<StoredIteration> ProfileStore::latest_good(std::int64_t lineage_id,
+                                                        std::vector<QuarantinedIteration>* quarantined) {
+  for (;;) {
+    const auto l = lineage_by_id(lineage_id);
+    if (!l || l->latest_iteration == 0) return std::nullopt;
+    try {
+      return load(lineage_id, l->latest_iteration);
+    } catch (const DamagedIteration& e) {
+      quarantine(lineage_id, l->latest_iteration, e.what());
+      if (quarantined) quarantined->push_back({lineage_id, l->latest_iteration, e.what(), ""});
+    }
+  }
+}
+
+void ProfileStore::quarantine(std::int64_t lineage_id, std::uint32_t iteration, const std::string& reason) {
+  exec("BEGIN IMMEDIATE");
+  try {
+    Statement mv(db_,
+                 "INSERT INTO quarantine (lineage_id, iteration, checksum, committed_at, data, reason, quarantined_at)"
+                 " SELECT lineage_id, iteration, checksum, committed_at, data, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now')"
+                 " FROM iteration WHERE lineage_id = ? AND iteration = ?");
+    mv.bind(1, reason).bind(2, lineage_id).bind(3, iteration);
+    mv.step();
+    Statement del(db_, "DELETE FROM iteration WHERE lineage_id = ? AND iteration = ?");
+    del.bind(1, lineage_id).bind(2, iteration);
+    del.step();
+    exec("COMMIT");
+  } catch (const StoreError&) {
+    if (!sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+std::vector<QuarantinedIteration> ProfileStore::quarantined(std::int64_t lineage_id) {
+  Statement q(db_,
+              "SELECT lineage_id, iteration, reason, quarantined_at FROM quarantine"
+              " WHERE ? = 0 OR lineage_id = ? ORDER BY quarantined_at, lineage_id, iteration");
+  q.bind(1, lineage_id).bind(2, lineage_id);
+  std::vector<QuarantinedIteration> out;
+  while (q.step())
+    out.push_back({q.integer(0), static_cast<std::uint32_t>(q.integer(1)), q.text(2), q.text(3)});
+  return out;
+}
+
+std::vector<QuarantinedIteration> ProfileStore::verify() {
+  std::vector<std::pair<std::int64_t, std::uint32_t>> all;
+  {
+    Statement q(db_, "SELECT lineage_id, iteration FROM iteration ORDER BY lineage_id, iteration");
+    while (q.step()) all.emplace_back(q.integer(0), static_cast<std::uint32_t>(q.integer(1)));
+  }
+  std::vector<QuarantinedIteration> damaged;
+  for (const auto& [lineage, iteration] : all) {
+    try {
+      load(lineage, iteration);
+    } catch (const DamagedIteration& e) {
+      damaged.push_back({lineage, iteration, e.what(), ""});
+    }
+  }
+  return damaged;
+}
+
+void ProfileStore::limit_size(std::uint64_t bytes) {
+  Statement ps(db_, "PRAGMA page_size");
+  ps.step();
+  const std::int64_t page = ps.integer(0);
+  const std::string sql = "PRAGMA max_page_count = " + std::to_string(std::max<std::int64_t>(1, static_cast<std::int64_t>(bytes) / page));
+  Statement q(db_, sql.c_str());
+  q.step();
 }
 
 std::vector<IterationInfo> ProfileStore::iterations(std::int64_t lineage_id) {

@@ -26,6 +26,22 @@ class ChecksumMismatch : public StoreError {
  public:
   using StoreError::StoreError;
 };
+// A stored iteration that fails its checksum or is truncated: the file is damaged there.
+class DamagedIteration : public StoreError {
+ public:
+  using StoreError::StoreError;
+};
+// The disk (or the size limit) is full: nothing more can be committed until space is freed.
+// Retrying does not help; the message says what to do.
+class StoreFull : public StoreError {
+ public:
+  using StoreError::StoreError;
+};
+
+// The largest profile a lineage may hold (2^25 doubles, 256 MiB: 600,000 samples of the adaptive
+// laws' 55 values): a declared shape beyond it is refused, so no request can make the store
+// allocate without bound.
+constexpr std::uint64_t kMaxProfileDoubles = std::uint64_t{1} << 25;
 
 struct LineageKey {
   std::string rig;
@@ -50,6 +66,14 @@ struct StoredIteration {
   std::vector<double> data;  // samples x width, sample-major
 };
 
+// An iteration moved out of the lineage because it was damaged; its bytes are kept for inspection.
+struct QuarantinedIteration {
+  std::int64_t lineage_id = 0;
+  std::uint32_t iteration = 0;
+  std::string reason;
+  std::string quarantined_at;
+};
+
 struct IterationInfo {
   std::uint32_t iteration = 0;
   std::uint64_t checksum = 0;
@@ -63,8 +87,10 @@ using util::profile_checksum;
 
 class ProfileStore {
  public:
-  // Opens (creating if needed) the database file. Throws StoreError with the path and SQLite's message.
-  explicit ProfileStore(const std::string& path);
+  enum class Open { CreateIfMissing, MustExist };
+  // Opens the database file (the tools: MustExist, so a typo is not a new empty database).
+  // Throws StoreError with the path and SQLite's message.
+  explicit ProfileStore(const std::string& path, Open mode = Open::CreateIfMissing);
   ~ProfileStore();
   ProfileStore(const ProfileStore&) = delete;
   ProfileStore& operator=(const ProfileStore&) = delete;
@@ -89,8 +115,16 @@ class ProfileStore {
   bool commit(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data,
               std::uint64_t expected_checksum);
 
-  // The latest (or a named) committed iteration, checksum verified (StoreError if it does not match).
+  // The latest (or a named) committed iteration, checksum verified (DamagedIteration if it does not match).
   std::optional<StoredIteration> latest(std::int64_t lineage_id);
+  // The latest iteration that passes its checksum. Each damaged one above it is quarantined (moved
+  // out of the lineage, in one transaction, with the reason) and listed in `quarantined`: the
+  // lineage goes on from the last good iteration.
+  std::optional<StoredIteration> latest_good(std::int64_t lineage_id, std::vector<QuarantinedIteration>* quarantined);
+  // The iterations quarantined so far (all lineages when lineage_id is 0).
+  std::vector<QuarantinedIteration> quarantined(std::int64_t lineage_id = 0);
+  // Every stored iteration checked against its checksum; the damaged ones, nothing changed.
+  std::vector<QuarantinedIteration> verify();
   std::optional<StoredIteration> load(std::int64_t lineage_id, std::uint32_t iteration);
   std::vector<IterationInfo> iterations(std::int64_t lineage_id);
 
@@ -102,10 +136,14 @@ class ProfileStore {
                   const std::vector<std::string>& columns = {});
 
   const std::string& path() const noexcept { return path_; }
+  // The file may not grow beyond `bytes` (SQLite's max_page_count): a commit past it is StoreFull,
+  // as on a full disk. For a user's cap, and the tests of a full disk.
+  void limit_size(std::uint64_t bytes);
 
  private:
   bool commit_checked(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data,
                       std::optional<std::uint64_t> expected);
+  void quarantine(std::int64_t lineage_id, std::uint32_t iteration, const std::string& reason);
   void exec(const char* sql);
   std::string path_;
   sqlite3* db_ = nullptr;

@@ -38,6 +38,7 @@ struct StoreView {
   std::uint32_t latest_iteration = 0;  // the latest committed iteration of that lineage
   std::uint64_t latest_bytes = 0, commits = 0, rejected_chunks = 0;
   std::uint64_t latest_checksum = 0;
+  std::uint32_t quarantined = 0;  // iterations found damaged and moved out of their lineage
 };
 
 // One message on pam/<rig>/health.
@@ -57,6 +58,7 @@ struct Reply {
   std::uint32_t iteration = 0;
   std::uint64_t transfer_id = 0;
   std::uint64_t checksum = 0;
+  bool fatal = false;  // retrying cannot help (the disk is full)
 };
 
 }  // namespace pam::services

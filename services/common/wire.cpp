@@ -129,6 +129,7 @@ msg::StoreStatus to_wire(const StoreView& v) {
   s.latest_bytes(v.latest_bytes);
   s.commits(v.commits);
   s.rejected_chunks(v.rejected_chunks);
+  s.quarantined(v.quarantined);
   return s;
 }
 
@@ -142,6 +143,7 @@ StoreView from_wire(const msg::StoreStatus& s) {
   v.commits = s.commits();
   v.rejected_chunks = s.rejected_chunks();
   v.latest_checksum = s.latest_checksum();
+  v.quarantined = s.quarantined();
   return v;
 }
 
@@ -168,6 +170,7 @@ msg::MemoryReply to_wire(std::uint64_t request_id, const Reply& r) {
   m.iteration(r.iteration);
   m.transfer_id(r.transfer_id);
   m.checksum(r.checksum);
+  m.fatal(r.fatal);
   return m;
 }
 

@@ -34,16 +34,17 @@ int ControllerSession::run() {
     lineage = memory_.open(core_.law_name(), hash, config::law_config_hash(e_), core_.width(), core_.samples());
   } catch (const std::runtime_error& err) {
     spdlog::error("{}", err.what());
-    return 2;
+    return memory_.fatal() ? kStoreFull : 2;
   }
   if (!lineage) return 1;
-  const std::uint32_t committed = lineage->committed;
+  std::uint32_t committed = lineage->committed;
   spdlog::info("lineage {}: latest committed iteration {}", lineage->id, committed);
   read_summary();
   if (committed > 0) {
     auto profile = memory_.load_latest(core_.samples() * core_.width(), committed);
     if (!profile) return 1;
-    core_.set_previous(std::move(*profile));
+    committed = profile->iteration;  // the latest good one
+    core_.set_previous(std::move(profile->data));
   }
   wait_for_listeners();
 
@@ -55,7 +56,7 @@ int ControllerSession::run() {
       --k;
       continue;
     }
-    if (!memory_.commit(k, core_.current())) return port_.stop_requested() ? 0 : 1;
+    if (!memory_.commit(k, core_.current())) return port_.stop_requested() ? 0 : memory_.fatal() ? kStoreFull : 1;
     publish_summary(k);
     core_.advance();
   }

@@ -30,8 +30,10 @@ class ControllerSession {
   // in microseconds). controller_summary.csv goes to `run_dir`.
   ControllerSession(const config::Experiment& e, ControllerPort& port, std::string run_dir, std::uint64_t first_id);
 
-  // The whole experiment. Exit codes: 0 done (or stopped), 1 a fatal error, 2 memory refused the
-  // lineage, 3 the law diverged.
+  // The whole experiment. Exit codes: 0 done (or stopped), 1 an error a restart may mend (pamctl
+  // restarts), 2 memory refused the lineage, 3 the law diverged, 4 memory cannot store (its disk
+  // is full): 2, 3 and 4 are not restarted.
+  static constexpr int kStoreFull = 4;
   int run();
 
   // One state sample of pam/<rig>/plant/state, from any thread (Fast DDS's receive thread in the

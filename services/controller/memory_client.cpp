@@ -50,12 +50,15 @@ std::optional<Lineage> MemoryClient::open(const std::string& law, const std::str
   open.samples(samples);
   auto reply = request(open, "open the lineage");
   if (!reply) return std::nullopt;
-  if (!reply->ok()) throw std::runtime_error("memory refused the lineage: " + reply->error().to_string());
+  if (!reply->ok()) {
+    fatal_ = reply->fatal();
+    throw std::runtime_error("memory refused the lineage: " + reply->error().to_string());
+  }
   lineage_ = reply->lineage_id();
   return Lineage{reply->lineage_id(), reply->iteration()};
 }
 
-std::optional<std::vector<double>> MemoryClient::load_latest(std::size_t size, std::uint32_t committed) {
+std::optional<LoadedProfile> MemoryClient::load_latest(std::size_t size, std::uint32_t committed) {
   for (int attempt = 1; !port_.stop_requested(); ++attempt) {
     msg::MemoryRequest req;
     req.kind(msg::MEM_LOAD_LATEST);
@@ -75,8 +78,12 @@ std::optional<std::vector<double>> MemoryClient::load_latest(std::size_t size, s
     }
     if (in.complete() && util::profile_checksum(in.data().data(), in.data().size()) == r->checksum()) {
       spdlog::info("loaded iteration {} ({} values) from memory", r->iteration(), in.data().size());
-      if (r->iteration() != committed) spdlog::warn("memory served iteration {}, expected {}", r->iteration(), committed);
-      return std::move(in.data());
+      if (r->iteration() != committed)
+        port_.health().fault(r->iteration(), "memory served iteration " + std::to_string(r->iteration()) +
+                                                 ", expected " + std::to_string(committed) +
+                                                 " (a damaged one was quarantined): going on from " +
+                                                 std::to_string(r->iteration()));
+      return LoadedProfile{r->iteration(), std::move(in.data())};
     }
     port_.health().fault(0, "download of the latest profile failed (attempt " + std::to_string(attempt) + "), retrying");
   }
@@ -113,6 +120,12 @@ bool MemoryClient::commit(std::uint32_t k, const std::vector<double>& profile) {
     auto r = request(req, "commit iteration " + std::to_string(k));
     if (!r) return false;
     if (r->ok()) return true;
+    if (r->fatal()) {
+      fatal_ = true;
+      port_.health().fault(k, "commit of iteration " + std::to_string(k) + " refused for good: " +
+                                  r->error().to_string());
+      return false;
+    }
     port_.health().fault(k, "commit of iteration " + std::to_string(k) + " refused: " + r->error().to_string() +
                                 "; retrying");
     if (attempt >= 20) {

@@ -27,6 +27,11 @@ struct Lineage {
   std::uint32_t committed = 0;  // its latest committed iteration
 };
 
+struct LoadedProfile {
+  std::uint32_t iteration = 0;  // the one memory served: the latest good one
+  std::vector<double> data;
+};
+
 class MemoryClient {
  public:
   // A request unanswered this long (sent again every second) is a final error: the caller exits
@@ -42,11 +47,15 @@ class MemoryClient {
   std::optional<Lineage> open(const std::string& law, const std::string& config_hash, const std::string& former_hash,
                               std::uint32_t width, std::uint64_t samples);
   // The latest committed profile of `size` doubles, downloaded until it arrives whole and matches
-  // its checksum. Nothing when stopped or when memory cannot serve it (logged).
-  std::optional<std::vector<double>> load_latest(std::size_t size, std::uint32_t committed);
+  // its checksum. Nothing when stopped or when memory cannot serve it (logged). Memory serves the
+  // latest good iteration: one found damaged is quarantined, and the one before it comes.
+  std::optional<LoadedProfile> load_latest(std::size_t size, std::uint32_t committed);
   // Uploads `profile` as iteration k and commits it; retries a failed upload up to kUploadAttempts
   // times and a refused commit up to 20 times. False when stopped or given up (logged).
   bool commit(std::uint32_t k, const std::vector<double>& profile);
+
+  // Memory said that retrying cannot help (its disk is full): the controller stops for good.
+  bool fatal() const noexcept { return fatal_; }
 
   // A request, sent every second until its reply comes; nothing after kReplyDeadline (logged) or a stop.
   std::optional<msg::MemoryReply> request(msg::MemoryRequest req, const std::string& what);
@@ -55,6 +64,7 @@ class MemoryClient {
   ControllerPort& port_;
   RequestIds& ids_;
   std::uint64_t lineage_ = 0;
+  bool fatal_ = false;
 };
 
 }  // namespace pam::services

@@ -2,7 +2,7 @@
 // pam/<rig>/memory/upload; writes pam/<rig>/memory/reply, pam/<rig>/memory/download,
 // pam/<rig>/memory/status (latched: what it holds) and pam/<rig>/health.
 // Without DDS, on the database file alone:
-//   pam-memory list|export|delete --database FILE [--lineage ID] [--iteration K] [--out FILE]
+//   pam-memory list|export|delete|verify --database FILE [--lineage ID] [--iteration K] [--out FILE]
 // The loop is MemoryService's, the tools are store_tool's; this file only puts DDS behind them.
 #include <spdlog/spdlog.h>
 
@@ -90,7 +90,7 @@ int main(int argc, char** argv) {
     }
   }
   return service_main(
-      argc, argv, "pam-memory", "the learned-parameter store (SQLite) on DDS; also: list | export | delete",
+      argc, argv, "pam-memory", "the learned-parameter store (SQLite) on DDS; also: list | export | delete | verify",
       [](CLI::App& app) { app.add_option("--database", g_database, "SQLite file")->capture_default_str(); },
       run_memory);
 }

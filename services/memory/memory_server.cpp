@@ -1,5 +1,7 @@
 #include "services/memory/memory_server.hpp"
 
+#include <algorithm>
+
 namespace pam::services {
 
 MemoryServer::MemoryServer(store::ProfileStore& store, std::string rig) : store_(store), rig_(std::move(rig)) {}
@@ -18,13 +20,19 @@ Reply MemoryServer::open(const std::string& law, const std::string& config_hash,
     const auto l = store_.open_lineage({rig_, law, config_hash}, width, samples);
     r.ok = true;
     r.lineage_id = static_cast<std::uint64_t>(l.id);
-    r.iteration = l.latest_iteration;
     last_lineage_ = r.lineage_id;
-    if (l.latest_iteration > 0) {
-      for (const auto& info : store_.iterations(l.id))
-        if (info.iteration == l.latest_iteration) r.checksum = info.checksum;
+    // The latest iteration that is whole: a damaged one is quarantined here, so the controller
+    // goes on from the last good one instead of failing on it for ever.
+    if (const auto good = store_.latest_good(l.id, &quarantined_)) {
+      r.iteration = good->iteration;
+      r.checksum = good->checksum;
     }
+  } catch (const store::StoreFull& e) {
+    r.ok = false;
+    r.error = e.what();
+    r.fatal = true;
   } catch (const store::StoreError& e) {
+    r.ok = false;
     r.error = e.what();
   }
   return r;
@@ -34,7 +42,7 @@ Reply MemoryServer::load(std::uint64_t lineage_id, std::uint32_t iteration, std:
   Reply r;
   r.lineage_id = lineage_id;
   try {
-    const auto it = iteration == 0 ? store_.latest(static_cast<std::int64_t>(lineage_id))
+    const auto it = iteration == 0 ? store_.latest_good(static_cast<std::int64_t>(lineage_id), &quarantined_)
                                    : store_.load(static_cast<std::int64_t>(lineage_id), iteration);
     if (!it) {
       r.error = "memory: lineage " + std::to_string(lineage_id) + " has no iteration " +
@@ -58,7 +66,8 @@ bool MemoryServer::chunk(const Chunk& c) {
   }
   auto it = transfers_.find(c.transfer_id);
   if (it == transfers_.end()) {
-    // Keep a handful of transfers: a controller uploads one at a time.
+    // A handful of transfers (a controller uploads one at a time): what chunks can make memory
+    // allocate is bounded by 4 x store::kMaxProfileDoubles doubles.
     while (transfers_.size() >= 4) transfers_.erase(transfers_.begin());
     std::uint64_t size = 0;
     try {
@@ -67,7 +76,9 @@ bool MemoryServer::chunk(const Chunk& c) {
       ++rejected_;
       return false;
     }
-    if (size == 0) {  // a chunk for an unknown lineage
+    // A chunk for an unknown lineage, or more chunks than the lineage's shape has values: refused
+    // before anything is allocated for it.
+    if (size == 0 || c.chunks > std::max<std::uint64_t>(1, size)) {
       ++rejected_;
       return false;
     }
@@ -105,6 +116,9 @@ Reply MemoryServer::commit(std::uint64_t lineage_id, std::uint32_t iteration, st
       r.ok = true;
       r.iteration = iteration;
       r.checksum = checksum;
+    } catch (const store::StoreFull& e) {
+      r.error = e.what();
+      r.fatal = true;
     } catch (const store::ChecksumMismatch&) {
       r.error = "memory: transfer " + std::to_string(transfer_id) + " does not match its checksum (send it again)";
     } catch (const store::StoreError& e) {

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "services/common/domain.hpp"
@@ -34,6 +35,9 @@ class MemoryServer {
   std::uint64_t last_lineage() const noexcept { return last_lineage_; }
   // The last open() continued a lineage found under its former hash.
   bool last_open_migrated() const noexcept { return migrated_; }
+  // Iterations found damaged by open() or load() and quarantined since the last call (the lineage
+  // goes on from its last good iteration); taken once.
+  std::vector<store::QuarantinedIteration> take_quarantined() { return std::exchange(quarantined_, {}); }
 
  private:
   store::ProfileStore& store_;
@@ -41,6 +45,7 @@ class MemoryServer {
   std::map<std::uint64_t, ProfileAssembler> transfers_;  // by transfer id
   std::uint64_t commits_ = 0, rejected_ = 0, last_lineage_ = 0;
   bool migrated_ = false;
+  std::vector<store::QuarantinedIteration> quarantined_;
 };
 
 }  // namespace pam::services

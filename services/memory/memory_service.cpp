@@ -36,6 +36,11 @@ void MemoryService::handle(const msg::MemoryRequest& req) {
     return;
   }
   const Reply r = answer(req);
+  for (const auto& q : server_.take_quarantined()) {
+    ++quarantined_;
+    port_.health().fault(q.iteration, q.reason + ": quarantined (pam-memory list shows it); lineage " +
+                                          std::to_string(q.lineage_id) + " goes on from its last good iteration");
+  }
   answered_[req.request_id()] = r;
   answered_order_.push_back(req.request_id());
   if (answered_order_.size() > kRemembered) {
@@ -111,6 +116,7 @@ void MemoryService::publish_status() {
   }
   s.commits = server_.commits();
   s.rejected_chunks = server_.rejected_chunks();
+  s.quarantined = static_cast<std::uint32_t>(store_.quarantined().size());
   port_.send(wire::to_wire(s));
 }
 

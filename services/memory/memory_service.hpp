@@ -64,6 +64,7 @@ class MemoryService {
 
  private:
   std::uint64_t repeated_ = 0;
+  std::uint64_t quarantined_ = 0;
 };
 
 }  // namespace pam::services

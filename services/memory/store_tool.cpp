@@ -8,7 +8,9 @@
 
 namespace pam::services {
 
-bool is_store_tool_command(const std::string& word) { return word == "list" || word == "export" || word == "delete"; }
+bool is_store_tool_command(const std::string& word) {
+  return word == "list" || word == "export" || word == "delete" || word == "verify";
+}
 
 namespace {
 
@@ -32,7 +34,22 @@ int list(store::ProfileStore& store, std::int64_t lineage, std::ostream& out) {
                     static_cast<unsigned long long>(it.bytes), static_cast<unsigned long long>(it.checksum),
                     it.committed_at.c_str());
   }
+  for (const auto& q : store.quarantined(lineage))
+    out << format("  quarantined: lineage %lld iteration %u at %s: ", static_cast<long long>(q.lineage_id), q.iteration,
+                  q.quarantined_at.c_str())
+        << q.reason << "\n";
   return 0;
+}
+
+// Every iteration against its checksum; exit 1 when one is damaged (the next pam-memory run
+// quarantines it and the lineage goes on from the one before).
+int verify(store::ProfileStore& store, std::ostream& out) {
+  std::size_t n = 0;
+  for (const auto& l : store.lineages()) n += l.iterations;
+  const auto damaged = store.verify();
+  for (const auto& d : damaged) out << "DAMAGED " << d.reason << "\n";
+  out << n << " iterations checked, " << damaged.size() << " damaged\n";
+  return damaged.empty() ? 0 : 1;
 }
 
 int export_csv(store::ProfileStore& store, const StoreToolArgs& a, std::ostream& out, std::ostream& err) {
@@ -59,8 +76,9 @@ int export_csv(store::ProfileStore& store, const StoreToolArgs& a, std::ostream&
 }  // namespace
 
 int run_store_tool(const StoreToolArgs& a, std::ostream& out, std::ostream& err) {
-  store::ProfileStore store(a.database);
+  store::ProfileStore store(a.database, store::ProfileStore::Open::MustExist);
   if (a.command == "list") return list(store, a.lineage, out);
+  if (a.command == "verify") return verify(store, out);
   if (a.lineage <= 0) {
     err << "pam-memory " << a.command << ": --lineage ID is required (see pam-memory list)\n";
     return 2;
@@ -74,7 +92,7 @@ int run_store_tool(const StoreToolArgs& a, std::ostream& out, std::ostream& err)
     return 0;
   }
   if (a.command == "export") return export_csv(store, a, out, err);
-  err << "pam-memory: unknown command '" << a.command << "'; accepted: list, export, delete\n";
+  err << "pam-memory: unknown command '" << a.command << "'; accepted: list, export, delete, verify\n";
   return 2;
 }
 

@@ -1,3 +1,4 @@
+find_package(SQLite3 REQUIRED)
 pam_test(pam_sim_service_test SOURCES sim/sim_app_test.cpp LIBS pam_sim_app pam_io)
 target_compile_definitions(pam_sim_service_test PRIVATE
   PAM_SIM_BINARY="$<TARGET_FILE:pam-sim>" PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}"
@@ -11,7 +12,7 @@ pam_test(pam_plant_core_test SOURCES plant/plant_core_test.cpp plant/gateway_pla
 pam_test(pam_plant_service_test SOURCES plant/plant_service_test.cpp plant/backend_registry_test.cpp
   plant/sim_lag_backend_test.cpp LIBS pam_plant_core pam_controller_core pam_config spdlog::spdlog)
 
-pam_test(pam_memory_server_test SOURCES memory/memory_server_test.cpp LIBS pam_memory_server pam_store pam_sim_core pam_config)
+pam_test(pam_memory_server_test SOURCES memory/memory_server_test.cpp LIBS pam_memory_server pam_store pam_sim_core pam_config SQLite::SQLite3)
 target_compile_definitions(pam_memory_server_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}"
   PAM_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/memory/fixtures")
 

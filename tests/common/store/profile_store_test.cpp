@@ -239,3 +239,82 @@ TEST_F(ProfileStoreTest, SurvivesAWriterKilledInTheMiddleOfCommits) {
     before = l->latest_iteration;
   }
 }
+
+namespace {
+// Flips one byte of a stored iteration's data behind the store's back (the length stays).
+void flip_a_byte(const std::string& path, std::uint32_t iteration) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  const std::string sql = "UPDATE iteration SET data = CAST(substr(data, 1, 8) AS BLOB) || x'ff' || "
+                          "CAST(substr(data, 10) AS BLOB) WHERE iteration = " + std::to_string(iteration);
+  ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+}
+}  // namespace
+
+TEST_F(ProfileStoreTest, ADamagedLatestIterationIsQuarantinedAndTheLastGoodOneServed) {
+  ProfileStore s(path_);
+  const auto l = s.open_lineage(key_, 3, 100);
+  for (std::uint32_t k = 1; k <= 3; ++k) ASSERT_TRUE(s.commit(l.id, k, profile(300, k)));
+  flip_a_byte(path_, 3);
+  EXPECT_THROW(s.latest(l.id), pam::store::DamagedIteration);
+  std::vector<pam::store::QuarantinedIteration> moved;
+  const auto good = s.latest_good(l.id, &moved);
+  ASSERT_TRUE(good.has_value());
+  EXPECT_EQ(good->iteration, 2u);
+  EXPECT_EQ(good->data, profile(300, 2));
+  ASSERT_EQ(moved.size(), 1u);
+  EXPECT_EQ(moved[0].iteration, 3u);
+  EXPECT_NE(moved[0].reason.find("fails its checksum"), std::string::npos) << moved[0].reason;
+  // Out of the lineage, kept for inspection; the lineage goes on at 3 again.
+  EXPECT_EQ(s.lineage_by_id(l.id)->latest_iteration, 2u);
+  ASSERT_EQ(s.quarantined(l.id).size(), 1u);
+  EXPECT_FALSE(s.quarantined(l.id)[0].quarantined_at.empty());
+  EXPECT_TRUE(s.commit(l.id, 3, profile(300, 30.0)));
+  EXPECT_EQ(s.latest(l.id)->data, profile(300, 30.0));
+}
+
+TEST_F(ProfileStoreTest, VerifyListsEveryDamagedIterationAndChangesNothing) {
+  ProfileStore s(path_);
+  const auto l = s.open_lineage(key_, 3, 100);
+  for (std::uint32_t k = 1; k <= 3; ++k) ASSERT_TRUE(s.commit(l.id, k, profile(300, k)));
+  EXPECT_TRUE(s.verify().empty());
+  flip_a_byte(path_, 1);
+  flip_a_byte(path_, 3);
+  const auto damaged = s.verify();
+  ASSERT_EQ(damaged.size(), 2u);
+  EXPECT_EQ(damaged[0].iteration, 1u);
+  EXPECT_EQ(damaged[1].iteration, 3u);
+  EXPECT_EQ(s.iterations(l.id).size(), 3u);
+  EXPECT_TRUE(s.quarantined().empty());
+}
+
+TEST_F(ProfileStoreTest, ToolsOpeningAMissingDatabaseGetAnErrorAndNoNewFile) {
+  const std::string typo = (dir_ / "typo.sqlite").string();
+  const std::string m = message_of([&] { ProfileStore s(typo, ProfileStore::Open::MustExist); });
+  EXPECT_NE(m.find("no database at " + typo), std::string::npos) << m;
+  EXPECT_FALSE(fs::exists(typo));
+}
+
+TEST_F(ProfileStoreTest, AFullDiskIsStoreFullWithWhatToDoAndTheCommittedDataStays) {
+  ProfileStore s(path_);
+  const auto l = s.open_lineage(key_, 55, 1000);  // 440 KB per iteration
+  ASSERT_TRUE(s.commit(l.id, 1, profile(55000, 1.0)));
+  s.limit_size(std::uint64_t{700} * 1024);  // room for one more page or so, not an iteration
+  try {
+    s.commit(l.id, 2, profile(55000, 2.0));
+    FAIL() << "a commit past the size limit went through";
+  } catch (const pam::store::StoreFull& e) {
+    EXPECT_NE(std::string(e.what()).find("is full"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("free space"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(s.lineage_by_id(l.id)->latest_iteration, 1u);
+  EXPECT_EQ(s.latest(l.id)->data, profile(55000, 1.0));
+}
+
+TEST_F(ProfileStoreTest, AnAbsurdLineageShapeIsRefusedBeforeAnythingIsAllocated) {
+  ProfileStore s(path_);
+  const std::string m = message_of([&] { s.open_lineage(key_, 55, std::uint64_t{1} << 61); });
+  EXPECT_NE(m.find("beyond the store's limit"), std::string::npos) << m;
+  EXPECT_TRUE(s.lineages().empty());
+}

@@ -48,6 +48,8 @@ class FakeRig final : public ControllerPort, public HealthSink {
   int corrupt_downloads = 0;
   int plant_silent_iterations = 0;         // the plant never starts these many iterations
   bool memory_silent = false;              // pam-memory never answers
+  bool latest_damaged = false;             // memory quarantines the latest at load and serves the one before
+  bool disk_full = false;                  // every commit is refused for good
   int stuck_upload_readers = 0;            // readers of memory/upload that never acknowledge
   std::map<std::uint32_t, std::vector<double>> stored;  // pam-memory's lineage: iteration -> profile
 
@@ -120,6 +122,12 @@ class FakeRig final : public ControllerPort, public HealthSink {
       r.iteration(latest);
     } else if (m.kind() == msg::MEM_LOAD_LATEST) {
       ++downloads;
+      if (latest_damaged) {
+        stored.erase(latest);
+        latest_damaged = false;
+        send_latest_after_quarantine(r);
+        return;
+      }
       const std::vector<double>& p = stored.at(latest);
       r.ok(true);
       r.iteration(latest);
@@ -138,7 +146,11 @@ class FakeRig final : public ControllerPort, public HealthSink {
       ProfileAssembler a;
       a.expect(m.transfer_id(), session_->core().samples() * session_->core().width());
       for (const auto& c : uploads_) a.offer(wire::view(c));
-      if (refuse_commits > 0) {
+      if (disk_full) {
+        r.ok(false);
+        r.fatal(true);
+        r.error("store: the disk holding memory.sqlite is full (a test)");
+      } else if (refuse_commits > 0) {
         --refuse_commits;
         ++commits_refused;
         r.ok(false);
@@ -201,6 +213,20 @@ class FakeRig final : public ControllerPort, public HealthSink {
   bool finished() const { return !trial.empty() && trial.back().action() == msg::TRIAL_FINISH; }
 
  private:
+  void send_latest_after_quarantine(msg::MemoryReply& r) {
+    const std::uint32_t latest = stored.rbegin()->first;
+    const std::vector<double>& p = stored.at(latest);
+    r.ok(true);
+    r.iteration(latest);
+    r.transfer_id(2000 + static_cast<std::uint64_t>(downloads));
+    r.checksum(util::profile_checksum(p.data(), p.size()));
+    for (std::size_t i = 0; i < wire::chunk_count(p.size()); ++i) {
+      msg::ProfileChunk c;
+      wire::fill_chunk(c, 7, latest, r.transfer_id(), p, i);
+      download_.push_back(c);
+    }
+    replies_.push_back(r);
+  }
   template <class T>
   static bool pop(std::deque<T>& q, T& out) {
     if (q.empty()) return false;
@@ -429,6 +455,36 @@ TEST(ControllerSession, APlantThatDoesNotAnswerIsAskedAgainAndReported) {
   for (const auto& t : rig.trial) starts += t.action() == msg::TRIAL_START;
   EXPECT_GE(starts, 2u);  // sent again every 0.5 s until the plant answers
   EXPECT_EQ(rig.stored.size(), 1u);
+}
+
+TEST(ControllerSession, WhenMemoryServesTheLastGoodIterationTheRunGoesOnFromIt) {
+  // The latest of three was damaged: memory quarantined it and served iteration 2.
+  const config::Experiment e = experiment();
+  const SimRun expected = sim_run(e);
+  FakeRig rig(e);
+  rig.stored[1] = expected.profiles[0];
+  rig.stored[2] = expected.profiles[1];
+  rig.stored[3] = std::vector<double>(expected.profiles[2].size(), 7.0);
+  rig.latest_damaged = true;
+  ControllerSession s(e, rig, run_dir("quarantined"), 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 0);
+  EXPECT_EQ(rig.started(), (std::vector<std::uint32_t>{3}));
+  EXPECT_EQ(rig.stored.at(3), expected.profiles[2]);  // iteration 3 again, from iteration 2's profile
+  ASSERT_FALSE(rig.faults.empty());
+  EXPECT_NE(rig.faults[0].find("memory served iteration 2, expected 3"), std::string::npos) << rig.faults[0];
+}
+
+TEST(ControllerSession, AFullDiskIsAFinalErrorWithItsOwnExitCode) {
+  const config::Experiment e = experiment("pd-ilc", 2);
+  FakeRig rig(e);
+  rig.disk_full = true;
+  ControllerSession s(e, rig, run_dir("disk_full"), 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), ControllerSession::kStoreFull);
+  EXPECT_EQ(rig.started(), (std::vector<std::uint32_t>{1}));  // not run again and again
+  EXPECT_NE(rig.faults.back().find("refused for good: store: the disk holding memory.sqlite is full"),
+            std::string::npos) << rig.faults.back();
 }
 
 TEST(ControllerSession, AMemoryThatNeverAnswersIsAFinalErrorAfterItsDeadline) {

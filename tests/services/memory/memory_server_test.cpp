@@ -17,6 +17,8 @@
 #include "sim/sim_runner.hpp"
 #include "store/profile_store.hpp"
 
+#include <sqlite3.h>
+
 namespace pam::services {
 namespace {
 
@@ -405,6 +407,49 @@ TEST_F(MemoryServerTest, AFifthOpenTransferEvictsTheOldest) {
   }
   EXPECT_TRUE(contains(server_->commit(lineage, 1, 1, 0).error, "unknown transfer"));
   EXPECT_TRUE(contains(server_->commit(lineage, 1, 2, 0).error, "incomplete"));
+}
+
+TEST_F(MemoryServerTest, OpenQuarantinesADamagedLatestIterationAndAnswersTheLastGoodOne) {
+  const std::uint64_t lineage = open_lineage();
+  for (std::uint32_t k = 1; k <= 2; ++k) {
+    const std::vector<double> data = profile(static_cast<double>(k));
+    ASSERT_EQ(send(cut(lineage, k, 40 + k, data, 5)), 3u);
+    ASSERT_TRUE(server_->commit(lineage, k, 40 + k, store::profile_checksum(data.data(), data.size())).ok);
+  }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((dir_ / "memory.sqlite").c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE iteration SET data = zeroblob(96) WHERE iteration = 2", nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  const Reply r = server_->open("blf", "0123456789abcdef", kWidth, kSamples);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.iteration, 1u);
+  const auto q = server_->take_quarantined();
+  ASSERT_EQ(q.size(), 1u);
+  EXPECT_EQ(q[0].iteration, 2u);
+  EXPECT_TRUE(server_->take_quarantined().empty());  // taken once
+}
+
+TEST_F(MemoryServerTest, ACommitOnAFullDiskIsAFatalReply) {
+  const Reply o = server_->open("blf", "fedcba9876543210", 55, 1000);  // 440 KB a profile
+  ASSERT_TRUE(o.ok) << o.error;
+  store_->limit_size(1);  // no page more than the file has
+  std::vector<double> data(55 * 1000);
+  for (std::size_t i = 0; i < data.size(); ++i) data[i] = 0.5 * static_cast<double>(i);
+  const auto chunks = cut(o.lineage_id, 1, 41, data, 4096);
+  ASSERT_EQ(send(chunks), chunks.size());
+  const Reply r = server_->commit(o.lineage_id, 1, 41, store::profile_checksum(data.data(), data.size()));
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(r.fatal);
+  EXPECT_TRUE(contains(r.error, "is full")) << r.error;
+}
+
+TEST_F(MemoryServerTest, AChunkCountBeyondTheLineagesShapeIsRejectedBeforeAllocating) {
+  const std::uint64_t lineage = open_lineage();
+  Chunk c = cut(lineage, 1, 42, profile(1.0), 5)[0];
+  c.chunks = std::numeric_limits<std::uint32_t>::max();
+  EXPECT_FALSE(server_->chunk(c));
+  EXPECT_EQ(server_->rejected_chunks(), 1u);
 }
 
 // Last in the file on purpose: if the bounds check wraps, the chunk is written before the buffer.

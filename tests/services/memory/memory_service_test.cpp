@@ -266,6 +266,15 @@ TEST_F(MemoryServiceTest, TheToolsListExportAndDeleteOnTheFile) {
   EXPECT_NE(header.find("rho"), std::string::npos) << header;  // blf's layout names the columns
   EXPECT_NE(first.find("2"), std::string::npos);
 
+  a.command = "verify";
+  out.str("");
+  EXPECT_EQ(run_store_tool(a, out, err), 0);
+  EXPECT_NE(out.str().find("2 iterations checked, 0 damaged"), std::string::npos) << out.str();
+  StoreToolArgs typo = a;
+  typo.database = (dir_ / "typo.sqlite").string();
+  EXPECT_THROW(run_store_tool(typo, out, err), store::StoreError);  // pam-memory: exit 1 with the message
+  EXPECT_FALSE(fs::exists(typo.database));
+
   a.command = "delete";
   EXPECT_EQ(run_store_tool(a, out, err), 0);
   EXPECT_EQ(run_store_tool(a, out, err), 1);
@@ -274,6 +283,7 @@ TEST_F(MemoryServiceTest, TheToolsListExportAndDeleteOnTheFile) {
   EXPECT_EQ(run_store_tool(a, out, err), 2);
   EXPECT_NE(err.str().find("--lineage ID is required"), std::string::npos);
   EXPECT_TRUE(is_store_tool_command("list"));
+  EXPECT_TRUE(is_store_tool_command("verify"));
   EXPECT_FALSE(is_store_tool_command("run"));
 }
 
