@@ -1,4 +1,5 @@
-// Publishes this service's health: alive once a second, events and faults when they happen.
+// Publishes this service's health: alive once a second, events and faults when they happen; and,
+// from the same tick() of the main loop, the heartbeat for systemd and pamctl (Liveness).
 #pragma once
 
 #include <spdlog/spdlog.h>
@@ -11,6 +12,7 @@
 #include "dds/topics.hpp"
 #include "pam_healthPubSubTypes.h"
 #include "services/common/health_sink.hpp"
+#include "services/common/liveness.hpp"
 #include "services/common/wire.hpp"
 #include "services/common/wire_enums.hpp"
 
@@ -18,21 +20,30 @@ namespace pam::services {
 
 class HealthPublisher final : public HealthSink {
  public:
-  HealthPublisher(bus::DdsContext& ctx, const std::string& rig, std::string service)
-      : writer_(ctx.writer<msg::HealthPubSubType>(bus::topic::health(rig), "request")), service_(std::move(service)) {}
+  // `run_dir`: where the heartbeat file SERVICE.alive goes (empty: none).
+  HealthPublisher(bus::DdsContext& ctx, const std::string& rig, std::string service, const std::string& run_dir = "")
+      : writer_(ctx.writer<msg::HealthPubSubType>(bus::topic::health(rig), "request")),
+        service_(std::move(service)),
+        liveness_(run_dir.empty() ? std::string() : run_dir + "/" + service_ + ".alive") {}
 
-  // Alive message if a second has passed since the last one.
+  // Start-up is over: systemd's READY=1, and the first heartbeat.
+  void ready() { liveness_.ready(); }
+
+  // The main loop's heartbeat; an alive message if a second has passed since the last one.
   void tick(std::uint32_t iteration) override {
+    liveness_.beat();
     const auto now = std::chrono::steady_clock::now();
     if (now - last_ < std::chrono::seconds(1)) return;
     last_ = now;
     send(HealthKind::Alive, iteration, "alive");
   }
   void event(std::uint32_t iteration, const std::string& text) override {
+    liveness_.beat();
     spdlog::info("{}", text);
     send(HealthKind::Event, iteration, text);
   }
   void fault(std::uint32_t iteration, const std::string& text) override {
+    liveness_.beat();  // a retry loop that reports is making progress
     spdlog::warn("{}", text);
     send(HealthKind::Fault, iteration, text);
   }
@@ -43,6 +54,7 @@ class HealthPublisher final : public HealthSink {
   }
   bus::Writer<msg::Health> writer_;
   std::string service_;
+  Liveness liveness_;
   std::chrono::steady_clock::time_point last_{};
 };
 

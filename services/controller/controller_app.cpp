@@ -40,7 +40,7 @@ class DdsControllerPort final : public ControllerPort {
         metrics_w_(ctx_.writer<msg::IterationSummaryPubSubType>(bus::topic::metrics(e.rig), "latched")),
         request_w_(ctx_.writer<msg::MemoryRequestPubSubType>(bus::topic::memory_request(e.rig), "request")),
         upload_w_(ctx_.writer<msg::ProfileChunkPubSubType>(bus::topic::memory_upload(e.rig), "chunks")),
-        health_(ctx_, e.rig, "controller") {}
+        health_(ctx_, e.rig, "controller", o.run_dir) {}
   ~DdsControllerPort() override { ctx_.listen(state_r_.get(), nullptr); }
 
   // The per-sample path runs inside the state reader's listener (Fast DDS's receive thread): one
@@ -71,6 +71,7 @@ class DdsControllerPort final : public ControllerPort {
   std::size_t telemetry_readers() override { return telemetry_w_.matched(); }
   std::size_t upload_readers() override { return upload_w_.matched(); }
   HealthSink& health() override { return health_; }
+  void ready() { health_.ready(); }
 
  private:
   bus::DdsContext ctx_;
@@ -99,6 +100,7 @@ int run_controller(const config::Experiment& e, const ServiceOptions& o) {
       std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
   ControllerSession session(e, port, o.run_dir, first_id);
   port.attach(session);
+  port.ready();
   return session.run();
 }
 

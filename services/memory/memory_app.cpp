@@ -25,14 +25,14 @@ std::string g_database = "runs/memory.sqlite";
 
 class DdsMemoryPort final : public MemoryPort {
  public:
-  DdsMemoryPort(bus::DdsContext& ctx, const std::string& rig)
+  DdsMemoryPort(bus::DdsContext& ctx, const std::string& rig, const std::string& run_dir)
       : request_r_(ctx.reader<msg::MemoryRequestPubSubType>(bus::topic::memory_request(rig), "request")),
         reply_w_(ctx.writer<msg::MemoryReplyPubSubType>(bus::topic::memory_reply(rig), "request")),
         upload_r_(ctx.reader<msg::ProfileChunkPubSubType>(bus::topic::memory_upload(rig), "chunks",
                                                           bus::Transport::UdpLoopback)),
         download_w_(ctx.writer<msg::ProfileChunkPubSubType>(bus::topic::memory_download(rig), "chunks")),
         status_w_(ctx.writer<msg::StoreStatusPubSubType>(bus::topic::memory_status(rig), "latched")),
-        health_(ctx, rig, "memory") {}
+        health_(ctx, rig, "memory", run_dir) {}
   void send(const msg::MemoryReply& m) override { reply_w_.write(m); }
   void send(const msg::StoreStatus& m) override { status_w_.write(m); }
   bool send(const msg::ProfileChunk& m) override { return download_w_.write(m); }
@@ -40,6 +40,7 @@ class DdsMemoryPort final : public MemoryPort {
   bool take(msg::ProfileChunk& m) override { return upload_r_.take(m); }
   void sleep(double seconds) override { std::this_thread::sleep_for(std::chrono::duration<double>(seconds)); }
   HealthSink& health() override { return health_; }
+  void ready() { health_.ready(); }
 
  private:
   bus::Reader<msg::MemoryRequest> request_r_;
@@ -53,10 +54,11 @@ class DdsMemoryPort final : public MemoryPort {
 int run_memory(const config::Experiment& e, const ServiceOptions& o) {
   store::ProfileStore store(g_database);
   bus::DdsContext ctx(o.dds, "pam-memory");
-  DdsMemoryPort port(ctx, e.rig);
+  DdsMemoryPort port(ctx, e.rig, o.run_dir);
   MemoryService service(store, e.rig, g_database, port);
   spdlog::info("rig '{}', database {} ({} lineages)", e.rig, g_database, store.lineages().size());
   service.start(util::monotonic_seconds());
+  port.ready();
   while (!g_stop) {
     ctx.wait(0.2);
     service.poll(util::monotonic_seconds());

@@ -16,6 +16,7 @@
 #include "pam_memoryPubSubTypes.h"
 #include "pam_telemetryPubSubTypes.h"
 #include "pam_trialPubSubTypes.h"
+#include "services/common/liveness.hpp"
 #include "services/common/service_main.hpp"
 #include "services/monitor/live_server.hpp"
 #include "services/monitor/monitor_service.hpp"
@@ -84,6 +85,8 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
   LivePage page = start_live_page(e);
   spdlog::info("rig '{}': writing {}/summary.csv", e.rig, o.run_dir);
   MonitorService service(e, o.run_dir, !g_no_traces, g_trace_period, page.feed.get(), stdout);
+  Liveness liveness(o.run_dir + "/monitor.alive");  // the monitor publishes no health: its heartbeat only
+  liveness.ready();
   msg::ControllerTelemetry t;
   msg::IterationSummary m;
   msg::TrialStatus st;
@@ -97,6 +100,7 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
     while (store_r.take(ss)) service.on_store(ss);
     while (health_r.take(h)) service.on_health(h, seconds_now());
     service.check_silence(seconds_now());
+    liveness.beat();
   }
   if (page.server) page.server->stop();
   service.finish();

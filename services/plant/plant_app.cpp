@@ -24,13 +24,14 @@ double now_s() { return util::monotonic_seconds(); }
 
 class DdsPlantPort final : public PlantPort {
  public:
-  DdsPlantPort(bus::DdsContext& ctx, const std::string& rig)
+  DdsPlantPort(bus::DdsContext& ctx, const std::string& rig, const std::string& run_dir)
       : state_(ctx.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(rig), "per_sample")),
         status_(ctx.writer<msg::TrialStatusPubSubType>(bus::topic::trial_status(rig), "latched")),
-        health_(ctx, rig, "plant") {}
+        health_(ctx, rig, "plant", run_dir) {}
   void send(const msg::PlantState& s) override { state_.write(s); }
   void send(const msg::TrialStatus& s) override { status_.write(s); }
   HealthSink& health() override { return health_; }
+  void ready() { health_.ready(); }
 
  private:
   bus::Writer<msg::PlantState> state_;
@@ -41,7 +42,7 @@ class DdsPlantPort final : public PlantPort {
 int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   if (e.plant_service.clock == "realtime") apply_realtime_priority(e.plant_service.realtime_priority);
   bus::DdsContext ctx(o.dds, "pam-plant");
-  DdsPlantPort port(ctx, e.rig);
+  DdsPlantPort port(ctx, e.rig, o.run_dir);
   auto command_r = ctx.reader<msg::ValveCommandPubSubType>(bus::topic::valve_command(e.rig), "per_sample",
                                                            bus::Transport::UdpLoopback);
   auto trial_r = ctx.reader<msg::TrialCommandPubSubType>(bus::topic::trial_command(e.rig), "request");
@@ -74,6 +75,7 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
     }
   } detach{ctx, command_r.get(), plant.lockstep()};
   if (plant.lockstep()) ctx.listen(command_r.get(), &listener);
+  port.ready();
 
   msg::TrialCommand t;
   msg::OperatorCommand op;

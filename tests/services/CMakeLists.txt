@@ -20,6 +20,8 @@ pam_test(pam_memory_service_test SOURCES memory/memory_service_test.cpp LIBS pam
 target_compile_definitions(pam_memory_service_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
 pam_test(pam_profile_assembler_test SOURCES common/profile_assembler_test.cpp LIBS pam_wire)
+pam_test(pam_liveness_test SOURCES common/liveness_test.cpp LIBS pam_liveness)
+target_compile_definitions(pam_liveness_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
 pam_test(pam_monitor_core_test SOURCES monitor/monitor_core_test.cpp
   LIBS pam_monitor_core pam_sim_core pam_config pam_io pam_math)
