@@ -4,11 +4,29 @@
 //   /events           Server-Sent Events: one JSON update per message, at most LiveSettings::rate per second
 //   /api/state        the whole state as one JSON document
 // It runs on its own threads; a stream that cannot be written within the write timeout (a slow or
-// dead browser) is closed, and at most LiveSettings::max_clients streams run at once (503 beyond).
+// dead browser) is closed.
+//
+// Bad clients (issue 11, item 4), each bounded so that the page keeps being served:
+//   - the Host header must be 127.0.0.1:PORT or localhost:PORT (without the port when it is 80):
+//     anything else 421, none or two 400 (a page of another site in the browser cannot read ours
+//     by pointing a name at 127.0.0.1, DNS rebinding);
+//   - only GET and HEAD (405); a request body is refused above max_body bytes, or of unknown length
+//     (chunked), with 413 before any of it is read; the request line and headers at most max_head bytes;
+//   - the whole request must arrive within read_timeout of its first byte, and the first byte
+//     within the keep-alive time (1 s): a slow client holds a thread for about 3 s at most;
+//   - a bounded thread pool: max_clients threads for the streams plus `workers` for the rest, and at
+//     most max_queued connections waiting for one; a connection beyond that gets 503 at once;
+//   - event streams are capped separately (LiveSettings::max_clients): when they are all taken, a
+//     new browser replaces the oldest stream, which is told to wait 30 s before it reconnects
+//     (SSE retry). The newest browser is the one someone is looking at; an old tab left open, or a
+//     client that opened streams and reads nothing, no longer locks everybody out. 503 only when no
+//     place frees within write_timeout + 1 s.
 #pragma once
 
 #include <atomic>
 #include <condition_variable>
+#include <cstdint>
+#include <list>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -26,6 +44,11 @@ struct LiveServerOptions {
   int port = 8787;              // 0: any free port (see port())
   std::string chartjs_file;     // Chart.js (UMD build)
   double write_timeout = 2.0;   // [s] a client that takes longer to accept a message is dropped
+  double read_timeout = 2.0;    // [s] a request's line, headers and body, from its first byte
+  std::size_t workers = 16;     // threads for the page's requests, beside one per event stream
+  std::size_t max_queued = 32;  // connections waiting for a thread; beyond: 503 at once
+  std::size_t max_body = 4096;  // [bytes] of a request body (the page sends none): beyond, 413
+  std::size_t max_head = 16384; // [bytes] request line and headers: beyond, the connection is closed
 };
 
 class LiveServer {
@@ -40,9 +63,16 @@ class LiveServer {
   void start();
   void stop();
   int port() const noexcept { return port_; }
+  // Event streams replaced by a newer browser, and connections refused because every thread and
+  // queue place was taken (503), since start().
+  std::uint64_t streams_replaced() const noexcept { return replaced_.load(); }
+  std::uint64_t connections_refused() const noexcept { return refused_.load(); }
 
  private:
+  struct Stream;  // one event stream (live_server.cpp)
   void routes();
+  bool host_ok(const std::string& host) const;
+  bool take_stream_place();  // try_join, replacing the oldest stream if need be
   LiveFeed& feed_;
   LiveServerOptions o_;
   std::string chartjs_;
@@ -53,6 +83,8 @@ class LiveServer {
   std::mutex stop_m_;
   std::condition_variable stop_cv_;
   bool stopping_ = false;
+  std::list<std::shared_ptr<Stream>> streams_;  // open event streams, oldest first (under stop_m_)
+  std::atomic<std::uint64_t> replaced_{0}, refused_{0};
 };
 
 }  // namespace pam::services
