@@ -6,6 +6,61 @@
 # profile, while a gain change continues the lineage.
 TEST_DOMAIN=85
 source "$(dirname "$0")/lib.sh"
+
+# Bad input to the service binaries themselves (issue 11, item 4): each case exits 2 with one clear
+# line, never an abort, and before any DDS participant: the run folder is made after every check,
+# right before the participant, so a run folder that was not made shows that none was. Each case is
+# a process that ends in well under a second (timeout 20 s each).
+BADRUN=$WORK/bad-run
+# bad_service BINARY WORDS ARGS...: exit 2, WORDS in its output, no run folder, no abort.
+bad_service() {
+  local bin=$1 words=$2; shift 2
+  local out rc
+  rm -rf "$BADRUN"
+  out=$(timeout 20 "$bin" --run-dir "${RUNDIR:-$BADRUN}" "$@" 2>&1); rc=$?
+  [ "$rc" = 2 ] || fail "$(basename "$bin") $* exited $rc, not 2: $out"
+  echo "$out" | grep -qF -- "$words" || fail "$(basename "$bin") $*: the message lacks '$words': $out"
+  echo "$out" | grep -q "terminate called\|Aborted\|core dumped" && fail "$(basename "$bin") $* aborted: $out"
+  [ -e "$BADRUN" ] && fail "$(basename "$bin") $*: the run folder was made, it got past the checks"
+  return 0
+}
+CFG=$WORK/bad.yaml
+bad_yaml() { printf '%s\n' "$1" > "$CFG"; }
+for svc in controller memory plant monitor; do
+  bin=$PAM_BIN/$svc/pam-$svc
+  bad_yaml 'trial: {duration: [1,2]}'
+  bad_service "$bin" "trial.duration = '[1, 2]': expected a number (> 0), found a list" --config "$CFG"
+  bad_yaml 'law: {gamma1: {a: 1}}'
+  bad_service "$bin" "law.gamma1 = '{a: 1}': expected a number (> 0), found a map of keys" --config "$CFG"
+  bad_yaml '{[1]: 2}'
+  bad_service "$bin" "a key in the top level is a list" --config "$CFG"
+  bad_yaml 'trial: {duration: 1'
+  bad_service "$bin" "is not valid YAML" --config "$CFG"
+  bad_yaml '[1, 2]'
+  bad_service "$bin" "is not a YAML mapping of keys: found a list" --config "$CFG"
+  : > "$CFG"
+  bad_service "$bin" "is empty (no keys)" --config "$CFG"
+  bad_service "$bin" "is not a regular file" --config "$WORK"
+  bad_service "$bin" "trial.duration = '1e+12': gives 1e+16 samples" --set trial.duration=1e12
+  bad_service "$bin" "and the limit is" --set trial.duration=1e12
+  bad_service "$bin" "too big: the experiment would need about 2.4 TiB of memory" --set trial.duration=1e5
+  bad_service "$bin" "--domain: Value -1 not in range 0 to 232" --domain -1
+  bad_service "$bin" "--domain: Value 233 not in range 0 to 232" --domain 233
+  bad_service "$bin" "--set expects key=value, got 'trial.iterations'" --set trial.iterations
+  bad_service "$bin" "unknown key 'law.gama1'" --set law.gama1=3
+  bad_service "$bin" "'trial' is a section, not a key" --set trial=3
+  bad_service "$bin" "cannot read the DDS profiles file '$WORK/none.xml'" --dds-profiles "$WORK/none.xml"
+  touch "$WORK/a-file"
+  RUNDIR=$WORK/a-file bad_service "$bin" "--run-dir '$WORK/a-file' exists and is not a folder"
+  RUNDIR=$WORK/a-file/run bad_service "$bin" "'$WORK/a-file' is a file, not a folder"
+  PAM_DDS_DOMAIN=-3 bad_service "$bin" "PAM_DDS_DOMAIN = '-3': must be a whole number in [0, 232]"
+done
+out=$("$PAM_BIN/controller/pam-controller" --check-config "${COMMON[@]}" 2>&1) || fail "--check-config: $out"
+echo "$out" | grep -q "the configuration is valid; memory estimate: a profile of 5000 samples x 55 values = 2.1 MiB" ||
+  fail "--check-config does not print the memory estimate: $out"
+out=$("$SIM" --set trial.duration=1e12 --out "$WORK/sim-bad" 2>&1); rc=$?
+[ "$rc" = 2 ] && echo "$out" | grep -q "gives 1e+16 samples" || fail "pam-sim trial.duration=1e12: exit $rc: $out"
+pass "bad config types, absurd sizes and bad flags: exit 2 with the key and what is wrong, before any participant ($(echo "$out" | grep -o 'config: .*' | cut -c1-120)...)"
 out=$("$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set law.gamma1=-1 2>&1) && fail "pamctl up accepted law.gamma1=-1"
 echo "$out" | grep -q "law.gamma1" || fail "the error does not name the key: $out"
 [ -f "$RUN/controller.pid" ] && fail "a service was started despite the bad value"
