@@ -41,9 +41,9 @@ void LiveFeed::add(const TelemetrySample& s) {
   iteration_max_abs_s_phi_ = max_abs_s_phi_;
 }
 
-void LiveFeed::summary(const math::IterationMetrics& m) {
+void LiveFeed::summary(const math::IterationMetrics& m, bool recomputed) {
   const Summary v{m.J,     m.max_abs_e1,    m.max_abs_e1_after_settle, m.rms_e1, m.max_abs_u, m.rms_u,
-                  m.constraint_ok, m.theorem_bound_ok, m.valve_clipped_samples};
+                  m.constraint_ok, m.theorem_bound_ok, m.valve_clipped_samples, recomputed};
   const std::lock_guard<std::mutex> lock(m_);
   summaries_[m.iteration] = v;
   while (summaries_.size() > settings_.max_summaries) summaries_.erase(summaries_.begin());
@@ -200,6 +200,7 @@ std::optional<std::string> LiveFeed::update(FeedCursor& c, double now) const {
     column("constraint_ok", [](std::uint32_t, const Summary& s) { return s.constraint_ok; });
     column("theorem_ok", [](std::uint32_t, const Summary& s) { return s.theorem_ok; });
     column("clipped", [](std::uint32_t, const Summary& s) { return s.clipped; });
+    column("recomputed", [](std::uint32_t, const Summary& s) { return s.recomputed; });
     w.end_object();
   }
   if (status_new) {
@@ -231,6 +232,7 @@ std::optional<std::string> LiveFeed::update(FeedCursor& c, double now) const {
       w.field("database", store->database).field("lineages", store->lineages).field("lineage", store->lineage_id);
       w.field("latest_iteration", store->latest_iteration).field("latest_bytes", store->latest_bytes);
       w.field("commits", store->commits).field("rejected_chunks", store->rejected_chunks);
+      w.field("quarantined", store->quarantined);
       w.end_object();
     } else {
       w.null();

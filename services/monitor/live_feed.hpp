@@ -67,7 +67,8 @@ class LiveFeed {
 
   // --- producer: the monitor's DDS loop
   void add(const TelemetrySample& s);
-  void summary(const math::IterationMetrics& m);
+  // `recomputed`: false for a row the monitor took from the controller's report (it missed telemetry).
+  void summary(const math::IterationMetrics& m, bool recomputed = true);
   void plant(const PlantView& p);
   void store(const StoreView& s);
   void health(const HealthView& h, double now);
@@ -93,6 +94,7 @@ class LiveFeed {
     double J, max_abs_e1, e1_after_settle, rms_e1, max_abs_u, rms_u;
     bool constraint_ok, theorem_ok;
     std::uint64_t clipped;
+    bool recomputed;
   };
   struct Service {
     std::uint32_t pid = 0, iteration = 0;

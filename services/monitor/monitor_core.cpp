@@ -1,6 +1,7 @@
 #include "services/monitor/monitor_core.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 namespace pam::services {
 
@@ -42,6 +43,7 @@ std::optional<math::IterationMetrics> MonitorCore::add(const TelemetrySample& s)
   const math::IterationMetrics m = acc_.result();
   rows_[m.iteration] = m;
   write_summary();
+  if (reported_.count(m.iteration)) write_unverified();  // recomputed after all: no longer unverified
   return m;
 }
 
@@ -50,6 +52,7 @@ std::optional<std::string> MonitorCore::reported(const math::IterationMetrics& m
   const auto it = rows_.find(m.iteration);
   if (it == rows_.end()) {
     write_summary();  // a late monitor fills in from what the controller reported
+    write_unverified();
     return std::nullopt;
   }
   const auto& r = it->second;
@@ -57,6 +60,23 @@ std::optional<std::string> MonitorCore::reported(const math::IterationMetrics& m
     return "iteration " + std::to_string(m.iteration) + ": the controller reported '" + io::summary_row(m) +
            "' but the wire gives '" + io::summary_row(r) + "'";
   return std::nullopt;
+}
+
+void MonitorCore::write_unverified() {
+  std::string text;
+  for (const auto& [k, m] : reported_)
+    if (!rows_.count(k))
+      text += "iteration " + std::to_string(k) +
+              ": the row in summary.csv is the controller's report; the monitor missed telemetry of it\n";
+  const std::string path = dir_ + "/summary_unverified.txt";
+  if (text.empty()) {
+    std::remove(path.c_str());
+    return;
+  }
+  if (std::FILE* f = std::fopen(path.c_str(), "w")) {
+    std::fputs(text.c_str(), f);
+    std::fclose(f);
+  }
 }
 
 void MonitorCore::write_summary() {

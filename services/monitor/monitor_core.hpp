@@ -28,9 +28,13 @@ class MonitorCore {
 
   const std::map<std::uint32_t, math::IterationMetrics>& rows() const noexcept { return rows_; }
   std::uint64_t gaps() const noexcept { return gaps_; }
+  // Whether iteration k's row was recomputed from the wire (false: taken from the controller's
+  // report, listed in RUN_DIR/summary_unverified.txt; summary.csv keeps pam-sim's format).
+  bool recomputed(std::uint32_t k) const { return rows_.count(k) > 0; }
 
  private:
   void write_summary();
+  void write_unverified();
   config::Experiment e_;
   std::string dir_;
   bool traces_;

@@ -36,7 +36,10 @@ void MonitorService::on_summary(const msg::IterationSummary& m) {
     spdlog::warn("MISMATCH {}", *diff);
     ++mismatches_;
   }
-  if (live_) live_->summary(r);
+  if (!core_.recomputed(r.iteration))
+    spdlog::warn("iteration {}: its summary row is the controller's report, not recomputed (the monitor missed "
+                 "telemetry of it; summary_unverified.txt)", r.iteration);
+  if (live_) live_->summary(r, core_.recomputed(r.iteration));
 }
 
 void MonitorService::on_status(const msg::TrialStatus& st) {

@@ -180,7 +180,9 @@ function applySummary(s) {
   }
   setText('summary-points', String(n));
   if (n) {
-    setText('last-j', fmt(s.J[n - 1]) + ' (iteration ' + s.iteration[n - 1] + ')');
+    const own = !s.recomputed || s.recomputed[n - 1];
+    setText('last-j', fmt(s.J[n - 1]) + ' (iteration ' + s.iteration[n - 1] + ')' +
+            (own ? '' : ' \u2013 from the controller\'s report: the monitor missed telemetry and could not recompute it'));
     const ok = s.constraint_ok[n - 1];
     const e = $('last-ok');
     e.textContent = ok ? 'J < b_s' : 'J \u2265 b_s';
@@ -239,6 +241,9 @@ function applyStatus(st) {
     setText('store-commits', String(s.commits));
     setText('store-bytes', fmt(s.latest_bytes / 1e6) + ' MB');
     setText('store-rejected', String(s.rejected_chunks));
+    const q = $('store-quarantined');
+    q.textContent = s.quarantined ? s.quarantined + ' damaged iteration(s) set aside; the lineage went on from the last good one (pam-memory list)' : '0';
+    q.className = s.quarantined ? 'warn' : '';
     $('store').title = s.database;
   }
   const m = st.monitor;

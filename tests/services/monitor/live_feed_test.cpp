@@ -47,7 +47,7 @@ const std::string kMeta =
     R"("points":5,"stride":4,"max_clients":2,"rate":20})";
 const std::string kNoSummary =
     R"("summary":{"iteration":[],"J":[],"max_abs_e1":[],"e1_after_settle":[],"rms_e1":[],"max_abs_u":[],)"
-    R"("rms_u":[],"constraint_ok":[],"theorem_ok":[],"clipped":[]})";
+    R"("rms_u":[],"constraint_ok":[],"theorem_ok":[],"clipped":[],"recomputed":[]})";
 const std::string kNoStatus =
     R"("status":{"services":[],"plant":null,"store":null,"monitor":{"gaps":0,"mismatches":0,"clients":0}})";
 
@@ -143,7 +143,7 @@ TEST(LiveFeed, MetricsPerIterationInOrderWithNullForNaNAndOnlyTheLatestKept) {
   std::string u = *f.update(c, 1.0);
   EXPECT_NE(u.find(R"("summary":{"iteration":[1,2],"J":[null,0.001],"max_abs_e1":[0.3,0.3],)"
                    R"("e1_after_settle":[0.005,0.005],"rms_e1":[0.05,0.05],"max_abs_u":[1.5,1.5],"rms_u":[0.25,0.25],)"
-                   R"("constraint_ok":[false,true],"theorem_ok":[true,true],"clipped":[1,1]})"),
+                   R"("constraint_ok":[false,true],"theorem_ok":[true,true],"clipped":[1,1],"recomputed":[true,true]})"),
             std::string::npos)
       << u;
   EXPECT_FALSE(f.update(c, 1.5));
@@ -185,7 +185,7 @@ TEST(LiveFeed, PlantStoreAndMonitorStateAsReceived) {
   EXPECT_EQ(*u, R"({"generation":0,"iteration":0,"status":{"services":[],"plant":{"state":"safe","iteration":2,)"
                 R"("samples_done":100,"samples_total":5000,"late":1,"dropped":2,"safe_events":1,)"
                 R"("safe_reason":"watchdog","clipped":4},"store":{"database":"/tmp/m.sqlite","lineages":1,)"
-                R"("lineage":7,"latest_iteration":3,"latest_bytes":30800000,"commits":3,"rejected_chunks":0},)"
+                R"("lineage":7,"latest_iteration":3,"latest_bytes":30800000,"commits":3,"rejected_chunks":0,"quarantined":0},)"
                 R"("monitor":{"gaps":1,"mismatches":2,"clients":1}}})");
 }
 

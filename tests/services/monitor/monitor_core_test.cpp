@@ -211,6 +211,22 @@ TEST_F(MonitorCoreTest, AReportOfAnIterationNotSeenFillsTheSummary) {
   EXPECT_EQ(read_all(path("summary.csv")), read_all(path("expected.csv")));
 }
 
+TEST_F(MonitorCoreTest, ARowNotRecomputedIsListedAsUnverifiedAndSummaryCsvKeepsItsFormat) {
+  MonitorCore m(e_, dir(), false, 0.0);
+  ASSERT_TRUE(feed(m, 2, 0, kSamples));
+  EXPECT_FALSE(fs::exists(path("summary_unverified.txt")));
+  EXPECT_FALSE(m.reported(run_.results[1].metrics));  // recomputed: nothing to say
+  EXPECT_FALSE(fs::exists(path("summary_unverified.txt")));
+  EXPECT_FALSE(m.reported(run_.results[0].metrics));  // iteration 1: never seen on the wire
+  EXPECT_FALSE(m.recomputed(1));
+  EXPECT_TRUE(m.recomputed(2));
+  const std::string text = read_all(path("summary_unverified.txt"));
+  EXPECT_NE(text.find("iteration 1: the row in summary.csv is the controller's report"), std::string::npos) << text;
+  EXPECT_EQ(text.find("iteration 2"), std::string::npos) << text;
+  io::write_summary_csv(path("expected.csv"), {run_.results[0].metrics, run_.results[1].metrics});
+  EXPECT_EQ(read_all(path("summary.csv")), read_all(path("expected.csv")));
+}
+
 TEST_F(MonitorCoreTest, TheSummaryKeepsTheWireRowOverADisagreeingReport) {
   MonitorCore m(e_, dir(), false, 0.0);
   ASSERT_TRUE(feed(m, 1, 0, kSamples));

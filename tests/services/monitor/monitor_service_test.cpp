@@ -129,6 +129,11 @@ TEST_F(MonitorServiceTest, TheLivePageGetsThePlantStoreAndHealthAsTheWireSaysThe
   st.latest_iteration = 2;
   m.on_store(wire::to_wire(st));
   m.on_health(wire::to_wire(HealthView{"plant", 7, to_wire(HealthKind::Fault), 3, "went safe"}), 1.0);
+  math::IterationMetrics unseen;  // a row the monitor never saw on the wire: marked on the page and in a file
+  unseen.iteration = 1;
+  unseen.J = 0.01;
+  m.on_summary(wire::to_wire(unseen));
+  EXPECT_TRUE(fs::exists(dir_ / "summary_unverified.txt"));
   FeedCursor cursor;
   const std::optional<std::string> update = feed.update(cursor, 1.5);
   ASSERT_TRUE(update.has_value());
@@ -136,6 +141,7 @@ TEST_F(MonitorServiceTest, TheLivePageGetsThePlantStoreAndHealthAsTheWireSaysThe
   EXPECT_NE(json.find("\"watchdog\""), std::string::npos) << json;
   EXPECT_NE(json.find("runs/memory.sqlite"), std::string::npos) << json;
   EXPECT_NE(json.find("went safe"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"recomputed\":[false]"), std::string::npos) << json;
 }
 
 }  // namespace
