@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 bool parse_sim_options(int argc, char** argv, SimOptions& o, int& exit_code) {
   CLI::App app{"pam-sim: the paper's Section V experiment in one process (no DDS)"};
   std::string law, iterations, seed, period;
-  bool print_config = false, no_traces = false, list_laws = false;
+  bool print_config = false, no_traces = false, list_laws = false, check_config = false;
   // "blf | unconstrained | fixed-layer | pd-ilc | paper (blf, unconstrained, fixed-layer) | all"
   std::string law_help, paper_help;
   for (const auto& name : math::law_names()) law_help += name + " | ";
@@ -43,6 +43,8 @@ bool parse_sim_options(int argc, char** argv, SimOptions& o, int& exit_code) {
   app.add_flag("--quiet", o.quiet, "no progress line per iteration");
   app.add_flag("--print-config", print_config,
                "print every key with its value (the defaults, --config and --set applied), unit and range, and exit");
+  app.add_flag("--check-config", check_config,
+               "load and validate the experiment of each law, print its memory estimate, and exit (0: valid, 2: not)");
   app.add_flag("--list-laws", list_laws, "print the name of every law, one a line (the law registry's order), and exit");
   try {
     app.parse(argc, argv);
@@ -62,6 +64,18 @@ bool parse_sim_options(int argc, char** argv, SimOptions& o, int& exit_code) {
   if (!iterations.empty()) o.overrides.push_back("trial.iterations=" + iterations);
   if (!seed.empty()) o.overrides.push_back("trial.seed=" + seed);
   if (!period.empty()) o.overrides.push_back("trial.period=" + period);
+  if (check_config) {
+    try {
+      for (const auto& e : make_experiments(o))
+        std::cout << "pam-sim: the configuration of " << math::law_name(e.law.kind) << " is valid; "
+                  << config::memory_estimate(e).text() << "\n";
+      exit_code = kOk;
+    } catch (const config::ConfigError& ex) {
+      std::cerr << "pam-sim: " << ex.what() << "\n";
+      exit_code = kConfigError;
+    }
+    return false;
+  }
   if (print_config) {
     // The effective experiment: the file, then the flags and --set (one law: the first asked for).
     try {

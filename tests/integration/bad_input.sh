@@ -58,6 +58,9 @@ done
 out=$("$PAM_BIN/controller/pam-controller" --check-config "${COMMON[@]}" 2>&1) || fail "--check-config: $out"
 echo "$out" | grep -q "the configuration is valid; memory estimate: a profile of 5000 samples x 55 values = 2.1 MiB" ||
   fail "--check-config does not print the memory estimate: $out"
+out=$("$SIM" --check-config --law pd-ilc "${COMMON[@]}" 2>&1) || fail "pam-sim --check-config: $out"
+echo "$out" | grep -q "pam-sim: the configuration of pd-ilc is valid; memory estimate: a profile of 5000 samples x 1 values" ||
+  fail "pam-sim --check-config does not print the memory estimate: $out"
 out=$("$SIM" --set trial.duration=1e12 --out "$WORK/sim-bad" 2>&1); rc=$?
 [ "$rc" = 2 ] && echo "$out" | grep -q "gives 1e+16 samples" || fail "pam-sim trial.duration=1e12: exit $rc: $out"
 pass "bad config types, absurd sizes and bad flags: exit 2 with the key and what is wrong, before any participant ($(echo "$out" | grep -o 'config: .*' | cut -c1-120)...)"
