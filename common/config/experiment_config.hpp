@@ -59,10 +59,14 @@ inline constexpr std::uint64_t kMaxSamples = 4294967296ull;
 //   pam-memory     3 P: the upload being assembled, and on a load SQLite's copy of the blob and
 //                       the profile read from it (ProfileStore::load);
 //   pam-sim        2 P: SimRunner's prev and next (traces go to the file as they are made);
-//   pam-plant, pam-monitor: no per-sample buffers (the live page keeps at most --http-points rows).
-// The services run on one host (pamctl up): the total is controller + memory = 6 P. validate()
+//   pam-plant, pam-monitor: no per-sample buffers (the live page keeps at most --http-points rows);
+//   and per iteration, kRowBytes for each summary row kept: once in pam-controller, twice in
+//   pam-sim (its rows and results) and in pam-monitor (its two maps of rows).
+// The services run on one host (pamctl up): the total is controller + memory + monitor, about
+// 6 P (+ 3 kRowBytes per iteration). validate()
 // refuses an experiment whose total is above the limit: half of this machine's memory (the
 // smaller of the physical RAM, sysconf(_SC_PHYS_PAGES), and the cgroup's memory.max).
+inline constexpr std::size_t kRowBytes = 256;
 struct MemoryEstimate {
   std::uint64_t samples = 0;
   int width = 0;                  // doubles per sample of the law's profile

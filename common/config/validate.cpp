@@ -36,15 +36,18 @@ std::pair<double, std::string> machine_memory() {
 }
 
 // The estimate for a sample count (a double: it may be beyond any integer type) and a width.
-MemoryEstimate estimate(double samples, int width) {
+MemoryEstimate estimate(double samples, int width, std::uint32_t iterations) {
   MemoryEstimate m;
   m.samples = samples <= static_cast<double>(kMaxSamples) ? static_cast<std::uint64_t>(samples) : kMaxSamples;
   m.width = width;
   m.profile_bytes = samples * width * static_cast<double>(sizeof(double));
-  m.controller_bytes = 3 * m.profile_bytes;
+  // The summary rows: the controller's and pam-sim's lists of IterationMetrics (pam-sim's results
+  // beside), the monitor's two maps of them; kRowBytes per iteration each, generously.
+  const double rows = static_cast<double>(iterations) * static_cast<double>(kRowBytes);
+  m.controller_bytes = 3 * m.profile_bytes + rows;
   m.memory_bytes = 3 * m.profile_bytes;
-  m.sim_bytes = 2 * m.profile_bytes;
-  m.total_bytes = m.controller_bytes + m.memory_bytes;
+  m.sim_bytes = 2 * m.profile_bytes + 2 * rows;
+  m.total_bytes = m.controller_bytes + m.memory_bytes + 2 * rows;  // + the monitor's rows
   const auto [machine, what] = machine_memory();
   m.limit_bytes = machine / 2;
   m.limit_source = "half of this machine's " + format_bytes(machine) + " of " + what;
@@ -63,7 +66,7 @@ int law_width(const Experiment& e) {
 // memory estimate is above the limit.
 void check_size(const Experiment& e) {
   const double samples = e.trial.duration / e.trial.period;
-  const MemoryEstimate m = estimate(samples, law_width(e));
+  const MemoryEstimate m = estimate(samples, law_width(e), e.trial.iterations);
   const std::string need = "the experiment would need about " + format_bytes(m.total_bytes) +
                            " of memory (a profile of " + fmt(samples) + " samples x " + std::to_string(m.width) +
                            " values = " + format_bytes(m.profile_bytes) +
@@ -98,7 +101,7 @@ std::string MemoryEstimate::text() const {
 }
 
 MemoryEstimate memory_estimate(const Experiment& e) {
-  return estimate(static_cast<double>(e.trial.samples()), law_width(e));
+  return estimate(static_cast<double>(e.trial.samples()), law_width(e), e.trial.iterations);
 }
 
 void validate(Experiment& e) {
@@ -125,6 +128,7 @@ void validate(Experiment& e) {
     fail("valves.u_o", fmt(e.plant.pam.u_o),
          "the preload must lie in [valves.v_min, valves.v_max] = [" + fmt(e.plant.valves.v_min) + ", " +
              fmt(e.plant.valves.v_max) + "] V (it is the safe output)");
+  if (e.rig.size() > 64) fail("rig", e.rig.substr(0, 20) + "...", "at most 64 characters (it becomes part of topic names)");
   if (e.rig.empty() || e.rig.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
                            std::string::npos)
     fail("rig", e.rig, "must be a non-empty name of letters, digits, '-' and '_' (it becomes part of topic names)");

@@ -628,16 +628,23 @@ TEST(ConfigBadInput, AnAbsurdDurationIsRefusedWithTheEstimateAndTheLimit) {
   EXPECT_NE(m.find("shorten trial.duration"), std::string::npos) << m;
 }
 
+TEST(ConfigBadInput, ARigNameOfMoreThan64CharactersIsRefused) {
+  const std::string m = config_error_of([] { load_experiment("", {"rig=" + std::string(65, 'r')}); });
+  EXPECT_NE(m.find("rig = 'rrrrrrrrrrrrrrrrrrrr...': at most 64 characters"), std::string::npos) << m;
+  EXPECT_NO_THROW(load_experiment("", {"rig=" + std::string(64, 'r')}));
+}
+
 TEST(ConfigBadInput, TheMemoryEstimateCountsTheBuffersOfEachProgram) {
   const Experiment e = load_experiment("", {});
   const MemoryEstimate m = memory_estimate(e);
   EXPECT_EQ(m.samples, 70000u);
   EXPECT_EQ(m.width, 4 + 49 + 2);
   EXPECT_DOUBLE_EQ(m.profile_bytes, 70000.0 * 55 * 8);
-  EXPECT_DOUBLE_EQ(m.controller_bytes, 3 * m.profile_bytes);
+  const double rows = 15.0 * kRowBytes;  // 15 iterations
+  EXPECT_DOUBLE_EQ(m.controller_bytes, 3 * m.profile_bytes + rows);
   EXPECT_DOUBLE_EQ(m.memory_bytes, 3 * m.profile_bytes);
-  EXPECT_DOUBLE_EQ(m.sim_bytes, 2 * m.profile_bytes);
-  EXPECT_DOUBLE_EQ(m.total_bytes, 6 * m.profile_bytes);
+  EXPECT_DOUBLE_EQ(m.sim_bytes, 2 * m.profile_bytes + 2 * rows);
+  EXPECT_DOUBLE_EQ(m.total_bytes, 6 * m.profile_bytes + 3 * rows);
   EXPECT_GT(m.limit_bytes, m.total_bytes);
   EXPECT_NE(m.text().find("a profile of 70000 samples x 55 values = 29.4 MiB; pam-controller ~88.1 MiB"),
             std::string::npos)
