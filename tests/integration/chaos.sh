@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Issue 11's run under faults: the machine loaded by three busy loops, kill -9 of the controller at
+# 10 random moments and of pam-memory twice, in one run. The run ends by itself; every iteration is
+# committed once and intact; the summary equals an uninterrupted run's (pam-sim).
+TEST_DOMAIN=72
+TEST_DURATION=1.0
+source "$(dirname "$0")/lib.sh"
+N=10
+busy=()
+for _ in 1 2 3; do (while :; do :; done) & busy+=($!); done
+stop_busy() { for p in "${busy[@]}"; do kill "$p" 2> /dev/null; done; }
+trap 'stop_busy; cleanup' EXIT
+"$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
+start=$SECONDS
+kills=0 memory_kills=0
+# Ten kills of a live controller (one in back-off is waited for), at random moments 2-5 s apart;
+# memory too after the 3rd and the 7th.
+while [ "$kills" -lt 10 ] && [ $((SECONDS - start)) -lt 240 ]; do
+  sleep "$((RANDOM % 3 + 2)).$((RANDOM % 10))"
+  [ -f "$RUN/controller.exit" ] && break  # done already
+  pid=$(pid_of controller)
+  kill -0 "$pid" 2> /dev/null || continue
+  kill -KILL "$pid" && kills=$((kills + 1))
+  if [ "$kills" = 3 ] || [ "$kills" = 7 ]; then
+    mpid=$(pid_of memory)
+    if kill -0 "$mpid" 2> /dev/null && kill -KILL "$mpid"; then memory_kills=$((memory_kills + 1)); fi
+  fi
+  echo "kill $kills at $((SECONDS - start)) s: $(committed) iterations committed"
+done
+wait_controller_exit 400
+stop_busy
+elapsed=$((SECONDS - start))
+[ "$kills" = 10 ] || fail "only $kills controller kills happened (the run ended too soon to test)"
+[ "$memory_kills" = 2 ] || fail "$memory_kills memory kills, expected 2"
+[ "$(cat "$RUN/controller.exit")" = 0 ] || fail "the controller ended with $(cat "$RUN/controller.exit")"
+run_sim --iterations $N --no-traces
+same_files "$WORK/sim/summary.csv" "$RUN/controller_summary.csv"
+"$MEMORY" verify --database "$RUN/memory.sqlite" > "$WORK/verify.txt" || { cat "$WORK/verify.txt"; fail "pam-memory verify"; }
+"$MEMORY" list --database "$RUN/memory.sqlite" --lineage 1 > "$WORK/list.txt" || fail "pam-memory list"
+[ "$(grep -c '^  iteration' "$WORK/list.txt")" = "$N" ] || { cat "$WORK/list.txt"; fail "not exactly $N iterations in the store"; }
+pass "$kills controller kills and $memory_kills memory kills under load; the run ended in $elapsed s, summary equal to pam-sim, $(tail -n 1 "$WORK/verify.txt")"
