@@ -22,6 +22,7 @@
 #include "services/common/wire.hpp"
 #include "sim/sim_runner.hpp"
 #include "support/metrics_expect.hpp"
+#include "support/fake_queue.hpp"
 #include "util/fnv1a.hpp"
 
 namespace pam::services {
@@ -122,26 +123,11 @@ class FakeRig final : public ControllerPort, public HealthSink {
       r.iteration(latest);
     } else if (m.kind() == msg::MEM_LOAD_LATEST) {
       ++downloads;
-      if (latest_damaged) {
+      if (latest_damaged) {  // quarantined: the one before it is served
         stored.erase(latest);
         latest_damaged = false;
-        send_latest_after_quarantine(r);
-        return;
       }
-      const std::vector<double>& p = stored.at(latest);
-      r.ok(true);
-      r.iteration(latest);
-      r.transfer_id(1000 + static_cast<std::uint64_t>(downloads));
-      r.checksum(util::profile_checksum(p.data(), p.size()));
-      for (std::size_t i = 0; i < wire::chunk_count(p.size()); ++i) {
-        msg::ProfileChunk c;
-        wire::fill_chunk(c, 7, latest, r.transfer_id(), p, i);
-        if (corrupt_downloads > 0 && i == 0) {
-          c.data()[0] += 1.0;
-          --corrupt_downloads;
-        }
-        download_.push_back(c);
-      }
+      serve_latest(r);
     } else if (m.kind() == msg::MEM_COMMIT) {
       ProfileAssembler a;
       a.expect(m.transfer_id(), session_->core().samples() * session_->core().width());
@@ -176,9 +162,9 @@ class FakeRig final : public ControllerPort, public HealthSink {
     clock += timeout;  // a reader that never acknowledges: the wait runs out
     return false;
   }
-  bool take(msg::TrialStatus& m) override { return pop(statuses_, m); }
-  bool take(msg::MemoryReply& m) override { return pop(replies_, m); }
-  bool take(msg::ProfileChunk& m) override { return pop(download_, m); }
+  bool take(msg::TrialStatus& m) override { return testing_support::take_front(statuses_, m); }
+  bool take(msg::MemoryReply& m) override { return testing_support::take_front(replies_, m); }
+  bool take(msg::ProfileChunk& m) override { return testing_support::take_front(download_, m); }
   void wait(double seconds) override {
     // The plant answers every command at once: a whole iteration runs inside one wait.
     while (!pending_.empty()) {
@@ -213,26 +199,24 @@ class FakeRig final : public ControllerPort, public HealthSink {
   bool finished() const { return !trial.empty() && trial.back().action() == msg::TRIAL_FINISH; }
 
  private:
-  void send_latest_after_quarantine(msg::MemoryReply& r) {
+  // The reply to a load: the latest stored profile, and its chunks on the download topic (the first
+  // one damaged while corrupt_downloads lasts).
+  void serve_latest(msg::MemoryReply& r) {
     const std::uint32_t latest = stored.rbegin()->first;
     const std::vector<double>& p = stored.at(latest);
     r.ok(true);
     r.iteration(latest);
-    r.transfer_id(2000 + static_cast<std::uint64_t>(downloads));
+    r.transfer_id(1000 + static_cast<std::uint64_t>(downloads));
     r.checksum(util::profile_checksum(p.data(), p.size()));
     for (std::size_t i = 0; i < wire::chunk_count(p.size()); ++i) {
       msg::ProfileChunk c;
       wire::fill_chunk(c, 7, latest, r.transfer_id(), p, i);
+      if (corrupt_downloads > 0 && i == 0) {
+        c.data()[0] += 1.0;
+        --corrupt_downloads;
+      }
       download_.push_back(c);
     }
-    replies_.push_back(r);
-  }
-  template <class T>
-  static bool pop(std::deque<T>& q, T& out) {
-    if (q.empty()) return false;
-    out = q.front();
-    q.pop_front();
-    return true;
   }
   msg::PlantState state_for(std::uint32_t k, std::uint64_t n) const {
     msg::PlantState s;

@@ -14,6 +14,7 @@
 
 #include "services/common/wire.hpp"
 #include "services/memory/store_tool.hpp"
+#include "support/fake_queue.hpp"
 #include "util/fnv1a.hpp"
 
 namespace pam::services {
@@ -41,22 +42,13 @@ class FakeMemoryPort final : public MemoryPort, public HealthSink {
     downloads.push_back(m);
     return true;
   }
-  bool take(msg::MemoryRequest& m) override { return pop(requests, m); }
-  bool take(msg::ProfileChunk& m) override { return pop(uploads, m); }
+  bool take(msg::MemoryRequest& m) override { return testing_support::take_front(requests, m); }
+  bool take(msg::ProfileChunk& m) override { return testing_support::take_front(uploads, m); }
   void sleep(double) override {}
   HealthSink& health() override { return *this; }
   void tick(std::uint32_t) override {}
   void event(std::uint32_t, const std::string& t) override { events.push_back(t); }
   void fault(std::uint32_t, const std::string& t) override { events.push_back(t); }
-
- private:
-  template <class T>
-  static bool pop(std::deque<T>& q, T& out) {
-    if (q.empty()) return false;
-    out = q.front();
-    q.pop_front();
-    return true;
-  }
 };
 
 msg::MemoryRequest request(std::uint64_t id, std::uint32_t kind) {
