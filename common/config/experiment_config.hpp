@@ -56,8 +56,11 @@ inline constexpr std::uint64_t kMaxSamples = 4294967296ull;
 // P = samples x the law's profile width x 8 bytes (one learned profile):
 //   pam-controller 3 P: ControllerCore's prev and next, and the download being re-assembled at
 //                       start (ProfileAssembler) before it replaces prev;
-//   pam-memory     3 P: the upload being assembled, and on a load SQLite's copy of the blob and
-//                       the profile read from it (ProfileStore::load);
+//   pam-memory     3 P: at a load, SQLite's copy of the blob, the profile read from it
+//                       (ProfileStore::load) and the one sent before (MemoryService::profile_);
+//                       at an upload, the transfer being assembled and profile_ (2 P). Worst case,
+//                       with the 4 unfinished transfers MemoryServer keeps at most, about 6 P;
+//                       the estimate counts the normal peak;
 //   pam-sim        2 P: SimRunner's prev and next (traces go to the file as they are made);
 //   pam-plant, pam-monitor: no per-sample buffers (the live page keeps at most --http-points rows);
 //   and per iteration, kRowBytes for each summary row kept: once in pam-controller, twice in
