@@ -136,7 +136,7 @@ int main(int argc, char** argv) {
         app.add_option("--http-rate", g_http_rate, "at most this many updates per second to each browser")
             ->capture_default_str()
             ->check(CLI::Range(0.5, 50.0));
-        app.add_option("--http-clients", g_http_clients, "at most this many browsers at once (503 beyond)")
+        app.add_option("--http-clients", g_http_clients, "at most this many event streams at once (a new browser replaces the oldest)")
             ->capture_default_str()
             ->check(CLI::Range(std::size_t{1}, std::size_t{32}));
         app.add_option("--chartjs", g_chartjs, "Chart.js file the page loads (Debian libjs-chart.js)")
