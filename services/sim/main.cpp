@@ -1,8 +1,8 @@
-// pam-sim entry point: parse flags, run, report. See sim_app.hpp.
+// pam-sim entry point: parse flags, run, report. See sim_cli.hpp.
 #include <exception>
 #include <iostream>
 
-#include "services/sim/sim_app.hpp"
+#include "services/sim/sim_cli.hpp"
 
 int main(int argc, char** argv) {
   try {

@@ -1,5 +1,5 @@
 // pam-sim end to end: the binary, its files and its exit codes; and the option parsing.
-#include "services/sim/sim_app.hpp"
+#include "services/sim/sim_cli.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>

@@ -1,4 +1,4 @@
-#include "services/sim/sim_app.hpp"
+#include "services/sim/sim_cli.hpp"
 
 #include <CLI/CLI.hpp>
 
