@@ -16,7 +16,8 @@ function(pam_service_tests prefix timeout)
 endfunction()
 
 pam_service_tests(Distributed 400
-  equivalence full_trial controller_crash memory_crash monitor_restart bad_input live_page dynamic_types liveness chaos)
+  equivalence full_trial controller_crash memory_crash monitor_restart bad_input live_page dynamic_types liveness chaos
+  store_faults)
 # The hardware gateway against pam-rig-emulator (Modbus TCP on 127.0.0.1), realtime at 5 ms.
 pam_service_tests(GatewayRig 600
   gateway_run gateway_controller_crash gateway_plant_crash gateway_sensor_faults gateway_startup_errors gateway_sigterm)
