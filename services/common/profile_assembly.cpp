@@ -28,6 +28,10 @@ ChunkResult ProfileAssembler::offer(const Chunk& c) {
   if (c.transfer_id != transfer_id_) return ChunkResult::Ignored;
   const std::string which = "chunk " + std::to_string(c.chunk);
   if (c.chunks == 0 || c.chunk >= c.chunks || !c.data) return reject("malformed chunk");
+  // A transfer has at most one chunk per value (found by fuzzing: one chunk declaring 2^32 - 1
+  // chunks made the assembler allocate 512 MiB for its bookkeeping before any other check).
+  if (c.chunks > std::max<std::size_t>(1, data_.size()))
+    return reject(which + " declares more chunks than the profile has values");
   if (received_.empty()) {
     received_.assign(c.chunks, false);
     if (lineage_id_ == 0) lineage_id_ = c.lineage_id;
