@@ -11,6 +11,7 @@ endif()
 
 include(CTest)
 option(PAM_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" ON)
+option(PAM_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; instruments every library with ASan/UBSan)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)

@@ -13,6 +13,7 @@ PACKAGES=(
   libsqlite3-dev sqlite3   # the learning memory
   libgtest-dev libgmock-dev googletest  # tests
   libbenchmark-dev         # benchmarks
+  clang libclang-rt-14-dev # the fuzz harnesses (tests/fuzz): clang 14 and its libFuzzer (libclang_rt.fuzzer)
   strace                   # the loopback-only traffic test
   libmodbus-dev            # the hardware gateway (Modbus TCP) and the rig emulator
   libsystemd-dev           # sd_notify: READY=1 and the watchdog of the systemd units
