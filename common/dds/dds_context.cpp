@@ -79,7 +79,16 @@ DdsContext::DdsContext(const DdsOptions& options, const std::string& name) {
                    "' from " + file);
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-  if (!publisher_ || !subscriber_) {
+  // The profile transfers' own partition: a reader of the default partition (a dashboard, a
+  // recorder subscribing to every topic) does not match the chunk writers, so one that does not
+  // read cannot hold up a reliable upload or download (issue 11: a stuck reader stalled every commit).
+  fdds::PublisherQos pq = fdds::PUBLISHER_QOS_DEFAULT;
+  pq.partition().push_back(kTransferPartition);
+  fdds::SubscriberQos sq = fdds::SUBSCRIBER_QOS_DEFAULT;
+  sq.partition().push_back(kTransferPartition);
+  transfer_publisher_ = participant_->create_publisher(pq);
+  transfer_subscriber_ = participant_->create_subscriber(sq);
+  if (!publisher_ || !subscriber_ || !transfer_publisher_ || !transfer_subscriber_) {
     participant_->delete_contained_entities();
     factory->delete_participant(participant_);
     throw DdsError("dds: cannot create the publisher or subscriber of '" + name + "'");
@@ -94,7 +103,8 @@ DdsContext::~DdsContext() {
 }
 
 fdds::DataWriter* DdsContext::make_writer(fdds::Topic* topic, const std::string& profile) {
-  auto* w = publisher_->create_datawriter_with_profile(topic, profile);
+  auto* pub = profile == kTransferProfile ? transfer_publisher_ : publisher_;
+  auto* w = pub->create_datawriter_with_profile(topic, profile);
   if (!w) throw DdsError("dds: cannot create a writer of " + topic->get_name() + " with profile '" + profile + "'");
   return w;
 }
@@ -130,7 +140,8 @@ fdds::DataReader* DdsContext::make_reader(fdds::Topic* topic, const std::string&
     qos.endpoint().unicast_locator_list.push_back(loc);
     qos.data_sharing().off();
   }
-  auto* r = subscriber_->create_datareader(topic, qos);
+  auto* sub = profile == kTransferProfile ? transfer_subscriber_ : subscriber_;
+  auto* r = sub->create_datareader(topic, qos);
   if (!r) throw DdsError("dds: cannot create a reader of " + topic->get_name() + " with profile '" + profile + "'");
   r->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
   return r;

@@ -45,6 +45,11 @@ std::string default_profiles_file();
 int default_domain();
 
 // Which transport a reader asks its writers to use.
+// Writers and readers of this profile (memory/upload, memory/download) are in the partition
+// kTransferPartition: only pam's own transfer endpoints match them.
+inline constexpr const char* kTransferProfile = "chunks";
+inline constexpr const char* kTransferPartition = "pam.transfer";
+
 enum class Transport {
   Profile,      // whatever the participant profile offers (shared memory and UDP on loopback)
   UdpLoopback,  // UDP on 127.0.0.1 only, on a port of its own
@@ -130,7 +135,7 @@ class DdsContext {
 
   fdds::DomainParticipant* participant() const { return participant_; }
 
- private:
+  // The topic of that name, created with its type on first use.
   template <typename PubSubType>
   fdds::Topic* topic(const std::string& name) {
     auto it = topics_.find(name);
@@ -148,11 +153,15 @@ class DdsContext {
     topics_[name] = t;
     return t;
   }
+
+ private:
   fdds::DataWriter* make_writer(fdds::Topic* topic, const std::string& profile);
   fdds::DataReader* make_reader(fdds::Topic* topic, const std::string& profile, Transport transport);
 
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
+  fdds::Publisher* transfer_publisher_ = nullptr;
+  fdds::Subscriber* transfer_subscriber_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, fdds::Topic*> topics_;
   fdds::WaitSet waitset_;

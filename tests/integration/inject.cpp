@@ -24,11 +24,34 @@ int main(int argc, char** argv) {
   std::string rig;
   double seconds = 2.0;
   app.add_option("--rig", rig, "rig name")->required();
-  app.add_option("--seconds", seconds, "how long")->check(CLI::Range(0.1, 30.0));
+  app.add_option("--seconds", seconds, "how long")->check(CLI::Range(0.1, 120.0));
+  bool stuck = false;
+  app.add_flag("--stuck-reader", stuck,
+               "instead: a reliable KEEP_ALL reader of memory/upload and memory/download (8 samples) that never "
+               "reads, as a stuck dashboard subscribing to every topic would be, for --seconds");
   CLI11_PARSE(app, argc, argv);
   bus::DdsOptions o;
   o.domain = bus::default_domain();
   bus::DdsContext ctx(o, "pam_inject");
+  if (stuck) {
+    // A generic subscriber: the default partition, reliable, KEEP_ALL with room for 8 samples, never read.
+    auto* sub = ctx.participant()->create_subscriber(bus::fdds::SUBSCRIBER_QOS_DEFAULT);
+    bus::fdds::DataReaderQos q = bus::fdds::DATAREADER_QOS_DEFAULT;
+    q.reliability().kind = bus::fdds::RELIABLE_RELIABILITY_QOS;
+    q.history().kind = bus::fdds::KEEP_ALL_HISTORY_QOS;
+    q.resource_limits().max_samples = 8;
+    q.resource_limits().max_instances = 1;
+    q.resource_limits().max_samples_per_instance = 8;
+    for (const auto& name : {bus::topic::memory_upload(rig), bus::topic::memory_download(rig)})
+      if (!sub->create_datareader(ctx.topic<msg::ProfileChunkPubSubType>(name), q)) {
+        std::printf("cannot create the stuck reader of %s\n", name.c_str());
+        return 1;
+      }
+    std::printf("a reader of memory/upload and memory/download that never reads, for %.0f s\n", seconds);
+    std::fflush(stdout);
+    std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+    return 0;
+  }
   auto state_r = ctx.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(rig), "per_sample");
   auto status_r = ctx.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(rig), "latched");
   auto command_w = ctx.writer<msg::ValveCommandPubSubType>(bus::topic::valve_command(rig), "per_sample");
