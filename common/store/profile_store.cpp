@@ -1,3 +1,5 @@
+// (Over 15 KB: one class over one SQLite schema - lineages, iterations, quarantine - whose
+// statements and transactions read best side by side.)
 #include "store/profile_store.hpp"
 
 #include <sqlite3.h>

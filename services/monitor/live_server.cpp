@@ -1,3 +1,6 @@
+// (Over 15 KB: the HTTP shell and its limits - Host check, body and header bounds, the bounded
+// connection pool, stream replacement - are one state machine around cpp-httplib; apart they would
+// share most of their state.)
 #include "services/monitor/live_server.hpp"
 
 #include <httplib.h>

@@ -1,4 +1,5 @@
 // The experiment schema: defaults, single-key overrides, YAML files, cross-key validation.
+// (Over 15 KB: the schema's every key and cross-check, and every bad-input case, share one fixture.)
 #include "config/experiment_config.hpp"
 #include "config/law_config.hpp"
 #include "math/law_factory.hpp"

@@ -1,5 +1,6 @@
 // pam-memory's request handling apart from DDS, over a real store file: lineages, uploads
 // assembled from checksummed chunks, what makes a transfer fail, commits and loads.
+// (Over 15 KB: one case per way a transfer or a commit can fail, over one fixture.)
 #include "services/memory/memory_server.hpp"
 
 #include <gtest/gtest.h>

@@ -4,6 +4,7 @@
 // Bad clients (issue 11, item 4), each against the real server and bounded in time: a big body (413,
 // read no further), the Host header (421/400), slow and idle connections, a full pool (503), idle
 // event streams; the page keeps being served through each.
+// (Over 15 KB: each HTTP limit is exercised against a real server; the clients share helpers here.)
 #include "services/monitor/live_server.hpp"
 
 #include <gtest/gtest.h>

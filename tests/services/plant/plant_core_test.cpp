@@ -1,5 +1,6 @@
 // pam-plant's core apart from DDS: the trial lifecycle, lockstep and realtime commands, what is
 // dropped or clamped, the watchdog and the state fault; and lockstep = pam-sim, bit for bit.
+// (Over 15 KB: one case per rule of the core, and the bit-for-bit comparison with pam-sim.)
 #include "services/plant/plant_core.hpp"
 
 #include <gtest/gtest.h>

@@ -2,6 +2,7 @@
 // passed in): trial commands once per request, lockstep answers to Done, abort, finish, the
 // watchdog, the operator's clear-fault, realtime ticks and late counts, homing, a lost state sent
 // again after 0.1 s, the status once a second, and the log lines that scripts read.
+// (Over 15 KB: one case per behaviour of the loop; the fixtures are in plant_service_fixtures.hpp.)
 #include "services/plant/plant_service.hpp"
 
 #include <gtest/gtest.h>
