@@ -157,17 +157,25 @@ class Harness {
     r.law(in_.pick(8) == 0 ? in_.text(80) : laws[in_.pick(4)]);
     r.config_hash(in_.pick(8) == 0 ? in_.text(40) : hashes[in_.pick(3)]);
     if (in_.boolean()) r.former_config_hash(in_.pick(8) == 0 ? in_.text(40) : hashes[in_.pick(3)]);
-    std::uint32_t width = in_.near<std::uint32_t>(in_.pick(2) ? 55 : 3);
-    std::uint64_t samples = in_.near<std::uint64_t>(in_.in<std::uint64_t>(0, 200));
-    // Shapes the store accepts but that are large (up to 2^25 doubles, 256 MiB) make an input slow,
-    // not interesting: cut to a few thousand values. The absurd ones (beyond the store's bound, or
-    // overflowing samples x width) go through as they are.
+    const std::uint32_t width = in_.near<std::uint32_t>(in_.pick(2) ? 55 : 3);
+    const std::uint64_t samples = in_.near<std::uint64_t>(in_.in<std::uint64_t>(0, 200));
+    shape(r, width, samples);
+    const unsigned __int128 n = static_cast<unsigned __int128>(r.width()) * r.samples();
+    last_shape_ = n <= store::kMaxProfileDoubles ? static_cast<std::uint64_t>(n) : 0;
+    port_.requests.push_back(r);
+  }
+
+  // Shapes the store accepts but that are large (up to 2^25 doubles, 256 MiB, four transfers of
+  // them at once by design) make an input slow and big, not interesting: cut to a few thousand
+  // values. The absurd ones (beyond the store's bound, or overflowing samples x width) go through.
+  static void shape(msg::MemoryRequest& r, std::uint32_t width, std::uint64_t samples) {
     const unsigned __int128 n = static_cast<unsigned __int128>(width) * samples;
-    if (n > (1u << 14) && n <= store::kMaxProfileDoubles) samples %= 64;
+    if (n > (1u << 14) && n <= store::kMaxProfileDoubles) {
+      samples %= 64;
+      width %= 256;
+    }
     r.width(width);
     r.samples(samples);
-    last_shape_ = n <= store::kMaxProfileDoubles ? static_cast<std::uint64_t>(width) * samples : 0;
-    port_.requests.push_back(r);
   }
 
   void upload() {
@@ -240,8 +248,8 @@ class Harness {
     r.kind(in_.integral<std::uint32_t>());
     r.law(in_.text(80));
     r.config_hash(in_.text(40));
-    r.width(in_.integral<std::uint32_t>());
-    r.samples(in_.integral<std::uint64_t>());
+    const std::uint32_t width = in_.integral<std::uint32_t>();
+    shape(r, width, in_.integral<std::uint64_t>());
     r.lineage_id(in_.integral<std::uint64_t>());
     r.iteration(in_.integral<std::uint32_t>());
     r.transfer_id(in_.integral<std::uint64_t>());
