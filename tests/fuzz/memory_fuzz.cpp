@@ -29,6 +29,12 @@ namespace {
 using namespace pam;
 using services::Reply;
 
+// PAM_FUZZ_TRACE=1: each request and its reply on stderr (replaying a reproducer).
+bool trace() {
+  static const bool on = std::getenv("PAM_FUZZ_TRACE") != nullptr;
+  return on;
+}
+
 bool same(const msg::MemoryReply& a, const msg::MemoryReply& b) {
   return a.request_id() == b.request_id() && a.ok() == b.ok() && a.error() == b.error() &&
          a.lineage_id() == b.lineage_id() && a.iteration() == b.iteration() && a.transfer_id() == b.transfer_id() &&
@@ -278,6 +284,11 @@ class Harness {
       const msg::MemoryRequest& q = port_.taken[i];
       const msg::MemoryReply& r = port_.replies[i];
       PAM_FUZZ_CHECK(r.request_id() == q.request_id());
+      if (trace())
+        std::fprintf(stderr, "request %llu kind %u lineage %llu iteration %u transfer %llu -> ok %d lineage %llu iteration %u: %s\n",
+                     static_cast<unsigned long long>(q.request_id()), q.kind(), static_cast<unsigned long long>(q.lineage_id()),
+                     q.iteration(), static_cast<unsigned long long>(q.transfer_id()), r.ok(),
+                     static_cast<unsigned long long>(r.lineage_id()), r.iteration(), r.error().to_string().c_str());
       if (const auto seen = cache_.find(q.request_id()); seen != cache_.end()) {
         PAM_FUZZ_CHECK(same(seen->second, r));  // a repeat: the first answer again, nothing served
         PAM_FUZZ_CHECK(port_.downloads[i].chunks.empty());
@@ -329,7 +340,9 @@ class Harness {
       case msg::MEM_LOAD_LATEST: {
         auto it = model_.find(q.lineage_id());
         PAM_FUZZ_CHECK(it != model_.end());
-        const std::uint32_t want = q.kind() == msg::MEM_LOAD_LATEST ? it->second.latest() : q.iteration();
+        // MEM_LOAD of iteration 0 is served as MEM_LOAD_LATEST (MemoryServer::load: 0 = the latest).
+        const std::uint32_t want =
+            q.kind() == msg::MEM_LOAD_LATEST || q.iteration() == 0 ? it->second.latest() : q.iteration();
         PAM_FUZZ_CHECK(r.iteration() == want);
         const auto c = it->second.committed.find(want);
         PAM_FUZZ_CHECK(c != it->second.committed.end() && c->second == r.checksum());
