@@ -26,23 +26,24 @@ ChunkResult ProfileAssembler::reject(const std::string& why) {
 
 ChunkResult ProfileAssembler::offer(const Chunk& c) {
   if (c.transfer_id != transfer_id_) return ChunkResult::Ignored;
-  const std::string which = "chunk " + std::to_string(c.chunk);
+  // (The reason is built only for a rejected chunk: this runs for every chunk of every transfer.)
+  const auto which = [&c] { return "chunk " + std::to_string(c.chunk); };
   if (c.chunks == 0 || c.chunk >= c.chunks || !c.data) return reject("malformed chunk");
   // A transfer has at most one chunk per value (found by fuzzing: one chunk declaring 2^32 - 1
   // chunks made the assembler allocate 512 MiB for its bookkeeping before any other check).
   if (c.chunks > std::max<std::size_t>(1, data_.size()))
-    return reject(which + " declares more chunks than the profile has values");
+    return reject(which() + " declares more chunks than the profile has values");
   if (received_.empty()) {
     received_.assign(c.chunks, false);
     if (lineage_id_ == 0) lineage_id_ = c.lineage_id;
     if (iteration_ == 0) iteration_ = c.iteration;
   }
   if (c.lineage_id != lineage_id_ || c.iteration != iteration_ || c.chunks != received_.size())
-    return reject(which + " does not belong to this transfer");
+    return reject(which() + " does not belong to this transfer");
   // Written so that a huge offset cannot wrap around the sum.
   if (c.count > c.capacity || c.offset > data_.size() || c.count > data_.size() - c.offset)
-    return reject(which + " runs past the profile or its message");
-  if (util::profile_checksum(c.data, c.count) != c.checksum) return reject(which + " fails its checksum");
+    return reject(which() + " runs past the profile or its message");
+  if (util::profile_checksum(c.data, c.count) != c.checksum) return reject(which() + " fails its checksum");
   std::copy(c.data, c.data + c.count, data_.begin() + static_cast<std::ptrdiff_t>(c.offset));
   if (!received_[c.chunk]) {
     received_[c.chunk] = true;
