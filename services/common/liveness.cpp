@@ -21,7 +21,8 @@ Liveness::Liveness(std::string heartbeat_file) : file_(std::move(heartbeat_file)
 }
 
 void Liveness::ready() {
-  if (sd_notify(0, "READY=1") < 0) error_ = "sd_notify READY=1 failed";
+  if (const int r = sd_notify(0, "READY=1"); r < 0)
+    error_ = std::string("sd_notify READY=1 failed: ") + std::strerror(-r);
   beat();
 }
 
@@ -29,7 +30,10 @@ void Liveness::beat() {
   const double now = util::monotonic_seconds();
   if (now - last_ < every_) return;
   last_ = now;
-  if (watchdog_usec_ > 0 && sd_notify(0, "WATCHDOG=1") < 0) error_ = "sd_notify WATCHDOG=1 failed";
+  if (watchdog_usec_ > 0) {
+    if (const int r = sd_notify(0, "WATCHDOG=1"); r < 0)
+      error_ = std::string("sd_notify WATCHDOG=1 failed: ") + std::strerror(-r);
+  }
   if (file_.empty()) return;
   // Touch: create if needed, then set its times to now.
   const int fd = ::open(file_.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -26,6 +27,7 @@ class FakeSystemd {
     fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     sockaddr_un a{};
     a.sun_family = AF_UNIX;
+    if (path.size() >= sizeof a.sun_path) return;  // a socket path is at most 107 bytes
     std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path.c_str());
     ::unlink(path.c_str());
     bound_ = ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
@@ -74,9 +76,18 @@ class LivenessTest : public ::testing::Test {
 };
 
 TEST_F(LivenessTest, ReadyAndWatchdogReachSystemdAndTheHeartbeatFileIsTouched) {
-  FakeSystemd systemd((dir_ / "notify").string());
-  ASSERT_TRUE(systemd.bound());
-  ::setenv("NOTIFY_SOCKET", (dir_ / "notify").c_str(), 1);
+  // The socket lives in a short directory of its own: a checkout's build path can make
+  // dir_/notify longer than the 107 bytes a socket's name may have (CI's did).
+  char tmpl[] = "/tmp/pam-notify-XXXXXX";
+  ASSERT_NE(::mkdtemp(tmpl), nullptr);
+  const std::string sock = std::string(tmpl) + "/notify";
+  struct Cleanup {
+    std::string d;
+    ~Cleanup() { fs::remove_all(d); }
+  } cleanup{tmpl};
+  FakeSystemd systemd(sock);
+  ASSERT_TRUE(systemd.bound()) << sock;
+  ::setenv("NOTIFY_SOCKET", sock.c_str(), 1);
   ::setenv("WATCHDOG_USEC", "200000", 1);  // WatchdogSec=0.2: a beat every 0.1 s at most
   ::setenv("WATCHDOG_PID", std::to_string(::getpid()).c_str(), 1);
   const std::string file = (dir_ / "plant.alive").string();
