@@ -85,6 +85,9 @@ struct Experiment {
   double plant_valve_lag = 0.02;      // [s] plant.valve_lag: sim_lag's valve time constant
   GatewaySpec gateway;
   double settle_time = 2.0;  // metrics.settle_time [s]
+  // security.enabled: DDS Security (authentication, access control, encryption) with the
+  // keystore's identities (common/dds/security.hpp). Not part of any lineage.
+  bool security_enabled = true;
 
   math::MetricsParams metrics() const {
     return {law.adaptive.b_s, law.adaptive.mu, settle_time};

@@ -35,6 +35,9 @@ Experiment load_experiment_string(const std::string& yaml);
 
 // Sets one key from its text form, with the same checks as the file ("law.name", "blf").
 void set_value(Experiment& e, const std::string& key, const std::string& value);
+// One key's value in the same text form ("security.enabled" -> "true"). Throws ConfigError for an
+// unknown key.
+std::string get_value(const Experiment& e, const std::string& key);
 
 // The experiment of a service: the file (or the defaults when path is empty), then each
 // "key=value" override, then validate(). Throws ConfigError.

@@ -142,6 +142,9 @@ void add_plant_keys(std::vector<Entry>& s) {
 #undef PAM_G
   s.push_back(real("metrics.settle_time", [](Experiment& x) -> double& { return x.settle_time; }, 0, INFINITY,
                    false, false, "s", "max_abs_e1_after_2s counts samples from this time on"));
+  s.push_back(boolean("security.enabled", [](Experiment& x) -> bool& { return x.security_enabled; },
+                      "DDS Security: only the keystore's identities join, each writes and reads only its topics "
+                      "(deploy/security/access.conf); false: plain DDS, for a dashboard without a certificate"));
 }
 
 }  // namespace pam::config::schema_detail

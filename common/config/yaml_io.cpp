@@ -206,6 +206,12 @@ void set_value(Experiment& e, const std::string& key, const std::string& value) 
   set_entry(e, *entry, value);
 }
 
+std::string get_value(const Experiment& e, const std::string& key) {
+  const Entry* entry = find(key);
+  if (!entry) throw ConfigError(key, "config: unknown key '" + key + "' (pam-sim --print-config lists every key)");
+  return entry->get(e);
+}
+
 Experiment load_experiment(const std::string& path, const std::vector<std::string>& overrides) {
   Experiment e = path.empty() ? Experiment{} : load_experiment_file(path);
   for (const auto& kv : overrides) {

@@ -72,11 +72,19 @@ DdsContext::DdsContext(const DdsOptions& options, const std::string& name) {
   // 2.9's XML cannot set this: its parser rejects <typelookup_config>). The TypeObjects must be in
   // the factory before the first writer announces its type.
   qos.wire_protocol().builtin.typelookup_config.use_server = true;
+  check_security(options.security);
+  apply_security(options.security, qos);
   register_type_objects();
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), qos);
   if (!participant_)
     throw DdsError("dds: cannot create participant '" + name + "' with profile '" + options.participant_profile +
-                   "' from " + file);
+                   "' from " + file +
+                   (options.security.enabled
+                        ? " with the security identity '" + options.security.identity + "' of " +
+                              (options.security.keystore.empty() ? default_keystore() : options.security.keystore) +
+                              " (a certificate, key or signed document that does not verify, or permissions out of "
+                              "their validity: pamctl keys list; pamctl keys rotate makes new ones)"
+                        : std::string()));
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   // The profile transfers' own partition: a reader of the default partition (a dashboard, a

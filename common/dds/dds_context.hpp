@@ -21,6 +21,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "dds/security.hpp"
+
 namespace pam::bus {
 
 namespace fdds = eprosima::fastdds::dds;
@@ -37,6 +39,7 @@ struct DdsOptions {
   std::string profiles_file;                     // empty: default_profiles_file()
   std::string participant_profile = default_participant_profile();
   int domain = 0;                                // 0..232
+  SecurityOptions security;                      // off unless set (services: security.enabled)
 };
 
 // $PAM_DDS_PROFILES if set, else deploy/profiles/pam_loopback.xml of this source tree.

@@ -45,8 +45,13 @@ int service_main(int argc, char** argv, const std::string& name, const std::stri
   app.add_option("--domain", domain, "DDS domain, 0..232 (default $PAM_DDS_DOMAIN or 0)")
       ->check(CLI::Range(0, 232, "a DDS domain id in [0, 232]"));
   app.add_option("--dds-profiles", o.dds.profiles_file, "DDS XML profiles (default $PAM_DDS_PROFILES or deploy/profiles/pam_loopback.xml)");
+  app.add_option("--keystore", o.dds.security.keystore,
+                 "DDS Security keystore (default $PAM_KEYSTORE or ~/.local/state/pam-ilc/keys; pamctl keys init)");
   bool check_only = false;
-  app.add_flag("--check-config", check_only, "load and validate the experiment, then exit (0: valid, 2: not)");
+  app.add_flag("--check-config", check_only,
+               "load and validate the experiment (and the keystore when security is on), then exit (0: valid, 2: not)");
+  std::string get_key;
+  app.add_option("--get", get_key, "print one key's effective value (file, then --set), then exit: --get security.enabled");
   if (extra) extra(app);
   try {
     app.parse(argc, argv);
@@ -60,7 +65,15 @@ int service_main(int argc, char** argv, const std::string& name, const std::stri
   std::string estimate;
   try {
     experiment = config::load_experiment(o.config_file, o.overrides);
+    if (!get_key.empty()) {
+      std::cout << config::get_value(experiment, get_key) << std::endl;
+      return 0;
+    }
     estimate = config::memory_estimate(experiment).text();
+    // The identity is the service's own name (pam-plant: plant), a key pair of the keystore.
+    o.dds.security.enabled = experiment.security_enabled;
+    o.dds.security.identity = name.rfind("pam-", 0) == 0 ? name.substr(4) : name;
+    bus::check_security(o.dds.security);
     o.dds.domain = domain >= 0 ? domain : bus::default_domain();
     const std::string profiles = o.dds.profiles_file.empty() ? bus::default_profiles_file() : o.dds.profiles_file;
     if (!std::ifstream(profiles))

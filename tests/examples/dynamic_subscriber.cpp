@@ -5,6 +5,13 @@
 //
 //   pam_dynamic_subscriber --topic pam/sim-rig/plant/state [--domain N] [--profiles FILE]
 //       [--reader-profile per_sample] [--samples N] [--timeout SECONDS] [--idle SECONDS]
+//       [--keystore DIR] [--identity dashboard] [--security on|off]
+//
+// DDS Security (on by default, as pam-ilc's services): the builtin plugins of Fast DDS with an
+// identity of pam-ilc's keystore (pamctl keys; default $PAM_KEYSTORE, else
+// ~/.local/state/pam-ilc/keys; identity $PAM_DDS_IDENTITY, else dashboard: it may read every
+// monitoring topic and write none). --security off (or PAM_SECURITY=off) for a run started with
+// security.enabled=false. The properties set below are all a dashboard of its own needs.
 //
 // stdout: a header of the member names (e.g. iteration,sample,t,x1,x2,flags), then one row per sample;
 // stderr: how the type was obtained. Members that are not numbers (arrays, nested structs) are
@@ -30,6 +37,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <string>
@@ -49,7 +57,30 @@ struct Args {
   long samples = 10;
   double timeout = 30;
   double idle = 0;
+  std::string keystore;
+  std::string identity;
+  std::string security;
 };
+
+std::string env_or(const char* name, const std::string& fallback) {
+  const char* v = std::getenv(name);
+  return v && *v ? v : fallback;
+}
+
+// The DDS Security properties of one identity of pam-ilc's keystore (see the header).
+void add_security(fdds::DomainParticipantQos& qos, const std::string& keystore, const std::string& identity) {
+  const std::string ks = "file://" + keystore, id = ks + "/identities/" + identity;
+  auto& p = qos.properties().properties();
+  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", ks + "/ca/ca.pem");
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", id + "/cert.pem");
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", id + "/key.pem");
+  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", ks + "/ca/ca.pem");
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", ks + "/governance.p7s");
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", id + "/permissions.p7s");
+  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
 
 // Receives the type of `topic_` while the participant discovers its publishers.
 class TypeFinder : public fdds::DomainParticipantListener {
@@ -127,7 +158,8 @@ std::string value_of(types::DynamicData& data, types::MemberId id, types::TypeKi
 
 int usage(const char* why) {
   std::fprintf(stderr, "pam_dynamic_subscriber: %s\nusage: pam_dynamic_subscriber --topic NAME [--domain N] "
-               "[--profiles FILE] [--reader-profile NAME] [--samples N] [--timeout SECONDS] [--idle SECONDS]\n", why);
+               "[--profiles FILE] [--reader-profile NAME] [--samples N] [--timeout SECONDS] [--idle SECONDS]\n"
+               "       [--keystore DIR] [--identity NAME] [--security on|off]\n", why);
   return 2;
 }
 
@@ -146,6 +178,9 @@ int main(int argc, char** argv) {
     else if (k == "--samples") a.samples = std::atol(v.c_str());
     else if (k == "--timeout") a.timeout = std::atof(v.c_str());
     else if (k == "--idle") a.idle = std::atof(v.c_str());
+    else if (k == "--keystore") a.keystore = v;
+    else if (k == "--identity") a.identity = v;
+    else if (k == "--security") a.security = v;
     else return usage(("unknown option " + k).c_str());
   }
   if (a.topic.empty()) return usage("--topic is required");
@@ -161,6 +196,24 @@ int main(int argc, char** argv) {
     return 1;
   }
   qos.wire_protocol().builtin.typelookup_config.use_client = true;
+  if (a.security.empty()) a.security = env_or("PAM_SECURITY", "on");
+  if (a.security != "on" && a.security != "off") return usage("--security is on or off");
+  if (a.security == "on") {
+    if (a.keystore.empty()) {
+      const char* state = std::getenv("XDG_STATE_HOME");
+      const char* home = std::getenv("HOME");
+      a.keystore = env_or("PAM_KEYSTORE", state && *state ? std::string(state) + "/pam-ilc/keys"
+                                                          : std::string(home ? home : "") + "/.local/state/pam-ilc/keys");
+    }
+    if (a.identity.empty()) a.identity = env_or("PAM_DDS_IDENTITY", "dashboard");
+    if (!std::ifstream(a.keystore + "/identities/" + a.identity + "/cert.pem")) {
+      std::fprintf(stderr, "pam_dynamic_subscriber: security is on but %s has no identity '%s' "
+                   "(pamctl keys init; or --security off for a run with security.enabled=false)\n",
+                   a.keystore.c_str(), a.identity.c_str());
+      return 1;
+    }
+    add_security(qos, a.keystore, a.identity);
+  }
   TypeFinder finder(a.topic);
   auto* participant = factory->create_participant(fdds::DomainId_t(a.domain), qos, &finder, fdds::StatusMask::none());
   if (!participant) {

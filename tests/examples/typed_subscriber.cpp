@@ -3,7 +3,9 @@
 // row, the same columns and number formats as pam_dynamic_subscriber (which needs no headers).
 //
 //   pam_typed_subscriber [--rig sim-rig] [--samples N] [--timeout SECONDS] [--idle SECONDS]
-//     (domain: $PAM_DDS_DOMAIN; profiles file: $PAM_DDS_PROFILES, else deploy/profiles/pam_loopback.xml)
+//     (domain: $PAM_DDS_DOMAIN; profiles file: $PAM_DDS_PROFILES, else deploy/profiles/pam_loopback.xml;
+//      DDS Security: the identity $PAM_DDS_IDENTITY, else dashboard, of $PAM_KEYSTORE, else
+//      ~/.local/state/pam-ilc/keys; PAM_SECURITY=off for a run with security.enabled=false)
 //
 // It stops after N samples, after --timeout, or once samples stopped coming for --idle seconds.
 // Exit codes: 0 got N samples (or some, then idle), 1 none or a DDS error, 2 bad usage.
@@ -31,7 +33,8 @@ int main(int argc, char** argv) {
   }
   if (argc % 2 == 0) { std::fprintf(stderr, "pam_typed_subscriber: an option without a value\n"); return 2; }
   try {
-    pam::bus::DdsContext ctx({pam::bus::default_profiles_file(), "pam_loopback", pam::bus::default_domain()},
+    pam::bus::DdsContext ctx({pam::bus::default_profiles_file(), "pam_loopback", pam::bus::default_domain(),
+                              pam::bus::tool_security("dashboard")},
                              "pam_typed_subscriber");
     auto state = ctx.reader<pam::msg::PlantStatePubSubType>(pam::bus::topic::plant_state(rig), "per_sample");
     std::printf("iteration,sample,t,x1,x2,flags\n");

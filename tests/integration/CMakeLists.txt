@@ -2,6 +2,8 @@
 # and rig, on loopback only, bounded in time, cleaning up every process it started.
 add_executable(pam_inject inject.cpp)
 target_link_libraries(pam_inject PRIVATE pam_dds CLI11::CLI11 pam_warnings)
+add_executable(pam_intruder intruder.cpp)
+target_link_libraries(pam_intruder PRIVATE pam_dds CLI11::CLI11 pam_warnings)
 
 # One ctest per script, one at a time (RESOURCE_LOCK): four or five processes on two cores, and
 # the watchdogs must not trip from load.
@@ -17,7 +19,7 @@ endfunction()
 
 pam_service_tests(Distributed 400
   equivalence full_trial controller_crash memory_crash monitor_restart bad_input live_page dynamic_types liveness chaos
-  store_faults stuck_reader)
+  store_faults stuck_reader security)
 # The hardware gateway against pam-rig-emulator (Modbus TCP on 127.0.0.1), realtime at 5 ms.
 pam_service_tests(GatewayRig 600
   gateway_run gateway_controller_crash gateway_plant_crash gateway_sensor_faults gateway_startup_errors gateway_sigterm)

@@ -4,6 +4,9 @@
 // wrong checksum. Exits 1 if the plant did not
 // count the dropped commands.
 //   pam_inject --rig RIG [--seconds 2]
+// With DDS Security on (PAM_SECURITY unset or on) it is a buggy or stale process that holds the
+// keys: its commands and chunks come with the controller's identity, its NaN states with the
+// plant's (a second participant), since nothing without an identity reaches the services.
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -32,6 +35,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   bus::DdsOptions o;
   o.domain = bus::default_domain();
+  o.security = bus::tool_security("controller");
   bus::DdsContext ctx(o, "pam_inject");
   if (stuck) {
     // A generic subscriber: the default partition, reliable, KEEP_ALL with room for 8 samples, never read.
@@ -55,7 +59,10 @@ int main(int argc, char** argv) {
   auto state_r = ctx.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(rig), "per_sample");
   auto status_r = ctx.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(rig), "latched");
   auto command_w = ctx.writer<msg::ValveCommandPubSubType>(bus::topic::valve_command(rig), "per_sample");
-  auto state_w = ctx.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(rig), "per_sample");
+  bus::DdsOptions plant_o = o;
+  plant_o.security.identity = "plant";
+  bus::DdsContext plant_ctx(plant_o, "pam_inject_plant");
+  auto state_w = plant_ctx.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(rig), "per_sample");
   auto upload_w = ctx.writer<msg::ProfileChunkPubSubType>(bus::topic::memory_upload(rig), "chunks");
 
   std::uint64_t dropped_before = 0, dropped_after = 0;

@@ -13,6 +13,10 @@ WORK=$(mktemp -d "/tmp/pam-it-$NAME.XXXXXX")
 RUN=$WORK/run
 export PAM_DDS_DOMAIN=${TEST_DOMAIN:?each test sets TEST_DOMAIN}
 RIG="it-$NAME"
+# DDS Security is on (security.enabled, the default): one keystore for the tests, made once (pamctl
+# keys init is atomic), before a test's own tools (subscribers, pam_inject) start.
+export PAM_KEYSTORE=${PAM_KEYSTORE:-$BUILD/keystore}
+"$PAMCTL" keys init --quiet || { echo "FAIL: cannot create the keystore $PAM_KEYSTORE"; exit 1; }
 # A short trial keeps the test quick: 0.5 s at 0.1 ms = 5,000 samples per iteration.
 COMMON=(--set "rig=$RIG" --set trial.duration=${TEST_DURATION:-0.5})
 

@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# DDS Security (on by default): during a real run, three intruders (tests/integration/intruder.cpp)
+# try every attack of issue 12 (start their own trial, answer plant states with full-scale
+# commands, forge states, a plant status, a fatal memory refusal, an open of 2^61 samples, a commit
+# of their own profile, summary rows, a health fault, the operator's clear-fault) and read every
+# topic:
+#   1. a plain participant without a certificate: it reads nothing and no writer of it matches;
+#   2. the controller's identity from a keystore of another CA: the same;
+#   3. the dashboard identity of the run's keystore: it reads plant/state and the summaries,
+#      every one of its writers is refused, and it may not even open a reader of memory/*.
+# The run's summary and traces equal pam-sim's, nobody restarted, and the plant counted no
+# dropped or late command (none of the intruders' commands reached it).
+TEST_DOMAIN=99
+source "$(dirname "$0")/lib.sh"
+INTRUDER=$BUILD/tests/integration/pam_intruder
+[ -x "$INTRUDER" ] || fail "build pam_intruder first ($INTRUDER)"
+ITERATIONS=8
+pids=()
+trap 'for p in "${pids[@]}"; do kill "$p" 2> /dev/null; done; cleanup' EXIT
+
+# A keystore of another CA, with the same identity names.
+"$PAMCTL" keys init --keystore "$WORK/other-ca" --quiet || fail "cannot create the second keystore"
+cmp -s "$WORK/other-ca/ca/ca.pem" "$PAM_KEYSTORE/ca/ca.pem" && fail "the two keystores have the same CA"
+
+"$PAMCTL" run --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$ITERATIONS > "$WORK/run.out" 2>&1 &
+run_pid=$!
+pids+=($run_pid)
+wait_file "$RUN/controller_summary.csv" 60 || fail "the run did not commit an iteration within 60 s"
+# Each attacks for 3 s while the run goes on: the two without a valid certificate together (no
+# data reaches them, they cost little), then the dashboard.
+"$INTRUDER" --rig "$RIG" --seconds 3 --identity none > "$WORK/none.out" 2>&1 &
+none_pid=$!
+pids+=($none_pid)
+"$INTRUDER" --rig "$RIG" --seconds 3 --identity controller --keystore "$WORK/other-ca" > "$WORK/other.out" 2>&1 ||
+  { cat "$WORK/other.out"; fail "intruder 2 failed"; }
+wait "$none_pid" || { cat "$WORK/none.out"; fail "intruder 1 failed"; }
+"$INTRUDER" --rig "$RIG" --seconds 3 --identity dashboard > "$WORK/dashboard.out" 2>&1 ||
+  { cat "$WORK/dashboard.out"; fail "intruder 3 failed"; }
+wait "$run_pid" || { cat "$WORK/run.out"; fail "pamctl run failed while the intruders attacked"; }
+# The run must have outlasted the attacks, or they proved nothing.
+[ "$(grep -c "done in" "$RUN/controller.log")" -eq $ITERATIONS ] || fail "the controller did not run $ITERATIONS iterations"
+last_commit=$(stat -c %Y "$RUN/controller_summary.csv")
+[ "$last_commit" -ge "$(stat -c %Y "$WORK/dashboard.out")" ] || fail "the run ended before the last intruder did"
+
+# 1 and 2: nothing read, nothing matched. (The controller of another CA has the writers and readers
+# its own permissions allow: the controller's 6 writers, 4 readers.)
+check_outsider() {  # WHO WRITERS READERS
+  local f=$WORK/$1.out
+  [ "$(grep -c '^wrote ' "$f")" -eq "$2" ] || { cat "$f"; fail "$1: expected $2 writers"; }
+  [ "$(grep -c '^read ' "$f")" -eq "$3" ] || { cat "$f"; fail "$1: expected $3 readers"; }
+  awk '$1 == "read" && $3 != 0 { print; bad = 1 } $1 == "wrote" && $5 != 0 { print; bad = 1 } END { exit bad }' "$f" ||
+    { cat "$f"; fail "$1: an intruder without a valid certificate read something or matched a reader"; }
+}
+check_outsider none 10 13
+check_outsider other 6 4
+grep -qx "wrote pam/$RIG/valve/command [0-9]* matched 0" "$WORK/other.out" || fail "other: no valve commands were tried"
+pass "a participant without a certificate (13 readers, 10 forged writers) and the controller of another CA (4, 6): 0 samples read, 0 readers matched"
+
+# 3: the dashboard reads, writes nothing, and has no reader of memory/* but memory/status.
+f=$WORK/dashboard.out
+for t in plant/state controller/metrics trial/status controller/telemetry; do
+  n=$(awk -v t="pam/$RIG/$t" '$1 == "read" && $2 == t { print $3 }' "$f")
+  [ "${n:-0}" -gt 0 ] || { cat "$f"; fail "the dashboard read nothing of $t"; }
+done
+[ "$(grep -c '^wrote ' "$f")" -eq 0 ] || { cat "$f"; fail "a writer of the dashboard identity was allowed"; }
+[ "$(grep -c '^refused pam/[^ ]*$' "$f")" -eq 10 ] || { cat "$f"; fail "expected all 10 writers of the dashboard refused"; }
+for t in memory/request memory/reply memory/upload memory/download; do
+  grep -qx "refused pam/$RIG/$t (read)" "$f" || { cat "$f"; fail "the dashboard could open a reader of $t"; }
+done
+pass "the dashboard identity: read $(awk -v t="pam/$RIG/plant/state" '$2 == t { print $3 }' "$f") plant states and the summaries; 10 writers and the 4 readers of memory/* refused"
+
+# The run as if nobody had attacked.
+run_sim --iterations $ITERATIONS
+same_files "$WORK/sim/summary.csv" "$RUN/summary.csv"
+same_files "$WORK/sim/summary.csv" "$RUN/controller_summary.csv"
+for k in $(seq 1 $ITERATIONS); do same_files "$WORK/sim/iteration_$k.csv" "$RUN/iteration_$k.csv"; done
+for s in plant controller memory monitor; do
+  [ "$(cat "$RUN/$s.restarts")" = 0 ] || fail "$s restarted during the attacks"
+done
+grep -q "security $PAM_KEYSTORE" "$WORK/run.out" || { head -3 "$WORK/run.out"; fail "pamctl did not say the run was secured by $PAM_KEYSTORE"; }
+grep -hE " [1-9][0-9]* (late of|dropped commands)" "$RUN/plant.log" && fail "the plant saw commands it did not expect"
+pass "$ITERATIONS iterations under attack: summary and traces identical to pam-sim, no restart, no dropped command"
