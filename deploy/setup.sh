@@ -17,6 +17,7 @@ PACKAGES=(
   strace                   # the loopback-only traffic test
   libmodbus-dev            # the hardware gateway (Modbus TCP) and the rig emulator
   libsystemd-dev           # sd_notify: READY=1 and the watchdog of the systemd units
+  openssl                  # pamctl keys: the DDS Security CA, certificates and signed documents
   libcpp-httplib-dev       # the monitor's live page (HTTP + Server-Sent Events)
   libjs-chart.js           # the live page's charts (served from /usr/share/javascript)
   gnuplot-nox              # pamctl report: the paper's figures as PNG

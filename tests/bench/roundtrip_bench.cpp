@@ -1,8 +1,9 @@
 // Round trip between two processes, the plant -> controller -> plant pattern of lockstep: a
 // PlantState out, a ValveCommand back, over the project's DDS profile (shared memory, and UDP on
 // loopback only) and, as the floor this machine allows, over a pair of pipes. Prints median,
-// p99, p99.9 and max in microseconds.
-//   build/tests/bench/pam_roundtrip_bench [round_trips]
+// p99, p99.9 and max in microseconds. With DDS Security (the plant's and the controller's
+// identities of $PAM_KEYSTORE; tests/bench/security_cost.sh makes one) as well, when asked:
+//   build/tests/bench/pam_roundtrip_bench [round_trips] [udp|listener|udp-secure|listener-secure|shm]
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -25,6 +26,19 @@ using Clock = std::chrono::steady_clock;
 using fdds_listener = eprosima::fastdds::dds::DataReaderListener;
 
 namespace {
+
+bool g_secure = false;  // modes *-secure: both sides with their DDS Security identity
+
+bus::DdsOptions options(int domain, const char* identity) {
+  bus::DdsOptions o;
+  o.domain = domain;
+  if (g_secure) {
+    o.security = bus::tool_security(identity);
+    o.security.enabled = true;
+    o.security.identity = identity;
+  }
+  return o;
+}
 
 void report(const char* name, std::vector<double> us) {
   std::sort(us.begin(), us.end());
@@ -61,9 +75,7 @@ std::vector<double> dds_pingpong(int n, bus::Transport transport, int domain) {
   const std::string ping = "pam/bench/plant/state", pong = "pam/bench/valve/command";
   const pid_t child = fork();
   if (child == 0) {  // the controller side: answers every state with a command
-    bus::DdsOptions o;
-    o.domain = domain;
-    bus::DdsContext ctx(o, "bench-echo");
+    bus::DdsContext ctx(options(domain, "controller"), "bench-echo");
     auto r = ctx.reader<msg::PlantStatePubSubType>(ping, "per_sample", transport);
     auto w = ctx.writer<msg::ValveCommandPubSubType>(pong, "per_sample");
     msg::PlantState s;
@@ -80,9 +92,7 @@ std::vector<double> dds_pingpong(int n, bus::Transport transport, int domain) {
     }
     _exit(0);
   }
-  bus::DdsOptions o;
-  o.domain = domain;
-  bus::DdsContext ctx(o, "bench-plant");
+  bus::DdsContext ctx(options(domain, "plant"), "bench-plant");
   auto w = ctx.writer<msg::PlantStatePubSubType>(ping, "per_sample");
   auto r = ctx.reader<msg::ValveCommandPubSubType>(pong, "per_sample", transport);
   const auto match_deadline = Clock::now() + std::chrono::seconds(10);
@@ -154,9 +164,7 @@ std::vector<double> dds_listener_pingpong(int n, int domain) {
   const std::string ping = "pam/bench/plant/state", pong = "pam/bench/valve/command";
   const pid_t child = fork();
   if (child == 0) {
-    bus::DdsOptions o;
-    o.domain = domain;
-    bus::DdsContext ctx(o, "bench-echo");
+    bus::DdsContext ctx(options(domain, "controller"), "bench-echo");
     auto w = ctx.writer<msg::ValveCommandPubSubType>(pong, "per_sample");
     auto r = ctx.reader<msg::PlantStatePubSubType>(ping, "per_sample", bus::Transport::UdpLoopback);
     Echo echo;
@@ -166,9 +174,7 @@ std::vector<double> dds_listener_pingpong(int n, int domain) {
     r.get()->set_listener(nullptr);
     _exit(0);
   }
-  bus::DdsOptions o;
-  o.domain = domain;
-  bus::DdsContext ctx(o, "bench-plant");
+  bus::DdsContext ctx(options(domain, "plant"), "bench-plant");
   auto w = ctx.writer<msg::PlantStatePubSubType>(ping, "per_sample");
   auto r = ctx.reader<msg::ValveCommandPubSubType>(pong, "per_sample", bus::Transport::UdpLoopback);
   const auto match_deadline = Clock::now() + std::chrono::seconds(10);
@@ -197,6 +203,9 @@ int main(int argc, char** argv) {
     if (mode == "shm") report("DDS, the profile's transports (UDP since pam_loopback dropped SHM)", dds_pingpong(n, bus::Transport::Profile, domain));
     if (mode == "udp") report("DDS, UDP on 127.0.0.1 (default)", dds_pingpong(n, bus::Transport::UdpLoopback, domain));
     if (mode == "listener") report("DDS, UDP, answered in the listener", dds_listener_pingpong(n, domain));
+    g_secure = true;
+    if (mode == "udp-secure") report("DDS Security, UDP on 127.0.0.1", dds_pingpong(n, bus::Transport::UdpLoopback, domain));
+    if (mode == "listener-secure") report("DDS Security, UDP, in the listener", dds_listener_pingpong(n, domain));
     return 0;
   }
   std::printf("round trips between two processes, %d each, after 100 warm-up\n", n);

@@ -1,3 +1,7 @@
 # The deploy/ tools: pamctl report on pam-sim output (no services, no DDS).
 add_test(NAME Deploy.report COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report.sh)
 set_tests_properties(Deploy.report PROPERTIES TIMEOUT 120 ENVIRONMENT "PAM_BUILD_DIR=${PROJECT_BINARY_DIR}")
+# pamctl keys, and the first secured run on a machine without a keystore (services: one at a time).
+add_test(NAME Deploy.keys COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/keys.sh)
+set_tests_properties(Deploy.keys PROPERTIES TIMEOUT 180 ENVIRONMENT "PAM_BUILD_DIR=${PROJECT_BINARY_DIR}"
+  RESOURCE_LOCK pam_services)

@@ -68,6 +68,8 @@ check '/^(idle|running|done|homing), iteration [0-9]+$/.test(last.plant)' "the p
 check 'last.store !== "\u2013"' "the store's committed iterations are not shown"
 
 grep -h "went safe" "$RUN/controller.log" && fail "the plant went safe while the page was open"
+# The page saw a second iteration run; its commit may still be on the way.
+for _ in $(seq 1 300); do [ "$(committed)" -ge 2 ] && break; sleep 0.1; done
 "$PAMCTL" down --run-dir "$RUN" > /dev/null
 committed=$(committed)
 [ "$committed" -ge 2 ] || fail "only $committed iterations committed"

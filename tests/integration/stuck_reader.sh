@@ -4,9 +4,14 @@
 # commit (the writer waited for its acknowledgments). The transfer topics are in a partition of
 # their own (pam.transfer): such a reader does not match them, and the run goes on as if it were
 # not there, equal to pam-sim, in about the time of a run without it.
+# With DDS Security on, no identity but controller and memory may read memory/* at all, and those two
+# only in pam.transfer (Distributed.security checks the dashboard is refused): the partition is what
+# protects a run without security, so this one runs with security.enabled=false.
 TEST_DOMAIN=74
 TEST_DURATION=1.0
 source "$(dirname "$0")/lib.sh"
+COMMON+=(--set security.enabled=false)
+export PAM_SECURITY=off
 N=4
 "$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
 "$BUILD/tests/integration/pam_inject" --rig "$RIG" --stuck-reader --seconds 90 > "$WORK/stuck.txt" 2>&1 &

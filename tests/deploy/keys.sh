@@ -1,0 +1,113 @@
+#!/usr/bin/env bash
+# pamctl keys (deploy/security/pam-keys): what a keystore holds and its modes, signatures that
+# verify against its CA, the permissions made from deploy/security/access.conf, atomic creation by
+# runs started together, add-dashboard, rotate, clear errors; and a first `pamctl run` on a
+# machine without a keystore makes one in the user's state folder (security on by default).
+set -uo pipefail
+ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+BUILD=${PAM_BUILD_DIR:-$ROOT/build}
+PAMCTL=$ROOT/deploy/pamctl
+WORK=$(mktemp -d /tmp/pam-keys-test.XXXXXX)
+RUN=$WORK/run
+cleanup() {
+  "$PAMCTL" down --run-dir "$RUN" > /dev/null 2>&1 || true
+  pkill -KILL -f -- "--run-dir $RUN" 2> /dev/null || true
+  [ "${FAILED:-0}" = 1 ] && echo "files kept in $WORK" || rm -rf "$WORK"
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*"; FAILED=1; exit 1; }
+pass() { echo "PASS: $*"; }
+unset PAM_KEYSTORE XDG_STATE_HOME
+KS=$WORK/keys
+
+# 1. A keystore and its modes.
+"$PAMCTL" keys init --keystore "$KS" > "$WORK/init.out" 2>&1 || { cat "$WORK/init.out"; fail "init failed"; }
+grep -q "created the keystore $KS" "$WORK/init.out" || fail "init did not say what it made: $(cat "$WORK/init.out")"
+for id in plant controller memory monitor operator dashboard; do
+  for f in cert.pem key.pem permissions.p7s; do [ -s "$KS/identities/$id/$f" ] || fail "no $id/$f"; done
+  [ "$(stat -c %a "$KS/identities/$id/key.pem")" = 600 ] || fail "$id/key.pem is not 0600"
+  [ "$(openssl x509 -in "$KS/identities/$id/cert.pem" -noout -subject -nameopt RFC2253)" = "subject=CN=$id,O=pam-ilc" ] ||
+    fail "$id's certificate subject"
+  openssl verify -CAfile "$KS/ca/ca.pem" "$KS/identities/$id/cert.pem" > /dev/null 2>&1 || fail "$id's certificate does not verify"
+  openssl smime -verify -in "$KS/identities/$id/permissions.p7s" -CAfile "$KS/ca/ca.pem" -out /dev/null 2> /dev/null ||
+    fail "$id's permissions do not verify against the CA"
+done
+[ "$(stat -c %a "$KS/ca/ca.key")" = 600 ] && [ "$(stat -c %a "$KS")" = 700 ] || fail "the CA key or the keystore folder is open to others"
+openssl smime -verify -in "$KS/governance.p7s" -CAfile "$KS/ca/ca.pem" -out /dev/null 2> /dev/null || fail "the governance does not verify"
+grep -q "<allow_unauthenticated_participants>false" "$KS/governance.xml" || fail "the governance lets unauthenticated participants in"
+ls -a "$WORK" | grep -q "keys-new" && fail "a half-made keystore was left behind"
+pass "init: CA, governance and six identities; keys 0600, folder 0700; every certificate and signed document verifies"
+
+# 2. The permissions follow access.conf.
+p() { cat "$KS/identities/$1/permissions.xml"; }
+p plant | grep -q "<topic>pam/\*/plant/state</topic>" || fail "the plant may not publish its state"
+p dashboard | grep -q "<publish>" && fail "the dashboard may publish"
+p dashboard | grep -q "memory/request\|memory/upload\|memory/download\|memory/reply" && fail "the dashboard may read memory/*"
+p monitor | grep -q "<publish>" && fail "the monitor may publish something other than its rules say"
+p controller | tr -d '\n ' | grep -q "<publish><topics><topic>pam/\*/memory/upload</topic></topics><partitions><partition>pam.transfer</partition>" ||
+  fail "the controller's upload is not in the transfer partition"
+p operator | grep -q "operator/command" || fail "the operator may not clear faults"
+for id in plant controller memory monitor dashboard; do
+  [ "$id" = operator ] || { p $id | grep -A2 "<publish>" | grep -q "operator/command" && fail "$id may clear faults"; }
+done
+pass "permissions: owners only write their topics, the dashboard writes nothing and reads no memory/* but status"
+
+# 3. Again: nothing changes. Several at once into a fresh folder: one keystore, complete.
+ca=$(md5sum < "$KS/ca/ca.pem")
+"$PAMCTL" keys init --keystore "$KS" | grep -q "exists" || fail "a second init did not say the keystore exists"
+[ "$(md5sum < "$KS/ca/ca.pem")" = "$ca" ] || fail "a second init changed the CA"
+pids=()
+for i in 1 2 3 4; do "$PAMCTL" keys init --keystore "$WORK/together" > "$WORK/together.$i" 2>&1 & pids+=($!); done
+for pid in "${pids[@]}"; do wait "$pid" || fail "an init started together failed: $(cat "$WORK"/together.*)"; done
+[ "$(grep -l "created the keystore" "$WORK"/together.* | wc -l)" = 1 ] || fail "not exactly one init made the keystore: $(cat "$WORK"/together.*)"
+for id in plant dashboard; do
+  openssl verify -CAfile "$WORK/together/ca/ca.pem" "$WORK/together/identities/$id/cert.pem" > /dev/null 2>&1 ||
+    fail "the keystore made together mixes CAs"
+done
+ls -a "$WORK" | grep -q "keys-new" && fail "the losers' folders were left behind"
+pass "init twice keeps the CA; four inits at once make one complete keystore"
+
+# 4. add-dashboard, and its errors.
+"$PAMCTL" keys add-dashboard wall_screen --keystore "$KS" > /dev/null || fail "add-dashboard failed"
+[ "$(stat -c %a "$KS/identities/wall_screen/key.pem")" = 600 ] || fail "the new key is not 0600"
+diff <(grep "<topic>" "$KS/identities/wall_screen/permissions.xml") <(grep "<topic>" "$KS/identities/dashboard/permissions.xml") > /dev/null ||
+  fail "the added dashboard has other rules than the dashboard's"
+grep -q "<subject_name>CN=wall_screen,O=pam-ilc</subject_name>" "$KS/identities/wall_screen/permissions.xml" || fail "its subject"
+for bad in plant "bad name" wall_screen; do
+  "$PAMCTL" keys add-dashboard "$bad" --keystore "$KS" > "$WORK/bad.out" 2>&1 && fail "add-dashboard '$bad' was accepted"
+  [ -s "$WORK/bad.out" ] || fail "add-dashboard '$bad' failed without a word"
+done
+"$PAMCTL" keys list --keystore "$KS" | grep -q "^wall_screen .*CN=wall_screen,O=pam-ilc" || fail "list does not show the dashboard"
+pass "add-dashboard: a read-only identity with the dashboard's rules; a builtin name, a bad name and a second one refused"
+
+# 5. rotate: a new CA, the old keystore aside, the added dashboard made again.
+"$PAMCTL" keys rotate --keystore "$KS" > "$WORK/rotate.out" 2>&1 || { cat "$WORK/rotate.out"; fail "rotate failed"; }
+[ "$(md5sum < "$KS/ca/ca.pem")" != "$ca" ] || fail "rotate kept the CA"
+ls -d "$KS".old-* > /dev/null 2>&1 || fail "rotate did not keep the old keystore aside"
+openssl verify -CAfile "$KS/ca/ca.pem" "$KS/identities/wall_screen/cert.pem" > /dev/null 2>&1 || fail "rotate lost the added dashboard"
+openssl verify -CAfile "$KS/ca/ca.pem" "$(ls -d "$KS".old-* | head -1)/identities/plant/cert.pem" > /dev/null 2>&1 &&
+  fail "an old certificate verifies against the new CA"
+pass "rotate: a new CA, the old keystore kept aside, added dashboards made again"
+
+# 6. Errors: an incomplete keystore, an unknown command.
+rm "$KS/identities/memory/key.pem"
+"$PAMCTL" keys init --keystore "$KS" > "$WORK/inc.out" 2>&1 && fail "init accepted an incomplete keystore"
+grep -q "incomplete (identities/memory/key.pem is missing)" "$WORK/inc.out" || fail "the message: $(cat "$WORK/inc.out")"
+"$PAMCTL" keys frobnicate > /dev/null 2>&1; [ $? = 2 ] || fail "an unknown keys command did not exit 2"
+pass "an incomplete keystore and an unknown command are refused with a reason"
+
+# 7. On a machine without a keystore, the first run makes one in the user's state folder.
+export HOME=$WORK/home
+export PAM_BUILD_DIR=$BUILD PAM_BIN=$BUILD/services PAM_DDS_DOMAIN=97
+mkdir -p "$HOME"
+"$PAMCTL" run --run-dir "$RUN" --set rig=keys-test --set trial.duration=0.2 --set trial.iterations=1 > "$WORK/run.out" 2>&1 ||
+  { cat "$WORK/run.out"; fail "the first secured run failed"; }
+[ -s "$HOME/.local/state/pam-ilc/keys/identities/plant/cert.pem" ] || fail "no keystore in ~/.local/state/pam-ilc/keys"
+grep -q "security $HOME/.local/state/pam-ilc/keys" "$WORK/run.out" || fail "pamctl did not say which keystore secures the run"
+# The same run without security makes nothing and says so.
+rm -rf "$RUN"
+HOME=$WORK/home2 "$PAMCTL" run --run-dir "$RUN" --set rig=keys-test --set trial.duration=0.2 --set trial.iterations=1 \
+  --set security.enabled=false > "$WORK/run2.out" 2>&1 || { cat "$WORK/run2.out"; fail "the plain run failed"; }
+[ -e "$WORK/home2" ] && fail "a run with security.enabled=false made a keystore"
+grep -q "security off" "$WORK/run2.out" || fail "pamctl did not say security is off"
+pass "the first pamctl run makes the keystore in ~/.local/state/pam-ilc/keys; security.enabled=false makes none"
