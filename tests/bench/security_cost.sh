@@ -3,11 +3,11 @@
 # round trip (pam_roundtrip_bench, without and with the plant's and controller's identities) and
 # lockstep throughput through the four services (pamctl run, security.enabled false and true,
 # alternated so that both see the same machine), each as a ratio secure / plain.
-#   tests/bench/security_cost.sh [round_trips=5000] [repeats=2] [iteration seconds=2]
+#   tests/bench/security_cost.sh [round_trips=5000] [repeats=3] [iteration seconds=2]
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${PAM_BUILD_DIR:-$ROOT/build}
-N=${1:-5000} REPEATS=${2:-2} DURATION=${3:-2}
+N=${1:-5000} REPEATS=${2:-3} DURATION=${3:-2}
 WORK=$(mktemp -d /tmp/pam-security-cost.XXXXXX)
 trap '"$ROOT/deploy/pamctl" down --run-dir "$WORK/run" > /dev/null 2>&1; rm -rf "$WORK"' EXIT
 export PAM_KEYSTORE=$WORK/keys PAM_DDS_DOMAIN=63 PAM_BIN=$BUILD/services
@@ -22,6 +22,8 @@ for mode in udp udp-secure listener listener-secure; do
   rt[$mode]=$(echo "$line" | sed 's/.*median *\([0-9.]*\) us.*/\1/')
 done
 
+# The listener mode's echo process outlives its measurement by a few seconds: let it go first.
+for _ in $(seq 1 60); do pgrep -f "pam_roundtrip_bench $N" > /dev/null || break; sleep 0.5; done
 echo "== lockstep, $REPEATS x (3 iterations of $DURATION s at 0.1 ms) per setting (s per iteration)"
 declare -A times
 for r in $(seq 1 "$REPEATS"); do
