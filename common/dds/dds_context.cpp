@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <mutex>
@@ -52,6 +53,14 @@ int default_domain() {
 }
 
 DdsContext::DdsContext(const DdsOptions& options, const std::string& name) {
+  // Fast DDS turns every SIMPLE-discovery participant into a client of the server named here (a
+  // run then waits for a server that is not there): the loopback profile sets discovery, not this.
+  for (const char* v : {"ROS_DISCOVERY_SERVER", "ROS_SUPER_CLIENT"}) {
+    if (const char* set = std::getenv(v); set && *set) {
+      std::fprintf(stderr, "dds: ignoring %s=%s (the project's profile sets discovery)\n", v, set);
+      ::unsetenv(v);
+    }
+  }
   const std::string file = options.profiles_file.empty() ? default_profiles_file() : options.profiles_file;
   if (!std::ifstream(file))
     throw DdsError("dds: cannot read the DDS profiles file '" + file +

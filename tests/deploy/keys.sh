@@ -98,7 +98,7 @@ pass "an incomplete keystore and an unknown command are refused with a reason"
 
 # 7. On a machine without a keystore, the first run makes one in the user's state folder.
 export HOME=$WORK/home
-export PAM_BUILD_DIR=$BUILD PAM_BIN=$BUILD/services PAM_DDS_DOMAIN=97
+export PAM_BUILD_DIR=$BUILD PAM_BIN=$BUILD/services PAM_DDS_DOMAIN=97 PAMCTL_RUNS=$WORK/runs
 mkdir -p "$HOME"
 "$PAMCTL" run --run-dir "$RUN" --set rig=keys-test --set trial.duration=0.2 --set trial.iterations=1 > "$WORK/run.out" 2>&1 ||
   { cat "$WORK/run.out"; fail "the first secured run failed"; }

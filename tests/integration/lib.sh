@@ -11,6 +11,7 @@ MEMORY=$BUILD/services/memory/pam-memory
 NAME=$(basename "$0" .sh)
 WORK=$(mktemp -d "/tmp/pam-it-$NAME.XXXXXX")
 RUN=$WORK/run
+export PAMCTL_RUNS=$WORK/runs  # runs/current of this test, not of the checkout
 export PAM_DDS_DOMAIN=${TEST_DOMAIN:?each test sets TEST_DOMAIN}
 RIG="it-$NAME"
 # DDS Security is on (security.enabled, the default): one keystore for the tests, made once (pamctl

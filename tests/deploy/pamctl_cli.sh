@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# pamctl's command line as a user meets it: help, bad commands, options and missing values (exit 2
+# and a message), status and logs of the run started last with --run-dir, a missing run folder,
+# ROS_DISCOVERY_SERVER in the environment (ignored, said), and `pamctl run` ending when
+# `pamctl down` runs in another shell.
+set -uo pipefail
+ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+BUILD=${PAM_BUILD_DIR:-$ROOT/build}
+PAMCTL=$ROOT/deploy/pamctl
+WORK=$(mktemp -d /tmp/pam-cli-test.XXXXXX)
+export PAMCTL_RUNS=$WORK/runs PAM_BIN=$BUILD/services PAM_DDS_DOMAIN=87
+RUN=$WORK/run
+cleanup() {
+  "$PAMCTL" down --run-dir "$RUN" > /dev/null 2>&1 || true
+  pkill -KILL -f -- "--run-dir $WORK/" 2> /dev/null || true
+  [ "${FAILED:-0}" = 1 ] && echo "files kept in $WORK" || rm -rf "$WORK"
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*"; FAILED=1; exit 1; }
+pass() { echo "PASS: $*"; }
+QUICK=(--set rig=cli_test --set trial.duration=0.2 --set security.enabled=false)
+
+# expect RC PATTERN CMD...: the exit code and a line of the output (stdout and stderr).
+expect() {
+  local rc=$1 pattern=$2; shift 2
+  local out; out=$("$@" 2>&1); local got=$?
+  [ "$got" = "$rc" ] || fail "'$*' exited $got, expected $rc: $out"
+  echo "$out" | grep -qE -- "$pattern" || fail "'$*' did not say /$pattern/: $out"
+}
+for h in --help -h help; do expect 0 "pamctl up .*--config FILE" "$PAMCTL" $h; done
+for c in up run down status clear-fault; do expect 0 "pamctl logs SERVICE" "$PAMCTL" $c --help; done
+expect 0 "pamctl logs SERVICE" "$PAMCTL" logs --help
+expect 2 "pamctl up" "$PAMCTL"
+expect 2 "unknown command 'bogus'" "$PAMCTL" bogus
+expect 2 "unknown option '--bogus'" "$PAMCTL" up --bogus
+for o in --set --config --run-dir --database --domain --keystore --emulator-arg; do
+  expect 2 "$o needs a value" "$PAMCTL" run $o
+done
+expect 2 "--set expects key=value, got 'trial.iterations'" "$PAMCTL" run --set trial.iterations
+expect 2 "no run folder $WORK/nonexistent" "$PAMCTL" status --run-dir "$WORK/nonexistent"
+expect 2 "no run folder $WORK/nonexistent" "$PAMCTL" logs plant --run-dir "$WORK/nonexistent"
+expect 2 "no run folder: nothing was started" "$PAMCTL" status
+expect 2 "logs needs a service" "$PAMCTL" logs
+expect 2 "is an option of pamctl logs" "$PAMCTL" status -f
+pass "help on pamctl and every sub-command; unknown commands and options, missing values and run folders exit 2 with the reason"
+
+# A run with --run-dir, ROS_DISCOVERY_SERVER pointing at no server: it runs, says what it ignored,
+# and status and logs then show that run without --run-dir.
+ROS_DISCOVERY_SERVER=127.0.0.1:11811 timeout 120 "$PAMCTL" run --run-dir "$RUN" "${QUICK[@]}" --set trial.iterations=1 \
+  > "$WORK/run.out" 2>&1 || { cat "$WORK/run.out"; fail "a run with ROS_DISCOVERY_SERVER set did not finish"; }
+grep -q "ignoring ROS_DISCOVERY_SERVER=127.0.0.1:11811" "$WORK/run.out" || fail "pamctl did not say it ignored ROS_DISCOVERY_SERVER"
+"$PAMCTL" status > "$WORK/status.out" 2>&1 || fail "status of the last run failed"
+grep -q "committed iterations: 1 (run folder $RUN)" "$WORK/status.out" || { cat "$WORK/status.out"; fail "status did not show the run started last"; }
+"$PAMCTL" logs controller | grep -q "experiment done: 1 iterations" || fail "logs did not show the run started last"
+pass "ROS_DISCOVERY_SERVER ignored and said; status and logs show the --run-dir run started last"
+
+# pamctl run ends when pamctl down runs elsewhere.
+rm -rf "$RUN"
+"$PAMCTL" run --run-dir "$RUN" "${QUICK[@]}" --set trial.iterations=200 > "$WORK/long.out" 2>&1 &
+run_pid=$!
+t=0; until [ -s "$RUN/controller_summary.csv" ] && [ "$(wc -l < "$RUN/controller_summary.csv")" -ge 2 ]; do
+  sleep 0.2; t=$((t + 1)); [ $t -gt 300 ] && fail "the long run committed nothing within 60 s"
+done
+"$PAMCTL" down > /dev/null || fail "pamctl down (no --run-dir) failed"
+t=0; while kill -0 $run_pid 2> /dev/null; do sleep 0.2; t=$((t + 1)); [ $t -gt 75 ] && fail "pamctl run went on for 15 s after pamctl down"; done
+wait $run_pid; rc=$?
+[ $rc = 1 ] || fail "pamctl run ended with $rc after pamctl down, expected 1"
+grep -q "were stopped (pamctl down)" "$WORK/long.out" || { cat "$WORK/long.out"; fail "pamctl run did not say why it ended"; }
+pass "pamctl run ends (exit 1, with the reason) $((t / 5)) s after pamctl down in another shell"
