@@ -1,0 +1,7 @@
+# Files pam-ilc writes, read back with their formats' reference libraries (node, tests/tools/package.json).
+add_executable(pam_mcap_sample mcap_sample.cpp)
+target_link_libraries(pam_mcap_sample PRIVATE pam_io pam_warnings)
+add_test(NAME Tools.mcap_reference_reader
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mcap_reference_check.sh $<TARGET_FILE:pam_mcap_sample>
+          ${CMAKE_CURRENT_BINARY_DIR}/mcap_reference)
+set_tests_properties(Tools.mcap_reference_reader PROPERTIES TIMEOUT 300)

@@ -1,0 +1,130 @@
+#!/usr/bin/env node
+// Reads an MCAP file with the reference TypeScript library (@mcap/core, pinned in package.json)
+// and prints what it found as JSON; exit 1 (message on stderr) if the file does not parse.
+//   usage: node tests/tools/mcap_check.js FILE
+// Two passes:
+//   - McapIndexedReader: magic, Header, Footer, the summary (its CRC is checked when not 0), the
+//     Schema and Channel records and the Statistics found there.
+//   - McapStreamReader over the whole file: every record of the data section, so Message records
+//     are counted for real (McapIndexedReader.readMessages only follows Chunk Indexes, and an
+//     unchunked file has none). The data section's CRC (Data End) is recomputed with zlib.crc32
+//     (Node 20.15 and later; older ones skip that comparison and print computed: null).
+// Timestamps are printed as decimal strings: nanoseconds since 1970 do not fit a JS number.
+"use strict";
+
+const fs = require("node:fs");
+const zlib = require("node:zlib");
+const { McapIndexedReader, McapStreamReader } = require("@mcap/core");
+
+function fail(message) {
+  process.stderr.write(`mcap_check: ${message}\n`);
+  process.exit(1);
+}
+
+// IReadable (size, read) over a file descriptor.
+function fileReadable(fd) {
+  return {
+    size: async () => BigInt(fs.fstatSync(fd).size),
+    read: async (offset, size) => {
+      const buffer = Buffer.alloc(Number(size));
+      const n = fs.readSync(fd, buffer, 0, buffer.length, Number(offset));
+      if (n !== buffer.length) throw new Error(`short read at ${offset}: ${n} of ${size} bytes`);
+      return new Uint8Array(buffer.buffer, buffer.byteOffset, buffer.byteLength);
+    },
+  };
+}
+
+// Every record, in file order, read 4 MiB at a time; counts the messages per channel and computes
+// the CRC of the first `crcBytes` bytes (the data section).
+function streamPass(fd, crcBytes) {
+  const reader = new McapStreamReader({ validateCrcs: true });
+  const perChannel = new Map();
+  let messages = 0;
+  let dataEnd;
+  let crc = 0;
+  const buffer = Buffer.alloc(4 << 20);
+  for (let position = 0, n; (n = fs.readSync(fd, buffer, 0, buffer.length, position)) > 0; position += n) {
+    const piece = buffer.subarray(0, n);
+    if (position < crcBytes && zlib.crc32) crc = zlib.crc32(piece.subarray(0, Math.min(n, crcBytes - position)), crc);
+    reader.append(piece);
+    for (let record; (record = reader.nextRecord()); ) {
+      if (record.type === "Message") {
+        messages += 1;
+        perChannel.set(record.channelId, (perChannel.get(record.channelId) ?? 0) + 1);
+      } else if (record.type === "DataEnd" && dataEnd == undefined) {
+        dataEnd = record;
+      }
+    }
+  }
+  if (!reader.done()) fail(`the stream reader stopped before the end (${reader.bytesRemaining()} bytes left)`);
+  return { messages, perChannel, dataEnd, crc: zlib.crc32 ? crc : undefined };
+}
+
+async function main() {
+  const path = process.argv[2];
+  if (!path || process.argv.length > 3) fail("usage: node mcap_check.js FILE");
+  let fd;
+  try {
+    fd = fs.openSync(path, "r");
+  } catch (e) {
+    fail(`cannot open ${path}: ${e.message}`);
+  }
+  let indexed;
+  try {
+    indexed = await McapIndexedReader.Initialize({ readable: fileReadable(fd) });
+  } catch (e) {
+    fail(`${path}: McapIndexedReader: ${e.message}`);
+  }
+  // The data section's CRC covers every byte before the Data End record (right before summary_start).
+  let stream;
+  try {
+    stream = streamPass(fd, Number(indexed.dataEndOffset));
+  } catch (e) {
+    fail(`${path}: McapStreamReader: ${e.message}`);
+  }
+  const storedCrc = stream.dataEnd ? stream.dataEnd.dataSectionCrc : undefined;
+  const computedCrc = stream.crc;
+  if (storedCrc == undefined) fail(`${path}: no Data End record`);
+  if (storedCrc !== 0 && computedCrc != undefined && storedCrc !== computedCrc) {
+    fail(`${path}: data section CRC ${computedCrc} does not match Data End's ${storedCrc}`);
+  }
+
+  const stats = indexed.statistics;
+  const statCounts = stats ? stats.channelMessageCounts : new Map();
+  const out = {
+    file: path,
+    header: { profile: indexed.header.profile, library: indexed.header.library },
+    schemas: [...indexed.schemasById.values()]
+      .sort((a, b) => a.id - b.id)
+      .map((s) => ({ id: s.id, name: s.name, encoding: s.encoding, dataLength: s.data.length })),
+    channels: [...indexed.channelsById.values()]
+      .sort((a, b) => a.id - b.id)
+      .map((c) => ({
+        id: c.id,
+        topic: c.topic,
+        schemaId: c.schemaId,
+        messageEncoding: c.messageEncoding,
+        metadata: Object.fromEntries(c.metadata),
+        messageCount: statCounts.has(c.id) ? Number(statCounts.get(c.id)) : null, // Statistics
+        messagesRead: stream.perChannel.get(c.id) ?? 0, // Message records found
+      })),
+    messages: stats ? Number(stats.messageCount) : null,
+    messagesRead: stream.messages,
+    statistics: stats
+      ? {
+          schemaCount: stats.schemaCount,
+          channelCount: stats.channelCount,
+          chunkCount: stats.chunkCount,
+          messageStartTime: stats.messageStartTime.toString(),
+          messageEndTime: stats.messageEndTime.toString(),
+        }
+      : null,
+    chunkIndexes: indexed.chunkIndexes.length,
+    summaryOffsets: [...indexed.summaryOffsetsByOpcode.keys()].sort((a, b) => a - b),
+    dataSectionCrc: { stored: storedCrc, computed: computedCrc ?? null },
+    summaryCrc: indexed.footer.summaryCrc,
+  };
+  process.stdout.write(JSON.stringify(out, null, 2) + "\n");
+}
+
+main().catch((e) => fail(e.stack || String(e)));
