@@ -75,7 +75,7 @@ struct GatewaySpec {
 };
 
 struct Experiment {
-  std::string rig = "sim-rig";
+  std::string rig = "sim_rig";
   sim::TrialParams trial;
   ReferenceSpec reference;
   math::LawParams law;

@@ -1,6 +1,7 @@
 // Cross-key validation of an experiment and the reference it describes.
 #include <unistd.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -129,9 +130,19 @@ void validate(Experiment& e) {
          "the preload must lie in [valves.v_min, valves.v_max] = [" + fmt(e.plant.valves.v_min) + ", " +
              fmt(e.plant.valves.v_max) + "] V (it is the safe output)");
   if (e.rig.size() > 64) fail("rig", e.rig.substr(0, 20) + "...", "at most 64 characters (it becomes part of topic names)");
-  if (e.rig.empty() || e.rig.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
-                           std::string::npos)
-    fail("rig", e.rig, "must be a non-empty name of letters, digits, '-' and '_' (it becomes part of topic names)");
+  // [A-Za-z0-9_]+: topic names pam/<rig>/... that every DDS vendor and ROS 2 accept (Cyclone DDS
+  // refuses a '-'). A lineage stored under a former name with '-' is still found (MemoryServer::open).
+  if (e.rig.empty() || e.rig.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") !=
+                           std::string::npos) {
+    std::string hint = e.rig;
+    for (char& c : hint)
+      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+    fail("rig", e.rig,
+         "must be a non-empty name of letters, digits and '_' (it becomes part of topic names, and DDS vendors such as "
+         "Cyclone DDS and ROS 2 refuse '-' there)" +
+             (hint.empty() ? std::string() : ", e.g. '" + hint + "' (a lineage learned under '" + e.rig +
+                                                  "' is found under the new name)"));
+  }
   if (e.reference.kind == "csv" && e.reference.file.empty())
     fail("reference.file", "", "reference.kind is csv, so a trajectory file is required");
   if (e.plant_backend == "gateway") {

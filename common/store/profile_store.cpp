@@ -204,6 +204,17 @@ void ProfileStore::rekey_lineage(std::int64_t id, const std::string& config_hash
   up.step();
 }
 
+void ProfileStore::relabel_lineage(std::int64_t id, const LineageKey& key) {
+  if (key.rig.empty() || key.law.empty() || key.config_hash.empty())
+    throw StoreError("store: a lineage key needs a rig, a law and a configuration hash");
+  if (!lineage_by_id(id)) throw StoreError("store: no lineage " + std::to_string(id));
+  if (find_lineage(key))
+    throw StoreError("store: lineage " + key.rig + "/" + key.law + "/" + key.config_hash + " exists already");
+  Statement up(db_, "UPDATE lineage SET rig = ?, law = ?, config_hash = ? WHERE id = ?");
+  up.bind(1, key.rig).bind(2, key.law).bind(3, key.config_hash).bind(4, id);
+  up.step();
+}
+
 std::vector<Lineage> ProfileStore::lineages() {
   std::vector<std::int64_t> ids;
   {

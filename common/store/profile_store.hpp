@@ -103,6 +103,9 @@ class ProfileStore {
   // Gives lineage `id` a new configuration hash (the lineage identity changed its formula): its
   // iterations stay. Throws StoreError if another lineage already has that key.
   void rekey_lineage(std::int64_t id, const std::string& config_hash);
+  // Gives lineage `id` a whole new key (a rig renamed: `sim_rig` became `sim_rig`); its iterations
+  // stay. Throws StoreError if another lineage already has that key.
+  void relabel_lineage(std::int64_t id, const LineageKey& key);
   std::vector<Lineage> lineages();
 
   // Commits iteration `iteration` of a lineage whole, in one transaction. Refuses (StoreError) a

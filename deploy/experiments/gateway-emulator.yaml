@@ -3,7 +3,7 @@
 # For a real rig, copy this file, set gateway.host/port/unit_id and the register map and scaling
 # of your I/O module (README "Running on a real rig"), and drop --emulator.
 # Every key, with unit and accepted range: pam-sim --print-config
-rig: emulated-rig
+rig: emulated_rig
 trial:
   duration: 7.0
   period: 0.005        # 200 Hz: what one Modbus TCP round trip per period sustains with margin (README)

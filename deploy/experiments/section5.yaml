@@ -1,6 +1,6 @@
 # The paper's Section V experiment (these are also the built-in defaults).
 # Every key, with unit and accepted range: pam-sim --print-config
-rig: sim-rig
+rig: sim_rig
 trial:
   duration: 7.0        # T [s]
   period: 0.0001       # Ts [s]: the only period at which blf as printed is stable for 50 iterations (README)

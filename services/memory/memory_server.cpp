@@ -10,11 +10,22 @@ Reply MemoryServer::open(const std::string& law, const std::string& config_hash,
                          std::uint64_t samples, const std::string& former_hash) {
   Reply r;
   migrated_ = false;
+  former_rig_.clear();
   try {
-    if (!former_hash.empty() && former_hash != config_hash && !store_.find_lineage({rig_, law, config_hash})) {
-      if (const auto former = store_.find_lineage({rig_, law, former_hash})) {
-        store_.rekey_lineage(former->id, config_hash);
+    if (!store_.find_lineage({rig_, law, config_hash})) {
+      // Stored by an earlier release: under the former config hash, and/or under the rig's former
+      // name (rig names had '-' until 2026-12-16: sim-rig is now sim_rig). Found, it is re-keyed.
+      std::vector<std::string> hashes{config_hash};
+      if (!former_hash.empty() && former_hash != config_hash) hashes.push_back(former_hash);
+      for (const auto& l : store_.lineages()) {
+        if (l.key.law != law || std::find(hashes.begin(), hashes.end(), l.key.config_hash) == hashes.end()) continue;
+        std::string as_now = l.key.rig;
+        std::replace(as_now.begin(), as_now.end(), '-', '_');
+        if (l.key.rig != rig_ && as_now != rig_) continue;
+        if (l.key.rig != rig_) former_rig_ = l.key.rig;
+        store_.relabel_lineage(l.id, {rig_, law, config_hash});
         migrated_ = true;
+        break;
       }
     }
     const auto l = store_.open_lineage({rig_, law, config_hash}, width, samples);

@@ -35,6 +35,8 @@ class MemoryServer {
   std::uint64_t last_lineage() const noexcept { return last_lineage_; }
   // The last open() continued a lineage found under its former hash.
   bool last_open_migrated() const noexcept { return migrated_; }
+  // The rig name the last migrated lineage was stored under, if that changed (else empty).
+  const std::string& last_open_former_rig() const noexcept { return former_rig_; }
   // Iterations found damaged by open() or load() and quarantined since the last call (the lineage
   // goes on from its last good iteration); taken once.
   std::vector<store::QuarantinedIteration> take_quarantined() { return std::exchange(quarantined_, {}); }
@@ -45,6 +47,7 @@ class MemoryServer {
   std::map<std::uint64_t, ProfileAssembler> transfers_;  // by transfer id
   std::uint64_t commits_ = 0, rejected_ = 0, last_lineage_ = 0;
   bool migrated_ = false;
+  std::string former_rig_;
   std::vector<store::QuarantinedIteration> quarantined_;
 };
 

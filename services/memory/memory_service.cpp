@@ -54,9 +54,14 @@ Reply MemoryService::answer(const msg::MemoryRequest& req) {
     case msg::MEM_OPEN: {
       const Reply r = server_.open(req.law().to_string(), req.config_hash().to_string(), req.width(), req.samples(),
                                    req.former_config_hash().to_string());
-      if (r.ok && server_.last_open_migrated())
-        spdlog::info("lineage {}: found under its former config hash {}, continued as {}", r.lineage_id,
-                     req.former_config_hash().to_string(), req.config_hash().to_string());
+      if (r.ok && server_.last_open_migrated()) {
+        if (!server_.last_open_former_rig().empty())
+          spdlog::info("lineage {}: found under the rig's former name '{}', continued as '{}'", r.lineage_id,
+                       server_.last_open_former_rig(), rig_);
+        else
+          spdlog::info("lineage {}: found under its former config hash {}, continued as {}", r.lineage_id,
+                       req.former_config_hash().to_string(), req.config_hash().to_string());
+      }
       if (r.ok)
         spdlog::info("lineage {} ({}/{}/{}): latest committed iteration {}", r.lineage_id, rig_, req.law().to_string(),
                      req.config_hash().to_string(), r.iteration);

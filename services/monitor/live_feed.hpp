@@ -28,7 +28,7 @@
 namespace pam::services {
 
 struct LiveSettings {
-  std::string rig = "sim-rig";
+  std::string rig = "sim_rig";
   std::string law = "blf";
   double period = 1e-4;           // Ts [s]
   std::uint64_t samples = 70000;  // per iteration

@@ -35,7 +35,7 @@ for round in $(seq 1 "$ROUNDS"); do
     dir=$WORK/run-$run
     port=$PORT
     [ $mode = off ] && port=0
-    PAM_HTTP_PORT=$port "$ROOT/deploy/pamctl" up --run-dir "$dir" --set rig=live-bench --set trial.iterations=$N \
+    PAM_HTTP_PORT=$port "$ROOT/deploy/pamctl" up --run-dir "$dir" --set rig=live_bench --set trial.iterations=$N \
       > "$WORK/up.txt" 2>&1 || { cat "$WORK/up.txt"; exit 1; }
     if [ $mode != off ]; then
       for _ in $(seq 1 100); do curl -sf "${URL}api/state" -o /dev/null && break; sleep 0.1; done

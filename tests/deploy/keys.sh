@@ -100,13 +100,13 @@ pass "an incomplete keystore and an unknown command are refused with a reason"
 export HOME=$WORK/home
 export PAM_BUILD_DIR=$BUILD PAM_BIN=$BUILD/services PAM_DDS_DOMAIN=97 PAMCTL_RUNS=$WORK/runs
 mkdir -p "$HOME"
-"$PAMCTL" run --run-dir "$RUN" --set rig=keys-test --set trial.duration=0.2 --set trial.iterations=1 > "$WORK/run.out" 2>&1 ||
+"$PAMCTL" run --run-dir "$RUN" --set rig=keys_test --set trial.duration=0.2 --set trial.iterations=1 > "$WORK/run.out" 2>&1 ||
   { cat "$WORK/run.out"; fail "the first secured run failed"; }
 [ -s "$HOME/.local/state/pam-ilc/keys/identities/plant/cert.pem" ] || fail "no keystore in ~/.local/state/pam-ilc/keys"
 grep -q "security $HOME/.local/state/pam-ilc/keys" "$WORK/run.out" || fail "pamctl did not say which keystore secures the run"
 # The same run without security makes nothing and says so.
 rm -rf "$RUN"
-HOME=$WORK/home2 "$PAMCTL" run --run-dir "$RUN" --set rig=keys-test --set trial.duration=0.2 --set trial.iterations=1 \
+HOME=$WORK/home2 "$PAMCTL" run --run-dir "$RUN" --set rig=keys_test --set trial.duration=0.2 --set trial.iterations=1 \
   --set security.enabled=false > "$WORK/run2.out" 2>&1 || { cat "$WORK/run2.out"; fail "the plain run failed"; }
 [ -e "$WORK/home2" ] && fail "a run with security.enabled=false made a keystore"
 grep -q "security off" "$WORK/run2.out" || fail "pamctl did not say security is off"

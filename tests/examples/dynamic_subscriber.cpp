@@ -3,7 +3,7 @@
 // service, or the TypeObject in the discovery data), builds a DynamicType, subscribes with it and
 // prints each sample's fields by the names the type carries, one CSV row per sample.
 //
-//   pam_dynamic_subscriber --topic pam/sim-rig/plant/state [--domain N] [--profiles FILE]
+//   pam_dynamic_subscriber --topic pam/sim_rig/plant/state [--domain N] [--profiles FILE]
 //       [--reader-profile per_sample] [--samples N] [--timeout SECONDS] [--idle SECONDS]
 //       [--keystore DIR] [--identity dashboard] [--security on|off]
 //

@@ -2,7 +2,7 @@
 // subscribes to a rig's plant/state with the `per_sample` profile and prints each sample as a CSV
 // row, the same columns and number formats as pam_dynamic_subscriber (which needs no headers).
 //
-//   pam_typed_subscriber [--rig sim-rig] [--samples N] [--timeout SECONDS] [--idle SECONDS]
+//   pam_typed_subscriber [--rig sim_rig] [--samples N] [--timeout SECONDS] [--idle SECONDS]
 //     (domain: $PAM_DDS_DOMAIN; profiles file: $PAM_DDS_PROFILES, else deploy/profiles/pam_loopback.xml;
 //      DDS Security: the identity $PAM_DDS_IDENTITY, else dashboard, of $PAM_KEYSTORE, else
 //      ~/.local/state/pam-ilc/keys; PAM_SECURITY=off for a run with security.enabled=false)
@@ -19,7 +19,7 @@
 #include "pam_plantPubSubTypes.h"
 
 int main(int argc, char** argv) {
-  std::string rig = "sim-rig";
+  std::string rig = "sim_rig";
   long samples = 10;
   double timeout = 30;
   double idle = 0;

@@ -8,7 +8,7 @@ for law in blf unconstrained fixed-layer pd-ilc; do
   rm -rf "$RUN" "$WORK/sim"
   # A rig of its own per law: the participants of the previous law's run may linger in discovery
   # for their lease (3 s), and the controller waits for a telemetry reader before it starts.
-  "$PAMCTL" run --run-dir "$RUN" "${COMMON[@]}" --set rig=$RIG-$law --set law.name=$law --set trial.iterations=3 > "$WORK/run.out" 2>&1 ||
+  "$PAMCTL" run --run-dir "$RUN" "${COMMON[@]}" --set rig=${RIG}_${law//-/_} --set law.name=$law --set trial.iterations=3 > "$WORK/run.out" 2>&1 ||
     { cat "$WORK/run.out"; fail "$law: pamctl run failed"; }
   grep -h "refused\|did not go out whole\|went safe" "$RUN/controller.log" && fail "$law: a transfer or an iteration had to be retried in a run without faults"
   run_sim --set law.name=$law --iterations 3
@@ -21,7 +21,7 @@ done
 # end_iteration, which pam-sim's runner and the controller both call, so the runs stay identical.
 rm -rf "$RUN" "$WORK/sim"
 ROBUST=(--config "$ROOT/deploy/experiments/robust-1khz.yaml" --set trial.iterations=3)
-"$PAMCTL" run --run-dir "$RUN" "${ROBUST[@]}" "${COMMON[@]}" --set rig=$RIG-robust > "$WORK/run.out" 2>&1 ||
+"$PAMCTL" run --run-dir "$RUN" "${ROBUST[@]}" "${COMMON[@]}" --set rig=${RIG}_robust > "$WORK/run.out" 2>&1 ||
   { cat "$WORK/run.out"; fail "robust: pamctl run failed"; }
 run_sim "${ROBUST[@]}"
 same_files "$WORK/sim/summary.csv" "$RUN/summary.csv"

@@ -13,7 +13,7 @@ WORK=$(mktemp -d "/tmp/pam-it-$NAME.XXXXXX")
 RUN=$WORK/run
 export PAMCTL_RUNS=$WORK/runs  # runs/current of this test, not of the checkout
 export PAM_DDS_DOMAIN=${TEST_DOMAIN:?each test sets TEST_DOMAIN}
-RIG="it-$NAME"
+RIG="it_$NAME"
 # DDS Security is on (security.enabled, the default): one keystore for the tests, made once (pamctl
 # keys init is atomic), before a test's own tools (subscribers, pam_inject) start.
 export PAM_KEYSTORE=${PAM_KEYSTORE:-$BUILD/keystore}

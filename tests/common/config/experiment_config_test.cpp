@@ -244,9 +244,9 @@ TEST(ExperimentConfig, CsvReferenceWithoutFileFailsValidation) {
 
 TEST(ExperimentConfig, YamlFileOverridesOnlyTheGivenKeys) {
   const std::string path = temp_path("overrides.yaml");
-  write_file(path, "rig: bench-2\ntrial:\n  duration: 2\n  seed: 17\nlaw:\n  name: unconstrained\n  gamma2: 0.5\n");
+  write_file(path, "rig: bench_2\ntrial:\n  duration: 2\n  seed: 17\nlaw:\n  name: unconstrained\n  gamma2: 0.5\n");
   Experiment e = load_experiment_file(path);
-  EXPECT_EQ(e.rig, "bench-2");
+  EXPECT_EQ(e.rig, "bench_2");
   EXPECT_DOUBLE_EQ(e.trial.duration, 2.0);
   EXPECT_EQ(e.trial.seed, 17u);
   EXPECT_EQ(e.law.kind, math::LawKind::Unconstrained);
@@ -649,6 +649,19 @@ TEST(ConfigBadInput, ARigNameOfMoreThan64CharactersIsRefused) {
   const std::string m = config_error_of([] { load_experiment("", {"rig=" + std::string(65, 'r')}); });
   EXPECT_NE(m.find("rig = 'rrrrrrrrrrrrrrrrrrrr...': at most 64 characters"), std::string::npos) << m;
   EXPECT_NO_THROW(load_experiment("", {"rig=" + std::string(64, 'r')}));
+}
+
+TEST(ConfigBadInput, ARigNameIsLettersDigitsAndUnderscoresOnly) {
+  EXPECT_EQ(Experiment{}.rig, "sim_rig");
+  EXPECT_NO_THROW(load_experiment("", {"rig=Bench_2"}));
+  for (const std::string bad : {"sim-rig", "a b", "r/x", "rig.1", "é"}) {
+    const std::string m = config_error_of([&] { load_experiment("", {"rig=" + bad}); });
+    EXPECT_NE(m.find("rig = '" + bad + "'"), std::string::npos) << m;
+    EXPECT_NE(m.find("letters, digits and '_'"), std::string::npos) << m;
+  }
+  const std::string m = config_error_of([] { load_experiment("", {"rig=my-rig"}); });
+  EXPECT_NE(m.find("e.g. 'my_rig' (a lineage learned under 'my-rig' is found under the new name)"), std::string::npos) << m;
+  EXPECT_NE(m.find("Cyclone DDS"), std::string::npos) << m;
 }
 
 TEST(ConfigBadInput, TheMemoryEstimateCountsTheBuffersOfEachProgram) {

@@ -139,6 +139,41 @@ TEST_F(MemoryServerTest, ALineageStoredUnderTheFormerHashIsReKeyedAndContinued) 
   EXPECT_FALSE(server_->last_open_migrated());
 }
 
+TEST_F(MemoryServerTest, ALineageOfTheRigsFormerNameWithADashIsRelabelledAndContinued) {
+  // Stored by a release that allowed '-' in rig names (sim-rig, now sim_rig).
+  MemoryServer old_server(*store_, "sim-rig");
+  const Reply old = old_server.open("blf", "former0000000001", kWidth, kSamples);
+  ASSERT_TRUE(old.ok);
+  const auto data = profile(2.0);
+  for (const Chunk& c : cut(old.lineage_id, 1, 5, data, 5)) old_server.chunk(c);
+  ASSERT_TRUE(old_server.commit(old.lineage_id, 1, 5, store::profile_checksum(data.data(), data.size())).ok);
+  MemoryServer server(*store_, "sim_rig");
+  // The same hash under the new name: found, relabelled, its iteration kept.
+  const Reply r = server.open("blf", "former0000000001", kWidth, kSamples);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.lineage_id, old.lineage_id);
+  EXPECT_EQ(r.iteration, 1u);
+  EXPECT_TRUE(server.last_open_migrated());
+  EXPECT_EQ(server.last_open_former_rig(), "sim-rig");
+  EXPECT_TRUE(store_->find_lineage({"sim_rig", "blf", "former0000000001"}).has_value());
+  EXPECT_FALSE(store_->find_lineage({"sim-rig", "blf", "former0000000001"}).has_value());
+  // Opened again: nothing more to migrate.
+  EXPECT_EQ(server.open("blf", "former0000000001", kWidth, kSamples).lineage_id, old.lineage_id);
+  EXPECT_FALSE(server.last_open_migrated());
+}
+
+TEST_F(MemoryServerTest, TheFormerRigNameAndTheFormerHashTogetherAreFound) {
+  MemoryServer old_server(*store_, "bench-2");
+  const Reply old = old_server.open("blf", "former0000000001", kWidth, kSamples);
+  MemoryServer server(*store_, "bench_2");
+  const Reply r = server.open("blf", "identity00000001", kWidth, kSamples, "former0000000001");
+  EXPECT_EQ(r.lineage_id, old.lineage_id);
+  EXPECT_TRUE(store_->find_lineage({"bench_2", "blf", "identity00000001"}).has_value());
+  // Another rig, whose name differs by more than the dash, never takes it.
+  MemoryServer other(*store_, "bench_3");
+  EXPECT_NE(other.open("blf", "identity00000001", kWidth, kSamples, "former0000000001").lineage_id, old.lineage_id);
+}
+
 TEST_F(MemoryServerTest, WhenTheIdentityHasALineageTheFormerHashIsNotLookedAt) {
   const Reply former = server_->open("blf", "former0000000001", kWidth, kSamples);
   const Reply current = server_->open("blf", "identity00000001", kWidth, kSamples);
