@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cstdio>
+
 #include "services/common/wire.hpp"
 #include "services/common/wire_enums.hpp"
 
@@ -9,7 +11,7 @@ namespace pam::services {
 
 MonitorService::MonitorService(const config::Experiment& e, const std::string& run_dir, bool traces,
                                double trace_period, LiveFeed* live, std::FILE* table)
-    : core_(e, run_dir, traces, trace_period), live_(live), table_(table) {
+    : core_(e, run_dir, traces, trace_period), run_dir_(run_dir), live_(live), table_(table) {
   std::fprintf(table_, "%5s %10s %6s %7s %10s %10s %9s %8s\n", "iter", "J", "J<b_s", "thm(29)", "max|e1|",
                "max|e1|t>2", "max|u|", "clipped");
   std::fflush(table_);
@@ -43,7 +45,14 @@ void MonitorService::on_summary(const msg::IterationSummary& m) {
 }
 
 void MonitorService::on_status(const msg::TrialStatus& st) {
-  if (live_) live_->plant(wire::from_wire(st));
+  const PlantView view = wire::from_wire(st);
+  if (live_) live_->plant(view);
+  const std::string tmp = run_dir_ + "/.progress.txt", file = run_dir_ + "/progress.txt";
+  if (std::FILE* f = std::fopen(tmp.c_str(), "w")) {
+    std::fprintf(f, "%u %llu %llu %s\n", st.iteration(), static_cast<unsigned long long>(st.samples_done()),
+                 static_cast<unsigned long long>(st.samples_total()), plant_state_name(view.state));
+    if (std::fclose(f) == 0) std::rename(tmp.c_str(), file.c_str());
+  }
   if (st.safe_events() > last_safe_) {
     spdlog::warn("plant went safe in iteration {} (reason {}; {} safe events so far)", st.iteration(),
                  st.safe_reason(), st.safe_events());

@@ -26,6 +26,8 @@ class MonitorService {
 
   void on_telemetry(const msg::ControllerTelemetry& t);
   void on_summary(const msg::IterationSummary& m);
+  // Also writes RUN_DIR/progress.txt (what pamctl run shows within an iteration): one line
+  // "ITERATION SAMPLES_DONE SAMPLES_TOTAL STATE", replaced whole (written aside, then renamed).
   void on_status(const msg::TrialStatus& s);
   void on_store(const msg::StoreStatus& s);
   void on_health(const msg::Health& h, double now);
@@ -42,6 +44,7 @@ class MonitorService {
 
  private:
   MonitorCore core_;
+  std::string run_dir_;
   LiveFeed* live_;
   std::FILE* table_;
   std::uint64_t mismatches_ = 0;

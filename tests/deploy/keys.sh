@@ -3,20 +3,7 @@
 # verify against its CA, the permissions made from deploy/security/access.conf, atomic creation by
 # runs started together, add-dashboard, rotate, clear errors; and a first `pamctl run` on a
 # machine without a keystore makes one in the user's state folder (security on by default).
-set -uo pipefail
-ROOT=$(cd "$(dirname "$0")/../.." && pwd)
-BUILD=${PAM_BUILD_DIR:-$ROOT/build}
-PAMCTL=$ROOT/deploy/pamctl
-WORK=$(mktemp -d /tmp/pam-keys-test.XXXXXX)
-RUN=$WORK/run
-cleanup() {
-  "$PAMCTL" down --run-dir "$RUN" > /dev/null 2>&1 || true
-  pkill -KILL -f -- "--run-dir $RUN" 2> /dev/null || true
-  [ "${FAILED:-0}" = 1 ] && echo "files kept in $WORK" || rm -rf "$WORK"
-}
-trap cleanup EXIT
-fail() { echo "FAIL: $*"; FAILED=1; exit 1; }
-pass() { echo "PASS: $*"; }
+source "$(dirname "$0")/lib.sh" keys
 unset PAM_KEYSTORE XDG_STATE_HOME
 KS=$WORK/keys
 
@@ -98,7 +85,7 @@ pass "an incomplete keystore and an unknown command are refused with a reason"
 
 # 7. On a machine without a keystore, the first run makes one in the user's state folder.
 export HOME=$WORK/home
-export PAM_BUILD_DIR=$BUILD PAM_BIN=$BUILD/services PAM_DDS_DOMAIN=97 PAMCTL_RUNS=$WORK/runs
+export PAM_BUILD_DIR=$BUILD PAM_DDS_DOMAIN=97
 mkdir -p "$HOME"
 "$PAMCTL" run --run-dir "$RUN" --set rig=keys_test --set trial.duration=0.2 --set trial.iterations=1 > "$WORK/run.out" 2>&1 ||
   { cat "$WORK/run.out"; fail "the first secured run failed"; }

@@ -3,21 +3,8 @@
 # and a message), status and logs of the run started last with --run-dir, a missing run folder,
 # ROS_DISCOVERY_SERVER in the environment (ignored, said), and `pamctl run` ending when
 # `pamctl down` runs in another shell.
-set -uo pipefail
-ROOT=$(cd "$(dirname "$0")/../.." && pwd)
-BUILD=${PAM_BUILD_DIR:-$ROOT/build}
-PAMCTL=$ROOT/deploy/pamctl
-WORK=$(mktemp -d /tmp/pam-cli-test.XXXXXX)
-export PAMCTL_RUNS=$WORK/runs PAM_BIN=$BUILD/services PAM_DDS_DOMAIN=87
-RUN=$WORK/run
-cleanup() {
-  "$PAMCTL" down --run-dir "$RUN" > /dev/null 2>&1 || true
-  pkill -KILL -f -- "--run-dir $WORK/" 2> /dev/null || true
-  [ "${FAILED:-0}" = 1 ] && echo "files kept in $WORK" || rm -rf "$WORK"
-}
-trap cleanup EXIT
-fail() { echo "FAIL: $*"; FAILED=1; exit 1; }
-pass() { echo "PASS: $*"; }
+source "$(dirname "$0")/lib.sh" cli
+export PAM_DDS_DOMAIN=87
 QUICK=(--set rig=cli_test --set trial.duration=0.2 --set security.enabled=false)
 
 # expect RC PATTERN CMD...: the exit code and a line of the output (stdout and stderr).
@@ -42,7 +29,13 @@ expect 2 "no run folder $WORK/nonexistent" "$PAMCTL" logs plant --run-dir "$WORK
 expect 2 "no run folder: nothing was started" "$PAMCTL" status
 expect 2 "logs needs a service" "$PAMCTL" logs
 expect 2 "is an option of pamctl logs" "$PAMCTL" status -f
-pass "help on pamctl and every sub-command; unknown commands and options, missing values and run folders exit 2 with the reason"
+for b in services/plant/pam-plant services/controller/pam-controller services/memory/pam-memory services/monitor/pam-monitor \
+         services/operator/pam-operator services/sim/pam-sim services/rig_emulator/pam-rig-emulator \
+         tests/examples/pam_typed_subscriber tests/examples/pam_dynamic_subscriber; do
+  expect 0 "usage|Usage|--" "$BUILD/$b" --help
+done
+expect 2 "unknown option --bogus" "$BUILD/tests/examples/pam_typed_subscriber" --bogus 1
+pass "help on pamctl, every sub-command and every binary; unknown commands and options, missing values and run folders exit 2 with the reason"
 
 # A run with --run-dir, ROS_DISCOVERY_SERVER pointing at no server: it runs, says what it ignored,
 # and status and logs then show that run without --run-dir.
@@ -54,13 +47,23 @@ grep -q "committed iterations: 1 (run folder $RUN)" "$WORK/status.out" || { cat 
 "$PAMCTL" logs controller | grep -q "experiment done: 1 iterations" || fail "logs did not show the run started last"
 pass "ROS_DISCOVERY_SERVER ignored and said; status and logs show the --run-dir run started last"
 
-# pamctl run ends when pamctl down runs elsewhere.
+# pamctl run shows progress within an iteration and a restart as it happens, and ends when
+# pamctl down runs elsewhere.
 rm -rf "$RUN"
-"$PAMCTL" run --run-dir "$RUN" "${QUICK[@]}" --set trial.iterations=200 > "$WORK/long.out" 2>&1 &
+PAMCTL_PROGRESS=1 "$PAMCTL" run --run-dir "$RUN" "${QUICK[@]}" --set trial.duration=2 --set trial.iterations=200 \
+  > "$WORK/long.out" 2>&1 &
 run_pid=$!
 t=0; until [ -s "$RUN/controller_summary.csv" ] && [ "$(wc -l < "$RUN/controller_summary.csv")" -ge 2 ]; do
   sleep 0.2; t=$((t + 1)); [ $t -gt 300 ] && fail "the long run committed nothing within 60 s"
 done
+kill -KILL "$(cat "$RUN/plant.pid")" || fail "no plant to kill"
+t=0; until grep -q "pamctl: plant restarted (restart 1" "$WORK/long.out"; do
+  sleep 0.2; t=$((t + 1)); [ $t -gt 100 ] && { cat "$WORK/long.out"; fail "pamctl run did not say the plant restarted"; }
+done
+t=0; until grep -qE "^iteration +[0-9]+: +[0-9]+% \([0-9]+ of 20000 samples" "$WORK/long.out"; do
+  sleep 0.2; t=$((t + 1)); [ $t -gt 100 ] && { cat "$WORK/long.out"; fail "pamctl run showed no progress within an iteration"; }
+done
+pass "pamctl run: $(grep -m1 -E '^iteration +[0-9]+: ' "$WORK/long.out"); the plant's restart said as it happened"
 "$PAMCTL" down > /dev/null || fail "pamctl down (no --run-dir) failed"
 t=0; while kill -0 $run_pid 2> /dev/null; do sleep 0.2; t=$((t + 1)); [ $t -gt 75 ] && fail "pamctl run went on for 15 s after pamctl down"; done
 wait $run_pid; rc=$?

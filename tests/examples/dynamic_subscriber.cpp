@@ -156,11 +156,14 @@ std::string value_of(types::DynamicData& data, types::MemberId id, types::TypeKi
   return buf;
 }
 
+// why == nullptr: --help (stdout, exit 0); else the reason of a bad command line (stderr, exit 2).
 int usage(const char* why) {
-  std::fprintf(stderr, "pam_dynamic_subscriber: %s\nusage: pam_dynamic_subscriber --topic NAME [--domain N] "
+  std::FILE* out = why ? stderr : stdout;
+  if (why) std::fprintf(out, "pam_dynamic_subscriber: %s\n", why);
+  std::fprintf(out, "usage: pam_dynamic_subscriber --topic NAME [--domain N] "
                "[--profiles FILE] [--reader-profile NAME] [--samples N] [--timeout SECONDS] [--idle SECONDS]\n"
-               "       [--keystore DIR] [--identity NAME] [--security on|off]\n", why);
-  return 2;
+               "       [--keystore DIR] [--identity NAME] [--security on|off]\n");
+  return why ? 2 : 0;
 }
 
 }  // namespace
@@ -169,6 +172,10 @@ int main(int argc, char** argv) {
   Args a;
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
+    if (k == "--help" || k == "-h") {
+      usage(nullptr);
+      return 0;
+    }
     if (i + 1 >= argc) return usage(("missing the value of " + k).c_str());
     const std::string v = argv[++i];
     if (k == "--topic") a.topic = v;

@@ -23,6 +23,16 @@ int main(int argc, char** argv) {
   long samples = 10;
   double timeout = 30;
   double idle = 0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::printf("pam_typed_subscriber [--rig sim_rig] [--samples N] [--timeout SECONDS] [--idle SECONDS]\n"
+                  "  prints a rig's plant/state as CSV rows (a dashboard built with pam-ilc's headers)\n"
+                  "  domain: $PAM_DDS_DOMAIN; profiles: $PAM_DDS_PROFILES; DDS Security: $PAM_KEYSTORE,\n"
+                  "  $PAM_DDS_IDENTITY (default dashboard), PAM_SECURITY=off for a run without security\n");
+      return 0;
+    }
+  }
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
     if (k == "--rig") rig = v;

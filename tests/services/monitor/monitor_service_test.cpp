@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -110,6 +111,28 @@ TEST_F(MonitorServiceTest, AServiceNotHeardForThreeSecondsIsSilentUntilItSpeaks)
   m.on_health(h, 14.0);
   EXPECT_FALSE(m.silent("memory"));
   EXPECT_FALSE(m.silent("plant"));  // never heard: not reported
+}
+
+TEST_F(MonitorServiceTest, EachPlantStatusReplacesTheProgressFileThatPamctlRunShows) {
+  MonitorService m(short_experiment(), dir_.string(), false, 0.0, nullptr, table_);
+  auto progress = [&] {
+    std::ifstream in(dir_ / "progress.txt");
+    std::string line;
+    std::getline(in, line);
+    return line;
+  };
+  PlantView p;
+  p.state = to_wire(PlantMode::Running);
+  p.iteration = 2;
+  p.samples_done = 150;
+  p.samples_total = 200;
+  m.on_status(wire::to_wire(p));
+  EXPECT_EQ(progress(), "2 150 200 running");
+  p.state = to_wire(PlantMode::Done);
+  p.samples_done = 200;
+  m.on_status(wire::to_wire(p));
+  EXPECT_EQ(progress(), "2 200 200 done");
+  EXPECT_FALSE(fs::exists(dir_ / ".progress.txt"));  // written aside, then renamed
 }
 
 TEST_F(MonitorServiceTest, TheLivePageGetsThePlantStoreAndHealthAsTheWireSaysThem) {
