@@ -84,7 +84,8 @@ DdsContext::DdsContext(const DdsOptions& options, const std::string& name) {
   check_security(options.security);
   apply_security(options.security, qos);
   register_type_objects();
-  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), qos);
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), qos, options.listener,
+                                             fdds::StatusMask::none());
   if (!participant_)
     throw DdsError("dds: cannot create participant '" + name + "' with profile '" + options.participant_profile +
                    "' from " + file +

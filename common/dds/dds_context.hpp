@@ -7,6 +7,7 @@
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -40,6 +41,8 @@ struct DdsOptions {
   std::string participant_profile = default_participant_profile();
   int domain = 0;                                // 0..232
   SecurityOptions security;                      // off unless set (services: security.enabled)
+  // Told of every endpoint discovered from the start (topic tools count writers and readers).
+  fdds::DomainParticipantListener* listener = nullptr;
 };
 
 // $PAM_DDS_PROFILES if set, else deploy/profiles/pam_loopback.xml of this source tree.

@@ -39,3 +39,5 @@ pam_test(pam_controller_core_test SOURCES controller/controller_core_test.cpp
   LIBS pam_controller_core pam_sim_core pam_config pam_math)
 pam_test(pam_controller_session_test SOURCES controller/controller_session_test.cpp LIBS pam_controller_core)
 target_compile_definitions(pam_controller_session_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+
+pam_test(pam_topic_tool_test SOURCES topic/topic_tool_test.cpp LIBS pam_topic_tool)

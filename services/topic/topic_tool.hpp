@@ -1,0 +1,63 @@
+// The topic tools behind `pamctl topics`, `pamctl echo TOPIC` and `pamctl hz TOPIC` (in the spirit of
+// `ros2 topic list/echo/hz`): the catalogue of a rig's topics, each sample as one JSON line, and a
+// rate meter. Apart from DDS: topic_app.cpp subscribes and feeds these.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pam_health.h"
+#include "pam_memory.h"
+#include "pam_plant.h"
+#include "pam_telemetry.h"
+#include "pam_trial.h"
+
+namespace pam::services::topic {
+
+struct TopicInfo {
+  std::string what;     // plant/state: the <what> of pam/<rig>/<what>
+  std::string type;     // pam::msg::PlantState
+  std::string profile;  // the reader profile of deploy/profiles/pam_loopback.xml
+  bool dashboard;       // readable by the dashboard identity (deploy/security/access.conf)
+};
+
+// Every topic of a rig, in a fixed order.
+const std::vector<TopicInfo>& catalog();
+
+// A topic by its full name (pam/sim_rig/plant/state) or its short one (plant/state, with `rig`):
+// the catalogue's entry and the full name. nullopt for a name that is not a pam-ilc topic.
+std::optional<std::pair<TopicInfo, std::string>> resolve(const std::string& name, const std::string& rig);
+
+// One sample as a JSON object on one line (numbers with 17 significant digits, so they read back
+// exactly; non-finite ones as null).
+std::string to_json(const msg::PlantState& s);
+std::string to_json(const msg::ValveCommand& s);
+std::string to_json(const msg::TrialCommand& s);
+std::string to_json(const msg::TrialStatus& s);
+std::string to_json(const msg::OperatorCommand& s);
+std::string to_json(const msg::ControllerTelemetry& s);
+std::string to_json(const msg::IterationSummary& s);
+std::string to_json(const msg::StoreStatus& s);
+std::string to_json(const msg::Health& s);
+std::string to_json(const msg::MemoryRequest& s);
+std::string to_json(const msg::MemoryReply& s);
+
+// Samples per second over the last `window` seconds of arrival times.
+class RateMeter {
+ public:
+  explicit RateMeter(double window = 2.0) : window_(window) {}
+  void add(double t);
+  // The rate at time `now` (0 with fewer than two samples in the window).
+  double rate(double now);
+  std::uint64_t total() const noexcept { return total_; }
+
+ private:
+  double window_;
+  std::deque<double> times_;
+  std::uint64_t total_ = 0;
+};
+
+}  // namespace pam::services::topic

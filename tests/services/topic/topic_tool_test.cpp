@@ -1,0 +1,68 @@
+// The topic tools' core (services/topic/topic_tool.hpp): names, JSON lines, the rate meter.
+#include "services/topic/topic_tool.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+
+namespace pam::services::topic {
+namespace {
+
+TEST(TopicTool, AShortOrAFullNameResolvesToTheCatalogue) {
+  const auto a = resolve("plant/state", "sim_rig");
+  ASSERT_TRUE(a.has_value());
+  EXPECT_EQ(a->second, "pam/sim_rig/plant/state");
+  EXPECT_EQ(a->first.type, "pam::msg::PlantState");
+  EXPECT_EQ(a->first.profile, "per_sample");
+  const auto b = resolve("pam/bench_2/controller/metrics", "ignored");
+  ASSERT_TRUE(b.has_value());
+  EXPECT_EQ(b->second, "pam/bench_2/controller/metrics");
+  EXPECT_EQ(b->first.profile, "latched");
+  EXPECT_FALSE(resolve("plant/nothing", "r").has_value());
+  EXPECT_FALSE(resolve("pam/norig", "r").has_value());
+  EXPECT_FALSE(resolve("memory/upload", "r")->first.dashboard);  // as deploy/security/access.conf says
+  EXPECT_EQ(catalog().size(), 13u);
+}
+
+TEST(TopicTool, ASampleIsOneJsonLineThatReadsBackExactly) {
+  msg::PlantState s;
+  s.iteration(3);
+  s.sample(42);
+  s.t(0.0042);
+  s.x1(0.1);
+  s.x2(std::nan(""));
+  s.flags(4);
+  EXPECT_EQ(to_json(s), R"({"iteration":3,"sample":42,"t":0.0041999999999999997,"x1":0.10000000000000001,"x2":null,"flags":4})");
+  EXPECT_EQ(std::strtod("0.0041999999999999997", nullptr), 0.0042);  // 17 digits: the same double
+  msg::Health h;
+  h.service("plant");
+  h.message("a \"quoted\"\\ line\n");
+  EXPECT_EQ(to_json(h), R"({"service":"plant","pid":0,"kind":0,"iteration":0,"message":"a \"quoted\"\\ line\u000a"})");
+}
+
+TEST(TopicTool, TelemetryCarriesItsValidRowsOnly) {
+  msg::ControllerTelemetry t;
+  t.iteration(2);
+  t.count(2);
+  t.rows()[0].sample(10);
+  t.rows()[1].sample(11);
+  t.rows()[1].clipped(true);
+  const std::string j = to_json(t);
+  EXPECT_NE(j.find(R"("count":2,"rows":[{"sample":10,)"), std::string::npos) << j;
+  EXPECT_NE(j.find(R"("clipped":true}])"), std::string::npos) << j;
+  EXPECT_EQ(j.find(R"("sample":0,)"), std::string::npos) << j;  // row 3 on is not sent
+}
+
+TEST(TopicTool, TheRateIsSamplesPerSecondOverTheWindow) {
+  RateMeter m(2.0);
+  EXPECT_EQ(m.rate(0.0), 0.0);
+  for (int i = 0; i <= 10; ++i) m.add(0.1 * i);  // 10 Hz for 1 s
+  EXPECT_NEAR(m.rate(1.0), 10.0, 1e-9);
+  EXPECT_EQ(m.total(), 11u);
+  EXPECT_NEAR(m.rate(2.5), 10.0, 1e-9);  // samples at 0.5 .. 1.0 left: 5 intervals over 0.5 s
+  EXPECT_EQ(m.rate(5.0), 0.0);           // all older than the window
+}
+
+}  // namespace
+}  // namespace pam::services::topic
