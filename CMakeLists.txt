@@ -1,6 +1,6 @@
 # pam-ilc: adaptive iterative learning control for a joint driven by two antagonistic PAMs.
 cmake_minimum_required(VERSION 3.22)
-project(pam_ilc VERSION 0.1.0 LANGUAGES CXX)
+project(pam_ilc VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -24,13 +24,15 @@ namespace pam::bus {
 namespace {
 
 // The generated TypeObjects of every pam type (idl/*.idl), into Fast DDS's TypeObjectFactory: the
-// writers announce them in discovery and the TypeLookup service serves them.
+// writers and readers announce them in discovery (announce_type_object).
 void register_type_objects() {
   static std::once_flag once;
   std::call_once(once, [] { pam_register_types(); });  // generated from idl/*.idl (idl/CMakeLists.txt)
 }
 
 }  // namespace
+
+bool announce_type_object(const std::string& type_name) { return type_name != "pam::msg::ControllerTelemetry"; }
 
 std::string default_profiles_file() {
   const char* env = std::getenv("PAM_DDS_PROFILES");
@@ -77,10 +79,8 @@ DdsContext::DdsContext(const DdsOptions& options, const std::string& name) {
   fdds::DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile(options.participant_profile, qos) != ReturnCode_t::RETCODE_OK)
     throw DdsError("dds: no participant profile '" + options.participant_profile + "' in " + file);
-  // Answer TypeLookup requests, so a generic subscriber can fetch our types' TypeObjects (Fast DDS
-  // 2.9's XML cannot set this: its parser rejects <typelookup_config>). The TypeObjects must be in
-  // the factory before the first writer announces its type.
-  qos.wire_protocol().builtin.typelookup_config.use_server = true;
+  // No TypeLookup service: nothing is announced by TypeInformation (announce_type_object), so
+  // nobody would ask. The TypeObjects must be in the factory before the first writer announces its type.
   check_security(options.security);
   apply_security(options.security, qos);
   register_type_objects();

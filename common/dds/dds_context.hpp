@@ -50,6 +50,15 @@ std::string default_profiles_file();
 // $PAM_DDS_DOMAIN if set (checked), else 0.
 int default_domain();
 
+// Whether discovery carries the complete TypeObject of this type, from which a generic Fast DDS
+// subscriber builds a DynamicType (tests/examples/dynamic_subscriber.cpp). Never the XTypes 1.3
+// TypeInformation: Fast DDS 2.9.1 encodes it in a way Cyclone DDS 0.10 rejects ("pid 75
+// (TYPE_INFORMATION) invalid"), and Cyclone then drops the whole endpoint, so it matched nothing
+// (issue 13). Cyclone ignores the TypeObject. False for pam::msg::ControllerTelemetry: Fast DDS 2.9
+// crashes (SIGSEGV) any participant that builds a DynamicType from a TypeObject holding an array of
+// structs; its rows are on controller/telemetry_sample as a flat type too.
+bool announce_type_object(const std::string& type_name);
+
 // Which transport a reader asks its writers to use.
 // Writers and readers of this profile (memory/upload, memory/download) are in the partition
 // kTransferPartition: only pam's own transfer endpoints match them.
@@ -147,11 +156,10 @@ class DdsContext {
     auto it = topics_.find(name);
     if (it != topics_.end()) return it->second;
     fdds::TypeSupport type(new PubSubType());
-    // Discovery announces the TypeInformation and a generic subscriber fetches the TypeObjects from
-    // our TypeLookup service. Not the TypeObject itself: Fast DDS 2.9 crashes a subscriber that
-    // builds a DynamicType from an inline TypeObject holding an array of structs (TelemetryRow[100]).
-    type->auto_fill_type_information(true);
-    type->auto_fill_type_object(false);
+    // What discovery says of the type (announce_type_object): the TypeObject, never the
+    // TypeInformation, which other vendors reject.
+    type->auto_fill_type_information(false);
+    type->auto_fill_type_object(announce_type_object(type.get_type_name()));
     if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK)
       throw DdsError("dds: cannot register type " + std::string(type.get_type_name()));
     auto* t = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);

@@ -11,6 +11,8 @@ inline std::string valve_command(const std::string& rig) { return "pam/" + rig +
 inline std::string trial_command(const std::string& rig) { return "pam/" + rig + "/trial/command"; }
 inline std::string trial_status(const std::string& rig) { return "pam/" + rig + "/trial/status"; }
 inline std::string telemetry(const std::string& rig) { return "pam/" + rig + "/controller/telemetry"; }
+// The same rows one sample per message, flat (pam::msg::TelemetrySample), for generic dashboards.
+inline std::string telemetry_sample(const std::string& rig) { return "pam/" + rig + "/controller/telemetry_sample"; }
 inline std::string metrics(const std::string& rig) { return "pam/" + rig + "/controller/metrics"; }
 inline std::string memory_request(const std::string& rig) { return "pam/" + rig + "/memory/request"; }
 inline std::string memory_reply(const std::string& rig) { return "pam/" + rig + "/memory/reply"; }

@@ -21,6 +21,9 @@ namespace pam::services::wire {
 // pam/<rig>/controller/telemetry: one row.
 void to_wire(const TelemetrySample& s, msg::TelemetryRow& out) noexcept;
 TelemetrySample from_wire(std::uint32_t iteration, const msg::TelemetryRow& r) noexcept;
+// pam/<rig>/controller/telemetry_sample: the same sample, flat.
+msg::TelemetrySample to_flat(const TelemetrySample& s) noexcept;
+TelemetrySample from_flat(const msg::TelemetrySample& f) noexcept;
 
 // pam/<rig>/controller/metrics. The iteration travels in the message.
 msg::IterationSummary to_wire(const math::IterationMetrics& m) noexcept;

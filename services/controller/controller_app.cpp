@@ -1,7 +1,8 @@
 // pam-controller: the control law and the orchestration of iterations.
 // Reads pam/<rig>/plant/state, pam/<rig>/trial/status, pam/<rig>/memory/reply and
 // pam/<rig>/memory/download; writes pam/<rig>/valve/command, pam/<rig>/trial/command,
-// pam/<rig>/controller/telemetry (every sample), pam/<rig>/controller/metrics (every iteration),
+// pam/<rig>/controller/telemetry (every sample), pam/<rig>/controller/telemetry_sample (the
+// same, flat, while someone reads it), pam/<rig>/controller/metrics (every iteration),
 // pam/<rig>/memory/request, pam/<rig>/memory/upload and pam/<rig>/health.
 // The protocol is ControllerSession's (controller_session.hpp); this file only puts DDS behind
 // its port. Exits 0 when the experiment is done, 3 when the law diverged.
@@ -37,6 +38,7 @@ class DdsControllerPort final : public ControllerPort {
         command_w_(ctx_.writer<msg::ValveCommandPubSubType>(bus::topic::valve_command(e.rig), "per_sample")),
         trial_w_(ctx_.writer<msg::TrialCommandPubSubType>(bus::topic::trial_command(e.rig), "request")),
         telemetry_w_(ctx_.writer<msg::ControllerTelemetryPubSubType>(bus::topic::telemetry(e.rig), "telemetry")),
+        flat_w_(ctx_.writer<msg::TelemetrySamplePubSubType>(bus::topic::telemetry_sample(e.rig), "telemetry")),
         metrics_w_(ctx_.writer<msg::IterationSummaryPubSubType>(bus::topic::metrics(e.rig), "latched")),
         request_w_(ctx_.writer<msg::MemoryRequestPubSubType>(bus::topic::memory_request(e.rig), "request")),
         upload_w_(ctx_.writer<msg::ProfileChunkPubSubType>(bus::topic::memory_upload(e.rig), "chunks")),
@@ -57,6 +59,7 @@ class DdsControllerPort final : public ControllerPort {
   void send(const msg::TrialCommand& m) override { trial_w_.write(m); }
   void send(const msg::ValveCommand& m) override { command_w_.write(m); }
   void send(const msg::ControllerTelemetry& m) override { telemetry_w_.write(m); }
+  void send(const msg::TelemetrySample& m) override { flat_w_.write(m); }
   void send(const msg::IterationSummary& m) override { metrics_w_.write(m); }
   void send(const msg::MemoryRequest& m) override { request_w_.write(m); }
   bool send(const msg::ProfileChunk& m) override { return upload_w_.write(m); }
@@ -69,6 +72,7 @@ class DdsControllerPort final : public ControllerPort {
   double now() override { return util::monotonic_seconds(); }
   bool stop_requested() override { return g_stop; }
   std::size_t telemetry_readers() override { return telemetry_w_.matched(); }
+  std::size_t telemetry_sample_readers() override { return flat_w_.matched(); }
   std::size_t upload_readers() override { return upload_w_.matched(); }
   HealthSink& health() override { return health_; }
   void ready() { health_.ready(); }
@@ -82,6 +86,7 @@ class DdsControllerPort final : public ControllerPort {
   bus::Writer<msg::ValveCommand> command_w_;
   bus::Writer<msg::TrialCommand> trial_w_;
   bus::Writer<msg::ControllerTelemetry> telemetry_w_;
+  bus::Writer<msg::TelemetrySample> flat_w_;
   bus::Writer<msg::IterationSummary> metrics_w_;
   bus::Writer<msg::MemoryRequest> request_w_;
   bus::Writer<msg::ProfileChunk> upload_w_;

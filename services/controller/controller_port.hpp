@@ -19,6 +19,7 @@ class ControllerPort {
   virtual void send(const msg::TrialCommand& m) = 0;       // pam/<rig>/trial/command
   virtual void send(const msg::ValveCommand& m) = 0;       // pam/<rig>/valve/command
   virtual void send(const msg::ControllerTelemetry& m) = 0;
+  virtual void send(const msg::TelemetrySample& m) = 0;    // pam/<rig>/controller/telemetry_sample
   virtual void send(const msg::IterationSummary& m) = 0;
   virtual void send(const msg::MemoryRequest& m) = 0;
   // pam/<rig>/memory/upload. False when the writer cannot take it now (its history is full).
@@ -37,6 +38,8 @@ class ControllerPort {
   virtual bool stop_requested() = 0;
   // Readers matched on the telemetry topic (a monitor that starts with us).
   virtual std::size_t telemetry_readers() = 0;
+  // Readers matched on telemetry_sample: the flat samples are written only while there are some.
+  virtual std::size_t telemetry_sample_readers() = 0;
   // Readers matched on memory/upload (pam-memory's, and any other: each one must acknowledge).
   virtual std::size_t upload_readers() = 0;
   virtual HealthSink& health() = 0;

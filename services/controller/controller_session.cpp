@@ -218,7 +218,8 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
   return std::nullopt;
 }
 
-// Adds sample n to the telemetry batch; sends the batch when full or at the iteration's end.
+// Adds sample n to the telemetry batch; sends the batch when full or at the iteration's end. The
+// flat copy goes out on its own topic while someone reads it (looked up once per batch).
 void ControllerSession::publish_telemetry(std::uint32_t k, std::uint64_t n, const sim::ControlSample& c) {
   if (batch_.count() > 0 && batch_.iteration() != k) batch_.count(0);
   batch_.iteration(k);
@@ -232,10 +233,13 @@ void ControllerSession::publish_telemetry(std::uint32_t k, std::uint64_t n, cons
   t.fault = c.out.fault;
   t.clipped = c.valves.clipped;
   wire::to_wire(t, batch_.rows()[batch_.count()]);
+  if (n == 0) flat_wanted_ = port_.telemetry_sample_readers() > 0;
+  if (flat_wanted_) port_.send(wire::to_flat(t));
   batch_.count(batch_.count() + 1);
   if (batch_.count() == msg::TELEMETRY_ROWS || n + 1 == core_.samples()) {
     port_.send(batch_);
     batch_.count(0);
+    flat_wanted_ = port_.telemetry_sample_readers() > 0;
   }
 }
 

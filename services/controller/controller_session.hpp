@@ -74,6 +74,7 @@ class ControllerSession {
   math::IterationMetrics metrics_;
   std::vector<math::IterationMetrics> rows_;
   msg::ControllerTelemetry batch_;
+  bool flat_wanted_ = false;  // a reader of telemetry_sample is matched (asked at sample 0 and once per batch)
   std::uint64_t dropped_states_ = 0;
   // The per-sample path (on_state) and the main thread share loop_ and the core under mutex_.
   std::mutex mutex_;

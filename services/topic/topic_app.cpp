@@ -106,6 +106,7 @@ AnyReader reader_for(bus::DdsContext& ctx, const TopicInfo& t, const std::string
   if (ty == "pam::msg::TrialStatus") return make_reader<msg::TrialStatusPubSubType>(ctx, topic, t.profile);
   if (ty == "pam::msg::OperatorCommand") return make_reader<msg::OperatorCommandPubSubType>(ctx, topic, t.profile);
   if (ty == "pam::msg::ControllerTelemetry") return make_reader<msg::ControllerTelemetryPubSubType>(ctx, topic, t.profile);
+  if (ty == "pam::msg::TelemetrySample") return make_reader<msg::TelemetrySamplePubSubType>(ctx, topic, t.profile);
   if (ty == "pam::msg::IterationSummary") return make_reader<msg::IterationSummaryPubSubType>(ctx, topic, t.profile);
   if (ty == "pam::msg::StoreStatus") return make_reader<msg::StoreStatusPubSubType>(ctx, topic, t.profile);
   if (ty == "pam::msg::Health") return make_reader<msg::HealthPubSubType>(ctx, topic, t.profile);

@@ -14,6 +14,7 @@ const std::vector<TopicInfo>& catalog() {
       {"trial/status", "pam::msg::TrialStatus", "latched", true},
       {"operator/command", "pam::msg::OperatorCommand", "request", true},
       {"controller/telemetry", "pam::msg::ControllerTelemetry", "telemetry", true},
+      {"controller/telemetry_sample", "pam::msg::TelemetrySample", "telemetry", true},
       {"controller/metrics", "pam::msg::IterationSummary", "latched", true},
       {"memory/status", "pam::msg::StoreStatus", "latched", true},
       {"health", "pam::msg::Health", "request", true},
@@ -148,6 +149,13 @@ std::string to_json(const msg::ControllerTelemetry& s) {
   for (std::uint32_t i = 0; i < s.count() && i < msg::TELEMETRY_ROWS; ++i) rows += (i ? "," : "") + row_json(s.rows()[i]);
   rows += "]";
   return Obj().uint("iteration", s.iteration()).uint("count", s.count()).raw("rows", rows).done();
+}
+std::string to_json(const msg::TelemetrySample& s) {
+  return Obj().uint("iteration", s.iteration()).uint("sample", s.sample()).num("t", s.t()).num("x1", s.x1())
+      .num("x2", s.x2()).num("x1d", s.x1d()).num("x2d", s.x2d()).num("e1", s.e1()).num("e2", s.e2()).num("s", s.s())
+      .num("s_phi", s.s_phi()).num("u1", s.u1()).num("u2", s.u2()).num("u", s.u()).num("u_l", s.u_l())
+      .num("u_r", s.u_r()).num("rho", s.rho()).num("varrho", s.varrho()).boolean("fault", s.fault())
+      .boolean("clipped", s.clipped()).done();
 }
 std::string to_json(const msg::IterationSummary& s) {
   return Obj().uint("iteration", s.iteration()).num("J", s.J()).boolean("constraint_ok", s.constraint_ok())

@@ -39,6 +39,7 @@ std::string to_json(const msg::TrialCommand& s);
 std::string to_json(const msg::TrialStatus& s);
 std::string to_json(const msg::OperatorCommand& s);
 std::string to_json(const msg::ControllerTelemetry& s);
+std::string to_json(const msg::TelemetrySample& s);
 std::string to_json(const msg::IterationSummary& s);
 std::string to_json(const msg::StoreStatus& s);
 std::string to_json(const msg::Health& s);

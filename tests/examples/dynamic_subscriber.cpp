@@ -1,7 +1,10 @@
 // A dashboard that knows nothing of pam-ilc's types: it includes no pam header and links Fast DDS
-// only. It learns the type of a topic from the publisher while discovering it (the TypeLookup
-// service, or the TypeObject in the discovery data), builds a DynamicType, subscribes with it and
-// prints each sample's fields by the names the type carries, one CSV row per sample.
+// only. It learns the type of a topic from the publisher while discovering it (the TypeObject in
+// the discovery data, as pam-ilc's services send it; or the TypeLookup service of a publisher that
+// announces a TypeInformation), builds a DynamicType, subscribes with it and prints each sample's
+// fields by the names the type carries, one CSV row per sample. Telemetry: read
+// controller/telemetry_sample (flat); controller/telemetry's type is not announced (an array of
+// structs, which Fast DDS 2.9's dynamic types cannot build).
 //
 //   pam_dynamic_subscriber --topic pam/sim_rig/plant/state [--domain N] [--profiles FILE]
 //       [--reader-profile per_sample] [--samples N] [--timeout SECONDS] [--idle SECONDS]
@@ -87,7 +90,8 @@ class TypeFinder : public fdds::DomainParticipantListener {
  public:
   explicit TypeFinder(std::string topic) : topic_(std::move(topic)) {}
 
-  // The writer announced a TypeInformation: ask its TypeLookup service for the TypeObjects.
+  // The writer announced a TypeInformation: ask its TypeLookup service for the TypeObjects
+  // (publishers other than pam-ilc's: pam-ilc sends the TypeObject instead, see on_type_discovery).
   void on_type_information_received(fdds::DomainParticipant* participant, const eprosima::fastrtps::string_255 topic,
                                     const eprosima::fastrtps::string_255 type_name,
                                     const types::TypeInformation& info) override {
@@ -97,7 +101,7 @@ class TypeFinder : public fdds::DomainParticipantListener {
     participant->register_remote_type(info, type_name.to_string(), done);
   }
 
-  // The writer's discovery data carried the TypeObject itself.
+  // The writer's discovery data carried the TypeObject itself (pam-ilc's services).
   void on_type_discovery(fdds::DomainParticipant*, const eprosima::fastrtps::rtps::SampleIdentity&,
                          const eprosima::fastrtps::string_255& topic, const types::TypeIdentifier*,
                          const types::TypeObject*, types::DynamicType_ptr type) override {
@@ -237,7 +241,11 @@ int main(int argc, char** argv) {
   fdds::DataReader* reader = nullptr;
   types::DynamicData* data = nullptr;
   if (!type) {
-    std::fprintf(stderr, "pam_dynamic_subscriber: no type for topic '%s' within %g s\n", a.topic.c_str(), a.timeout);
+    std::fprintf(stderr, "pam_dynamic_subscriber: no type for topic '%s' within %g s%s\n", a.topic.c_str(), a.timeout,
+                 a.topic.size() > 21 && a.topic.compare(a.topic.size() - 21, 21, "/controller/telemetry") == 0
+                     ? " (pam-ilc does not announce the type of controller/telemetry, an array of structs that Fast "
+                       "DDS 2.9's dynamic types cannot build: read controller/telemetry_sample, the same rows flat)"
+                     : "");
   } else {
     std::fprintf(stderr, "pam_dynamic_subscriber: type %s of %s from %s\n", type->get_name().c_str(),
                  a.topic.c_str(), how.c_str());

@@ -88,6 +88,9 @@ class Rig final : public services::ControllerPort, public services::HealthSink {
     PAM_FUZZ_CHECK(m.count() <= msg::TELEMETRY_ROWS);
     PAM_FUZZ_CHECK(m.iteration() >= 1 && m.iteration() <= kIterations);
   }
+  void send(const msg::TelemetrySample& m) override {
+    PAM_FUZZ_CHECK(m.iteration() >= 1 && m.iteration() <= kIterations);
+  }
   void send(const msg::IterationSummary& m) override {
     PAM_FUZZ_CHECK(stored.count(m.iteration()) == 1);  // committed before it is reported
   }
@@ -152,6 +155,7 @@ class Rig final : public services::ControllerPort, public services::HealthSink {
     return stopped;
   }
   std::size_t telemetry_readers() override { return in_.pick(16) == 15 ? 0 : 1; }
+  std::size_t telemetry_sample_readers() override { return in_.pick(2); }
   std::size_t upload_readers() override { return 1; }
   HealthSink& health() override { return *this; }
 

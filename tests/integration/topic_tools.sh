@@ -16,13 +16,13 @@ wait_file "$RUN/controller_summary.csv" 60 || fail "nothing committed within 60 
 "$PAMCTL" topics > "$WORK/topics.out" 2> "$WORK/topics.err" || { cat "$WORK/topics.err"; fail "pamctl topics failed"; }
 cat "$WORK/topics.out"
 row() { awk -v t="pam/$RIG/$1" '$1 == t' "$WORK/topics.out"; }
-[ "$(grep -c "^pam/$RIG/" "$WORK/topics.out")" = 13 ] || fail "pamctl topics did not list the rig's 13 topics"
+[ "$(grep -c "^pam/$RIG/" "$WORK/topics.out")" = 14 ] || fail "pamctl topics did not list the rig's 14 topics"
 read -r _ type writers readers rate <<< "$(row plant/state)"
 [ "$type" = pam::msg::PlantState ] && [ "$writers" = 1 ] && [ "$readers" -ge 1 ] ||
   fail "plant/state: type $type, $writers writers, $readers readers (expected PlantState, 1, >= 1)"
 awk -v r="$rate" 'BEGIN { exit !(r > 100) }' || fail "plant/state at $rate Hz during lockstep"
 row memory/upload | grep -q "(no read)" || fail "the dashboard identity read memory/upload"
-pass "pamctl topics: 13 topics; plant/state: $writers writer, $readers reader(s), $rate Hz"
+pass "pamctl topics: 14 topics; plant/state: $writers writer, $readers reader(s), $rate Hz"
 
 "$PAMCTL" echo plant/state --count 20 > "$WORK/echo.jsonl" 2> "$WORK/echo.err" || { cat "$WORK/echo.err"; fail "pamctl echo failed"; }
 [ "$(wc -l < "$WORK/echo.jsonl")" = 20 ] || fail "pamctl echo --count 20 printed $(wc -l < "$WORK/echo.jsonl") lines"

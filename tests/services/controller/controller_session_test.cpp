@@ -58,6 +58,8 @@ class FakeRig final : public ControllerPort, public HealthSink {
   std::vector<msg::TrialCommand> trial;
   std::vector<msg::IterationSummary> summaries;
   std::vector<msg::ControllerTelemetry> telemetry;
+  std::vector<msg::TelemetrySample> flat;  // controller/telemetry_sample
+  std::size_t flat_readers = 0;
   std::vector<msg::ValveCommand> commands;
   std::vector<std::string> faults, events;
   int downloads = 0, commits_refused = 0, memory_requests = 0;
@@ -109,6 +111,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
     pending_.push_back(state_for(k_, n_));
   }
   void send(const msg::ControllerTelemetry& m) override { telemetry.push_back(m); }
+  void send(const msg::TelemetrySample& m) override { flat.push_back(m); }
   void send(const msg::IterationSummary& m) override { summaries.push_back(m); }
   void send(const msg::MemoryRequest& m) override {
     ++memory_requests;
@@ -178,6 +181,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
   double now() override { return clock; }
   bool stop_requested() override { return clock > 3600.0; }  // a hang ends the test, and fails it
   std::size_t telemetry_readers() override { return 1; }
+  std::size_t telemetry_sample_readers() override { return flat_readers; }
   std::size_t upload_readers() override { return 1 + stuck_upload_readers; }
   HealthSink& health() override { return *this; }
 
@@ -329,6 +333,43 @@ TEST(ControllerSession, TelemetryComesInBatchesOfAHundredWithTheLawsRhoAndVarrho
   EXPECT_EQ(last.rho(), p[299 * w + static_cast<std::size_t>(rho)]);
   EXPECT_EQ(last.varrho(), p[299 * w + static_cast<std::size_t>(varrho)]);
   EXPECT_NE(last.rho(), 0.0);
+}
+
+TEST(ControllerSession, TheFlatSamplesAreTheBatchesRowsAndAreSentOnlyWhileSomeoneReadsThem) {
+  const config::Experiment e = experiment("blf", 1);
+  {
+    FakeRig rig(e);  // no reader of telemetry_sample: nothing written
+    ControllerSession s(e, rig, run_dir("flat_none"), 0);
+    rig.attach(s);
+    ASSERT_EQ(s.run(), 0);
+    EXPECT_TRUE(rig.flat.empty());
+  }
+  FakeRig rig(e);
+  rig.flat_readers = 1;
+  ControllerSession s(e, rig, run_dir("flat"), 0);
+  rig.attach(s);
+  ASSERT_EQ(s.run(), 0);
+  ASSERT_EQ(rig.flat.size(), 300u);  // every sample, from the first
+  for (std::size_t n = 0; n < rig.flat.size(); ++n) {
+    const msg::TelemetrySample& f = rig.flat[n];
+    const msg::TelemetryRow& r = rig.telemetry[n / 100].rows()[n % 100];
+    EXPECT_EQ(f.iteration(), 1u);
+    EXPECT_EQ(f.sample(), r.sample());
+    EXPECT_EQ(f.t(), r.t());
+    EXPECT_EQ(f.x1(), r.x1());
+    EXPECT_EQ(f.e1(), r.e1());
+    EXPECT_EQ(f.s_phi(), r.s_phi());
+    EXPECT_EQ(f.u(), r.u());
+    EXPECT_EQ(f.u_r(), r.u_r());
+    EXPECT_EQ(f.rho(), r.rho());
+    EXPECT_EQ(f.varrho(), r.varrho());
+    EXPECT_EQ(f.clipped(), r.clipped());
+  }
+  // And back: the flat sample is the same domain sample as the row.
+  const TelemetrySample a = wire::from_flat(rig.flat[150]), b = wire::from_wire(1, rig.telemetry[1].rows()[50]);
+  EXPECT_EQ(a.sample, b.sample);
+  EXPECT_EQ(a.row.x2d, b.row.x2d);
+  EXPECT_EQ(a.row.u1, b.row.u1);
 }
 
 TEST(ControllerSession, ARestartContinuesFromTheLatestCommittedProfile) {

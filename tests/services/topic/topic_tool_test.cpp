@@ -5,6 +5,9 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
+#include <set>
+#include <sstream>
 
 namespace pam::services::topic {
 namespace {
@@ -22,7 +25,25 @@ TEST(TopicTool, AShortOrAFullNameResolvesToTheCatalogue) {
   EXPECT_FALSE(resolve("plant/nothing", "r").has_value());
   EXPECT_FALSE(resolve("pam/norig", "r").has_value());
   EXPECT_FALSE(resolve("memory/upload", "r")->first.dashboard);  // as deploy/security/access.conf says
-  EXPECT_EQ(catalog().size(), 13u);
+  EXPECT_EQ(catalog().size(), 14u);
+}
+
+// The catalogue's "the dashboard may read it" is what deploy/security/access.conf grants.
+TEST(TopicTool, TheDashboardReadsWhatTheAccessTableGrantsIt) {
+  std::ifstream in(PAM_ACCESS_CONF);
+  ASSERT_TRUE(in) << PAM_ACCESS_CONF;
+  std::set<std::string> granted;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream words(line);
+    std::string id, action, partition, t;
+    if (!(words >> id >> action >> partition) || id != "dashboard" || action != "subscribe") continue;
+    while (words >> t) granted.insert(t);
+  }
+  ASSERT_FALSE(granted.empty());
+  std::set<std::string> readable;
+  for (const auto& t : catalog())
+    if (t.dashboard) readable.insert(t.what);
+  EXPECT_EQ(readable, granted);
 }
 
 TEST(TopicTool, ASampleIsOneJsonLineThatReadsBackExactly) {
