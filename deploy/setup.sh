@@ -16,6 +16,7 @@ PACKAGES=(
   clang libclang-rt-14-dev # the fuzz harnesses (tests/fuzz): clang 14 and its libFuzzer (libclang_rt.fuzzer)
   strace                   # the loopback-only traffic test
   libmodbus-dev            # the hardware gateway (Modbus TCP) and the rig emulator
+  cyclonedds-dev cyclonedds-tools  # another vendor's DDS (C, idlc) for the interop test (tests/interop)
   libsystemd-dev           # sd_notify: READY=1 and the watchdog of the systemd units
   openssl                  # pamctl keys: the DDS Security CA, certificates and signed documents
   libcpp-httplib-dev       # the monitor's live page (HTTP + Server-Sent Events)

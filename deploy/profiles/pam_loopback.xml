@@ -65,9 +65,9 @@
           <initialPeersList>
             <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
           </initialPeersList>
-          <!-- The TypeLookup service (types for generic subscribers) is on too, but in code
-               (bus::DdsContext: use_server): Fast DDS 2.9's parser rejects <typelookup_config>.
-               A generic subscriber sets use_client the same way (tests/examples/dynamic_subscriber.cpp). -->
+          <!-- Types for generic subscribers travel as TypeObjects in the discovery data (set in code,
+               bus::announce_type_object); no TypeLookup service: its TypeInformation is what Cyclone
+               DDS 0.10 rejects from Fast DDS 2.9 (services/README.md, "Types without our headers"). -->
           <!-- A dead process is noticed within 3 s; announcements every second. -->
           <discovery_config>
             <leaseDuration><sec>3</sec></leaseDuration>

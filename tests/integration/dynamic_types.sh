@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# A dashboard without our headers decodes plant/state: pam_dynamic_subscriber (Fast DDS only, no
-# pam type linked in) gets the type from the real pam-plant's TypeLookup service, reads the samples
-# of a run as DynamicData by member name, and they equal pam-sim's trace of every sample; the
-# typed example (pam_typed_subscriber, our headers) prints the same values.
+# A dashboard without our headers decodes plant/state and the flat telemetry: pam_dynamic_subscriber
+# (Fast DDS only, no pam type linked in) gets the type from the TypeObject in the real services'
+# discovery data, reads the samples of a run as DynamicData by member name, and they equal pam-sim's
+# trace of every sample; the typed example (pam_typed_subscriber, our headers) prints the same
+# values. Pointed at controller/telemetry (whose type is not announced) it says why and does not crash.
 TEST_DOMAIN=98
 source "$(dirname "$0")/lib.sh"
 DYN=$BUILD/tests/examples/pam_dynamic_subscriber
@@ -23,18 +24,28 @@ trap 'for p in "${pids[@]}"; do kill "$p" 2> /dev/null; done; cleanup' EXIT
 "$DYN" --topic "pam/$RIG/plant/state" --domain "$TEST_DOMAIN" --profiles "$PROFILES" --reader-profile per_sample \
   --samples 1000000 --idle 3 --timeout 120 > "$WORK/dynamic.csv" 2> "$WORK/dynamic.err" &
 pids+=($!)
+"$DYN" --topic "pam/$RIG/controller/telemetry_sample" --domain "$TEST_DOMAIN" --profiles "$PROFILES" --reader-profile telemetry \
+  --samples 1000000 --idle 3 --timeout 120 > "$WORK/flat.csv" 2> "$WORK/flat.err" &
+pids+=($!)
+"$DYN" --topic "pam/$RIG/controller/telemetry" --domain "$TEST_DOMAIN" --profiles "$PROFILES" \
+  --samples 1 --timeout 10 > /dev/null 2> "$WORK/batch.err" &
+pids+=($!)
 "$TYPED" --rig "$RIG" --samples 1000000 --idle 3 --timeout 120 > "$WORK/typed.csv" 2> "$WORK/typed.err" &
 pids+=($!)
 "$PAMCTL" run --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$ITERATIONS > "$WORK/run.out" 2>&1 ||
   { cat "$WORK/run.out"; fail "pamctl run failed"; }
 wait "${pids[0]}" || { cat "$WORK/dynamic.err"; fail "the dynamic subscriber got no sample"; }
-wait "${pids[1]}" || { cat "$WORK/typed.err"; fail "the typed subscriber got no sample"; }
-grep -q "type pam::msg::PlantState of pam/$RIG/plant/state from the TypeLookup service" "$WORK/dynamic.err" ||
-  { cat "$WORK/dynamic.err"; fail "the type did not come from the plant's TypeLookup service"; }
+wait "${pids[1]}" || { cat "$WORK/flat.err"; fail "the dynamic subscriber got no flat telemetry"; }
+wait "${pids[2]}"; rc=$?
+[ $rc = 1 ] && grep -q "does not announce the type of controller/telemetry" "$WORK/batch.err" ||
+  { cat "$WORK/batch.err"; fail "the dynamic subscriber on controller/telemetry: exit $rc (expected 1 and the reason, no crash)"; }
+wait "${pids[3]}" || { cat "$WORK/typed.err"; fail "the typed subscriber got no sample"; }
+grep -q "type pam::msg::PlantState of pam/$RIG/plant/state from the TypeObject in the discovery data" "$WORK/dynamic.err" ||
+  { cat "$WORK/dynamic.err"; fail "the type did not come from the plant's discovery data"; }
 [ "$(head -n 1 "$WORK/dynamic.csv")" = "iteration,sample,t,x1,x2,flags" ] ||
   fail "member names from the type information: '$(head -n 1 "$WORK/dynamic.csv")', expected iteration,sample,t,x1,x2,flags"
 got=$(($(wc -l < "$WORK/dynamic.csv") - 1))
-pass "plant/state's type from the TypeLookup service: members iteration,sample,t,x1,x2,flags; $got samples decoded"
+pass "plant/state's type from the discovery data: members iteration,sample,t,x1,x2,flags; $got samples decoded"
 
 # Every decoded sample against pam-sim's trace of every sample (same seed, same settings).
 run_sim --iterations $ITERATIONS --trace-period 0
@@ -71,3 +82,32 @@ awk -F, 'NR == FNR { v[$1 "," $2] = $0; next } FNR > 1 && ($1 "," $2) in v { bot
          END { if (bad || both == 0) exit 1; print both }' "$WORK/typed.csv" "$WORK/dynamic.csv" > "$WORK/both.out" ||
   { head -5 "$WORK/both.out"; fail "the typed and the dynamic subscriber disagree (or share no sample)"; }
 pass "the typed subscriber agrees on all $(tail -n 1 "$WORK/both.out") samples both received"
+
+# The flat telemetry, decoded by name: every row's x1, e1, s_phi and u against pam-sim's trace.
+node - "$WORK/flat.csv" "$WORK/sim" $ITERATIONS "$period" <<'JS' > "$WORK/flat.out" || { head -20 "$WORK/flat.out"; fail "the flat telemetry differs from pam-sim"; }
+const fs = require("fs");
+const [file, sim, n, ts] = process.argv.slice(2);
+const lines = fs.readFileSync(file, "utf8").trim().split("\n");
+const head = lines[0].split(",");
+const want = "iteration,sample,t,x1,x2,x1d,x2d,e1,e2,s,s_phi,u1,u2,u,u_l,u_r,rho,varrho,fault,clipped";
+if (lines[0] !== want) { console.log(`members ${lines[0]}, expected ${want}`); process.exit(1); }
+const simc = fs.readFileSync(`${sim}/iteration_1.csv`, "utf8").split("\n")[0].split(",");
+const trace = {};
+let bad = 0, checked = 0;
+for (const line of lines.slice(1)) {
+  const v = Object.fromEntries(line.split(",").map((x, i) => [head[i], +x]));
+  const k = v.iteration;
+  if (!(k >= 1 && k <= +n)) { console.log(`iteration ${k}`); bad++; continue; }
+  trace[k] ??= fs.readFileSync(`${sim}/iteration_${k}.csv`, "utf8").trim().split("\n").slice(1).map((l) => l.split(",").map(Number));
+  const row = trace[k][v.sample];
+  for (const f of ["x1", "e1", "s_phi", "u"]) {
+    const w = row[simc.indexOf(f)];
+    if (Math.abs(v[f] - w) > 1e-8 * Math.max(1, Math.abs(w))) { if (bad++ < 10) console.log(`${k}/${v.sample}: ${f} ${v[f]}, pam-sim ${w}`); }
+  }
+  if (Math.abs(v.t - v.sample * +ts) > 1e-9) bad++;
+  checked++;
+}
+if (bad || checked === 0) { console.log(`${bad} mismatches in ${checked} rows`); process.exit(1); }
+console.log(`${checked} flat telemetry samples equal to pam-sim`);
+JS
+pass "controller/telemetry_sample decoded by name: $(cat "$WORK/flat.out"); controller/telemetry refused with the reason"
