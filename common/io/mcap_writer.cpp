@@ -16,7 +16,7 @@ namespace {
 
 // Record opcodes (spec, "Records").
 constexpr uint8_t kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05,
-                  kStatistics = 0x0B, kSummaryOffset = 0x0E, kDataEnd = 0x0F;
+                  kStatistics = 0x0B, kMetadata = 0x0C, kSummaryOffset = 0x0E, kDataEnd = 0x0F;
 constexpr std::array<uint8_t, 8> kMagic{0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
 constexpr size_t kBufferBytes = 64 * 1024;
 
@@ -165,6 +165,16 @@ uint16_t McapWriter::add_channel(uint16_t schema_id, const std::string& topic, c
   return id;
 }
 
+void McapWriter::add_metadata(const std::string& name, const std::map<std::string, std::string>& metadata) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  check_writable();
+  std::vector<uint8_t> content;
+  put_string(content, name);
+  put_map(content, metadata);
+  emit_record(kMetadata, content);
+  ++metadata_count_;
+}
+
 void McapWriter::write(uint16_t channel_id, uint64_t log_time_ns, uint64_t publish_time_ns, const uint8_t* data,
                        size_t size) {
   if (data == nullptr && size > 0) throw std::invalid_argument("McapWriter::write: null data with a non-zero size");
@@ -249,7 +259,7 @@ void McapWriter::finish_locked() {
   put_u16(stats, static_cast<uint16_t>(schemas_.size()));
   put_u32(stats, static_cast<uint32_t>(channels_.size()));
   put_u32(stats, 0);  // attachment_count
-  put_u32(stats, 0);  // metadata_count
+  put_u32(stats, metadata_count_);
   put_u32(stats, 0);  // chunk_count
   put_u64(stats, first_log_time_);
   put_u64(stats, last_log_time_);

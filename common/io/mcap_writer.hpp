@@ -5,7 +5,7 @@
 // Spec: https://mcap.dev/spec (major version 0). What a file holds, in order:
 //   magic               0x89 'M' 'C' 'A' 'P' '0' '\r' '\n'
 //   Header      (0x01)  profile "", library "pam-ilc"
-//   data section        Schema (0x03) and Channel (0x04) records as they are added,
+//   data section        Schema (0x03), Channel (0x04) and Metadata (0x0C) records as they are added,
 //                       Message (0x05) records as they are written (unchunked: no Chunk 0x06,
 //                       Message Index 0x07 or Chunk Index 0x08 records)
 //   Data End    (0x0F)  CRC32 of every byte from the start of the file up to this record
@@ -49,6 +49,9 @@ class McapWriter {
   uint16_t add_schema(const std::string& name, const std::string& encoding, const std::string& data);
   uint16_t add_channel(uint16_t schema_id, const std::string& topic, const std::string& message_encoding,
                        const std::map<std::string, std::string>& metadata = {});
+
+  // A Metadata record (0x0C): a named map of strings, e.g. how the recorded run was started.
+  void add_metadata(const std::string& name, const std::map<std::string, std::string>& metadata);
 
   // Appends a Message record; its sequence is the channel's own counter (0, 1, ...).
   // Thread-safe. Throws std::invalid_argument for an unknown channel, std::logic_error after
@@ -94,6 +97,7 @@ class McapWriter {
   std::vector<Schema> schemas_;   // id = index + 1
   std::vector<Channel> channels_; // id = index + 1
   uint64_t messages_ = 0;
+  uint32_t metadata_count_ = 0;
   uint64_t first_log_time_ = 0, last_log_time_ = 0;
   mutable std::mutex mutex_;
 };

@@ -1,0 +1,193 @@
+#include "io/mcap_reader.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+namespace pam::io {
+
+namespace {
+
+constexpr uint8_t kMagic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
+
+// Bounds-checked little-endian reads over one record's content.
+class Cursor {
+ public:
+  Cursor(const std::vector<uint8_t>& b, const char* what) : b_(b), what_(what) {}
+  uint8_t u8() { return static_cast<uint8_t>(take(1)); }
+  uint16_t u16() { return static_cast<uint16_t>(take(2)); }
+  uint32_t u32() { return static_cast<uint32_t>(take(4)); }
+  uint64_t u64() { return take(8); }
+  std::string str() {
+    const uint32_t n = u32();
+    need(n);
+    std::string s(reinterpret_cast<const char*>(b_.data() + pos_), n);
+    pos_ += n;
+    return s;
+  }
+  std::map<std::string, std::string> map() {
+    const uint32_t bytes = u32();
+    need(bytes);
+    const size_t end = pos_ + bytes;
+    std::map<std::string, std::string> m;
+    while (pos_ < end) {
+      std::string k = str();
+      m[k] = str();
+    }
+    if (pos_ != end) fail("a map's length does not match its entries");
+    return m;
+  }
+  std::vector<uint8_t> rest() {
+    std::vector<uint8_t> r(b_.begin() + static_cast<long>(pos_), b_.end());
+    pos_ = b_.size();
+    return r;
+  }
+  size_t pos() const { return pos_; }
+  void need(uint64_t n) const {
+    if (n > b_.size() - pos_) fail("a field runs past the end of its record");
+  }
+  [[noreturn]] void fail(const std::string& why) const { throw std::runtime_error(std::string("mcap: ") + what_ + ": " + why); }
+
+ private:
+  uint64_t take(int n) {
+    need(static_cast<uint64_t>(n));
+    uint64_t v = 0;
+    for (int i = 0; i < n; ++i) v |= static_cast<uint64_t>(b_[pos_ + static_cast<size_t>(i)]) << (8 * i);
+    pos_ += static_cast<size_t>(n);
+    return v;
+  }
+  const std::vector<uint8_t>& b_;
+  size_t pos_ = 0;
+  const char* what_;
+};
+
+}  // namespace
+
+McapReader::McapReader(const std::string& path) : path_(path) {
+  file_ = std::fopen(path.c_str(), "rb");
+  if (!file_) throw std::runtime_error("mcap: cannot open " + path + ": " + std::strerror(errno));
+  uint8_t magic[8];
+  if (std::fread(magic, 1, 8, file_) != 8 || std::memcmp(magic, kMagic, 8) != 0) {
+    std::fclose(file_);
+    file_ = nullptr;
+    throw std::runtime_error("mcap: " + path + " is not an MCAP file (its first 8 bytes are not the MCAP magic)");
+  }
+}
+
+McapReader::~McapReader() {
+  if (file_) std::fclose(file_);
+}
+
+bool McapReader::read_record(uint8_t& opcode, std::vector<uint8_t>& content) {
+  if (chunk_pos_ < chunk_.size()) {  // inside a chunk
+    std::vector<uint8_t> rest(chunk_.begin() + static_cast<long>(chunk_pos_), chunk_.end());
+    Cursor r(rest, "chunk record");
+    opcode = r.u8();
+    const uint64_t n = r.u64();
+    r.need(n);
+    content.assign(rest.begin() + 9, rest.begin() + 9 + static_cast<long>(n));
+    chunk_pos_ += 9 + n;
+    return true;
+  }
+  uint8_t head[9];
+  const size_t got = std::fread(head, 1, 9, file_);
+  if (got == 0) {
+    truncated_ = true;  // no Data End
+    return false;
+  }
+  if (got < 9) {
+    truncated_ = true;
+    return false;
+  }
+  opcode = head[0];
+  uint64_t n = 0;
+  for (int i = 0; i < 8; ++i) n |= static_cast<uint64_t>(head[1 + i]) << (8 * i);
+  if (n > (uint64_t{1} << 32)) throw std::runtime_error("mcap: " + path_ + ": a record of " + std::to_string(n) + " bytes");
+  content.resize(n);
+  if (n > 0 && std::fread(content.data(), 1, n, file_) != n) {
+    truncated_ = true;
+    return false;
+  }
+  return true;
+}
+
+bool McapReader::handle(uint8_t opcode, const std::vector<uint8_t>& content, Message& out) {
+  switch (opcode) {
+    case 0x03: {  // Schema
+      Cursor c(content, "Schema");
+      Schema s;
+      s.id = c.u16();
+      s.name = c.str();
+      s.encoding = c.str();
+      s.data = c.str();
+      schemas_[s.id] = s;
+      return false;
+    }
+    case 0x04: {  // Channel
+      Cursor c(content, "Channel");
+      Channel ch;
+      ch.id = c.u16();
+      ch.schema_id = c.u16();
+      ch.topic = c.str();
+      ch.message_encoding = c.str();
+      ch.metadata = c.map();
+      if (ch.schema_id != 0 && !schemas_.count(ch.schema_id))
+        c.fail("channel " + ch.topic + " names schema " + std::to_string(ch.schema_id) + ", never defined");
+      channels_[ch.id] = ch;
+      return false;
+    }
+    case 0x05: {  // Message
+      Cursor c(content, "Message");
+      out.channel_id = c.u16();
+      out.sequence = c.u32();
+      out.log_time = c.u64();
+      out.publish_time = c.u64();
+      out.data = c.rest();
+      if (!channels_.count(out.channel_id)) c.fail("a message of channel " + std::to_string(out.channel_id) + ", never defined");
+      return true;
+    }
+    case 0x06: {  // Chunk
+      Cursor c(content, "Chunk");
+      c.u64();  // message_start_time
+      c.u64();  // message_end_time
+      c.u64();  // uncompressed_size
+      c.u32();  // uncompressed_crc
+      const std::string compression = c.str();
+      if (!compression.empty())
+        c.fail("a chunk compressed with '" + compression + "': pam-ilc replays uncompressed files (mcap convert --compression none)");
+      const uint64_t n = c.u64();
+      c.need(n);
+      chunk_ = c.rest();
+      chunk_.resize(n);
+      chunk_pos_ = 0;
+      return false;
+    }
+    case 0x0C: {  // Metadata
+      Cursor c(content, "Metadata");
+      std::string name = c.str();
+      metadata_[name] = c.map();
+      return false;
+    }
+    case 0x0F:  // Data End
+      done_ = true;
+      return false;
+    default:  // Header, indexes, attachments, metadata...: not needed to replay
+      return false;
+  }
+}
+
+std::optional<McapReader::Message> McapReader::next() {
+  uint8_t opcode = 0;
+  std::vector<uint8_t> content;
+  Message m;
+  while (!done_) {
+    if (!read_record(opcode, content)) {
+      done_ = true;
+      break;
+    }
+    if (handle(opcode, content, m)) return m;
+  }
+  return std::nullopt;
+}
+
+}  // namespace pam::io

@@ -1,0 +1,175 @@
+// McapReader: what McapWriter wrote reads back the same (schemas, channels, every message in
+// order); a file cut short reads up to its last whole record; an uncompressed chunk written by
+// hand here from the spec is read, a compressed one is refused by name; a file that is not MCAP
+// is refused.
+#include "io/mcap_reader.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "io/mcap_writer.hpp"
+
+namespace pam::io {
+namespace {
+
+namespace fs = std::filesystem;
+using Bytes = std::vector<uint8_t>;
+
+std::string temp_path(const std::string& name) {
+  const fs::path dir = fs::path(PAM_TEST_DATA_DIR) / "io_mcap_reader_test";
+  fs::create_directories(dir);
+  return (dir / name).string();
+}
+
+void le(Bytes& b, uint64_t v, int n) {
+  for (int i = 0; i < n; ++i) b.push_back(static_cast<uint8_t>(v >> (8 * i)));
+}
+void str(Bytes& b, const std::string& s) {
+  le(b, s.size(), 4);
+  b.insert(b.end(), s.begin(), s.end());
+}
+Bytes record(uint8_t op, const Bytes& content) {
+  Bytes r{op};
+  le(r, content.size(), 8);
+  r.insert(r.end(), content.begin(), content.end());
+  return r;
+}
+
+std::string write_sample(const std::string& name) {
+  const std::string path = temp_path(name);
+  McapWriter w(path);
+  const uint16_t s = w.add_schema("pam::msg::PlantState", "omgidl", "module pam { module msg { struct PlantState { double x1; }; }; };");
+  const uint16_t a = w.add_channel(s, "pam/r/plant/state", "cdr", {{"profile", "per_sample"}});
+  const uint16_t b = w.add_channel(0, "pam/r/health", "cdr");
+  w.add_metadata("pam-ilc", {{"rig", "r"}, {"args", "--set\nrig=r"}});
+  for (uint8_t i = 0; i < 5; ++i) {
+    const uint8_t data[3] = {i, static_cast<uint8_t>(i + 1), 7};
+    w.write(i % 2 ? b : a, 1000 + i, 900 + i, data, sizeof data);
+  }
+  w.close();
+  return path;
+}
+
+TEST(McapReader, ReadsBackWhatTheWriterWrote) {
+  McapReader r(write_sample("sample.mcap"));
+  std::vector<McapReader::Message> got;
+  while (auto m = r.next()) got.push_back(*m);
+  ASSERT_EQ(got.size(), 5u);
+  EXPECT_FALSE(r.truncated());
+  ASSERT_EQ(r.schemas().size(), 1u);
+  EXPECT_EQ(r.schemas().at(1).name, "pam::msg::PlantState");
+  EXPECT_EQ(r.schemas().at(1).encoding, "omgidl");
+  ASSERT_EQ(r.channels().size(), 2u);
+  EXPECT_EQ(r.channels().at(1).topic, "pam/r/plant/state");
+  EXPECT_EQ(r.channels().at(1).metadata.at("profile"), "per_sample");
+  EXPECT_EQ(r.channels().at(2).schema_id, 0);
+  EXPECT_EQ(r.metadata().at("pam-ilc").at("args"), "--set\nrig=r");
+  for (uint8_t i = 0; i < 5; ++i) {
+    EXPECT_EQ(got[i].channel_id, i % 2 ? 2 : 1);
+    EXPECT_EQ(got[i].log_time, 1000u + i);
+    EXPECT_EQ(got[i].publish_time, 900u + i);
+    EXPECT_EQ(got[i].sequence, i / 2u);  // each channel counts its own
+    EXPECT_EQ(got[i].data, (Bytes{i, static_cast<uint8_t>(i + 1), 7}));
+  }
+}
+
+TEST(McapReader, AFileCutShortReadsUpToItsLastWholeRecord) {
+  const std::string whole = write_sample("whole.mcap");
+  std::ifstream in(whole, std::ios::binary);
+  Bytes b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // Magic 8, Header 9 + 4 + 0 + 4 + 7, Schema, Channel, Channel, then messages of 9 + 2+4+8+8+3 = 34 bytes.
+  const std::string cut = temp_path("cut.mcap");
+  size_t first_message = 8 + 9 + 4 + 4 + 7;
+  // Find the offset of the third message by reading the records of the whole file by hand.
+  size_t pos = 8, messages = 0, cut_at = 0;
+  while (pos + 9 <= b.size()) {
+    uint64_t n = 0;
+    for (int i = 0; i < 8; ++i) n |= static_cast<uint64_t>(b[pos + 1 + static_cast<size_t>(i)]) << (8 * i);
+    if (b[pos] == 0x05 && ++messages == 3) {
+      cut_at = pos + 9 + n / 2;  // in the middle of the third message
+      break;
+    }
+    pos += 9 + n;
+  }
+  ASSERT_GT(cut_at, first_message);
+  std::ofstream(cut, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), static_cast<long>(cut_at));
+  McapReader r(cut);
+  int n = 0;
+  while (r.next()) ++n;
+  EXPECT_EQ(n, 2);
+  EXPECT_TRUE(r.truncated());
+}
+
+Bytes chunk_file(const std::string& compression) {
+  Bytes inner;
+  Bytes schema;
+  le(schema, 1, 2);
+  str(schema, "T");
+  str(schema, "omgidl");
+  str(schema, "struct T { long a; };");
+  Bytes channel;
+  le(channel, 3, 2);
+  le(channel, 1, 2);
+  str(channel, "pam/r/x");
+  str(channel, "cdr");
+  le(channel, 0, 4);  // empty metadata map
+  Bytes message;
+  le(message, 3, 2);
+  le(message, 0, 4);
+  le(message, 42, 8);
+  le(message, 41, 8);
+  message.push_back(0xAB);
+  for (const Bytes& r : {record(0x03, schema), record(0x04, channel), record(0x05, message)}) inner.insert(inner.end(), r.begin(), r.end());
+  Bytes chunk;
+  le(chunk, 42, 8);
+  le(chunk, 42, 8);
+  le(chunk, inner.size(), 8);
+  le(chunk, 0, 4);
+  str(chunk, compression);
+  le(chunk, inner.size(), 8);
+  chunk.insert(chunk.end(), inner.begin(), inner.end());
+  Bytes file{0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
+  const Bytes c = record(0x06, chunk), end = record(0x0F, Bytes(4, 0));
+  file.insert(file.end(), c.begin(), c.end());
+  file.insert(file.end(), end.begin(), end.end());
+  return file;
+}
+
+TEST(McapReader, ReadsAnUncompressedChunkAndRefusesACompressedOneByName) {
+  const std::string plain = temp_path("chunk.mcap"), zstd = temp_path("zstd.mcap");
+  const Bytes a = chunk_file(""), b = chunk_file("zstd");
+  std::ofstream(plain, std::ios::binary).write(reinterpret_cast<const char*>(a.data()), static_cast<long>(a.size()));
+  std::ofstream(zstd, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), static_cast<long>(b.size()));
+  McapReader r(plain);
+  const auto m = r.next();
+  ASSERT_TRUE(m.has_value());
+  EXPECT_EQ(m->channel_id, 3);
+  EXPECT_EQ(m->log_time, 42u);
+  EXPECT_EQ(m->data, Bytes{0xAB});
+  EXPECT_EQ(r.channels().at(3).topic, "pam/r/x");
+  EXPECT_FALSE(r.next().has_value());
+  EXPECT_FALSE(r.truncated());
+  McapReader z(zstd);
+  try {
+    z.next();
+    FAIL() << "a zstd chunk was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("compressed with 'zstd'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(McapReader, AFileThatIsNotMcapIsRefused) {
+  const std::string p = temp_path("not.mcap");
+  std::ofstream(p) << "iteration,J\n1,0.5\n";
+  EXPECT_THROW(McapReader{p}, std::runtime_error);
+  EXPECT_THROW(McapReader{temp_path("missing.mcap")}, std::runtime_error);
+}
+
+}  // namespace
+}  // namespace pam::io
