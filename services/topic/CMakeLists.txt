@@ -1,7 +1,7 @@
-# pam-topic (pamctl topics | echo | hz): the catalogue, JSON and rate in pam_topic_tool (tested), the
-# DDS shell in topic_app.cpp.
-add_library(pam_topic_tool topic_tool.cpp)
+# pam-topic (pamctl topics | echo | hz | record | replay): the catalogue, JSON, rate, recording and
+# replay pacing in pam_topic_tool (tested), the DDS shell in topic_app.cpp.
+add_library(pam_topic_tool topic_tool.cpp recording.cpp)
 target_include_directories(pam_topic_tool PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pam_topic_tool PUBLIC pam_idl PRIVATE pam_warnings)
+target_link_libraries(pam_topic_tool PUBLIC pam_idl pam_io PRIVATE pam_warnings)
 add_executable(pam-topic topic_app.cpp)
 target_link_libraries(pam-topic PRIVATE pam_topic_tool pam_dds pam_util CLI11::CLI11 pam_warnings)

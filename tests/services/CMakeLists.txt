@@ -40,5 +40,5 @@ pam_test(pam_controller_core_test SOURCES controller/controller_core_test.cpp
 pam_test(pam_controller_session_test SOURCES controller/controller_session_test.cpp LIBS pam_controller_core)
 target_compile_definitions(pam_controller_session_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
-pam_test(pam_topic_tool_test SOURCES topic/topic_tool_test.cpp LIBS pam_topic_tool)
+pam_test(pam_topic_tool_test SOURCES topic/topic_tool_test.cpp topic/recording_test.cpp LIBS pam_topic_tool)
 target_compile_definitions(pam_topic_tool_test PRIVATE PAM_ACCESS_CONF="${PROJECT_SOURCE_DIR}/deploy/security/access.conf")
