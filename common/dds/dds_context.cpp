@@ -120,9 +120,27 @@ DdsContext::~DdsContext() {
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
-fdds::DataWriter* DdsContext::make_writer(fdds::Topic* topic, const std::string& profile) {
+namespace {
+template <typename Qos>
+void keep_all(Qos& qos) {
+  qos.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  qos.resource_limits().max_samples = 100000;
+  qos.resource_limits().max_instances = 1;
+  qos.resource_limits().max_samples_per_instance = 100000;
+}
+}  // namespace
+
+fdds::DataWriter* DdsContext::make_writer(fdds::Topic* topic, const std::string& profile, History history) {
   auto* pub = profile == kTransferProfile ? transfer_publisher_ : publisher_;
-  auto* w = pub->create_datawriter_with_profile(topic, profile);
+  fdds::DataWriterQos qos;
+  if (pub->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
+    throw DdsError("dds: no data_writer profile '" + profile + "' for " + topic->get_name());
+  if (history == History::KeepAll) {
+    keep_all(qos);
+    qos.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(1, 0);
+  }
+  auto* w = pub->create_datawriter(topic, qos);
   if (!w) throw DdsError("dds: cannot create a writer of " + topic->get_name() + " with profile '" + profile + "'");
   return w;
 }
@@ -145,10 +163,12 @@ std::uint32_t free_loopback_port() {
 }
 }  // namespace
 
-fdds::DataReader* DdsContext::make_reader(fdds::Topic* topic, const std::string& profile, Transport transport) {
+fdds::DataReader* DdsContext::make_reader(fdds::Topic* topic, const std::string& profile, Transport transport,
+                                         History history) {
   fdds::DataReaderQos qos;
   if (subscriber_->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
     throw DdsError("dds: no data_reader profile '" + profile + "' for " + topic->get_name());
+  if (history == History::KeepAll) keep_all(qos);
   if (transport == Transport::UdpLoopback) {
     eprosima::fastrtps::rtps::Locator_t loc;
     loc.kind = LOCATOR_KIND_UDPv4;

@@ -65,6 +65,10 @@ bool announce_type_object(const std::string& type_name);
 inline constexpr const char* kTransferProfile = "chunks";
 inline constexpr const char* kTransferPartition = "pam.transfer";
 
+// How much history an endpoint keeps: its profile's, or all of it (the recorder's readers and the
+// replay's writers: reliable, keep all, so that nothing is dropped on the way).
+enum class History { Profile, KeepAll };
+
 enum class Transport {
   Profile,      // whatever the participant profile offers (shared memory and UDP on loopback)
   UdpLoopback,  // UDP on 127.0.0.1 only, on a port of its own
@@ -124,13 +128,15 @@ class DdsContext {
 
   // A writer/reader of topic `topic_name` with the data_writer/data_reader profile `profile`.
   template <typename PubSubType>
-  Writer<typename PubSubType::type> writer(const std::string& topic_name, const std::string& profile) {
-    return Writer<typename PubSubType::type>(make_writer(topic<PubSubType>(topic_name), profile));
+  Writer<typename PubSubType::type> writer(const std::string& topic_name, const std::string& profile,
+                                           History history = History::Profile) {
+    return Writer<typename PubSubType::type>(make_writer(topic<PubSubType>(topic_name), profile, history));
   }
   template <typename PubSubType>
   Reader<typename PubSubType::type> reader(const std::string& topic_name, const std::string& profile,
-                                           Transport transport = Transport::Profile) {
-    auto* r = make_reader(topic<PubSubType>(topic_name), profile, transport);
+                                           Transport transport = Transport::Profile,
+                                           History history = History::Profile) {
+    auto* r = make_reader(topic<PubSubType>(topic_name), profile, transport, history);
     waitset_.attach_condition(r->get_statuscondition());
     return Reader<typename PubSubType::type>(r);
   }
@@ -169,8 +175,8 @@ class DdsContext {
   }
 
  private:
-  fdds::DataWriter* make_writer(fdds::Topic* topic, const std::string& profile);
-  fdds::DataReader* make_reader(fdds::Topic* topic, const std::string& profile, Transport transport);
+  fdds::DataWriter* make_writer(fdds::Topic* topic, const std::string& profile, History history);
+  fdds::DataReader* make_reader(fdds::Topic* topic, const std::string& profile, Transport transport, History history);
 
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;

@@ -10,7 +10,7 @@ KS=$WORK/keys
 # 1. A keystore and its modes.
 "$PAMCTL" keys init --keystore "$KS" > "$WORK/init.out" 2>&1 || { cat "$WORK/init.out"; fail "init failed"; }
 grep -q "created the keystore $KS" "$WORK/init.out" || fail "init did not say what it made: $(cat "$WORK/init.out")"
-for id in plant controller memory monitor operator dashboard; do
+for id in plant controller memory monitor operator dashboard recorder; do
   for f in cert.pem key.pem permissions.p7s; do [ -s "$KS/identities/$id/$f" ] || fail "no $id/$f"; done
   [ "$(stat -c %a "$KS/identities/$id/key.pem")" = 600 ] || fail "$id/key.pem is not 0600"
   [ "$(openssl x509 -in "$KS/identities/$id/cert.pem" -noout -subject -nameopt RFC2253)" = "subject=CN=$id,O=pam-ilc" ] ||
@@ -23,7 +23,7 @@ done
 openssl smime -verify -in "$KS/governance.p7s" -CAfile "$KS/ca/ca.pem" -out /dev/null 2> /dev/null || fail "the governance does not verify"
 grep -q "<allow_unauthenticated_participants>false" "$KS/governance.xml" || fail "the governance lets unauthenticated participants in"
 ls -a "$WORK" | grep -q "keys-new" && fail "a half-made keystore was left behind"
-pass "init: CA, governance and six identities; keys 0600, folder 0700; every certificate and signed document verifies"
+pass "init: CA, governance and seven identities; keys 0600, folder 0700; every certificate and signed document verifies"
 
 # 2. The permissions follow access.conf.
 p() { cat "$KS/identities/$1/permissions.xml"; }
@@ -37,7 +37,10 @@ p operator | grep -q "operator/command" || fail "the operator may not clear faul
 for id in plant controller memory monitor dashboard; do
   [ "$id" = operator ] || { p $id | grep -A2 "<publish>" | grep -q "operator/command" && fail "$id may clear faults"; }
 done
-pass "permissions: owners only write their topics, the dashboard writes nothing and reads no memory/* but status"
+p recorder | grep -q "<publish>" && fail "the recorder may publish"
+p recorder | tr -d '\n ' | grep -q "<subscribe><topics><topic>pam/\*/memory/upload</topic><topic>pam/\*/memory/download</topic></topics><partitions><partition>pam.transfer</partition>" ||
+  fail "the recorder may not read the transfers (pamctl record --all)"
+pass "permissions: owners only write their topics, the dashboard writes nothing and reads no memory/* but status; the recorder reads all, writes nothing"
 
 # 3. Again: nothing changes. Several at once into a fresh folder: one keystore, complete.
 ca=$(md5sum < "$KS/ca/ca.pem")
@@ -66,6 +69,22 @@ for bad in plant "bad name" wall_screen; do
 done
 "$PAMCTL" keys list --keystore "$KS" | grep -q "^wall_screen .*CN=wall_screen,O=pam-ilc" || fail "list does not show the dashboard"
 pass "add-dashboard: a read-only identity with the dashboard's rules; a builtin name, a bad name and a second one refused"
+
+# 4b. A keystore of an earlier release (no recorder, permissions from an older access.conf): init
+# adds the identity and signs every permissions document again, with the same CA.
+rm -rf "$KS/identities/recorder" "$KS/access.sha256"
+sed -i 's|<topic>pam/\*/controller/telemetry_sample</topic>||' "$KS/identities/dashboard/permissions.xml"
+"$PAMCTL" keys init --keystore "$KS" > "$WORK/upgrade.out" 2>&1 || { cat "$WORK/upgrade.out"; fail "init of an older keystore failed"; }
+grep -q "added the identities recorder" "$WORK/upgrade.out" && grep -q "signed the permissions in $KS again" "$WORK/upgrade.out" ||
+  fail "init did not say what it changed: $(cat "$WORK/upgrade.out")"
+[ "$(md5sum < "$KS/ca/ca.pem")" = "$ca" ] || fail "the upgrade changed the CA"
+p dashboard | grep -q "controller/telemetry_sample" || fail "the dashboard's permissions were not made again from access.conf"
+for id in recorder dashboard wall_screen; do
+  openssl smime -verify -in "$KS/identities/$id/permissions.p7s" -CAfile "$KS/ca/ca.pem" -out /dev/null 2> /dev/null ||
+    fail "$id's new permissions do not verify"
+done
+"$PAMCTL" keys init --keystore "$KS" | grep -q "signed the permissions" && fail "a third init signed the permissions again"
+pass "an older keystore: init adds the recorder and signs the permissions again from access.conf, same CA"
 
 # 5. rotate: a new CA, the old keystore aside, the added dashboard made again.
 "$PAMCTL" keys rotate --keystore "$KS" > "$WORK/rotate.out" 2>&1 || { cat "$WORK/rotate.out"; fail "rotate failed"; }
