@@ -97,6 +97,8 @@ class DdsControllerPort final : public ControllerPort {
   } listener_;
 };
 
+std::size_t g_wait_readers = 1;
+
 int run_controller(const config::Experiment& e, const ServiceOptions& o) {
   if (e.plant_service.clock == "realtime") apply_realtime_priority(e.plant_service.realtime_priority);
   DdsControllerPort port(e, o);
@@ -104,6 +106,7 @@ int run_controller(const config::Experiment& e, const ServiceOptions& o) {
   const auto first_id = static_cast<std::uint64_t>(
       std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
   ControllerSession session(e, port, o.run_dir, first_id);
+  session.wait_for_readers(g_wait_readers);
   port.attach(session);
   port.ready();
   return session.run();
@@ -113,6 +116,14 @@ int run_controller(const config::Experiment& e, const ServiceOptions& o) {
 }  // namespace pam::services
 
 int main(int argc, char** argv) {
-  return pam::services::service_main(argc, argv, "pam-controller", "the learning control law and the iterations",
-                                     nullptr, pam::services::run_controller);
+  return pam::services::service_main(
+      argc, argv, "pam-controller", "the learning control law and the iterations",
+      [](CLI::App& app) {
+        app.add_option("--wait-readers", pam::services::g_wait_readers,
+                       "readers of controller/telemetry to wait for (at most 10 s) before the first iteration: "
+                       "the monitor, and a recorder (pamctl up --record passes 2)")
+            ->capture_default_str()
+            ->check(CLI::Range(std::size_t{0}, std::size_t{16}));
+      },
+      pam::services::run_controller);
 }

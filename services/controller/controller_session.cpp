@@ -70,11 +70,16 @@ int ControllerSession::run() {
   return 0;
 }
 
-// Give a monitor that starts with us the time to match, so it sees the first iteration whole
-// (bounded: the loop never waits for a monitor once it runs).
+// Give a monitor (and a recorder: pamctl up --record) that starts with us the time to match, so
+// it sees the first iteration whole (bounded: the loop never waits for a reader once it runs).
 void ControllerSession::wait_for_listeners() {
   const double start = port_.now();
-  while (port_.telemetry_readers() == 0 && port_.now() - start < 5.0 && !port_.stop_requested()) port_.wait(0.05);
+  while (port_.telemetry_readers() < wait_readers_ && port_.now() - start < kListenerWait && !port_.stop_requested())
+    port_.wait(0.05);
+  if (port_.telemetry_readers() < wait_readers_)
+    health_.event(0, "starting with " + std::to_string(port_.telemetry_readers()) + " of " +
+                         std::to_string(wait_readers_) + " telemetry readers after " +
+                         std::to_string(static_cast<int>(kListenerWait)) + " s");
 }
 
 void ControllerSession::on_state(const msg::PlantState& s) {

@@ -40,6 +40,11 @@ class ControllerSession {
   // app): answered at once with the valve command, and the telemetry row.
   void on_state(const msg::PlantState& s);
 
+  // Readers of controller/telemetry to wait for (at most kListenerWait s) before the first
+  // iteration: 1, the monitor; pamctl up --record adds its recorder.
+  static constexpr double kListenerWait = 10.0;
+  void wait_for_readers(std::size_t n) { wait_readers_ = n; }
+
   std::uint64_t dropped_states() const { return dropped_states_; }
   const ControllerCore& core() const { return core_; }
 
@@ -74,7 +79,8 @@ class ControllerSession {
   math::IterationMetrics metrics_;
   std::vector<math::IterationMetrics> rows_;
   msg::ControllerTelemetry batch_;
-  bool flat_wanted_ = false;  // a reader of telemetry_sample is matched (asked at sample 0 and once per batch)
+  bool flat_wanted_ = false;
+  std::size_t wait_readers_ = 1;  // a reader of telemetry_sample is matched (asked at sample 0 and once per batch)
   std::uint64_t dropped_states_ = 0;
   // The per-sample path (on_state) and the main thread share loop_ and the core under mutex_.
   std::mutex mutex_;

@@ -205,11 +205,14 @@ uint64_t wall_ns() {
 }
 
 int record_main(const std::string& rig, const std::string& out_file, bool all, double seconds,
-                const std::string& until_file, const std::string& run_args, int domain) {
+                const std::vector<std::string>& until_files, const std::string& run_args, int domain,
+                bool wait_for_run) {
   try {
+    Discovery discovery;
     bus::DdsOptions o;
     o.domain = domain >= 0 ? domain : bus::default_domain();
     o.security = bus::tool_security(all ? "recorder" : "dashboard");
+    o.listener = &discovery;
     bus::DdsContext ctx(o, "pam-topic record");
     Recording rec(out_file, rig, run_args);
     struct Sub {
@@ -217,7 +220,7 @@ int record_main(const std::string& rig, const std::string& out_file, bool all, d
       RawReader reader;
     };
     std::vector<Sub> subs;
-    for (const auto& t : recorded_topics(all)) {
+    auto subscribe = [&](const TopicInfo& t) {
       RawReader r;
       const std::string topic = "pam/" + rig + "/" + t.what;
       try {
@@ -225,12 +228,34 @@ int record_main(const std::string& rig, const std::string& out_file, bool all, d
       } catch (const bus::DdsError& e) {
         std::fprintf(stderr, "pam-topic: cannot read %s with the identity '%s' (%s)\n", topic.c_str(),
                      o.security.identity.c_str(), e.what());
-        return 2;
+        return false;
       }
       subs.push_back({rec.channel(t), r});
-    }
-    std::fprintf(stderr, "pam-topic: recording %zu topics of pam/%s/ on domain %d into %s\n", subs.size(), rig.c_str(),
+      return true;
+    };
+    // --wait-for-run (pamctl up --record): controller/telemetry last, once the per-sample writers of
+    // plant and controller are matched; the controller waits for that reader (--wait-readers 2), so
+    // the run starts with the recorder matched and the first iteration is recorded whole.
+    const auto topics = recorded_topics(all);
+    for (const auto& t : topics)
+      if (!(wait_for_run && t.what == "controller/telemetry") && !subscribe(t)) return 2;
+    std::fprintf(stderr, "pam-topic: recording %zu topics of pam/%s/ on domain %d into %s\n", topics.size(), rig.c_str(),
                  o.domain, out_file.c_str());
+    if (wait_for_run) {
+      const double t_wait = now_s();
+      auto matched = [&](const char* what) {
+        std::lock_guard<std::mutex> l(discovery.m);
+        return Discovery::count(discovery.writers["pam/" + rig + "/" + what], ctx.participant()->guid().guidPrefix);
+      };
+      while (!g_stop && now_s() - t_wait < 60 && (matched("plant/state") == 0 || matched("valve/command") == 0)) {
+        ctx.wait(0.05);
+        for (auto& s : subs)
+          s.reader.drain([&](const uint8_t* d, std::size_t n, uint64_t src) { rec.write(s.channel, wall_ns(), src, d, n); });
+      }
+      const double t1 = now_s();  // the matches of a writer found, a moment to complete
+      while (!g_stop && now_s() - t1 < 0.3) ctx.wait(0.05);
+      if (!subscribe(resolve("controller/telemetry", rig)->first)) return 2;
+    }
     const double t0 = now_s();
     double until_seen = -1;
     double last_flush = t0;
@@ -245,7 +270,8 @@ int record_main(const std::string& rig, const std::string& out_file, bool all, d
         last_flush = t;
       }
       if (seconds > 0 && t - t0 >= seconds) break;
-      if (!until_file.empty() && until_seen < 0 && std::ifstream(until_file)) until_seen = t;
+      for (const auto& f : until_files)
+        if (until_seen < 0 && std::ifstream(f)) until_seen = t;
       if (until_seen >= 0 && t - until_seen >= 1.0) break;
     }
     for (auto& s : subs)  // what arrived during the last wait
@@ -394,8 +420,9 @@ int main(int argc, char** argv) {
   auto* record = app.add_subcommand("record", "write the rig's monitoring topics (--all: every topic) to an MCAP file");
   auto* replay = app.add_subcommand("replay", "publish a recording again, on a domain of its own (plain DDS)");
   auto* info = app.add_subcommand("info", "a recording's channels, message counts and how its run was started");
-  std::string out_file, until_file, run_args, in_file;
-  bool all = false, args_only = false;
+  std::string out_file, run_args, in_file;
+  std::vector<std::string> until_files;
+  bool all = false, args_only = false, wait_for_run = false;
   double replay_rate = 1.0, wait_readers = 10.0;
   int live_domain = -1;
   record->add_option("--rig", rig, "the rig (topics pam/<rig>/...)")->capture_default_str();
@@ -403,7 +430,10 @@ int main(int argc, char** argv) {
   record->add_flag("--all", all, "every topic, the profile transfers too (identity 'recorder'; ~31 MB per iteration each way)");
   record->add_option("--seconds", seconds, "stop after this long (default: on SIGINT/SIGTERM or --until-file)")
       ->check(CLI::Range(0.1, 864000.0));
-  record->add_option("--until-file", until_file, "stop 1 s after this file appears (pamctl: the run's controller.exit)");
+  record->add_option("--until-file", until_files, "stop 1 s after this file appears (pamctl: the run's controller.exit, .stopping); repeatable");
+  record->add_flag("--wait-for-run", wait_for_run,
+                   "subscribe to controller/telemetry only once the plant's and the controller's writers are matched "
+                   "(pamctl up --record: the controller waits for that reader)");
   record->add_option("--args", run_args, "how the recorded run was started, kept in the file's metadata");
   record->add_option("--domain", domain, "DDS domain (default $PAM_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
   replay->add_option("file", in_file, "the MCAP file (pamctl record)")->required()->check(CLI::ExistingFile);
@@ -433,7 +463,7 @@ int main(int argc, char** argv) {
   std::signal(SIGPIPE, [](int) { g_stop = true; });
   if (info->parsed()) return info_main(in_file, args_only);
   if (replay->parsed()) return replay_main(in_file, domain, replay_rate, live_domain, wait_readers);
-  if (record->parsed()) return record_main(rig, out_file, all, seconds, until_file, run_args, domain);
+  if (record->parsed()) return record_main(rig, out_file, all, seconds, until_files, run_args, domain, wait_for_run);
   try {
     Discovery discovery;
     bus::DdsOptions o;

@@ -60,6 +60,8 @@ class FakeRig final : public ControllerPort, public HealthSink {
   std::vector<msg::ControllerTelemetry> telemetry;
   std::vector<msg::TelemetrySample> flat;  // controller/telemetry_sample
   std::size_t flat_readers = 0;
+  double readers_at = 0;                  // from this time on, telemetry_reader_count readers
+  std::size_t telemetry_reader_count = 1;
   std::vector<msg::ValveCommand> commands;
   std::vector<std::string> faults, events;
   int downloads = 0, commits_refused = 0, memory_requests = 0;
@@ -180,7 +182,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
   void sleep(double seconds) override { clock += seconds; }
   double now() override { return clock; }
   bool stop_requested() override { return clock > 3600.0; }  // a hang ends the test, and fails it
-  std::size_t telemetry_readers() override { return 1; }
+  std::size_t telemetry_readers() override { return clock >= readers_at ? telemetry_reader_count : 1; }
   std::size_t telemetry_sample_readers() override { return flat_readers; }
   std::size_t upload_readers() override { return 1 + stuck_upload_readers; }
   HealthSink& health() override { return *this; }
@@ -370,6 +372,32 @@ TEST(ControllerSession, TheFlatSamplesAreTheBatchesRowsAndAreSentOnlyWhileSomeon
   EXPECT_EQ(a.sample, b.sample);
   EXPECT_EQ(a.row.x2d, b.row.x2d);
   EXPECT_EQ(a.row.u1, b.row.u1);
+}
+
+TEST(ControllerSession, ItWaitsForTheReadersItIsToldOfBoundedAndSaysWhenTheyDidNotCome) {
+  const config::Experiment e = experiment("blf", 1);
+  {
+    FakeRig rig(e);  // the recorder matches after 3 s: the first iteration starts then
+    rig.telemetry_reader_count = 2;
+    rig.readers_at = 3.0;
+    ControllerSession s(e, rig, run_dir("wait_readers"), 0);
+    s.wait_for_readers(2);
+    rig.attach(s);
+    ASSERT_EQ(s.run(), 0);
+    ASSERT_FALSE(rig.trial.empty());
+    EXPECT_GE(rig.clock, 3.0);
+    for (const auto& ev : rig.events) EXPECT_EQ(ev.find("telemetry readers"), std::string::npos) << ev;
+  }
+  FakeRig rig(e);  // it never comes: the run starts after kListenerWait anyway, and says so
+  ControllerSession s(e, rig, run_dir("wait_readers_none"), 0);
+  s.wait_for_readers(2);
+  rig.attach(s);
+  ASSERT_EQ(s.run(), 0);
+  EXPECT_GE(rig.clock, ControllerSession::kListenerWait);
+  EXPECT_EQ(rig.summaries.size(), 1u);
+  bool said = false;
+  for (const auto& ev : rig.events) said = said || ev.find("starting with 1 of 2 telemetry readers") != std::string::npos;
+  EXPECT_TRUE(said);
 }
 
 TEST(ControllerSession, ARestartContinuesFromTheLatestCommittedProfile) {
