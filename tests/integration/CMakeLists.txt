@@ -19,7 +19,9 @@ endfunction()
 
 pam_service_tests(Distributed 400
   equivalence full_trial controller_crash memory_crash monitor_restart bad_input live_page dynamic_types liveness chaos
-  store_faults stuck_reader security topic_tools cyclone_subscriber)
+  store_faults stuck_reader security topic_tools cyclone_subscriber record_replay)
 # The hardware gateway against pam-rig-emulator (Modbus TCP on 127.0.0.1), realtime at 5 ms.
 pam_service_tests(GatewayRig 600
   gateway_run gateway_controller_crash gateway_plant_crash gateway_sensor_faults gateway_startup_errors gateway_sigterm)
+# Reads its recording with the node reference readers of tests/tools.
+set_tests_properties(Distributed.record_replay PROPERTIES FIXTURES_REQUIRED pam_npm)
