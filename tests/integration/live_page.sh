@@ -41,8 +41,13 @@ grep -q "live page on $URL/" "$RUN/monitor.log" || fail "the monitor did not log
 node -e 'const s = JSON.parse(require("fs").readFileSync(process.argv[1])); if (s.meta.rig !== process.argv[2] || s.meta.points !== 500 || s.meta.stride !== 20) { console.log(JSON.stringify(s.meta)); process.exit(1); }' \
   "$WORK/state.json" "$RIG" || fail "/api/state does not describe this run (rig $RIG, 500 points, stride 20)"
 
-node "$PROBE" "$URL/" "$WORK/live_page.png" 90 > "$WORK/probe.json" 2> "$WORK/probe.err"
+# Once the page passed, the monitor is frozen (SIGSTOP: its stream stays open and says nothing);
+# 5 s later the page must no longer claim that anything is alive.
+( for _ in $(seq 1 1000); do [ -e "$WORK/sync.ready" ] && break; sleep 0.1; done
+  [ -e "$WORK/sync.ready" ] && kill -STOP "$(pid_of monitor)" && touch "$WORK/sync.stopped" ) &
+node "$PROBE" "$URL/" "$WORK/live_page.png" 90 "$WORK/sync" > "$WORK/probe.json" 2> "$WORK/probe.err"
 rc=$?
+[ -e "$WORK/sync.stopped" ] && kill -CONT "$(pid_of monitor)"
 cat "$WORK/probe.json"
 [ $rc -eq 2 ] && { cat "$WORK/probe.err"; fail "the probe could not drive Chromium"; }
 [ -s "$WORK/live_page.png" ] || fail "no screenshot"
@@ -66,6 +71,10 @@ check '["controller", "memory", "plant", "monitor"].every((s) => last.services.i
   "the services table does not show every service alive"
 check '/^(idle|running|done|homing), iteration [0-9]+$/.test(last.plant)' "the plant's state is not shown (or it is safe)"
 check 'last.store !== "\u2013"' "the store's committed iterations are not shown"
+node -e 'const s = JSON.parse(require("fs").readFileSync(process.argv[1])).stale;
+  if (!s || !s.services.length || !s.services.every((x) => /:(unknown|lost [0-9.]+ s)$/.test(x)) || !s.services.some((x) => x.startsWith("monitor:lost"))) {
+    console.log("page state with the monitor frozen: " + JSON.stringify(s)); process.exit(1); }' "$WORK/probe.json" ||
+  fail "with the monitor frozen for 5 s the page still claims services are alive"
 
 grep -h "went safe" "$RUN/controller.log" && fail "the plant went safe while the page was open"
 # The page saw a second iteration run; its commit may still be on the way.

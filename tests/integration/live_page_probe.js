@@ -12,9 +12,11 @@ const { spawn } = require('child_process');
 const fs = require('fs');
 const path = require('path');
 
-const [url, screenshot, timeoutArg] = process.argv.slice(2);
+// SYNC (optional): once the page passed, the probe creates SYNC.ready, waits (at most 30 s) for
+// SYNC.stopped (the test froze the monitor), reads the page 5 s later and reports it as "stale".
+const [url, screenshot, timeoutArg, sync] = process.argv.slice(2);
 if (!url || !screenshot) {
-  console.error('usage: live_page_probe.js URL SCREENSHOT.png [TIMEOUT_S]');
+  console.error('usage: live_page_probe.js URL SCREENSHOT.png [TIMEOUT_S] [SYNC]');
   process.exit(2);
 }
 const timeout = 1000 * Number(timeoutArg || 60);
@@ -110,5 +112,13 @@ const READ = `JSON.stringify({
   await sleep(300);  // let the last update be drawn
   const shot = await send('Page.captureScreenshot', { format: 'png' }, sessionId);
   fs.writeFileSync(screenshot, Buffer.from(shot.data, 'base64'));
-  finish(ok ? 0 : 1, JSON.stringify({ ok, first, last, screenshot }));
+  let stale = null;
+  if (ok && sync) {
+    fs.writeFileSync(sync + '.ready', '');
+    for (let i = 0; i < 300 && !fs.existsSync(sync + '.stopped'); ++i) await sleep(100);
+    await sleep(5000);
+    const r = await send('Runtime.evaluate', { expression: READ, returnByValue: true }, sessionId);
+    stale = JSON.parse(r.result.value);
+  }
+  finish(ok ? 0 : 1, JSON.stringify({ ok, first, last, stale, screenshot }));
 })().catch((e) => finish(2, JSON.stringify({ ok: false, error: String(e) })));

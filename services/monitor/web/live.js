@@ -199,7 +199,28 @@ function cell(tr, text, cls, title) {
   return td;
 }
 
+// When the status was last heard. The monitor sends it at least once a second: after
+// kStaleAfter seconds without one (the monitor died, or the page lost it), the page no longer
+// claims that anything is alive: every state reads "unknown" with how long the page has not heard.
+let lastStatusAt = 0;
+const kStaleAfter = 3;
+function markStale() {
+  if (!lastStatusAt) return;
+  const quiet = (Date.now() - lastStatusAt) / 1000;
+  if (quiet < kStaleAfter) return;
+  const rows = $('services').querySelectorAll('tbody tr');
+  rows.forEach((tr, i) => {
+    const state = tr.children[1];
+    if (!state) return;
+    state.textContent = i === 0 ? 'lost ' + fmt(quiet, 2) + ' s' : 'unknown';
+    state.className = 'bad';
+    state.title = 'no word from the monitor for ' + fmt(quiet, 2) + ' s: what this table says is not current';
+  });
+}
+setInterval(markStale, 1000);
+
 function applyStatus(st) {
+  lastStatusAt = Date.now();
   const body = $('services').querySelector('tbody');
   body.replaceChildren();
   const mon = document.createElement('tr');
@@ -267,7 +288,7 @@ function apply(u) {
 const connection = $('connection');
 const source = new EventSource('/events');
 source.onopen = () => { connection.textContent = 'live'; connection.className = 'badge on'; };
-source.onerror = () => { connection.textContent = 'reconnecting'; connection.className = 'badge off'; };
+source.onerror = () => { connection.textContent = 'reconnecting'; connection.className = 'badge off'; markStale(); };
 source.onmessage = (ev) => {
   try {
     apply(JSON.parse(ev.data));
