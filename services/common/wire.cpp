@@ -21,7 +21,11 @@ static_assert(to_wire(HealthKind::Alive) == msg::HEALTH_ALIVE && to_wire(HealthK
 
 namespace pam::services::wire {
 
-void to_wire(const TelemetrySample& s, msg::TelemetryRow& t) noexcept {
+namespace {
+
+// The fields a TelemetryRow and the flat TelemetrySample share (same names, same setters).
+template <typename Row>
+void fill_row(const TelemetrySample& s, Row& t) noexcept {
   const sim::TraceSample& r = s.row;
   t.sample(s.sample);
   t.t(r.t);
@@ -44,7 +48,8 @@ void to_wire(const TelemetrySample& s, msg::TelemetryRow& t) noexcept {
   t.clipped(s.clipped);
 }
 
-TelemetrySample from_wire(std::uint32_t iteration, const msg::TelemetryRow& x) noexcept {
+template <typename Row>
+TelemetrySample read_row(std::uint32_t iteration, const Row& x) noexcept {
   TelemetrySample s;
   s.iteration = iteration;
   s.sample = x.sample();
@@ -57,43 +62,20 @@ TelemetrySample from_wire(std::uint32_t iteration, const msg::TelemetryRow& x) n
   return s;
 }
 
+}  // namespace
+
+void to_wire(const TelemetrySample& s, msg::TelemetryRow& t) noexcept { fill_row(s, t); }
+
+TelemetrySample from_wire(std::uint32_t iteration, const msg::TelemetryRow& x) noexcept { return read_row(iteration, x); }
+
 msg::TelemetrySample to_flat(const TelemetrySample& s) noexcept {
-  const sim::TraceSample& r = s.row;
   msg::TelemetrySample f;
   f.iteration(s.iteration);
-  f.sample(s.sample);
-  f.t(r.t);
-  f.x1(r.x1);
-  f.x2(r.x2);
-  f.x1d(r.x1d);
-  f.x2d(r.x2d);
-  f.e1(r.e1);
-  f.e2(r.e2);
-  f.s(r.s);
-  f.s_phi(r.s_phi);
-  f.u1(r.u1);
-  f.u2(r.u2);
-  f.u(r.u);
-  f.u_l(r.u_l);
-  f.u_r(r.u_r);
-  f.rho(s.rho);
-  f.varrho(s.varrho);
-  f.fault(s.fault);
-  f.clipped(s.clipped);
+  fill_row(s, f);
   return f;
 }
 
-TelemetrySample from_flat(const msg::TelemetrySample& f) noexcept {
-  TelemetrySample s;
-  s.iteration = f.iteration();
-  s.sample = f.sample();
-  s.row = {f.t(), f.x1(), f.x2(), f.x1d(), f.x2d(), f.e1(), f.e2(), f.s(), f.s_phi(), f.u1(), f.u2(), f.u(), f.u_l(), f.u_r()};
-  s.rho = f.rho();
-  s.varrho = f.varrho();
-  s.fault = f.fault();
-  s.clipped = f.clipped();
-  return s;
-}
+TelemetrySample from_flat(const msg::TelemetrySample& f) noexcept { return read_row(f.iteration(), f); }
 
 msg::IterationSummary to_wire(const math::IterationMetrics& r) noexcept {
   msg::IterationSummary m;
