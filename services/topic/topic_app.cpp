@@ -181,20 +181,9 @@ RawWriter raw_writer(bus::DdsContext& ctx, const std::string& topic, const std::
 }
 
 AnyReader reader_for(bus::DdsContext& ctx, const TopicInfo& t, const std::string& topic) {
-  const std::string& ty = t.type;
-  if (ty == "pam::msg::PlantState") return make_reader<msg::PlantStatePubSubType>(ctx, topic, t.profile);
-  if (ty == "pam::msg::ValveCommand") return make_reader<msg::ValveCommandPubSubType>(ctx, topic, t.profile);
-  if (ty == "pam::msg::TrialCommand") return make_reader<msg::TrialCommandPubSubType>(ctx, topic, t.profile);
-  if (ty == "pam::msg::TrialStatus") return make_reader<msg::TrialStatusPubSubType>(ctx, topic, t.profile);
-  if (ty == "pam::msg::OperatorCommand") return make_reader<msg::OperatorCommandPubSubType>(ctx, topic, t.profile);
-  if (ty == "pam::msg::ControllerTelemetry") return make_reader<msg::ControllerTelemetryPubSubType>(ctx, topic, t.profile);
-  if (ty == "pam::msg::TelemetrySample") return make_reader<msg::TelemetrySamplePubSubType>(ctx, topic, t.profile);
-  if (ty == "pam::msg::IterationSummary") return make_reader<msg::IterationSummaryPubSubType>(ctx, topic, t.profile);
-  if (ty == "pam::msg::StoreStatus") return make_reader<msg::StoreStatusPubSubType>(ctx, topic, t.profile);
-  if (ty == "pam::msg::Health") return make_reader<msg::HealthPubSubType>(ctx, topic, t.profile);
-  if (ty == "pam::msg::MemoryRequest") return make_reader<msg::MemoryRequestPubSubType>(ctx, topic, t.profile);
-  if (ty == "pam::msg::MemoryReply") return make_reader<msg::MemoryReplyPubSubType>(ctx, topic, t.profile);
-  return make_reader<msg::ProfileChunkPubSubType>(ctx, topic, t.profile);
+  AnyReader r;
+  with_type(t.type, [&](auto p) { r = make_reader<decltype(p)>(ctx, topic, t.profile); });
+  return r;
 }
 
 double now_s() { return util::monotonic_seconds(); }
@@ -220,6 +209,11 @@ int record_main(const std::string& rig, const std::string& out_file, bool all, d
       RawReader reader;
     };
     std::vector<Sub> subs;
+    // What came on every reader, into the file, logged at `now`.
+    auto drain_all = [&](uint64_t now) {
+      for (auto& s : subs)
+        s.reader.drain([&](const uint8_t* d, std::size_t n, uint64_t src) { rec.write(s.channel, now, src, d, n); });
+    };
     auto subscribe = [&](const TopicInfo& t) {
       RawReader r;
       const std::string topic = "pam/" + rig + "/" + t.what;
@@ -249,8 +243,7 @@ int record_main(const std::string& rig, const std::string& out_file, bool all, d
       };
       while (!g_stop && now_s() - t_wait < 60 && (matched("plant/state") == 0 || matched("valve/command") == 0)) {
         ctx.wait(0.05);
-        for (auto& s : subs)
-          s.reader.drain([&](const uint8_t* d, std::size_t n, uint64_t src) { rec.write(s.channel, wall_ns(), src, d, n); });
+        drain_all(wall_ns());
       }
       const double t1 = now_s();  // the matches of a writer found, a moment to complete
       while (!g_stop && now_s() - t1 < 0.3) ctx.wait(0.05);
@@ -261,9 +254,7 @@ int record_main(const std::string& rig, const std::string& out_file, bool all, d
     double last_flush = t0;
     while (!g_stop) {
       ctx.wait(0.05);
-      const uint64_t now = wall_ns();
-      for (auto& s : subs)
-        s.reader.drain([&](const uint8_t* d, std::size_t n, uint64_t src) { rec.write(s.channel, now, src, d, n); });
+      drain_all(wall_ns());
       const double t = now_s();
       if (t - last_flush > 1.0) {
         rec.flush();
@@ -274,8 +265,7 @@ int record_main(const std::string& rig, const std::string& out_file, bool all, d
         if (until_seen < 0 && std::ifstream(f)) until_seen = t;
       if (until_seen >= 0 && t - until_seen >= 1.0) break;
     }
-    for (auto& s : subs)  // what arrived during the last wait
-      s.reader.drain([&](const uint8_t* d, std::size_t n, uint64_t src) { rec.write(s.channel, wall_ns(), src, d, n); });
+    drain_all(wall_ns());  // what arrived during the last wait
     rec.close();
     std::fprintf(stderr, "pam-topic: recorded %llu messages into %s\n", static_cast<unsigned long long>(rec.messages()),
                  out_file.c_str());
