@@ -25,6 +25,8 @@ struct PlantServiceSpec {
   std::string clock = "lockstep";  // lockstep | realtime
   double watchdog = 0.0;           // [s] no valid command for this long -> safe output; 0 = auto
   int realtime_priority = 0;       // SCHED_FIFO priority in realtime mode; 0 = normal scheduling
+  std::string realtime_cpus;       // realtime: CPUs of plant and controller ("" none, "last", "1", "2,3")
+  bool lock_memory = true;         // realtime: mlockall and a pre-faulted stack in plant and controller
   // The watchdog deadline in force: lockstep 0.5 s, realtime 5 periods, unless set.
   double watchdog_deadline(double period) const {
     if (watchdog > 0.0) return watchdog;

@@ -26,6 +26,20 @@ void add_plant_keys(std::vector<Entry>& s) {
   }
   s.push_back(integer("plant.realtime_priority", [](Experiment& x) -> int& { return x.plant_service.realtime_priority; }, 0, 99, "",
                       "realtime clock: SCHED_FIFO priority of pam-plant, pam-controller and pam-rig-emulator (root or CAP_SYS_NICE); 0 = normal"));
+  {
+    Entry e;
+    e.key = "plant.realtime_cpus";
+    e.kind = Kind::Text;
+    e.description = "realtime clock: the CPUs pam-plant, pam-controller and pam-rig-emulator run on (a list such as 1 or 2,3 "
+                    "or 0-3, or last = the highest online CPU; empty = no pinning); pam-memory and pam-monitor then keep "
+                    "to the other CPUs";
+    e.set_text = [](Experiment& x, const std::string& v) { x.plant_service.realtime_cpus = v; };
+    e.get = [](const Experiment& x) { return x.plant_service.realtime_cpus; };
+    s.push_back(e);
+  }
+  s.push_back(boolean("plant.lock_memory", [](Experiment& x) -> bool& { return x.plant_service.lock_memory; },
+                      "realtime clock: pam-plant and pam-controller lock their memory (mlockall) and pre-fault their stack, "
+                      "so no page fault stalls the loop (needs root or LimitMEMLOCK=infinity; without it they say so and go on)"));
   s.push_back(real("plant.watchdog", [](Experiment& x) -> double& { return x.plant_service.watchdog; }, 0, 60,
                    false, false, "s", "pam-plant: no valid command for this long -> safe output; 0 = lockstep 0.5 s, realtime 5 periods"));
   s.push_back(positive("plant.alpha0", [](Experiment& x) -> double& { return x.plant.pam.alpha0; }, "",

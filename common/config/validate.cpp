@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <stdexcept>
 #include <utility>
 
 #include "config/experiment_config.hpp"
@@ -13,6 +14,7 @@
 #include "config/schema.hpp"
 #include "io/reference_csv.hpp"
 #include "math/law_factory.hpp"
+#include "util/cpu_list.hpp"
 
 namespace pam::config {
 
@@ -142,6 +144,11 @@ void validate(Experiment& e) {
          "Cyclone DDS and ROS 2 refuse '-' there)" +
              (hint.empty() ? std::string() : ", e.g. '" + hint + "' (a lineage learned under '" + e.rig +
                                                   "' is found under the new name)"));
+  }
+  try {
+    (void)util::parse_cpu_list(e.plant_service.realtime_cpus, 4096);
+  } catch (const std::invalid_argument& err) {
+    fail("plant.realtime_cpus", e.plant_service.realtime_cpus, err.what());
   }
   if (e.reference.kind == "csv" && e.reference.file.empty())
     fail("reference.file", "", "reference.kind is csv, so a trajectory file is required");

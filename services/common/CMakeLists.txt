@@ -21,3 +21,9 @@ pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 add_library(pam_liveness liveness.cpp)
 target_include_directories(pam_liveness PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pam_liveness PUBLIC pam_util PRIVATE PkgConfig::SYSTEMD pam_warnings)
+
+# pam_realtime: a realtime loop's process set-up from the experiment (memory lock, CPU affinity,
+# SCHED_FIFO) and the priority-inheritance mutex (realtime.hpp).
+add_library(pam_realtime realtime.cpp)
+target_include_directories(pam_realtime PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pam_realtime PUBLIC pam_config PRIVATE pam_util spdlog::spdlog pam_warnings)

@@ -68,11 +68,9 @@ void to_wire(const TelemetrySample& s, msg::TelemetryRow& t) noexcept { fill_row
 
 TelemetrySample from_wire(std::uint32_t iteration, const msg::TelemetryRow& x) noexcept { return read_row(iteration, x); }
 
-msg::TelemetrySample to_flat(const TelemetrySample& s) noexcept {
-  msg::TelemetrySample f;
+void to_flat(const TelemetrySample& s, msg::TelemetrySample& f) noexcept {
   f.iteration(s.iteration);
   fill_row(s, f);
-  return f;
 }
 
 TelemetrySample from_flat(const msg::TelemetrySample& f) noexcept { return read_row(f.iteration(), f); }

@@ -22,7 +22,9 @@ namespace pam::services::wire {
 void to_wire(const TelemetrySample& s, msg::TelemetryRow& out) noexcept;
 TelemetrySample from_wire(std::uint32_t iteration, const msg::TelemetryRow& r) noexcept;
 // pam/<rig>/controller/telemetry_sample: the same sample, flat.
-msg::TelemetrySample to_flat(const TelemetrySample& s) noexcept;
+// Into a message the caller keeps: fastddsgen 2.x's message constructors allocate (they register
+// the TypeObjects each time), which the controller's per-sample path must not do.
+void to_flat(const TelemetrySample& s, msg::TelemetrySample& out) noexcept;
 TelemetrySample from_flat(const msg::TelemetrySample& f) noexcept;
 
 // pam/<rig>/controller/metrics. The iteration travels in the message.

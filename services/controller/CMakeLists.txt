@@ -6,4 +6,4 @@ target_link_libraries(pam_controller_core PUBLIC pam_sim_core pam_config pam_wir
                       PRIVATE pam_warnings)
 
 add_executable(pam-controller controller_app.cpp)
-target_link_libraries(pam-controller PRIVATE pam_controller_core pam_service pam_warnings)
+target_link_libraries(pam-controller PRIVATE pam_controller_core pam_service pam_realtime pam_warnings)

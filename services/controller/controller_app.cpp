@@ -50,8 +50,7 @@ class DdsControllerPort final : public ControllerPort {
   // deadlock with a listener holding the reader).
   void attach(ControllerSession& session) {
     listener_.on_data = [this, &session] {
-      msg::PlantState s;
-      while (state_r_.take(s)) session.on_state(s);
+      while (state_r_.take(state_)) session.on_state(state_);
     };
     ctx_.listen(state_r_.get(), &listener_);
   }
@@ -91,6 +90,8 @@ class DdsControllerPort final : public ControllerPort {
   bus::Writer<msg::MemoryRequest> request_w_;
   bus::Writer<msg::ProfileChunk> upload_w_;
   HealthPublisher health_;
+  // Made once: fastddsgen 2.x's message constructors allocate (they register the TypeObjects).
+  msg::PlantState state_;
   struct StateListener final : bus::fdds::DataReaderListener {
     std::function<void()> on_data;
     void on_data_available(bus::fdds::DataReader*) override { on_data(); }
@@ -100,7 +101,7 @@ class DdsControllerPort final : public ControllerPort {
 std::size_t g_wait_readers = 1;
 
 int run_controller(const config::Experiment& e, const ServiceOptions& o) {
-  if (e.plant_service.clock == "realtime") apply_realtime_priority(e.plant_service.realtime_priority);
+  enter_realtime(e, "pam-controller");  // before any thread: Fast DDS's inherit it
   DdsControllerPort port(e, o);
   // Request ids unique across restarts: the start time in microseconds, then counting.
   const auto first_id = static_cast<std::uint64_t>(

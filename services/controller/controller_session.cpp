@@ -239,7 +239,10 @@ void ControllerSession::publish_telemetry(std::uint32_t k, std::uint64_t n, cons
   t.clipped = c.valves.clipped;
   wire::to_wire(t, batch_.rows()[batch_.count()]);
   if (n == 0) flat_wanted_ = port_.telemetry_sample_readers() > 0;
-  if (flat_wanted_) port_.send(wire::to_flat(t));
+  if (flat_wanted_) {
+    wire::to_flat(t, flat_);
+    port_.send(flat_);
+  }
   batch_.count(batch_.count() + 1);
   if (batch_.count() == msg::TELEMETRY_ROWS || n + 1 == core_.samples()) {
     port_.send(batch_);

@@ -79,6 +79,7 @@ class ControllerSession {
   math::IterationMetrics metrics_;
   std::vector<math::IterationMetrics> rows_;
   msg::ControllerTelemetry batch_;
+  msg::TelemetrySample flat_;  // made once (see wire::to_flat)
   bool flat_wanted_ = false;
   std::size_t wait_readers_ = 1;  // a reader of telemetry_sample is matched (asked at sample 0 and once per batch)
   std::uint64_t dropped_states_ = 0;

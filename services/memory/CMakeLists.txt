@@ -5,4 +5,4 @@ target_include_directories(pam_memory_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pam_memory_server PUBLIC pam_store pam_wire pam_math spdlog::spdlog PRIVATE pam_warnings)
 
 add_executable(pam-memory memory_app.cpp)
-target_link_libraries(pam-memory PRIVATE pam_memory_server pam_service pam_warnings)
+target_link_libraries(pam-memory PRIVATE pam_memory_server pam_service pam_realtime pam_warnings)

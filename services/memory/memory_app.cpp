@@ -13,6 +13,7 @@
 #include "dds/topics.hpp"
 #include "pam_memoryPubSubTypes.h"
 #include "services/common/health.hpp"
+#include "services/common/realtime.hpp"
 #include "services/common/service_main.hpp"
 #include "services/memory/memory_service.hpp"
 #include "services/memory/store_tool.hpp"
@@ -53,6 +54,7 @@ class DdsMemoryPort final : public MemoryPort {
 
 int run_memory(const config::Experiment& e, const ServiceOptions& o) {
   store::ProfileStore store(g_database);
+  keep_off_realtime_cpus(e, "pam-memory");  // before any thread: Fast DDS's inherit it
   bus::DdsContext ctx(o.dds, "pam-memory");
   DdsMemoryPort port(ctx, e.rig, o.run_dir);
   MemoryService service(store, e.rig, g_database, port);

@@ -43,4 +43,4 @@ target_include_directories(pam_monitor_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pam_monitor_service PUBLIC pam_live_feed pam_wire spdlog::spdlog PRIVATE pam_warnings)
 
 add_executable(pam-monitor monitor_app.cpp)
-target_link_libraries(pam-monitor PRIVATE pam_monitor_service pam_live_server pam_service pam_warnings)
+target_link_libraries(pam-monitor PRIVATE pam_monitor_service pam_live_server pam_service pam_realtime pam_warnings)

@@ -17,6 +17,7 @@
 #include "pam_telemetryPubSubTypes.h"
 #include "pam_trialPubSubTypes.h"
 #include "services/common/liveness.hpp"
+#include "services/common/realtime.hpp"
 #include "services/common/service_main.hpp"
 #include "services/monitor/live_server.hpp"
 #include "services/monitor/monitor_service.hpp"
@@ -74,6 +75,7 @@ LivePage start_live_page(const config::Experiment& e) {
 }
 
 int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
+  keep_off_realtime_cpus(e, "pam-monitor");  // before any thread: Fast DDS's inherit it
   bus::DdsContext ctx(o.dds, "pam-monitor");
   // (No shared memory: the profile is UDP-only, so killing the monitor cannot take the controller
   // down with a stale shared-memory lock; deploy/profiles/pam_loopback.xml.)

@@ -4,8 +4,13 @@
 // (plant_service.hpp), which holds the loop: lockstep, realtime, the watchdog, the status.
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 
+#include <time.h>
+
+#include <atomic>
+#include <cerrno>
 #include <functional>
 #include <mutex>
+#include <thread>
 
 #include "dds/topics.hpp"
 #include "pam_plantPubSubTypes.h"
@@ -39,8 +44,19 @@ class DdsPlantPort final : public PlantPort {
   HealthPublisher health_;
 };
 
+// Sleeps until `t` on the monotonic clock (steady_clock's, CLOCK_MONOTONIC), not a relative time:
+// the tick thread's period does not drift with its own work.
+void sleep_until_monotonic(double t) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(t);
+  ts.tv_nsec = static_cast<long>((t - static_cast<double>(ts.tv_sec)) * 1e9);
+  if (ts.tv_nsec >= 1000000000L) ts.tv_sec += 1, ts.tv_nsec -= 1000000000L;
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR && !g_stop) {
+  }
+}
+
 int run_plant(const config::Experiment& e, const ServiceOptions& o) {
-  if (e.plant_service.clock == "realtime") apply_realtime_priority(e.plant_service.realtime_priority);
+  enter_realtime(e, "pam-plant");  // before any thread: Fast DDS's inherit it
   bus::DdsContext ctx(o.dds, "pam-plant");
   DdsPlantPort port(ctx, e.rig, o.run_dir);
   auto command_r = ctx.reader<msg::ValveCommandPubSubType>(bus::topic::valve_command(e.rig), "per_sample",
@@ -52,50 +68,78 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   PlantService plant(*backend, e, port);
   if (!plant.open(now_s())) return 2;  // the operator must fix the wiring or the configuration: not restarted
 
-  // Lockstep answers each command inside the reader's listener, on Fast DDS's receive thread: one
+  // The valve commands are taken inside the reader's listener, on Fast DDS's receive thread: one
   // thread wake-up per hop instead of two (43 vs 154 us per round trip in pam_roundtrip_bench).
-  // Everything else runs on this thread; the mutex keeps the two apart.
-  std::mutex mutex;
+  // Lockstep answers each there; realtime holds it for the tick thread, which wakes at each
+  // period's absolute time (clock_nanosleep) and ticks. The main thread does the rest (trial and
+  // operator commands, status, health). One priority-inheritance mutex keeps them apart.
+  PiMutex mutex;
   struct CommandListener final : bus::fdds::DataReaderListener {
     std::function<void()> on_data;
     void on_data_available(bus::fdds::DataReader*) override { on_data(); }
   } listener;
   msg::ValveCommand c;
   listener.on_data = [&] {
-    std::lock_guard<std::mutex> lock(mutex);
+    std::lock_guard<PiMutex> lock(mutex);
     while (command_r.take(c)) plant.on_command(c, now_s());
     plant.report(now_s());
   };
   struct Detach {
     bus::DdsContext& ctx;
     bus::fdds::DataReader* reader;
-    bool on;
-    ~Detach() {
-      if (on) ctx.listen(reader, nullptr);
+    ~Detach() { ctx.listen(reader, nullptr); }
+  } detach{ctx, command_r.get()};
+  ctx.listen(command_r.get(), &listener);
+
+  std::atomic<bool> quit{false};
+  std::thread ticker;
+  if (!plant.lockstep()) {
+    ticker = std::thread([&] {
+      while (!quit.load(std::memory_order_relaxed)) {
+        double due = 0.0;
+        {
+          std::lock_guard<PiMutex> lock(mutex);
+          due = plant.next_tick();
+        }
+        if (due < 0.0) {  // not ticking (idle, done, safe): look again in a millisecond
+          sleep_until_monotonic(now_s() + 0.001);
+          continue;
+        }
+        sleep_until_monotonic(due);
+        std::lock_guard<PiMutex> lock(mutex);
+        plant.tick_due(now_s());
+      }
+    });
+  }
+  struct Join {
+    std::atomic<bool>& quit;
+    std::thread& t;
+    ~Join() {
+      quit = true;
+      if (t.joinable()) t.join();
     }
-  } detach{ctx, command_r.get(), plant.lockstep()};
-  if (plant.lockstep()) ctx.listen(command_r.get(), &listener);
+  } join{quit, ticker};
   port.ready();
 
   msg::TrialCommand t;
   msg::OperatorCommand op;
-  msg::ValveCommand rc;
   while (!g_stop) {
     double timeout = 0.0;
     {
-      std::lock_guard<std::mutex> lock(mutex);
-      timeout = plant.next_wait(now_s());
+      std::lock_guard<PiMutex> lock(mutex);
+      timeout = plant.lockstep() ? plant.next_wait(now_s()) : 0.02;  // realtime: the tick thread ticks
     }
     if (timeout > 0.0) ctx.wait(timeout);
-    std::lock_guard<std::mutex> lock(mutex);
+    std::lock_guard<PiMutex> lock(mutex);
+    // Only the listener takes valve commands: taking them here too, under the mutex, would
+    // deadlock with a listener that holds the reader's lock and waits for the mutex.
     while (trial_r.take(t)) plant.on_trial(t, now_s());
     while (operator_r.take(op)) plant.on_operator(op, now_s());
-    // In lockstep only the listener takes commands: taking them here too, under the mutex, would
-    // deadlock with a listener that holds the reader's lock and waits for the mutex.
-    if (!plant.lockstep())
-      while (command_r.take(rc)) plant.on_command(rc, now_s());
     plant.poll(now_s());
   }
+  quit = true;
+  if (ticker.joinable()) ticker.join();
+  std::lock_guard<PiMutex> lock(mutex);
   plant.stop();
   return 0;
 }

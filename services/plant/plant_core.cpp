@@ -13,6 +13,8 @@ PlantCore::PlantCore(PlantBackend& backend, const config::Experiment& e)
       preload_(e.plant.pam.u_o),
       period_(e.trial.period),
       deadline_(e.plant_service.watchdog_deadline(e.trial.period)),
+      realtime_(e.plant_service.clock == "realtime"),
+      deadline_ticks_(std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::floor(deadline_ / period_ + 1e-9)))),
       total_(e.trial.samples()) {}
 
 void PlantCore::start(std::uint32_t iteration, std::uint64_t seed, double now, std::uint64_t session) {
@@ -39,6 +41,7 @@ void PlantCore::begin_running(double now) {
   backend_.begin_run(now);
   sample_ = 0;
   last_valid_ = now;
+  valid_tick_ = counters_.ticks;
   awaiting_ = false;
   mode_ = PlantMode::Running;
   if (!backend_.state_ok()) abort(SafeReason::StateFault, "the start state is not valid");
@@ -90,6 +93,7 @@ bool PlantCore::command(const Command& c, double now) {
     return false;
   }
   last_valid_ = now;
+  valid_tick_ = counters_.ticks;
   awaiting_ = false;
   apply(c.u_l, c.u_r);
   return true;
@@ -104,6 +108,7 @@ bool PlantCore::offer(const Command& c, double now) {
   held_ = c;
   have_held_ = true;
   last_valid_ = now;
+  valid_tick_ = counters_.ticks;
   awaiting_ = false;
   if (c.sample == sample_ && backend_.outputs_on_arrival()) {  // real valves: out now, not at the next tick
     const math::ValveVoltages v = math::clamp_valves(c.u_l, c.u_r, limits_, preload_);
@@ -136,6 +141,7 @@ bool PlantCore::tick(double now) {
 bool PlantCore::watchdog(double now) {
   const double since = awaiting_ ? std::max(last_valid_, awaiting_since_) : last_valid_;
   if (mode_ != PlantMode::Running || now - since <= deadline_) return false;
+  if (realtime_ && counters_.ticks - valid_tick_ < deadline_ticks_) return false;
   abort(SafeReason::Watchdog, "no valid command for " + std::to_string(now - since) + " s (deadline " + std::to_string(deadline_) +
         " s): safe output");
   return true;

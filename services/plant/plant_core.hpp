@@ -56,7 +56,10 @@ class PlantCore {
       awaiting_since_ = now;
     }
   }
-  // Trips the watchdog when no valid command came for the deadline. Returns true on a trip.
+  // Trips the watchdog when no valid command came for the deadline. In realtime also only after
+  // the plant itself ran that many periods (ticks) without one: a plant stalled with its host (a
+  // VM's pause, a late wake-up) does not blame a controller that answered every state it saw.
+  // Returns true on a trip.
   bool watchdog(double now);
   void abort(SafeReason reason, const std::string& why);
   void finish() { mode_ = PlantMode::Finished; }
@@ -80,12 +83,15 @@ class PlantCore {
   double preload_;
   double period_;
   double deadline_;
+  bool realtime_;
+  std::uint64_t deadline_ticks_;  // realtime: the deadline in periods (at least 1)
   std::uint64_t total_;
   PlantMode mode_ = PlantMode::Idle;
   std::uint32_t iteration_ = 0;
   std::uint64_t session_ = 0;
   std::uint64_t sample_ = 0;
   double last_valid_ = 0.0;
+  std::uint64_t valid_tick_ = 0;  // counters_.ticks at the last valid command
   Command held_;
   bool have_held_ = false;
   PlantCounters counters_;

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 #include <exception>
 
 #include "services/common/wire.hpp"
@@ -16,7 +17,11 @@ PlantService::PlantService(PlantBackend& backend, const config::Experiment& e, P
       rig_(e.rig),
       clock_(e.plant_service.clock),
       period_(e.trial.period),
-      realtime_(e.plant_service.clock == "realtime") {}
+      realtime_(e.plant_service.clock == "realtime"),
+      // 1 us bins up to 50 ms (a later command is past any watchdog); lateness from a period early.
+      response_(0.0, 0.05),
+      lateness_(-period_, 0.05),
+      wakeup_(0.0, 0.05) {}
 
 bool PlantService::open(double now) {
   try {
@@ -52,7 +57,7 @@ void PlantService::publish_status() {
 
 void PlantService::publish_state(double now) {
   const math::PlantState x = core_.state();
-  msg::PlantState s;
+  msg::PlantState& s = state_msg_;  // not a new one: see plant_service.hpp
   s.iteration(core_.iteration());
   s.sample(core_.sample());
   s.t(core_.time());
@@ -63,6 +68,10 @@ void PlantService::publish_state(double now) {
           (core_.latched() ? msg::STATE_SENSOR_FAULT : 0u));
   port_.send(s);
   core_.published(now);
+  if (realtime_ && sent_[0].sample != core_.sample()) {
+    sent_[1] = sent_[0];
+    sent_[0] = Sent{core_.sample(), now, next_tick_, false};
+  }
 }
 
 void PlantService::on_trial(const msg::TrialCommand& t, double now) {
@@ -73,8 +82,9 @@ void PlantService::on_trial(const msg::TrialCommand& t, double now) {
     core_.start(t.iteration(), t.seed(), now, t.request_id());
     spdlog::info("iteration {} started (request {})", t.iteration(), t.request_id());
     publish_status();
-    if (core_.mode() == PlantMode::Running) publish_state(now);
     next_tick_ = now + period_;
+    sent_[0] = sent_[1] = Sent{};
+    if (core_.mode() == PlantMode::Running) publish_state(now);
     last_progress_ = now;
   } else if (t.action() == msg::TRIAL_ABORT) {
     if (core_.mode() == PlantMode::Running) core_.abort(SafeReason::Aborted, "aborted by the controller");
@@ -101,7 +111,13 @@ void PlantService::on_operator(const msg::OperatorCommand& op, double now) {
 void PlantService::on_command(const msg::ValveCommand& c, double now) {
   const Command cmd{c.iteration(), c.sample(), c.u_l(), c.u_r(), c.session()};
   if (realtime_) {
-    core_.offer(cmd, now);
+    if (!core_.offer(cmd, now)) return;
+    for (Sent& st : sent_)
+      if (st.sample == c.sample() && !st.answered) {  // the first answer to that state: its timing
+        st.answered = true;
+        response_.record(now - st.at);
+        lateness_.record(now - st.due);
+      }
     return;
   }
   if (core_.command(cmd, now)) {
@@ -127,18 +143,23 @@ void PlantService::report(double now) {
   publish_status();
 }
 
-void PlantService::poll(double now) {
+void PlantService::tick_due(double now) {
   if (realtime_ && ticking() && now >= next_tick_) {
     const bool was_running = core_.mode() == PlantMode::Running;
+    if (was_running) wakeup_.record(now - next_tick_);
     core_.tick(now);
     next_tick_ += period_;
     if (now - next_tick_ > 10 * period_) next_tick_ = now + period_;  // after a stall: no burst
     if (core_.mode() == PlantMode::Running && (was_running || core_.sample() == 0)) publish_state(now);
   }
-  if (!ticking()) backend_.idle(now);
   // The watchdog first, so that nothing below can delay the safe output.
   core_.watchdog(now);
   report(now);
+}
+
+void PlantService::poll(double now) {
+  tick_due(now);
+  if (!ticking()) backend_.idle(now);
   // Lockstep: a state lost on the way is sent again, so nothing stalls on one lost message.
   if (!realtime_ && core_.mode() == PlantMode::Running && now - last_progress_ > 0.1) {
     publish_state(now);
@@ -159,6 +180,16 @@ double PlantService::next_wait(double now) const {
 void PlantService::stop() {
   backend_.safe_output();
   const PlantCounters& n = core_.counters();
+  if (realtime_ && (response_.count() > 0 || wakeup_.count() > 0)) {
+    const auto us = [](const util::LatencyHistogram& h, double q) { return std::lround(h.quantile(q) * 1e6); };
+    spdlog::info("timing: command response median {} us, p99 {} us, p99.9 {} us, max {} us ({} commands); "
+                 "lateness median {} us, p99 {} us, p99.9 {} us, max {} us (period {} us); "
+                 "tick wake-up median {} us, p99 {} us, p99.9 {} us, max {} us ({} ticks)",
+                 us(response_, 0.5), us(response_, 0.99), us(response_, 0.999), us(response_, 1.0), response_.count(),
+                 us(lateness_, 0.5), us(lateness_, 0.99), us(lateness_, 0.999), us(lateness_, 1.0),
+                 std::lround(period_ * 1e6), us(wakeup_, 0.5), us(wakeup_, 0.99), us(wakeup_, 0.999),
+                 us(wakeup_, 1.0), wakeup_.count());
+  }
   spdlog::info("stopped: {} late of {} ticks, {} dropped commands, {} safe events", n.late, n.ticks, n.dropped,
                n.safe_events);
 }

@@ -18,6 +18,7 @@
 #include "services/common/health_sink.hpp"
 #include "services/plant/plant_backend.hpp"
 #include "services/plant/plant_core.hpp"
+#include "util/latency_histogram.hpp"
 
 namespace pam::services {
 
@@ -51,9 +52,21 @@ class PlantService {
   // safe output also as a health fault). poll() ends with it; the listener calls it after its batch.
   void report(double now);
   // The main thread, after taking the trial, operator and (realtime) valve commands: the realtime
-  // tick when due, idle between iterations, the watchdog, report(), a lost lockstep state sent again
-  // after 0.1 s, the status once a second, health.
+  // tick when due (tick_due()), idle between iterations, the watchdog, report(), a lost lockstep
+  // state sent again after 0.1 s, the status once a second, health.
   void poll(double now);
+  // Realtime, pam-plant's tick thread (woken at next_tick()): the tick when due, the watchdog and
+  // report(). Allocates nothing and logs nothing while running (PlantServiceRealtime.* proves it);
+  // a change of mode (rare: safe, done) is reported from here.
+  void tick_due(double now);
+  // Realtime: when the next tick is due (monotonic seconds), or a negative value when not ticking.
+  double next_tick() const noexcept { return realtime_ && ticking() ? next_tick_ : -1.0; }
+  // Realtime timing since open(): the command's response time (its state out -> the command in),
+  // its lateness (the command in -> the tick it was due for; negative = in time) and the tick's
+  // wake-up delay (the tick thread's own lateness: the machine's floor, as cyclictest measures it).
+  const util::LatencyHistogram& response() const noexcept { return response_; }
+  const util::LatencyHistogram& lateness() const noexcept { return lateness_; }
+  const util::LatencyHistogram& wakeup() const noexcept { return wakeup_; }
   // How long the main thread may wait for messages before the next poll: until the next tick when
   // ticking in realtime, else 50 ms (the backends' idle and the watchdog need no finer).
   double next_wait(double now) const;
@@ -82,6 +95,20 @@ class PlantService {
   double last_progress_ = 0.0;            // lockstep: the last state that went out or was answered
   double last_status_ = 0.0;
   double next_tick_ = 0.0;                // realtime
+  // Realtime: the last two states out (the current sample's and the one before), for the timing.
+  struct Sent {
+    std::uint64_t sample = ~std::uint64_t{0};
+    double at = 0.0;   // when it went out
+    double due = 0.0;  // the tick its command is due for
+    bool answered = false;
+  };
+  Sent sent_[2];
+  // The state message, made once: fastddsgen 2.x's constructors register the file's TypeObjects
+  // each time (strings allocated, a global mutex taken), which the hot path must not do.
+  msg::PlantState state_msg_;
+  util::LatencyHistogram response_;
+  util::LatencyHistogram lateness_;
+  util::LatencyHistogram wakeup_;
 };
 
 }  // namespace pam::services

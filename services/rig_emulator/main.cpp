@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     eo.wall_offset = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-    services::apply_realtime_priority(e.plant_service.realtime_priority);
+    services::enter_realtime(e, "pam-rig-emulator");
     so.control_register = eo.control_register;
     rig::EmulatorCore core(e, eo);
     spdlog::info("rig emulator: step {} s, sensor every {} s, noise {} rad, valve lag {} s, watchdog {} s, safe output {}",

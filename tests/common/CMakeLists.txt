@@ -13,7 +13,7 @@ pam_test(pam_math_test
   LIBS pam_math)
 
 # Its own program: it replaces the global operator new to count allocations.
-pam_test(pam_math_alloc_test SOURCES math/step_allocation_test.cpp LIBS pam_math)
+pam_test(pam_math_alloc_test SOURCES math/step_allocation_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/counting_alloc.cpp LIBS pam_math)
 
 pam_test(pam_config_test SOURCES config/experiment_config_test.cpp LIBS pam_config)
 target_compile_definitions(pam_config_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")

@@ -9,8 +9,12 @@ add_dependencies(pam_sim_service_test pam-sim)
 pam_test(pam_plant_core_test SOURCES plant/plant_core_test.cpp plant/gateway_plant_test.cpp
   LIBS pam_plant_core pam_controller_core pam_sim_core pam_config)
 # The plant's service loop against a recording port, the backend registry, plant.backend sim_lag.
-pam_test(pam_plant_service_test SOURCES plant/plant_service_test.cpp plant/backend_registry_test.cpp
+pam_test(pam_plant_service_test SOURCES plant/plant_service_test.cpp plant/plant_realtime_test.cpp plant/backend_registry_test.cpp
   plant/sim_lag_backend_test.cpp LIBS pam_plant_core pam_controller_core pam_config spdlog::spdlog)
+
+# Its own program: it replaces the global operator new to count allocations.
+pam_test(pam_plant_alloc_test SOURCES plant/realtime_allocation_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/counting_alloc.cpp
+  LIBS pam_plant_core pam_config spdlog::spdlog)
 
 pam_test(pam_memory_server_test SOURCES memory/memory_server_test.cpp LIBS pam_memory_server pam_store pam_sim_core pam_config SQLite::SQLite3)
 target_compile_definitions(pam_memory_server_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}"
@@ -37,7 +41,8 @@ target_compile_definitions(pam_live_server_test PRIVATE PAM_TEST_DATA_DIR="${CMA
 
 pam_test(pam_controller_core_test SOURCES controller/controller_core_test.cpp
   LIBS pam_controller_core pam_sim_core pam_config pam_math)
-pam_test(pam_controller_session_test SOURCES controller/controller_session_test.cpp LIBS pam_controller_core)
+pam_test(pam_controller_session_test SOURCES controller/controller_session_test.cpp
+  ${PROJECT_SOURCE_DIR}/tests/support/counting_alloc.cpp LIBS pam_controller_core)
 target_compile_definitions(pam_controller_session_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
 pam_test(pam_topic_tool_test SOURCES topic/topic_tool_test.cpp topic/recording_test.cpp LIBS pam_topic_tool)

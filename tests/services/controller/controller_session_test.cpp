@@ -22,6 +22,7 @@
 #include "services/common/wire.hpp"
 #include "sim/sim_runner.hpp"
 #include "support/metrics_expect.hpp"
+#include "support/counting_alloc.hpp"
 #include "support/fake_queue.hpp"
 #include "util/fnv1a.hpp"
 
@@ -66,6 +67,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
   std::vector<std::string> faults, events;
   int downloads = 0, commits_refused = 0, memory_requests = 0;
   double clock = 0.0;
+  long own_allocations_ = 0;
 
   // --- ControllerPort
   void send(const msg::TrialCommand& m) override {
@@ -95,7 +97,21 @@ class FakeRig final : public ControllerPort, public HealthSink {
     }
     pending_.push_back(state_for(k_, 0));
   }
+  // Allocations made by this fake itself while the session's on_state runs (its records, its
+  // plant's queue) are counted apart, so that on_state_allocations is the session's own.
+  struct OwnAllocations {
+    FakeRig& r;
+    test::AllocationCounts at = test::allocation_counts();
+    ~OwnAllocations() {
+      const test::AllocationCounts now = test::allocation_counts();
+      r.own_allocations_ += (now.news - at.news) + (now.mallocs - at.mallocs);
+    }
+  };
+  long on_state_allocations = 0;  // in the session's on_state, all samples of all iterations
+  long on_state_calls = 0;
+
   void send(const msg::ValveCommand& m) override {
+    OwnAllocations own{*this};
     commands.push_back(m);
     if (m.session() != running_request_ || m.iteration() != k_ || m.sample() != n_) return;
     plant_.step(m.u_l(), m.u_r(), e_.trial.period, n_);
@@ -112,8 +128,14 @@ class FakeRig final : public ControllerPort, public HealthSink {
     }
     pending_.push_back(state_for(k_, n_));
   }
-  void send(const msg::ControllerTelemetry& m) override { telemetry.push_back(m); }
-  void send(const msg::TelemetrySample& m) override { flat.push_back(m); }
+  void send(const msg::ControllerTelemetry& m) override {
+    OwnAllocations own{*this};
+    telemetry.push_back(m);
+  }
+  void send(const msg::TelemetrySample& m) override {
+    OwnAllocations own{*this};
+    flat.push_back(m);
+  }
   void send(const msg::IterationSummary& m) override { summaries.push_back(m); }
   void send(const msg::MemoryRequest& m) override {
     ++memory_requests;
@@ -175,7 +197,12 @@ class FakeRig final : public ControllerPort, public HealthSink {
     while (!pending_.empty()) {
       const msg::PlantState s = pending_.front();
       pending_.pop_front();
+      own_allocations_ = 0;
+      const test::AllocationCounts before = test::allocation_counts();
       session_->on_state(s);
+      const test::AllocationCounts after = test::allocation_counts();
+      on_state_allocations += (after.news - before.news) + (after.mallocs - before.mallocs) - own_allocations_;
+      ++on_state_calls;
     }
     clock += seconds;
   }
@@ -311,6 +338,21 @@ TEST(ControllerSession, RunsEveryIterationCommitsItAndMatchesPamSimBitForBit) {
   EXPECT_TRUE(rig.faults.empty()) << rig.faults.front();
   // Request ids count up from the one given.
   EXPECT_EQ(rig.trial.front().request_id(), 102u);  // 101: the lineage's open
+}
+
+// The per-sample path (on_state: the law's step, the valve command, the telemetry row, the batch
+// and the flat sample) allocates nothing, over whole iterations of a run with a flat reader: the
+// counting allocator (tests/support/counting_alloc.cpp) sees only this fake's own records.
+TEST(ControllerSession, ThePerSamplePathAllocatesNothing) {
+  const config::Experiment e = experiment("blf", 2);
+  FakeRig rig(e);
+  rig.flat_readers = 1;
+  ControllerSession s(e, rig, run_dir("alloc"), 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 0);
+  EXPECT_EQ(rig.on_state_calls, static_cast<long>(2 * e.trial.samples()));  // it ran for real
+  EXPECT_EQ(rig.flat.size(), 2 * e.trial.samples());
+  EXPECT_EQ(rig.on_state_allocations, 0);
 }
 
 TEST(ControllerSession, TelemetryComesInBatchesOfAHundredWithTheLawsRhoAndVarrho) {

@@ -109,8 +109,25 @@ TEST(GatewayPlant, WatchdogCountsFromTheStateThatWentOutNotFromAStallOfThePlantI
   r.plant.tick(r.clock);
   r.plant.published(r.clock);
   EXPECT_FALSE(r.plant.watchdog(r.clock + 0.001));  // the controller has had 1 ms, not 41
-  EXPECT_FALSE(r.plant.watchdog(r.clock + 0.024));
-  EXPECT_TRUE(r.plant.watchdog(r.clock + 0.026));   // now it has had the deadline
+  // The plant ticks on, unanswered: 4 more periods (20 ms since the state) are within the deadline.
+  for (int i = 0; i < 4; ++i) r.tick();
+  EXPECT_FALSE(r.plant.watchdog(r.clock + 0.004));
+  r.tick();
+  EXPECT_TRUE(r.plant.watchdog(r.clock + 0.001));  // now it has had the deadline (26 ms, 6 ticks)
+}
+
+TEST(GatewayPlant, WatchdogNeedsTheDeadlineInTicksToo) {
+  // The time since the last command alone is not enough: the plant must have run the deadline's
+  // periods itself (5 here), or the stall was its own (or its host's), not the controller's.
+  GatewayRig r;
+  r.plant.start(1, 1, r.clock, 7);
+  r.home();
+  ASSERT_EQ(r.plant.mode(), PlantMode::Running);
+  r.plant.offer({1, 0, 3.0, 2.0, 7}, r.clock);
+  r.tick();  // 1 tick since the command
+  EXPECT_FALSE(r.plant.watchdog(r.clock + 1.0));  // a second later, but the plant did not tick
+  for (int i = 0; i < 4; ++i) r.tick();
+  EXPECT_TRUE(r.plant.watchdog(r.clock + 0.001));
 }
 
 }  // namespace
