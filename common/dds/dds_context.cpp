@@ -7,11 +7,14 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <mutex>
+#include <thread>
 
 #include "pam_register_types.h"
 
@@ -186,11 +189,26 @@ fdds::DataReader* DdsContext::make_reader(fdds::Topic* topic, const std::string&
 }
 
 void DdsContext::wait(double timeout_s) {
+  for (const auto& [reader, unread] : unread_at_return_) {
+    if (reader->get_unread_count() >= unread) {  // untouched since: not this phase's topic
+      unread_at_return_.clear();
+      std::this_thread::sleep_for(std::chrono::duration<double>(std::min(timeout_s, 0.002)));
+      return;
+    }
+  }
+  unread_at_return_.clear();
   fdds::ConditionSeq active;
   const double secs = std::floor(timeout_s);
   const eprosima::fastrtps::Duration_t timeout(static_cast<int32_t>(secs), static_cast<uint32_t>((timeout_s - secs) * 1e9));
   waitset_.wait(active, timeout);
   guard_.set_trigger_value(false);
+  for (fdds::Condition* c : active) {
+    if (c == &guard_) continue;
+    auto* r = dynamic_cast<fdds::DataReader*>(static_cast<fdds::StatusCondition*>(c)->get_entity());
+    if (r == nullptr) continue;
+    const std::uint64_t unread = r->get_unread_count();
+    if (unread > 0) unread_at_return_.emplace_back(r, unread);
+  }
 }
 
 }  // namespace pam::bus

@@ -17,10 +17,13 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "dds/security.hpp"
 
@@ -150,6 +153,10 @@ class DdsContext {
   }
 
   // Blocks until a reader of this context has data, wake() was called, or the timeout passed.
+  // A reader that still holds every sample it held when the last wait() returned was not taken
+  // from in between (its topic is another phase's: the latched trial status while the controller
+  // waits for pam-memory); waiting on it would return at once again, a busy loop that under
+  // SCHED_FIFO starves every thread of its priority on the CPU. Then wait() sleeps at most 2 ms.
   void wait(double timeout_s);
   // Wakes wait() from another thread or a signal-safe flag poller.
   void wake() { guard_.set_trigger_value(true); }
@@ -186,6 +193,8 @@ class DdsContext {
   std::map<std::string, fdds::Topic*> topics_;
   fdds::WaitSet waitset_;
   fdds::GuardCondition guard_;
+  // The readers whose data ended the last wait(), with their unread samples then (see wait()).
+  std::vector<std::pair<fdds::DataReader*, std::uint64_t>> unread_at_return_;
 };
 
 }  // namespace pam::bus

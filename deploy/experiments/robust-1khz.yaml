@@ -25,3 +25,11 @@ law:
     dead_zone: 0       # not needed with Q (no effect on the figures); the key is there for noisy sensors
     learn_after: 0     # off: freezing the first samples leaves the joint open-loop there (worse, measured)
     projection: false  # off: makes no difference with these bounds (measured)
+# With plant.clock realtime (--set plant.clock=realtime): how the loop's processes are scheduled.
+# pam-plant and pam-controller run SCHED_FIFO 80 with their memory locked, on the last CPU;
+# pam-memory and pam-monitor keep to the others (README: Real time). Without root (or the systemd
+# units' LimitRTPRIO / LimitMEMLOCK) each service says what it was refused and runs anyway.
+plant:
+  realtime_priority: 80
+  realtime_cpus: last
+  lock_memory: true

@@ -1,29 +1,92 @@
 #!/usr/bin/env bash
-# Realtime mode: runs the services with plant.clock=realtime at each period (blf with the
-# discrete-time safeguard, which periods above 0.1 ms need) and reports late commands and
-# watchdog trips from the plant's final status line.
-#   tests/bench/realtime_bench.sh [iterations] [periods...]
+# The real-time loop at each period: all four services with plant.clock=realtime, run the way a user
+# runs them (pamctl run --config deploy/experiments/robust-1khz.yaml --set plant.clock=realtime: the
+# experiment's SCHED_FIFO, CPU and memory-lock settings, no extra flag), N iterations per period.
+# Just before each period's run, cyclictest (rt-tests) measures this machine's own wake-up latency
+# at that interval, on the loop's CPU and priority: that is the floor under the services' figures.
+# Prints one table row per period (and with PAM_BENCH_PAGE=1 one more at 1 ms with the live page on
+# and a headless Chromium connected; the other rows have the page off):
+#   late commands (count, % of ticks), the command's lateness past its tick (median, p99, p99.9,
+#   max; negative = in time), its response time, dropped commands, safe events (any cause: the
+#   watchdog, a state fault), the plant's own tick wake-up delay, and cyclictest's figures.
+#   tests/bench/realtime_bench.sh [iterations=15] [periods...=0.005 0.002 0.001 0.0005 0.0002]
+#   (PAM_BENCH_CONFIG names another experiment; PAM_CYCLICTEST_SECONDS the cyclictest time, 10)
+# Needs root (or CAP_SYS_NICE and a memory-lock limit) for SCHED_FIFO and mlockall, as the services do.
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
-N=${1:-3}; shift || true
-PERIODS=${*:-"0.001 0.002 0.005"}
+N=${1:-15}; shift || true
+PERIODS=${*:-"0.005 0.002 0.001 0.0005 0.0002"}
+CONFIG=${PAM_BENCH_CONFIG:-$ROOT/deploy/experiments/robust-1khz.yaml}
+CT_SECONDS=${PAM_CYCLICTEST_SECONDS:-10}
 export PAM_DDS_DOMAIN=${PAM_DDS_DOMAIN:-91}
-echo "| period | iterations | samples run | late | late % | watchdog trips (reruns) | wall time |"
-echo "|---|---|---|---|---|---|---|"
-for p in $PERIODS; do
-  dir=$(mktemp -d)
-  t0=$SECONDS
-  "$ROOT/deploy/pamctl" run --run-dir "$dir" --set plant.clock=realtime --set trial.period=$p \
-    --set law.safeguard.mode=cap --set trial.iterations=$N > "$dir/out.txt" 2>&1
-  if [ ! -f "$dir/plant.log" ]; then
-    echo "| $p s | refused: $(grep -o 'config: .*' "$dir/out.txt" | head -1) |||||| "
-    rm -rf "$dir"; continue
+PORT=${PAM_BENCH_PORT:-28791}
+WORK=$(mktemp -d /tmp/pam-rt-bench.XXXXXX)
+trap 'pkill -KILL -f -- "--user-data-dir=$WORK/" 2> /dev/null; for d in "$WORK"/run-*; do [ -d "$d" ] && "$ROOT/deploy/pamctl" down --run-dir "$d" > /dev/null 2>&1; done; rm -rf "$WORK"' EXIT
+command -v cyclictest > /dev/null || { echo "realtime_bench: cyclictest is missing (deploy/setup.sh installs rt-tests)" >&2; exit 1; }
+
+# The loop's CPU and priority as the experiment sets them (pam-sim resolves the file and defaults).
+print_key() { "$ROOT/build/services/sim/pam-sim" --config "$CONFIG" --print-config 2> /dev/null | sed -nE "s/^ *$1: *\"?([^\"#]*)\"?.*/\1/p" | head -1 | tr -d ' '; }
+PRIO=$(print_key realtime_priority); CPUS=$(print_key realtime_cpus)
+[ "$CPUS" = last ] && CPUS=$(($(nproc) - 1))
+[ -n "$PRIO" ] && [ "$PRIO" != 0 ] || PRIO=80
+
+# cyclictest at interval p (s) for CT_SECONDS: "median p99 p99.9 max over-period count" in us.
+cyclic() {
+  local us=$(awk -v p="$1" 'BEGIN { printf "%d", p * 1e6 }') loops
+  loops=$(awk -v p="$1" -v s="$CT_SECONDS" 'BEGIN { printf "%d", s / p }')
+  local aff=(); [ -n "$CPUS" ] && aff=(-a "$CPUS")
+  cyclictest -m -q -p "$PRIO" "${aff[@]}" -t 1 -i "$us" -l "$loops" -h 50000 > "$WORK/ct.txt" 2>&1
+  awk -v period="$us" '
+    /^[0-9]/ { bin = $1 + 0; c = $2 + 0; n += c; h[bin] += c; if (bin >= period) over += c }
+    /# Max Latencies/ { max = $4 + 0 }
+    /# Histogram Overflows/ { over_hist = $4 + 0 }
+    END {
+      n += over_hist; over += over_hist
+      split("0.5 0.99 0.999", q, " ")
+      for (i = 1; i <= 3; i++) { r[i] = q[i] * n; v[i] = max }
+      seen = 0; j = 1
+      for (b = 0; b < 50000 && j <= 3; b++) { seen += h[b]; while (j <= 3 && seen >= r[j]) { v[j] = b; j++ } }
+      printf "%d %d %d %d %d %d\n", v[1], v[2], v[3], max, over, n
+    }' "$WORK/ct.txt"
+}
+
+echo "| period | page | ticks | late | late % | lateness median / p99 / p99.9 / max (us) | response median / p99 / p99.9 / max (us) | dropped | safe events | plant wake-up p99 / max (us) | cyclictest median / p99 / p99.9 / max (us) | cyclictest wake-ups later than a period |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
+runs="$PERIODS"
+[ "${PAM_BENCH_PAGE:-0}" = 1 ] && runs="$runs page:0.001"
+i=0
+for spec in $runs; do
+  i=$((i + 1)); p=${spec#page:}; page=off; [ "$spec" != "$p" ] && page=on
+  read -r ct_med ct_99 ct_999 ct_max ct_over ct_n < <(cyclic "$p")
+  dir=$WORK/run-$i
+  port=0; [ $page = on ] && port=$PORT
+  if [ $page = on ]; then  # one browser on the live page for the whole run
+    ( for _ in $(seq 1 100); do curl -s -o /dev/null "http://127.0.0.1:$port/" && break; sleep 0.2; done
+      exec chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking \
+        --disable-component-update --disable-sync "--user-data-dir=$WORK/profile-$i" "http://127.0.0.1:$port/" ) > /dev/null 2>&1 &
   fi
-  line=$(grep "stopped:" "$dir/plant.log" | tail -1)
-  late=$(echo "$line" | sed -E 's/.*stopped: ([0-9]+) late.*/\1/')
-  total=$(echo "$line" | sed -E 's/.* of ([0-9]+) ticks.*/\1/')
-  safe=$(echo "$line" | sed -E 's/.* ([0-9]+) safe events.*/\1/')
-  awk -v p="$p" -v n="$N" -v late="$late" -v safe="$safe" -v total="$total" -v t=$((SECONDS - t0)) \
-    'BEGIN { printf "| %g ms | %d | %d | %d | %.3f %% | %d | %d s |\n", p * 1000, n, total, late, 100 * late / total, safe, t }'
-  rm -rf "$dir"
+  t0=$SECONDS
+  PAM_HTTP_PORT=$port "$ROOT/deploy/pamctl" run --run-dir "$dir" --config "$CONFIG" --set plant.clock=realtime \
+    --set trial.period="$p" --set trial.iterations="$N" > "$dir.out" 2>&1
+  rc=$?
+  pkill -KILL -f -- "--user-data-dir=$WORK/profile-$i" 2> /dev/null
+  stop=$(grep -h "stopped:" "$dir/plant.log" 2> /dev/null | tail -1)
+  timing=$(grep -h "timing:" "$dir/plant.log" 2> /dev/null | tail -1)
+  if [ -z "$stop" ]; then
+    echo "| $(awk -v p="$p" 'BEGIN { print p * 1000 }') ms | $page | failed (exit $rc): $(tail -1 "$dir.out") |||||||||"
+    continue
+  fi
+  restarts=$(grep -c "exited with" "$dir/plant.log" 2> /dev/null)
+  num() { echo "$1" | sed -nE "s/.*$2.*/\1/p"; }  # the first group of a sed -E pattern, or nothing
+  four() {  # "median / p99 / p99.9 / max" of one part (response, lateness, wake-up) of the timing line
+    local part; part=$(echo "$timing" | sed -nE "s/.*$1 median (-?[0-9]+) us, p99 (-?[0-9]+) us, p99.9 (-?[0-9]+) us, max (-?[0-9]+) us.*/\1 \/ \2 \/ \3 \/ \4/p")
+    echo "${part:-?}"
+  }
+  late=$(num "$stop" 'stopped: ([0-9]+) late'); ticks=$(num "$stop" 'late of ([0-9]+) ticks')
+  dropped=$(num "$stop" ' ([0-9]+) dropped'); safe=$(num "$stop" ' ([0-9]+) safe events')
+  wake=$(four "tick wake-up" | awk -F' / ' '{ print $2 " / " $4 }')
+  note=""; [ "$restarts" -gt 0 ] && note=", plant restarted ${restarts}x"; [ $rc -ne 0 ] && note="$note, exit $rc"
+  ms=$(awk -v p="$p" 'BEGIN { printf "%g", p * 1000 }')
+  pct=$(awk -v late="$late" -v ticks="$ticks" 'BEGIN { printf "%.3f", (ticks > 0 ? 100 * late / ticks : 0) }')
+  echo "| $ms ms | $page | $ticks | $late | $pct % | $(four lateness) | $(four "command response") | $dropped | $safe$note | $wake | $ct_med / $ct_99 / $ct_999 / $ct_max | $ct_over of $ct_n ($((SECONDS - t0)) s) |"
 done

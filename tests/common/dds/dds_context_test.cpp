@@ -108,3 +108,32 @@ TEST(DdsContext, RefusesAnUnknownParticipantProfile) {
   o.participant_profile = "no_such_profile";
   EXPECT_THROW(bus::DdsContext(o, "test-profile"), bus::DdsError);
 }
+
+// A sample the caller leaves in its reader (another phase's topic, like the latched trial status
+// while the controller waits for pam-memory) must not turn wait() into a busy loop: under
+// SCHED_FIFO that starved the whole real-time loop on its CPU. 40 waits of up to 50 ms with the
+// sample left there take at least 20 x 2 ms (every other wait sleeps), and taking it ends that.
+TEST(DdsContext, WaitDoesNotSpinOnASampleTheCallerLeavesInItsReader) {
+  bus::DdsContext a(options(), "test-spin-a");  // the file's domain, a topic of its own
+  bus::DdsContext b(options(), "test-spin-b");
+  auto w = a.writer<msg::PlantStatePubSubType>(bus::topic::plant_state("dds_spin"), "latched");
+  auto r = b.reader<msg::PlantStatePubSubType>(bus::topic::plant_state("dds_spin"), "latched");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (w.matched() == 0 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(w.matched(), 1u);
+  msg::PlantState s;
+  s.sample(1);
+  ASSERT_TRUE(w.write(s));
+  while (r.get()->get_unread_count() == 0 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_EQ(r.get()->get_unread_count(), 1u);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < 40; ++i) b.wait(0.05);
+  const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_GE(spent, 0.040) << "wait() returned at once on a sample nobody takes: a busy loop";
+  EXPECT_LT(spent, 1.0);  // and it still returns (it does not wait the whole timeout each time)
+  msg::PlantState got;
+  ASSERT_TRUE(r.take(got));
+  EXPECT_EQ(got.sample(), 1u);
+}
