@@ -19,7 +19,7 @@ endfunction()
 
 pam_service_tests(Distributed 400
   equivalence full_trial controller_crash memory_crash monitor_restart bad_input live_page dynamic_types liveness chaos
-  store_faults stuck_reader security topic_tools cyclone_subscriber record_replay)
+  store_faults stuck_reader security topic_tools cyclone_subscriber record_replay realtime_short)
 # The hardware gateway against pam-rig-emulator (Modbus TCP on 127.0.0.1), realtime at 5 ms.
 pam_service_tests(GatewayRig 600
   gateway_run gateway_controller_crash gateway_plant_crash gateway_sensor_faults gateway_startup_errors gateway_sigterm)

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# The real-time loop, short (tests/bench/realtime_bench.sh is the long one): the command a user
+# runs, pamctl run --config deploy/experiments/robust-1khz.yaml --set plant.clock=realtime, for 2
+# iterations of 1 s at 1 ms. Checks what does not depend on how loaded the machine is: both
+# iterations complete and commit; plant and controller say how they were scheduled (as root:
+# SCHED_FIFO 80, memory locked, on the last CPU) and memory and monitor keep off that CPU; the
+# plant's timing line and its final line are there, in their form, and agree (2,000 ticks, late
+# and timed commands within the ticks, quantiles in order). Figures: the bench's.
+TEST_DOMAIN=88
+TEST_DURATION=1.0
+source "$(dirname "$0")/lib.sh"
+"$PAMCTL" run --run-dir "$RUN" --config "$ROOT/deploy/experiments/robust-1khz.yaml" "${COMMON[@]}" \
+  --set plant.clock=realtime --set trial.iterations=2 > "$WORK/pamctl.txt" 2>&1 || { cat "$WORK/pamctl.txt"; fail "pamctl run"; }
+[ "$(committed)" = 2 ] || fail "$(committed) iterations committed, expected 2"
+for s in plant controller; do
+  line=$(grep -h "pam-$s real time:" "$RUN/$s.log" | tail -n 1)
+  [ -n "$line" ] || fail "pam-$s did not say how it is scheduled"
+  if [ "$(id -u)" = 0 ]; then
+    last=$(($(nproc) - 1))
+    echo "$line" | grep -q "SCHED_FIFO 80, memory locked, CPUs $last$" || fail "pam-$s as root: $line"
+  fi
+done
+if [ "$(nproc)" -gt 1 ]; then
+  for s in memory monitor; do
+    grep -q "pam-$s: on CPUs .*, off the real-time loop's last" "$RUN/$s.log" || fail "pam-$s did not keep off the loop's CPU"
+  done
+fi
+stop=$(grep -h "stopped:" "$RUN/plant.log" | tail -n 1)
+timing=$(grep -h "timing:" "$RUN/plant.log" | tail -n 1)
+echo "$stop" | grep -Eq "stopped: [0-9]+ late of [0-9]+ ticks, [0-9]+ dropped commands, [0-9]+ safe events$" ||
+  fail "the final line changed form: $stop"
+ticks=$(echo "$stop" | sed -E 's/.* of ([0-9]+) ticks.*/\1/')
+late=$(echo "$stop" | sed -E 's/.*stopped: ([0-9]+) late.*/\1/')
+# 2 x 1 s at 1 ms; an iteration the watchdog cut short on a loaded machine is rerun (its ticks
+# come on top): timing-dependent, so the bench, not this test, holds the "no trip" target.
+[ "$ticks" -ge 2000 ] && [ "$ticks" -le 6000 ] || fail "$ticks ticks, expected 2,000 (2 x 1 s at 1 ms) plus reruns"
+[ "$late" -le "$ticks" ] || fail "$late late of $ticks"
+# The timing line: three parts of median, p99, p99.9, max; the commands timed at most the ticks.
+for part in "command response" lateness "tick wake-up"; do
+  q=$(echo "$timing" | sed -nE "s/.*$part median (-?[0-9]+) us, p99 (-?[0-9]+) us, p99.9 (-?[0-9]+) us, max (-?[0-9]+) us.*/\1 \2 \3 \4/p")
+  [ -n "$q" ] || fail "no '$part' in the timing line: $timing"
+  echo "$q" | awk '{ exit !($1 <= $2 && $2 <= $3 && $3 <= $4) }' || fail "$part quantiles out of order: $q"
+done
+timed=$(echo "$timing" | sed -E 's/.*\(([0-9]+) commands\).*/\1/')
+[ "$timed" -gt 0 ] && [ "$timed" -le "$ticks" ] || fail "$timed commands timed for $ticks ticks"
+pass "realtime 1 ms: $stop; $(echo "$timing" | sed -E 's/.*(command response median [0-9]+ us, p99 [0-9]+ us).*/\1/')"
