@@ -102,6 +102,14 @@ RealtimeState enter_realtime(const config::Experiment& e, const char* who) {
   return st;
 }
 
+void raise_this_thread_above_process() {
+  int policy = 0;
+  sched_param p{};
+  if (pthread_getschedparam(pthread_self(), &policy, &p) != 0 || policy != SCHED_FIFO) return;
+  p.sched_priority = std::min(p.sched_priority + 1, sched_get_priority_max(SCHED_FIFO));
+  pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+}
+
 void keep_off_realtime_cpus(const config::Experiment& e, const char* who) {
   if (e.plant_service.clock != "realtime" || e.plant_service.realtime_cpus.empty()) return;
   const int online = online_cpus();

@@ -29,6 +29,10 @@ struct RealtimeState {
 
 // For a realtime clock (plant.clock realtime) only; does nothing in lockstep.
 RealtimeState enter_realtime(const config::Experiment& e, const char* who);
+// The calling thread one step above the process's SCHED_FIFO priority (at most 99), when the
+// process runs SCHED_FIFO: pam-plant's tick thread, so that it preempts Fast DDS's threads and the
+// controller on the same CPU when its period is due. Does nothing otherwise.
+void raise_this_thread_above_process();
 // pam-memory, pam-monitor: off the loop's CPUs (when plant.realtime_cpus leaves any); realtime only.
 void keep_off_realtime_cpus(const config::Experiment& e, const char* who);
 

@@ -95,6 +95,7 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   std::thread ticker;
   if (!plant.lockstep()) {
     ticker = std::thread([&] {
+      raise_this_thread_above_process();  // a due tick preempts the receive threads on its CPU
       while (!quit.load(std::memory_order_relaxed)) {
         double due = 0.0;
         {

@@ -41,7 +41,7 @@ void PlantCore::begin_running(double now) {
   backend_.begin_run(now);
   sample_ = 0;
   last_valid_ = now;
-  valid_tick_ = counters_.ticks;
+  valid_tick_ = ran_;
   awaiting_ = false;
   mode_ = PlantMode::Running;
   if (!backend_.state_ok()) abort(SafeReason::StateFault, "the start state is not valid");
@@ -93,7 +93,7 @@ bool PlantCore::command(const Command& c, double now) {
     return false;
   }
   last_valid_ = now;
-  valid_tick_ = counters_.ticks;
+  valid_tick_ = ran_;
   awaiting_ = false;
   apply(c.u_l, c.u_r);
   return true;
@@ -108,7 +108,7 @@ bool PlantCore::offer(const Command& c, double now) {
   held_ = c;
   have_held_ = true;
   last_valid_ = now;
-  valid_tick_ = counters_.ticks;
+  valid_tick_ = ran_;
   awaiting_ = false;
   if (c.sample == sample_ && backend_.outputs_on_arrival()) {  // real valves: out now, not at the next tick
     const math::ValveVoltages v = math::clamp_valves(c.u_l, c.u_r, limits_, preload_);
@@ -132,6 +132,7 @@ bool PlantCore::tick(double now) {
   }
   if (mode_ != PlantMode::Running) return false;
   ++counters_.ticks;
+  ++ran_;
   if (!have_held_ || held_.sample != sample_) ++counters_.late;
   if (have_held_) apply(held_.u_l, held_.u_r);
   else apply(preload_, preload_);
@@ -141,7 +142,7 @@ bool PlantCore::tick(double now) {
 bool PlantCore::watchdog(double now) {
   const double since = awaiting_ ? std::max(last_valid_, awaiting_since_) : last_valid_;
   if (mode_ != PlantMode::Running || now - since <= deadline_) return false;
-  if (realtime_ && counters_.ticks - valid_tick_ < deadline_ticks_) return false;
+  if (realtime_ && ran_ - valid_tick_ < deadline_ticks_) return false;
   abort(SafeReason::Watchdog, "no valid command for " + std::to_string(now - since) + " s (deadline " + std::to_string(deadline_) +
         " s): safe output");
   return true;

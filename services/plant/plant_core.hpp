@@ -47,6 +47,13 @@ class PlantCore {
   bool offer(const Command& c, double now);
   // Realtime: one period with the held command, or one period of homing. Returns false if neither.
   bool tick(double now);
+  // Realtime, Running: a period the plant skipped (it woke after the next one was due): a tick
+  // without a command on time, counted as run and late; nothing is applied.
+  void missed_period() noexcept {
+    if (mode_ != PlantMode::Running) return;
+    ++counters_.ticks;
+    ++counters_.late;
+  }
   // The state of the current sample went out at `now` (the controller can answer from now on).
   // The watchdog counts from the later of the last valid command and the first state not yet
   // answered: a plant stalled in its own I/O (a Modbus time-out) does not blame the controller.
@@ -91,7 +98,8 @@ class PlantCore {
   std::uint64_t session_ = 0;
   std::uint64_t sample_ = 0;
   double last_valid_ = 0.0;
-  std::uint64_t valid_tick_ = 0;  // counters_.ticks at the last valid command
+  std::uint64_t ran_ = 0;         // ticks run (not the skipped periods): the watchdog's count
+  std::uint64_t valid_tick_ = 0;  // ran_ at the last valid command
   Command held_;
   bool have_held_ = false;
   PlantCounters counters_;

@@ -149,7 +149,13 @@ void PlantService::tick_due(double now) {
     if (was_running) wakeup_.record(now - next_tick_);
     core_.tick(now);
     next_tick_ += period_;
-    if (now - next_tick_ > 10 * period_) next_tick_ = now + period_;  // after a stall: no burst
+    // After a late wake-up (a stall of this host): the periods missed are skipped, each counted as
+    // a late tick, and the next tick keeps the grid. Catching up in a burst would give the controller
+    // no time to answer (each tick of the burst late, and the watchdog's ticks run out in one go).
+    while (next_tick_ <= now) {
+      next_tick_ += period_;
+      core_.missed_period();
+    }
     if (core_.mode() == PlantMode::Running && (was_running || core_.sample() == 0)) publish_state(now);
   }
   // The watchdog first, so that nothing below can delay the safe output.

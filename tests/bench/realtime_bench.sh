@@ -5,7 +5,8 @@
 # Just before each period's run, cyclictest (rt-tests) measures this machine's own wake-up latency
 # at that interval, on the loop's CPU and priority: that is the floor under the services' figures.
 # Prints one table row per period (and with PAM_BENCH_PAGE=1 one more at 1 ms with the live page on
-# and a headless Chromium connected; the other rows have the page off):
+# and a headless Chromium connected, with PAM_BENCH_NOSEC=1 one at 1 ms with DDS Security off; the
+# other rows have the page off and security on, the default):
 #   late commands (count, % of ticks), the command's lateness past its tick (median, p99, p99.9,
 #   max; negative = in time), its response time, dropped commands, safe events (any cause: the
 #   watchdog, a state fault), the plant's own tick wake-up delay, and cyclictest's figures.
@@ -54,20 +55,25 @@ echo "| period | page | ticks | late | late % | lateness median / p99 / p99.9 / 
 echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
 runs="$PERIODS"
 [ "${PAM_BENCH_PAGE:-0}" = 1 ] && runs="$runs page:0.001"
+[ "${PAM_BENCH_NOSEC:-0}" = 1 ] && runs="$runs nosec:0.001"
 i=0
 for spec in $runs; do
-  i=$((i + 1)); p=${spec#page:}; page=off; [ "$spec" != "$p" ] && page=on
+  i=$((i + 1)); p=${spec#*:}; page=off; extra=()
+  case $spec in
+    page:*) page=on ;;
+    nosec:*) page="off, security off"; extra=(--set security.enabled=false) ;;
+  esac
   read -r ct_med ct_99 ct_999 ct_max ct_over ct_n < <(cyclic "$p")
   dir=$WORK/run-$i
-  port=0; [ $page = on ] && port=$PORT
-  if [ $page = on ]; then  # one browser on the live page for the whole run
+  port=0; [ "$page" = on ] && port=$PORT
+  if [ "$page" = on ]; then  # one browser on the live page for the whole run
     ( for _ in $(seq 1 100); do curl -s -o /dev/null "http://127.0.0.1:$port/" && break; sleep 0.2; done
       exec chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking \
         --disable-component-update --disable-sync "--user-data-dir=$WORK/profile-$i" "http://127.0.0.1:$port/" ) > /dev/null 2>&1 &
   fi
   t0=$SECONDS
   PAM_HTTP_PORT=$port "$ROOT/deploy/pamctl" run --run-dir "$dir" --config "$CONFIG" --set plant.clock=realtime \
-    --set trial.period="$p" --set trial.iterations="$N" > "$dir.out" 2>&1
+    --set trial.period="$p" --set trial.iterations="$N" "${extra[@]}" > "$dir.out" 2>&1
   rc=$?
   pkill -KILL -f -- "--user-data-dir=$WORK/profile-$i" 2> /dev/null
   stop=$(grep -h "stopped:" "$dir/plant.log" 2> /dev/null | tail -1)

@@ -291,17 +291,22 @@ TEST(PlantService, RealtimeTicksWhenDueAndCountsTheLateOnes) {
   EXPECT_EQ(r.service.next_wait(at(10)), 0.0);  // overdue: no wait
 }
 
-TEST(PlantService, RealtimeAfterAStallTicksOnceAndDoesNotBurst) {
-  SimRig r(ten_samples({"plant.clock=realtime", "plant.watchdog=1"}));
+TEST(PlantService, RealtimeAfterAStallSkipsTheMissedPeriodsAndDoesNotBurst) {
+  SimRig r(ten_samples({"plant.clock=realtime", "plant.watchdog=1", "trial.duration=0.1"}));
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), 0.0);
-  const double stall = 100 * kPeriod;
-  r.service.poll(stall);
-  EXPECT_EQ(r.service.core().counters().ticks, 1u);
-  r.service.poll(stall + 0.5 * kPeriod);  // the next tick is a period after the stall, not at once
-  EXPECT_EQ(r.service.core().counters().ticks, 1u);
-  r.service.poll(stall + kPeriod);
-  EXPECT_EQ(r.service.core().counters().ticks, 2u);
+  r.service.on_trial(trial(1, msg::TRIAL_START), 0.0);  // the first tick due at 1 T
+  r.service.poll(100.3 * kPeriod);                       // woke 99.3 periods late
+  // One tick ran (sample 1); the periods 2 T .. 100 T were skipped, each a late tick: 100 periods
+  // went by, 100 ticks counted, all late (no command came at all).
+  EXPECT_EQ(r.service.core().sample(), 1u);
+  EXPECT_EQ(r.service.core().counters().ticks, 100u);
+  EXPECT_EQ(r.service.core().counters().late, 100u);
+  EXPECT_EQ(r.service.core().mode(), PlantMode::Running);  // the watchdog counts ticks run, not skipped
+  r.service.poll(100.8 * kPeriod);  // the next tick keeps the grid: 101 T, not at once
+  EXPECT_EQ(r.service.core().sample(), 1u);
+  r.service.poll(101.05 * kPeriod);
+  EXPECT_EQ(r.service.core().sample(), 2u);
+  EXPECT_EQ(r.service.core().counters().ticks, 101u);
 }
 
 TEST(PlantService, RealtimeHomesThenRunsAndLogsIt) {
