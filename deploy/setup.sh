@@ -11,6 +11,7 @@ PACKAGES=(
   libyaml-cpp-dev          # experiment files
   libcli11-dev             # command lines
   libsqlite3-dev sqlite3   # the learning memory
+  libzstd-dev              # the learned profiles, stored compressed (common/store/profile_codec)
   libgtest-dev libgmock-dev googletest  # tests
   libbenchmark-dev         # benchmarks
   clang libclang-rt-14-dev # the fuzz harnesses (tests/fuzz): clang 14 and its libFuzzer (libclang_rt.fuzzer)

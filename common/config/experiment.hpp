@@ -88,6 +88,10 @@ struct Experiment {
   // security.enabled: DDS Security (authentication, access control, encryption) with the
   // keystore's identities (common/dds/security.hpp). Not part of any lineage.
   bool security_enabled = true;
+  // memory.retention.*: what pam-memory keeps of each lineage (store::ProfileStore::Retention).
+  // Not part of any lineage.
+  int retention_keep_latest = 0;
+  int retention_keep_every = 0;
 
   math::MetricsParams metrics() const {
     return {law.adaptive.b_s, law.adaptive.mu, settle_time};

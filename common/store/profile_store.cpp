@@ -9,6 +9,8 @@
 #include <cstring>
 #include <fstream>
 
+#include "store/profile_codec.hpp"
+
 namespace pam::store {
 
 namespace {
@@ -95,6 +97,7 @@ ProfileStore::ProfileStore(const std::string& path, Open mode) : path_(path) {
   }
   sqlite3_busy_timeout(db_, 5000);
   try {
+    exec("PRAGMA auto_vacuum=INCREMENTAL");  // a new file only (an existing one: set_retention)
     exec("PRAGMA journal_mode=WAL");
     exec("PRAGMA synchronous=FULL");
     exec("PRAGMA foreign_keys=ON");
@@ -115,6 +118,14 @@ ProfileStore::ProfileStore(const std::string& path, Open mode) : path_(path) {
         " lineage_id INTEGER NOT NULL REFERENCES lineage(id) ON DELETE CASCADE,"
         " iteration INTEGER NOT NULL, checksum INTEGER NOT NULL, committed_at TEXT NOT NULL,"
         " data BLOB NOT NULL, reason TEXT NOT NULL, quarantined_at TEXT NOT NULL)");
+    // How `data` is stored: 0 = the raw doubles (databases of releases before 2026-12-17, read as
+    // they are), 1 = the profile codec (store/profile_codec.hpp). Added to an older database here.
+    for (const char* table : {"iteration", "quarantine"}) {
+      Statement has(db_, (std::string("SELECT COUNT(*) FROM pragma_table_info('") + table + "') WHERE name = 'encoding'").c_str());
+      has.step();
+      if (has.integer(0) == 0)
+        exec((std::string("ALTER TABLE ") + table + " ADD COLUMN encoding INTEGER NOT NULL DEFAULT 0").c_str());
+    }
   } catch (...) {
     sqlite3_close(db_);
     db_ = nullptr;
@@ -273,13 +284,31 @@ bool ProfileStore::commit_checked(std::int64_t lineage_id, std::uint32_t iterati
       throw StoreError("store: iteration " + std::to_string(iteration) + " does not follow the latest committed (" +
                        std::to_string(latest) + ")");
     }
+    const std::vector<std::uint8_t> encoded = encode_profile(data.data(), data.size(), l->width);
     Statement ins(db_,
-                  "INSERT INTO iteration (lineage_id, iteration, checksum, committed_at, data)"
-                  " VALUES (?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?)");
+                  "INSERT INTO iteration (lineage_id, iteration, checksum, committed_at, data, encoding)"
+                  " VALUES (?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?, 1)");
     ins.bind(1, lineage_id).bind(2, iteration).bind(3, to_db(sum));
-    ins.bind_blob(4, data.data(), data.size() * sizeof(double));
+    ins.bind_blob(4, encoded.data(), encoded.size());
     ins.step();
+    if (retention_.keep_latest > 0) {  // the iterations the policy no longer keeps
+      std::vector<std::uint32_t> drop;
+      {
+        Statement q(db_, "SELECT iteration FROM iteration WHERE lineage_id = ? AND iteration < ?");
+        q.bind(1, lineage_id).bind(2, iteration);
+        while (q.step()) {
+          const auto k = static_cast<std::uint32_t>(q.integer(0));
+          if (!kept(retention_, k, iteration)) drop.push_back(k);
+        }
+      }
+      for (const std::uint32_t k : drop) {
+        Statement del(db_, "DELETE FROM iteration WHERE lineage_id = ? AND iteration = ?");
+        del.bind(1, lineage_id).bind(2, k);
+        del.step();
+      }
+    }
     exec("COMMIT");
+    if (retention_.keep_latest > 0) exec("PRAGMA incremental_vacuum");
     return true;
   } catch (const StoreError&) {
     if (!sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -288,7 +317,7 @@ bool ProfileStore::commit_checked(std::int64_t lineage_id, std::uint32_t iterati
 }
 
 std::optional<StoredIteration> ProfileStore::load(std::int64_t lineage_id, std::uint32_t iteration) {
-  Statement q(db_, "SELECT checksum, committed_at, data FROM iteration WHERE lineage_id = ? AND iteration = ?");
+  Statement q(db_, "SELECT checksum, committed_at, data, encoding FROM iteration WHERE lineage_id = ? AND iteration = ?");
   q.bind(1, lineage_id).bind(2, iteration);
   if (!q.step()) return std::nullopt;
   StoredIteration s;
@@ -297,11 +326,21 @@ std::optional<StoredIteration> ProfileStore::load(std::int64_t lineage_id, std::
   s.committed_at = q.text(1);
   std::size_t bytes = 0;
   const void* p = q.blob(2, bytes);
-  if (bytes % sizeof(double) != 0)
-    throw DamagedIteration("store: iteration " + std::to_string(iteration) + " of lineage " + std::to_string(lineage_id) +
-                           " is truncated (" + std::to_string(bytes) + " bytes)");
-  s.data.resize(bytes / sizeof(double));
-  if (bytes) std::memcpy(s.data.data(), p, bytes);
+  const std::string which = "store: iteration " + std::to_string(iteration) + " of lineage " + std::to_string(lineage_id);
+  if (q.integer(3) == 1) {
+    try {
+      s.data = decode_profile(static_cast<const std::uint8_t*>(p), bytes);
+    } catch (const CodecError& e) {
+      throw DamagedIteration(which + " fails its checksum (it does not even decode: " + e.what() +
+                             "): the database file is damaged");
+    }
+  } else if (q.integer(3) == 0) {
+    if (bytes % sizeof(double) != 0) throw DamagedIteration(which + " is truncated (" + std::to_string(bytes) + " bytes)");
+    s.data.resize(bytes / sizeof(double));
+    if (bytes) std::memcpy(s.data.data(), p, bytes);
+  } else {
+    throw DamagedIteration(which + " has an unknown encoding " + std::to_string(q.integer(3)));
+  }
   if (profile_checksum(s.data.data(), s.data.size()) != s.checksum)
     throw DamagedIteration("store: iteration " + std::to_string(iteration) + " of lineage " +
                            std::to_string(lineage_id) + " fails its checksum: the database file is damaged");
@@ -332,8 +371,8 @@ void ProfileStore::quarantine(std::int64_t lineage_id, std::uint32_t iteration, 
   exec("BEGIN IMMEDIATE");
   try {
     Statement mv(db_,
-                 "INSERT INTO quarantine (lineage_id, iteration, checksum, committed_at, data, reason, quarantined_at)"
-                 " SELECT lineage_id, iteration, checksum, committed_at, data, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now')"
+                 "INSERT INTO quarantine (lineage_id, iteration, checksum, committed_at, data, encoding, reason, quarantined_at)"
+                 " SELECT lineage_id, iteration, checksum, committed_at, data, encoding, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now')"
                  " FROM iteration WHERE lineage_id = ? AND iteration = ?");
     mv.bind(1, reason).bind(2, lineage_id).bind(3, iteration);
     mv.step();
@@ -373,6 +412,19 @@ std::vector<QuarantinedIteration> ProfileStore::verify() {
     }
   }
   return damaged;
+}
+
+void ProfileStore::set_retention(Retention r) {
+  if (r.keep_latest == 1) throw StoreError("store: retention keeps at least the 2 latest iterations (or 0: all)");
+  retention_ = r;
+  if (r.keep_latest == 0) return;
+  // Space is given back only with incremental auto-vacuum, which an existing file gets by one VACUUM.
+  Statement q(db_, "PRAGMA auto_vacuum");
+  q.step();
+  if (q.integer(0) != 2) {
+    exec("PRAGMA auto_vacuum = INCREMENTAL");
+    exec("VACUUM");
+  }
 }
 
 void ProfileStore::limit_size(std::uint64_t bytes) {
@@ -428,3 +480,4 @@ void ProfileStore::export_csv(std::int64_t lineage_id, std::uint32_t iteration, 
 }
 
 }  // namespace pam::store
+#include "store/profile_codec.hpp"

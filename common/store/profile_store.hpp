@@ -143,7 +143,23 @@ class ProfileStore {
   // as on a full disk. For a user's cap, and the tests of a full disk.
   void limit_size(std::uint64_t bytes);
 
+  // What a lineage keeps after each commit (memory.retention.*): the `keep_latest` latest
+  // iterations (at least 2, so that a damaged latest one falls back to the one before), and every
+  // iteration that is a multiple of `keep_every` (0: none); the others are deleted in the commit's
+  // transaction and their space is given back to the file system (incremental vacuum).
+  // keep_latest = 0 keeps everything (the default of a store opened by the tools).
+  struct Retention {
+    std::uint32_t keep_latest = 0;
+    std::uint32_t keep_every = 0;
+  };
+  void set_retention(Retention r);
+  // Whether iteration k of a lineage whose latest is `latest` is kept.
+  static bool kept(const Retention& r, std::uint32_t k, std::uint32_t latest) noexcept {
+    return r.keep_latest == 0 || k + r.keep_latest > latest || (r.keep_every > 0 && k % r.keep_every == 0);
+  }
+
  private:
+  Retention retention_;
   bool commit_checked(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data,
                       std::optional<std::uint64_t> expected);
   void quarantine(std::int64_t lineage_id, std::uint32_t iteration, const std::string& reason);

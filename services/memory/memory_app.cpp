@@ -53,6 +53,7 @@ class DdsMemoryPort final : public MemoryPort {
 
 int run_memory(const config::Experiment& e, const ServiceOptions& o) {
   store::ProfileStore store(g_database);
+  store.set_retention({static_cast<std::uint32_t>(e.retention_keep_latest), static_cast<std::uint32_t>(e.retention_keep_every)});
   bus::DdsContext ctx(o.dds, "pam-memory");
   DdsMemoryPort port(ctx, e.rig, o.run_dir);
   MemoryService service(store, e.rig, g_database, port);

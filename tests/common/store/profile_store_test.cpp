@@ -10,10 +10,13 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <thread>
+
+#include "util/fnv1a.hpp"
 
 namespace fs = std::filesystem;
 using pam::store::LineageKey;
@@ -317,4 +320,108 @@ TEST_F(ProfileStoreTest, AnAbsurdLineageShapeIsRefusedBeforeAnythingIsAllocated)
   const std::string m = message_of([&] { s.open_lineage(key_, 55, std::uint64_t{1} << 61); });
   EXPECT_NE(m.find("beyond the store's limit"), std::string::npos) << m;
   EXPECT_TRUE(s.lineages().empty());
+}
+
+// Profiles are stored with the profile codec: smaller than their raw doubles, and every bit back.
+TEST_F(ProfileStoreTest, ProfilesAreStoredCompressedAndComeBackBitForBit) {
+  ProfileStore s(path_);
+  const auto l = s.open_lineage(key_, 55, 2000);
+  std::vector<double> p(55 * 2000);
+  for (std::size_t i = 0; i < p.size(); ++i) p[i] = 0.2 * std::sin(1e-3 * static_cast<double>(i / 55)) + 1e-3 * static_cast<double>(i % 55);
+  p[7] = -0.0;
+  ASSERT_TRUE(s.commit(l.id, 1, p));
+  const auto info = s.iterations(l.id);
+  ASSERT_EQ(info.size(), 1u);
+  EXPECT_LT(info[0].bytes, p.size() * sizeof(double) / 3) << info[0].bytes;  // the stored size
+  const auto back = s.load(l.id, 1);
+  ASSERT_TRUE(back.has_value());
+  ASSERT_EQ(back->data.size(), p.size());
+  EXPECT_EQ(std::memcmp(back->data.data(), p.data(), p.size() * sizeof(double)), 0);
+  EXPECT_TRUE(std::signbit(back->data[7]));
+}
+
+// A database of an earlier release (no encoding column, raw doubles) opens, is migrated, serves
+// what it holds, and goes on with compressed iterations.
+TEST_F(ProfileStoreTest, ADatabaseOfTheEarlierReleaseIsMigratedAndItsRawIterationsServed) {
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+    const std::vector<double> p = profile(300, 1.0);
+    const char* schema =
+        "CREATE TABLE lineage (id INTEGER PRIMARY KEY, rig TEXT NOT NULL, law TEXT NOT NULL, config_hash TEXT NOT NULL,"
+        " width INTEGER NOT NULL, samples INTEGER NOT NULL, created_at TEXT NOT NULL, UNIQUE (rig, law, config_hash));"
+        "CREATE TABLE iteration (lineage_id INTEGER NOT NULL REFERENCES lineage(id) ON DELETE CASCADE,"
+        " iteration INTEGER NOT NULL, checksum INTEGER NOT NULL, committed_at TEXT NOT NULL,"
+        " data BLOB NOT NULL, PRIMARY KEY (lineage_id, iteration));"
+        "CREATE TABLE quarantine (lineage_id INTEGER NOT NULL REFERENCES lineage(id) ON DELETE CASCADE,"
+        " iteration INTEGER NOT NULL, checksum INTEGER NOT NULL, committed_at TEXT NOT NULL,"
+        " data BLOB NOT NULL, reason TEXT NOT NULL, quarantined_at TEXT NOT NULL);"
+        "INSERT INTO lineage VALUES (1, 'rig-a', 'blf', '0123456789abcdef', 3, 100, '2026-12-16T00:00:00Z');";
+    ASSERT_EQ(sqlite3_exec(db, schema, nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_stmt* st = nullptr;
+    ASSERT_EQ(sqlite3_prepare_v2(db, "INSERT INTO iteration VALUES (1, 1, ?, '2026-12-16T00:00:01Z', ?)", -1, &st, nullptr), SQLITE_OK);
+    sqlite3_bind_int64(st, 1, static_cast<sqlite3_int64>(pam::util::profile_checksum(p.data(), p.size())));
+    sqlite3_bind_blob(st, 2, p.data(), static_cast<int>(p.size() * sizeof(double)), SQLITE_TRANSIENT);
+    ASSERT_EQ(sqlite3_step(st), SQLITE_DONE);
+    sqlite3_finalize(st);
+    sqlite3_close(db);
+  }
+  ProfileStore s(path_);
+  const auto l = s.open_lineage(key_, 3, 100);
+  EXPECT_EQ(l.id, 1);
+  ASSERT_EQ(s.latest(l.id)->data, profile(300, 1.0));
+  EXPECT_EQ(s.iterations(l.id)[0].bytes, 2400u);  // raw, as it was
+  ASSERT_TRUE(s.commit(l.id, 2, profile(300, 2.0)));
+  EXPECT_EQ(s.latest(l.id)->data, profile(300, 2.0));
+  EXPECT_TRUE(s.verify().empty());
+}
+
+// Retention: the 2 latest and every 3rd are kept, the rest deleted at each commit, the file's
+// space given back; a damaged latest still falls back to the one before.
+TEST_F(ProfileStoreTest, RetentionKeepsTheLatestAndEveryMthAndGivesTheSpaceBack) {
+  ProfileStore s(path_);
+  s.set_retention({2, 3});
+  const auto l = s.open_lineage(key_, 5, 20000);
+  auto noisy = [](std::uint32_t k) {  // incompressible, so that the file's size tells what is kept
+    std::mt19937_64 rng(k);
+    std::vector<double> v(100000);
+    for (auto& x : v) x = std::uniform_real_distribution<double>(-1, 1)(rng);
+    return v;
+  };
+  for (std::uint32_t k = 1; k <= 10; ++k) ASSERT_TRUE(s.commit(l.id, k, noisy(k)));
+  std::vector<std::uint32_t> kept;
+  for (const auto& i : s.iterations(l.id)) kept.push_back(i.iteration);
+  EXPECT_EQ(kept, (std::vector<std::uint32_t>{3, 6, 9, 10}));
+  EXPECT_EQ(s.load(l.id, 9)->data, noisy(9));
+  EXPECT_FALSE(s.load(l.id, 8).has_value());
+  // 4 iterations of ~0.8 MB: the file holds about that, not 10 of them (checkpointed WAL).
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "PRAGMA wal_checkpoint(TRUNCATE)", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+  EXPECT_LT(fs::file_size(path_), 5u * 800000u) << fs::file_size(path_);
+  EXPECT_THROW(s.set_retention({1, 0}), StoreError);
+  EXPECT_TRUE(ProfileStore::kept({0, 0}, 1, 1000));   // keep_latest 0: everything
+  EXPECT_FALSE(ProfileStore::kept({2, 0}, 8, 10));
+  EXPECT_TRUE(ProfileStore::kept({2, 0}, 9, 10));
+}
+
+// An existing file without incremental auto-vacuum gets it when a retention is set.
+TEST_F(ProfileStoreTest, RetentionSwitchesAnOlderFileToIncrementalVacuum) {
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE t (x INTEGER)", nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+  }
+  ProfileStore s(path_);
+  s.set_retention({2, 0});
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, "PRAGMA auto_vacuum", -1, &st, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_int(st, 0), 2);  // INCREMENTAL
+  sqlite3_finalize(st);
+  sqlite3_close(db);
 }
