@@ -90,8 +90,11 @@ struct Experiment {
   bool security_enabled = true;
   // memory.retention.*: what pam-memory keeps of each lineage (store::ProfileStore::Retention).
   // Not part of any lineage.
-  int retention_keep_latest = 0;
+  // Defaults: a 15-iteration run of blf at 0.1 ms (about 21 MB an iteration) keeps its 2 latest
+  // iterations, one at 1 ms (about 2 MB) keeps all 15.
+  int retention_keep_latest = 2;
   int retention_keep_every = 0;
+  int retention_max_mb = 48;
 
   math::MetricsParams metrics() const {
     return {law.adaptive.b_s, law.adaptive.mu, settle_time};

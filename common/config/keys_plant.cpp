@@ -142,11 +142,15 @@ void add_plant_keys(std::vector<Entry>& s) {
 #undef PAM_G
   s.push_back(real("metrics.settle_time", [](Experiment& x) -> double& { return x.settle_time; }, 0, INFINITY,
                    false, false, "s", "max_abs_e1_after_2s counts samples from this time on"));
-  s.push_back(integer("memory.retention.keep_latest", [](Experiment& x) -> int& { return x.retention_keep_latest; }, 0,
-                      1000000, "", "iterations of a lineage pam-memory keeps, the latest ones: at least 2 (a damaged "
-                      "latest one falls back to the one before); 0 (the default) keeps every iteration"));
+  // What pam-memory keeps (store::ProfileStore::Retention; README, "The store").
+  s.push_back(integer("memory.retention.keep_latest", [](Experiment& x) -> int& { return x.retention_keep_latest; }, 2,
+                      1000000, "", "the latest good iterations of every lineage, always kept (at least 2: a damaged "
+                      "latest one falls back to the one before)"));
   s.push_back(integer("memory.retention.keep_every", [](Experiment& x) -> int& { return x.retention_keep_every; }, 0,
-                      1000000, "", "also keep every iteration that is a multiple of this (0: none)"));
+                      1000000, "", "also keep every iteration that is a multiple of this, whatever the size (0: none)"));
+  s.push_back(integer("memory.retention.max_mb", [](Experiment& x) -> int& { return x.retention_max_mb; }, 0, 1000000,
+                      "MB", "the other iterations are kept, newest first, while all stored ones fit in this many MB "
+                      "(10^6 bytes); older ones are deleted after each commit (0: keep them all)"));
   s.push_back(boolean("security.enabled", [](Experiment& x) -> bool& { return x.security_enabled; },
                       "DDS Security: only the keystore's identities join, each writes and reads only its topics "
                       "(deploy/security/access.conf); false: plain DDS, for a dashboard without a certificate"));

@@ -120,9 +120,6 @@ void validate(Experiment& e) {
   if (n < 2 || std::abs(static_cast<double>(n) * e.trial.period - e.trial.duration) > 1e-9 * e.trial.duration)
     fail("trial.duration", fmt(e.trial.duration),
          "must be a whole multiple (at least 2) of trial.period = " + fmt(e.trial.period) + " s");
-  if (e.retention_keep_latest == 1)
-    fail("memory.retention.keep_latest", "1",
-         "must be 0 (keep every iteration) or at least 2 (a damaged latest iteration falls back to the one before)");
   if (!(a.w_min < a.w_max)) fail("law.bounds.w_min", fmt(a.w_min), "must be below law.bounds.w_max = " + fmt(a.w_max));
   if (!(a.theta_min < a.theta_max))
     fail("law.bounds.theta_min", fmt(a.theta_min), "must be below law.bounds.theta_max = " + fmt(a.theta_max));

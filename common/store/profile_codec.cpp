@@ -2,19 +2,25 @@
 
 #include <zstd.h>
 
+#include <atomic>
 #include <cstring>
 #include <string>
+#include <thread>
 
 namespace pam::store {
 
 namespace {
 
 constexpr char kMagic[4] = {'P', 'A', 'M', 'Z'};
-constexpr std::uint8_t kVersion = 1;
-constexpr std::size_t kHeader = 4 + 1 + 4 + 8;
+constexpr std::uint8_t kVersion = 2;
+constexpr std::size_t kPlanes = 8;
+constexpr std::size_t kHeader = 4 + 1 + 1 + 4 + 8;
+constexpr std::size_t kRecord = 1 + 8;
+constexpr std::size_t kPrefix = kHeader + kPlanes * kRecord;
+enum : std::uint8_t { kStored = 0, kZstd = 1 };
 
-void put(std::vector<std::uint8_t>& b, std::uint64_t v, int n) {
-  for (int i = 0; i < n; ++i) b.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+void put(std::uint8_t* p, std::uint64_t v, int n) {
+  for (int i = 0; i < n; ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
 }
 std::uint64_t get(const std::uint8_t* p, int n) {
   std::uint64_t v = 0;
@@ -22,63 +28,167 @@ std::uint64_t get(const std::uint8_t* p, int n) {
   return v;
 }
 
-}  // namespace
+std::uint64_t zigzag(std::uint64_t r) { return (r << 1) ^ (0 - (r >> 63)); }
+std::uint64_t unzigzag(std::uint64_t z) { return (z >> 1) ^ (0 - (z & 1)); }
 
-std::vector<std::uint8_t> encode_profile(const double* data, std::size_t count, std::size_t width, int level) {
+// Runs job(i) for i in [0, n) on `threads` threads (the caller's one of them).
+template <class F>
+void parallel(std::size_t n, int threads, F job) {
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t i; (i = next.fetch_add(1)) < n;) job(i);
+  };
+  if (threads <= 1) return work();
+  std::thread helper(work);
+  work();
+  helper.join();
+}
+
+// The residual of value bits b given the two before it in its column (profile_codec.hpp).
+std::uint64_t residual(Transform t, std::uint64_t b, std::uint64_t b1, std::uint64_t b2) {
+  switch (t) {
+    case Transform::Xor: return b ^ b1;
+    case Transform::Delta: return zigzag(b - b1);
+    case Transform::Delta2: return zigzag(b - (2 * b1 - b2));
+  }
+  return 0;
+}
+std::uint64_t restore(Transform t, std::uint64_t r, std::uint64_t b1, std::uint64_t b2) {
+  switch (t) {
+    case Transform::Xor: return r ^ b1;
+    case Transform::Delta: return unzigzag(r) + b1;
+    case Transform::Delta2: return unzigzag(r) + (2 * b1 - b2);
+  }
+  return 0;
+}
+
+void check_shape(std::size_t count, std::size_t width) {
   if (width == 0 || count % width != 0)
     throw CodecError("profile codec: " + std::to_string(count) + " values are not rows of " + std::to_string(width));
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> transform_planes(const double* data, std::size_t count, std::size_t width, Transform t) {
+  check_shape(count, width);
   const std::size_t samples = count / width;
-  // The transform: column-major, XOR with the previous sample of the column, byte planes.
-  std::vector<std::uint8_t> planes(count * 8);
-  std::size_t k = 0;  // position in column-major order
-  for (std::size_t c = 0; c < width; ++c) {
-    std::uint64_t prev = 0;
-    for (std::size_t s = 0; s < samples; ++s, ++k) {
-      std::uint64_t bits;
-      std::memcpy(&bits, data + s * width + c, 8);
-      const std::uint64_t x = bits ^ prev;
-      prev = bits;
-      for (int b = 0; b < 8; ++b) planes[static_cast<std::size_t>(b) * count + k] = static_cast<std::uint8_t>(x >> (8 * b));
+  std::vector<std::uint8_t> planes(count * kPlanes);
+  // Row by row as the data lie (one pass in memory order), the state of each column aside.
+  std::vector<std::uint64_t> b1(width, 0), b2(width, 0);
+  for (std::size_t s = 0; s < samples; ++s) {
+    for (std::size_t c = 0; c < width; ++c) {
+      std::uint64_t b;
+      std::memcpy(&b, data + s * width + c, 8);
+      const std::uint64_t r = residual(t, b, b1[c], b2[c]);
+      b2[c] = b1[c];
+      b1[c] = b;
+      const std::size_t k = c * samples + s;  // column-major position
+      for (std::size_t p = 0; p < kPlanes; ++p) planes[p * count + k] = static_cast<std::uint8_t>(r >> (8 * p));
     }
   }
-  std::vector<std::uint8_t> out;
-  out.reserve(kHeader + ZSTD_compressBound(planes.size()));
-  out.insert(out.end(), kMagic, kMagic + 4);
-  out.push_back(kVersion);
-  put(out, width, 4);
-  put(out, count, 8);
-  out.resize(kHeader + ZSTD_compressBound(planes.size()));
-  const std::size_t z = ZSTD_compress(out.data() + kHeader, out.size() - kHeader, planes.data(), planes.size(), level);
-  if (ZSTD_isError(z)) throw CodecError(std::string("profile codec: zstd: ") + ZSTD_getErrorName(z));
-  out.resize(kHeader + z);
+  return planes;
+}
+
+std::vector<std::uint8_t> encode_profile(const double* data, std::size_t count, std::size_t width,
+                                         const CodecOptions& o) {
+  check_shape(count, width);
+  if (o.level < 1 || o.level > 19) throw CodecError("profile codec: zstd level " + std::to_string(o.level) + " is not 1..19");
+  const std::vector<std::uint8_t> planes = transform_planes(data, count, width, o.transform);
+  // Each plane compressed into its own slot of the output, then the slots closed up.
+  const std::size_t bound = ZSTD_compressBound(count);
+  std::vector<std::uint8_t> out(kPrefix + kPlanes * bound);
+  std::uint8_t mode[kPlanes];
+  std::size_t size[kPlanes];
+  std::string error[kPlanes];
+  parallel(kPlanes, count * 8 < (1u << 20) ? 1 : o.threads, [&](std::size_t p) {
+    std::uint8_t* slot = out.data() + kPrefix + p * bound;
+    const std::uint8_t* plane = planes.data() + p * count;
+    ZSTD_CCtx* cctx = ZSTD_createCCtx();
+    const std::size_t z = cctx ? ZSTD_compressCCtx(cctx, slot, bound, plane, count, o.level) : 0;
+    ZSTD_freeCCtx(cctx);
+    if (!cctx || ZSTD_isError(z)) {
+      error[p] = cctx ? ZSTD_getErrorName(z) : "out of memory";
+      return;
+    }
+    if (z < count) {
+      mode[p] = kZstd;
+      size[p] = z;
+    } else {  // noise: zstd cannot shrink it
+      mode[p] = kStored;
+      size[p] = count;
+      std::memcpy(slot, plane, count);
+    }
+  });
+  for (const auto& e : error)
+    if (!e.empty()) throw CodecError("profile codec: zstd: " + e);
+  std::memcpy(out.data(), kMagic, 4);
+  out[4] = kVersion;
+  out[5] = static_cast<std::uint8_t>(o.transform);
+  put(out.data() + 6, width, 4);
+  put(out.data() + 10, count, 8);
+  std::size_t end = kPrefix;
+  for (std::size_t p = 0; p < kPlanes; ++p) {
+    out[kHeader + p * kRecord] = mode[p];
+    put(out.data() + kHeader + p * kRecord + 1, size[p], 8);
+    std::memmove(out.data() + end, out.data() + kPrefix + p * bound, size[p]);
+    end += size[p];
+  }
+  out.resize(end);
+  out.shrink_to_fit();
   return out;
 }
 
 std::vector<double> decode_profile(const std::uint8_t* bytes, std::size_t n) {
-  if (n < kHeader || std::memcmp(bytes, kMagic, 4) != 0)
+  if (n < kPrefix || std::memcmp(bytes, kMagic, 4) != 0)
     throw CodecError("profile codec: not an encoded profile (no PAMZ header)");
   if (bytes[4] != kVersion) throw CodecError("profile codec: version " + std::to_string(bytes[4]) + " is not known");
-  const std::size_t width = get(bytes + 5, 4), count = get(bytes + 9, 8);
+  if (bytes[5] > static_cast<std::uint8_t>(Transform::Delta2))
+    throw CodecError("profile codec: transform " + std::to_string(bytes[5]) + " is not known");
+  const auto t = static_cast<Transform>(bytes[5]);
+  const std::size_t width = get(bytes + 6, 4), count = get(bytes + 10, 8);
   if (width == 0 || count % width != 0 || count > (std::size_t{1} << 32))
     throw CodecError("profile codec: a header of " + std::to_string(count) + " values of width " + std::to_string(width));
-  const unsigned long long frame = ZSTD_getFrameContentSize(bytes + kHeader, n - kHeader);
-  if (frame != count * 8) throw CodecError("profile codec: the frame does not hold " + std::to_string(count) + " values");
-  std::vector<std::uint8_t> planes(count * 8);
-  const std::size_t got = ZSTD_decompress(planes.data(), planes.size(), bytes + kHeader, n - kHeader);
-  if (ZSTD_isError(got) || got != planes.size())
-    throw CodecError(std::string("profile codec: the frame does not decode: ") +
-                     (ZSTD_isError(got) ? ZSTD_getErrorName(got) : "short"));
+  std::size_t offset[kPlanes], end = kPrefix;
+  for (std::size_t p = 0; p < kPlanes; ++p) {
+    const std::uint8_t m = bytes[kHeader + p * kRecord];
+    const std::uint64_t z = get(bytes + kHeader + p * kRecord + 1, 8);
+    if (m > kZstd || (m == kStored && z != count) || z > n)
+      throw CodecError("profile codec: plane " + std::to_string(p) + " has a bad record");
+    offset[p] = end;
+    end += z;
+    if (end > n) throw CodecError("profile codec: cut short in plane " + std::to_string(p));
+  }
+  if (end != n) throw CodecError("profile codec: " + std::to_string(n - end) + " bytes after the last plane");
+  std::vector<std::uint8_t> planes(count * kPlanes);
+  std::string error[kPlanes];
+  parallel(kPlanes, count * 8 < (1u << 20) ? 1 : 2, [&](std::size_t p) {
+    const std::uint8_t* src = bytes + offset[p];
+    const std::size_t z = (p + 1 < kPlanes ? offset[p + 1] : end) - offset[p];
+    if (bytes[kHeader + p * kRecord] == kStored) {
+      std::memcpy(planes.data() + p * count, src, count);
+      return;
+    }
+    if (ZSTD_getFrameContentSize(src, z) != count) {
+      error[p] = "its frame does not hold " + std::to_string(count) + " bytes";
+      return;
+    }
+    const std::size_t got = ZSTD_decompress(planes.data() + p * count, count, src, z);
+    if (ZSTD_isError(got) || got != count) error[p] = ZSTD_isError(got) ? ZSTD_getErrorName(got) : "short";
+  });
+  for (std::size_t p = 0; p < kPlanes; ++p)
+    if (!error[p].empty()) throw CodecError("profile codec: plane " + std::to_string(p) + " does not decode: " + error[p]);
   const std::size_t samples = count / width;
   std::vector<double> data(count);
-  std::size_t k = 0;
-  for (std::size_t c = 0; c < width; ++c) {
-    std::uint64_t prev = 0;
-    for (std::size_t s = 0; s < samples; ++s, ++k) {
-      std::uint64_t x = 0;
-      for (int b = 0; b < 8; ++b) x |= static_cast<std::uint64_t>(planes[static_cast<std::size_t>(b) * count + k]) << (8 * b);
-      const std::uint64_t bits = x ^ prev;
-      prev = bits;
-      std::memcpy(data.data() + s * width + c, &bits, 8);
+  std::vector<std::uint64_t> b1(width, 0), b2(width, 0);
+  for (std::size_t s = 0; s < samples; ++s) {
+    for (std::size_t c = 0; c < width; ++c) {
+      const std::size_t k = c * samples + s;
+      std::uint64_t r = 0;
+      for (std::size_t p = 0; p < kPlanes; ++p) r |= static_cast<std::uint64_t>(planes[p * count + k]) << (8 * p);
+      const std::uint64_t b = restore(t, r, b1[c], b2[c]);
+      b2[c] = b1[c];
+      b1[c] = b;
+      std::memcpy(data.data() + s * width + c, &b, 8);
     }
   }
   return data;

@@ -4,13 +4,17 @@
 // was committed (the distributed run stays byte-identical to pam-sim).
 //
 // The transform suits smooth profiles: column by column (a column is one parameter along the
-// iteration, which changes little from one sample to the next), each value's 64 bits XOR the
-// previous sample's of the same column (close values leave the sign, exponent and high mantissa
-// bits zero), then the 8 bytes of every value split into 8 planes (all lowest bytes, ..., all
-// highest bytes) so that the zero bytes line up; zstd then compresses the planes. Each encoded
-// profile decodes on its own (no reference to another iteration).
+// iteration, which changes little from one sample to the next), each value's 64 bits, read as an
+// integer, minus a prediction from the samples before it (Transform below), the residual
+// zigzag-mapped so that small negative residuals have zero high bytes too; the 8 bytes of every
+// residual then go to 8 planes (all lowest bytes, ..., all highest bytes), so that the zero bytes
+// line up, and each plane is compressed by zstd on its own, or stored as it is when zstd cannot
+// shrink it (the lowest mantissa bytes of a learned profile are close to noise: README,
+// "The store"). The planes are compressed on two threads. Each encoded profile decodes on its
+// own (no reference to another iteration).
 //
-// Layout: "PAMZ" (4 bytes), version u8 = 1, width u32, count u64 (doubles), then one zstd frame.
+// Layout (little endian): "PAMZ", version u8 = 2, transform u8, width u32, count u64 (doubles),
+// then 8 plane records {mode u8 (0 stored, 1 zstd), bytes u64}, then the 8 planes' bytes.
 #pragma once
 
 #include <cstddef>
@@ -25,10 +29,28 @@ class CodecError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// `count` doubles, `width` per sample (count % width == 0, width >= 1). zstd `level` 1..19.
-std::vector<std::uint8_t> encode_profile(const double* data, std::size_t count, std::size_t width, int level = 3);
-// Throws CodecError for bytes that are not an encoded profile, or whose frame does not decode to
+// The prediction of a value's bits b[s] from the samples before it in its column
+// (b[-1] = b[-2] = 0), all arithmetic modulo 2^64 (bit-exact both ways):
+//   Xor:    r = b[s] ^ b[s-1]                (no zigzag)
+//   Delta:  r = b[s] - b[s-1]
+//   Delta2: r = b[s] - (2 b[s-1] - b[s-2])   (a straight line through the two before)
+enum class Transform : std::uint8_t { Xor = 0, Delta = 1, Delta2 = 2 };
+
+struct CodecOptions {
+  int level = 1;                           // zstd level, 1..19 (README: why 1)
+  Transform transform = Transform::Delta2;  // the best of the three on real blf profiles (README)
+  int threads = 2;                         // planes compressed at once
+};
+
+// `count` doubles, `width` per sample (count % width == 0, width >= 1).
+std::vector<std::uint8_t> encode_profile(const double* data, std::size_t count, std::size_t width,
+                                         const CodecOptions& options = {});
+// Throws CodecError for bytes that are not an encoded profile, or whose planes do not decode to
 // the count it declares.
 std::vector<double> decode_profile(const std::uint8_t* bytes, std::size_t n);
+
+// The transform alone, for the benchmark's analysis: 8 planes of count bytes each, plane b holding
+// byte b of every residual, column-major.
+std::vector<std::uint8_t> transform_planes(const double* data, std::size_t count, std::size_t width, Transform t);
 
 }  // namespace pam::store

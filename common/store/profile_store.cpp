@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <tuple>
 
 #include "store/profile_codec.hpp"
 
@@ -97,7 +98,7 @@ ProfileStore::ProfileStore(const std::string& path, Open mode) : path_(path) {
   }
   sqlite3_busy_timeout(db_, 5000);
   try {
-    exec("PRAGMA auto_vacuum=INCREMENTAL");  // a new file only (an existing one: set_retention)
+    exec("PRAGMA auto_vacuum=INCREMENTAL");  // takes on a new file only (an existing one: set_retention)
     exec("PRAGMA journal_mode=WAL");
     exec("PRAGMA synchronous=FULL");
     exec("PRAGMA foreign_keys=ON");
@@ -284,31 +285,27 @@ bool ProfileStore::commit_checked(std::int64_t lineage_id, std::uint32_t iterati
       throw StoreError("store: iteration " + std::to_string(iteration) + " does not follow the latest committed (" +
                        std::to_string(latest) + ")");
     }
-    const std::vector<std::uint8_t> encoded = encode_profile(data.data(), data.size(), l->width);
+    std::vector<std::uint8_t> encoded;
+    try {
+      encoded = encode_profile(data.data(), data.size(), l->width);
+    } catch (const CodecError& e) {
+      throw StoreError("store: iteration " + std::to_string(iteration) + " cannot be encoded: " + e.what());
+    }
+    // The ones retention no longer keeps go first, so the new one reuses their pages.
+    const std::size_t pruned = retention_ ? prune(lineage_id, encoded.size()) : 0;
     Statement ins(db_,
                   "INSERT INTO iteration (lineage_id, iteration, checksum, committed_at, data, encoding)"
                   " VALUES (?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?, 1)");
     ins.bind(1, lineage_id).bind(2, iteration).bind(3, to_db(sum));
     ins.bind_blob(4, encoded.data(), encoded.size());
     ins.step();
-    if (retention_.keep_latest > 0) {  // the iterations the policy no longer keeps
-      std::vector<std::uint32_t> drop;
-      {
-        Statement q(db_, "SELECT iteration FROM iteration WHERE lineage_id = ? AND iteration < ?");
-        q.bind(1, lineage_id).bind(2, iteration);
-        while (q.step()) {
-          const auto k = static_cast<std::uint32_t>(q.integer(0));
-          if (!kept(retention_, k, iteration)) drop.push_back(k);
-        }
-      }
-      for (const std::uint32_t k : drop) {
-        Statement del(db_, "DELETE FROM iteration WHERE lineage_id = ? AND iteration = ?");
-        del.bind(1, lineage_id).bind(2, k);
-        del.step();
-      }
-    }
     exec("COMMIT");
-    if (retention_.keep_latest > 0) exec("PRAGMA incremental_vacuum");
+    if (retention_) {
+      if (pruned > 0) exec("PRAGMA incremental_vacuum");
+      // The WAL holds the whole iteration until a checkpoint: written into the file and truncated
+      // here, so memory.sqlite-wal does not stay at the size of the largest commit.
+      exec("PRAGMA wal_checkpoint(TRUNCATE)");
+    }
     return true;
   } catch (const StoreError&) {
     if (!sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -415,16 +412,64 @@ std::vector<QuarantinedIteration> ProfileStore::verify() {
 }
 
 void ProfileStore::set_retention(Retention r) {
-  if (r.keep_latest == 1) throw StoreError("store: retention keeps at least the 2 latest iterations (or 0: all)");
-  retention_ = r;
-  if (r.keep_latest == 0) return;
+  if (r.keep_latest < 2)
+    throw StoreError("store: retention keeps at least the 2 latest iterations (a damaged latest one falls back to the "
+                     "one before), not " + std::to_string(r.keep_latest));
   // Space is given back only with incremental auto-vacuum, which an existing file gets by one VACUUM.
-  Statement q(db_, "PRAGMA auto_vacuum");
-  q.step();
-  if (q.integer(0) != 2) {
+  std::int64_t mode = 0;
+  {
+    Statement q(db_, "PRAGMA auto_vacuum");
+    q.step();
+    mode = q.integer(0);
+  }  // finalized: VACUUM refuses to run beside an open statement
+  if (mode != 2) {
     exec("PRAGMA auto_vacuum = INCREMENTAL");
     exec("VACUUM");
   }
+  exec("PRAGMA journal_size_limit = 4194304");  // a -wal left after a checkpoint: at most 4 MiB
+  retention_ = r;
+}
+
+std::size_t ProfileStore::prune(std::int64_t lineage_id, std::uint64_t incoming) {
+  struct Row {
+    std::int64_t lineage;
+    std::uint32_t iteration;
+    std::uint64_t bytes;
+    std::string committed_at;
+  };
+  std::vector<Row> others;  // not kept whatever the size
+  std::uint64_t total = incoming;
+  {
+    Statement q(db_,
+                "SELECT lineage_id, iteration, length(data), committed_at FROM iteration"
+                " ORDER BY lineage_id, iteration DESC");
+    std::int64_t lineage = 0;
+    std::size_t rank = 0;
+    while (q.step()) {
+      Row r{q.integer(0), static_cast<std::uint32_t>(q.integer(1)), static_cast<std::uint64_t>(q.integer(2)), q.text(3)};
+      if (r.lineage != lineage) {
+        lineage = r.lineage;
+        rank = r.lineage == lineage_id ? 1 : 0;  // the incoming iteration is the committing lineage's latest
+      }
+      total += r.bytes;
+      if (!always_kept(*retention_, r.iteration, rank++)) others.push_back(std::move(r));
+    }
+  }
+  if (retention_->max_bytes == 0) return 0;
+  // Oldest first.
+  std::sort(others.begin(), others.end(), [](const Row& a, const Row& b) {
+    return std::tie(a.committed_at, a.lineage, a.iteration) < std::tie(b.committed_at, b.lineage, b.iteration);
+  });
+  std::size_t deleted = 0;
+  for (const Row& r : others) {
+    if (total <= retention_->max_bytes) break;
+    Statement del(db_, "DELETE FROM iteration WHERE lineage_id = ? AND iteration = ?");
+    del.bind(1, r.lineage).bind(2, r.iteration);
+    del.step();
+    total -= r.bytes;
+    ++deleted;
+  }
+  return deleted;
 }
 
 void ProfileStore::limit_size(std::uint64_t bytes) {
@@ -480,4 +525,3 @@ void ProfileStore::export_csv(std::int64_t lineage_id, std::uint32_t iteration, 
 }
 
 }  // namespace pam::store
-#include "store/profile_codec.hpp"

@@ -143,23 +143,31 @@ class ProfileStore {
   // as on a full disk. For a user's cap, and the tests of a full disk.
   void limit_size(std::uint64_t bytes);
 
-  // What a lineage keeps after each commit (memory.retention.*): the `keep_latest` latest
-  // iterations (at least 2, so that a damaged latest one falls back to the one before), and every
-  // iteration that is a multiple of `keep_every` (0: none); the others are deleted in the commit's
-  // transaction and their space is given back to the file system (incremental vacuum).
-  // keep_latest = 0 keeps everything (the default of a store opened by the tools).
+  // What the store keeps (memory.retention.*), applied after each commit, in the commit's
+  // transaction: of every lineage its `keep_latest` latest iterations (at least 2, so that a
+  // damaged latest one falls back to the one before; quarantined ones are not counted: they are no
+  // longer in the lineage) and every iteration that is a multiple of `keep_every` (0: none); the
+  // other iterations, newest first, while all stored iterations (of every lineage) fit in
+  // `max_bytes` (0: no limit, every iteration kept). The oldest of the others are deleted and
+  // their pages given back to the file system (incremental vacuum), and the WAL is checkpointed
+  // and truncated, so the file and its -wal stay bounded. Without a call, everything is kept (the
+  // tools). Throws StoreError for keep_latest < 2.
   struct Retention {
-    std::uint32_t keep_latest = 0;
+    std::uint32_t keep_latest = 2;
     std::uint32_t keep_every = 0;
+    std::uint64_t max_bytes = 0;
   };
   void set_retention(Retention r);
-  // Whether iteration k of a lineage whose latest is `latest` is kept.
-  static bool kept(const Retention& r, std::uint32_t k, std::uint32_t latest) noexcept {
-    return r.keep_latest == 0 || k + r.keep_latest > latest || (r.keep_every > 0 && k % r.keep_every == 0);
+  // Whether iteration k, the rank-th newest of its lineage (0: the latest), is kept whatever the size.
+  static bool always_kept(const Retention& r, std::uint32_t k, std::size_t rank) noexcept {
+    return rank < r.keep_latest || (r.keep_every > 0 && k % r.keep_every == 0);
   }
 
  private:
-  Retention retention_;
+  std::optional<Retention> retention_;
+  // Deletes what retention_ no longer keeps once an iteration of `incoming` bytes is added to
+  // `lineage_id` (inside the commit's transaction). Returns how many were deleted.
+  std::size_t prune(std::int64_t lineage_id, std::uint64_t incoming);
   bool commit_checked(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data,
                       std::optional<std::uint64_t> expected);
   void quarantine(std::int64_t lineage_id, std::uint32_t iteration, const std::string& reason);

@@ -53,11 +53,14 @@ class DdsMemoryPort final : public MemoryPort {
 
 int run_memory(const config::Experiment& e, const ServiceOptions& o) {
   store::ProfileStore store(g_database);
-  store.set_retention({static_cast<std::uint32_t>(e.retention_keep_latest), static_cast<std::uint32_t>(e.retention_keep_every)});
+  store.set_retention(retention_of(e));  // applied after each commit
   bus::DdsContext ctx(o.dds, "pam-memory");
   DdsMemoryPort port(ctx, e.rig, o.run_dir);
   MemoryService service(store, e.rig, g_database, port);
-  spdlog::info("rig '{}', database {} ({} lineages)", e.rig, g_database, store.lineages().size());
+  spdlog::info("rig '{}', database {} ({} lineages); keeps the {} latest iterations{}{}", e.rig, g_database,
+               store.lineages().size(), e.retention_keep_latest,
+               e.retention_keep_every ? fmt::format(", every {}th", e.retention_keep_every) : std::string(),
+               e.retention_max_mb ? fmt::format(", others up to {} MB", e.retention_max_mb) : std::string(", all others"));
   service.start(util::monotonic_seconds());
   port.ready();
   while (!g_stop) {

@@ -9,11 +9,18 @@
 #include <utility>
 #include <vector>
 
+#include "config/experiment.hpp"
 #include "services/common/domain.hpp"
 #include "services/common/profile_assembly.hpp"
 #include "store/profile_store.hpp"
 
 namespace pam::services {
+
+// The store's retention from the experiment's memory.retention.* keys (validated by the schema).
+inline store::ProfileStore::Retention retention_of(const config::Experiment& e) {
+  return {static_cast<std::uint32_t>(e.retention_keep_latest), static_cast<std::uint32_t>(e.retention_keep_every),
+          static_cast<std::uint64_t>(e.retention_max_mb) * 1000000u};
+}
 
 class MemoryServer {
  public:

@@ -130,6 +130,34 @@ TEST(ExperimentConfig, FractionalIterationCountIsNotAWholeNumber) {
   EXPECT_NE(m.find("whole number"), std::string::npos) << m;
 }
 
+// memory.retention.*: the defaults (a 15-iteration blf run at 0.1 ms keeps its 2 latest, README
+// "The store"), and values pam-memory must refuse, each error naming the key and what it accepts.
+TEST(ExperimentConfig, RetentionHasBoundedDefaultsAndRefusesBadValuesByName) {
+  const Experiment d = load_experiment_string("{}");
+  EXPECT_EQ(d.retention_keep_latest, 2);
+  EXPECT_EQ(d.retention_keep_every, 0);
+  EXPECT_EQ(d.retention_max_mb, 48);
+  const Experiment y = load_experiment_string("memory:\n  retention:\n    keep_latest: 3\n    keep_every: 5\n    max_mb: 100\n");
+  EXPECT_EQ(y.retention_keep_latest, 3);
+  EXPECT_EQ(y.retention_keep_every, 5);
+  EXPECT_EQ(y.retention_max_mb, 100);
+  Experiment e;
+  std::string m = config_error_of([&] { set_value(e, "memory.retention.keep_latest", "1"); });
+  EXPECT_NE(m.find("memory.retention.keep_latest"), std::string::npos) << m;
+  EXPECT_NE(m.find("out of range; accepted: [2, 1000000]"), std::string::npos) << m;
+  m = config_error_of([&] { set_value(e, "memory.retention.keep_latest", "0"); });
+  EXPECT_NE(m.find("out of range"), std::string::npos) << m;
+  m = config_error_of([&] { set_value(e, "memory.retention.max_mb", "-5"); });
+  EXPECT_NE(m.find("memory.retention.max_mb"), std::string::npos) << m;
+  EXPECT_NE(m.find("out of range; accepted: [0, 1000000] MB"), std::string::npos) << m;
+  m = config_error_of([&] { set_value(e, "memory.retention.keep_every", "2.5"); });
+  EXPECT_NE(m.find("memory.retention.keep_every"), std::string::npos) << m;
+  EXPECT_NE(m.find("whole number"), std::string::npos) << m;
+  m = config_error_of([] { load_experiment_string("memory:\n  retention:\n    keep_last: 3\n"); });
+  EXPECT_NE(m.find("unknown key 'memory.retention.keep_last'"), std::string::npos) << m;
+  EXPECT_EQ(e.retention_keep_latest, 2) << "a refused value changes nothing";
+}
+
 TEST(ExperimentConfig, UnknownLawNameListsTheAcceptedNames) {
   Experiment e;
   const std::string m = config_error_of([&] { set_value(e, "law.name", "foo"); });

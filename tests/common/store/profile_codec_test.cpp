@@ -41,11 +41,12 @@ TEST(ProfileCodec, EveryBitComesBackEvenOfOddValues) {
 TEST(ProfileCodec, TheHeaderSaysWidthAndCount) {
   const std::vector<double> p(12, 1.0);
   const auto e = encode_profile(p.data(), p.size(), 4);
-  ASSERT_GE(e.size(), 17u);
+  ASSERT_GE(e.size(), 18u + 8 * 9);
   EXPECT_EQ(std::memcmp(e.data(), "PAMZ", 4), 0);
-  EXPECT_EQ(e[4], 1);                                // version
-  EXPECT_EQ(e[5] | e[6] << 8, 4);                    // width, little endian
-  EXPECT_EQ(e[9], 12);                               // count
+  EXPECT_EQ(e[4], 2);                                // version
+  EXPECT_EQ(e[5], static_cast<std::uint8_t>(Transform::Delta2));  // the default transform
+  EXPECT_EQ(e[6] | e[7] << 8, 4);                    // width, little endian
+  EXPECT_EQ(e[10], 12);                              // count
   EXPECT_THROW(encode_profile(p.data(), p.size(), 5), CodecError);  // 12 values are not rows of 5
   EXPECT_THROW(encode_profile(p.data(), p.size(), 0), CodecError);
 }
@@ -59,26 +60,67 @@ TEST(ProfileCodec, BytesThatAreNotAnEncodedProfileAreRefused) {
   wrong[0] = 'X';
   EXPECT_THROW(decode_profile(wrong.data(), wrong.size()), CodecError);
   wrong = e;
-  wrong[9] = 99;  // says 99 values: the frame holds 100
+  wrong[10] = 90;  // says 90 values: the planes hold 100
   EXPECT_THROW(decode_profile(wrong.data(), wrong.size()), CodecError);
   wrong = e;
-  wrong[4] = 2;
+  wrong[4] = 1;  // the unreleased first layout
   EXPECT_THROW(decode_profile(wrong.data(), wrong.size()), CodecError);
+  wrong = e;
+  wrong[5] = 7;  // no such transform
+  EXPECT_THROW(decode_profile(wrong.data(), wrong.size()), CodecError);
+  wrong = e;
+  wrong.push_back(0);  // a byte after the last plane
+  EXPECT_THROW(decode_profile(wrong.data(), wrong.size()), CodecError);
+  EXPECT_THROW(encode_profile(p.data(), p.size(), 10, {0, Transform::Delta2, 2}), CodecError);  // zstd level 0
 }
 
-// A smooth profile like a learned one (slow sines with a little noise in the last bits) of the
-// size of one blf iteration at 0.1 ms (7 s: 70,000 x 55): at most a third of its raw size.
-TEST(ProfileCodec, ASmoothProfileTakesAThirdOfItsRawSizeAtMost) {
-  const std::size_t samples = 70000, width = 55;
+// Every transform and thread count gives every bit back, on a profile large enough to be
+// compressed on two threads (over 1 MiB), with smooth, constant and noisy columns side by side.
+TEST(ProfileCodec, EveryTransformAndThreadCountIsLossless) {
+  const std::size_t samples = 5000, width = 40;
   std::vector<double> p(samples * width);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> n(0, 1e-9);
   for (std::size_t s = 0; s < samples; ++s)
     for (std::size_t c = 0; c < width; ++c)
-      p[s * width + c] = 0.3 * std::sin(1e-4 * static_cast<double>(s) * (1.0 + 0.1 * static_cast<double>(c))) +
-                         0.01 * static_cast<double>(c);
-  const auto e = encode_profile(p.data(), p.size(), width);
-  const double raw = static_cast<double>(p.size() * 8);
-  EXPECT_LT(static_cast<double>(e.size()), raw / 3) << e.size() << " bytes of " << raw;
-  EXPECT_TRUE(same_bits(decode_profile(e.data(), e.size()), p));
+      p[s * width + c] = c % 4 == 0   ? 0.1 * static_cast<double>(c)
+                         : c % 4 == 1 ? std::sin(1e-3 * static_cast<double>(s * c))
+                         : c % 4 == 2 ? std::sin(1e-3 * static_cast<double>(s)) + n(rng)
+                                      : n(rng) * 1e9;
+  for (const Transform t : {Transform::Xor, Transform::Delta, Transform::Delta2})
+    for (const int threads : {1, 2}) {
+      const auto e = encode_profile(p.data(), p.size(), width, {1, t, threads});
+      EXPECT_TRUE(same_bits(decode_profile(e.data(), e.size()), p)) << static_cast<int>(t) << " " << threads;
+      EXPECT_LT(e.size(), p.size() * 8) << static_cast<int>(t);
+    }
+}
+
+// What the transform buys, on shapes whose sizes are known by hand: a constant column leaves every
+// residual 0 after its first sample (8 planes of zeros: next to nothing); a straight line
+// (evenly spaced values of one binade, so their bits are evenly spaced integers) leaves Delta2's
+// residuals 0 too; random doubles are not made bigger than their raw size plus the 90-byte header
+// (their planes are stored as they are).
+TEST(ProfileCodec, ConstantsAndStraightLinesShrinkToAlmostNothingAndNoiseDoesNotGrow) {
+  const std::size_t samples = 70000, width = 4;
+  std::vector<double> constant(samples * width, 0.375), line(samples * width), random(samples * width);
+  for (std::size_t s = 0; s < samples; ++s)
+    for (std::size_t c = 0; c < width; ++c) line[s * width + c] = 1.0 + static_cast<double>(s) * 0x1p-20;  // in [1, 2)
+  std::mt19937_64 rng(5);
+  for (auto& v : random) {
+    const std::uint64_t bits = rng();
+    std::memcpy(&v, &bits, 8);
+  }
+  const double raw = static_cast<double>(samples * width * 8);
+  const auto ec = encode_profile(constant.data(), constant.size(), width);
+  const auto el = encode_profile(line.data(), line.size(), width);
+  const auto er = encode_profile(random.data(), random.size(), width);
+  EXPECT_LT(static_cast<double>(ec.size()), raw / 500) << ec.size();
+  EXPECT_LT(static_cast<double>(el.size()), raw / 500) << el.size();
+  EXPECT_LE(static_cast<double>(er.size()), raw + 90) << er.size();
+  const auto xl = encode_profile(line.data(), line.size(), width, {1, Transform::Xor, 2});
+  EXPECT_GT(xl.size(), 10 * el.size()) << "XOR leaves a line's changing low bits; Delta2 removes them";
+  EXPECT_TRUE(same_bits(decode_profile(el.data(), el.size()), line));
+  EXPECT_TRUE(same_bits(decode_profile(er.data(), er.size()), random));
 }
 
 }  // namespace

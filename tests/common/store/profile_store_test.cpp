@@ -39,6 +39,19 @@ class ProfileStoreTest : public ::testing::Test {
     for (std::size_t i = 0; i < n; ++i) v[i] = seed + 0.001 * static_cast<double>(i);
     return v;
   }
+  // Random doubles: incompressible, so that stored sizes and the file's size say what is kept.
+  static std::vector<double> noise(std::size_t n, std::uint32_t seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(-1, 1);
+    std::vector<double> v(n);
+    for (auto& x : v) x = u(rng);
+    return v;
+  }
+  std::vector<std::uint32_t> kept(ProfileStore& s, std::int64_t lineage) {
+    std::vector<std::uint32_t> k;
+    for (const auto& i : s.iterations(lineage)) k.push_back(i.iteration);
+    return k;
+  }
   fs::path dir_;
   std::string path_;
   const LineageKey key_{"rig-a", "blf", "0123456789abcdef"};
@@ -301,18 +314,19 @@ TEST_F(ProfileStoreTest, ToolsOpeningAMissingDatabaseGetAnErrorAndNoNewFile) {
 
 TEST_F(ProfileStoreTest, AFullDiskIsStoreFullWithWhatToDoAndTheCommittedDataStays) {
   ProfileStore s(path_);
-  const auto l = s.open_lineage(key_, 55, 1000);  // 440 KB per iteration
-  ASSERT_TRUE(s.commit(l.id, 1, profile(55000, 1.0)));
+  const auto l = s.open_lineage(key_, 55, 1000);  // 440 KB per iteration, noise: stored at about that size
+  ASSERT_TRUE(s.commit(l.id, 1, noise(55000, 1)));
+  ASSERT_GT(s.iterations(l.id)[0].bytes, 360000u);  // so that two do not fit in the 700 KB below
   s.limit_size(std::uint64_t{700} * 1024);  // room for one more page or so, not an iteration
   try {
-    s.commit(l.id, 2, profile(55000, 2.0));
+    s.commit(l.id, 2, noise(55000, 2));
     FAIL() << "a commit past the size limit went through";
   } catch (const pam::store::StoreFull& e) {
     EXPECT_NE(std::string(e.what()).find("is full"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("free space"), std::string::npos) << e.what();
   }
   EXPECT_EQ(s.lineage_by_id(l.id)->latest_iteration, 1u);
-  EXPECT_EQ(s.latest(l.id)->data, profile(55000, 1.0));
+  EXPECT_EQ(s.latest(l.id)->data, noise(55000, 1));
 }
 
 TEST_F(ProfileStoreTest, AnAbsurdLineageShapeIsRefusedBeforeAnythingIsAllocated) {
@@ -376,46 +390,122 @@ TEST_F(ProfileStoreTest, ADatabaseOfTheEarlierReleaseIsMigratedAndItsRawIteratio
   EXPECT_TRUE(s.verify().empty());
 }
 
-// Retention: the 2 latest and every 3rd are kept, the rest deleted at each commit, the file's
-// space given back; a damaged latest still falls back to the one before.
-TEST_F(ProfileStoreTest, RetentionKeepsTheLatestAndEveryMthAndGivesTheSpaceBack) {
+// Retention (memory.retention.*): the 2 latest and every 3rd always, the others newest first up to
+// the size; the deleted ones' pages given back and the WAL truncated after each commit.
+TEST_F(ProfileStoreTest, RetentionKeepsTheLatestEveryMthAndOthersUpToTheSizeAndGivesTheSpaceBack) {
+  std::uint64_t one = 0;  // the stored size of one iteration of noise
+  {
+    ProfileStore s(path_);
+    const auto l = s.open_lineage(key_, 5, 20000);
+    ASSERT_TRUE(s.commit(l.id, 1, noise(100000, 1)));
+    one = s.iterations(l.id)[0].bytes;
+    ASSERT_TRUE(s.delete_lineage(l.id));
+  }
+  ASSERT_GT(one, 700000u);
+  // max_bytes 0: no size limit, all kept.
   ProfileStore s(path_);
-  s.set_retention({2, 3});
-  const auto l = s.open_lineage(key_, 5, 20000);
-  auto noisy = [](std::uint32_t k) {  // incompressible, so that the file's size tells what is kept
-    std::mt19937_64 rng(k);
-    std::vector<double> v(100000);
-    for (auto& x : v) x = std::uniform_real_distribution<double>(-1, 1)(rng);
-    return v;
-  };
-  for (std::uint32_t k = 1; k <= 10; ++k) ASSERT_TRUE(s.commit(l.id, k, noisy(k)));
-  std::vector<std::uint32_t> kept;
-  for (const auto& i : s.iterations(l.id)) kept.push_back(i.iteration);
-  EXPECT_EQ(kept, (std::vector<std::uint32_t>{3, 6, 9, 10}));
-  EXPECT_EQ(s.load(l.id, 9)->data, noisy(9));
-  EXPECT_FALSE(s.load(l.id, 8).has_value());
-  // 4 iterations of ~0.8 MB: the file holds about that, not 10 of them (checkpointed WAL).
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "PRAGMA wal_checkpoint(TRUNCATE)", nullptr, nullptr, nullptr), SQLITE_OK);
-  sqlite3_close(db);
-  EXPECT_LT(fs::file_size(path_), 5u * 800000u) << fs::file_size(path_);
-  EXPECT_THROW(s.set_retention({1, 0}), StoreError);
-  EXPECT_TRUE(ProfileStore::kept({0, 0}, 1, 1000));   // keep_latest 0: everything
-  EXPECT_FALSE(ProfileStore::kept({2, 0}, 8, 10));
-  EXPECT_TRUE(ProfileStore::kept({2, 0}, 9, 10));
+  s.set_retention({2, 3, 0});
+  auto l = s.open_lineage(key_, 5, 20000);
+  for (std::uint32_t k = 1; k <= 10; ++k) ASSERT_TRUE(s.commit(l.id, k, noise(100000, k)));
+  EXPECT_EQ(kept(s, l.id).size(), 10u);
+  // Room for 5.5 iterations: 9, 10 (latest), 3, 6, 9 (every 3rd), then 8, the newest of the others.
+  s.set_retention({2, 3, one * 11 / 2});
+  ASSERT_TRUE(s.commit(l.id, 11, noise(100000, 11)));  // 3, 6, 9, 10, 11 always; room for none else
+  EXPECT_EQ(kept(s, l.id), (std::vector<std::uint32_t>{3, 6, 9, 10, 11}));
+  ASSERT_TRUE(s.commit(l.id, 12, noise(100000, 12)));  // 3, 6, 9, 11, 12 always, 10 no longer
+  EXPECT_EQ(kept(s, l.id), (std::vector<std::uint32_t>{3, 6, 9, 11, 12}));
+  EXPECT_EQ(s.load(l.id, 9)->data, noise(100000, 9));
+  EXPECT_FALSE(s.load(l.id, 10).has_value());
+  // Room for 2.5: the 2 latest and every 3rd, whatever the size.
+  s.set_retention({2, 3, one * 5 / 2});
+  ASSERT_TRUE(s.commit(l.id, 13, noise(100000, 13)));
+  EXPECT_EQ(kept(s, l.id), (std::vector<std::uint32_t>{3, 6, 9, 12, 13}));
+  s.set_retention({2, 0, one * 5 / 2});
+  ASSERT_TRUE(s.commit(l.id, 14, noise(100000, 14)));
+  EXPECT_EQ(kept(s, l.id), (std::vector<std::uint32_t>{13, 14}));
+  // The file holds about the 2 kept, not the 14 committed; the WAL is empty after the commit.
+  EXPECT_LT(fs::file_size(path_), 3 * one) << fs::file_size(path_);
+  EXPECT_EQ(fs::file_size(path_ + "-wal"), 0u);
+  const std::string m = message_of([&] { s.set_retention({1, 0, 0}); });
+  EXPECT_NE(m.find("at least the 2 latest"), std::string::npos) << m;
+  EXPECT_TRUE(ProfileStore::always_kept({2, 0, 0}, 9, 1));
+  EXPECT_FALSE(ProfileStore::always_kept({2, 0, 0}, 8, 2));
+  EXPECT_TRUE(ProfileStore::always_kept({2, 4, 0}, 8, 7));
 }
 
-// An existing file without incremental auto-vacuum gets it when a retention is set.
+// The 2 latest GOOD iterations are kept: a quarantined latest one is not counted, so the one
+// before it stays when the next is committed.
+TEST_F(ProfileStoreTest, RetentionCountsTheGoodIterationsNotTheQuarantinedOnes) {
+  ProfileStore s(path_);
+  s.set_retention({2, 0, 1});  // 1 byte: nothing but the 2 latest
+  const auto l = s.open_lineage(key_, 3, 100);
+  for (std::uint32_t k = 1; k <= 5; ++k) ASSERT_TRUE(s.commit(l.id, k, profile(300, k)));
+  EXPECT_EQ(kept(s, l.id), (std::vector<std::uint32_t>{4, 5}));
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE iteration SET data = zeroblob(40) WHERE iteration = 5", nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  std::vector<pam::store::QuarantinedIteration> q;
+  ASSERT_EQ(s.latest_good(l.id, &q)->iteration, 4u);
+  ASSERT_EQ(q.size(), 1u);
+  ASSERT_TRUE(s.commit(l.id, 5, profile(300, 50.0)));  // learned again from 4
+  EXPECT_EQ(kept(s, l.id), (std::vector<std::uint32_t>{4, 5}));
+  ASSERT_TRUE(s.commit(l.id, 6, profile(300, 60.0)));
+  EXPECT_EQ(kept(s, l.id), (std::vector<std::uint32_t>{5, 6}));
+  EXPECT_EQ(s.quarantined(l.id).size(), 1u) << "the quarantined bytes are kept for inspection";
+}
+
+// A stored blob that is not a valid encoded profile (damaged on disk): a DamagedIteration that says
+// so, the iteration quarantined by latest_good and the one before served; nothing good is lost.
+TEST_F(ProfileStoreTest, ACorruptCompressedBlobIsQuarantinedAndTheGoodOnesStay) {
+  ProfileStore s(path_);
+  const auto l = s.open_lineage(key_, 55, 1000);
+  std::vector<double> smooth(55000);
+  for (std::size_t i = 0; i < smooth.size(); ++i) smooth[i] = std::sin(1e-3 * static_cast<double>(i / 55)) + 0.01 * static_cast<double>(i % 55);
+  ASSERT_TRUE(s.commit(l.id, 1, smooth));
+  ASSERT_TRUE(s.commit(l.id, 2, smooth));
+  ASSERT_TRUE(s.commit(l.id, 3, smooth));
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  // Iteration 3: bytes flipped in the middle of its planes (the header intact). Iteration 2: cut short.
+  ASSERT_EQ(sqlite3_exec(db,
+                         "UPDATE iteration SET data = substr(data, 1, 200) || randomblob(64) || substr(data, 265)"
+                         " WHERE iteration = 3;"
+                         "UPDATE iteration SET data = substr(data, 1, length(data) - 10) WHERE iteration = 2",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  std::string m = message_of([&] { s.load(l.id, 2); });
+  EXPECT_NE(m.find("iteration 2 of lineage"), std::string::npos) << m;
+  EXPECT_NE(m.find("does not even decode"), std::string::npos) << m;
+  EXPECT_NE(m.find("cut short"), std::string::npos) << m;
+  m = message_of([&] { s.load(l.id, 3); });
+  EXPECT_NE(m.find("iteration 3 of lineage"), std::string::npos) << m;
+  EXPECT_NE(m.find("the database file is damaged"), std::string::npos) << m;
+  std::vector<pam::store::QuarantinedIteration> q;
+  const auto good = s.latest_good(l.id, &q);
+  ASSERT_TRUE(good.has_value());
+  EXPECT_EQ(good->iteration, 1u);
+  EXPECT_EQ(good->data, smooth);
+  EXPECT_EQ(q.size(), 2u);
+  EXPECT_TRUE(s.verify().empty());
+}
+
+// An existing file without incremental auto-vacuum gets it when a retention is set (the VACUUM
+// runs with no statement open), and its iterations stay.
 TEST_F(ProfileStoreTest, RetentionSwitchesAnOlderFileToIncrementalVacuum) {
   {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
-    ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE t (x INTEGER)", nullptr, nullptr, nullptr), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "PRAGMA auto_vacuum = NONE; CREATE TABLE t (x INTEGER)", nullptr, nullptr, nullptr), SQLITE_OK);
     sqlite3_close(db);
   }
   ProfileStore s(path_);
-  s.set_retention({2, 0});
+  const auto l = s.open_lineage(key_, 3, 100);
+  ASSERT_TRUE(s.commit(l.id, 1, profile(300, 1.0)));
+  s.set_retention({2, 0, 0});
+  EXPECT_EQ(s.load(l.id, 1)->data, profile(300, 1.0));
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
   sqlite3_stmt* st = nullptr;
