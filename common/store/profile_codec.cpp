@@ -31,16 +31,16 @@ std::uint64_t get(const std::uint8_t* p, int n) {
 std::uint64_t zigzag(std::uint64_t r) { return (r << 1) ^ (0 - (r >> 63)); }
 std::uint64_t unzigzag(std::uint64_t z) { return (z >> 1) ^ (0 - (z & 1)); }
 
-// Runs job(i) for i in [0, n) on `threads` threads (the caller's one of them).
+// Runs job(i, worker) for i in [0, n) on `threads` threads (1 or 2; the caller's is worker 0).
 template <class F>
 void parallel(std::size_t n, int threads, F job) {
   std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t i; (i = next.fetch_add(1)) < n;) job(i);
+  auto work = [&](int worker) {
+    for (std::size_t i; (i = next.fetch_add(1)) < n;) job(i, worker);
   };
-  if (threads <= 1) return work();
-  std::thread helper(work);
-  work();
+  if (threads <= 1) return work(0);
+  std::thread helper(work, 1);
+  work(0);
   helper.join();
 }
 
@@ -69,10 +69,10 @@ void check_shape(std::size_t count, std::size_t width) {
 
 }  // namespace
 
-std::vector<std::uint8_t> transform_planes(const double* data, std::size_t count, std::size_t width, Transform t) {
-  check_shape(count, width);
+namespace {
+
+void transform_into(std::uint8_t* planes, const double* data, std::size_t count, std::size_t width, Transform t) {
   const std::size_t samples = count / width;
-  std::vector<std::uint8_t> planes(count * kPlanes);
   // Row by row as the data lie (one pass in memory order), the state of each column aside.
   std::vector<std::uint64_t> b1(width, 0), b2(width, 0);
   for (std::size_t s = 0; s < samples; ++s) {
@@ -86,28 +86,51 @@ std::vector<std::uint8_t> transform_planes(const double* data, std::size_t count
       for (std::size_t p = 0; p < kPlanes; ++p) planes[p * count + k] = static_cast<std::uint8_t>(r >> (8 * p));
     }
   }
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> transform_planes(const double* data, std::size_t count, std::size_t width, Transform t) {
+  check_shape(count, width);
+  std::vector<std::uint8_t> planes(count * kPlanes);
+  transform_into(planes.data(), data, count, width, t);
   return planes;
+}
+
+ProfileEncoder::ProfileEncoder(CodecOptions o) : o_(o) {
+  if (o_.level < 1 || o_.level > 19) throw CodecError("profile codec: zstd level " + std::to_string(o_.level) + " is not 1..19");
+  for (auto& c : cctx_) {
+    c = ZSTD_createCCtx();
+    if (!c) throw CodecError("profile codec: zstd: out of memory");
+  }
+}
+
+ProfileEncoder::~ProfileEncoder() {
+  for (auto* c : cctx_) ZSTD_freeCCtx(static_cast<ZSTD_CCtx*>(c));
 }
 
 std::vector<std::uint8_t> encode_profile(const double* data, std::size_t count, std::size_t width,
                                          const CodecOptions& o) {
+  ProfileEncoder e(o);
+  return e.encode(data, count, width);
+}
+
+const std::vector<std::uint8_t>& ProfileEncoder::encode(const double* data, std::size_t count, std::size_t width) {
   check_shape(count, width);
-  if (o.level < 1 || o.level > 19) throw CodecError("profile codec: zstd level " + std::to_string(o.level) + " is not 1..19");
-  const std::vector<std::uint8_t> planes = transform_planes(data, count, width, o.transform);
+  planes_.resize(count * kPlanes);  // kept: no fresh pages from the second profile on
+  transform_into(planes_.data(), data, count, width, o_.transform);
   // Each plane compressed into its own slot of the output, then the slots closed up.
   const std::size_t bound = ZSTD_compressBound(count);
-  std::vector<std::uint8_t> out(kPrefix + kPlanes * bound);
+  out_.resize(kPrefix + kPlanes * bound);
   std::uint8_t mode[kPlanes];
   std::size_t size[kPlanes];
   std::string error[kPlanes];
-  parallel(kPlanes, count * 8 < (1u << 20) ? 1 : o.threads, [&](std::size_t p) {
-    std::uint8_t* slot = out.data() + kPrefix + p * bound;
-    const std::uint8_t* plane = planes.data() + p * count;
-    ZSTD_CCtx* cctx = ZSTD_createCCtx();
-    const std::size_t z = cctx ? ZSTD_compressCCtx(cctx, slot, bound, plane, count, o.level) : 0;
-    ZSTD_freeCCtx(cctx);
-    if (!cctx || ZSTD_isError(z)) {
-      error[p] = cctx ? ZSTD_getErrorName(z) : "out of memory";
+  parallel(kPlanes, count * 8 < (1u << 20) ? 1 : o_.threads, [&](std::size_t p, int worker) {
+    std::uint8_t* slot = out_.data() + kPrefix + p * bound;
+    const std::uint8_t* plane = planes_.data() + p * count;
+    const std::size_t z = ZSTD_compressCCtx(static_cast<ZSTD_CCtx*>(cctx_[worker]), slot, bound, plane, count, o_.level);
+    if (ZSTD_isError(z)) {
+      error[p] = ZSTD_getErrorName(z);
       return;
     }
     if (z < count) {
@@ -121,21 +144,20 @@ std::vector<std::uint8_t> encode_profile(const double* data, std::size_t count, 
   });
   for (const auto& e : error)
     if (!e.empty()) throw CodecError("profile codec: zstd: " + e);
-  std::memcpy(out.data(), kMagic, 4);
-  out[4] = kVersion;
-  out[5] = static_cast<std::uint8_t>(o.transform);
-  put(out.data() + 6, width, 4);
-  put(out.data() + 10, count, 8);
+  std::memcpy(out_.data(), kMagic, 4);
+  out_[4] = kVersion;
+  out_[5] = static_cast<std::uint8_t>(o_.transform);
+  put(out_.data() + 6, width, 4);
+  put(out_.data() + 10, count, 8);
   std::size_t end = kPrefix;
   for (std::size_t p = 0; p < kPlanes; ++p) {
-    out[kHeader + p * kRecord] = mode[p];
-    put(out.data() + kHeader + p * kRecord + 1, size[p], 8);
-    std::memmove(out.data() + end, out.data() + kPrefix + p * bound, size[p]);
+    out_[kHeader + p * kRecord] = mode[p];
+    put(out_.data() + kHeader + p * kRecord + 1, size[p], 8);
+    std::memmove(out_.data() + end, out_.data() + kPrefix + p * bound, size[p]);
     end += size[p];
   }
-  out.resize(end);
-  out.shrink_to_fit();
-  return out;
+  out_.resize(end);  // the capacity stays for the next profile
+  return out_;
 }
 
 std::vector<double> decode_profile(const std::uint8_t* bytes, std::size_t n) {
@@ -161,7 +183,7 @@ std::vector<double> decode_profile(const std::uint8_t* bytes, std::size_t n) {
   if (end != n) throw CodecError("profile codec: " + std::to_string(n - end) + " bytes after the last plane");
   std::vector<std::uint8_t> planes(count * kPlanes);
   std::string error[kPlanes];
-  parallel(kPlanes, count * 8 < (1u << 20) ? 1 : 2, [&](std::size_t p) {
+  parallel(kPlanes, count * 8 < (1u << 20) ? 1 : 2, [&](std::size_t p, int) {
     const std::uint8_t* src = bytes + offset[p];
     const std::size_t z = (p + 1 < kPlanes ? offset[p + 1] : end) - offset[p];
     if (bytes[kHeader + p * kRecord] == kStored) {

@@ -42,7 +42,26 @@ struct CodecOptions {
   int threads = 2;                         // planes compressed at once
 };
 
-// `count` doubles, `width` per sample (count % width == 0, width >= 1).
+// The encoder with its buffers and zstd contexts kept from one profile to the next: a store that
+// commits iteration after iteration touches no fresh memory (on this VM a page fault costs more
+// than the compression: README, "The store"). Not thread-safe; one per store.
+class ProfileEncoder {
+ public:
+  explicit ProfileEncoder(CodecOptions options = {});
+  ~ProfileEncoder();
+  ProfileEncoder(const ProfileEncoder&) = delete;
+  ProfileEncoder& operator=(const ProfileEncoder&) = delete;
+  // The encoded bytes of `count` doubles, `width` per sample (count % width == 0, width >= 1);
+  // valid until the next call.
+  const std::vector<std::uint8_t>& encode(const double* data, std::size_t count, std::size_t width);
+
+ private:
+  CodecOptions o_;
+  std::vector<std::uint8_t> planes_, out_;
+  void* cctx_[2] = {nullptr, nullptr};  // ZSTD_CCtx, one per thread
+};
+
+// The same, once: a new encoder for one profile.
 std::vector<std::uint8_t> encode_profile(const double* data, std::size_t count, std::size_t width,
                                          const CodecOptions& options = {});
 // Throws CodecError for bytes that are not an encoded profile, or whose planes do not decode to

@@ -98,7 +98,14 @@ ProfileStore::ProfileStore(const std::string& path, Open mode) : path_(path) {
   }
   sqlite3_busy_timeout(db_, 5000);
   try {
-    exec("PRAGMA auto_vacuum=INCREMENTAL");  // takes on a new file only (an existing one: set_retention)
+    // Both take on a new file only (an existing one: set_retention switches the vacuum). 64 KiB
+    // pages: an iteration is a chain of overflow pages, written and read a page at a time, so the
+    // largest page makes 16 times fewer of them than the default 4 KiB (README, "The store").
+    exec("PRAGMA page_size=65536");
+    exec("PRAGMA auto_vacuum=INCREMENTAL");
+    // Debian's SQLite zeroes every deleted page (secure_delete on), which doubles what a commit
+    // that prunes an iteration writes; FAST zeroes only what costs no extra I/O.
+    exec("PRAGMA secure_delete=FAST");
     exec("PRAGMA journal_mode=WAL");
     exec("PRAGMA synchronous=FULL");
     exec("PRAGMA foreign_keys=ON");
@@ -285,19 +292,19 @@ bool ProfileStore::commit_checked(std::int64_t lineage_id, std::uint32_t iterati
       throw StoreError("store: iteration " + std::to_string(iteration) + " does not follow the latest committed (" +
                        std::to_string(latest) + ")");
     }
-    std::vector<std::uint8_t> encoded;
+    const std::vector<std::uint8_t>* encoded = nullptr;
     try {
-      encoded = encode_profile(data.data(), data.size(), l->width);
+      encoded = &encoder_.encode(data.data(), data.size(), l->width);
     } catch (const CodecError& e) {
       throw StoreError("store: iteration " + std::to_string(iteration) + " cannot be encoded: " + e.what());
     }
     // The ones retention no longer keeps go first, so the new one reuses their pages.
-    const std::size_t pruned = retention_ ? prune(lineage_id, encoded.size()) : 0;
+    const std::size_t pruned = retention_ ? prune(lineage_id, encoded->size()) : 0;
     Statement ins(db_,
                   "INSERT INTO iteration (lineage_id, iteration, checksum, committed_at, data, encoding)"
                   " VALUES (?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?, 1)");
     ins.bind(1, lineage_id).bind(2, iteration).bind(3, to_db(sum));
-    ins.bind_blob(4, encoded.data(), encoded.size());
+    ins.bind_blob(4, encoded->data(), encoded->size());
     ins.step();
     exec("COMMIT");
     if (retention_) {

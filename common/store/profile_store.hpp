@@ -13,6 +13,7 @@
 
 struct sqlite3;
 
+#include "store/profile_codec.hpp"
 #include "util/fnv1a.hpp"
 
 namespace pam::store {
@@ -174,6 +175,7 @@ class ProfileStore {
   void exec(const char* sql);
   std::string path_;
   sqlite3* db_ = nullptr;
+  ProfileEncoder encoder_;  // its buffers kept from one commit to the next
 };
 
 }  // namespace pam::store

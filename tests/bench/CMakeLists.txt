@@ -17,3 +17,6 @@ target_link_libraries(long_run_bench PRIVATE pam_sim_core pam_config CLI11::CLI1
 
 add_executable(learning_mechanism learning_mechanism.cpp)
 target_link_libraries(learning_mechanism PRIVATE pam_sim_core pam_config CLI11::CLI11 pam_warnings)
+
+add_executable(store_bench store_bench.cpp)
+target_link_libraries(store_bench PRIVATE pam_memory_server pam_sim_core pam_config CLI11::CLI11 PkgConfig::ZSTD pam_warnings)

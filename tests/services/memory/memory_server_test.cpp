@@ -520,7 +520,8 @@ TEST(LineageFixture, TodaysCodeFindsAndContinuesTheLineageOfTheReleaseOf20261216
   const auto width = static_cast<std::uint32_t>(law->profile_width());
   const std::uint64_t samples = e.trial.samples();
 
-  store::ProfileStore store(db.string());
+  store::ProfileStore store(db.string());  // migrated: the encoding column added (0: raw doubles)
+  store.set_retention(retention_of(e));     // as pam-memory does: the file switched to incremental vacuum
   MemoryServer server(store, e.rig);
   // The fixture's lineage is keyed by the former hash; the controller sends the identity and it.
   const Reply open = server.open(law->name(), config::lineage_identity(e), width, samples, config::law_config_hash(e));
@@ -556,7 +557,16 @@ TEST(LineageFixture, TodaysCodeFindsAndContinuesTheLineageOfTheReleaseOf20261216
   EXPECT_GT(accepted, 0u);
   const Reply commit = server.commit(open.lineage_id, 3, 7, store::profile_checksum(next.data(), next.size()));
   ASSERT_TRUE(commit.ok) << commit.error;
-  EXPECT_EQ(store.iterations(static_cast<std::int64_t>(open.lineage_id)).size(), 3u);
+  // The release's iterations stay raw (8 bytes a value), the new one is encoded, and all three come
+  // back (the defaults' 48 MB keep them all).
+  const auto info = store.iterations(static_cast<std::int64_t>(open.lineage_id));
+  ASSERT_EQ(info.size(), 3u);
+  EXPECT_EQ(info[0].bytes, samples * width * 8);
+  EXPECT_EQ(info[1].bytes, samples * width * 8);
+  EXPECT_LT(info[2].bytes, samples * width * 8);
+  EXPECT_EQ(store.load(static_cast<std::int64_t>(open.lineage_id), 3)->data, next);
+  EXPECT_EQ(store.load(static_cast<std::int64_t>(open.lineage_id), 2)->data, latest);
+  EXPECT_TRUE(store.verify().empty());
 }
 
 }  // namespace
