@@ -4,4 +4,5 @@ add_library(pam_store profile_store.cpp profile_codec.cpp)
 target_include_directories(pam_store PUBLIC ${PROJECT_SOURCE_DIR}/common)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET GLOBAL libzstd)  # GLOBAL: tests/bench/store_bench uses it too
-target_link_libraries(pam_store PUBLIC pam_util PRIVATE SQLite::SQLite3 PkgConfig::ZSTD pam_warnings)
+find_package(Threads REQUIRED)  # the codec's second thread, the checkpointer
+target_link_libraries(pam_store PUBLIC pam_util Threads::Threads PRIVATE SQLite::SQLite3 PkgConfig::ZSTD pam_warnings)

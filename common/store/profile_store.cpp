@@ -142,7 +142,38 @@ ProfileStore::ProfileStore(const std::string& path, Open mode) : path_(path) {
 }
 
 ProfileStore::~ProfileStore() {
+  if (checkpointer_.joinable()) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stopping_ = true;
+    }
+    wake_.notify_one();
+    checkpointer_.join();
+  }
+  if (checkpoint_db_) sqlite3_close(checkpoint_db_);
   if (db_) sqlite3_close(db_);
+}
+
+void ProfileStore::checkpoint_loop() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [this] { return checkpoint_pending_ || stopping_; });
+    if (stopping_) return;
+    checkpoint_pending_ = false;
+    checkpoint_running_ = true;
+    lock.unlock();
+    // A checkpoint that cannot finish now (busy) is done again after the next commit; the WAL's
+    // autocheckpoint stays on as the last resort.
+    sqlite3_exec(checkpoint_db_, "PRAGMA wal_checkpoint(TRUNCATE)", nullptr, nullptr, nullptr);
+    lock.lock();
+    checkpoint_running_ = false;
+    done_.notify_all();
+  }
+}
+
+void ProfileStore::wait_for_checkpoint() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  done_.wait(lock, [this] { return !checkpointer_.joinable() || (!checkpoint_pending_ && !checkpoint_running_); });
 }
 
 void ProfileStore::exec(const char* sql) {
@@ -246,16 +277,16 @@ std::vector<Lineage> ProfileStore::lineages() {
 }
 
 bool ProfileStore::commit(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data) {
-  return commit_checked(lineage_id, iteration, data, std::nullopt);
+  return commit_checked(lineage_id, iteration, data, std::nullopt, std::nullopt);
 }
 
 bool ProfileStore::commit(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data,
-                          std::uint64_t expected_checksum) {
-  return commit_checked(lineage_id, iteration, data, expected_checksum);
+                          std::uint64_t expected_checksum, std::optional<std::uint64_t> computed) {
+  return commit_checked(lineage_id, iteration, data, expected_checksum, computed);
 }
 
 bool ProfileStore::commit_checked(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data,
-                                  std::optional<std::uint64_t> expected) {
+                                  std::optional<std::uint64_t> expected, std::optional<std::uint64_t> computed) {
   const auto l = lineage_by_id(lineage_id);
   if (!l) throw StoreError("store: no lineage " + std::to_string(lineage_id));
   if (data.size() != l->samples * l->width)
@@ -265,7 +296,7 @@ bool ProfileStore::commit_checked(std::int64_t lineage_id, std::uint32_t iterati
     if (!std::isfinite(data[i]))
       throw StoreError("store: iteration " + std::to_string(iteration) + " has a non-finite value at sample " +
                        std::to_string(i / l->width) + "; not committed");
-  const std::uint64_t sum = profile_checksum(data.data(), data.size());
+  const std::uint64_t sum = computed ? *computed : profile_checksum(data.data(), data.size());
   if (expected && *expected != sum)
     throw ChecksumMismatch("store: iteration " + std::to_string(iteration) +
                            " does not match the checksum it was sent with; not committed");
@@ -310,8 +341,12 @@ bool ProfileStore::commit_checked(std::int64_t lineage_id, std::uint32_t iterati
     if (retention_) {
       if (pruned > 0) exec("PRAGMA incremental_vacuum");
       // The WAL holds the whole iteration until a checkpoint: written into the file and truncated
-      // here, so memory.sqlite-wal does not stay at the size of the largest commit.
-      exec("PRAGMA wal_checkpoint(TRUNCATE)");
+      // by the checkpointer, so memory.sqlite-wal does not stay at the size of the largest commit.
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        checkpoint_pending_ = true;
+      }
+      wake_.notify_one();
     }
     return true;
   } catch (const StoreError&) {
@@ -435,6 +470,15 @@ void ProfileStore::set_retention(Retention r) {
   }
   exec("PRAGMA journal_size_limit = 4194304");  // a -wal left after a checkpoint: at most 4 MiB
   retention_ = r;
+  if (checkpointer_.joinable()) return;
+  if (sqlite3_open_v2(path_.c_str(), &checkpoint_db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_FULLMUTEX, nullptr) != SQLITE_OK) {
+    const std::string msg = checkpoint_db_ ? sqlite3_errmsg(checkpoint_db_) : "out of memory";
+    sqlite3_close(checkpoint_db_);
+    checkpoint_db_ = nullptr;
+    throw StoreError("store: cannot open " + path_ + " for its checkpoints: " + msg);
+  }
+  sqlite3_busy_timeout(checkpoint_db_, 5000);
+  checkpointer_ = std::thread([this] { checkpoint_loop(); });
 }
 
 std::size_t ProfileStore::prune(std::int64_t lineage_id, std::uint64_t incoming) {

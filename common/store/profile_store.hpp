@@ -5,10 +5,13 @@
 // with a checksum that is verified on every read; a half-written iteration never becomes visible.
 #pragma once
 
+#include <condition_variable>
 #include <cstdint>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 struct sqlite3;
@@ -116,8 +119,11 @@ class ProfileStore {
   bool commit(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data);
   // The same, for a profile that travelled with its checksum: the one the store computes to keep
   // is compared with it (ChecksumMismatch, nothing written, if they differ).
+  // `computed`, when given, is profile_checksum(data) as the caller computed it from these very
+  // bytes (pam-memory's assembler, while the chunks arrived), so that the store does not read the
+  // profile once more for it (40 ms for 30.8 MB).
   bool commit(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data,
-              std::uint64_t expected_checksum);
+              std::uint64_t expected_checksum, std::optional<std::uint64_t> computed = std::nullopt);
 
   // The latest (or a named) committed iteration, checksum verified (DamagedIteration if it does not match).
   std::optional<StoredIteration> latest(std::int64_t lineage_id);
@@ -150,15 +156,20 @@ class ProfileStore {
   // longer in the lineage) and every iteration that is a multiple of `keep_every` (0: none); the
   // other iterations, newest first, while all stored iterations (of every lineage) fit in
   // `max_bytes` (0: no limit, every iteration kept). The oldest of the others are deleted and
-  // their pages given back to the file system (incremental vacuum), and the WAL is checkpointed
-  // and truncated, so the file and its -wal stay bounded. Without a call, everything is kept (the
-  // tools). Throws StoreError for keep_latest < 2.
+  // their pages given back to the file system (incremental vacuum), and after each commit the WAL
+  // is checkpointed and truncated by a thread of the store's own, on a second connection (the
+  // commit returns once the WAL is on disk: durable; the copy into the file does not delay the
+  // reply), so the file and its -wal stay bounded. Without a call, everything is kept (the tools).
+  // Throws StoreError for keep_latest < 2.
   struct Retention {
     std::uint32_t keep_latest = 2;
     std::uint32_t keep_every = 0;
     std::uint64_t max_bytes = 0;
   };
   void set_retention(Retention r);
+  // Returns once the checkpoint after the last commit is done (the benchmark and tests measure the
+  // files then).
+  void wait_for_checkpoint();
   // Whether iteration k, the rank-th newest of its lineage (0: the latest), is kept whatever the size.
   static bool always_kept(const Retention& r, std::uint32_t k, std::size_t rank) noexcept {
     return rank < r.keep_latest || (r.keep_every > 0 && k % r.keep_every == 0);
@@ -170,12 +181,19 @@ class ProfileStore {
   // `lineage_id` (inside the commit's transaction). Returns how many were deleted.
   std::size_t prune(std::int64_t lineage_id, std::uint64_t incoming);
   bool commit_checked(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data,
-                      std::optional<std::uint64_t> expected);
+                      std::optional<std::uint64_t> expected, std::optional<std::uint64_t> computed);
   void quarantine(std::int64_t lineage_id, std::uint32_t iteration, const std::string& reason);
   void exec(const char* sql);
   std::string path_;
   sqlite3* db_ = nullptr;
   ProfileEncoder encoder_;  // its buffers kept from one commit to the next
+  // The checkpointer (set_retention starts it): a second connection, woken after each commit.
+  void checkpoint_loop();
+  sqlite3* checkpoint_db_ = nullptr;
+  std::thread checkpointer_;
+  std::mutex mutex_;
+  std::condition_variable wake_, done_;
+  bool checkpoint_pending_ = false, checkpoint_running_ = false, stopping_ = false;
 };
 
 }  // namespace pam::store

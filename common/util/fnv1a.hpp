@@ -20,6 +20,19 @@ inline std::uint64_t fnv1a(const void* data, std::size_t bytes, std::uint64_t h 
   return h;
 }
 
+// FNV-1a of the same bytes from two states at once, in one pass (a chunk's own checksum and the
+// running checksum of the whole profile): two independent multiply chains, so about the time of one.
+inline void fnv1a_two(const void* data, std::size_t bytes, std::uint64_t& a, std::uint64_t& b) noexcept {
+  const auto* p = static_cast<const unsigned char*>(data);
+  std::uint64_t x = a, y = b;
+  for (std::size_t i = 0; i < bytes; ++i) {
+    x = (x ^ p[i]) * kFnvPrime;
+    y = (y ^ p[i]) * kFnvPrime;
+  }
+  a = x;
+  b = y;
+}
+
 // The checksum of `count` doubles as they lie in memory (store and transfer compare it).
 inline std::uint64_t profile_checksum(const double* data, std::size_t count) noexcept {
   return fnv1a(data, count * sizeof(double));

@@ -14,6 +14,9 @@ void ProfileAssembler::expect(std::uint64_t transfer_id, std::size_t size, std::
   data_.assign(size, 0.0);
   received_.clear();
   count_ = 0;
+  running_ = util::kFnvOffset;
+  next_offset_ = 0;
+  in_order_ = true;
   bad_ = false;
   why_.clear();
 }
@@ -43,7 +46,17 @@ ChunkResult ProfileAssembler::offer(const Chunk& c) {
   // Written so that a huge offset cannot wrap around the sum.
   if (c.count > c.capacity || c.offset > data_.size() || c.count > data_.size() - c.offset)
     return reject(which() + " runs past the profile or its message");
-  if (util::profile_checksum(c.data, c.count) != c.checksum) return reject(which() + " fails its checksum");
+  std::uint64_t own = util::kFnvOffset;
+  if (in_order_ && c.offset == next_offset_ && !received_[c.chunk]) {
+    std::uint64_t running = running_;
+    util::fnv1a_two(c.data, c.count * sizeof(double), own, running);
+    if (own != c.checksum) return reject(which() + " fails its checksum");
+    running_ = running;
+    next_offset_ += c.count;
+  } else {
+    in_order_ = false;  // a chunk again or out of place: the whole checksum is computed at the end
+    if (util::profile_checksum(c.data, c.count) != c.checksum) return reject(which() + " fails its checksum");
+  }
   std::copy(c.data, c.data + c.count, data_.begin() + static_cast<std::ptrdiff_t>(c.offset));
   if (!received_[c.chunk]) {
     received_[c.chunk] = true;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,13 @@ class ProfileAssembler {
   std::uint32_t chunks() const { return static_cast<std::uint32_t>(received_.size()); }
   std::uint32_t received() const { return static_cast<std::uint32_t>(count_); }
   std::vector<double>& data() { return data_; }
+  // The checksum of the whole profile (util::profile_checksum of data()) when the transfer is
+  // complete and its chunks came in order (as a writer sends them), computed while they were
+  // checked: the receiver need not read the profile again. Nothing otherwise.
+  std::optional<std::uint64_t> checksum() const {
+    if (!complete() || !in_order_ || next_offset_ != data_.size()) return std::nullopt;
+    return running_;
+  }
 
  private:
   ChunkResult reject(const std::string& why);
@@ -58,6 +66,9 @@ class ProfileAssembler {
   std::vector<double> data_;
   std::vector<bool> received_;
   std::size_t count_ = 0;
+  std::uint64_t running_ = 0;     // FNV-1a state over the chunks so far, in order
+  std::size_t next_offset_ = 0;   // the offset the next chunk in order has
+  bool in_order_ = true;
   bool bad_ = false;
   std::string why_;
 };

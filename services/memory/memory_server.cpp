@@ -120,10 +120,10 @@ Reply MemoryServer::commit(std::uint64_t lineage_id, std::uint32_t iteration, st
     r.error = "memory: transfer " + std::to_string(transfer_id) + " is incomplete: " + std::to_string(t.received()) +
               " of " + std::to_string(t.chunks()) + " chunks (send it again)";
   } else {
-    // The store checks the whole profile against the checksum the controller sent, as it computes
-    // the one it keeps: one pass over the data here.
+    // The store checks the whole profile against the checksum the controller sent; the one it keeps
+    // was computed by the assembler as the chunks came (or, out of order, by the store).
     try {
-      if (store_.commit(static_cast<std::int64_t>(lineage_id), iteration, t.data(), checksum)) ++commits_;
+      if (store_.commit(static_cast<std::int64_t>(lineage_id), iteration, t.data(), checksum, t.checksum())) ++commits_;
       r.ok = true;
       r.iteration = iteration;
       r.checksum = checksum;

@@ -290,6 +290,8 @@ int main(int argc, char** argv) {
       up.push_back(u);
       commit.push_back(c);
       total.push_back(u + c);
+      peak = std::max(peak, db_mb(run_db));  // before the checkpoint: the WAL holds the iteration
+      s.wait_for_checkpoint();               // as the next iteration's 7 s would
       peak = std::max(peak, db_mb(run_db));
     }
     std::printf("\ndefault run (retention keep_latest %d, keep_every %d, max_mb %d): %u commits: upload (chunks "
@@ -317,6 +319,7 @@ int main(int argc, char** argv) {
       const auto [u, c] = upload_and_commit(server, open.lineage_id, k, profiles[(k - 1) % profiles.size()]);
       times.push_back(u + c);
       max_db = std::max(max_db, db_mb(long_db));
+      s.wait_for_checkpoint();
       if (k == 1 || k == commits / 2 || k == commits)
         std::printf("  after commit %4u: database %.1f MB, RSS %.1f MB\n", k, db_mb(long_db), rss_mb());
     }

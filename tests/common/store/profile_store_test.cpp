@@ -423,7 +423,9 @@ TEST_F(ProfileStoreTest, RetentionKeepsTheLatestEveryMthAndOthersUpToTheSizeAndG
   s.set_retention({2, 0, one * 5 / 2});
   ASSERT_TRUE(s.commit(l.id, 14, noise(100000, 14)));
   EXPECT_EQ(kept(s, l.id), (std::vector<std::uint32_t>{13, 14}));
-  // The file holds about the 2 kept, not the 14 committed; the WAL is empty after the commit.
+  // The file holds about the 2 kept, not the 14 committed; the WAL is empty after the commit's
+  // checkpoint.
+  s.wait_for_checkpoint();
   EXPECT_LT(fs::file_size(path_), 3 * one) << fs::file_size(path_);
   EXPECT_EQ(fs::file_size(path_ + "-wal"), 0u);
   const std::string m = message_of([&] { s.set_retention({1, 0, 0}); });

@@ -49,6 +49,9 @@ TEST(ProfileAssembler, IsCompleteAfterAllChunksWithTheSameData) {
   EXPECT_TRUE(a.complete());
   EXPECT_FALSE(a.bad());
   EXPECT_EQ(a.data(), data);
+  // In order, the whole profile's checksum was computed on the way (pam-memory commits with it).
+  ASSERT_TRUE(a.checksum().has_value());
+  EXPECT_EQ(*a.checksum(), util::profile_checksum(data.data(), data.size()));
 }
 
 TEST(ProfileAssembler, ChunksOutOfOrderAndRepeatedStillComplete) {
@@ -60,6 +63,19 @@ TEST(ProfileAssembler, ChunksOutOfOrderAndRepeatedStillComplete) {
   EXPECT_FALSE(a.add(chunk_of(data, 9, 0)));
   EXPECT_TRUE(a.add(chunk_of(data, 9, 1)));
   EXPECT_EQ(a.data(), data);
+  EXPECT_FALSE(a.checksum().has_value()) << "out of order: the receiver computes it from the data";
+  // A new transfer in order again, after one chunk came twice: not in order either.
+  a.expect(10, kSize);
+  EXPECT_FALSE(a.add(chunk_of(data, 10, 0)));
+  EXPECT_FALSE(a.add(chunk_of(data, 10, 0)));
+  EXPECT_FALSE(a.checksum().has_value()) << "incomplete";
+  EXPECT_FALSE(a.add(chunk_of(data, 10, 1)));
+  EXPECT_TRUE(a.add(chunk_of(data, 10, 2)));
+  EXPECT_FALSE(a.checksum().has_value());
+  a.expect(11, kSize);
+  for (std::uint32_t i = 0; i < 3; ++i) a.add(chunk_of(data, 11, i));
+  ASSERT_TRUE(a.checksum().has_value());
+  EXPECT_EQ(*a.checksum(), util::profile_checksum(data.data(), data.size()));
 }
 
 TEST(ProfileAssembler, AChunkWithABadChecksumMarksItBad) {

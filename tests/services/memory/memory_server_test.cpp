@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -470,8 +471,9 @@ TEST_F(MemoryServerTest, ACommitOnAFullDiskIsAFatalReply) {
   const Reply o = server_->open("blf", "fedcba9876543210", 55, 1000);  // 440 KB a profile
   ASSERT_TRUE(o.ok) << o.error;
   store_->limit_size(1);  // no page more than the file has
-  std::vector<double> data(55 * 1000);
-  for (std::size_t i = 0; i < data.size(); ++i) data[i] = 0.5 * static_cast<double>(i);
+  std::vector<double> data(55 * 1000);  // random: it does not compress into the file's free pages
+  std::mt19937_64 rng(41);
+  for (auto& v : data) v = std::uniform_real_distribution<double>(-1, 1)(rng);
   const auto chunks = cut(o.lineage_id, 1, 41, data, 4096);
   ASSERT_EQ(send(chunks), chunks.size());
   const Reply r = server_->commit(o.lineage_id, 1, 41, store::profile_checksum(data.data(), data.size()));
