@@ -2,7 +2,9 @@
 
 #include <zstd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <thread>
@@ -71,12 +73,13 @@ void check_shape(std::size_t count, std::size_t width) {
 
 namespace {
 
-void transform_into(std::uint8_t* planes, const double* data, std::size_t count, std::size_t width, Transform t) {
+// Columns [first, last): row by row as the data lie, the state of each column aside.
+void transform_columns(std::uint8_t* planes, const double* data, std::size_t count, std::size_t width, Transform t,
+                       std::size_t first, std::size_t last) {
   const std::size_t samples = count / width;
-  // Row by row as the data lie (one pass in memory order), the state of each column aside.
   std::vector<std::uint64_t> b1(width, 0), b2(width, 0);
   for (std::size_t s = 0; s < samples; ++s) {
-    for (std::size_t c = 0; c < width; ++c) {
+    for (std::size_t c = first; c < last; ++c) {
       std::uint64_t b;
       std::memcpy(&b, data + s * width + c, 8);
       const std::uint64_t r = residual(t, b, b1[c], b2[c]);
@@ -88,12 +91,40 @@ void transform_into(std::uint8_t* planes, const double* data, std::size_t count,
   }
 }
 
+void transform_into(std::uint8_t* planes, const double* data, std::size_t count, std::size_t width, Transform t,
+                    int threads) {
+  if (threads <= 1 || width < 2) return transform_columns(planes, data, count, width, t, 0, width);
+  const std::size_t half = width / 2;  // the two halves of the columns write apart
+  parallel(2, 2, [&](std::size_t i, int) {
+    transform_columns(planes, data, count, width, t, i == 0 ? 0 : half, i == 0 ? half : width);
+  });
+}
+
+// Whether a plane looks like noise (order-0 entropy of 16 slices of 4 KiB spread over it above
+// 7.95 bits a byte): zstd would spend its time on it only to store it as it is. Either way the
+// plane comes back as it was; this only decides how fast.
+bool looks_like_noise(const std::uint8_t* p, std::size_t n) {
+  constexpr std::size_t kSlice = 4096, kSlices = 16;
+  if (n < kSlice * kSlices * 4) return false;
+  std::size_t h[256] = {};
+  for (std::size_t j = 0; j < kSlices; ++j)
+    for (std::size_t i = 0; i < kSlice; ++i) ++h[p[j * (n / kSlices) + i]];
+  const std::size_t m = kSlice * kSlices;
+  double e = 0;
+  for (const std::size_t c : h)
+    if (c) {
+      const double q = static_cast<double>(c) / static_cast<double>(m);
+      e -= q * std::log2(q);
+    }
+  return e > 7.95;
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> transform_planes(const double* data, std::size_t count, std::size_t width, Transform t) {
   check_shape(count, width);
   std::vector<std::uint8_t> planes(count * kPlanes);
-  transform_into(planes.data(), data, count, width, t);
+  transform_into(planes.data(), data, count, width, t, 1);
   return planes;
 }
 
@@ -118,16 +149,23 @@ std::vector<std::uint8_t> encode_profile(const double* data, std::size_t count, 
 const std::vector<std::uint8_t>& ProfileEncoder::encode(const double* data, std::size_t count, std::size_t width) {
   check_shape(count, width);
   planes_.resize(count * kPlanes);  // kept: no fresh pages from the second profile on
-  transform_into(planes_.data(), data, count, width, o_.transform);
+  const int threads = count * 8 < (1u << 20) ? 1 : o_.threads;
+  transform_into(planes_.data(), data, count, width, o_.transform, threads);
   // Each plane compressed into its own slot of the output, then the slots closed up.
   const std::size_t bound = ZSTD_compressBound(count);
   out_.resize(kPrefix + kPlanes * bound);
   std::uint8_t mode[kPlanes];
   std::size_t size[kPlanes];
   std::string error[kPlanes];
-  parallel(kPlanes, count * 8 < (1u << 20) ? 1 : o_.threads, [&](std::size_t p, int worker) {
+  parallel(kPlanes, threads, [&](std::size_t p, int worker) {
     std::uint8_t* slot = out_.data() + kPrefix + p * bound;
     const std::uint8_t* plane = planes_.data() + p * count;
+    if (looks_like_noise(plane, count)) {
+      mode[p] = kStored;
+      size[p] = count;
+      std::memcpy(slot, plane, count);
+      return;
+    }
     const std::size_t z = ZSTD_compressCCtx(static_cast<ZSTD_CCtx*>(cctx_[worker]), slot, bound, plane, count, o_.level);
     if (ZSTD_isError(z)) {
       error[p] = ZSTD_getErrorName(z);

@@ -93,7 +93,8 @@ bool MemoryServer::chunk(const Chunk& c) {
       ++rejected_;
       return false;
     }
-    it = transfers_.emplace(c.transfer_id, ProfileAssembler{}).first;
+    it = transfers_.emplace(c.transfer_id, std::move(spare_)).first;
+    spare_ = ProfileAssembler{};
     it->second.expect(c.transfer_id, size, c.lineage_id, c.iteration);
   }
   if (it->second.offer(c) == ChunkResult::Accepted) return true;
@@ -136,7 +137,10 @@ Reply MemoryServer::commit(std::uint64_t lineage_id, std::uint32_t iteration, st
       r.error = e.what();
     }
   }
-  if (r.ok || t.bad()) transfers_.erase(it);
+  if (r.ok || t.bad()) {
+    spare_ = std::move(it->second);
+    transfers_.erase(it);
+  }
   return r;
 }
 

@@ -52,6 +52,9 @@ class MemoryServer {
   store::ProfileStore& store_;
   std::string rig_;
   std::map<std::uint64_t, ProfileAssembler> transfers_;  // by transfer id
+  // The last finished transfer's assembler, for the next one: its 30.8 MB buffer (blf at 0.1 ms)
+  // is not given back and faulted in again for every upload.
+  ProfileAssembler spare_;
   std::uint64_t commits_ = 0, rejected_ = 0, last_lineage_ = 0;
   bool migrated_ = false;
   std::string former_rig_;
