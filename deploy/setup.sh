@@ -12,6 +12,7 @@ PACKAGES=(
   libcli11-dev             # command lines
   libsqlite3-dev sqlite3   # the learning memory
   libzstd-dev              # the learned profiles, stored compressed (common/store/profile_codec)
+  zstd xz-utils bc         # tests/bench/store_bench.sh: what offline compressors reach on the same planes
   libgtest-dev libgmock-dev googletest  # tests
   libbenchmark-dev         # benchmarks
   clang libclang-rt-14-dev # the fuzz harnesses (tests/fuzz): clang 14 and its libFuzzer (libclang_rt.fuzzer)

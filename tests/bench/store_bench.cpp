@@ -141,6 +141,7 @@ int main(int argc, char** argv) {
   app.add_flag("--analyze", analyze, "transforms, levels, byte planes and column groups");
   app.add_option("--dump", dump, "write the default transform's planes of the last iteration here");
   CLI11_PARSE(app, argc, argv);
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // each figure as it comes, also into a file
 
   const config::Experiment e = config::load_experiment("", {});
   const auto law = math::make_law(e.law);

@@ -44,7 +44,7 @@ TEST(ProfileCodec, TheHeaderSaysWidthAndCount) {
   ASSERT_GE(e.size(), 18u + 8 * 9);
   EXPECT_EQ(std::memcmp(e.data(), "PAMZ", 4), 0);
   EXPECT_EQ(e[4], 2);                                // version
-  EXPECT_EQ(e[5], static_cast<std::uint8_t>(Transform::Delta2));  // the default transform
+  EXPECT_EQ(e[5], static_cast<std::uint8_t>(CodecOptions{}.transform));
   EXPECT_EQ(e[6] | e[7] << 8, 4);                    // width, little endian
   EXPECT_EQ(e[10], 12);                              // count
   EXPECT_THROW(encode_profile(p.data(), p.size(), 5), CodecError);  // 12 values are not rows of 5
@@ -112,7 +112,7 @@ TEST(ProfileCodec, ConstantsAndStraightLinesShrinkToAlmostNothingAndNoiseDoesNot
   }
   const double raw = static_cast<double>(samples * width * 8);
   const auto ec = encode_profile(constant.data(), constant.size(), width);
-  const auto el = encode_profile(line.data(), line.size(), width);
+  const auto el = encode_profile(line.data(), line.size(), width, {1, Transform::Delta2, 2});
   const auto er = encode_profile(random.data(), random.size(), width);
   EXPECT_LT(static_cast<double>(ec.size()), raw / 500) << ec.size();
   EXPECT_LT(static_cast<double>(el.size()), raw / 500) << el.size();

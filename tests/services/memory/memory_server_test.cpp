@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <memory>
 #include <random>
@@ -569,6 +570,87 @@ TEST(LineageFixture, TodaysCodeFindsAndContinuesTheLineageOfTheReleaseOf20261216
   EXPECT_EQ(store.load(static_cast<std::int64_t>(open.lineage_id), 3)->data, next);
   EXPECT_EQ(store.load(static_cast<std::int64_t>(open.lineage_id), 2)->data, latest);
   EXPECT_TRUE(store.verify().empty());
+}
+
+}  // namespace
+}  // namespace pam::services
+
+// The short version of tests/bench/store_bench's long run: many commits of real learned profiles
+// through MemoryServer with the experiment's retention keep the database (memory.sqlite + -wal)
+// within the retention's size and the process's memory flat, and the latest iterations whole.
+namespace pam::services {
+namespace {
+
+double rss_mb() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return 0.0;
+}
+
+std::uint64_t files_bytes(const fs::path& db) {
+  std::error_code ec;
+  std::uint64_t b = fs::file_size(db, ec);
+  if (ec) b = 0;
+  const auto wal = fs::file_size(db.string() + "-wal", ec);
+  return b + (ec ? 0 : wal);
+}
+
+TEST(MemoryFootprint, ManyCommitsStayWithinTheRetentionsSizeWithFlatMemory) {
+  const fs::path dir = fs::path(PAM_TEST_DATA_DIR) / "memory_footprint";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path db = dir / "memory.sqlite";
+  // blf at 0.1 ms for 0.7 s: 7,000 x 55 values, 3.1 MB raw (a tenth of the default run's), 8 MB kept.
+  const config::Experiment e =
+      config::load_experiment("", {"trial.duration=0.7", "memory.retention.max_mb=8"});
+  const auto law = math::make_law(e.law);
+  const auto width = static_cast<std::uint32_t>(law->profile_width());
+  const std::uint64_t samples = e.trial.samples();
+  const auto reference = config::make_reference(e);
+  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics());
+  std::vector<std::vector<double>> profiles;
+  std::vector<double> prev(samples * width, 0.0);
+  for (std::uint32_t k = 1; k <= 3; ++k) {
+    std::vector<double> next(prev.size(), 0.0);
+    runner.run_iteration(k, prev.data(), next.data(), nullptr);
+    profiles.push_back(next);
+    prev = next;
+  }
+  store::ProfileStore store(db.string());
+  store.set_retention(retention_of(e));
+  MemoryServer server(store, e.rig);
+  const Reply open = server.open(law->name(), config::lineage_identity(e), width, samples);
+  ASSERT_TRUE(open.ok) << open.error;
+  const std::uint64_t raw = samples * width * 8;
+  const std::uint64_t cap = static_cast<std::uint64_t>(e.retention_max_mb) * 1000000u;
+  double rss_early = 0;
+  std::uint64_t largest = 0;
+  const std::uint32_t n = 120;
+  for (std::uint32_t k = 1; k <= n; ++k) {
+    const std::vector<double>& p = profiles[(k - 1) % profiles.size()];
+    for (const Chunk& c : cut(open.lineage_id, k, 5000 + k, p, 4096)) ASSERT_TRUE(server.chunk(c));
+    const Reply r = server.commit(open.lineage_id, k, 5000 + k, store::profile_checksum(p.data(), p.size()));
+    ASSERT_TRUE(r.ok) << r.error;
+    // Before the checkpoint the WAL holds this iteration (at most its raw size and a few pages).
+    largest = std::max(largest, files_bytes(db));
+    store.wait_for_checkpoint();
+    largest = std::max(largest, files_bytes(db));
+    if (k == 20) rss_early = rss_mb();
+  }
+  // The kept iterations (at most the cap) plus one iteration in the WAL, and page slack.
+  EXPECT_LT(largest, cap + raw + 2000000u) << largest;
+  EXPECT_LT(files_bytes(db), cap + 2000000u) << files_bytes(db);
+  // 100 commits of 3.1 MB each: a leak of even 1 % of a profile per commit would be 3 MB.
+  EXPECT_LT(rss_mb() - rss_early, 3.0) << rss_early << " MB at commit 20, " << rss_mb() << " MB at commit " << n;
+  const auto kept = store.iterations(static_cast<std::int64_t>(open.lineage_id));
+  ASSERT_GE(kept.size(), 2u);
+  EXPECT_LT(kept.size(), 10u) << "the cap keeps a few of the 120";
+  EXPECT_EQ(kept.back().iteration, n);
+  EXPECT_EQ(store.load(static_cast<std::int64_t>(open.lineage_id), n)->data, profiles[(n - 1) % profiles.size()]);
+  EXPECT_EQ(store.load(static_cast<std::int64_t>(open.lineage_id), n - 1)->data, profiles[(n - 2) % profiles.size()]);
+  fs::remove_all(dir);
 }
 
 }  // namespace
