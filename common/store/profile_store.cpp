@@ -98,11 +98,21 @@ ProfileStore::ProfileStore(const std::string& path, Open mode) : path_(path) {
   }
   sqlite3_busy_timeout(db_, 5000);
   try {
-    // Both take on a new file only (an existing one: set_retention switches the vacuum). 64 KiB
-    // pages: an iteration is a chain of overflow pages, written and read a page at a time, so the
-    // largest page makes 16 times fewer of them than the default 4 KiB (README, "The store").
-    exec("PRAGMA page_size=65536");
-    exec("PRAGMA auto_vacuum=INCREMENTAL");
+    // A new file only (an existing one: set_retention switches the vacuum). Not on an existing
+    // file: setting auto_vacuum writes its header even when unchanged, which on a full disk made
+    // the read-only tools fail to open it. 64 KiB pages: an iteration is a chain of overflow
+    // pages, written and read a page at a time, so the largest page makes 16 times fewer of them
+    // than the default 4 KiB (tests/README.md, "The store").
+    bool fresh = false;
+    {
+      Statement q(db_, "SELECT COUNT(*) FROM sqlite_master");
+      q.step();
+      fresh = q.integer(0) == 0;
+    }
+    if (fresh) {
+      exec("PRAGMA page_size=65536");
+      exec("PRAGMA auto_vacuum=INCREMENTAL");
+    }
     // Debian's SQLite zeroes every deleted page (secure_delete on), which doubles what a commit
     // that prunes an iteration writes; FAST zeroes only what costs no extra I/O.
     exec("PRAGMA secure_delete=FAST");

@@ -445,6 +445,7 @@ TEST_F(ProfileStoreTest, RetentionCountsTheGoodIterationsNotTheQuarantinedOnes) 
   EXPECT_EQ(kept(s, l.id), (std::vector<std::uint32_t>{4, 5}));
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  sqlite3_busy_timeout(db, 5000);  // as the store's own connections: the checkpointer may hold the lock
   ASSERT_EQ(sqlite3_exec(db, "UPDATE iteration SET data = zeroblob(40) WHERE iteration = 5", nullptr, nullptr, nullptr),
             SQLITE_OK);
   sqlite3_close(db);
