@@ -8,6 +8,9 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <tuple>
+
+#include "store/profile_codec.hpp"
 
 namespace pam::store {
 
@@ -95,6 +98,24 @@ ProfileStore::ProfileStore(const std::string& path, Open mode) : path_(path) {
   }
   sqlite3_busy_timeout(db_, 5000);
   try {
+    // A new file only (an existing one: set_retention switches the vacuum). Not on an existing
+    // file: setting auto_vacuum writes its header even when unchanged, which on a full disk made
+    // the read-only tools fail to open it. 64 KiB pages: an iteration is a chain of overflow
+    // pages, written and read a page at a time, so the largest page makes 16 times fewer of them
+    // than the default 4 KiB (tests/README.md, "The store").
+    bool fresh = false;
+    {
+      Statement q(db_, "SELECT COUNT(*) FROM sqlite_master");
+      q.step();
+      fresh = q.integer(0) == 0;
+    }
+    if (fresh) {
+      exec("PRAGMA page_size=65536");
+      exec("PRAGMA auto_vacuum=INCREMENTAL");
+    }
+    // Debian's SQLite zeroes every deleted page (secure_delete on), which doubles what a commit
+    // that prunes an iteration writes; FAST zeroes only what costs no extra I/O.
+    exec("PRAGMA secure_delete=FAST");
     exec("PRAGMA journal_mode=WAL");
     exec("PRAGMA synchronous=FULL");
     exec("PRAGMA foreign_keys=ON");
@@ -115,6 +136,14 @@ ProfileStore::ProfileStore(const std::string& path, Open mode) : path_(path) {
         " lineage_id INTEGER NOT NULL REFERENCES lineage(id) ON DELETE CASCADE,"
         " iteration INTEGER NOT NULL, checksum INTEGER NOT NULL, committed_at TEXT NOT NULL,"
         " data BLOB NOT NULL, reason TEXT NOT NULL, quarantined_at TEXT NOT NULL)");
+    // How `data` is stored: 0 = the raw doubles (databases of releases before 2026-12-17, read as
+    // they are), 1 = the profile codec (store/profile_codec.hpp). Added to an older database here.
+    for (const char* table : {"iteration", "quarantine"}) {
+      Statement has(db_, (std::string("SELECT COUNT(*) FROM pragma_table_info('") + table + "') WHERE name = 'encoding'").c_str());
+      has.step();
+      if (has.integer(0) == 0)
+        exec((std::string("ALTER TABLE ") + table + " ADD COLUMN encoding INTEGER NOT NULL DEFAULT 0").c_str());
+    }
   } catch (...) {
     sqlite3_close(db_);
     db_ = nullptr;
@@ -123,7 +152,38 @@ ProfileStore::ProfileStore(const std::string& path, Open mode) : path_(path) {
 }
 
 ProfileStore::~ProfileStore() {
+  if (checkpointer_.joinable()) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stopping_ = true;
+    }
+    wake_.notify_one();
+    checkpointer_.join();
+  }
+  if (checkpoint_db_) sqlite3_close(checkpoint_db_);
   if (db_) sqlite3_close(db_);
+}
+
+void ProfileStore::checkpoint_loop() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [this] { return checkpoint_pending_ || stopping_; });
+    if (stopping_) return;
+    checkpoint_pending_ = false;
+    checkpoint_running_ = true;
+    lock.unlock();
+    // A checkpoint that cannot finish now (busy) is done again after the next commit; the WAL's
+    // autocheckpoint stays on as the last resort.
+    sqlite3_exec(checkpoint_db_, "PRAGMA wal_checkpoint(TRUNCATE)", nullptr, nullptr, nullptr);
+    lock.lock();
+    checkpoint_running_ = false;
+    done_.notify_all();
+  }
+}
+
+void ProfileStore::wait_for_checkpoint() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  done_.wait(lock, [this] { return !checkpointer_.joinable() || (!checkpoint_pending_ && !checkpoint_running_); });
 }
 
 void ProfileStore::exec(const char* sql) {
@@ -227,16 +287,16 @@ std::vector<Lineage> ProfileStore::lineages() {
 }
 
 bool ProfileStore::commit(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data) {
-  return commit_checked(lineage_id, iteration, data, std::nullopt);
+  return commit_checked(lineage_id, iteration, data, std::nullopt, std::nullopt);
 }
 
 bool ProfileStore::commit(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data,
-                          std::uint64_t expected_checksum) {
-  return commit_checked(lineage_id, iteration, data, expected_checksum);
+                          std::uint64_t expected_checksum, std::optional<std::uint64_t> computed) {
+  return commit_checked(lineage_id, iteration, data, expected_checksum, computed);
 }
 
 bool ProfileStore::commit_checked(std::int64_t lineage_id, std::uint32_t iteration, const std::vector<double>& data,
-                                  std::optional<std::uint64_t> expected) {
+                                  std::optional<std::uint64_t> expected, std::optional<std::uint64_t> computed) {
   const auto l = lineage_by_id(lineage_id);
   if (!l) throw StoreError("store: no lineage " + std::to_string(lineage_id));
   if (data.size() != l->samples * l->width)
@@ -246,7 +306,7 @@ bool ProfileStore::commit_checked(std::int64_t lineage_id, std::uint32_t iterati
     if (!std::isfinite(data[i]))
       throw StoreError("store: iteration " + std::to_string(iteration) + " has a non-finite value at sample " +
                        std::to_string(i / l->width) + "; not committed");
-  const std::uint64_t sum = profile_checksum(data.data(), data.size());
+  const std::uint64_t sum = computed ? *computed : profile_checksum(data.data(), data.size());
   if (expected && *expected != sum)
     throw ChecksumMismatch("store: iteration " + std::to_string(iteration) +
                            " does not match the checksum it was sent with; not committed");
@@ -273,13 +333,31 @@ bool ProfileStore::commit_checked(std::int64_t lineage_id, std::uint32_t iterati
       throw StoreError("store: iteration " + std::to_string(iteration) + " does not follow the latest committed (" +
                        std::to_string(latest) + ")");
     }
+    const std::vector<std::uint8_t>* encoded = nullptr;
+    try {
+      encoded = &encoder_.encode(data.data(), data.size(), l->width);
+    } catch (const CodecError& e) {
+      throw StoreError("store: iteration " + std::to_string(iteration) + " cannot be encoded: " + e.what());
+    }
+    // The ones retention no longer keeps go first, so the new one reuses their pages.
+    const std::size_t pruned = retention_ ? prune(lineage_id, encoded->size()) : 0;
     Statement ins(db_,
-                  "INSERT INTO iteration (lineage_id, iteration, checksum, committed_at, data)"
-                  " VALUES (?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?)");
+                  "INSERT INTO iteration (lineage_id, iteration, checksum, committed_at, data, encoding)"
+                  " VALUES (?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?, 1)");
     ins.bind(1, lineage_id).bind(2, iteration).bind(3, to_db(sum));
-    ins.bind_blob(4, data.data(), data.size() * sizeof(double));
+    ins.bind_blob(4, encoded->data(), encoded->size());
     ins.step();
     exec("COMMIT");
+    if (retention_) {
+      if (pruned > 0) exec("PRAGMA incremental_vacuum");
+      // The WAL holds the whole iteration until a checkpoint: written into the file and truncated
+      // by the checkpointer, so memory.sqlite-wal does not stay at the size of the largest commit.
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        checkpoint_pending_ = true;
+      }
+      wake_.notify_one();
+    }
     return true;
   } catch (const StoreError&) {
     if (!sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -288,7 +366,7 @@ bool ProfileStore::commit_checked(std::int64_t lineage_id, std::uint32_t iterati
 }
 
 std::optional<StoredIteration> ProfileStore::load(std::int64_t lineage_id, std::uint32_t iteration) {
-  Statement q(db_, "SELECT checksum, committed_at, data FROM iteration WHERE lineage_id = ? AND iteration = ?");
+  Statement q(db_, "SELECT checksum, committed_at, data, encoding FROM iteration WHERE lineage_id = ? AND iteration = ?");
   q.bind(1, lineage_id).bind(2, iteration);
   if (!q.step()) return std::nullopt;
   StoredIteration s;
@@ -297,11 +375,21 @@ std::optional<StoredIteration> ProfileStore::load(std::int64_t lineage_id, std::
   s.committed_at = q.text(1);
   std::size_t bytes = 0;
   const void* p = q.blob(2, bytes);
-  if (bytes % sizeof(double) != 0)
-    throw DamagedIteration("store: iteration " + std::to_string(iteration) + " of lineage " + std::to_string(lineage_id) +
-                           " is truncated (" + std::to_string(bytes) + " bytes)");
-  s.data.resize(bytes / sizeof(double));
-  if (bytes) std::memcpy(s.data.data(), p, bytes);
+  const std::string which = "store: iteration " + std::to_string(iteration) + " of lineage " + std::to_string(lineage_id);
+  if (q.integer(3) == 1) {
+    try {
+      s.data = decode_profile(static_cast<const std::uint8_t*>(p), bytes);
+    } catch (const CodecError& e) {
+      throw DamagedIteration(which + " fails its checksum (it does not even decode: " + e.what() +
+                             "): the database file is damaged");
+    }
+  } else if (q.integer(3) == 0) {
+    if (bytes % sizeof(double) != 0) throw DamagedIteration(which + " is truncated (" + std::to_string(bytes) + " bytes)");
+    s.data.resize(bytes / sizeof(double));
+    if (bytes) std::memcpy(s.data.data(), p, bytes);
+  } else {
+    throw DamagedIteration(which + " has an unknown encoding " + std::to_string(q.integer(3)));
+  }
   if (profile_checksum(s.data.data(), s.data.size()) != s.checksum)
     throw DamagedIteration("store: iteration " + std::to_string(iteration) + " of lineage " +
                            std::to_string(lineage_id) + " fails its checksum: the database file is damaged");
@@ -332,8 +420,8 @@ void ProfileStore::quarantine(std::int64_t lineage_id, std::uint32_t iteration, 
   exec("BEGIN IMMEDIATE");
   try {
     Statement mv(db_,
-                 "INSERT INTO quarantine (lineage_id, iteration, checksum, committed_at, data, reason, quarantined_at)"
-                 " SELECT lineage_id, iteration, checksum, committed_at, data, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now')"
+                 "INSERT INTO quarantine (lineage_id, iteration, checksum, committed_at, data, encoding, reason, quarantined_at)"
+                 " SELECT lineage_id, iteration, checksum, committed_at, data, encoding, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now')"
                  " FROM iteration WHERE lineage_id = ? AND iteration = ?");
     mv.bind(1, reason).bind(2, lineage_id).bind(3, iteration);
     mv.step();
@@ -373,6 +461,76 @@ std::vector<QuarantinedIteration> ProfileStore::verify() {
     }
   }
   return damaged;
+}
+
+void ProfileStore::set_retention(Retention r) {
+  if (r.keep_latest < 2)
+    throw StoreError("store: retention keeps at least the 2 latest iterations (a damaged latest one falls back to the "
+                     "one before), not " + std::to_string(r.keep_latest));
+  // Space is given back only with incremental auto-vacuum, which an existing file gets by one VACUUM.
+  std::int64_t mode = 0;
+  {
+    Statement q(db_, "PRAGMA auto_vacuum");
+    q.step();
+    mode = q.integer(0);
+  }  // finalized: VACUUM refuses to run beside an open statement
+  if (mode != 2) {
+    exec("PRAGMA auto_vacuum = INCREMENTAL");
+    exec("VACUUM");
+  }
+  exec("PRAGMA journal_size_limit = 4194304");  // a -wal left after a checkpoint: at most 4 MiB
+  retention_ = r;
+  if (checkpointer_.joinable()) return;
+  if (sqlite3_open_v2(path_.c_str(), &checkpoint_db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_FULLMUTEX, nullptr) != SQLITE_OK) {
+    const std::string msg = checkpoint_db_ ? sqlite3_errmsg(checkpoint_db_) : "out of memory";
+    sqlite3_close(checkpoint_db_);
+    checkpoint_db_ = nullptr;
+    throw StoreError("store: cannot open " + path_ + " for its checkpoints: " + msg);
+  }
+  sqlite3_busy_timeout(checkpoint_db_, 5000);
+  checkpointer_ = std::thread([this] { checkpoint_loop(); });
+}
+
+std::size_t ProfileStore::prune(std::int64_t lineage_id, std::uint64_t incoming) {
+  struct Row {
+    std::int64_t lineage;
+    std::uint32_t iteration;
+    std::uint64_t bytes;
+    std::string committed_at;
+  };
+  std::vector<Row> others;  // not kept whatever the size
+  std::uint64_t total = incoming;
+  {
+    Statement q(db_,
+                "SELECT lineage_id, iteration, length(data), committed_at FROM iteration"
+                " ORDER BY lineage_id, iteration DESC");
+    std::int64_t lineage = 0;
+    std::size_t rank = 0;
+    while (q.step()) {
+      Row r{q.integer(0), static_cast<std::uint32_t>(q.integer(1)), static_cast<std::uint64_t>(q.integer(2)), q.text(3)};
+      if (r.lineage != lineage) {
+        lineage = r.lineage;
+        rank = r.lineage == lineage_id ? 1 : 0;  // the incoming iteration is the committing lineage's latest
+      }
+      total += r.bytes;
+      if (!always_kept(*retention_, r.iteration, rank++)) others.push_back(std::move(r));
+    }
+  }
+  if (retention_->max_bytes == 0) return 0;
+  // Oldest first.
+  std::sort(others.begin(), others.end(), [](const Row& a, const Row& b) {
+    return std::tie(a.committed_at, a.lineage, a.iteration) < std::tie(b.committed_at, b.lineage, b.iteration);
+  });
+  std::size_t deleted = 0;
+  for (const Row& r : others) {
+    if (total <= retention_->max_bytes) break;
+    Statement del(db_, "DELETE FROM iteration WHERE lineage_id = ? AND iteration = ?");
+    del.bind(1, r.lineage).bind(2, r.iteration);
+    del.step();
+    total -= r.bytes;
+    ++deleted;
+  }
+  return deleted;
 }
 
 void ProfileStore::limit_size(std::uint64_t bytes) {

@@ -9,11 +9,18 @@
 #include <utility>
 #include <vector>
 
+#include "config/experiment.hpp"
 #include "services/common/domain.hpp"
 #include "services/common/profile_assembly.hpp"
 #include "store/profile_store.hpp"
 
 namespace pam::services {
+
+// The store's retention from the experiment's memory.retention.* keys (validated by the schema).
+inline store::ProfileStore::Retention retention_of(const config::Experiment& e) {
+  return {static_cast<std::uint32_t>(e.retention_keep_latest), static_cast<std::uint32_t>(e.retention_keep_every),
+          static_cast<std::uint64_t>(e.retention_max_mb) * 1000000u};
+}
 
 class MemoryServer {
  public:
@@ -45,6 +52,9 @@ class MemoryServer {
   store::ProfileStore& store_;
   std::string rig_;
   std::map<std::uint64_t, ProfileAssembler> transfers_;  // by transfer id
+  // The last finished transfer's assembler, for the next one: its 30.8 MB buffer (blf at 0.1 ms)
+  // is not given back and faulted in again for every upload.
+  ProfileAssembler spare_;
   std::uint64_t commits_ = 0, rejected_ = 0, last_lineage_ = 0;
   bool migrated_ = false;
   std::string former_rig_;
