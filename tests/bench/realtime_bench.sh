@@ -70,10 +70,22 @@ for spec in $runs; do
     ( for _ in $(seq 1 100); do curl -s -o /dev/null "http://127.0.0.1:$port/" && break; sleep 0.2; done
       exec chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking \
         --disable-component-update --disable-sync "--user-data-dir=$WORK/profile-$i" "http://127.0.0.1:$port/" ) > /dev/null 2>&1 &
+    disown
   fi
   t0=$SECONDS
   PAM_HTTP_PORT=$port "$ROOT/deploy/pamctl" run --run-dir "$dir" --config "$CONFIG" --set plant.clock=realtime \
-    --set trial.period="$p" --set trial.iterations="$N" "${extra[@]}" > "$dir.out" 2>&1
+    --set trial.period="$p" --set trial.iterations="$N" "${extra[@]}" > "$dir.out" 2>&1 &
+  run_pid=$!
+  # Bounded: a period the loop cannot hold reruns its iterations for ever (0.2 ms here).
+  limit=$((N * 7 * 3 + 120))
+  while kill -0 $run_pid 2> /dev/null && [ $((SECONDS - t0)) -lt $limit ]; do sleep 1; done
+  if kill -0 $run_pid 2> /dev/null; then
+    "$ROOT/deploy/pamctl" down --run-dir "$dir" > /dev/null 2>&1
+    echo "| $(awk -v p="$p" 'BEGIN { print p * 1000 }') ms | $page | did not finish in $limit s: $(grep -c 'committed iteration' "$dir/controller.log" 2> /dev/null) iterations committed, $(grep -c 'safe output:' "$dir/plant.log" 2> /dev/null) safe events |||||||||"
+    wait $run_pid 2> /dev/null
+    continue
+  fi
+  wait $run_pid
   rc=$?
   pkill -KILL -f -- "--user-data-dir=$WORK/profile-$i" 2> /dev/null
   stop=$(grep -h "stopped:" "$dir/plant.log" 2> /dev/null | tail -1)
