@@ -9,6 +9,9 @@ source "$(dirname "$0")/lib.sh"
 # With the robust-learning variant: its Q filter and leakage act between iterations, on the
 # profile the controller uploads, so a restarted controller must continue bit-identically from it.
 COMMON+=(--set law.robust.q_cutoff_hz=20 --set law.robust.leakage=0.001)
+# Every iteration's row is checked below: the store keeps them all (its default retention keeps the 2
+# latest and others up to 48 MB, and 6 of these 3 s iterations take about 50 MB).
+COMMON+=(--set memory.retention.max_mb=0)
 N=6
 "$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
 kills=0
