@@ -216,6 +216,23 @@ TEST_F(ProfileStoreTest, AnUnopenablePathNamesItself) {
 
 // A writer killed with SIGKILL at a random moment, three times: every committed iteration is
 // intact, the committed ones are exactly 1..n, and the next writer goes on from n.
+// The latest committed iteration in the file, read without the store (read-only, so as not to disturb
+// the writer); 0 when there is none yet or the file is busy.
+static std::uint32_t latest_on_disk(const std::string& path) {
+  sqlite3* db = nullptr;
+  std::uint32_t latest = 0;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_busy_timeout(db, 1000);
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(db, "SELECT MAX(iteration) FROM iteration", -1, &st, nullptr) == SQLITE_OK &&
+        sqlite3_step(st) == SQLITE_ROW)
+      latest = static_cast<std::uint32_t>(sqlite3_column_int64(st, 0));
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(db);
+  return latest;
+}
+
 TEST_F(ProfileStoreTest, SurvivesAWriterKilledInTheMiddleOfCommits) {
   const std::size_t n = 35000 * 55;  // one iteration at 0.2 ms of a 55-double law
   std::mt19937 rng(12345);
@@ -234,7 +251,12 @@ TEST_F(ProfileStoreTest, SurvivesAWriterKilledInTheMiddleOfCommits) {
       }
       _exit(0);
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(150 + rng() % 400));
+    // Killed at a random moment after its first new commit landed (a fixed delay committed nothing on a
+    // loaded machine once: the first commit's encoding and retention take longer than the delay).
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (latest_on_disk(path_) <= before && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::this_thread::sleep_for(std::chrono::milliseconds(rng() % 300));
     kill(child, SIGKILL);
     int status = 0;
     waitpid(child, &status, 0);
