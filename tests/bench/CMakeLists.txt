@@ -19,4 +19,5 @@ add_executable(learning_mechanism learning_mechanism.cpp)
 target_link_libraries(learning_mechanism PRIVATE pam_sim_core pam_config CLI11::CLI11 pam_warnings)
 
 add_executable(store_bench store_bench.cpp)
+target_include_directories(store_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(store_bench PRIVATE pam_memory_server pam_sim_core pam_config CLI11::CLI11 PkgConfig::ZSTD pam_warnings)

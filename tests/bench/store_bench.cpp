@@ -29,6 +29,7 @@
 #include <vector>
 #include <zstd.h>
 
+#include "support/process_rss.hpp"
 #include "config/experiment_config.hpp"
 #include "math/law_factory.hpp"
 #include "services/common/wire.hpp"
@@ -50,13 +51,7 @@ double median(std::vector<double> v) {
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
-double rss_mb() {
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  return 0.0;
-}
+using test::rss_mb;  // tests/support/process_rss.hpp
 
 double db_mb(const std::string& path) {
   std::error_code ec;

@@ -1,6 +1,7 @@
 // pam-memory's request handling apart from DDS, over a real store file: lineages, uploads
 // assembled from checksummed chunks, what makes a transfer fail, commits and loads.
 // (Over 15 KB: one case per way a transfer or a commit can fail, over one fixture.)
+#include "support/process_rss.hpp"
 #include "services/memory/memory_server.hpp"
 
 #include <gtest/gtest.h>
@@ -581,13 +582,7 @@ TEST(LineageFixture, TodaysCodeFindsAndContinuesTheLineageOfTheReleaseOf20261216
 namespace pam::services {
 namespace {
 
-double rss_mb() {
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  return 0.0;
-}
+using test::rss_mb;  // tests/support/process_rss.hpp
 
 std::uint64_t files_bytes(const fs::path& db) {
   std::error_code ec;
