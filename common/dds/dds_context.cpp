@@ -16,6 +16,7 @@
 #include <mutex>
 #include <thread>
 
+#include "dds/network.hpp"
 #include "pam_register_types.h"
 
 #ifndef PAM_DEFAULT_DDS_PROFILES
@@ -40,6 +41,21 @@ bool announce_type_object(const std::string& type_name) { return type_name != "p
 std::string default_profiles_file() {
   const char* env = std::getenv("PAM_DDS_PROFILES");
   return env && *env ? env : PAM_DEFAULT_DDS_PROFILES;
+}
+
+std::vector<std::string> profile_files(const std::string& list) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : list + ":") {
+    if (c != ':') {
+      cur += c;
+    } else if (!cur.empty()) {
+      out.push_back(cur);
+      cur.clear();
+    }
+  }
+  if (out.empty()) throw DdsError("dds: no DDS profiles file given (PAM_DDS_PROFILES or --dds-profiles is empty)");
+  return out;
 }
 
 std::string default_participant_profile() {
@@ -67,15 +83,15 @@ DdsContext::DdsContext(const DdsOptions& options, const std::string& name) {
     }
   }
   const std::string file = options.profiles_file.empty() ? default_profiles_file() : options.profiles_file;
-  if (!std::ifstream(file))
-    throw DdsError("dds: cannot read the DDS profiles file '" + file +
-                   "' (set PAM_DDS_PROFILES or --dds-profiles); refusing to run on built-in defaults");
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   static std::mutex load_mutex;  // the factory keeps loaded profiles process-wide
-  {
+  for (const auto& f : profile_files(file)) {
+    if (!std::ifstream(f))
+      throw DdsError("dds: cannot read the DDS profiles file '" + f +
+                     "' (set PAM_DDS_PROFILES or --dds-profiles); refusing to run on built-in defaults");
     std::lock_guard<std::mutex> lock(load_mutex);
-    if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK)
-      throw DdsError("dds: the DDS profiles file '" + file + "' does not parse");
+    if (factory->load_XML_profiles_file(f) != ReturnCode_t::RETCODE_OK)
+      throw DdsError("dds: the DDS profiles file '" + f + "' does not parse");
   }
   if (options.domain < 0 || options.domain > 232)
     throw DdsError("dds: domain " + std::to_string(options.domain) + " is outside [0, 232]");
@@ -84,6 +100,7 @@ DdsContext::DdsContext(const DdsOptions& options, const std::string& name) {
     throw DdsError("dds: no participant profile '" + options.participant_profile + "' in " + file);
   // No TypeLookup service: nothing is announced by TypeInformation (announce_type_object), so
   // nobody would ask. The TypeObjects must be in the factory before the first writer announces its type.
+  apply_network(options.participant_profile, options.network.any() ? options.network : network_from_env(), qos);
   check_security(options.security);
   apply_security(options.security, qos);
   register_type_objects();

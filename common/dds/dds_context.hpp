@@ -25,6 +25,7 @@
 #include <utility>
 #include <vector>
 
+#include "dds/network.hpp"
 #include "dds/security.hpp"
 
 namespace pam::bus {
@@ -44,12 +45,19 @@ struct DdsOptions {
   std::string participant_profile = default_participant_profile();
   int domain = 0;                                // 0..232
   SecurityOptions security;                      // off unless set (services: security.enabled)
+  // This host's address, peers or discovery servers (LAN profiles only; network.hpp). None set:
+  // $PAM_DDS_ADDRESS, $PAM_DDS_PEERS and $PAM_DDS_SERVERS (network_from_env) when the participant is made.
+  NetworkOptions network;
   // Told of every endpoint discovered from the start (topic tools count writers and readers).
   fdds::DomainParticipantListener* listener = nullptr;
 };
 
-// $PAM_DDS_PROFILES if set, else deploy/profiles/pam_loopback.xml of this source tree.
+// $PAM_DDS_PROFILES if set, else deploy/profiles/pam_loopback.xml of this source tree. It may name
+// several files, separated by ':', loaded in that order (the LAN participant profiles after the
+// loopback file that holds the topics' QoS).
 std::string default_profiles_file();
+// The files of such a list, in order; DdsError when there is none.
+std::vector<std::string> profile_files(const std::string& list);
 // $PAM_DDS_DOMAIN if set (checked), else 0.
 int default_domain();
 

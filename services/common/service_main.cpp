@@ -76,9 +76,11 @@ int service_main(int argc, char** argv, const std::string& name, const std::stri
     bus::check_security(o.dds.security);
     o.dds.domain = domain >= 0 ? domain : bus::default_domain();
     const std::string profiles = o.dds.profiles_file.empty() ? bus::default_profiles_file() : o.dds.profiles_file;
-    if (!std::ifstream(profiles))
-      throw bus::DdsError("dds: cannot read the DDS profiles file '" + profiles +
-                          "' (--dds-profiles or PAM_DDS_PROFILES); refusing to run on built-in defaults");
+    for (const auto& f : bus::profile_files(profiles))
+      if (!std::ifstream(f))
+        throw bus::DdsError("dds: cannot read the DDS profiles file '" + f +
+                            "' (--dds-profiles or PAM_DDS_PROFILES); refusing to run on built-in defaults");
+    bus::network_from_env();  // a wrong PAM_DDS_ADDRESS, PAM_DDS_PEERS or PAM_DDS_SERVERS: said here
     check_run_dir(o.run_dir);
   } catch (const config::ConfigError& e) {
     spdlog::error("{}", e.what());
