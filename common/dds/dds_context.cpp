@@ -100,7 +100,9 @@ DdsContext::DdsContext(const DdsOptions& options, const std::string& name) {
     throw DdsError("dds: no participant profile '" + options.participant_profile + "' in " + file);
   // No TypeLookup service: nothing is announced by TypeInformation (announce_type_object), so
   // nobody would ask. The TypeObjects must be in the factory before the first writer announces its type.
-  apply_network(options.participant_profile, options.network.any() ? options.network : network_from_env(), qos);
+  const NetworkOptions net = options.network.any() ? options.network : network_from_env();
+  apply_network(options.participant_profile, net, qos);
+  if (is_lan_profile(options.participant_profile)) address_ = net.address;
   check_security(options.security);
   apply_security(options.security, qos);
   register_type_objects();
@@ -166,19 +168,19 @@ fdds::DataWriter* DdsContext::make_writer(fdds::Topic* topic, const std::string&
 }
 
 namespace {
-// A free UDP port on 127.0.0.1, found by binding port 0 (the kernel picks one).
-std::uint32_t free_loopback_port() {
+// A free UDP port on `address` (IPv4, network order), found by binding port 0 (the kernel picks one).
+std::uint32_t free_port(in_addr_t address) {
   const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
   if (fd < 0) throw DdsError("dds: cannot open a UDP socket to find a free port");
   sockaddr_in a{};
   a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_addr.s_addr = address;
   a.sin_port = 0;
   socklen_t len = sizeof a;
   const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
                   ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0;
   ::close(fd);
-  if (!ok) throw DdsError("dds: cannot find a free UDP port on 127.0.0.1");
+  if (!ok) throw DdsError("dds: cannot find a free UDP port on this host's DDS address");
   return ntohs(a.sin_port);
 }
 }  // namespace
@@ -189,11 +191,14 @@ fdds::DataReader* DdsContext::make_reader(fdds::Topic* topic, const std::string&
   if (subscriber_->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
     throw DdsError("dds: no data_reader profile '" + profile + "' for " + topic->get_name());
   if (history == History::KeepAll) keep_all(qos);
-  if (transport == Transport::UdpLoopback) {
+  if (transport == Transport::OwnPort) {
     eprosima::fastrtps::rtps::Locator_t loc;
     loc.kind = LOCATOR_KIND_UDPv4;
-    eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, 127, 0, 0, 1);
-    loc.port = free_loopback_port();
+    in_addr ip{};
+    ip.s_addr = htonl(INADDR_LOOPBACK);
+    if (!address_.empty()) inet_pton(AF_INET, address_.c_str(), &ip);  // checked by apply_network
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, address_.empty() ? std::string("127.0.0.1") : address_);
+    loc.port = free_port(ip.s_addr);
     qos.endpoint().unicast_locator_list.clear();
     qos.endpoint().unicast_locator_list.push_back(loc);
     qos.data_sharing().off();

@@ -82,7 +82,7 @@ enum class History { Profile, KeepAll };
 
 enum class Transport {
   Profile,      // whatever the participant profile offers (shared memory and UDP on loopback)
-  UdpLoopback,  // UDP on 127.0.0.1 only, on a port of its own
+  OwnPort,  // UDP on a port of its own: on 127.0.0.1 (loopback profile), or this host's PAM_DDS_ADDRESS (LAN profiles)
 };
 
 template <typename T>
@@ -194,6 +194,7 @@ class DdsContext {
   fdds::DataReader* make_reader(fdds::Topic* topic, const std::string& profile, Transport transport, History history);
 
   fdds::DomainParticipant* participant_ = nullptr;
+  std::string address_;  // this host's address on a LAN profile (OwnPort readers bind there); empty on loopback
   fdds::Publisher* publisher_ = nullptr;
   fdds::Publisher* transfer_publisher_ = nullptr;
   fdds::Subscriber* transfer_subscriber_ = nullptr;

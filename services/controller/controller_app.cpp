@@ -30,11 +30,11 @@ class DdsControllerPort final : public ControllerPort {
   DdsControllerPort(const config::Experiment& e, const ServiceOptions& o)
       : ctx_(o.dds, "pam-controller"),
         state_r_(ctx_.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(e.rig), "per_sample",
-                                                        bus::Transport::UdpLoopback)),
+                                                        bus::Transport::OwnPort)),
         status_r_(ctx_.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(e.rig), "latched")),
         reply_r_(ctx_.reader<msg::MemoryReplyPubSubType>(bus::topic::memory_reply(e.rig), "request")),
         download_r_(ctx_.reader<msg::ProfileChunkPubSubType>(bus::topic::memory_download(e.rig), "chunks",
-                                                             bus::Transport::UdpLoopback)),
+                                                             bus::Transport::OwnPort)),
         command_w_(ctx_.writer<msg::ValveCommandPubSubType>(bus::topic::valve_command(e.rig), "per_sample")),
         trial_w_(ctx_.writer<msg::TrialCommandPubSubType>(bus::topic::trial_command(e.rig), "request")),
         telemetry_w_(ctx_.writer<msg::ControllerTelemetryPubSubType>(bus::topic::telemetry(e.rig), "telemetry")),

@@ -30,7 +30,7 @@ class DdsMemoryPort final : public MemoryPort {
       : request_r_(ctx.reader<msg::MemoryRequestPubSubType>(bus::topic::memory_request(rig), "request")),
         reply_w_(ctx.writer<msg::MemoryReplyPubSubType>(bus::topic::memory_reply(rig), "request")),
         upload_r_(ctx.reader<msg::ProfileChunkPubSubType>(bus::topic::memory_upload(rig), "chunks",
-                                                          bus::Transport::UdpLoopback)),
+                                                          bus::Transport::OwnPort)),
         download_w_(ctx.writer<msg::ProfileChunkPubSubType>(bus::topic::memory_download(rig), "chunks")),
         status_w_(ctx.writer<msg::StoreStatusPubSubType>(bus::topic::memory_status(rig), "latched")),
         health_(ctx, rig, "memory", run_dir) {}

@@ -60,7 +60,7 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   bus::DdsContext ctx(o.dds, "pam-plant");
   DdsPlantPort port(ctx, e.rig, o.run_dir);
   auto command_r = ctx.reader<msg::ValveCommandPubSubType>(bus::topic::valve_command(e.rig), "per_sample",
-                                                           bus::Transport::UdpLoopback);
+                                                           bus::Transport::OwnPort);
   auto trial_r = ctx.reader<msg::TrialCommandPubSubType>(bus::topic::trial_command(e.rig), "request");
   auto operator_r = ctx.reader<msg::OperatorCommandPubSubType>(bus::topic::operator_command(e.rig), "request");
 

@@ -166,7 +166,7 @@ std::vector<double> dds_listener_pingpong(int n, int domain) {
   if (child == 0) {
     bus::DdsContext ctx(options(domain, "controller"), "bench-echo");
     auto w = ctx.writer<msg::ValveCommandPubSubType>(pong, "per_sample");
-    auto r = ctx.reader<msg::PlantStatePubSubType>(ping, "per_sample", bus::Transport::UdpLoopback);
+    auto r = ctx.reader<msg::PlantStatePubSubType>(ping, "per_sample", bus::Transport::OwnPort);
     Echo echo;
     echo.w = &w;
     r.get()->set_listener(&echo);
@@ -176,7 +176,7 @@ std::vector<double> dds_listener_pingpong(int n, int domain) {
   }
   bus::DdsContext ctx(options(domain, "plant"), "bench-plant");
   auto w = ctx.writer<msg::PlantStatePubSubType>(ping, "per_sample");
-  auto r = ctx.reader<msg::ValveCommandPubSubType>(pong, "per_sample", bus::Transport::UdpLoopback);
+  auto r = ctx.reader<msg::ValveCommandPubSubType>(pong, "per_sample", bus::Transport::OwnPort);
   const auto match_deadline = Clock::now() + std::chrono::seconds(10);
   while ((w.matched() == 0 || r.matched() == 0) && Clock::now() < match_deadline) ctx.wait(0.05);
   Ping p;
@@ -201,10 +201,10 @@ int main(int argc, char** argv) {
   if (argc > 2) {
     const std::string mode = argv[2];
     if (mode == "shm") report("DDS, the profile's transports (UDP since pam_loopback dropped SHM)", dds_pingpong(n, bus::Transport::Profile, domain));
-    if (mode == "udp") report("DDS, UDP on 127.0.0.1 (default)", dds_pingpong(n, bus::Transport::UdpLoopback, domain));
+    if (mode == "udp") report("DDS, UDP on 127.0.0.1 (default)", dds_pingpong(n, bus::Transport::OwnPort, domain));
     if (mode == "listener") report("DDS, UDP, answered in the listener", dds_listener_pingpong(n, domain));
     g_secure = true;
-    if (mode == "udp-secure") report("DDS Security, UDP on 127.0.0.1", dds_pingpong(n, bus::Transport::UdpLoopback, domain));
+    if (mode == "udp-secure") report("DDS Security, UDP on 127.0.0.1", dds_pingpong(n, bus::Transport::OwnPort, domain));
     if (mode == "listener-secure") report("DDS Security, UDP, in the listener", dds_listener_pingpong(n, domain));
     return 0;
   }

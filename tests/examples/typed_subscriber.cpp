@@ -43,9 +43,14 @@ int main(int argc, char** argv) {
   }
   if (argc % 2 == 0) { std::fprintf(stderr, "pam_typed_subscriber: an option without a value\n"); return 2; }
   try {
-    pam::bus::DdsContext ctx({pam::bus::default_profiles_file(), "pam_loopback", pam::bus::default_domain(),
-                              pam::bus::tool_security("dashboard")},
-                             "pam_typed_subscriber");
+    // Profiles, participant profile (a dashboard host: pam_lan_dashboard), domain and network from the
+    // environment (PAM_DDS_PROFILES, PAM_DDS_PARTICIPANT, PAM_DDS_DOMAIN, PAM_DDS_ADDRESS, PAM_DDS_PEERS).
+    pam::bus::DdsOptions o;
+    o.profiles_file = pam::bus::default_profiles_file();
+    o.participant_profile = pam::bus::default_participant_profile();
+    o.domain = pam::bus::default_domain();
+    o.security = pam::bus::tool_security("dashboard");
+    pam::bus::DdsContext ctx(o, "pam_typed_subscriber");
     auto state = ctx.reader<pam::msg::PlantStatePubSubType>(pam::bus::topic::plant_state(rig), "per_sample");
     std::printf("iteration,sample,t,x1,x2,flags\n");
     pam::msg::PlantState s;

@@ -1,0 +1,100 @@
+# Shared by the multi_host_* tests (source after lib.sh): three "hosts" made of network namespaces,
+# rig (192.0.2.1), control (192.0.2.2) and dashboard (192.0.2.3), each with one veth pair to a bridge
+# in a fourth namespace, on TEST-NET-1 (192.0.2.0/24, RFC 5737: an address range of our own that is
+# routed nowhere). Created here and removed on exit with every process inside them; none of it
+# touches the machine's own interfaces: traffic leaves loopback only on these veth pairs, between
+# these namespaces. Needs root; where namespaces cannot be made the test says so and is skipped (77).
+HOSTS=(rig control dashboard)
+declare -A ADDR=([rig]=192.0.2.1 [control]=192.0.2.2 [dashboard]=192.0.2.3)
+NS=pamt$$
+NETNS_MADE=0
+
+skip() { echo "SKIP: $*"; FAILED=0; exit 77; }
+ns_of() { echo "$NS-$1"; }
+in_host() { local h=$1; shift; ip netns exec "$NS-$h" "$@"; }
+# pamctl on host $1, with that host's own runs/ folder.
+host_pamctl() { local h=$1; shift; in_host "$h" env PAMCTL_RUNS="$WORK/runs-$h" "$PAMCTL" "$@"; }
+# The addresses of every host but $1, comma separated.
+peers_of() { local h out=""; for h in "${HOSTS[@]}"; do [ "$h" = "$1" ] || out+="${out:+,}${ADDR[$h]}"; done; echo "$out"; }
+
+netns_up() {
+  [ "$(id -u)" = 0 ] || skip "the multi-host test needs root (network namespaces, veth pairs); run it as root"
+  command -v ip > /dev/null || skip "no ip command (iproute2)"
+  ip netns add "$NS-sw" 2> "$WORK/netns.err" || skip "cannot create a network namespace here: $(cat "$WORK/netns.err")"
+  NETNS_MADE=1
+  ip -n "$NS-sw" link add br0 type bridge || fail "cannot make the bridge"
+  ip -n "$NS-sw" link set br0 up && ip -n "$NS-sw" link set lo up || fail "cannot bring the bridge up"
+  local i=0 h
+  for h in "${HOSTS[@]}"; do
+    ip netns add "$NS-$h" || fail "cannot create the namespace of $h"
+    # The pair is made inside the bridge's namespace and one end moved to the host's: it never
+    # exists among the machine's own interfaces.
+    ip -n "$NS-sw" link add "p$i" type veth peer name eth0 netns "$NS-$h" || fail "cannot make the veth pair of $h"
+    ip -n "$NS-sw" link set "p$i" master br0 up || fail "cannot attach $h to the bridge"
+    ip -n "$NS-$h" addr add "${ADDR[$h]}/24" dev eth0 || fail "cannot give $h its address"
+    ip -n "$NS-$h" link set eth0 up && ip -n "$NS-$h" link set lo up || fail "cannot bring $h up"
+    i=$((i + 1))
+  done
+  # The bridge forwards once its ports are up (no STP): wait until each host has its link.
+  local t=0
+  for h in "${HOSTS[@]}"; do
+    until ip -n "$NS-$h" link show eth0 | grep -q "state UP"; do sleep 0.1; t=$((t + 1)); [ $t -gt 100 ] && fail "the veth of $h did not come up"; done
+  done
+}
+
+netns_down() {
+  [ "$NETNS_MADE" = 1 ] || return 0
+  local h p
+  for h in "${HOSTS[@]}" sw; do
+    for p in $(ip netns pids "$NS-$h" 2> /dev/null); do kill -KILL "$p" 2> /dev/null; done
+  done
+  sleep 0.2
+  for h in "${HOSTS[@]}" sw; do ip netns del "$NS-$h" 2> /dev/null; done
+  NETNS_MADE=0
+}
+
+# The keystore of each host (pamctl keys export): the CA's certificate and its own identities only.
+export_keystores() {
+  local h
+  for h in "${HOSTS[@]}"; do
+    "$PAMCTL" keys export --quiet --role "$h" --out "$WORK/keys-$h" --keystore "$PAM_KEYSTORE" || fail "pamctl keys export --role $h"
+  done
+}
+
+# Runs "$@" in the background and waits for it, killing it after $1 s; its exit code in BOUNDED_RC.
+bounded() {
+  local secs=$1; shift
+  "$@" &
+  local pid=$!
+  ( exec > /dev/null 2>&1; sleep "$secs"; kill -TERM "$pid" ) &
+  local guard=$!
+  wait "$pid"
+  BOUNDED_RC=$?
+  pkill -P "$guard" 2> /dev/null
+  kill "$guard" 2> /dev/null
+  wait "$guard" 2> /dev/null
+  return 0
+}
+
+# Every host's logs on failure, not only $RUN's.
+fail() {
+  echo "FAIL: $*"
+  FAILED=1
+  local f
+  for f in "$WORK"/{rig,control,dashboard}/*.log "$WORK"/*.log; do [ -f "$f" ] && { echo "--- $f"; tail -n 12 "$f"; }; done
+  exit 1
+}
+
+multi_cleanup() {
+  local h
+  for h in "${HOSTS[@]}"; do [ -d "$WORK/$h" ] && host_pamctl "$h" down --run-dir "$WORK/$h" > /dev/null 2>&1; done
+  netns_down
+  cleanup
+}
+trap multi_cleanup EXIT
+
+# The UDP sockets of pam-ilc's processes in host $1 that are bound to anything but its own address
+# (none is expected: the LAN profile binds to PAM_DDS_ADDRESS only).
+foreign_sockets() {
+  in_host "$1" ss -uanpH 2> /dev/null | grep -E 'pam-|fast-discovery' | awk -v a="${ADDR[$1]}" '{ split($4, p, ":"); if (p[1] != a) print }'
+}
