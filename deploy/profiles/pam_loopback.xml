@@ -119,6 +119,9 @@
         <data_sharing><kind>OFF</kind></data_sharing>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
+      <!-- A sample lost on the way (a lossy network between hosts, issue 15: 1 % loss) is sent again
+           after the next heartbeat: every 20 ms, not Fast DDS's 3 s, which is far past the plant's 0.5 s watchdog. -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod></times>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos></topic>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
@@ -143,6 +146,8 @@
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
       </qos>
+      <!-- Lost telemetry batches: sent again within about 200 ms. -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>200000000</nanosec></heartbeatPeriod></times>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos></topic>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
@@ -164,6 +169,8 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
+      <!-- Lost status updates: sent again within about 200 ms. -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>200000000</nanosec></heartbeatPeriod></times>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos></topic>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
@@ -184,6 +191,8 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
+      <!-- Requests and replies lost on the way: sent again within about 100 ms (Fast DDS's default 3 s). -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos></topic>
     </data_writer>
     <data_reader profile_name="request">

@@ -25,3 +25,15 @@ pam_service_tests(GatewayRig 600
   gateway_run gateway_controller_crash gateway_plant_crash gateway_sensor_faults gateway_startup_errors gateway_sigterm)
 # Reads its recording with the node reference readers of tests/tools.
 set_tests_properties(Distributed.record_replay PROPERTIES FIXTURES_REQUIRED pam_npm)
+
+# Several hosts (issue 15): three network namespaces with veth pairs to a bridge, on TEST-NET-1
+# (tests/integration/netns_lib.sh), made and removed by each test; root needed (skipped with a
+# message, exit 77, where namespaces cannot be made). Traffic leaves loopback only on those veths.
+foreach(t multi_host_simple multi_host_servers multi_host_faults)
+  add_test(NAME ${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
+  set_tests_properties(${t} PROPERTIES
+    TIMEOUT 400
+    SKIP_RETURN_CODE 77
+    ENVIRONMENT "PAM_BUILD_DIR=${PROJECT_BINARY_DIR}"
+    RESOURCE_LOCK pam_services)
+endforeach()
