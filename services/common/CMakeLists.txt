@@ -1,5 +1,5 @@
 # pam_service: the shared skeleton of the DDS services (flags, signals, health).
-add_library(pam_service service_main.cpp)
+add_library(pam_service service_main.cpp rigs.cpp)
 target_include_directories(pam_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pam_service PUBLIC pam_config pam_dds pam_wire pam_liveness pam_util CLI11::CLI11 spdlog::spdlog PRIVATE pam_warnings)
 

@@ -7,6 +7,8 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <memory>
+#include <vector>
 #include <iostream>
 #include <thread>
 
@@ -17,6 +19,7 @@
 #include "services/common/service_main.hpp"
 #include "services/memory/memory_service.hpp"
 #include "services/memory/store_tool.hpp"
+#include "services/common/rigs.hpp"
 #include "util/clock.hpp"
 
 namespace pam::services {
@@ -52,22 +55,38 @@ class DdsMemoryPort final : public MemoryPort {
   HealthPublisher health_;
 };
 
+std::string g_rigs;  // --rigs a,b,c: one store for several rigs
+
 int run_memory(const config::Experiment& e, const ServiceOptions& o) {
+  std::vector<config::Experiment> rigs;
+  try {
+    rigs = experiments_for_rigs(e, g_rigs);
+  } catch (const config::ConfigError& x) {
+    spdlog::error("{}", x.what());
+    return 2;
+  }
   keep_off_realtime_cpus(e, "pam-memory");  // before any thread (the store's, Fast DDS's) inherits it
   store::ProfileStore store(g_database);
   store.set_retention(retention_of(e));  // applied after each commit
   bus::DdsContext ctx(o.dds, "pam-memory");
-  DdsMemoryPort port(ctx, e.rig, o.run_dir);
-  MemoryService service(store, e.rig, g_database, port);
-  spdlog::info("rig '{}', database {} ({} lineages); keeps the {} latest iterations{}{}", e.rig, g_database,
-               store.lineages().size(), e.retention_keep_latest,
+  // One port and one service per rig, all on the one store: each rig's lineages are its own.
+  std::vector<std::unique_ptr<DdsMemoryPort>> ports;
+  std::vector<std::unique_ptr<MemoryService>> services;
+  for (const auto& r : rigs) {
+    ports.push_back(std::make_unique<DdsMemoryPort>(ctx, r.rig, o.run_dir));
+    services.push_back(std::make_unique<MemoryService>(store, r.rig, g_database, *ports.back()));
+  }
+  std::string names;
+  for (const auto& r : rigs) names += (names.empty() ? "'" : ", '") + r.rig + "'";
+  spdlog::info("rig{} {}, database {} ({} lineages); keeps the {} latest iterations{}{}", rigs.size() > 1 ? "s" : "",
+               names, g_database, store.lineages().size(), e.retention_keep_latest,
                e.retention_keep_every ? fmt::format(", every {}th", e.retention_keep_every) : std::string(),
                e.retention_max_mb ? fmt::format(", others up to {} MB", e.retention_max_mb) : std::string(", all others"));
-  service.start(util::monotonic_seconds());
-  port.ready();
+  for (auto& s : services) s->start(util::monotonic_seconds());
+  for (auto& p : ports) p->ready();
   while (!g_stop) {
     ctx.wait(0.2);
-    service.poll(util::monotonic_seconds());
+    for (auto& s : services) s->poll(util::monotonic_seconds());
   }
   return 0;
 }
@@ -99,6 +118,11 @@ int main(int argc, char** argv) {
   }
   return service_main(
       argc, argv, "pam-memory", "the learned-parameter store (SQLite) on DDS; also: list | export | delete | verify",
-      [](CLI::App& app) { app.add_option("--database", g_database, "SQLite file")->capture_default_str(); },
+      [](CLI::App& app) {
+        app.add_option("--database", g_database, "SQLite file")->capture_default_str();
+        app.add_option("--rigs", g_rigs,
+                       "serve several rigs from this one store: a,b,c (each with the experiment's settings under "
+                       "its name); default: the experiment's rig");
+      },
       run_memory);
 }

@@ -9,7 +9,9 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
+#include <vector>
 
 #include "dds/topics.hpp"
 #include "pam_healthPubSubTypes.h"
@@ -17,6 +19,7 @@
 #include "pam_telemetryPubSubTypes.h"
 #include "pam_trialPubSubTypes.h"
 #include "services/common/liveness.hpp"
+#include "services/common/rigs.hpp"
 #include "services/common/realtime.hpp"
 #include "services/common/service_main.hpp"
 #include "services/monitor/live_server.hpp"
@@ -27,6 +30,7 @@ namespace pam::services {
 namespace {
 
 bool g_no_traces = false;
+std::string g_rigs;  // --rigs a,b,c
 double g_trace_period = 1e-3;
 int g_http_port = 8787;
 std::uint64_t g_http_points = 500;
@@ -43,9 +47,9 @@ struct LivePage {
   std::unique_ptr<LiveServer> server;
 };
 
-LivePage start_live_page(const config::Experiment& e) {
+LivePage start_live_page(const config::Experiment& e, int port) {
   LivePage p;
-  if (g_http_port == 0) return p;
+  if (port == 0) return p;
   LiveSettings s;
   s.rig = e.rig;
   s.law = math::law_name(e.law.kind);
@@ -59,13 +63,13 @@ LivePage start_live_page(const config::Experiment& e) {
   s.max_clients = g_http_clients;
   p.feed = std::make_unique<LiveFeed>(s);
   LiveServerOptions o;
-  o.port = g_http_port;
+  o.port = port;
   o.chartjs_file = g_chartjs;
   try {
     p.server = std::make_unique<LiveServer>(*p.feed, o);
     p.server->start();
-    spdlog::info("live page on http://127.0.0.1:{}/ (every {}th sample, at most {} points per chart, {} updates/s)",
-                 p.server->port(), p.feed->decimator().stride(), s.points, s.rate);
+    spdlog::info("rig '{}': live page on http://127.0.0.1:{}/ (every {}th sample, at most {} points per chart, {} updates/s)",
+                 e.rig, p.server->port(), p.feed->decimator().stride(), s.points, s.rate);
   } catch (const std::exception& x) {
     spdlog::warn("{}; going on without the live page", x.what());
     p.server.reset();
@@ -74,19 +78,55 @@ LivePage start_live_page(const config::Experiment& e) {
   return p;
 }
 
+// What the monitor reads of one rig, and what it makes of it.
+struct RigWatch {
+  bus::Reader<msg::ControllerTelemetry> telemetry;
+  bus::Reader<msg::IterationSummary> metrics;
+  bus::Reader<msg::TrialStatus> status;
+  bus::Reader<msg::StoreStatus> store;
+  bus::Reader<msg::Health> health;
+  LivePage page;
+  std::unique_ptr<MonitorService> service;
+};
+
 int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
+  std::vector<config::Experiment> rigs;
+  try {
+    rigs = experiments_for_rigs(e, g_rigs);
+  } catch (const config::ConfigError& x) {
+    spdlog::error("{}", x.what());
+    return 2;
+  }
   keep_off_realtime_cpus(e, "pam-monitor");  // before any thread: Fast DDS's inherit it
   bus::DdsContext ctx(o.dds, "pam-monitor");
   // (No shared memory: the profile is UDP-only, so killing the monitor cannot take the controller
   // down with a stale shared-memory lock; deploy/profiles/pam_loopback.xml.)
-  auto telemetry_r = ctx.reader<msg::ControllerTelemetryPubSubType>(bus::topic::telemetry(e.rig), "telemetry");
-  auto metrics_r = ctx.reader<msg::IterationSummaryPubSubType>(bus::topic::metrics(e.rig), "latched");
-  auto status_r = ctx.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(e.rig), "latched");
-  auto store_r = ctx.reader<msg::StoreStatusPubSubType>(bus::topic::memory_status(e.rig), "latched");
-  auto health_r = ctx.reader<msg::HealthPubSubType>(bus::topic::health(e.rig), "request");
-  LivePage page = start_live_page(e);
-  spdlog::info("rig '{}': writing {}/summary.csv", e.rig, o.run_dir);
-  MonitorService service(e, o.run_dir, !g_no_traces, g_trace_period, page.feed.get(), stdout);
+  // One rig: its files in RUN_DIR. Several (--rigs): each rig's in RUN_DIR/<rig>/, its live page on
+  // the next port (--http-port, +1, +2, ...).
+  std::vector<std::unique_ptr<RigWatch>> watches;
+  for (std::size_t i = 0; i < rigs.size(); ++i) {
+    const auto& r = rigs[i];
+    std::string dir = o.run_dir;
+    if (rigs.size() > 1) {
+      dir = o.run_dir + "/" + r.rig;
+      std::error_code ec;
+      std::filesystem::create_directories(dir, ec);
+      if (ec) {
+        spdlog::error("cannot create {}: {}", dir, ec.message());
+        return 2;
+      }
+    }
+    auto w = std::make_unique<RigWatch>();
+    w->telemetry = ctx.reader<msg::ControllerTelemetryPubSubType>(bus::topic::telemetry(r.rig), "telemetry");
+    w->metrics = ctx.reader<msg::IterationSummaryPubSubType>(bus::topic::metrics(r.rig), "latched");
+    w->status = ctx.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(r.rig), "latched");
+    w->store = ctx.reader<msg::StoreStatusPubSubType>(bus::topic::memory_status(r.rig), "latched");
+    w->health = ctx.reader<msg::HealthPubSubType>(bus::topic::health(r.rig), "request");
+    w->page = start_live_page(r, g_http_port == 0 ? 0 : g_http_port + static_cast<int>(i));
+    spdlog::info("rig '{}': writing {}/summary.csv", r.rig, dir);
+    w->service = std::make_unique<MonitorService>(r, dir, !g_no_traces, g_trace_period, w->page.feed.get(), stdout);
+    watches.push_back(std::move(w));
+  }
   Liveness liveness(o.run_dir + "/monitor.alive");  // the monitor publishes no health: its heartbeat only
   liveness.ready();
   msg::ControllerTelemetry t;
@@ -96,16 +136,20 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
   msg::Health h;
   while (!g_stop) {
     ctx.wait(0.2);
-    while (telemetry_r.take(t)) service.on_telemetry(t);
-    while (metrics_r.take(m)) service.on_summary(m);
-    while (status_r.take(st)) service.on_status(st);
-    while (store_r.take(ss)) service.on_store(ss);
-    while (health_r.take(h)) service.on_health(h, seconds_now());
-    service.check_silence(seconds_now());
+    for (auto& w : watches) {
+      while (w->telemetry.take(t)) w->service->on_telemetry(t);
+      while (w->metrics.take(m)) w->service->on_summary(m);
+      while (w->status.take(st)) w->service->on_status(st);
+      while (w->store.take(ss)) w->service->on_store(ss);
+      while (w->health.take(h)) w->service->on_health(h, seconds_now());
+      w->service->check_silence(seconds_now());
+    }
     liveness.beat();
   }
-  if (page.server) page.server->stop();
-  service.finish();
+  for (auto& w : watches) {
+    if (w->page.server) w->page.server->stop();
+    w->service->finish();
+  }
   return 0;
 }
 
@@ -127,6 +171,9 @@ int main(int argc, char** argv) {
       argc, argv, "pam-monitor", "read-only: metrics recomputed from the wire, summary.csv, traces, a live table",
       [](CLI::App& app) {
         app.add_flag("--no-traces", g_no_traces, "do not write iteration_K.csv traces");
+        app.add_option("--rigs", g_rigs,
+                       "watch several rigs: a,b,c (each rig's files in RUN_DIR/<rig>/, its live page on the next "
+                       "port); default: the experiment's rig");
         app.add_option("--trace-period", g_trace_period, "seconds between trace rows; 0 = every sample")
             ->capture_default_str();
         app.add_option("--http-port", g_http_port,

@@ -42,6 +42,19 @@ netns_up() {
   done
 }
 
+# Stops every process in the hosts' namespaces: SIGTERM, then SIGKILL what is left after 5 s.
+stop_hosts() {
+  local h p t
+  for h in "${HOSTS[@]}"; do for p in $(ip netns pids "$NS-$h" 2> /dev/null); do kill -TERM "$p" 2> /dev/null; done; done
+  for t in $(seq 1 50); do
+    local left=0
+    for h in "${HOSTS[@]}"; do [ -n "$(ip netns pids "$NS-$h" 2> /dev/null)" ] && left=1; done
+    [ $left = 0 ] && return 0
+    sleep 0.1
+  done
+  for h in "${HOSTS[@]}"; do for p in $(ip netns pids "$NS-$h" 2> /dev/null); do kill -KILL "$p" 2> /dev/null; done; done
+}
+
 netns_down() {
   [ "$NETNS_MADE" = 1 ] || return 0
   local h p
