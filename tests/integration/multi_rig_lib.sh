@@ -3,12 +3,28 @@
 # and one pam-monitor (--rigs, dashboard host), SIMPLE discovery, DDS Security on with each host's
 # own keystore. Used by the multi_host_rigs test and tests/bench/multi_rig_bench.sh.
 
-# The environment of a service on host $1 (its LAN profile, address, peers and keystore).
+# MULTI_MODE=simple (default: SIMPLE discovery to the peers, DDS Security on) or servers (two
+# discovery servers, start_servers; security off, as Fast DDS 2.9.1 requires).
+MULTI_MODE=${MULTI_MODE:-simple}
+SERVERS="${ADDR[control]}:11811,${ADDR[rig]}:11811"
+
+# The environment of a service on host $1 (its LAN profile, address, peers or servers, keystore).
 host_env() {
   local h=$1
   echo PAM_DDS_PROFILES="$ROOT/deploy/profiles/pam_loopback.xml:$ROOT/deploy/profiles/pam_lan_$h.xml" \
-    PAM_DDS_PARTICIPANT="pam_lan_$h" PAM_DDS_ADDRESS="${ADDR[$h]}" PAM_DDS_PEERS="$(peers_of "$h")" \
-    PAM_KEYSTORE="$WORK/keys-$h"
+    PAM_DDS_ADDRESS="${ADDR[$h]}" PAM_KEYSTORE="$WORK/keys-$h"
+  if [ "$MULTI_MODE" = servers ]; then
+    echo PAM_DDS_PARTICIPANT="pam_lan_${h}_ds" PAM_DDS_SERVERS="$SERVERS"
+  else
+    echo PAM_DDS_PARTICIPANT="pam_lan_$h" PAM_DDS_PEERS="$(peers_of "$h")"
+  fi
+}
+
+# The two discovery servers of MULTI_MODE=servers: id 0 on the control host, id 1 on the rig host.
+start_servers() {
+  (exec ip netns exec "$NS-control" "$PAMCTL" server --id 0 --address "${ADDR[control]}") >> "$WORK/server0.log" 2>&1 &
+  (exec ip netns exec "$NS-rig" "$PAMCTL" server --id 1 --address "${ADDR[rig]}") >> "$WORK/server1.log" 2>&1 &
+  sleep 0.5
 }
 
 # The UDP ports of discovery (metatraffic unicast, participant ids 0..31) of domain $1, as an nft set.
@@ -18,7 +34,8 @@ discovery_ports() {
   echo "$out"
 }
 
-# Counts, on every host, what it sends to the discovery ports (table pam_count).
+# Counts, on every host, what it sends to the discovery ports (table pam_count): the participants'
+# and, in servers mode, the discovery servers' (11811).
 count_discovery() {
   local h
   for h in "${HOSTS[@]}"; do
@@ -26,7 +43,7 @@ count_discovery() {
 table inet pam_count {
   chain out {
     type filter hook output priority 10; policy accept;
-    oifname "eth0" udp dport { $(discovery_ports "$PAM_DDS_DOMAIN") } counter
+    oifname "eth0" udp dport { $(discovery_ports "$PAM_DDS_DOMAIN"), 11811 } counter
   }
 }
 EOF2
@@ -49,6 +66,7 @@ multi_rig_run() {
   RIG_NAMES=()
   for i in $(seq 1 "$r"); do RIG_NAMES+=("${RIG}_r$i"); names+="${names:+,}${RIG}_r$i"; done
   local args=(--set trial.duration=$TEST_DURATION --set trial.iterations="$n" --set memory.retention.max_mb=0)
+  [ "$MULTI_MODE" = servers ] && { args+=(--set security.enabled=false); start_servers; }
   mkdir -p "$dir/memory" "$dir/monitor"
   in_host control env $(host_env control) "$MEMORY" --run-dir "$dir/memory" --database "$dir/memory.sqlite" \
     --rigs "$names" "${args[@]}" > "$dir/memory/memory.log" 2>&1 &
