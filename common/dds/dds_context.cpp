@@ -43,6 +43,11 @@ std::string default_profiles_file() {
   return env && *env ? env : PAM_DEFAULT_DDS_PROFILES;
 }
 
+std::pair<std::uint32_t, std::uint32_t> own_port_range(int domain) {
+  const auto base = static_cast<std::uint32_t>(7400 + 250 * domain);
+  return {base + 100, base + 199};
+}
+
 std::vector<std::string> profile_files(const std::string& list) {
   std::vector<std::string> out;
   std::string cur;
@@ -103,6 +108,7 @@ DdsContext::DdsContext(const DdsOptions& options, const std::string& name) {
   const NetworkOptions net = options.network.any() ? options.network : network_from_env();
   apply_network(options.participant_profile, net, qos);
   if (is_lan_profile(options.participant_profile)) address_ = net.address;
+  domain_ = options.domain;
   check_security(options.security);
   apply_security(options.security, qos);
   register_type_objects();
@@ -168,20 +174,25 @@ fdds::DataWriter* DdsContext::make_writer(fdds::Topic* topic, const std::string&
 }
 
 namespace {
-// A free UDP port on `address` (IPv4, network order), found by binding port 0 (the kernel picks one).
-std::uint32_t free_port(in_addr_t address) {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  if (fd < 0) throw DdsError("dds: cannot open a UDP socket to find a free port");
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = address;
-  a.sin_port = 0;
-  socklen_t len = sizeof a;
-  const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
-                  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0;
-  ::close(fd);
-  if (!ok) throw DdsError("dds: cannot find a free UDP port on this host's DDS address");
-  return ntohs(a.sin_port);
+// A free UDP port on `address` (IPv4, network order): the kernel's pick (port 0) when `first` is 0,
+// else the first of [first, last] that binds. DdsError when none does.
+std::uint32_t free_port(in_addr_t address, std::uint32_t first = 0, std::uint32_t last = 0) {
+  for (std::uint32_t port = first; port <= last; ++port) {
+    const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+    if (fd < 0) throw DdsError("dds: cannot open a UDP socket to find a free port");
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = address;
+    a.sin_port = htons(static_cast<uint16_t>(port));
+    socklen_t len = sizeof a;
+    const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+                    ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0;
+    ::close(fd);
+    if (ok) return ntohs(a.sin_port);
+  }
+  if (first == 0) throw DdsError("dds: cannot find a free UDP port on this host's DDS address");
+  throw DdsError("dds: no free UDP port in " + std::to_string(first) + "-" + std::to_string(last) +
+                 " on this host's address for a per-sample reader (README: Deploying on several hosts, the ports)");
 }
 }  // namespace
 
@@ -198,7 +209,14 @@ fdds::DataReader* DdsContext::make_reader(fdds::Topic* topic, const std::string&
     ip.s_addr = htonl(INADDR_LOOPBACK);
     if (!address_.empty()) inet_pton(AF_INET, address_.c_str(), &ip);  // checked by apply_network
     eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, address_.empty() ? std::string("127.0.0.1") : address_);
-    loc.port = free_port(ip.s_addr);
+    // Loopback: any port the kernel gives. A LAN profile: one of a known range, so that a firewall
+    // between the hosts can let it through (own_port_range).
+    if (address_.empty()) {
+      loc.port = free_port(ip.s_addr);
+    } else {
+      const auto range = own_port_range(domain_);
+      loc.port = free_port(ip.s_addr, range.first, range.second);
+    }
     qos.endpoint().unicast_locator_list.clear();
     qos.endpoint().unicast_locator_list.push_back(loc);
     qos.data_sharing().off();

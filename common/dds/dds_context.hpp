@@ -56,6 +56,10 @@ struct DdsOptions {
 // several files, separated by ':', loaded in that order (the LAN participant profiles after the
 // loopback file that holds the topics' QoS).
 std::string default_profiles_file();
+// The UDP ports of domain D where a LAN profile's per-sample readers (Transport::OwnPort) take a port of
+// their own: 7400 + 250 D + 100 ... + 199, above the ports of participant ids 0..44 (RTPS: discovery
+// 7400 + 250 D + 10 + 2 P, user data + 11 + 2 P). What a firewall between the hosts must let through.
+std::pair<std::uint32_t, std::uint32_t> own_port_range(int domain);
 // The files of such a list, in order; DdsError when there is none.
 std::vector<std::string> profile_files(const std::string& list);
 // $PAM_DDS_DOMAIN if set (checked), else 0.
@@ -195,6 +199,7 @@ class DdsContext {
 
   fdds::DomainParticipant* participant_ = nullptr;
   std::string address_;  // this host's address on a LAN profile (OwnPort readers bind there); empty on loopback
+  int domain_ = 0;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Publisher* transfer_publisher_ = nullptr;
   fdds::Subscriber* transfer_subscriber_ = nullptr;

@@ -12,7 +12,7 @@
   - discovery and user traffic announced at PAM_DDS_ADDRESS only, never multicast (no multicast
     locator is given, so Fast DDS does not add 239.255.0.1);
   - pam_lan_control: SIMPLE discovery by unicast to each peer and to this host (ports of participant
-    ids 0..31 on each), and DDS Security across hosts as on one (one keystore per host: pamctl keys
+    ids 0..15 on each: maxInitialPeersRange below), and DDS Security across hosts as on one (one keystore per host: pamctl keys
     export, role control);
   - pam_lan_control_ds: a CLIENT of the discovery servers (fast-discovery-server, pamctl server),
     tried in the order given. Fast DDS 2.9.1 has no secure discovery server (2.10 has), so this mode
@@ -20,8 +20,9 @@
   A dashboard of your own that is not pam-ilc (another Fast DDS program) cannot take those variables:
   copy this file, put its address in the transport's interfaceWhiteList and metatrafficUnicastLocatorList
   and the rig's and the control host's addresses in initialPeersList (README: Deploying on several hosts).
-  Ports to open between the hosts (domain D, participant id P): UDP 7400 + 250 D + 10 + 2 P
-  (discovery) and 7400 + 250 D + 11 + 2 P (user data), P = 0..31; the discovery servers' ports (11811).
+  Ports to open between the hosts, UDP, domain D: 7400 + 250 D + 10 ... + 199 (discovery
+  + 10 + 2 P and user data + 11 + 2 P of participant id P; the per-sample readers' own ports + 100
+  ... + 199); for domain 0, 7410-7599. And the discovery servers' ports (11811) in mode (b).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -31,7 +32,11 @@
         <type>UDPv4</type>
         <sendBufferSize>4194304</sendBufferSize>
         <receiveBufferSize>4194304</receiveBufferSize>
-        <maxInitialPeersRange>32</maxInitialPeersRange>
+        <!-- Announcements go to participant ids 0..15 of each peer host. Each id costs one message per
+             peer per second (tests/bench/multi_rig_bench.sh: discovery traffic, 32 ids about twice
+             16's); two participants that are both past the 16th of their own hosts never find each
+             other: raise it, or use the discovery servers (the _ds profile), for more. -->
+        <maxInitialPeersRange>16</maxInitialPeersRange>
         <!-- interfaceWhiteList: PAM_DDS_ADDRESS, set by pam-ilc. -->
       </transport_descriptor>
     </transport_descriptors>

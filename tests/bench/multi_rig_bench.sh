@@ -5,6 +5,7 @@
 # (control host), one pam-memory and one pam-monitor (--rigs) for all, SIMPLE discovery by unicast,
 # DDS Security on. Lockstep, N iterations of the default 0.5 s trial (5,000 samples) per rig.
 # PAM_BENCH_MODE=servers: through two discovery servers instead (security off, Fast DDS 2.9.1).
+# PAM_BENCH_NOSEC=1: SIMPLE discovery with security off (what security costs, apart from discovery).
 # Prints per rig count: the samples per second of each rig's loop (its iterations' own time),
 # their total, the wall time, and the discovery traffic (what every host sent to the discovery
 # ports, nftables counters). Checks each rig's summary against pam-sim's and the store's lineages.
@@ -19,13 +20,17 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 source "$HERE/../integration/lib.sh"
 source "$HERE/../integration/netns_lib.sh"
 MULTI_MODE=${PAM_BENCH_MODE:-simple}
+MULTI_NOSEC=${PAM_BENCH_NOSEC:-0}
 source "$HERE/../integration/multi_rig_lib.sh"
 netns_up
 export_keystores
 count_discovery
 samples=$(awk -v d="$TEST_DURATION" 'BEGIN { printf "%d", d / 0.0001 + 0.5 }')
 run_sim --iterations "$N" --no-traces
-echo "discovery: $MULTI_MODE$([ "$MULTI_MODE" = servers ] && echo ' (two discovery servers, security off)' || echo ' (unicast to the peers, DDS Security on)'); $N iterations of $samples samples per rig"
+what=" (unicast to the peers, DDS Security on)"
+[ "$MULTI_NOSEC" = 1 ] && what=" (unicast to the peers, security off)"
+[ "$MULTI_MODE" = servers ] && what=" (two discovery servers, security off)"
+echo "discovery: $MULTI_MODE$what; $N iterations of $samples samples per rig"
 printf "%5s %12s %28s %10s %12s %14s %s\n" rigs "wall [s]" "per rig [samples/s]" "total" "discovery" "disc. [B/s]" "checks"
 for r in $COUNTS; do
   in_host rig nft reset counters table inet pam_count > /dev/null

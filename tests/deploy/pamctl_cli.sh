@@ -36,6 +36,27 @@ for b in services/plant/pam-plant services/controller/pam-controller services/me
 done
 expect 2 "unknown option --bogus" "$BUILD/tests/examples/pam_typed_subscriber" --bogus 1
 pass "help on pamctl, every sub-command and every binary; unknown commands and options, missing values and run folders exit 2 with the reason"
+# Several hosts: the role, address, peers and servers are checked before anything starts.
+for o in --role --address --peers --servers; do expect 2 "$o needs a value" "$PAMCTL" up $o; done
+expect 2 "--role must be rig, control or dashboard, got 'robot'" "$PAMCTL" up --role robot --address 192.0.2.1 --peers 192.0.2.2
+expect 2 "--role rig needs --address" "$PAMCTL" up --role rig --peers 192.0.2.2
+expect 2 "needs --peers .* or --servers" "$PAMCTL" up --role rig --address 192.0.2.1
+expect 2 "--peers and --servers are two ways" "$PAMCTL" up --role rig --address 192.0.2.1 --peers 192.0.2.2 --servers 192.0.2.2:11811
+expect 2 "go with --role" "$PAMCTL" up --peers 192.0.2.2
+expect 2 "pamctl run waits for the experiment, which the control host runs" "$PAMCTL" run --role rig --address 192.0.2.1 --peers 192.0.2.2
+expect 2 "--emulator goes with the rig host" "$PAMCTL" up --role control --address 192.0.2.2 --peers 192.0.2.1 --emulator
+expect 2 "--role is an option of pamctl up and run" "$PAMCTL" status --role rig
+# A bad address reaches the services' own check: nothing starts, the variable is named.
+expect 2 "PAM_DDS_ADDRESS: '192.0.2' is not an IPv4 address" "$PAMCTL" up --role rig --address 192.0.2 --peers 192.0.2.2 \
+  --run-dir "$WORK/badaddr" "${QUICK[@]}"
+[ ! -e "$WORK/badaddr/plant.super" ] || fail "pamctl up started the plant with a bad address"
+expect 2 "PAM_DDS_PEERS: '239.255.0.1' is not a unicast address" "$PAMCTL" up --role rig --address 192.0.2.1 --peers 239.255.0.1 \
+  --run-dir "$WORK/badpeer" "${QUICK[@]}"
+expect 2 "pamctl server needs --id" "$PAMCTL" server --address 192.0.2.1
+expect 2 "pamctl server needs --address IPv4" "$PAMCTL" server --id 0 --address here
+expect 2 "--port must be in \[1, 65535\]" "$PAMCTL" server --id 0 --address 192.0.2.1 --port 0
+pass "several hosts: --role, --address, --peers, --servers and pamctl server refuse what does not fit, with the reason, and start nothing"
+
 
 # A run with --run-dir, ROS_DISCOVERY_SERVER pointing at no server: it runs, says what it ignored,
 # and status and logs then show that run without --run-dir.

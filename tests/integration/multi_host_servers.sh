@@ -10,6 +10,7 @@ TEST_DURATION=0.5
 source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/netns_lib.sh"
 netns_up
+firewall_hosts 11811
 N=4
 COMMON+=(--set trial.iterations=$N)
 SERVERS="${ADDR[control]}:11811,${ADDR[rig]}:11811"

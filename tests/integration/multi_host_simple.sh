@@ -3,7 +3,8 @@
 # with one keystore per host (pamctl keys export). pam-plant on the rig host, pam-memory and
 # pam-controller on the control host, pam-monitor on the dashboard host, each started by that host's
 # pamctl up --role. The run's summary, the controller's and the monitor's, equals pam-sim's byte for
-# byte; every pam-ilc socket of a host is bound to that host's address only; a tool on the dashboard
+# byte; every pam-ilc socket of a host is bound to that host's address only; a firewall on each host
+# that lets in only the ports the README says to open lets the run through; a tool on the dashboard
 # host (pamctl topics) sees the rig's topics.
 TEST_DOMAIN=100
 TEST_DURATION=0.5
@@ -11,6 +12,7 @@ source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/netns_lib.sh"
 netns_up
 export_keystores
+firewall_hosts
 N=3
 COMMON+=(--set trial.iterations=$N)
 start() {  # HOST COMMAND [ARGS]: that host's pamctl with its role, address, peers and keystore
@@ -27,6 +29,11 @@ bounded 300 start control run > "$WORK/run-control.txt" 2>&1
 rc=$BOUNDED_RC
 [ $rc = 0 ] || { tail -n 20 "$WORK/run-control.txt"; fail "pamctl run --role control ended with $rc"; }
 [ -f "$WORK/control/memory.sqlite" ] || fail "no store on the control host"
+# The firewall was on: a datagram to a port outside the range is dropped (and the run got through).
+before=$(firewall_drops)
+in_host rig bash -c "echo probe > /dev/udp/${ADDR[control]}/9" 2> /dev/null
+sleep 0.2
+[ "$(firewall_drops)" -gt "$before" ] || fail "the firewall did not drop a datagram to port 9"
 for h in "${HOSTS[@]}"; do
   bad=$(foreign_sockets "$h")
   [ -z "$bad" ] || { echo "$bad"; fail "a socket on the $h host is bound to another address than ${ADDR[$h]}"; }
@@ -39,4 +46,4 @@ for h in rig dashboard; do host_pamctl "$h" down --run-dir "$WORK/$h" > /dev/nul
 run_sim --iterations $N --no-traces
 same_files "$WORK/sim/summary.csv" "$WORK/control/controller_summary.csv"
 same_files "$WORK/sim/summary.csv" "$WORK/dashboard/summary.csv"
-pass "$N iterations across three hosts (SIMPLE discovery, unicast, DDS Security on): both summaries equal pam-sim's; every socket on its host's address"
+pass "$N iterations across three hosts (SIMPLE discovery, unicast, DDS Security on): both summaries equal pam-sim's; every socket on its host's address; through a firewall open on the README's ports only"

@@ -67,6 +67,7 @@ multi_rig_run() {
   for i in $(seq 1 "$r"); do RIG_NAMES+=("${RIG}_r$i"); names+="${names:+,}${RIG}_r$i"; done
   local args=(--set trial.duration=$TEST_DURATION --set trial.iterations="$n" --set memory.retention.max_mb=0)
   [ "$MULTI_MODE" = servers ] && { args+=(--set security.enabled=false); start_servers; }
+  [ "${MULTI_NOSEC:-0}" = 1 ] && args+=(--set security.enabled=false)
   mkdir -p "$dir/memory" "$dir/monitor"
   in_host control env $(host_env control) "$MEMORY" --run-dir "$dir/memory" --database "$dir/memory.sqlite" \
     --rigs "$names" "${args[@]}" > "$dir/memory/memory.log" 2>&1 &

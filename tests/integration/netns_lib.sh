@@ -89,6 +89,34 @@ bounded() {
   return 0
 }
 
+# A firewall on every host that lets in over eth0 only the UDP ports README "Deploying on several
+# hosts" says to open: 7400 + 250 D + 10 ... + 199 of the run's domain D, and the ports given
+# ($1: an nft set, e.g. "11811"). What it dropped is counted (firewall_drops).
+firewall_hosts() {
+  local lo=$((7400 + 250 * PAM_DDS_DOMAIN + 10)) hi=$((7400 + 250 * PAM_DDS_DOMAIN + 199)) extra_rule="" h
+  [ -n "${1:-}" ] && extra_rule="iifname \"eth0\" udp dport { $1 } accept"
+  for h in "${HOSTS[@]}"; do
+    in_host "$h" nft -f - << EOF2 || fail "cannot add the firewall on $h"
+table inet pam_firewall {
+  chain in {
+    type filter hook input priority 0; policy accept;
+    iifname "eth0" udp dport $lo-$hi accept
+    $extra_rule
+    iifname "eth0" meta l4proto udp counter drop
+  }
+}
+EOF2
+  done
+}
+firewall_drops() {
+  local h total=0 d
+  for h in "${HOSTS[@]}"; do
+    d=$(in_host "$h" nft list table inet pam_firewall | grep -o "packets [0-9]*" | awk '{ s += $2 } END { print s + 0 }')
+    total=$((total + d))
+  done
+  echo "$total"
+}
+
 # Every host's logs on failure, not only $RUN's.
 fail() {
   echo "FAIL: $*"

@@ -99,7 +99,7 @@ TEST(Network, SimpleDiscoveryGoesToThePeersAndThisHostOnly) {
   auto udp = udp_of(qos);
   ASSERT_TRUE(udp);
   EXPECT_EQ(udp->interfaceWhiteList, (std::vector<std::string>{"192.0.2.1"}));
-  EXPECT_EQ(udp->maxInitialPeersRange, 32u);
+  EXPECT_EQ(udp->maxInitialPeersRange, 16u);
   // The profile as loaded is left alone (other participants of the process start from it).
   auto again = lan_qos("rig", "pam_lan_rig");
   ASSERT_TRUE(udp_of(again));
@@ -146,7 +146,13 @@ TEST(Network, TwoParticipantsOfTheLanProfilesTalk) {
   bus::DdsContext pa(a, "lan-rig");
   bus::DdsContext pb(b, "lan-control");
   auto w = pa.writer<msg::PlantStatePubSubType>(bus::topic::plant_state("lan-test"), "per_sample");
-  auto r = pb.reader<msg::PlantStatePubSubType>(bus::topic::plant_state("lan-test"), "per_sample");
+  // A per-sample reader with a port of its own: one of the domain's known range (a firewall lets it through).
+  auto r = pb.reader<msg::PlantStatePubSubType>(bus::topic::plant_state("lan-test"), "per_sample", bus::Transport::OwnPort);
+  const auto& locs = r.get()->get_qos().endpoint().unicast_locator_list;
+  ASSERT_EQ(locs.size(), 1u);
+  EXPECT_EQ(rtps::IPLocator::ip_to_string(*locs.begin()), "127.0.0.1");
+  EXPECT_GE(locs.begin()->port, 7400u + 250u * 110u + 100u);
+  EXPECT_LE(locs.begin()->port, 7400u + 250u * 110u + 199u);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   while (w.matched() == 0 && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -164,6 +170,14 @@ TEST(Network, TwoParticipantsOfTheLanProfilesTalk) {
   ASSERT_TRUE(ok);
   EXPECT_EQ(got.iteration(), 5u);
   EXPECT_EQ(got.sample(), 7u);
+}
+
+TEST(Network, OwnPortsOfADomainLieAboveItsParticipantsPorts) {
+  EXPECT_EQ(bus::own_port_range(0), (std::pair<std::uint32_t, std::uint32_t>{7500, 7599}));
+  EXPECT_EQ(bus::own_port_range(2), (std::pair<std::uint32_t, std::uint32_t>{8000, 8099}));
+  // Above the user-data port of participant id 44 (7400 + 11 + 2 * 44 = 7499), below the next domain's.
+  EXPECT_GT(bus::own_port_range(0).first, 7400u + 11u + 2u * 44u);
+  EXPECT_LT(bus::own_port_range(0).second, 7400u + 250u);
 }
 
 TEST(Network, AProfilesListWithAMissingFileIsRefusedByName) {
