@@ -1,6 +1,7 @@
 #include "dds/dds_context.hpp"
 
 #include <arpa/inet.h>
+#include <dirent.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastrtps/utils/IPLocator.h>
 #include <netinet/in.h>
@@ -14,6 +15,9 @@
 #include <cstdlib>
 #include <fstream>
 #include <mutex>
+#include <random>
+#include <set>
+#include <sstream>
 #include <thread>
 
 #include "dds/network.hpp"
@@ -194,6 +198,36 @@ std::uint32_t free_port(in_addr_t address, std::uint32_t first = 0, std::uint32_
   throw DdsError("dds: no free UDP port in " + std::to_string(first) + "-" + std::to_string(last) +
                  " on this host's address for a per-sample reader (README: Deploying on several hosts, the ports)");
 }
+// Whether a UDP socket of this process is bound to `port` (any address): /proc/self/net/udp (this
+// network namespace's sockets) against the socket inodes of /proc/self/fd.
+bool udp_port_bound_here(std::uint32_t port) {
+  std::set<std::string> mine;
+  if (DIR* d = opendir("/proc/self/fd")) {
+    while (dirent* e = readdir(d)) {
+      char buf[128];
+      const std::string link = std::string("/proc/self/fd/") + e->d_name;
+      const ssize_t n = readlink(link.c_str(), buf, sizeof buf - 1);
+      if (n <= 0) continue;
+      buf[n] = '\0';
+      const std::string target(buf);
+      if (target.rfind("socket:[", 0) == 0) mine.insert(target.substr(8, target.size() - 9));
+    }
+    closedir(d);
+  }
+  std::ifstream udp("/proc/self/net/udp");
+  std::string line;
+  std::getline(udp, line);  // the header
+  while (std::getline(udp, line)) {
+    std::istringstream in(line);
+    std::string sl, local, remote, st, queues, timer, retr, uid, timeout, inode;
+    if (!(in >> sl >> local >> remote >> st >> queues >> timer >> retr >> uid >> timeout >> inode)) continue;
+    const auto colon = local.find(':');
+    if (colon == std::string::npos) continue;
+    if (std::stoul(local.substr(colon + 1), nullptr, 16) == port && mine.count(inode)) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 fdds::DataReader* DdsContext::make_reader(fdds::Topic* topic, const std::string& profile, Transport transport,
@@ -202,30 +236,56 @@ fdds::DataReader* DdsContext::make_reader(fdds::Topic* topic, const std::string&
   if (subscriber_->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
     throw DdsError("dds: no data_reader profile '" + profile + "' for " + topic->get_name());
   if (history == History::KeepAll) keep_all(qos);
-  if (transport == Transport::OwnPort) {
-    eprosima::fastrtps::rtps::Locator_t loc;
-    loc.kind = LOCATOR_KIND_UDPv4;
-    in_addr ip{};
-    ip.s_addr = htonl(INADDR_LOOPBACK);
-    if (!address_.empty()) inet_pton(AF_INET, address_.c_str(), &ip);  // checked by apply_network
-    eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, address_.empty() ? std::string("127.0.0.1") : address_);
-    // Loopback: any port the kernel gives. A LAN profile: one of a known range, so that a firewall
-    // between the hosts can let it through (own_port_range).
+  auto* sub = profile == kTransferProfile ? transfer_subscriber_ : subscriber_;
+  if (transport != Transport::OwnPort) {
+    auto* r = sub->create_datareader(topic, qos);
+    if (!r) throw DdsError("dds: cannot create a reader of " + topic->get_name() + " with profile '" + profile + "'");
+    r->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
+    return r;
+  }
+  // A UDP port of its own. Loopback: any port the kernel gives. A LAN profile: one of a known
+  // range, so that a firewall between the hosts can let it through (own_port_range), from a random
+  // place in it. A port found free can be taken by another process before Fast DDS binds it (two
+  // services starting at once on one host): Fast DDS then keeps the reader without a socket, which
+  // announces a port it never reads. So the reader is kept only once this process holds the port.
+  eprosima::fastrtps::rtps::Locator_t loc;
+  loc.kind = LOCATOR_KIND_UDPv4;
+  in_addr ip{};
+  ip.s_addr = htonl(INADDR_LOOPBACK);
+  if (!address_.empty()) inet_pton(AF_INET, address_.c_str(), &ip);  // checked by apply_network
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, address_.empty() ? std::string("127.0.0.1") : address_);
+  qos.data_sharing().off();
+  const auto range = own_port_range(domain_);
+  const std::uint32_t span = range.second - range.first + 1;
+  std::uint32_t start = static_cast<std::uint32_t>(std::random_device{}() % span);
+  for (int attempt = 0; attempt < 20; ++attempt) {
     if (address_.empty()) {
       loc.port = free_port(ip.s_addr);
     } else {
-      const auto range = own_port_range(domain_);
-      loc.port = free_port(ip.s_addr, range.first, range.second);
+      // The first free port from `start` on, wrapping around the range.
+      loc.port = 0;
+      for (std::uint32_t i = 0; i < span && loc.port == 0; ++i) {
+        const std::uint32_t p = range.first + (start + i) % span;
+        try {
+          loc.port = free_port(ip.s_addr, p, p);
+        } catch (const DdsError&) {
+        }
+      }
+      if (loc.port == 0) free_port(ip.s_addr, range.first, range.second);  // throws, naming the range
+      start = loc.port - range.first + 1;
     }
     qos.endpoint().unicast_locator_list.clear();
     qos.endpoint().unicast_locator_list.push_back(loc);
-    qos.data_sharing().off();
+    auto* r = sub->create_datareader(topic, qos);
+    if (!r) throw DdsError("dds: cannot create a reader of " + topic->get_name() + " with profile '" + profile + "'");
+    if (udp_port_bound_here(loc.port)) {
+      r->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
+      return r;
+    }
+    sub->delete_datareader(r);  // taken by someone else meanwhile: another port
   }
-  auto* sub = profile == kTransferProfile ? transfer_subscriber_ : subscriber_;
-  auto* r = sub->create_datareader(topic, qos);
-  if (!r) throw DdsError("dds: cannot create a reader of " + topic->get_name() + " with profile '" + profile + "'");
-  r->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
-  return r;
+  throw DdsError("dds: no UDP port of its own for a reader of " + topic->get_name() +
+                 " (20 ports taken by other processes in turn)");
 }
 
 void DdsContext::wait(double timeout_s) {

@@ -29,7 +29,7 @@ set_tests_properties(Distributed.record_replay PROPERTIES FIXTURES_REQUIRED pam_
 # Several hosts (issue 15): three network namespaces with veth pairs to a bridge, on TEST-NET-1
 # (tests/integration/netns_lib.sh), made and removed by each test; root needed (skipped with a
 # message, exit 77, where namespaces cannot be made). Traffic leaves loopback only on those veths.
-foreach(t multi_host_simple multi_host_servers multi_host_faults multi_host_rigs)
+foreach(t multi_host_simple multi_host_servers multi_host_faults multi_host_rigs multi_host_gateway)
   add_test(NAME ${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
   set_tests_properties(${t} PROPERTIES
     TIMEOUT 400
