@@ -102,6 +102,32 @@ grep -q "incomplete (identities/memory/key.pem is missing)" "$WORK/inc.out" || f
 "$PAMCTL" keys frobnicate > /dev/null 2>&1; [ $? = 2 ] || fail "an unknown keys command did not exit 2"
 pass "an incomplete keystore and an unknown command are refused with a reason"
 
+# 6b. One keystore per host of several (pamctl keys export --role): the CA's certificate, never its
+# key, and that role's identities only; it is a keystore init accepts, and that cannot sign.
+KS2=$WORK/keys-export
+"$PAMCTL" keys init --quiet --keystore "$KS2" || fail "init of the keystore to export"
+for role in rig control dashboard; do
+  "$PAMCTL" keys export --quiet --role $role --out "$WORK/host-$role" --keystore "$KS2" || fail "export --role $role"
+  [ -s "$WORK/host-$role/ca/ca.pem" ] && [ ! -e "$WORK/host-$role/ca/ca.key" ] || fail "the $role keystore has no CA certificate, or the CA's key"
+  [ "$(cat "$WORK/host-$role/role.txt")" = $role ] || fail "the $role keystore does not say its role"
+  [ "$(stat -c %a "$WORK/host-$role")" = 700 ] || fail "the $role keystore folder is open to others"
+  "$PAMCTL" keys init --quiet --keystore "$WORK/host-$role" || fail "init refuses the exported $role keystore"
+done
+[ "$(ls "$WORK/host-rig/identities" | tr '\n' ' ')" = "operator plant " ] || fail "the rig keystore holds $(ls "$WORK/host-rig/identities")"
+[ "$(ls "$WORK/host-control/identities" | tr '\n' ' ')" = "controller memory " ] || fail "the control keystore holds $(ls "$WORK/host-control/identities")"
+for id in monitor dashboard recorder; do [ -d "$WORK/host-dashboard/identities/$id" ] || fail "the dashboard keystore has no $id"; done
+[ -e "$WORK/host-dashboard/identities/plant" ] && fail "the dashboard keystore holds the plant's identity"
+cmp -s "$KS2/identities/plant/key.pem" "$WORK/host-rig/identities/plant/key.pem" || fail "the exported plant key is not the keystore's"
+out=$("$PAMCTL" keys export --role rig --out "$WORK/host-rig" --keystore "$KS2" 2>&1) && fail "export over an existing folder: $out"
+echo "$out" | grep -q "exists: export makes a new folder" || fail "export over an existing folder said: $out"
+out=$("$PAMCTL" keys export --role robot --out "$WORK/host-x" --keystore "$KS2" 2>&1) && fail "export --role robot: $out"
+echo "$out" | grep -q "rig, control or dashboard" || fail "a bad role said: $out"
+out=$("$PAMCTL" keys export --role rig --out "$WORK/host-y" --keystore "$WORK/host-control" 2>&1) && fail "export from a host's keystore: $out"
+echo "$out" | grep -q "is itself a host's keystore" || fail "export from a host's keystore said: $out"
+out=$("$PAMCTL" keys add-dashboard laptop --keystore "$WORK/host-dashboard" 2>&1) && fail "add-dashboard without the CA key: $out"
+echo "$out" | grep -q "CA's key" || fail "add-dashboard without the CA key said: $out"
+pass "export: one keystore per role, the CA's certificate without its key, only that role's identities; bad roles, existing folders and host keystores refused"
+
 # 7. On a machine without a keystore, the first run makes one in the user's state folder.
 export HOME=$WORK/home
 export PAM_BUILD_DIR=$BUILD PAM_DDS_DOMAIN=97
