@@ -49,7 +49,25 @@ std::string default_profiles_file() {
 
 std::pair<std::uint32_t, std::uint32_t> own_port_range(int domain) {
   const auto base = static_cast<std::uint32_t>(7400 + 250 * domain);
-  return {base + 100, base + 199};
+  return {base + 100, std::min<std::uint32_t>(base + 199, 65535)};  // domain 232: 65500-65535
+}
+
+void check_participant(const DdsOptions& options) {
+  const std::string file = options.profiles_file.empty() ? default_profiles_file() : options.profiles_file;
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  for (const auto& f : profile_files(file)) {
+    if (!std::ifstream(f))
+      throw DdsError("dds: cannot read the DDS profiles file '" + f +
+                     "' (--dds-profiles or PAM_DDS_PROFILES); refusing to run on built-in defaults");
+    if (factory->load_XML_profiles_file(f) != ReturnCode_t::RETCODE_OK)
+      throw DdsError("dds: the DDS profiles file '" + f + "' does not parse");
+  }
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(options.participant_profile, qos) != ReturnCode_t::RETCODE_OK)
+    throw DdsError("dds: no participant profile '" + options.participant_profile + "' in " + file);
+  const NetworkOptions net = options.network.any() ? options.network : network_from_env();
+  apply_network(options.participant_profile, net, qos);
+  if (is_lan_profile(options.participant_profile)) check_local_address(net.address);
 }
 
 std::vector<std::string> profile_files(const std::string& list) {
@@ -111,7 +129,10 @@ DdsContext::DdsContext(const DdsOptions& options, const std::string& name) {
   // nobody would ask. The TypeObjects must be in the factory before the first writer announces its type.
   const NetworkOptions net = options.network.any() ? options.network : network_from_env();
   apply_network(options.participant_profile, net, qos);
-  if (is_lan_profile(options.participant_profile)) address_ = net.address;
+  if (is_lan_profile(options.participant_profile)) {
+    check_local_address(net.address);
+    address_ = net.address;
+  }
   domain_ = options.domain;
   check_security(options.security);
   apply_security(options.security, qos);
@@ -198,9 +219,10 @@ std::uint32_t free_port(in_addr_t address, std::uint32_t first = 0, std::uint32_
   throw DdsError("dds: no free UDP port in " + std::to_string(first) + "-" + std::to_string(last) +
                  " on this host's address for a per-sample reader (README: Deploying on several hosts, the ports)");
 }
-// Whether a UDP socket of this process is bound to `port` (any address): /proc/self/net/udp (this
-// network namespace's sockets) against the socket inodes of /proc/self/fd.
-bool udp_port_bound_here(std::uint32_t port) {
+// Whether a UDP socket of this process is bound to `address`:`port` (network order address):
+// /proc/self/net/udp (this network namespace's sockets) against the socket inodes of /proc/self/fd.
+// Where /proc cannot tell (not mounted, hidden by a sandbox), true: the reader is kept as before.
+bool udp_port_bound_here(in_addr_t address, std::uint32_t port) {
   std::set<std::string> mine;
   if (DIR* d = opendir("/proc/self/fd")) {
     while (dirent* e = readdir(d)) {
@@ -215,6 +237,9 @@ bool udp_port_bound_here(std::uint32_t port) {
     closedir(d);
   }
   std::ifstream udp("/proc/self/net/udp");
+  if (!udp || mine.empty()) return true;
+  char want[16];
+  std::snprintf(want, sizeof want, "%08X", static_cast<unsigned>(address));  // as the kernel prints s_addr
   std::string line;
   std::getline(udp, line);  // the header
   while (std::getline(udp, line)) {
@@ -223,7 +248,8 @@ bool udp_port_bound_here(std::uint32_t port) {
     if (!(in >> sl >> local >> remote >> st >> queues >> timer >> retr >> uid >> timeout >> inode)) continue;
     const auto colon = local.find(':');
     if (colon == std::string::npos) continue;
-    if (std::stoul(local.substr(colon + 1), nullptr, 16) == port && mine.count(inode)) return true;
+    if (local.substr(0, colon) == want && std::stoul(local.substr(colon + 1), nullptr, 16) == port && mine.count(inode))
+      return true;
   }
   return false;
 }
@@ -271,14 +297,14 @@ fdds::DataReader* DdsContext::make_reader(fdds::Topic* topic, const std::string&
         } catch (const DdsError&) {
         }
       }
-      if (loc.port == 0) free_port(ip.s_addr, range.first, range.second);  // throws, naming the range
+      if (loc.port == 0) loc.port = free_port(ip.s_addr, range.first, range.second);  // throws when none is free
       start = loc.port - range.first + 1;
     }
     qos.endpoint().unicast_locator_list.clear();
     qos.endpoint().unicast_locator_list.push_back(loc);
     auto* r = sub->create_datareader(topic, qos);
     if (!r) throw DdsError("dds: cannot create a reader of " + topic->get_name() + " with profile '" + profile + "'");
-    if (udp_port_bound_here(loc.port)) {
+    if (udp_port_bound_here(ip.s_addr, loc.port)) {
       r->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
       return r;
     }

@@ -60,6 +60,10 @@ std::string default_profiles_file();
 // their own: 7400 + 250 D + 100 ... + 199, above the ports of participant ids 0..44 (RTPS: discovery
 // 7400 + 250 D + 10 + 2 P, user data + 11 + 2 P). What a firewall between the hosts must let through.
 std::pair<std::uint32_t, std::uint32_t> own_port_range(int domain);
+// What DdsContext would check before it makes a participant of `options`, without making one:
+// the profile files load, the participant profile is there, and its network settings fit
+// (apply_network; a LAN address is this host's). DdsError saying what does not (services: exit 2).
+void check_participant(const DdsOptions& options);
 // The files of such a list, in order; DdsError when there is none.
 std::vector<std::string> profile_files(const std::string& list);
 // $PAM_DDS_DOMAIN if set (checked), else 0.

@@ -1,6 +1,8 @@
 #include "dds/network.hpp"
 
 #include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <net/if.h>
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -97,6 +99,29 @@ NetworkOptions network_from_env() {
   n.peers = parse_addresses(env("PAM_DDS_PEERS"), "PAM_DDS_PEERS");
   n.servers = parse_servers(env("PAM_DDS_SERVERS"), "PAM_DDS_SERVERS");
   return n;
+}
+
+void check_local_address(const std::string& address) {
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) throw DdsError("dds: cannot list this host's interfaces (getifaddrs)");
+  std::string seen;
+  bool found = false, up = false;
+  for (ifaddrs* i = list; i; i = i->ifa_next) {
+    if (!i->ifa_addr || i->ifa_addr->sa_family != AF_INET) continue;
+    char buf[INET_ADDRSTRLEN] = {};
+    inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(i->ifa_addr)->sin_addr, buf, sizeof buf);
+    seen += (seen.empty() ? "" : ", ") + std::string(buf) + " (" + i->ifa_name + ")";
+    if (address == buf) {
+      found = true;
+      up = (i->ifa_flags & IFF_UP) != 0;
+    }
+  }
+  freeifaddrs(list);
+  if (!found)
+    throw DdsError("dds: PAM_DDS_ADDRESS = '" + address +
+                   "' is not an address of this host (its IPv4 addresses: " + (seen.empty() ? "none" : seen) +
+                   "); give this host's own address on the rig network");
+  if (!up) throw DdsError("dds: PAM_DDS_ADDRESS = '" + address + "': its interface is down");
 }
 
 bool is_lan_profile(const std::string& p) { return p.rfind("pam_lan", 0) == 0; }

@@ -28,6 +28,10 @@ std::vector<std::string> parse_addresses(const std::string& list, const std::str
 // Parses "ip:port,ip:port" (';' accepted as in ROS_DISCOVERY_SERVER); the port is 1..65535.
 std::vector<std::string> parse_servers(const std::string& list, const std::string& what);
 
+// Throws DdsError unless `address` is one of this host's interfaces' IPv4 addresses (up or not):
+// Fast DDS would otherwise run deaf on it, on a placeholder address, without an error.
+void check_local_address(const std::string& address);
+
 // True for the participant profiles that need NetworkOptions (names starting with "pam_lan").
 bool is_lan_profile(const std::string& participant_profile);
 

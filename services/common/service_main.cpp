@@ -80,7 +80,9 @@ int service_main(int argc, char** argv, const std::string& name, const std::stri
       if (!std::ifstream(f))
         throw bus::DdsError("dds: cannot read the DDS profiles file '" + f +
                             "' (--dds-profiles or PAM_DDS_PROFILES); refusing to run on built-in defaults");
-    bus::network_from_env();  // a wrong PAM_DDS_ADDRESS, PAM_DDS_PEERS or PAM_DDS_SERVERS: said here
+    // The participant profile and its network settings (PAM_DDS_ADDRESS, PAM_DDS_PEERS,
+    // PAM_DDS_SERVERS): a wrong one is said here, exit 2, not found later and restarted.
+    bus::check_participant(o.dds);
     check_run_dir(o.run_dir);
   } catch (const config::ConfigError& e) {
     spdlog::error("{}", e.what());

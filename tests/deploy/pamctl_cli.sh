@@ -52,6 +52,16 @@ expect 2 "PAM_DDS_ADDRESS: '192.0.2' is not an IPv4 address" "$PAMCTL" up --role
 [ ! -e "$WORK/badaddr/plant.super" ] || fail "pamctl up started the plant with a bad address"
 expect 2 "PAM_DDS_PEERS: '239.255.0.1' is not a unicast address" "$PAMCTL" up --role rig --address 192.0.2.1 --peers 239.255.0.1 \
   --run-dir "$WORK/badpeer" "${QUICK[@]}"
+expect 2 "192.0.2.77' is not an address of this host" "$PAMCTL" up --role rig --address 192.0.2.77 --peers 192.0.2.78 \
+  --run-dir "$WORK/notmine" "${QUICK[@]}"
+# With --role and security on, no keystore is ever made (its CA would be nobody's), nor one of another role used.
+expect 2 "no keystore at $WORK/nokeys: copy this host's there" "$PAMCTL" up --role rig --address 127.0.0.1 --peers 127.0.0.2 \
+  --keystore "$WORK/nokeys" --run-dir "$WORK/nokeys-run" --set rig=cli_test --set trial.duration=0.2
+[ ! -e "$WORK/nokeys" ] || fail "pamctl up --role made a keystore"
+"$PAMCTL" keys init --quiet --keystore "$WORK/fullkeys" && "$PAMCTL" keys export --quiet --role control --out "$WORK/controlkeys" --keystore "$WORK/fullkeys" ||
+  fail "cannot make the keystores"
+expect 2 "is the control host's, not the rig host's" "$PAMCTL" up --role rig --address 127.0.0.1 --peers 127.0.0.2 \
+  --keystore "$WORK/controlkeys" --run-dir "$WORK/wrongkeys-run" --set rig=cli_test --set trial.duration=0.2
 expect 2 "pamctl server needs --id" "$PAMCTL" server --address 192.0.2.1
 expect 2 "pamctl server needs --address IPv4" "$PAMCTL" server --id 0 --address here
 expect 2 "--port must be in \[1, 65535\]" "$PAMCTL" server --id 0 --address 192.0.2.1 --port 0

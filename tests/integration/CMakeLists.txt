@@ -32,7 +32,7 @@ set_tests_properties(Distributed.record_replay PROPERTIES FIXTURES_REQUIRED pam_
 foreach(t multi_host_simple multi_host_servers multi_host_faults multi_host_rigs multi_host_gateway)
   add_test(NAME ${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
   set_tests_properties(${t} PROPERTIES
-    TIMEOUT 400
+    TIMEOUT 600
     SKIP_RETURN_CODE 77
     ENVIRONMENT "PAM_BUILD_DIR=${PROJECT_BINARY_DIR}"
     RESOURCE_LOCK pam_services)

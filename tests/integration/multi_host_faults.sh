@@ -12,7 +12,6 @@ source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/netns_lib.sh"
 netns_up
 export_keystores
-command -v nft > /dev/null || skip "no nft (Debian: nftables; deploy/setup.sh installs it)"
 N=4
 COMMON+=(--set trial.iterations=$N --set memory.retention.max_mb=0)
 for h in "${HOSTS[@]}"; do
@@ -25,14 +24,9 @@ table inet pam_loss {
 }
 EOF2
 done
-start() {
-  local h=$1 c=$2; shift 2
-  host_pamctl "$h" "$c" --role "$h" --address "${ADDR[$h]}" --peers "$(peers_of "$h")" --keystore "$WORK/keys-$h" \
-    --run-dir "$WORK/$h" "${COMMON[@]}" "$@"
-}
-start rig up > "$WORK/up-rig.txt" 2>&1 || { cat "$WORK/up-rig.txt"; fail "pamctl up --role rig"; }
-start dashboard up > "$WORK/up-dashboard.txt" 2>&1 || { cat "$WORK/up-dashboard.txt"; fail "pamctl up --role dashboard"; }
-start control run > "$WORK/run-control.txt" 2>&1 &
+start_host rig up > "$WORK/up-rig.txt" 2>&1 || { cat "$WORK/up-rig.txt"; fail "pamctl up --role rig"; }
+start_host dashboard up > "$WORK/up-dashboard.txt" 2>&1 || { cat "$WORK/up-dashboard.txt"; fail "pamctl up --role dashboard"; }
+start_host control run > "$WORK/run-control.txt" 2>&1 &
 runpid=$!
 # The partition: 0.2-0.7 s into iteration 2, for 3 s, both ways, cut on the rig host.
 t=0
@@ -40,22 +34,9 @@ until grep -q "iteration 2 started" "$WORK/rig/plant.log" 2> /dev/null; do
   sleep 0.05; t=$((t + 1)); [ $t -gt 2400 ] && fail "iteration 2 never started"
 done
 sleep "0.$((RANDOM % 5 + 2))"
-in_host rig nft -f - << EOF2 || fail "cannot cut the rig off"
-table inet pam_partition {
-  chain in { type filter hook input priority -10; policy accept; ip saddr ${ADDR[control]} drop; }
-  chain out { type filter hook output priority -10; policy accept; ip daddr ${ADDR[control]} drop; }
-}
-EOF2
-cut_at=$(date +%s.%N)
-sleep 3
-in_host rig nft delete table inet pam_partition || fail "cannot heal the partition"
-echo "partition rig | control for 3 s in iteration 2"
-t=0
-while kill -0 "$runpid" 2> /dev/null; do
-  sleep 0.5; t=$((t + 1)); [ $t -gt 600 ] && { kill -TERM "$runpid"; fail "the run did not end within 300 s"; }
-done
-wait "$runpid"
-rc=$?
+partition_rig_control 3
+wait_run "$runpid" 300
+rc=$RUN_RC
 [ $rc = 0 ] || { tail -n 20 "$WORK/run-control.txt"; fail "pamctl run --role control ended with $rc"; }
 sleep 1
 for h in rig dashboard; do host_pamctl "$h" down --run-dir "$WORK/$h" > /dev/null; done

@@ -48,12 +48,9 @@ kill -0 "$(cat "$WORK/server0.pid")" 2> /dev/null && fail "discovery server 0 di
 echo "killed discovery server 0 after iteration 1"
 sleep 3
 server 0 control
-t=0
-while kill -0 "$runpid" 2> /dev/null; do
-  sleep 0.5; t=$((t + 1)); [ $t -gt 600 ] && { kill -TERM "$runpid"; fail "the run did not end within 300 s"; }
-done
-wait "$runpid"
-rc=$?
+check_sockets
+wait_run "$runpid" 300
+rc=$RUN_RC
 [ $rc = 0 ] || { tail -n 20 "$WORK/run-control.txt"; fail "pamctl run --role control ended with $rc"; }
 kill -0 "$(cat "$WORK/server0.pid")" 2> /dev/null || fail "the restarted discovery server 0 is not running"
 # The restarted server 0 serves: with server 1 gone, a new client on the dashboard host (pamctl
@@ -62,10 +59,6 @@ kill -TERM "$(cat "$WORK/server1.pid")"
 host_pamctl dashboard topics --seconds 4 > "$WORK/topics.txt" 2>&1 || { cat "$WORK/topics.txt"; fail "pamctl topics on the dashboard host"; }
 grep -Eq "^pam/$RIG/trial/status +pam::msg::TrialStatus +1 " "$WORK/topics.txt" ||
   { cat "$WORK/topics.txt"; fail "through the restarted server 0 alone, pamctl topics does not see the plant's trial/status"; }
-for h in "${HOSTS[@]}"; do
-  bad=$(foreign_sockets "$h")
-  [ -z "$bad" ] || { echo "$bad"; fail "a socket on the $h host is bound to another address than ${ADDR[$h]}"; }
-done
 sleep 1
 for h in rig dashboard; do host_pamctl "$h" down --run-dir "$WORK/$h" > /dev/null; done
 run_sim --iterations $N --no-traces

@@ -15,29 +15,29 @@ export_keystores
 firewall_hosts
 N=3
 COMMON+=(--set trial.iterations=$N)
-start() {  # HOST COMMAND [ARGS]: that host's pamctl with its role, address, peers and keystore
-  local h=$1 c=$2; shift 2
-  host_pamctl "$h" "$c" --role "$h" --address "${ADDR[$h]}" --peers "$(peers_of "$h")" --keystore "$WORK/keys-$h" \
-    --run-dir "$WORK/$h" "${COMMON[@]}" "$@"
-}
-start rig up > "$WORK/up-rig.txt" 2>&1 || { cat "$WORK/up-rig.txt"; fail "pamctl up --role rig"; }
+start_host rig up > "$WORK/up-rig.txt" 2>&1 || { cat "$WORK/up-rig.txt"; fail "pamctl up --role rig"; }
 grep -q "role rig at 192.0.2.1" "$WORK/up-rig.txt" || { cat "$WORK/up-rig.txt"; fail "pamctl up did not say the role"; }
-start dashboard up > "$WORK/up-dashboard.txt" 2>&1 || { cat "$WORK/up-dashboard.txt"; fail "pamctl up --role dashboard"; }
+start_host dashboard up > "$WORK/up-dashboard.txt" 2>&1 || { cat "$WORK/up-dashboard.txt"; fail "pamctl up --role dashboard"; }
 [ "$(cat "$WORK/rig/pamctl.services")" = plant ] || fail "the rig host runs $(cat "$WORK/rig/pamctl.services")"
 [ "$(cat "$WORK/dashboard/pamctl.services")" = monitor ] || fail "the dashboard host runs $(cat "$WORK/dashboard/pamctl.services")"
-bounded 300 start control run > "$WORK/run-control.txt" 2>&1
-rc=$BOUNDED_RC
+start_host control run > "$WORK/run-control.txt" 2>&1 &
+runpid=$!
+# While it runs: every host's sockets on its own address only.
+t=0
+until [ -f "$WORK/control/controller_summary.csv" ] && [ "$(wc -l < "$WORK/control/controller_summary.csv")" -ge 2 ]; do
+  sleep 0.1; t=$((t + 1)); [ $t -gt 1200 ] && fail "no iteration committed in 120 s"
+done
+check_sockets
+wait_run "$runpid" 300
+rc=$RUN_RC
 [ $rc = 0 ] || { tail -n 20 "$WORK/run-control.txt"; fail "pamctl run --role control ended with $rc"; }
 [ -f "$WORK/control/memory.sqlite" ] || fail "no store on the control host"
 # The firewall was on: a datagram to a port outside the range is dropped (and the run got through).
 before=$(firewall_drops)
+[ "$before" = 0 ] || fail "the firewall dropped $before datagrams of the run (a port outside the documented range)"
 in_host rig bash -c "echo probe > /dev/udp/${ADDR[control]}/9" 2> /dev/null
 sleep 0.2
 [ "$(firewall_drops)" -gt "$before" ] || fail "the firewall did not drop a datagram to port 9"
-for h in "${HOSTS[@]}"; do
-  bad=$(foreign_sockets "$h")
-  [ -z "$bad" ] || { echo "$bad"; fail "a socket on the $h host is bound to another address than ${ADDR[$h]}"; }
-done
 # A dashboard tool on the dashboard host, with that host's run folder's network and keystore.
 host_pamctl dashboard topics --seconds 3 > "$WORK/topics.txt" 2>&1 || { cat "$WORK/topics.txt"; fail "pamctl topics on the dashboard host"; }
 grep -q "pam/$RIG/trial/status" "$WORK/topics.txt" || { cat "$WORK/topics.txt"; fail "pamctl topics on the dashboard host does not see the rig's trial/status"; }

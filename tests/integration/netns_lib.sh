@@ -19,7 +19,16 @@ peers_of() { local h out=""; for h in "${HOSTS[@]}"; do [ "$h" = "$1" ] || out+=
 
 netns_up() {
   [ "$(id -u)" = 0 ] || skip "the multi-host test needs root (network namespaces, veth pairs); run it as root"
-  command -v ip > /dev/null || skip "no ip command (iproute2)"
+  command -v ip > /dev/null || skip "no ip command (iproute2; deploy/setup.sh installs it)"
+  command -v nft > /dev/null || skip "no nft (nftables; deploy/setup.sh installs it)"
+  # Namespaces left by a test that was killed (ctest's timeout skips the EXIT trap): removed.
+  local old p
+  for old in $(ip netns list 2> /dev/null | awk '{ print $1 }' | grep -E '^pamt[0-9]+-'); do
+    p=${old#pamt}; p=${p%%-*}
+    kill -0 "$p" 2> /dev/null && continue
+    for q in $(ip netns pids "$old" 2> /dev/null); do kill -KILL "$q" 2> /dev/null; done
+    ip netns del "$old" 2> /dev/null
+  done
   ip netns add "$NS-sw" 2> "$WORK/netns.err" || skip "cannot create a network namespace here: $(cat "$WORK/netns.err")"
   NETNS_MADE=1
   ip -n "$NS-sw" link add br0 type bridge || fail "cannot make the bridge"
@@ -72,6 +81,38 @@ export_keystores() {
   for h in "${HOSTS[@]}"; do
     "$PAMCTL" keys export --quiet --role "$h" --out "$WORK/keys-$h" --keystore "$PAM_KEYSTORE" || fail "pamctl keys export --role $h"
   done
+}
+
+# pamctl COMMAND on host $1 with its role, address, peers (SIMPLE discovery) and exported keystore,
+# run folder $WORK/<host>, and the test's COMMON settings: start_host HOST up|run [ARGS...].
+start_host() {
+  local h=$1 c=$2; shift 2
+  host_pamctl "$h" "$c" --role "$h" --address "${ADDR[$h]}" --peers "$(peers_of "$h")" --keystore "$WORK/keys-$h" \
+    --run-dir "$WORK/$h" "${COMMON[@]}" "$@"
+}
+
+# Cuts the rig host off the control host, both ways, for $1 seconds (nftables on the rig host).
+partition_rig_control() {
+  in_host rig nft -f - << EOF2 || fail "cannot cut the rig off"
+table inet pam_partition {
+  chain in { type filter hook input priority -10; policy accept; ip saddr ${ADDR[control]} drop; }
+  chain out { type filter hook output priority -10; policy accept; ip daddr ${ADDR[control]} drop; }
+}
+EOF2
+  sleep "$1"
+  in_host rig nft delete table inet pam_partition || fail "cannot heal the partition"
+  echo "partition rig | control for $1 s"
+}
+
+# Waits for the background pamctl run $1 (at most $2 s, then it is stopped and the test fails);
+# its exit code in RUN_RC.
+wait_run() {
+  local t=0
+  while kill -0 "$1" 2> /dev/null; do
+    sleep 0.5; t=$((t + 1)); [ $t -gt $(($2 * 2)) ] && { kill -TERM "$1"; fail "the run did not end within $2 s"; }
+  done
+  wait "$1"
+  RUN_RC=$?
 }
 
 # Runs "$@" in the background and waits for it, killing it after $1 s; its exit code in BOUNDED_RC.
@@ -134,8 +175,15 @@ multi_cleanup() {
 }
 trap multi_cleanup EXIT
 
-# The UDP sockets of pam-ilc's processes in host $1 that are bound to anything but its own address
-# (none is expected: the LAN profile binds to PAM_DDS_ADDRESS only).
-foreign_sockets() {
-  in_host "$1" ss -uanpH 2> /dev/null | grep -E 'pam-|fast-discovery' | awk -v a="${ADDR[$1]}" '{ split($4, p, ":"); if (p[1] != a) print }'
+# Checks, while the services run, that every host has pam-ilc UDP sockets and that each is bound
+# to that host's own address (the LAN profile binds to PAM_DDS_ADDRESS only).
+check_sockets() {
+  command -v ss > /dev/null || fail "no ss (iproute2) to list the sockets"
+  local h mine bad
+  for h in "${HOSTS[@]}"; do
+    mine=$(in_host "$h" ss -uanpH 2> /dev/null | grep -E '"(pam-|fast-discovery)')
+    [ -n "$mine" ] || fail "no pam-ilc socket on the $h host while the services run"
+    bad=$(echo "$mine" | awk -v a="${ADDR[$h]}" '{ split($4, p, ":"); if (p[1] != a) print }')
+    [ -z "$bad" ] || { echo "$bad"; fail "a socket on the $h host is bound to another address than ${ADDR[$h]}"; }
+  done
 }

@@ -175,6 +175,7 @@ TEST(Network, TwoParticipantsOfTheLanProfilesTalk) {
 TEST(Network, OwnPortsOfADomainLieAboveItsParticipantsPorts) {
   EXPECT_EQ(bus::own_port_range(0), (std::pair<std::uint32_t, std::uint32_t>{7500, 7599}));
   EXPECT_EQ(bus::own_port_range(2), (std::pair<std::uint32_t, std::uint32_t>{8000, 8099}));
+  EXPECT_EQ(bus::own_port_range(232), (std::pair<std::uint32_t, std::uint32_t>{65500, 65535}));  // kept below 65536
   // Above the user-data port of participant id 44 (7400 + 11 + 2 * 44 = 7499), below the next domain's.
   EXPECT_GT(bus::own_port_range(0).first, 7400u + 11u + 2u * 44u);
   EXPECT_LT(bus::own_port_range(0).second, 7400u + 250u);
@@ -187,4 +188,25 @@ TEST(Network, AProfilesListWithAMissingFileIsRefusedByName) {
   EXPECT_NE(throws([&] { bus::DdsContext c(o, "x"); }).find("/nonexistent/pam_lan_rig.xml"), std::string::npos);
   EXPECT_NE(throws([] { bus::profile_files("::"); }).find("no DDS profiles file"), std::string::npos);
   EXPECT_EQ(bus::profile_files("a.xml:b.xml"), (std::vector<std::string>{"a.xml", "b.xml"}));
+}
+
+TEST(Network, TheAddressMustBeOneOfThisHosts) {
+  EXPECT_EQ(throws([] { bus::check_local_address("127.0.0.1"); }), "");
+  // 192.0.2.77 (TEST-NET-1) is no interface's here: Fast DDS would run deaf on a placeholder address.
+  EXPECT_NE(throws([] { bus::check_local_address("192.0.2.77"); }).find("not an address of this host"), std::string::npos);
+  bus::DdsOptions o;
+  o.profiles_file = kDir + "/pam_loopback.xml:" + kDir + "/pam_lan_rig.xml";
+  o.participant_profile = "pam_lan_rig";
+  o.domain = 110;
+  o.network.address = "192.0.2.77";
+  o.network.peers = {"192.0.2.78"};
+  EXPECT_NE(throws([&] { bus::check_participant(o); }).find("192.0.2.77' is not an address of this host"), std::string::npos);
+  EXPECT_NE(throws([&] { bus::DdsContext c(o, "x"); }).find("not an address of this host"), std::string::npos);
+  o.network.address = "127.0.0.1";
+  EXPECT_EQ(throws([&] { bus::check_participant(o); }), "");
+  o.participant_profile = "pam_lan_nowhere";
+  EXPECT_NE(throws([&] { bus::check_participant(o); }).find("no participant profile 'pam_lan_nowhere'"), std::string::npos);
+  // The loopback profile with a LAN address left in the options: refused before any participant.
+  o.participant_profile = "pam_loopback";
+  EXPECT_NE(throws([&] { bus::check_participant(o); }).find("loopback only"), std::string::npos);
 }
