@@ -113,6 +113,9 @@ int service_main(int argc, char** argv, const std::string& name, const std::stri
   std::signal(SIGPIPE, SIG_IGN);
   try {
     return run(experiment, o);
+  } catch (const config::ConfigError& e) {  // a service's own options (pam-memory --rigs): not restarted
+    spdlog::error("{}", e.what());
+    return 2;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

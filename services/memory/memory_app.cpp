@@ -58,13 +58,7 @@ class DdsMemoryPort final : public MemoryPort {
 std::string g_rigs;  // --rigs a,b,c: one store for several rigs
 
 int run_memory(const config::Experiment& e, const ServiceOptions& o) {
-  std::vector<config::Experiment> rigs;
-  try {
-    rigs = experiments_for_rigs(e, g_rigs);
-  } catch (const config::ConfigError& x) {
-    spdlog::error("{}", x.what());
-    return 2;
-  }
+  const std::vector<config::Experiment> rigs = experiments_for_rigs(e, g_rigs);  // ConfigError: exit 2
   keep_off_realtime_cpus(e, "pam-memory");  // before any thread (the store's, Fast DDS's) inherits it
   store::ProfileStore store(g_database);
   store.set_retention(retention_of(e));  // applied after each commit

@@ -90,13 +90,7 @@ struct RigWatch {
 };
 
 int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
-  std::vector<config::Experiment> rigs;
-  try {
-    rigs = experiments_for_rigs(e, g_rigs);
-  } catch (const config::ConfigError& x) {
-    spdlog::error("{}", x.what());
-    return 2;
-  }
+  const std::vector<config::Experiment> rigs = experiments_for_rigs(e, g_rigs);  // ConfigError: exit 2
   keep_off_realtime_cpus(e, "pam-monitor");  // before any thread: Fast DDS's inherit it
   bus::DdsContext ctx(o.dds, "pam-monitor");
   // (No shared memory: the profile is UDP-only, so killing the monitor cannot take the controller
