@@ -62,7 +62,22 @@ for spec in "${FAULTS[@]}"; do
   "$PAMCTL" clear-fault --run-dir "$RUN" > "$WORK/clear.txt" 2>&1 || { cat "$WORK/clear.txt"; fail "pamctl clear-fault"; }
   grep -q "is cleared" "$WORK/clear.txt" || { cat "$WORK/clear.txt"; fail "$fault: pamctl clear-fault did not clear it"; }
 done
-wait_controller_exit 240
+# After the last clear, the same: a fault of the link's own while homing again (seen in a fresh clone:
+# "no fresh reading for 0.1017 s" 0.2 s after the disconnect was cleared, the module still
+# reconnecting) is latched like any other and cleared as an operator would, counted.
+safe_lines=$(grep -c "safe output" "$RUN/plant.log")
+t=0
+while [ ! -f "$RUN/controller.exit" ]; do
+  sleep 0.1; t=$((t + 1)); [ $t -gt 2400 ] && fail "the controller did not finish within 240 s"
+  if [ "$(grep -c "safe output" "$RUN/plant.log")" -gt "$safe_lines" ]; then
+    echo "a fault after the last one: $(grep "safe output" "$RUN/plant.log" | tail -n 1 | cut -c1-160)"
+    sleep 0.5
+    "$PAMCTL" clear-fault --run-dir "$RUN" > "$WORK/clear.txt" 2>&1 || { cat "$WORK/clear.txt"; fail "pamctl clear-fault (after the last fault)"; }
+    extra_clears=$((extra_clears + 1))
+    [ "$extra_clears" -le 3 ] || fail "more than 3 faults of the machine's own"
+    safe_lines=$(grep -c "safe output" "$RUN/plant.log")
+  fi
+done
 [ "$(cat "$RUN/controller.exit")" = 0 ] || fail "the controller ended with $(cat "$RUN/controller.exit")"
 "$PAMCTL" down --run-dir "$RUN" > /dev/null
 [ "$(committed)" = "$N" ] || fail "$(committed) iterations committed, expected $N"

@@ -42,13 +42,13 @@ t=0
 until [ -f "$WORK/control/controller_summary.csv" ] && [ "$(wc -l < "$WORK/control/controller_summary.csv")" -ge 2 ]; do
   sleep 0.1; t=$((t + 1)); [ $t -gt 1200 ] && fail "no iteration committed in 120 s"
 done
+check_sockets  # while every host's services run
 kill -TERM "$(cat "$WORK/server0.pid")"
 sleep 0.5
 kill -0 "$(cat "$WORK/server0.pid")" 2> /dev/null && fail "discovery server 0 did not stop on SIGTERM"
 echo "killed discovery server 0 after iteration 1"
 sleep 3
 server 0 control
-check_sockets
 wait_run "$runpid" 300
 rc=$RUN_RC
 [ $rc = 0 ] || { tail -n 20 "$WORK/run-control.txt"; fail "pamctl run --role control ended with $rc"; }
