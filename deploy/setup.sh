@@ -20,6 +20,7 @@ PACKAGES=(
   rt-tests                 # cyclictest: the machine's own wake-up latency in the real-time bench
   fastdds-tools            # fast-discovery-server: discovery servers for several hosts (pamctl server)
   iproute2 nftables        # the multi-host tests: network namespaces, veth pairs, loss and partitions
+  python3                  # tests/docs/links.py: the links between the markdown files
   libmodbus-dev            # the hardware gateway (Modbus TCP) and the rig emulator
   cyclonedds-dev cyclonedds-tools  # another vendor's DDS (C, idlc) for the interop test (tests/interop)
   libsystemd-dev           # sd_notify: READY=1 and the watchdog of the systemd units

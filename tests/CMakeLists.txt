@@ -16,6 +16,7 @@ add_subdirectory(idl)
 add_subdirectory(integration)
 add_subdirectory(examples)
 add_subdirectory(deploy)
+add_subdirectory(docs)  # the links between the markdown files
 add_subdirectory(fuzz)  # PAM_FUZZ=ON (clang): the libFuzzer harnesses; otherwise only their smoke test (tests/fuzz/smoke.sh)
 add_subdirectory(interop)  # another vendor's DDS (Cyclone) reading the topics
 add_subdirectory(tools)  # reference readers (node) for the files pam-ilc writes

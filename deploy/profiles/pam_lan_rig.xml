@@ -19,7 +19,7 @@
     runs with security.enabled: false: it is unsecured.
   A dashboard of your own that is not pam-ilc (another Fast DDS program) cannot take those variables:
   copy this file, put its address in the transport's interfaceWhiteList and metatrafficUnicastLocatorList
-  and the rig's and the control host's addresses in initialPeersList (README: Deploying on several hosts).
+  and the rig's and the control host's addresses in initialPeersList (deploy/README.md).
   Ports to open between the hosts, UDP, domain D: 7400 + 250 D + 10 ... + 199 (discovery
   + 10 + 2 P and user data + 11 + 2 P of participant id P; the per-sample readers' own ports + 100
   ... + 199); for domain 0, 7410-7599. And the discovery servers' ports (11811) in mode (b).
