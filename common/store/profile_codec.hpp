@@ -44,7 +44,7 @@ struct CodecOptions {
 
 // The encoder with its buffers and zstd contexts kept from one profile to the next: a store that
 // commits iteration after iteration touches no fresh memory (on this VM a page fault costs more
-// than the compression: README, "The store"). Not thread-safe; one per store.
+// than the compression: tests/README.md, "The store"). Not thread-safe; one per store.
 class ProfileEncoder {
  public:
   explicit ProfileEncoder(CodecOptions options = {});

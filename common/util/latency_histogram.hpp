@@ -1,6 +1,6 @@
 // A histogram of durations in 1 us bins over [lo, hi), preallocated: record() allocates nothing,
 // takes no lock and makes no call (one writer). pam-plant's real-time timing uses it: the command's
-// response time and lateness, the tick's wake-up (README: Real time). Values outside [lo, hi) are
+// response time and lateness, the tick's wake-up (tests/README.md: Real time). Values outside [lo, hi) are
 // counted in an under or over bin; the exact minimum and maximum are kept beside the bins.
 #pragma once
 

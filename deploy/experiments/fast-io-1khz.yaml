@@ -12,7 +12,7 @@ law:
     g1_max: 4.0
 # With plant.clock realtime (--set plant.clock=realtime): how the loop's processes are scheduled.
 # pam-plant and pam-controller run SCHED_FIFO 80 with their memory locked, on the last CPU;
-# pam-memory and pam-monitor keep to the others (README: Real time). Without root (or the systemd
+# pam-memory and pam-monitor keep to the others (tests/README.md: Real time). Without root (or the systemd
 # units' LimitRTPRIO / LimitMEMLOCK) each service says what it was refused and runs anyway.
 plant:
   realtime_priority: 80

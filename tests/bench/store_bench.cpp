@@ -12,7 +12,7 @@
 //   - `--commits` commits of those profiles in turn through MemoryServer with the default retention:
 //     database size and the process's RSS at the start, middle and end.
 // Everything runs in this process through pam-memory's own core (MemoryServer on ProfileStore):
-// the DDS transfer itself is not included (README, "The store", says why and what it adds).
+// the DDS transfer itself is not included (tests/README.md, "The store", says why and what it adds).
 // --dump writes the planes of the default transform of the last iteration, for xz and zstd -19
 // (tests/bench/store_bench.sh). Exits 0 whatever the figures are: it is a benchmark.
 #include <CLI/CLI.hpp>

@@ -81,6 +81,35 @@ for f in files:
                 continue
             bad.append(f"{f}:{no}: {name} (cited, no such markdown file)")
 
+# Comments that cite a section of the top README by name (README "Running on a real rig",
+# README: Period sweep, README, "Security"): a heading of README.md must start with that name.
+def headings(path):
+    out, fence = [], False
+    with open(path, encoding="utf-8") as f:
+        for line in f:
+            if line.startswith("```"):
+                fence = not fence
+            m = None if fence else re.match(r"^#{1,6}\s+(.*?)\s*$", line)
+            if m:
+                out.append(m.group(1).lower())
+    return out
+
+
+top = headings(os.path.join(root, "README.md"))
+section = re.compile(r'(?<![/\w])README(?:\.md)?(?:,|:)?\s+"([^"]+)"|(?<![/\w])README: ([A-Z][\w -]*?)(?=[).;,]|$| \()')
+for f in files:
+    if f.endswith(".md") or not re.search(r"\.(cpp|hpp|h|sh|py|yaml|xml|in|service|target|js)$|(^|/)pamctl$|(^|/)pam-keys$", f):
+        continue
+    try:
+        text = open(os.path.join(root, f), encoding="utf-8").read().splitlines()
+    except (UnicodeDecodeError, OSError):
+        continue
+    for no, line in enumerate(text, 1):
+        for quoted, bare in section.findall(line):
+            name = (quoted or bare).strip().lower()
+            if name and not any(h.startswith(name) for h in top):
+                bad.append(f"{f}:{no}: README section '{quoted or bare}' (no such heading in README.md)")
+
 for b in bad:
     print(b)
 print(f"{len(md)} markdown files checked: {'no broken link' if not bad else str(len(bad)) + ' broken'}")

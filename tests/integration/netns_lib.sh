@@ -130,8 +130,8 @@ bounded() {
   return 0
 }
 
-# A firewall on every host that lets in over eth0 only the UDP ports README "Deploying on several
-# hosts" says to open: 7400 + 250 D + 10 ... + 199 of the run's domain D, and the ports given
+# A firewall on every host that lets in over eth0 only the UDP ports deploy/README.md ("Ports to open")
+# says to open: 7400 + 250 D + 10 ... + 199 of the run's domain D, and the ports given
 # ($1: an nft set, e.g. "11811"). What it dropped is counted (firewall_drops).
 firewall_hosts() {
   local lo=$((7400 + 250 * PAM_DDS_DOMAIN + 10)) hi=$((7400 + 250 * PAM_DDS_DOMAIN + 199)) extra_rule="" h
