@@ -64,10 +64,13 @@ static dds_entity_t make_reader(dds_entity_t participant, const dds_topic_descri
     fprintf(stderr, "pam_cyclone_subscriber: create_topic %s: %s\n", name, dds_strretcode(topic));
     exit(1);
   }
-  /* Reliable and volatile like the services' readers; a deep history so a burst is not lost. */
+  /* Reliable and volatile like the services' readers; a deep history so a burst is not lost. The
+   * metrics are latched (their writer is transient-local): read them transient-local too, so that a
+   * subscriber that matches after an iteration ended still gets its row (a fresh clone's run finished
+   * iteration 1 in 0.78 s, before this subscriber had matched, and it waited for that row in vain). */
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
+  dds_qset_durability(qos, strcmp(what, "controller/metrics") == 0 ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 4096);
   dds_entity_t reader = dds_create_reader(participant, topic, qos, NULL);
   dds_delete_qos(qos);
