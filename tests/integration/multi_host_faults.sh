@@ -29,10 +29,7 @@ start_host dashboard up > "$WORK/up-dashboard.txt" 2>&1 || { cat "$WORK/up-dashb
 start_host control run > "$WORK/run-control.txt" 2>&1 &
 runpid=$!
 # The partition: 0.2-0.7 s into iteration 2, for 3 s, both ways, cut on the rig host.
-t=0
-until grep -q "iteration 2 started" "$WORK/rig/plant.log" 2> /dev/null; do
-  sleep 0.05; t=$((t + 1)); [ $t -gt 2400 ] && fail "iteration 2 never started"
-done
+wait_log "$WORK/rig/plant.log" "iteration 2 started" 120 "iteration 2 never started"
 sleep "0.$((RANDOM % 5 + 2))"
 partition_rig_control 3
 wait_run "$runpid" 300

@@ -18,19 +18,13 @@ start_host rig up --emulator > "$WORK/up-rig.txt" 2>&1 || { cat "$WORK/up-rig.tx
 start_host dashboard up > "$WORK/up-dashboard.txt" 2>&1 || { cat "$WORK/up-dashboard.txt"; fail "pamctl up --role dashboard"; }
 start_host control run > "$WORK/run-control.txt" 2>&1 &
 runpid=$!
-t=0
-until grep -q "iteration 2: homed" "$WORK/rig/plant.log" 2> /dev/null; do
-  sleep 0.05; t=$((t + 1)); [ $t -gt 2400 ] && fail "iteration 2 never started"
-done
+wait_log "$WORK/rig/plant.log" "iteration 2: homed" 120 "iteration 2 never started"
 sleep "1.$((RANDOM % 9))"
 partition_rig_control 3
 # A latched rig fault in iteration 3 (a jump of the angle, injected into the emulator on the rig
 # host), cleared from the rig host by pamctl clear-fault, whose operator reaches the plant over the
 # rig host's LAN profile; the controller waits for it, then reruns the iteration.
-t=0
-until grep -q "iteration 3: homed" "$WORK/rig/plant.log" 2> /dev/null; do
-  sleep 0.05; t=$((t + 1)); [ $t -gt 2400 ] && fail "iteration 3 never started"
-done
+wait_log "$WORK/rig/plant.log" "iteration 3: homed" 120 "iteration 3 never started"
 sleep 0.5
 faults_before=$(grep -c "safe output: sample" "$WORK/rig/plant.log")
 in_host rig "$BUILD/services/rig_emulator/pam-rig-emulator" inject --port 1502 --fault jump --arg 0 > /dev/null ||

@@ -38,10 +38,7 @@ grep -q "PAM_DDS_PARTICIPANT=pam_lan_rig_ds" "$WORK/rig/pamctl.network" || fail 
 start control run > "$WORK/run-control.txt" 2>&1 &
 runpid=$!
 # Server 0 killed once the first iteration is committed, started again 3 s later.
-t=0
-until [ -f "$WORK/control/controller_summary.csv" ] && [ "$(wc -l < "$WORK/control/controller_summary.csv")" -ge 2 ]; do
-  sleep 0.1; t=$((t + 1)); [ $t -gt 1200 ] && fail "no iteration committed in 120 s"
-done
+wait_log "$WORK/control/controller_summary.csv" "^1," 120 "no iteration committed in 120 s"
 check_sockets  # while every host's services run
 kill -TERM "$(cat "$WORK/server0.pid")"
 sleep 0.5

@@ -23,10 +23,7 @@ start_host dashboard up > "$WORK/up-dashboard.txt" 2>&1 || { cat "$WORK/up-dashb
 start_host control run > "$WORK/run-control.txt" 2>&1 &
 runpid=$!
 # While it runs: every host's sockets on its own address only.
-t=0
-until [ -f "$WORK/control/controller_summary.csv" ] && [ "$(wc -l < "$WORK/control/controller_summary.csv")" -ge 2 ]; do
-  sleep 0.1; t=$((t + 1)); [ $t -gt 1200 ] && fail "no iteration committed in 120 s"
-done
+wait_log "$WORK/control/controller_summary.csv" "^1," 120 "no iteration committed in 120 s"
 check_sockets
 wait_run "$runpid" 300
 rc=$RUN_RC

@@ -104,6 +104,14 @@ EOF2
   echo "partition rig | control for $1 s"
 }
 
+# Waits until file $1 has a line matching $2 (grep -E), at most $3 s; fails with $4 otherwise.
+wait_log() {
+  local t=0
+  until grep -Eq -- "$2" "$1" 2> /dev/null; do
+    sleep 0.05; t=$((t + 1)); [ $t -gt $(($3 * 20)) ] && fail "$4"
+  done
+}
+
 # Waits for the background pamctl run $1 (at most $2 s, then it is stopped and the test fails);
 # its exit code in RUN_RC.
 wait_run() {
