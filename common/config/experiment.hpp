@@ -36,7 +36,7 @@ struct PlantServiceSpec {
 
 // The hardware gateway (plant.backend: gateway): how pam-plant talks to the rig's I/O module over
 // Modbus TCP, how registers scale to volts and radians, when the sensor counts as faulty, and how
-// the joint is brought to the start region between iterations. README "Running on a real rig".
+// the joint is brought to the start region between iterations. common/rig/README.md.
 struct GatewaySpec {
   std::string host = "127.0.0.1";
   int port = 1502;

@@ -26,7 +26,7 @@ void add_law_keys(std::vector<Entry>& s) {
   s.push_back(positive("trial.duration", [](Experiment& x) -> double& { return x.trial.duration; },
                        "s", "length T of one iteration"));
   s.push_back(real("trial.period", [](Experiment& x) -> double& { return x.trial.period; }, 1e-6, 0.1,
-                   false, false, "s", "control period Ts (one sample); see README: Period sweep"));
+                   false, false, "s", "control period Ts (one sample); see common/math/PAPER.md: Period sweep"));
   {
     Entry e;
     e.key = "trial.iterations";

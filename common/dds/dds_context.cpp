@@ -217,7 +217,7 @@ std::uint32_t free_port(in_addr_t address, std::uint32_t first = 0, std::uint32_
   }
   if (first == 0) throw DdsError("dds: cannot find a free UDP port on this host's DDS address");
   throw DdsError("dds: no free UDP port in " + std::to_string(first) + "-" + std::to_string(last) +
-                 " on this host's address for a per-sample reader (deploy/README.md, the ports to open)");
+                 " on this host's address for a per-sample reader (deploy/README.md, \"Ports to open\")");
 }
 // Whether a UDP socket of this process is bound to `address`:`port` (network order address):
 // /proc/self/net/udp (this network namespace's sockets) against the socket inodes of /proc/self/fd.

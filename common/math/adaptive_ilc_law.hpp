@@ -64,7 +64,7 @@ struct AdaptiveLawParams {
   double varrho_max = 0.1;                     // sat_{0,varrho_max} (28)
   std::vector<FuzzyInputSets> fuzzy = {section5_fuzzy_sets(), section5_fuzzy_sets()};
   SafeguardMode safeguard = SafeguardMode::Off;
-  double kappa = 0.1;      // loop-gain bound of the safeguard, 0 < kappa < 2 (README: why 0.1)
+  double kappa = 0.1;      // loop-gain bound of the safeguard, 0 < kappa < 2 (common/math/PAPER.md, "Period sweep": why 0.1)
   double g1_max = 4.0;     // configured upper bound of g1 for the safeguard
   double period = 1e-4;    // control period Ts [s] (used by the safeguard and the Q filter)
   RobustParams robust;     // all off: the law as printed

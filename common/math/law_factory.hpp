@@ -7,7 +7,7 @@
 // Adding a law, on the math side, is this file only (the law's own class goes in its own files,
 // and their .cpp in CMakeLists.txt): a LawKind, its parameters in LawParams if it has its own, and
 // its row in kLawTable. Its keys, what of them defines its lineage and the values it shares go in
-// its row of config's law table (common/config/keys_law.cpp). services/README.md "A control law".
+// its row of config's law table (common/config/keys_law.cpp). services/README.md "Extending pam-ilc".
 #pragma once
 
 #include <memory>

@@ -36,7 +36,7 @@ void Gateway::open(double now) {
     std::snprintf(b, sizeof b,
                   "the angle reads %.4g rad (raw 0x%08x), outside [gateway.angle_min, gateway.angle_max] = [%g, %g]; "
                   "check gateway.angle_encoding, gateway.angle_radians_per_count, gateway.angle_offset and "
-                  "gateway.angle_direction (README: calibrating the sensor)",
+                  "gateway.angle_direction (common/rig/README.md: Calibrating the sensor)",
                   r.angle, r.raw, g.angle_min, g.angle_max);
     throw RigError("gateway: " + io_->describe() + ": " + b);
   }

@@ -1,7 +1,7 @@
 // Sensor-fault detection for a rig that measures the angle only: not finite (or the module's
 // "no valid value" code), out of the valid range, a jump no joint can make in one sample, a
 // reading stuck while the joint should move, and stale data (reads failing, or the module's
-// sequence counter standing still). Pure: the caller gives the time. README "Running on a real rig".
+// sequence counter standing still). Pure: the caller gives the time. common/rig/README.md.
 #pragma once
 
 #include <cstdint>

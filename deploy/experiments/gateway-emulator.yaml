@@ -1,12 +1,12 @@
 # The gateway driving the emulated rig (pam-rig-emulator) over Modbus TCP on 127.0.0.1:
 #   deploy/pamctl run --emulator --config deploy/experiments/gateway-emulator.yaml
 # For a real rig, copy this file, set gateway.host/port/unit_id and the register map and scaling
-# of your I/O module (README "Running on a real rig"), and drop --emulator.
+# of your I/O module (common/rig/README.md), and drop --emulator.
 # Every key, with unit and accepted range: pam-sim --print-config
 rig: emulated_rig
 trial:
   duration: 7.0
-  period: 0.005        # 200 Hz: what one Modbus TCP round trip per period sustains with margin (README)
+  period: 0.005        # 200 Hz: what one Modbus TCP round trip per period sustains with margin (common/rig/README.md, "How fast Modbus TCP polling goes")
   iterations: 15
   seed: 1
 law:

@@ -3,7 +3,7 @@
 rig: sim_rig
 trial:
   duration: 7.0        # T [s]
-  period: 0.0001       # Ts [s]: the only period at which blf as printed is stable for 50 iterations (README)
+  period: 0.0001       # Ts [s]: the only period at which blf as printed is stable for 50 iterations (common/math/PAPER.md, "Period sweep")
   iterations: 15
   seed: 1
 reference:
@@ -21,7 +21,7 @@ law:
   gamma5: 0.01
   b_s: 0.25
   eta: 0.1             # fixed-layer only
-  bounds:              # not in the paper: chosen, see README "Values the paper does not give"
+  bounds:              # not in the paper: chosen, see common/math/PAPER.md "Values the paper does not give"
     w_min: -5
     w_max: 5
     theta_min: -5

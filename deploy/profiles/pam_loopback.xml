@@ -45,7 +45,7 @@
          a process killed in the middle of a shared-memory receive leaves a port lock behind on
          which its writers' process aborts ("Interprocess mutex timeout"); a killed monitor took
          the controller down that way (Distributed.monitor_restart), and a user's dashboard could
-         do the same to the plant. UDP on loopback was not slower here (README: Performance). The
+         do the same to the plant. UDP on loopback was not slower here (tests/README.md: Performance). The
          pam_shm descriptor stays for a comparison (participant profile pam_loopback_shm). -->
     <participant profile_name="pam_loopback" is_default_profile="true">
       <rtps>
@@ -67,7 +67,7 @@
           </initialPeersList>
           <!-- Types for generic subscribers travel as TypeObjects in the discovery data (set in code,
                bus::announce_type_object); no TypeLookup service: its TypeInformation is what Cyclone
-               DDS 0.10 rejects from Fast DDS 2.9 (services/README.md, "Types without our headers"). -->
+               DDS 0.10 rejects from Fast DDS 2.9 (services/README.md, "Subscribing a dashboard": types without our headers). -->
           <!-- A dead process is noticed within 3 s; announcements every second. -->
           <discovery_config>
             <leaseDuration><sec>3</sec></leaseDuration>

@@ -16,7 +16,7 @@
 //
 // A new backend: its class in services/plant/<name>_backend.hpp (and a .cpp in CMakeLists.txt if it
 // needs one), a line in backend_registry.cpp's table, its name in plant.backend's choices
-// (common/config/keys_plant.cpp; a test keeps the two lists equal). services/README.md "Extending".
+// (common/config/keys_plant.cpp; a test keeps the two lists equal). services/README.md "Extending pam-ilc".
 #pragma once
 
 #include <cstdint>
@@ -52,7 +52,7 @@ class PlantBackend {
   // Real valves: the setpoints of the command answering the current state go out as soon as it
   // arrives (output()), and the next tick only reads the sensor (apply() then skips the write);
   // waiting for the tick would add a period of delay, which makes the learning drift
-  // (README "Running on a real rig"). The simulation integrates in apply() and ignores output().
+  // (common/rig/README.md). The simulation integrates in apply() and ignores output().
   virtual bool outputs_on_arrival() const noexcept { return false; }
   virtual void output(double /*u_l*/, double /*u_r*/) noexcept {}
   // True when x2 is estimated from the angle (the state topic says so: STATE_X2_ESTIMATED).

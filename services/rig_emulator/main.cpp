@@ -1,6 +1,6 @@
 // pam-rig-emulator: an emulated PAM rig behind a Modbus TCP I/O module, on 127.0.0.1, with the
 // register map of the gateway's configuration (gateway.* of the same experiment file). For the
-// gateway's tests and for trying the gateway without hardware. README "Running on a real rig".
+// gateway's tests and for trying the gateway without hardware. common/rig/README.md.
 //   pam-rig-emulator [--config FILE] [--set key=value]... [--port N] [--record FILE] [--fault-at stuck@3]
 //   pam-rig-emulator inject --port N --fault stuck [--arg 0]
 #include <CLI/CLI.hpp>

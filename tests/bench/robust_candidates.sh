@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The candidates of the robust-learning variant one by one and combined, on the 1 ms experiment with
 # the safeguard (fast-io-1khz.yaml): 1,000 iterations, one seed, a line each with the worst figures
-# from iteration 6 on and the verdict on the targets (common/math/ROBUST_LEARNING.md, "Candidates").
+# from iteration 6 on and the verdict on the targets (common/math/ROBUST_LEARNING.md, "The candidates").
 #   tests/bench/robust_candidates.sh [BUILD_DIR] [ITERATIONS] [SEED]    (about 1 minute)
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)

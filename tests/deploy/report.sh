@@ -43,7 +43,7 @@ grep -q "iteration 3" "$WORK/fig/index.txt" || fail "the traces plotted are not 
 pass "$n figures of the paper's three laws (Figs. 2-11 mapped in index.txt), valid 900x600 PNGs"
 
 # 1b. A long run (more than 40 iterations: lines and automatic tics) against the robust variant, as
-# README "Long runs" draws them: the per-iteration figures and compare-control.
+# common/math/PAPER.md "Long runs" draws them: the per-iteration figures and compare-control.
 "$SIM" --iterations 45 --set trial.duration=0.2 --no-traces --out "$WORK/long/printed" --quiet > /dev/null || fail "pam-sim (printed) failed"
 "$SIM" --iterations 45 --set trial.duration=0.2 --set law.robust.q_cutoff_hz=20 --no-traces --out "$WORK/long/robust" --quiet > /dev/null ||
   fail "pam-sim (robust) failed"

@@ -81,8 +81,9 @@ for f in files:
                 continue
             bad.append(f"{f}:{no}: {name} (cited, no such markdown file)")
 
-# Comments that cite a section of the top README by name (README "Running on a real rig",
-# README: Period sweep, README, "Security"): a heading of README.md must start with that name.
+# Comments that cite a section of a markdown file by name: README "Running on a real rig" (the top
+# README), tests/README.md, "The store", deploy/README.md ("Ports to open"), common/rig/README.md:
+# Calibrating the sensor. A heading of that file must start with the name (case ignored).
 def headings(path):
     out, fence = [], False
     with open(path, encoding="utf-8") as f:
@@ -91,24 +92,32 @@ def headings(path):
                 fence = not fence
             m = None if fence else re.match(r"^#{1,6}\s+(.*?)\s*$", line)
             if m:
-                out.append(m.group(1).lower())
+                out.append(m.group(1).lower().replace("`", ""))
     return out
 
 
-top = headings(os.path.join(root, "README.md"))
-section = re.compile(r'(?<![/\w])README(?:\.md)?(?:,|:)?\s+"([^"]+)"|(?<![/\w])README: ([A-Z][\w -]*?)(?=[).;,]|$| \()')
+section = re.compile(r'(?<![/\w.])((?:[\w.-]+/)*[\w.-]+\.md|README)(?:,|:)?\s+\(?\\?"([^"\\]+)\\?"'
+                     r'|(?<![/\w.])((?:[\w.-]+/)*[\w.-]+\.md|README): ([A-Za-z][\w -]*?)(?=[).;,"]|$| \()')
 for f in files:
-    if f.endswith(".md") or not re.search(r"\.(cpp|hpp|h|sh|py|yaml|xml|in|service|target|js)$|(^|/)pamctl$|(^|/)pam-keys$", f):
+    if f.endswith(".md") or f == "tests/docs/links.py" or not re.search(r"\.(cpp|hpp|h|sh|py|yaml|xml|in|service|target|js)$|(^|/)pamctl$|(^|/)pam-keys$|^tests/fuzz/corpus/", f):
         continue
     try:
         text = open(os.path.join(root, f), encoding="utf-8").read().splitlines()
     except (UnicodeDecodeError, OSError):
         continue
     for no, line in enumerate(text, 1):
-        for quoted, bare in section.findall(line):
-            name = (quoted or bare).strip().lower()
-            if name and not any(h.startswith(name) for h in top):
-                bad.append(f"{f}:{no}: README section '{quoted or bare}' (no such heading in README.md)")
+        for qfile, quoted, bfile, bare in section.findall(line):
+            doc, name = (qfile, quoted) if qfile else (bfile, bare)
+            if doc == "README":  # a bare README is the top one
+                cands = [os.path.join(root, "README.md")]
+            else:  # a path from the root, or beside the citing file
+                cands = [os.path.join(root, doc), os.path.normpath(os.path.join(root, os.path.dirname(f), doc))]
+            target = next((c for c in cands if os.path.isfile(c)), None)
+            if target is None:
+                continue  # a missing file is reported above
+            name = name.strip().lower()
+            if name and not any(h.startswith(name) for h in headings(target)):
+                bad.append(f"{f}:{no}: section '{name}' of {os.path.relpath(target, root)} (no such heading)")
 
 for b in bad:
     print(b)
