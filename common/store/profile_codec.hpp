@@ -9,8 +9,8 @@
 // zigzag-mapped so that small negative residuals have zero high bytes too; the 8 bytes of every
 // residual then go to 8 planes (all lowest bytes, ..., all highest bytes), so that the zero bytes
 // line up, and each plane is compressed by zstd on its own, or stored as it is when zstd cannot
-// shrink it (the lowest mantissa bytes of a learned profile are close to noise: README,
-// "The store"). The planes are compressed on two threads. Each encoded profile decodes on its
+// shrink it (the lowest mantissa bytes of a learned profile are close to noise:
+// tests/README.md, "The store"). The planes are compressed on two threads. Each encoded profile decodes on its
 // own (no reference to another iteration).
 //
 // Layout (little endian): "PAMZ", version u8 = 2, transform u8, width u32, count u64 (doubles),

@@ -106,6 +106,9 @@ for f in files:
     except (UnicodeDecodeError, OSError):
         continue
     for no, line in enumerate(text, 1):
+        if re.search(r"(README|\.md)[,:]?\s*$", line) and no < len(text):
+            # a citation broken across two comment lines: join the next one, without its comment marker
+            line = line.rstrip() + " " + re.sub(r"^\s*(//+|#+|\*+|<!--)?\s*", "", text[no])
         for qfile, quoted, bfile, bare in section.findall(line):
             doc, name = (qfile, quoted) if qfile else (bfile, bare)
             if doc == "README":  # a bare README is the top one

@@ -130,8 +130,8 @@ TEST(ExperimentConfig, FractionalIterationCountIsNotAWholeNumber) {
   EXPECT_NE(m.find("whole number"), std::string::npos) << m;
 }
 
-// memory.retention.*: the defaults (a 15-iteration blf run at 0.1 ms keeps its 2 latest, README
-// "The store"), and values pam-memory must refuse, each error naming the key and what it accepts.
+// memory.retention.*: the defaults (a 15-iteration blf run at 0.1 ms keeps its 2 latest:
+// tests/README.md, "The store"), and values pam-memory must refuse, each error naming the key and what it accepts.
 TEST(ExperimentConfig, RetentionHasBoundedDefaultsAndRefusesBadValuesByName) {
   const Experiment d = load_experiment_string("{}");
   EXPECT_EQ(d.retention_keep_latest, 2);
