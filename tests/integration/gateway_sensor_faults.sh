@@ -20,11 +20,15 @@ FAULTS=("stuck;sensor fault .stuck.;0.5" "stale;sensor fault .stale.;0.1" "jump;
         "disconnect;sensor fault .stale.|output fault;0.2")
 report=""
 extra_clears=0
+# The safe outputs counted *before* each clear: pamctl clear-fault returns a moment after the plant has
+# cleared (its operator participant waits for the plant's word, then leaves), and a fault of the machine's
+# own in that moment (seen in a fresh clone: "no fresh reading for 0.1022 s" 62 ms after the clear) must
+# count as new, not be taken for the one just cleared.
+safe_lines=$(grep -c "safe output" "$RUN/plant.log" 2> /dev/null)
 for spec in "${FAULTS[@]}"; do
   IFS=';' read -r fault words stated <<< "$spec"
   homed=$(grep -c ": homed in" "$RUN/plant.log" 2> /dev/null)
   t=0
-  safe_lines=$(grep -c "safe output" "$RUN/plant.log" 2> /dev/null)
   until [ "$(grep -c ": homed in" "$RUN/plant.log")" -gt "$homed" ] || { [ "$homed" -gt 0 ] && [ "$(grep -c 'sensor fault' "$RUN/plant.log")" -eq 0 ] && [ "$fault" = stuck ]; }; do
     sleep 0.05; t=$((t + 1)); [ $t -gt 1200 ] && fail "no iteration started before injecting $fault"
     # A fault of its own while homing (seen once on a loaded machine: a reading 0.106 s late after the
@@ -32,9 +36,9 @@ for spec in "${FAULTS[@]}"; do
     if [ "$(grep -c "safe output" "$RUN/plant.log")" -gt "$safe_lines" ]; then
       echo "a fault while homing before $fault: $(grep "safe output" "$RUN/plant.log" | tail -n 1 | cut -c1-160)"
       sleep 0.5
+      safe_lines=$(grep -c "safe output" "$RUN/plant.log")
       "$PAMCTL" clear-fault --run-dir "$RUN" > "$WORK/clear.txt" 2>&1 || { cat "$WORK/clear.txt"; fail "pamctl clear-fault (homing)"; }
       extra_clears=$((extra_clears + 1))
-      safe_lines=$(grep -c "safe output" "$RUN/plant.log")
     fi
   done
   sleep 0.5
@@ -59,23 +63,24 @@ for spec in "${FAULTS[@]}"; do
   # Latched: the controller's restart request is refused until an operator clears the fault.
   grep -q "latched" "$RUN/controller.log" || grep -q "waiting for an operator" "$RUN/controller.log" || sleep 1
   grep -q "waiting for an operator" "$RUN/controller.log" || fail "$fault: the controller did not report the latched fault"
+  safe_lines=$(grep -c "safe output" "$RUN/plant.log")
   "$PAMCTL" clear-fault --run-dir "$RUN" > "$WORK/clear.txt" 2>&1 || { cat "$WORK/clear.txt"; fail "pamctl clear-fault"; }
   grep -q "is cleared" "$WORK/clear.txt" || { cat "$WORK/clear.txt"; fail "$fault: pamctl clear-fault did not clear it"; }
 done
 # After the last clear, the same: a fault of the link's own while homing again (seen in a fresh clone:
 # "no fresh reading for 0.1017 s" 0.2 s after the disconnect was cleared, the module still
-# reconnecting) is latched like any other and cleared as an operator would, counted.
-safe_lines=$(grep -c "safe output" "$RUN/plant.log")
+# reconnecting) is latched like any other and cleared as an operator would, counted (safe_lines: as
+# counted before the last clear).
 t=0
 while [ ! -f "$RUN/controller.exit" ]; do
   sleep 0.1; t=$((t + 1)); [ $t -gt 2400 ] && fail "the controller did not finish within 240 s"
   if [ "$(grep -c "safe output" "$RUN/plant.log")" -gt "$safe_lines" ]; then
     echo "a fault after the last one: $(grep "safe output" "$RUN/plant.log" | tail -n 1 | cut -c1-160)"
     sleep 0.5
+    safe_lines=$(grep -c "safe output" "$RUN/plant.log")
     "$PAMCTL" clear-fault --run-dir "$RUN" > "$WORK/clear.txt" 2>&1 || { cat "$WORK/clear.txt"; fail "pamctl clear-fault (after the last fault)"; }
     extra_clears=$((extra_clears + 1))
     [ "$extra_clears" -le 3 ] || fail "more than 3 faults of the machine's own"
-    safe_lines=$(grep -c "safe output" "$RUN/plant.log")
   fi
 done
 [ "$(cat "$RUN/controller.exit")" = 0 ] || fail "the controller ended with $(cat "$RUN/controller.exit")"
