@@ -24,22 +24,26 @@ extra_clears=0
 # cleared (its operator participant waits for the plant's word, then leaves), and a fault of the machine's
 # own in that moment (seen in a fresh clone: "no fresh reading for 0.1022 s" 62 ms after the clear) must
 # count as new, not be taken for the one just cleared.
-safe_lines=$(grep -c "safe output" "$RUN/plant.log" 2> /dev/null)
+count_safe() { safe_lines=$(grep -c "safe output" "$RUN/plant.log" 2> /dev/null); }
+# A fault of the machine's own since the last count (a reading late on a loaded machine, the module
+# still reconnecting) is latched like any other: clear it as an operator would, and count it.
+clear_own_fault() {  # WHEN (for the messages)
+  [ "$(grep -c "safe output" "$RUN/plant.log")" -gt "$safe_lines" ] || return 0
+  echo "a fault $1: $(grep "safe output" "$RUN/plant.log" | tail -n 1 | cut -c1-160)"
+  sleep 0.5
+  count_safe
+  "$PAMCTL" clear-fault --run-dir "$RUN" > "$WORK/clear.txt" 2>&1 || { cat "$WORK/clear.txt"; fail "pamctl clear-fault ($1)"; }
+  extra_clears=$((extra_clears + 1))
+}
+count_safe
 for spec in "${FAULTS[@]}"; do
   IFS=';' read -r fault words stated <<< "$spec"
   homed=$(grep -c ": homed in" "$RUN/plant.log" 2> /dev/null)
   t=0
   until [ "$(grep -c ": homed in" "$RUN/plant.log")" -gt "$homed" ] || { [ "$homed" -gt 0 ] && [ "$(grep -c 'sensor fault' "$RUN/plant.log")" -eq 0 ] && [ "$fault" = stuck ]; }; do
     sleep 0.05; t=$((t + 1)); [ $t -gt 1200 ] && fail "no iteration started before injecting $fault"
-    # A fault of its own while homing (seen once on a loaded machine: a reading 0.106 s late after the
-    # dropout) is latched like any other: clear it as an operator would, count it, and wait again.
-    if [ "$(grep -c "safe output" "$RUN/plant.log")" -gt "$safe_lines" ]; then
-      echo "a fault while homing before $fault: $(grep "safe output" "$RUN/plant.log" | tail -n 1 | cut -c1-160)"
-      sleep 0.5
-      safe_lines=$(grep -c "safe output" "$RUN/plant.log")
-      "$PAMCTL" clear-fault --run-dir "$RUN" > "$WORK/clear.txt" 2>&1 || { cat "$WORK/clear.txt"; fail "pamctl clear-fault (homing)"; }
-      extra_clears=$((extra_clears + 1))
-    fi
+    # (seen once on a loaded machine: a reading 0.106 s late after the dropout); then wait again
+    clear_own_fault "while homing before $fault"
   done
   sleep 0.5
   faults_before=$(grep -c "safe output: sample" "$RUN/plant.log")
@@ -63,7 +67,7 @@ for spec in "${FAULTS[@]}"; do
   # Latched: the controller's restart request is refused until an operator clears the fault.
   grep -q "latched" "$RUN/controller.log" || grep -q "waiting for an operator" "$RUN/controller.log" || sleep 1
   grep -q "waiting for an operator" "$RUN/controller.log" || fail "$fault: the controller did not report the latched fault"
-  safe_lines=$(grep -c "safe output" "$RUN/plant.log")
+  count_safe
   "$PAMCTL" clear-fault --run-dir "$RUN" > "$WORK/clear.txt" 2>&1 || { cat "$WORK/clear.txt"; fail "pamctl clear-fault"; }
   grep -q "is cleared" "$WORK/clear.txt" || { cat "$WORK/clear.txt"; fail "$fault: pamctl clear-fault did not clear it"; }
 done
@@ -74,14 +78,8 @@ done
 t=0
 while [ ! -f "$RUN/controller.exit" ]; do
   sleep 0.1; t=$((t + 1)); [ $t -gt 2400 ] && fail "the controller did not finish within 240 s"
-  if [ "$(grep -c "safe output" "$RUN/plant.log")" -gt "$safe_lines" ]; then
-    echo "a fault after the last one: $(grep "safe output" "$RUN/plant.log" | tail -n 1 | cut -c1-160)"
-    sleep 0.5
-    safe_lines=$(grep -c "safe output" "$RUN/plant.log")
-    "$PAMCTL" clear-fault --run-dir "$RUN" > "$WORK/clear.txt" 2>&1 || { cat "$WORK/clear.txt"; fail "pamctl clear-fault (after the last fault)"; }
-    extra_clears=$((extra_clears + 1))
-    [ "$extra_clears" -le 3 ] || fail "more than 3 faults of the machine's own"
-  fi
+  clear_own_fault "after the last one"
+  [ "$extra_clears" -le 3 ] || fail "more than 3 faults of the machine's own"
 done
 [ "$(cat "$RUN/controller.exit")" = 0 ] || fail "the controller ended with $(cat "$RUN/controller.exit")"
 "$PAMCTL" down --run-dir "$RUN" > /dev/null
