@@ -32,6 +32,9 @@ struct PlantServiceSpec {
     if (watchdog > 0.0) return watchdog;
     return clock == "realtime" ? 5.0 * period : 0.5;
   }
+  // plant.backend gateway: the longest plant.watchdog real valves may have (a person may be strapped
+  // to the joint): 0.1 s, or 5 periods when those are longer.
+  static double gateway_bound(double period) { return 5.0 * period > 0.1 ? 5.0 * period : 0.1; }
 };
 
 // The hardware gateway (plant.backend: gateway): how pam-plant talks to the rig's I/O module over
@@ -57,7 +60,19 @@ struct GatewaySpec {
   int sequence_register = 2;       // input register the module increments per sensor update; -1 = none
   double sequence_period = 0.0002; // [s] the module's sensor update period: the counter is then the time
                                    // of the reading (exact under jitter); 0 = use the gateway's clock
-  std::string safe_output = "preload";  // preload: both valves at u_o; vent: both at 0 V
+  // The one safe output of every stop path (a fault, the watchdog, SIGTERM, the end of a run, the
+  // module's own watchdog): vent (both at 0 V, muscles empty, the joint limp) or preload (both at
+  // u_o, the joint held stiff). vent since issue 24 (common/rig/README.md, "The safe output").
+  std::string safe_output = "vent";
+  // The I/O module's own communication watchdog, written and read back at every connection: no
+  // Modbus write for module_watchdog seconds -> the module sets its outputs to the safe values
+  // (safe_l/r_register), whether pam-plant is alive or not. 0: the module has none (a warning).
+  double module_watchdog = 0.2;        // [s]
+  int module_watchdog_register = -1;   // holding register of the watchdog time; -1: not set (an error if module_watchdog > 0)
+  double module_watchdog_unit = 0.001; // [s per count] of that register (WAGO 750-352: 0.1, Beckhoff BK9000: 0.001)
+  int safe_l_register = -1;            // holding registers of the outputs' safe values (counts, as the valves');
+  int safe_r_register = -1;            // -1: set with the module's own tool, not checked (a warning)
+  bool allow_unsecured = false;        // true: run real valves with security.enabled false (a closed network)
   double velocity_omega = 300.0;   // [rad/s] bandwidth of the alpha-beta velocity estimator (lag 2/omega)
   // Sensor faults (each -> safe output, a fault event, latched until pamctl clear-fault).
   double angle_min = -3.0;         // [rad] valid range of the measured angle: a little beyond the

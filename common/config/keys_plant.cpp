@@ -41,7 +41,8 @@ void add_plant_keys(std::vector<Entry>& s) {
                       "realtime clock: pam-plant and pam-controller lock their memory (mlockall) and pre-fault their stack, "
                       "so no page fault stalls the loop (needs root or LimitMEMLOCK=infinity; without it they say so and go on)"));
   s.push_back(real("plant.watchdog", [](Experiment& x) -> double& { return x.plant_service.watchdog; }, 0, 60,
-                   false, false, "s", "pam-plant: no valid command for this long -> safe output; 0 = lockstep 0.5 s, realtime 5 periods"));
+                   false, false, "s", "pam-plant: no valid command for this long -> safe output; 0 = lockstep 0.5 s, realtime 5 periods; "
+                   "plant.backend gateway: at most 0.1 s or 5 periods, whichever is longer"));
   s.push_back(positive("plant.alpha0", [](Experiment& x) -> double& { return x.plant.pam.alpha0; }, "",
                        "pressure per valve volt (2) (Table 1: k0)"));
   s.push_back(any("plant.alpha1", [](Experiment& x) -> double& { return x.plant.pam.alpha1; }, "",
@@ -131,8 +132,28 @@ void add_plant_keys(std::vector<Entry>& s) {
                       "input register the module increments on each sensor update (stale check); -1 = none"));
   s.push_back(real("gateway.sequence_period", PAM_G(sequence_period), 0, 1, false, false, "s",
                    "the module's sensor update period: readings are timed by the counter (exact under jitter); 0 = by the clock"));
-  s.push_back(text("gateway.safe_output", PAM_G(safe_output), {"preload", "vent"},
-                   "what a fault, the watchdog and exit apply: preload (both valves at u_o) or vent (both at 0 V)"));
+  s.push_back(text("gateway.safe_output", PAM_G(safe_output), {"vent", "preload"},
+                   "the one safe output of a fault, the watchdog, a stop, the end of a run and the module's own "
+                   "watchdog: vent (both valves at 0 V, the joint limp; the default) or preload (both at u_o, the joint "
+                   "held stiff)"));
+  s.push_back(real("gateway.module_watchdog", PAM_G(module_watchdog), 0, 10, false, false, "s",
+                   "the I/O module's own watchdog, written at every connection and read back: no write this long -> "
+                   "its outputs at the safe values, even with pam-plant dead; 0 = the module has none (a warning at "
+                   "every start); else at least 0.05 s and 4 trial periods"));
+  s.push_back(integer("gateway.module_watchdog_register", PAM_G(module_watchdog_register), -1, 65535, "",
+                      "holding register of the module's watchdog time (WAGO 750-352: 4096, Beckhoff BK9000: 4384; "
+                      "the module's manual); -1 = not given, refused while gateway.module_watchdog > 0"));
+  s.push_back(real("gateway.module_watchdog_unit", PAM_G(module_watchdog_unit), 0, 10, true, false, "s",
+                   "seconds per count of that register (WAGO 750-352: 0.1, Beckhoff BK9000: 0.001)"));
+  s.push_back(integer("gateway.safe_l_register", PAM_G(safe_l_register), -1, 65535, "",
+                      "holding register of the left output's safe value (the module applies it when its watchdog "
+                      "trips), written with gateway.safe_output and read back; -1 = set with the module's own tool "
+                      "(not checked: a warning at every start)"));
+  s.push_back(integer("gateway.safe_r_register", PAM_G(safe_r_register), -1, 65535, "",
+                      "holding register of the right output's safe value; -1 as gateway.safe_l_register"));
+  s.push_back(boolean("gateway.allow_unsecured", PAM_G(allow_unsecured),
+                      "run real valves with security.enabled false (a closed network, or discovery servers, which "
+                      "need security off on Fast DDS 2.9.1); false: such an experiment is refused"));
   s.push_back(positive("gateway.velocity_omega", PAM_G(velocity_omega), "rad/s",
                        "bandwidth of the alpha-beta velocity estimate (lag 2/omega)"));
   s.push_back(any("gateway.angle_min", PAM_G(angle_min), "rad", "lowest valid angle (a little beyond the end stop); below is a sensor fault"));

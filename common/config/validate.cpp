@@ -1,11 +1,13 @@
 // Cross-key validation of an experiment and the reference it describes.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <utility>
 
@@ -82,6 +84,52 @@ void check_size(const Experiment& e) {
   if (m.total_bytes > m.limit_bytes)
     fail("trial.duration", fmt(e.trial.duration),
          "too big: " + need + "; shorten trial.duration, lengthen trial.period or use fewer fuzzy sets");
+}
+
+// plant.backend gateway (issue 24): the module's own watchdog and safe values, the plant's watchdog
+// bound and DDS Security, which real valves need.
+void check_gateway_safety(const Experiment& e) {
+  const auto& g = e.gateway;
+  const double bound = PlantServiceSpec::gateway_bound(e.trial.period);
+  const double deadline = e.plant_service.watchdog_deadline(e.trial.period);
+  if (deadline > bound + 1e-12)
+    fail("plant.watchdog", fmt(deadline),
+         "real valves (plant.backend gateway) may run at most " + fmt(bound) +
+             " s without a valid command (0.1 s, or 5 periods of trial.period when longer)");
+  if (g.module_watchdog > 0.0) {
+    if (g.module_watchdog_register < 0)
+      fail("gateway.module_watchdog_register", "-1",
+           "must name the I/O module's watchdog-time register while gateway.module_watchdog = " + fmt(g.module_watchdog) +
+               " s (WAGO 750-352: 4096 with gateway.module_watchdog_unit 0.1; Beckhoff BK9000: 4384 with 0.001; see the "
+               "module's manual), or set gateway.module_watchdog: 0 if the module has none (common/rig/README.md, "
+               "\"The module's own watchdog\")");
+    const double min = std::max(0.05, 4.0 * e.trial.period);
+    if (g.module_watchdog < min - 1e-12)
+      fail("gateway.module_watchdog", fmt(g.module_watchdog),
+           "must be at least " + fmt(min) + " s (0.05 s and 4 periods of trial.period: pam-plant writes every period "
+           "while moving and every 20 ms between iterations), or 0 if the module has none");
+    const double counts = g.module_watchdog / g.module_watchdog_unit;
+    if (std::abs(counts - std::round(counts)) > 1e-6 * std::max(1.0, counts) || std::round(counts) < 1 ||
+        std::round(counts) > 65535)
+      fail("gateway.module_watchdog", fmt(g.module_watchdog),
+           "must be a whole number (1 to 65535) of gateway.module_watchdog_unit = " + fmt(g.module_watchdog_unit) +
+               " s (" + fmt(counts) + " counts)");
+  }
+  // No two of the module's registers the gateway writes may be the same one.
+  const std::pair<const char*, int> regs[] = {{"gateway.valve_l_register", g.valve_l_register},
+                                              {"gateway.valve_r_register", g.valve_r_register},
+                                              {"gateway.module_watchdog_register", g.module_watchdog > 0.0 ? g.module_watchdog_register : -1},
+                                              {"gateway.safe_l_register", g.safe_l_register},
+                                              {"gateway.safe_r_register", g.safe_r_register}};
+  for (std::size_t i = 0; i < std::size(regs); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (regs[i].second >= 0 && regs[i].second == regs[j].second)
+        fail(regs[i].first, std::to_string(regs[i].second), std::string("is also ") + regs[j].first);
+  if (!e.security_enabled && !g.allow_unsecured)
+    fail("security.enabled", "false",
+         "plant.backend gateway drives real valves: without DDS Security any host that reaches the DDS ports can "
+         "command them; set security.enabled: true, or gateway.allow_unsecured: true on a closed network (or for "
+         "discovery servers, which need security off on Fast DDS 2.9.1)");
 }
 
 }  // namespace
@@ -169,6 +217,7 @@ void validate(Experiment& e) {
     }
     if (g.safe_output == "vent" && e.plant.valves.v_min > 0.0)
       fail("gateway.safe_output", "vent", "vents at 0 V, below valves.v_min = " + fmt(e.plant.valves.v_min) + " V");
+    check_gateway_safety(e);
     if (g.response_timeout >= g.stale_time)
       fail("gateway.response_timeout", fmt(g.response_timeout),
            "must be below gateway.stale_time = " + fmt(g.stale_time) + " s, or a slow reply is never noticed in time");

@@ -7,6 +7,7 @@ add_library(pam_rig
   sensor_guard.cpp
   homing.cpp
   gateway.cpp
+  module_safety.cpp
   modbus_driver.cpp
   emulator.cpp)
 target_include_directories(pam_rig PUBLIC ${PROJECT_SOURCE_DIR}/common)

@@ -36,24 +36,43 @@ EmuFault emu_fault_from_name(const std::string& name) {
 }
 
 EmulatorCore::EmulatorCore(const config::Experiment& e, EmulatorOptions o) : e_(e), o_(o) {
-  if (!(o_.step > 0.0) || !(o_.sensor_period >= o_.step) || !(o_.watchdog > 0.0) || o_.noise < 0.0 || o_.valve_lag < 0.0)
-    throw std::invalid_argument("emulator: step > 0, sensor period >= step, watchdog > 0, noise >= 0, valve lag >= 0");
+  if (!(o_.step > 0.0) || !(o_.sensor_period >= o_.step) || !(o_.watchdog >= 0.0) || o_.noise < 0.0 || o_.valve_lag < 0.0)
+    throw std::invalid_argument("emulator: step > 0, sensor period >= step, watchdog >= 0, noise >= 0, valve lag >= 0");
   const auto& g = e_.gateway;
   const int n = angle_register_count(angle_encoding(g));
-  const int holding = std::max({g.valve_l_register, g.valve_r_register, o_.control_register + 1}) + 1;
+  const int holding = std::max({g.valve_l_register, g.valve_r_register, o_.control_register + 1, g.module_watchdog_register,
+                                g.safe_l_register, g.safe_r_register}) + 1;
   const int input = std::max(g.angle_register + n, g.sequence_register + 1);
   holding_.assign(static_cast<std::size_t>(holding), 0);
   input_.assign(static_cast<std::size_t>(input), 0);
   x_.x1 = o_.x1_start;
   x_.x2 = 0.0;
-  cmd_l_ = cmd_r_ = p_l_ = p_r_ = safe_volts();
-  holding_[static_cast<std::size_t>(g.valve_l_register)] = volts_to_counts(cmd_l_, g);
-  holding_[static_cast<std::size_t>(g.valve_r_register)] = volts_to_counts(cmd_r_, g);
+  if (g.module_watchdog_register >= 0)  // the factory setting, in the register's counts
+    holding_[static_cast<std::size_t>(g.module_watchdog_register)] =
+        static_cast<std::uint16_t>(std::clamp(std::lround(o_.watchdog / g.module_watchdog_unit), 0L, 65535L));
+  // At power-up the outputs are at the safe values (the factory's 0 counts where a register holds them).
+  holding_[static_cast<std::size_t>(g.valve_l_register)] = safe_counts(g.safe_l_register);
+  holding_[static_cast<std::size_t>(g.valve_r_register)] = safe_counts(g.safe_r_register);
+  cmd_l_ = p_l_ = counts_to_volts(holding_[static_cast<std::size_t>(g.valve_l_register)], g);
+  cmd_r_ = p_r_ = counts_to_volts(holding_[static_cast<std::size_t>(g.valve_r_register)], g);
   sample_sensor(0);
 }
 
-double EmulatorCore::safe_volts() const noexcept {
-  return e_.gateway.safe_output == "vent" ? 0.0 : e_.plant.pam.u_o;
+std::uint16_t EmulatorCore::safe_counts(int reg) const noexcept {
+  if (reg >= 0) return holding_[static_cast<std::size_t>(reg)];
+  const double v = e_.gateway.safe_output == "vent" ? 0.0 : e_.plant.pam.u_o;  // set with the module's own tool
+  return volts_to_counts(v, e_.gateway);
+}
+
+double EmulatorCore::watchdog_time() const noexcept {
+  const auto& g = e_.gateway;
+  if (g.module_watchdog_register < 0) return o_.watchdog;
+  return holding_[static_cast<std::size_t>(g.module_watchdog_register)] * g.module_watchdog_unit;
+}
+
+bool EmulatorCore::safety_register(int a) const noexcept {
+  const auto& g = e_.gateway;
+  return a >= 0 && (a == g.module_watchdog_register || a == g.safe_l_register || a == g.safe_r_register);
 }
 
 void EmulatorCore::sample_sensor(std::uint64_t k) {
@@ -104,13 +123,15 @@ void EmulatorCore::advance(double now) {
       sample_sensor(k);
     }
   }
-  if (!safe_ && now - last_write_ > o_.watchdog) {
-    cmd_l_ = cmd_r_ = safe_volts();
+  const double wd = watchdog_time();
+  if (!safe_ && wd > 0.0 && now - last_write_ > wd) {
+    const auto& g = e_.gateway;
+    holding_[static_cast<std::size_t>(g.valve_l_register)] = safe_counts(g.safe_l_register);
+    holding_[static_cast<std::size_t>(g.valve_r_register)] = safe_counts(g.safe_r_register);
+    cmd_l_ = counts_to_volts(holding_[static_cast<std::size_t>(g.valve_l_register)], g);
+    cmd_r_ = counts_to_volts(holding_[static_cast<std::size_t>(g.valve_r_register)], g);
     safe_ = true;
     ++trips_;
-    const auto& g = e_.gateway;
-    holding_[static_cast<std::size_t>(g.valve_l_register)] = volts_to_counts(cmd_l_, g);
-    holding_[static_cast<std::size_t>(g.valve_r_register)] = volts_to_counts(cmd_r_, g);
     apply_outputs(now, true);
     events_.push_back("watchdog: no write for " + std::to_string(now - last_write_) + " s -> outputs safe (" +
                       std::to_string(cmd_l_) + " V, " + std::to_string(cmd_r_) + " V)");
@@ -139,11 +160,18 @@ void EmulatorCore::apply_outputs(double now, bool by_watchdog) {
 
 bool EmulatorCore::write_holding(int addr, const std::uint16_t* v, int n, double now) {
   if (addr < 0 || n <= 0 || addr + n > holding_count()) return false;
+  if (o_.refuse_watchdog)
+    for (int i = 0; i < n; ++i)
+      if (safety_register(addr + i)) return false;  // a module that has no such register
   advance(now);
   const auto& g = e_.gateway;
   bool valves = false, control = false;
   for (int i = 0; i < n; ++i) {
     const int a = addr + i;
+    if (safety_register(a) && holding_[static_cast<std::size_t>(a)] != v[i])
+      events_.push_back("register " + std::to_string(a) + " set to " + std::to_string(v[i]) +
+                        (a == g.module_watchdog_register ? " (watchdog " + std::to_string(v[i] * g.module_watchdog_unit) + " s)"
+                                                         : " (a safe value)"));
     holding_[static_cast<std::size_t>(a)] = v[i];
     valves = valves || a == g.valve_l_register || a == g.valve_r_register;
     control = control || a == o_.control_register || a == o_.control_register + 1;

@@ -33,7 +33,13 @@ struct EmulatorOptions {
   double sensor_period = 2e-4;  // [s] the sensor's update period (sequence counter + 1): a 5 kHz module
   double noise = 0.0001;        // [rad] uniform sensor noise amplitude (+-), before quantisation
   double valve_lag = 0.0;       // [s] first-order lag of each valve's pressure; 0 = none
-  double watchdog = 0.2;        // [s] no write this long -> outputs to the safe values
+  // The module's own watchdog as it leaves the factory: no write this long -> outputs to the safe
+  // values [s]; 0 = none (the last setpoints stay, as on a real module nobody configured). The
+  // gateway sets it through gateway.module_watchdog_register (counts of gateway.module_watchdog_unit)
+  // and the safe values through gateway.safe_l/r_register (factory: 0 counts); with those at -1 the
+  // safe values are gateway.safe_output's (set with the module's own tool).
+  double watchdog = 0.0;
+  bool refuse_watchdog = false; // writes to those registers get a Modbus exception (a module without them)
   double x1_start = 0.0;        // [rad] the joint at rest here at start
   double end_stop = 2.5;        // [rad] mechanical end stops at +-this
   int control_register = 100;   // holding registers: fault code, fault argument
@@ -71,6 +77,7 @@ class EmulatorCore {
   double u_l() const noexcept { return cmd_l_; }
   double u_r() const noexcept { return cmd_r_; }
   bool outputs_safe() const noexcept { return safe_; }
+  double watchdog_time() const noexcept;  // [s] in force: the register's, or the factory setting
   std::uint64_t watchdog_trips() const noexcept { return trips_; }
   std::uint64_t out_of_range_writes() const noexcept { return out_of_range_; }
   const std::vector<ValveRecord>& record() const noexcept { return record_; }
@@ -82,7 +89,8 @@ class EmulatorCore {
  private:
   void sample_sensor(std::uint64_t k);
   void apply_outputs(double now, bool by_watchdog);
-  double safe_volts() const noexcept;
+  std::uint16_t safe_counts(int reg) const noexcept;
+  bool safety_register(int addr) const noexcept;
   config::Experiment e_;
   EmulatorOptions o_;
   math::PlantState x_;

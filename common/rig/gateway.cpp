@@ -15,7 +15,8 @@ Gateway::Gateway(const config::Experiment& e, std::unique_ptr<IoDriver> io, std:
       est_(e.gateway.velocity_omega, e.trial.period),
       guard_(e.gateway),
       homing_(e.gateway, e.plant.initial.x1_0),
-      safe_(e.gateway.safe_output == "vent" ? 0.0 : e.plant.pam.u_o) {}
+      safety_(module_safety(e)),
+      safe_(rig::safe_volts(e)) {}
 
 Gateway::~Gateway() {
   if (opened_) {
@@ -25,7 +26,7 @@ Gateway::~Gateway() {
 }
 
 void Gateway::open(double now) {
-  io_->open();
+  io_->open(safety_);
   opened_ = true;
   safe_output();
   const Reading r = io_->read_sensor();
@@ -138,10 +139,10 @@ void Gateway::keep_alive(double now) {
   if (!fault_) read(now, false);
 }
 
-void Gateway::safe_output() noexcept {
+bool Gateway::safe_output() noexcept {
   ++counters_.safe_writes;
   const std::uint16_t c = volts_to_counts(safe_, e_.gateway);
-  io_->write_valves(c, c);
+  return io_->write_valves(c, c);
 }
 
 void Gateway::clear_fault(double now) {

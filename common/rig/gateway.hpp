@@ -10,12 +10,14 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "config/experiment.hpp"
 #include "math/pam_plant.hpp"
 #include "math/velocity_estimator.hpp"
 #include "rig/homing.hpp"
 #include "rig/io_driver.hpp"
+#include "rig/module_safety.hpp"
 #include "rig/sensor_guard.hpp"
 
 namespace pam::rig {
@@ -34,8 +36,11 @@ class Gateway {
   Gateway(const config::Experiment& e, std::unique_ptr<IoDriver> io, std::function<double()> clock = {});
   ~Gateway();  // the safe output, best effort
 
-  // Connects, checks the register map and the first reading, writes the safe output. Throws RigError.
+  // Connects, checks the register map, sets the module's watchdog and safe values and reads them back
+  // (module_safety.hpp), checks the first reading, writes the safe output. Throws RigError.
   void open(double now);
+  // What the configuration leaves unchecked (no module watchdog, safe values set with the module's tool).
+  const std::vector<std::string>& warnings() const noexcept { return safety_.warnings; }
   // Starts bringing the joint to the start region.
   void start_homing(double now);
   // One homing period: read, estimate, check, the homing law, write.
@@ -49,8 +54,9 @@ class Gateway {
   bool measure(double now);
   // Between iterations: the safe output again (so the module's watchdog stays quiet) and a read.
   void keep_alive(double now);
-  // Both valves to the safe output (preload: u_o; vent: 0 V). Best effort, never throws.
-  void safe_output() noexcept;
+  // Both valves to the safe output (vent: 0 V; preload: u_o). Never throws; false if the write failed
+  // (the module's own watchdog then applies the same safe values).
+  bool safe_output() noexcept;
 
   math::PlantState state() const noexcept { return {angle_, est_.estimate().x2}; }
   bool faulted() const noexcept { return fault_.has_value(); }
@@ -70,6 +76,7 @@ class Gateway {
   math::AlphaBetaEstimator est_;
   SensorGuard guard_;
   Homing homing_;
+  ModuleSafety safety_;
   double safe_;
   double angle_ = 0.0;
   double last_read_ = 0.0;  // when the last reading was taken

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "rig/module_safety.hpp"
 #include "rig/sensor_guard.hpp"
 
 namespace pam::rig {
@@ -28,8 +29,10 @@ struct IoHealth {
 class IoDriver {
  public:
   virtual ~IoDriver() = default;
-  // Connects and checks the register map; throws RigError.
-  virtual void open() = 0;
+  // Connects, checks the register map, writes the module's watchdog and safe values and reads them
+  // back (module_safety.hpp); throws RigError naming the register and the key. A driver that
+  // reconnects writes and checks them again first (a module that rebooted is at its factory setting).
+  virtual void open(const ModuleSafety& safety) = 0;
   // One sensor read; r.ok false on a failed request (the error is in health().last_error).
   virtual Reading read_sensor() noexcept = 0;
   // Both setpoints in one request (counts, already scaled and clamped). False on a failed request.

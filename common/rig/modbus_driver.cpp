@@ -47,7 +47,31 @@ bool ModbusTcpDriver::connect() noexcept {
     return false;
   }
   connected_ = true;
+  if (health_.reconnects > 0) {  // a module that rebooted forgot its watchdog: set it again first
+    const std::string err = configure_module();
+    if (!err.empty()) {
+      health_.last_error = "after reconnecting: " + err;
+      modbus_close(ctx_);
+      connected_ = false;
+      return false;
+    }
+  }
   return true;
+}
+
+std::string ModbusTcpDriver::configure_module() {
+  return apply_module_safety(
+      safety_,
+      [this](int a, std::uint16_t v, std::string& err) {
+        if (modbus_write_register(ctx_, a, v) == 1) return true;
+        err = modbus_strerror(errno);
+        return false;
+      },
+      [this](int a, std::uint16_t& v, std::string& err) {
+        if (modbus_read_registers(ctx_, a, 1, &v) == 1) return true;
+        err = modbus_strerror(errno);
+        return false;
+      });
 }
 
 void ModbusTcpDriver::failed(const char* what) noexcept {
@@ -72,7 +96,8 @@ std::string check(const std::string& keys) {
 }
 }  // namespace
 
-void ModbusTcpDriver::open() {
+void ModbusTcpDriver::open(const ModuleSafety& safety) {
+  safety_ = safety;
   const std::string where = describe();
   if (!connect())
     throw RigError("gateway: " + where + ": " + health_.last_error + " (within gateway.connect_timeout " +
@@ -93,6 +118,9 @@ void ModbusTcpDriver::open() {
       throw RigError("gateway: " + where + ": reading holding register " + std::to_string(reg) + " failed: " +
                      modbus_strerror(errno) + "; " + check("gateway.valve_l_register and gateway.valve_r_register"));
   }
+  // The module's own watchdog and safe values: written and read back, or nothing runs.
+  const std::string err = configure_module();
+  if (!err.empty()) throw RigError("gateway: " + where + ": " + err);
 }
 
 Reading ModbusTcpDriver::read_sensor() noexcept {

@@ -34,4 +34,11 @@ gateway:
   angle_radians_per_count: 9.587379924285257e-05   # 2 pi / 65536: a 16-bit absolute encoder
   velocity_omega: 300                              # alpha-beta bandwidth: lag 2/omega = 6.7 ms
   sequence_register: 2
-  safe_output: preload
+  # The module's own watchdog (common/rig/README.md, "The module's own watchdog"): pam-plant writes it
+  # and the safe values at every connection and reads them back; the emulator's map is WAGO-like.
+  module_watchdog: 0.2                 # [s] no write this long -> the module's outputs at the safe values
+  module_watchdog_register: 4096       # WAGO 750-352's 0x1000
+  module_watchdog_unit: 0.1            # [s per count]: 2 counts
+  safe_l_register: 4098
+  safe_r_register: 4099
+  safe_output: preload                 # the tests' figures; a rehabilitation bench keeps the default, vent

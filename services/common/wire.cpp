@@ -13,7 +13,9 @@ static_assert(to_wire(PlantMode::Idle) == msg::PLANT_IDLE && to_wire(PlantMode::
               to_wire(PlantMode::Finished) == msg::PLANT_FINISHED && to_wire(PlantMode::Homing) == msg::PLANT_HOMING);
 static_assert(to_wire(SafeReason::None) == msg::SAFE_NONE && to_wire(SafeReason::Watchdog) == msg::SAFE_WATCHDOG &&
               to_wire(SafeReason::StateFault) == msg::SAFE_STATE_FAULT &&
-              to_wire(SafeReason::Aborted) == msg::SAFE_ABORTED && to_wire(SafeReason::RigFault) == msg::SAFE_RIG_FAULT);
+              to_wire(SafeReason::Aborted) == msg::SAFE_ABORTED && to_wire(SafeReason::RigFault) == msg::SAFE_RIG_FAULT &&
+              to_wire(SafeReason::ProcessLost) == msg::SAFE_PROCESS_LOST && latched_reason(msg::SAFE_RIG_FAULT) &&
+              latched_reason(msg::SAFE_PROCESS_LOST));
 static_assert(to_wire(HealthKind::Alive) == msg::HEALTH_ALIVE && to_wire(HealthKind::Event) == msg::HEALTH_EVENT &&
               to_wire(HealthKind::Fault) == msg::HEALTH_FAULT);
 

@@ -8,7 +8,7 @@ std::optional<PlantMode> plant_mode_from_wire(std::uint32_t v) noexcept {
 }
 
 std::optional<SafeReason> safe_reason_from_wire(std::uint32_t v) noexcept {
-  if (v > to_wire(SafeReason::RigFault)) return std::nullopt;
+  if (v > to_wire(SafeReason::ProcessLost)) return std::nullopt;
   return static_cast<SafeReason>(v);
 }
 
@@ -35,6 +35,7 @@ const char* safe_reason_name(std::uint32_t reason) noexcept {
     case SafeReason::StateFault: return "state fault";
     case SafeReason::Aborted: return "aborted";
     case SafeReason::RigFault: return "rig fault";
+    case SafeReason::ProcessLost: return "plant process lost";
   }
   return "unknown";
 }

@@ -11,8 +11,11 @@ namespace pam::services {
 
 // PLANT_* of pam_trial.idl.
 enum class PlantMode : std::uint32_t { Idle = 0, Running = 1, Done = 2, Safe = 3, Finished = 4, Homing = 5 };
-// SAFE_* of pam_trial.idl. RigFault is latched until an operator clears it.
-enum class SafeReason : std::uint32_t { None = 0, Watchdog = 1, StateFault = 2, Aborted = 3, RigFault = 4 };
+// SAFE_* of pam_trial.idl.
+enum class SafeReason : std::uint32_t { None = 0, Watchdog = 1, StateFault = 2, Aborted = 3, RigFault = 4, ProcessLost = 5 };
+// A reason that stays until an operator clears it (pamctl clear-fault): RigFault, ProcessLost.
+constexpr bool latches(SafeReason r) noexcept { return r == SafeReason::RigFault || r == SafeReason::ProcessLost; }
+constexpr bool latched_reason(std::uint32_t wire) noexcept { return wire == 4 || wire == 5; }
 // HEALTH_* of pam_health.idl.
 enum class HealthKind : std::uint32_t { Alive = 0, Event = 1, Fault = 2 };
 
@@ -25,7 +28,7 @@ std::optional<SafeReason> safe_reason_from_wire(std::uint32_t v) noexcept;
 
 // "idle", "running", ... ; "unknown" for a number this release does not know.
 const char* plant_state_name(std::uint32_t state) noexcept;
-// "none", "watchdog", "state fault", "aborted", "rig fault"; "unknown" otherwise.
+// "none", "watchdog", "state fault", "aborted", "rig fault", "plant process lost"; "unknown" otherwise.
 const char* safe_reason_name(std::uint32_t reason) noexcept;
 // "alive", "event", "fault"; "unknown" otherwise.
 const char* health_kind_name(std::uint32_t kind) noexcept;

@@ -9,6 +9,7 @@
 #include "config/experiment_config.hpp"
 #include "io/run_files.hpp"
 #include "services/common/wire.hpp"
+#include "services/common/wire_enums.hpp"
 
 namespace pam::services {
 
@@ -113,13 +114,15 @@ void ControllerSession::on_state(const msg::PlantState& s) {
   }
 }
 
-// After a latched rig fault: nothing runs until the plant reports it cleared. False if stopped.
+// After a latched fault (a rig fault, the plant process lost): nothing runs until the plant
+// reports it cleared by an operator, i.e. a status that is not SAFE and says SAFE_NONE; a status
+// that is merely not SAFE (a plant that came back, a late one) is not a clear. False if stopped.
 bool ControllerSession::wait_for_clear(std::uint32_t k) {
   msg::TrialStatus st;
   while (!port_.stop_requested()) {
     port_.wait(0.2);
     while (port_.take(st))
-      if (st.state() != msg::PLANT_SAFE) {
+      if (st.state() != msg::PLANT_SAFE && st.safe_reason() == msg::SAFE_NONE) {
         health_.event(k, "the rig fault was cleared; rerunning iteration " + std::to_string(k));
         return true;
       }
@@ -198,10 +201,11 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
           return Outcome::Done;
         }
       }
-      if (st.state() == msg::PLANT_SAFE && st.safe_reason() == msg::SAFE_RIG_FAULT) {
-        health_.fault(k, "iteration " + std::to_string(k) +
-                             ": the rig reports a latched fault (pam-plant's log says which); waiting for an operator "
-                             "to inspect the rig and run pamctl clear-fault");
+      if (st.state() == msg::PLANT_SAFE && latched_reason(st.safe_reason())) {
+        health_.fault(k, "iteration " + std::to_string(k) + ": the rig reports a latched fault (" +
+                             safe_reason_name(st.safe_reason()) +
+                             "; pam-plant's log says which); waiting for an operator to inspect the rig and run "
+                             "pamctl clear-fault");
         return wait_for_clear(k) ? Outcome::Rerun : std::optional<Outcome>{};
       }
       if (st.state() == msg::PLANT_SAFE) {

@@ -10,6 +10,7 @@
 #include "dds/topics.hpp"
 #include "pam_trialPubSubTypes.h"
 #include "services/common/service_main.hpp"
+#include "services/common/wire_enums.hpp"
 #include "util/clock.hpp"
 
 namespace pam::services {
@@ -31,7 +32,7 @@ int run_operator(const config::Experiment& e, const ServiceOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return util::seconds_since(t0); };
   auto is_latched = [](const msg::TrialStatus& s) {
-    return s.state() == msg::PLANT_SAFE && s.safe_reason() == msg::SAFE_RIG_FAULT;
+    return s.state() == msg::PLANT_SAFE && latched_reason(s.safe_reason());
   };
   // 1. What the plant says now: trial/status is transient-local, so the history comes first, in
   //    bursts; the last sample once it has been quiet for 0.3 s is the current state. (Judging by

@@ -26,7 +26,8 @@ class GatewayBackend final : public PlantBackend {
   void apply(double u_l, double u_r, double period, std::uint64_t sample) noexcept override;
   bool outputs_on_arrival() const noexcept override { return true; }
   void output(double u_l, double u_r) noexcept override;
-  void safe_output() noexcept override { gw_.safe_output(); }
+  bool safe_output() noexcept override { return gw_.safe_output(); }
+  bool real_rig() const noexcept override { return true; }
   bool state_ok() const noexcept override { return !gw_.faulted(); }
   const std::string* rig_fault() const noexcept override { return gw_.faulted() ? &gw_.fault() : nullptr; }
   void clear_fault(double now) override { gw_.clear_fault(now); }
@@ -36,6 +37,7 @@ class GatewayBackend final : public PlantBackend {
  private:
   rig::Gateway gw_;
   std::function<double()> clock_;
+  rig::ModuleSafety safety_;  // what open() set on the module (for the log)
   double last_idle_ = -1.0;
   bool sent_ = false;  // this period's setpoints already went out
 };

@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cerrno>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -20,6 +21,7 @@
 #include "services/common/service_main.hpp"
 #include "services/plant/backend_registry.hpp"
 #include "services/plant/plant_service.hpp"
+#include "services/plant/safety_record.hpp"
 #include "util/clock.hpp"
 
 namespace pam::services {
@@ -65,7 +67,10 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   auto operator_r = ctx.reader<msg::OperatorCommandPubSubType>(bus::topic::operator_command(e.rig), "request");
 
   auto backend = make_backend(e);
-  PlantService plant(*backend, e, port);
+  // Real valves: latched faults and "armed" outlive this process (services/plant/safety_record.hpp).
+  std::unique_ptr<SafetyFile> record;
+  if (backend->real_rig()) record = std::make_unique<SafetyFile>(o.run_dir + "/plant.safety");
+  PlantService plant(*backend, e, port, record.get());
   if (!plant.open(now_s())) return 2;  // the operator must fix the wiring or the configuration: not restarted
 
   // The valve commands are taken inside the reader's listener, on Fast DDS's receive thread: one
@@ -108,7 +113,7 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
         }
         sleep_until_monotonic(due);
         std::lock_guard<PiMutex> lock(mutex);
-        plant.tick_due(now_s());
+        plant.tick_due(now_s());  // catches what the loop throws: safe output, latched, failed()
       }
     });
   }
@@ -124,7 +129,8 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
 
   msg::TrialCommand t;
   msg::OperatorCommand op;
-  while (!g_stop) {
+  bool failed = false;
+  while (!g_stop && !failed) {
     double timeout = 0.0;
     {
       std::lock_guard<PiMutex> lock(mutex);
@@ -137,12 +143,13 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
     while (trial_r.take(t)) plant.on_trial(t, now_s());
     while (operator_r.take(op)) plant.on_operator(op, now_s());
     plant.poll(now_s());
+    failed = plant.failed();
   }
   quit = true;
   if (ticker.joinable()) ticker.join();
   std::lock_guard<PiMutex> lock(mutex);
   plant.stop();
-  return 0;
+  return plant.failed() ? 1 : 0;  // 1: restarted by the supervisor, and still latched
 }
 
 }  // namespace

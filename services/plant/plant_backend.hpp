@@ -9,8 +9,8 @@
 //   read        state(), state_ok(), rig_fault(): the measurement of the current sample
 //   write       apply(): one period with the valve voltages (zero-order hold), and for real valves
 //               output(): the setpoints as soon as the command arrives
-//   deactivate  safe_output(): both valves at the preload; also on every fault, the watchdog and at
-//               the end of each iteration
+//   deactivate  safe_output(): the safe output; also on every fault, the watchdog, ABORT, FINISH, a
+//               stop and at the end of each iteration (one output, the same on every path)
 // Between iterations: reset() and home() bring the joint to the start region, begin_run() starts
 // the samples, idle() runs while no iteration does. PlantCore calls all of these (no DDS there).
 //
@@ -61,8 +61,12 @@ class PlantBackend {
   virtual math::PlantState state() const noexcept = 0;
   // write: apply the valve voltages for one period (zero-order hold).
   virtual void apply(double u_l, double u_r, double period, std::uint64_t sample) noexcept = 0;
-  // deactivate: the safe output: both valves at the preload (u = 0 in (1)) or, for a gateway so configured, vented.
-  virtual void safe_output() noexcept = 0;
+  // deactivate: the one safe output of every stop path: both valves at the preload (u = 0 in (1)) or,
+  // for the gateway, gateway.safe_output (vent: 0 V). False if it could not be written.
+  virtual bool safe_output() noexcept = 0;
+  // Real valves (the gateway): a latched fault and "the rig may be moving" are kept durably
+  // (safety_record.hpp), so they outlive the process. The simulations keep them in memory only.
+  virtual bool real_rig() const noexcept { return false; }
   // read: false when the measurement is not valid (not finite, or beyond the configured limits).
   virtual bool state_ok() const noexcept = 0;
 };

@@ -7,7 +7,7 @@
 
 namespace pam::services {
 
-PlantCore::PlantCore(PlantBackend& backend, const config::Experiment& e)
+PlantCore::PlantCore(PlantBackend& backend, const config::Experiment& e, SafetyStore* store)
     : backend_(backend),
       limits_(e.plant.valves),
       preload_(e.plant.pam.u_o),
@@ -15,8 +15,25 @@ PlantCore::PlantCore(PlantBackend& backend, const config::Experiment& e)
       deadline_(e.plant_service.watchdog_deadline(e.trial.period)),
       realtime_(e.plant_service.clock == "realtime"),
       deadline_ticks_(std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::floor(deadline_ / period_ + 1e-9)))),
-      total_(e.trial.samples()) {}
+      total_(e.trial.samples()),
+      store_(store) {}
 
+std::string PlantCore::restore(const SafetyState& s) {
+  if (s.kind == SafetyState::Kind::Clear) return {};
+  SafeReason kind = SafeReason::RigFault;
+  std::string why = s.text;
+  if (s.kind == SafetyState::Kind::Armed) {
+    kind = SafeReason::ProcessLost;
+    why = "plant process lost: the last pam-plant ended without a clean stop while iteration " + std::to_string(s.iteration) +
+          " was homing or running (kill -9, a crash, a liveness kill, a power cut); the I/O module's own watchdog "
+          "(gateway.module_watchdog) was to apply the safe values. Inspect the rig, then pamctl clear-fault";
+  } else if (s.reason == to_wire(SafeReason::ProcessLost)) {
+    kind = SafeReason::ProcessLost;
+  }
+  if (s.kind == SafetyState::Kind::Armed) iteration_ = s.iteration;
+  abort(kind, why);  // the record now holds the fault
+  return why;
+}
 void PlantCore::start(std::uint32_t iteration, std::uint64_t seed, double now, std::uint64_t session) {
   iteration_ = iteration;
   session_ = session;
@@ -25,13 +42,21 @@ void PlantCore::start(std::uint32_t iteration, std::uint64_t seed, double now, s
   have_held_ = false;
   if (latched_) {  // nothing moves until an operator has looked at the rig
     mode_ = PlantMode::Safe;
-    safe_reason_ = SafeReason::RigFault;
+    safe_reason_ = latched_kind_;
     reason_ = latched_reason_ + " (latched: clear it with pamctl clear-fault)";
     backend_.safe_output();
     return;
   }
   reason_.clear();
   safe_reason_ = SafeReason::None;
+  // Real valves: "the joint may move" is on disk before it does.
+  if (store_ && !store_->arm(iteration)) {
+    mode_ = PlantMode::Safe;
+    safe_reason_ = SafeReason::RigFault;
+    reason_ = "cannot record that the rig moves (" + store_->error() + "): not moving";
+    backend_.safe_output();
+    return;
+  }
   backend_.reset(seed, iteration);
   mode_ = PlantMode::Homing;
   tick(now);
@@ -49,6 +74,10 @@ void PlantCore::begin_running(double now) {
 
 bool PlantCore::clear_fault(double now) {
   if (!latched_) return false;
+  if (store_ && !store_->clear()) {
+    store_error_ = store_->error();
+    return false;
+  }
   backend_.clear_fault(now);
   latched_ = false;
   latched_reason_.clear();
@@ -77,8 +106,8 @@ void PlantCore::apply(double u_l, double u_r) {
   } else if (!backend_.state_ok()) {
     abort(SafeReason::StateFault, "the state left the plant's limits at sample " + std::to_string(sample_) + " (diverged or sensor fault)");
   } else if (sample_ == total_) {
-    backend_.safe_output();
     mode_ = PlantMode::Done;
+    disarm();
   }
 }
 
@@ -149,15 +178,44 @@ bool PlantCore::watchdog(double now) {
 }
 
 void PlantCore::abort(SafeReason reason, const std::string& why) {
-  backend_.safe_output();
   safe_reason_ = reason;
   ++counters_.safe_events;
   reason_ = why;
   mode_ = PlantMode::Safe;
-  if (reason == SafeReason::RigFault) {
+  if (latches(reason)) {
+    backend_.safe_output();
     latched_ = true;
     latched_reason_ = why;
+    latched_kind_ = reason;
+    // On disk before anyone hears of it. If that fails it stays latched in this process.
+    if (store_ && !store_->latch(to_wire(reason), why)) reason_ += " (not recorded durably: " + store_->error() + ")";
+  } else {
+    disarm();
   }
+}
+
+void PlantCore::disarm() {
+  backend_.safe_output();
+  if (store_ && !latched_ && !store_->clear()) store_error_ = store_->error();
+}
+
+void PlantCore::finish() {
+  mode_ = PlantMode::Finished;
+  disarm();
+}
+
+bool PlantCore::stop() {
+  if (backend_.safe_output()) {
+    if (store_ && !latched_ && !store_->clear()) store_error_ = store_->error();
+    return true;
+  }
+  if (!latched_) {
+    latched_ = true;
+    latched_kind_ = SafeReason::RigFault;
+    latched_reason_ = "the safe output could not be written when pam-plant stopped: check the valves and the I/O module";
+    if (store_) store_->latch(to_wire(SafeReason::RigFault), latched_reason_);
+  }
+  return false;
 }
 
 }  // namespace pam::services

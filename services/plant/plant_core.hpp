@@ -1,6 +1,9 @@
 // The plant's trial lifecycle and safety, apart from DDS: start iteration k, apply the command
 // that answers the current sample (lockstep) or the latest one (realtime), drop what is for
 // another iteration or sample or not finite, clamp voltages, and go safe when the watchdog trips.
+// Every way out of moving (a fault, the watchdog, ABORT, FINISH, the end of a run, a stop, an
+// internal error) ends in the backend's one safe output. With a SafetyStore (real valves), the
+// latched faults and "armed" (the joint may move) are durable (safety_record.hpp).
 #pragma once
 
 #include <cstdint>
@@ -9,6 +12,7 @@
 #include "math/pam_plant.hpp"
 #include "services/common/wire_enums.hpp"
 #include "services/plant/plant_backend.hpp"
+#include "services/plant/safety_record.hpp"
 
 namespace pam::services {
 
@@ -32,14 +36,20 @@ struct Command {
 
 class PlantCore {
  public:
-  PlantCore(PlantBackend& backend, const config::Experiment& e);
+  // store: where latched faults and "armed" are kept durably (real valves), or nullptr (in memory).
+  PlantCore(PlantBackend& backend, const config::Experiment& e, SafetyStore* store = nullptr);
 
+  // At start-up, what the last process left in the store: "armed" latches ProcessLost, a fault
+  // latches again. Returns the text of what was latched, or an empty string.
+  std::string restore(const SafetyState& s);
   // Starts iteration `iteration`: homing first (at once for the simulation), then Running; only
   // commands carrying `session` are accepted until the next start. With a latched rig fault the
   // plant stays Safe and says so.
   void start(std::uint32_t iteration, std::uint64_t seed, double now, std::uint64_t session = 0);
-  // An operator cleared the latched rig fault (pamctl clear-fault). False if none was latched.
+  // An operator cleared the latched fault (pamctl clear-fault). False if none was latched, or if
+  // the durable record could not be removed (store_error() says why; the fault stays latched).
   bool clear_fault(double now);
+  const std::string& store_error() const noexcept { return store_error_; }
   bool latched() const noexcept { return latched_; }
   // Lockstep: applies the command if it answers the current sample; returns true if applied.
   bool command(const Command& c, double now);
@@ -68,8 +78,14 @@ class PlantCore {
   // VM's pause, a late wake-up) does not blame a controller that answered every state it saw.
   // Returns true on a trip.
   bool watchdog(double now);
+  // The safe output, the reason, mode Safe; a RigFault or ProcessLost is latched (durably first).
   void abort(SafeReason reason, const std::string& why);
-  void finish() { mode_ = PlantMode::Finished; }
+  // The experiment is over: the safe output, mode Finished.
+  void finish();
+  // pam-plant stops (SIGTERM, SIGINT): the safe output, then, if it was written and nothing is
+  // latched, the durable record is removed. False if the safe output could not be written (then
+  // latched durably: an operator looks before anything moves again).
+  bool stop();
 
   PlantMode mode() const noexcept { return mode_; }
   std::uint32_t iteration() const noexcept { return iteration_; }
@@ -109,7 +125,11 @@ class PlantCore {
   bool awaiting_ = false;        // a state went out and no valid command answered it yet
   double awaiting_since_ = 0.0;
   std::string latched_reason_;
+  SafeReason latched_kind_ = SafeReason::RigFault;
+  SafetyStore* store_;
+  std::string store_error_;
   void begin_running(double now);
+  void disarm();  // the safe output is out: nothing may move, the record goes (unless latched)
 };
 
 }  // namespace pam::services

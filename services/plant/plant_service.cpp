@@ -4,15 +4,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 
+#include "rig/module_safety.hpp"
 #include "services/common/wire.hpp"
 
 namespace pam::services {
 
-PlantService::PlantService(PlantBackend& backend, const config::Experiment& e, PlantPort& port)
+PlantService::PlantService(PlantBackend& backend, const config::Experiment& e, PlantPort& port, SafetyStore* store)
     : backend_(backend),
-      core_(backend, e),
+      core_(backend, e, store),
       port_(port),
       rig_(e.rig),
       clock_(e.plant_service.clock),
@@ -21,7 +23,16 @@ PlantService::PlantService(PlantBackend& backend, const config::Experiment& e, P
       // 1 us bins up to 50 ms (a later command is past any watchdog); lateness from a period early.
       response_(0.0, 0.05),
       lateness_(-period_, 0.05),
-      wakeup_(0.0, 0.05) {}
+      wakeup_(0.0, 0.05),
+      store_(store) {
+  char b[160];
+  if (e.plant_backend == "gateway")
+    std::snprintf(b, sizeof b, "both valves at %g V (gateway.safe_output %s)", rig::safe_volts(e), e.gateway.safe_output.c_str());
+  else
+    std::snprintf(b, sizeof b, "both valves at the preload u_o = %g V", e.plant.pam.u_o);
+  safe_text_ = b;
+  unsecured_ = e.plant_backend == "gateway" && !e.security_enabled;
+}
 
 bool PlantService::open(double now) {
   try {
@@ -33,6 +44,18 @@ bool PlantService::open(double now) {
   }
   spdlog::info("rig '{}', backend {}, clock {}, period {} s, watchdog {} s, {} samples per iteration", rig_,
                backend_.name(), clock_, period_, core_.deadline(), core_.samples_total());
+  spdlog::info("safe output: {} (on a fault, the watchdog, ABORT, a stop and the end of each iteration)", safe_text_);
+  if (unsecured_)
+    spdlog::warn("real valves with DDS Security off (gateway.allow_unsecured): any host that reaches the DDS ports "
+                 "can command them");
+  if (store_) {
+    const std::string why = core_.restore(store_->load());
+    if (!why.empty()) {
+      spdlog::error("latched from before this process: {}", why);
+      port_.health().fault(core_.iteration(), "latched: " + why);
+      reported_ = PlantMode::Safe;
+    }
+  }
   last_progress_ = now;
   publish_status();
   last_status_ = now;
@@ -87,7 +110,8 @@ void PlantService::on_trial(const msg::TrialCommand& t, double now) {
     if (core_.mode() == PlantMode::Running) publish_state(now);
     last_progress_ = now;
   } else if (t.action() == msg::TRIAL_ABORT) {
-    if (core_.mode() == PlantMode::Running) core_.abort(SafeReason::Aborted, "aborted by the controller");
+    if (core_.mode() == PlantMode::Running || core_.mode() == PlantMode::Homing)
+      core_.abort(SafeReason::Aborted, "aborted by the controller");
     publish_status();
   } else if (t.action() == msg::TRIAL_FINISH) {
     core_.finish();
@@ -102,6 +126,10 @@ void PlantService::on_operator(const msg::OperatorCommand& op, double now) {
   if (core_.clear_fault(now)) {
     spdlog::warn("the operator cleared the latched rig fault");
     port_.health().event(core_.iteration(), "the operator cleared the latched rig fault");
+    reported_ = core_.mode();
+  } else if (core_.latched()) {
+    spdlog::error("clear-fault: {}; the fault stays latched", core_.store_error());
+    port_.health().fault(core_.iteration(), "clear-fault failed: " + core_.store_error() + "; the fault stays latched");
   } else {
     port_.health().event(core_.iteration(), "clear-fault: no latched fault");
   }
@@ -143,7 +171,28 @@ void PlantService::report(double now) {
   publish_status();
 }
 
+void PlantService::internal_fault(const char* what) noexcept {
+  try {
+    failed_ = true;
+    core_.abort(SafeReason::RigFault, std::string("internal error in pam-plant: ") + what);
+    spdlog::critical("internal error: {}: safe output, latched; pam-plant ends", what);
+    report(0.0);
+  } catch (...) {
+    backend_.safe_output();  // whatever else failed, the valves go safe
+  }
+}
+
 void PlantService::tick_due(double now) {
+  try {
+    tick_unguarded(now);
+  } catch (const std::exception& err) {
+    internal_fault(err.what());
+  } catch (...) {
+    internal_fault("an unknown exception");
+  }
+}
+
+void PlantService::tick_unguarded(double now) {
   if (realtime_ && ticking() && now >= next_tick_) {
     const bool was_running = core_.mode() == PlantMode::Running;
     if (was_running) wakeup_.record(now - next_tick_);
@@ -165,7 +214,11 @@ void PlantService::tick_due(double now) {
 
 void PlantService::poll(double now) {
   tick_due(now);
-  if (!ticking()) backend_.idle(now);
+  try {
+    if (!ticking()) backend_.idle(now);
+  } catch (const std::exception& err) {
+    internal_fault(err.what());
+  }
   // Lockstep: a state lost on the way is sent again, so nothing stalls on one lost message.
   if (!realtime_ && core_.mode() == PlantMode::Running && now - last_progress_ > 0.1) {
     publish_state(now);
@@ -184,7 +237,11 @@ double PlantService::next_wait(double now) const {
 }
 
 void PlantService::stop() {
-  backend_.safe_output();
+  if (core_.stop()) spdlog::info("safe output written: {}", safe_text_);
+  else
+    spdlog::error("the safe output could not be written at stop ({}): the I/O module's own watchdog is left to apply it; "
+                  "latched", safe_text_);
+  if (!core_.store_error().empty()) spdlog::error("the safety record: {}", core_.store_error());
   const PlantCounters& n = core_.counters();
   if (realtime_ && (response_.count() > 0 || wakeup_.count() > 0)) {
     const auto us = [](const util::LatencyHistogram& h, double q) { return std::lround(h.quantile(q) * 1e6); };

@@ -34,11 +34,14 @@ class PlantPort {
 
 class PlantService {
  public:
-  PlantService(PlantBackend& backend, const config::Experiment& e, PlantPort& port);
+  // store: the durable safety record (real valves: SafetyFile in the run folder), or nullptr.
+  PlantService(PlantBackend& backend, const config::Experiment& e, PlantPort& port, SafetyStore* store = nullptr);
 
-  // Activates the backend (the gateway connects and checks the rig), says what runs, and publishes
-  // the first status. False if the backend failed: a health fault went out, and the plant must not
-  // be restarted (the operator fixes the wiring or the configuration).
+  // Activates the backend (the gateway connects and checks the rig, the module's watchdog included),
+  // says what runs and which safe output it uses, latches what the last process left in the store
+  // (a fault, or "armed": the process was lost while moving), and publishes the first status. False
+  // if the backend failed: a health fault went out, and the plant must not be restarted (the
+  // operator fixes the wiring or the configuration).
   bool open(double now);
   // pam/<rig>/trial/command. A repeat of the request in force is ignored.
   void on_trial(const msg::TrialCommand& t, double now);
@@ -70,8 +73,12 @@ class PlantService {
   // How long the main thread may wait for messages before the next poll: until the next tick when
   // ticking in realtime, else 50 ms (the backends' idle and the watchdog need no finer).
   double next_wait(double now) const;
-  // The safe output, and the final line of the log.
+  // The safe output ("safe output written" in the log, or an error), and the final line of the log.
   void stop();
+  // An exception escaped the loop (tick_due() and poll() catch it): the safe output, a latched
+  // fault with the exception's text, and pam-plant should end (exit 1; restarted, still latched).
+  void internal_fault(const char* what) noexcept;
+  bool failed() const noexcept { return failed_; }
 
   bool lockstep() const noexcept { return !realtime_; }
   const PlantCore& core() const noexcept { return core_; }
@@ -109,6 +116,11 @@ class PlantService {
   util::LatencyHistogram response_;
   util::LatencyHistogram lateness_;
   util::LatencyHistogram wakeup_;
+  void tick_unguarded(double now);
+  SafetyStore* store_;
+  std::string safe_text_;  // "both valves at 0 V (gateway.safe_output vent)"
+  bool failed_ = false;
+  bool unsecured_ = false;  // real valves with security.enabled false
 };
 
 }  // namespace pam::services

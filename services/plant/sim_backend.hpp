@@ -16,7 +16,7 @@ class SimBackend final : public PlantBackend {
   void apply(double u_l, double u_r, double period, std::uint64_t sample) noexcept override {
     plant_.step(u_l, u_r, period, sample);
   }
-  void safe_output() noexcept override {}  // the simulation simply stops integrating
+  bool safe_output() noexcept override { return true; }  // the simulation simply stops integrating
   bool state_ok() const noexcept override { return plant_.state_ok(); }
 
  private:

@@ -30,7 +30,7 @@ class SimLagBackend final : public PlantBackend {
     v_l_ = u_l + (v_l_ - u_l) * end;
     v_r_ = u_r + (v_r_ - u_r) * end;
   }
-  void safe_output() noexcept override {}  // the simulation simply stops integrating
+  bool safe_output() noexcept override { return true; }  // the simulation simply stops integrating
   bool state_ok() const noexcept override { return plant_.state_ok(); }
   // The voltages at the muscles at the end of the last period [V].
   double valve_l() const noexcept { return v_l_; }

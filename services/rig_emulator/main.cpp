@@ -2,6 +2,7 @@
 // register map of the gateway's configuration (gateway.* of the same experiment file). For the
 // gateway's tests and for trying the gateway without hardware. common/rig/README.md.
 //   pam-rig-emulator [--config FILE] [--set key=value]... [--port N] [--record FILE] [--fault-at stuck@3]
+//                    [--watchdog S] [--refuse-watchdog]
 //   pam-rig-emulator inject --port N --fault stuck [--arg 0]
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
@@ -38,7 +39,14 @@ int main(int argc, char** argv) {
   app.add_option("--sensor-period", eo.sensor_period, "sensor update period [s]")->capture_default_str();
   app.add_option("--noise", eo.noise, "sensor noise amplitude, uniform +- [rad]")->capture_default_str();
   app.add_option("--valve-lag", eo.valve_lag, "first-order valve/pressure lag [s]; 0 = none")->capture_default_str();
-  app.add_option("--watchdog", eo.watchdog, "no write this long -> outputs to the safe values [s]")->capture_default_str();
+  app.add_option("--watchdog", eo.watchdog,
+                 "the module's watchdog as it leaves the factory: no write this long -> outputs to the safe values [s]; "
+                 "0 = none (the last setpoints stay); pam-plant sets it through gateway.module_watchdog_register")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--refuse-watchdog", eo.refuse_watchdog,
+               "answer writes to gateway.module_watchdog_register and gateway.safe_l/r_register with a Modbus "
+               "exception, as a module without them");
   app.add_option("--x1-start", eo.x1_start, "the joint at rest at this angle at start [rad]")->capture_default_str();
   app.add_option("--control-register", eo.control_register, "holding registers of the fault code and its argument")->capture_default_str();
   auto* inject = app.add_subcommand("inject", "set the fault of a running emulator through its control register");
@@ -61,8 +69,11 @@ int main(int argc, char** argv) {
     services::enter_realtime(e, "pam-rig-emulator");
     so.control_register = eo.control_register;
     rig::EmulatorCore core(e, eo);
-    spdlog::info("rig emulator: step {} s, sensor every {} s, noise {} rad, valve lag {} s, watchdog {} s, safe output {}",
-                 eo.step, eo.sensor_period, eo.noise, eo.valve_lag, eo.watchdog, e.gateway.safe_output);
+    spdlog::info("rig emulator: step {} s, sensor every {} s, noise {} rad, valve lag {} s, factory watchdog {} s{}, "
+                 "watchdog register {}, safe-value registers {} and {}{}",
+                 eo.step, eo.sensor_period, eo.noise, eo.valve_lag, eo.watchdog, eo.watchdog > 0.0 ? "" : " (none)",
+                 e.gateway.module_watchdog_register, e.gateway.safe_l_register, e.gateway.safe_r_register,
+                 eo.refuse_watchdog ? " (refused: --refuse-watchdog)" : "");
     return rig::serve(core, so, g_stop);
   } catch (const config::ConfigError& err) {
     std::fprintf(stderr, "pam-rig-emulator: %s\n", err.what());

@@ -81,7 +81,7 @@ for spec in $runs; do
   while kill -0 $run_pid 2> /dev/null && [ $((SECONDS - t0)) -lt $limit ]; do sleep 1; done
   if kill -0 $run_pid 2> /dev/null; then
     "$ROOT/deploy/pamctl" down --run-dir "$dir" > /dev/null 2>&1
-    echo "| $(awk -v p="$p" 'BEGIN { print p * 1000 }') ms | $page | did not finish in $limit s: $(grep -c 'committed iteration' "$dir/controller.log" 2> /dev/null) iterations committed, $(grep -c 'safe output:' "$dir/plant.log" 2> /dev/null) safe events |||||||||"
+    echo "| $(awk -v p="$p" 'BEGIN { print p * 1000 }') ms | $page | did not finish in $limit s: $(grep -c 'committed iteration' "$dir/controller.log" 2> /dev/null) iterations committed, $(grep -c 'iteration [0-9]*: safe output:' "$dir/plant.log" 2> /dev/null) safe events |||||||||"
     wait $run_pid 2> /dev/null
     continue
   fi

@@ -33,4 +33,5 @@ add_subdirectory(dds)
 
 pam_test(pam_rig_test
   SOURCES rig/register_codec_test.cpp rig/sensor_guard_test.cpp rig/emulator_test.cpp rig/gateway_test.cpp
+  rig/module_safety_test.cpp
   LIBS pam_rig)

@@ -59,9 +59,9 @@ class CheckedBackend final : public services::PlantBackend {
     inner_->apply(u_l, u_r, period, sample);
     if (fault_after > 0 && applies == fault_after) fault_ = "sensor stuck (a fuzz script)";
   }
-  void safe_output() noexcept override {
+  bool safe_output() noexcept override {
     safe = true;
-    inner_->safe_output();
+    return inner_->safe_output();
   }
   bool state_ok() const noexcept override { return !bad_start && inner_->state_ok(); }
 

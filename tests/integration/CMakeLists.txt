@@ -22,7 +22,8 @@ pam_service_tests(Distributed 400
   store_faults stuck_reader security topic_tools cyclone_subscriber record_replay realtime_short)
 # The hardware gateway against pam-rig-emulator (Modbus TCP on 127.0.0.1), realtime at 5 ms.
 pam_service_tests(GatewayRig 600
-  gateway_run gateway_controller_crash gateway_plant_crash gateway_sensor_faults gateway_startup_errors gateway_sigterm)
+  gateway_run gateway_controller_crash plant_killed gateway_sensor_faults gateway_startup_errors gateway_sigterm
+  fault_survives_restart module_watchdog_refused)
 # Reads its recording with the node reference readers of tests/tools.
 set_tests_properties(Distributed.record_replay PROPERTIES FIXTURES_REQUIRED pam_npm)
 

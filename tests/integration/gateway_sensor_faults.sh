@@ -24,12 +24,13 @@ extra_clears=0
 # cleared (its operator participant waits for the plant's word, then leaves), and a fault of the machine's
 # own in that moment (seen in a fresh clone: "no fresh reading for 0.1022 s" 62 ms after the clear) must
 # count as new, not be taken for the one just cleared.
-count_safe() { safe_lines=$(grep -c "safe output" "$RUN/plant.log" 2> /dev/null); }
+# (A fault's line is "iteration K: safe output: ..."; the start's "safe output: both valves at ..." is not one.)
+count_safe() { safe_lines=$(grep -c "iteration [0-9]*: safe output" "$RUN/plant.log" 2> /dev/null); }
 # A fault of the machine's own since the last count (a reading late on a loaded machine, the module
 # still reconnecting) is latched like any other: clear it as an operator would, and count it.
 clear_own_fault() {  # WHEN (for the messages)
-  [ "$(grep -c "safe output" "$RUN/plant.log")" -gt "$safe_lines" ] || return 0
-  echo "a fault $1: $(grep "safe output" "$RUN/plant.log" | tail -n 1 | cut -c1-160)"
+  [ "$(grep -c "iteration [0-9]*: safe output" "$RUN/plant.log")" -gt "$safe_lines" ] || return 0
+  echo "a fault $1: $(grep "iteration [0-9]*: safe output" "$RUN/plant.log" | tail -n 1 | cut -c1-160)"
   sleep 0.5
   count_safe
   "$PAMCTL" clear-fault --run-dir "$RUN" > "$WORK/clear.txt" 2>&1 || { cat "$WORK/clear.txt"; fail "pamctl clear-fault ($1)"; }

@@ -23,10 +23,13 @@ expect_error "check gateway.host, gateway.port" 5 --set gateway.host=127.0.0.9
 emu=$!
 for _ in $(seq 1 50); do grep -q listening "$WORK/emu.log" && break; sleep 0.1; done
 expect_error "check gateway.angle_register" 5 --set gateway.angle_register=40
-expect_error "check gateway.valve_l_register" 5 --set gateway.valve_l_register=7 --set gateway.valve_r_register=300
+expect_error "check gateway.valve_l_register" 5 --set gateway.valve_l_register=7 --set gateway.valve_r_register=5000
 expect_error "gateway.angle_offset" 5 --set gateway.angle_offset=5
 expect_error "config: plant.clock = 'lockstep'" 5 --set plant.clock=lockstep
 expect_error "gateway.response_timeout" 5 --set gateway.response_timeout=0.5
+# Real valves without DDS Security, unless asked for (issue 24), and a plant watchdog too long for them.
+expect_error "gateway.allow_unsecured" 5 --set security.enabled=false
+expect_error "config: plant.watchdog = .0.5.: real valves" 5 --set plant.watchdog=0.5
 kill "$emu"
 # A device that accepts the connection but never answers: a time-out, not a hang.
 "$EMU" "${COMMON[@]}" --duration 60 > "$WORK/emu2.log" 2>&1 &

@@ -17,5 +17,5 @@ sleep 2
 run_sim --iterations $N --no-traces
 same_files "$WORK/sim/summary.csv" "$RUN/controller_summary.csv"
 same_files "$WORK/sim/summary.csv" "$RUN/summary.csv"
-grep -q "safe output" "$RUN/plant.log" && fail "the plant went safe: the monitor disturbed the loop"
+grep -q "iteration [0-9]*: safe output" "$RUN/plant.log" && fail "the plant went safe: the monitor disturbed the loop"
 pass "monitor killed and restarted: the loop went on untouched, the late monitor caught up on all $N iterations"

@@ -15,12 +15,25 @@ class EmulatorDriver final : public rig::IoDriver {
  public:
   EmulatorDriver(rig::EmulatorCore& core, const config::GatewaySpec& g, const double& clock)
       : core_(core), g_(g), clock_(clock) {}
-  void open() override {
+  void open(const rig::ModuleSafety& safety) override {
     std::uint16_t r[3];
     const int n = rig::angle_register_count(rig::angle_encoding(g_));
     if (!core_.read_input(g_.angle_register, r, n)) throw rig::RigError("illegal data address: check gateway.angle_register");
     if (!core_.read_holding(g_.valve_l_register, r, 1) || !core_.read_holding(g_.valve_r_register, r, 1))
       throw rig::RigError("illegal data address: check gateway.valve_l_register and gateway.valve_r_register");
+    const std::string err = rig::apply_module_safety(
+        safety,
+        [this](int a, std::uint16_t v, std::string& e) {
+          if (core_.write_holding(a, &v, 1, clock_)) return true;
+          e = "illegal data address";
+          return false;
+        },
+        [this](int a, std::uint16_t& v, std::string& e) {
+          if (core_.read_holding(a, &v, 1)) return true;
+          e = "illegal data address";
+          return false;
+        });
+    if (!err.empty()) throw rig::RigError(err);
   }
   rig::Reading read_sensor() noexcept override {
     rig::Reading out;

@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "rig/module_safety.hpp"
 #include "rig/register_codec.hpp"
 
 namespace pam::rig {
@@ -104,8 +105,8 @@ TEST(EmulatorCore, RecordsWritesFlagsOutOfRangeAndWatchdogGoesSafe) {
   c.advance(0.151);
   EXPECT_TRUE(c.outputs_safe());
   EXPECT_EQ(c.watchdog_trips(), 1u);
-  EXPECT_NEAR(c.u_l(), e.plant.pam.u_o, 1e-3);
-  EXPECT_NEAR(c.u_r(), e.plant.pam.u_o, 1e-3);
+  EXPECT_NEAR(c.u_l(), safe_volts(e), 1e-3);  // no safe-value registers: gateway.safe_output's (vent: 0 V)
+  EXPECT_NEAR(c.u_r(), safe_volts(e), 1e-3);
   const auto rec = c.record();
   ASSERT_EQ(rec.size(), 3u);
   EXPECT_TRUE(rec[0].in_range);

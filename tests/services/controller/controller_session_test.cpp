@@ -42,6 +42,10 @@ class FakeRig final : public ControllerPort, public HealthSink {
   // --- what a test sets up
   std::uint32_t safe_once_at_sample = 0;  // > 0: the plant goes safe (safe_reason) once there
   std::uint32_t safe_reason = msg::SAFE_WATCHDOG;
+  // After that safe status, one of these (state, safe_reason) per wait; the rerun's start notes
+  // how many were left then.
+  std::deque<std::pair<std::uint32_t, std::uint32_t>> after_safe;
+  std::size_t after_safe_left_at_rerun = 99;
   bool nan_state_once = false;             // one non-finite state before the first sample
   bool flagged_state_once = false;         // one state flagged STATE_SENSOR_FAULT before the first sample
   bool stray_states = false;               // states of another iteration before each iteration
@@ -73,6 +77,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
   void send(const msg::TrialCommand& m) override {
     trial.push_back(m);
     if (m.action() != msg::TRIAL_START || m.request_id() == running_request_) return;
+    if (safe_sent_ && after_safe_left_at_rerun == 99) after_safe_left_at_rerun = after_safe.size();
     if (plant_silent_iterations > 0) {
       --plant_silent_iterations;
       return;
@@ -120,6 +125,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
       safe_once_at_sample = 0;
       status(msg::PLANT_SAFE, safe_reason);
       running_request_ = 0;
+      safe_sent_ = true;
       return;
     }
     if (n_ == e_.trial.samples()) {
@@ -204,6 +210,10 @@ class FakeRig final : public ControllerPort, public HealthSink {
       on_state_allocations += (after.news - before.news) + (after.mallocs - before.mallocs) - own_allocations_;
       ++on_state_calls;
     }
+    if (safe_sent_ && !after_safe.empty()) {
+      status(after_safe.front().first, after_safe.front().second);
+      after_safe.pop_front();
+    }
     clock += seconds;
   }
   void sleep(double seconds) override { clock += seconds; }
@@ -275,6 +285,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
   math::PamPlant plant_;
   ControllerSession* session_ = nullptr;
   std::uint64_t running_request_ = 0;
+  bool safe_sent_ = false;
   std::uint32_t k_ = 0;
   std::uint64_t n_ = 0;
   std::deque<msg::PlantState> pending_;
@@ -472,6 +483,28 @@ TEST(ControllerSession, AnIterationThePlantAbortsIsRerunFromTheSameProfile) {
   EXPECT_NE(rig.faults[0].find("went safe (reason 1); rerunning it"), std::string::npos);
   EXPECT_EQ(rig.stored.at(1), expected.profiles[0]);
   EXPECT_EQ(rig.stored.at(2), expected.profiles[1]);
+}
+
+TEST(ControllerSession, ALatchedFaultWaitsForTheOperatorsClearNotForAnyStatusThatIsNotSafe) {
+  // Issue 24: the plant process lost (or a rig fault) is latched; a plant that came back, or any
+  // status that is not SAFE but still names the latched reason, is not a clear. Only SAFE_NONE is.
+  for (const std::uint32_t reason : {msg::SAFE_PROCESS_LOST, msg::SAFE_RIG_FAULT}) {
+    const config::Experiment e = experiment("blf", 2);
+    const SimRun expected = sim_run(e);
+    FakeRig rig(e);
+    rig.safe_once_at_sample = 150;
+    rig.safe_reason = reason;
+    rig.after_safe = {{msg::PLANT_SAFE, reason}, {msg::PLANT_IDLE, reason}, {msg::PLANT_HOMING, reason},
+                      {msg::PLANT_SAFE, reason}, {msg::PLANT_IDLE, msg::SAFE_NONE}};
+    ControllerSession s(e, rig, run_dir("latched_" + std::to_string(reason)), 0);
+    rig.attach(s);
+    EXPECT_EQ(s.run(), 0);
+    EXPECT_EQ(rig.started(), (std::vector<std::uint32_t>{1, 1, 2}));
+    EXPECT_EQ(rig.after_safe_left_at_rerun, 0u) << "the rerun started before the operator's clear";
+    ASSERT_FALSE(rig.faults.empty());
+    EXPECT_NE(rig.faults[0].find("the rig reports a latched fault"), std::string::npos) << rig.faults[0];
+    EXPECT_EQ(rig.stored.at(2), expected.profiles[1]);
+  }
 }
 
 TEST(ControllerSession, AStateFaultEndsTheRunAsDivergedWithNothingCommitted) {

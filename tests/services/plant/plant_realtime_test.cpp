@@ -152,6 +152,7 @@ TEST(PlantRealtime, StopLogsTheTimingLineBeforeTheFinalLine) {
   LogCapture log;
   r.service.stop();
   EXPECT_EQ(log.text(),
+            "info: safe output written: both valves at the preload u_o = 2.5 V\n"
             "info: timing: command response median 25 us, p99 25 us, p99.9 25 us, max 25 us (1 commands); "
             "lateness median -75 us, p99 -75 us, p99.9 -75 us, max -75 us (period 100 us); "
             "tick wake-up median 0 us, p99 0 us, p99.9 0 us, max 0 us (1 ticks)\n"

@@ -5,6 +5,7 @@
 #include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <functional>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -39,9 +40,14 @@ struct RecordingPort final : PlantPort {
   std::vector<msg::TrialStatus> statuses;
   RecordingHealth record;
   void send(const msg::PlantState& s) override { states.push_back(s); }
-  void send(const msg::TrialStatus& s) override { statuses.push_back(s); }
+  void send(const msg::TrialStatus& s) override {
+    statuses.push_back(s);
+    if (on_status) on_status(s);
+  }
   HealthSink& health() override { return record; }
   const msg::TrialStatus& status() const { return statuses.back(); }
+  // Called with every status as it goes out (a test looks at what is on disk then).
+  std::function<void(const msg::TrialStatus&)> on_status;
 };
 
 // A rig without physics: x1 moves with u_l - u_r, homing takes `homing_ticks` ticks, a rig fault
@@ -55,15 +61,23 @@ struct FakeBackend final : PlantBackend {
   std::size_t periods = 0;
   int idles = 0, safe_outputs = 0, clears = 0;
   int homing_left = 0;
+  int resets = 0;
+  bool throw_in_home = false;  // an exception on the tick thread (plant_safety_test.cpp)
+  bool real = false;           // real_rig(): its faults and "armed" are kept durably
   const char* name() const noexcept override { return "fake"; }
+  bool real_rig() const noexcept override { return real; }
   void open(double) override {
     if (!open_error.empty()) throw std::runtime_error(open_error);
   }
   void reset(std::uint64_t, std::uint32_t) override {
     x = {0.1, 0.0};
     homing_left = homing_ticks;
+    ++resets;
   }
-  HomeResult home(double) override { return homing_left-- > 0 ? HomeResult::Moving : HomeResult::Ready; }
+  HomeResult home(double) override {
+    if (throw_in_home) throw std::runtime_error("a test hook threw on the tick thread");
+    return homing_left-- > 0 ? HomeResult::Moving : HomeResult::Ready;
+  }
   void idle(double) noexcept override { ++idles; }
   const std::string* rig_fault() const noexcept override { return fault.empty() ? nullptr : &fault; }
   void clear_fault(double) override {
@@ -75,7 +89,10 @@ struct FakeBackend final : PlantBackend {
     x.x1 += 1e-3 * (u_l - u_r);
     if (++periods == fault_after) fault = "sensor stuck";
   }
-  void safe_output() noexcept override { ++safe_outputs; }
+  bool safe_output() noexcept override {
+    ++safe_outputs;
+    return true;
+  }
   bool state_ok() const noexcept override { return true; }
 };
 
@@ -116,7 +133,8 @@ struct SimRig {
 };
 
 struct FakeRig {
-  explicit FakeRig(const config::Experiment& experiment) : e(experiment), service(backend, e, port) {}
+  explicit FakeRig(const config::Experiment& experiment, SafetyStore* store = nullptr)
+      : e(experiment), service(backend, e, port, store) {}
   config::Experiment e;
   FakeBackend backend;
   RecordingPort port;

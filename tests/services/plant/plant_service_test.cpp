@@ -340,11 +340,13 @@ TEST(PlantService, StopAppliesTheSafeOutputAndLogsTheFinalLine) {
   LogCapture log;
   r.service.stop();
   EXPECT_EQ(r.backend.safe_outputs, safe_before + 1);
-  // The timing line first (plant_realtime_test.cpp checks it), then the final line in its form.
+  // The safe output said first, the timing line (plant_realtime_test.cpp checks it), then the final
+  // line in its form.
   const std::string final_line = "info: stopped: 2 late of 2 ticks, 1 dropped commands, 0 safe events\n";
   ASSERT_GE(log.text().size(), final_line.size());
   EXPECT_EQ(log.text().substr(log.text().size() - final_line.size()), final_line) << log.text();
-  EXPECT_EQ(log.text().rfind("info: timing: ", 0), 0u) << log.text();
+  const std::string safe_line = "info: safe output written: both valves at the preload u_o = 2.5 V\n";
+  EXPECT_EQ(log.text().rfind(safe_line + "info: timing: ", 0), 0u) << log.text();
 }
 
 }  // namespace
