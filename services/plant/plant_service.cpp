@@ -103,7 +103,10 @@ void PlantService::on_trial(const msg::TrialCommand& t, double now) {
   if (t.action() == msg::TRIAL_START) {
     homing_since_ = now;
     core_.start(t.iteration(), t.seed(), now, t.request_id());
-    spdlog::info("iteration {} started (request {})", t.iteration(), t.request_id());
+    if (core_.mode() == PlantMode::Safe)
+      spdlog::warn("iteration {} not started (request {}): {}", t.iteration(), t.request_id(), core_.reason());
+    else
+      spdlog::info("iteration {} started (request {})", t.iteration(), t.request_id());
     publish_status();
     next_tick_ = now + period_;
     sent_[0] = sent_[1] = Sent{};
