@@ -178,6 +178,15 @@ TEST_F(PamSim, PrintConfigExitsZeroAndPrintsTheKeys) {
   const std::string out = read_all(out_path());
   EXPECT_NE(out.find("gamma1:"), std::string::npos);
   EXPECT_NE(out.find("period:"), std::string::npos);
+  // The rig-safety keys of issue 24, each with its unit and range.
+  EXPECT_NE(out.find("  module_watchdog: 0.2  # [s] the I/O module's own watchdog"), std::string::npos);
+  EXPECT_NE(out.find("  module_watchdog_register: -1  # holding register of the module's watchdog time"), std::string::npos);
+  EXPECT_NE(out.find("; [-1, 65535]\n  module_watchdog_unit: 0.001  # [s] seconds per count"), std::string::npos);
+  EXPECT_NE(out.find("  safe_l_register: -1  #"), std::string::npos);
+  EXPECT_NE(out.find("  safe_r_register: -1  #"), std::string::npos);
+  EXPECT_NE(out.find("  allow_unsecured: false  #"), std::string::npos);
+  EXPECT_NE(out.find("  safe_output: vent  #"), std::string::npos);
+  EXPECT_NE(out.find("plant.backend gateway: at most 0.1 s or 5 periods"), std::string::npos);
   // It is a loadable experiment.
   EXPECT_NO_THROW(config::load_experiment_string(out));
 }
