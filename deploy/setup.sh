@@ -16,6 +16,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev googletest  # tests
   libbenchmark-dev         # benchmarks
   clang libclang-rt-14-dev # the fuzz harnesses (tests/fuzz): clang 14 and its libFuzzer (libclang_rt.fuzzer)
+  clang-format             # Style.format: the committed .clang-format (clang-format 14)
   strace                   # the loopback-only traffic test
   rt-tests                 # cyclictest: the machine's own wake-up latency in the real-time bench
   fastdds-tools            # fast-discovery-server: discovery servers for several hosts (pamctl server)

@@ -2,12 +2,19 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One test program per folder of the tree it mirrors.
+# Every ctest test carries exactly one tier label (tests/README.md, "Tiers"): unit (no service or
+# tool of ours started, the test binary aside; no DDS participant; under 5 s), service (the rest),
+# long (over 60 s on the CI VM). Tests.tiers fails when one does not. A test binary's cases are
+# unit unless TIER says otherwise; pam_tier() below relabels single tests.
 function(pam_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "TIER" "SOURCES;LIBS" ${ARGN})
+  if(NOT T_TIER)
+    set(T_TIER unit)
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main pam_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${T_TIER})
 endfunction()
 
 add_subdirectory(common)
@@ -17,9 +24,15 @@ add_subdirectory(integration)
 add_subdirectory(examples)
 add_subdirectory(deploy)
 add_subdirectory(docs)  # the links between the markdown files
+add_subdirectory(style)  # the committed .clang-format, applied
 add_subdirectory(fuzz)  # PAM_FUZZ=ON (clang): the libFuzzer harnesses; otherwise only their smoke test (tests/fuzz/smoke.sh)
 add_subdirectory(interop)  # another vendor's DDS (Cyclone) reading the topics
 add_subdirectory(tools)  # reference readers (node) for the files pam-ilc writes
 if(PAM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# Tests.tiers: every test carries exactly one of the labels unit, service, long (tests/tiers.py).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME Tests.tiers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tiers.py ${PROJECT_BINARY_DIR})
+set_tests_properties(Tests.tiers PROPERTIES LABELS unit TIMEOUT 60)

@@ -5,36 +5,47 @@ target_link_libraries(pam_inject PRIVATE pam_dds CLI11::CLI11 pam_warnings)
 add_executable(pam_intruder intruder.cpp)
 target_link_libraries(pam_intruder PRIVATE pam_dds CLI11::CLI11 pam_warnings)
 
-# One ctest per script, one at a time (RESOURCE_LOCK): four or five processes on two cores, and
-# the watchdogs must not trip from load.
+# One ctest per script. Each test has its own DDS domain, rig, run folder, emulator port and live-page
+# port (lib.sh), so the lockstep ones run two at a time under ctest -j2 (tests/README.md, "Tiers").
+# Those that assert a real-time deadline, or make network namespaces, run alone (SERIAL: RUN_SERIAL),
+# since a second test's load would be part of what they measure. Tier: service, or long (LONG: over
+# 60 s on the CI VM, tests/bench/suite_time.sh).
 function(pam_service_tests prefix timeout)
-  foreach(t ${ARGN})
-    add_test(NAME ${prefix}.${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
-    set_tests_properties(${prefix}.${t} PROPERTIES
-      TIMEOUT ${timeout}
-      ENVIRONMENT "PAM_BUILD_DIR=${PROJECT_BINARY_DIR}"
-      RESOURCE_LOCK pam_services)
+  cmake_parse_arguments(S "SERIAL" "" "TESTS;LONG" ${ARGN})
+  foreach(t ${S_TESTS})
+    if(prefix)
+      set(name ${prefix}.${t})
+    else()
+      set(name ${t})
+    endif()
+    add_test(NAME ${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
+    set(tier service)
+    if(t IN_LIST S_LONG)
+      set(tier long)
+    endif()
+    set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} ENVIRONMENT "PAM_BUILD_DIR=${PROJECT_BINARY_DIR}"
+                                            LABELS ${tier} SKIP_RETURN_CODE 77)
+    if(S_SERIAL)
+      set_tests_properties(${name} PROPERTIES RUN_SERIAL TRUE)
+    endif()
   endforeach()
 endfunction()
 
-pam_service_tests(Distributed 400
+pam_service_tests(Distributed 400 TESTS
   equivalence full_trial controller_crash memory_crash monitor_restart bad_input live_page dynamic_types liveness chaos
-  store_faults stuck_reader security topic_tools cyclone_subscriber record_replay realtime_short)
+  store_faults stuck_reader security topic_tools cyclone_subscriber record_replay
+  LONG chaos)
+pam_service_tests(Distributed 400 SERIAL TESTS realtime_short)
 # The hardware gateway against pam-rig-emulator (Modbus TCP on 127.0.0.1), realtime at 5 ms.
-pam_service_tests(GatewayRig 600
+pam_service_tests(GatewayRig 600 SERIAL TESTS
   gateway_run gateway_controller_crash plant_killed gateway_sensor_faults gateway_startup_errors gateway_sigterm
-  fault_survives_restart module_watchdog_refused)
+  fault_survives_restart module_watchdog_refused
+  LONG gateway_run gateway_sensor_faults)
 # Reads its recording with the node reference readers of tests/tools.
 set_tests_properties(Distributed.record_replay PROPERTIES FIXTURES_REQUIRED pam_npm)
 
 # Several hosts (issue 15): three network namespaces with veth pairs to a bridge, on TEST-NET-1
 # (tests/integration/netns_lib.sh), made and removed by each test; root needed (skipped with a
 # message, exit 77, where namespaces cannot be made). Traffic leaves loopback only on those veths.
-foreach(t multi_host_simple multi_host_servers multi_host_faults multi_host_rigs multi_host_gateway)
-  add_test(NAME ${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh)
-  set_tests_properties(${t} PROPERTIES
-    TIMEOUT 600
-    SKIP_RETURN_CODE 77
-    ENVIRONMENT "PAM_BUILD_DIR=${PROJECT_BINARY_DIR}"
-    RESOURCE_LOCK pam_services)
-endforeach()
+pam_service_tests("" 600 SERIAL TESTS
+  multi_host_simple multi_host_servers multi_host_faults multi_host_rigs multi_host_gateway)

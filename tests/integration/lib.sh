@@ -14,6 +14,8 @@ RUN=$WORK/run
 export PAMCTL_RUNS=$WORK/runs  # runs/current of this test, not of the checkout
 export PAM_DDS_DOMAIN=${TEST_DOMAIN:?each test sets TEST_DOMAIN}
 RIG="it_$NAME"
+# The live page of this test's monitor on a port of its own: lockstep tests run two at a time.
+export PAM_HTTP_PORT=${PAM_HTTP_PORT:-$((20000 + TEST_DOMAIN))}
 # DDS Security is on (security.enabled, the default): one keystore for the tests, made once (pamctl
 # keys init is atomic), before a test's own tools (subscribers, pam_inject) start.
 export PAM_KEYSTORE=${PAM_KEYSTORE:-$BUILD/keystore}

@@ -1,5 +1,5 @@
 find_package(SQLite3 REQUIRED)
-pam_test(pam_sim_service_test SOURCES sim/sim_cli_test.cpp LIBS pam_sim_cli pam_io)
+pam_test(pam_sim_service_test TIER service SOURCES sim/sim_cli_test.cpp LIBS pam_sim_cli pam_io)  # runs pam-sim
 target_compile_definitions(pam_sim_service_test PRIVATE
   PAM_SIM_BINARY="$<TARGET_FILE:pam-sim>" PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}"
   PAM_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/sim/golden")

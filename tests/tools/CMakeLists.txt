@@ -4,8 +4,8 @@ target_link_libraries(pam_mcap_sample PRIVATE pam_io pam_warnings)
 add_test(NAME Tools.mcap_reference_reader
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mcap_reference_check.sh $<TARGET_FILE:pam_mcap_sample>
           ${CMAKE_CURRENT_BINARY_DIR}/mcap_reference)
-set_tests_properties(Tools.mcap_reference_reader PROPERTIES TIMEOUT 300)
+set_tests_properties(Tools.mcap_reference_reader PROPERTIES TIMEOUT 300 LABELS service)
 # Their node packages, installed once before any test that uses them (ctest fixture "pam_npm").
 add_test(NAME Tools.npm_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/npm_install.sh)
-set_tests_properties(Tools.npm_install PROPERTIES TIMEOUT 300 FIXTURES_SETUP pam_npm)
+set_tests_properties(Tools.npm_install PROPERTIES TIMEOUT 300 FIXTURES_SETUP pam_npm LABELS service)
 set_tests_properties(Tools.mcap_reference_reader PROPERTIES FIXTURES_REQUIRED pam_npm)

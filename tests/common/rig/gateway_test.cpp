@@ -186,8 +186,8 @@ TEST_P(SensorFaults, GoSafeLatchAndNeedAClear) {
   EXPECT_LE(took, limit + 2 * e.trial.period);
   // The safe output is the last thing written (unless the link itself is down), and it holds.
   if (GetParam() != EmuFault::Dropout) {
-    EXPECT_NEAR(r.core->u_l(), e.plant.pam.u_o, 1e-3);
-    EXPECT_NEAR(r.core->u_r(), e.plant.pam.u_o, 1e-3);
+    EXPECT_NEAR(r.core->u_l(), safe_volts(e), 1e-3);  // gateway.safe_output: vent, 0 V
+    EXPECT_NEAR(r.core->u_r(), safe_volts(e), 1e-3);
   }
   EXPECT_FALSE(r.gw->apply(5.0, 0.0, r.clock));  // latched
   r.core->set_fault(EmuFault::None, 0, r.clock);

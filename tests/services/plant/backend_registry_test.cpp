@@ -18,7 +18,10 @@ TEST(PlantBackendRegistry, ListsSimGatewayAndSimLagInThisOrder) {
 TEST(PlantBackendRegistry, MakesEachBackendByItsName) {
   for (const std::string& name : plant_backend_names()) {
     std::vector<std::string> o{"plant.backend=" + name};
-    if (name == "gateway") o.push_back("plant.clock=realtime");  // nothing connects before open()
+    if (name == "gateway") {  // nothing connects before open()
+      o.push_back("plant.clock=realtime");
+      o.push_back("gateway.module_watchdog_register=4096");
+    }
     const config::Experiment e = config::load_experiment("", o);
     const auto b = make_backend(e);
     ASSERT_TRUE(b) << name;
