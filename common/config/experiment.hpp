@@ -55,11 +55,11 @@ struct GatewaySpec {
   int angle_register = 0;
   std::string angle_encoding = "int32";  // int16 | uint16 | int32 (high word first) | float32 (high word first)
   double angle_radians_per_count = 9.587379924285257e-05;  // 2 pi / 65536: a 16-bit absolute encoder
-  double angle_offset = 0.0;       // [rad]
-  int angle_direction = 1;         // +1 or -1
-  int sequence_register = 2;       // input register the module increments per sensor update; -1 = none
-  double sequence_period = 0.0002; // [s] the module's sensor update period: the counter is then the time
-                                   // of the reading (exact under jitter); 0 = use the gateway's clock
+  double angle_offset = 0.0;                               // [rad]
+  int angle_direction = 1;                                 // +1 or -1
+  int sequence_register = 2;        // input register the module increments per sensor update; -1 = none
+  double sequence_period = 0.0002;  // [s] the module's sensor update period: the counter is then the time
+                                    // of the reading (exact under jitter); 0 = use the gateway's clock
   // The one safe output of every stop path (a fault, the watchdog, SIGTERM, the end of a run, the
   // module's own watchdog): vent (both at 0 V, muscles empty, the joint limp) or preload (both at
   // u_o, the joint held stiff). vent since issue 24 (common/rig/README.md, "The safe output").
@@ -67,28 +67,29 @@ struct GatewaySpec {
   // The I/O module's own communication watchdog, written and read back at every connection: no
   // Modbus write for module_watchdog seconds -> the module sets its outputs to the safe values
   // (safe_l/r_register), whether pam-plant is alive or not. 0: the module has none (a warning).
-  double module_watchdog = 0.2;        // [s]
-  int module_watchdog_register = -1;   // holding register of the watchdog time; -1: not set (an error if module_watchdog > 0)
-  double module_watchdog_unit = 0.001; // [s per count] of that register (WAGO 750-352: 0.1, Beckhoff BK9000: 0.001)
-  int safe_l_register = -1;            // holding registers of the outputs' safe values (counts, as the valves');
-  int safe_r_register = -1;            // -1: set with the module's own tool, not checked (a warning)
-  bool allow_unsecured = false;        // true: run real valves with security.enabled false (a closed network)
-  double velocity_omega = 300.0;   // [rad/s] bandwidth of the alpha-beta velocity estimator (lag 2/omega)
+  double module_watchdog = 0.2;  // [s]
+  int module_watchdog_register =
+      -1;  // holding register of the watchdog time; -1: not set (an error if module_watchdog > 0)
+  double module_watchdog_unit = 0.001;  // [s per count] of that register (WAGO 750-352: 0.1, Beckhoff BK9000: 0.001)
+  int safe_l_register = -1;             // holding registers of the outputs' safe values (counts, as the valves');
+  int safe_r_register = -1;             // -1: set with the module's own tool, not checked (a warning)
+  bool allow_unsecured = false;         // true: run real valves with security.enabled false (a closed network)
+  double velocity_omega = 300.0;        // [rad/s] bandwidth of the alpha-beta velocity estimator (lag 2/omega)
   // Sensor faults (each -> safe output, a fault event, latched until pamctl clear-fault).
-  double angle_min = -3.0;         // [rad] valid range of the measured angle: a little beyond the
-  double angle_max = 3.0;          // end stops (the emulator's: +-2.5), where the joint rests when safe
-  double max_jump = 0.2;           // [rad] largest credible change between two samples
-  double stuck_time = 0.5;         // [s] raw reading unchanged this long while running = stuck; 0 = off
-  double stale_time = 0.1;         // [s] no fresh reading (sequence counter or failed reads) = stale
+  double angle_min = -3.0;  // [rad] valid range of the measured angle: a little beyond the
+  double angle_max = 3.0;   // end stops (the emulator's: +-2.5), where the joint rests when safe
+  double max_jump = 0.2;    // [rad] largest credible change between two samples
+  double stuck_time = 0.5;  // [s] raw reading unchanged this long while running = stuck; 0 = off
+  double stale_time = 0.1;  // [s] no fresh reading (sequence counter or failed reads) = stale
   // Homing: PID on the measured angle to plant.x1_0, bounded, then hold.
-  double homing_kp = 8.0;          // [1/rad]
-  double homing_ki = 8.0;          // [1/(rad s)]
-  double homing_kd = 1.5;          // [s/rad]
-  double homing_u_max = 2.0;       // bound of the homing input u of (1)
-  double homing_tolerance = 0.02;  // [rad] |x1 - x1_0| to count as in the start region
+  double homing_kp = 8.0;                   // [1/rad]
+  double homing_ki = 8.0;                   // [1/(rad s)]
+  double homing_kd = 1.5;                   // [s/rad]
+  double homing_u_max = 2.0;                // bound of the homing input u of (1)
+  double homing_tolerance = 0.02;           // [rad] |x1 - x1_0| to count as in the start region
   double homing_velocity_tolerance = 0.05;  // [rad/s]
-  double homing_hold = 0.3;        // [s] in the region this long -> ready
-  double homing_timeout = 10.0;    // [s] not ready by then -> fault
+  double homing_hold = 0.3;                 // [s] in the region this long -> ready
+  double homing_timeout = 10.0;             // [s] not ready by then -> fault
 };
 
 struct Experiment {
@@ -113,16 +114,13 @@ struct Experiment {
   int retention_keep_every = 0;
   int retention_max_mb = 48;
 
-  math::MetricsParams metrics() const {
-    return {law.adaptive.b_s, law.adaptive.mu, settle_time};
-  }
+  math::MetricsParams metrics() const { return {law.adaptive.b_s, law.adaptive.mu, settle_time}; }
 };
 
 // A bad configuration value: what() names the key, the value and what is accepted.
 class ConfigError : public std::runtime_error {
  public:
-  ConfigError(std::string key, const std::string& message)
-      : std::runtime_error(message), key_(std::move(key)) {}
+  ConfigError(std::string key, const std::string& message) : std::runtime_error(message), key_(std::move(key)) {}
   const std::string& key() const noexcept { return key_; }
 
  private:

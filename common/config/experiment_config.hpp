@@ -75,12 +75,12 @@ inline constexpr std::uint64_t kMaxSamples = 4294967296ull;
 inline constexpr std::size_t kRowBytes = 256;
 struct MemoryEstimate {
   std::uint64_t samples = 0;
-  int width = 0;                  // doubles per sample of the law's profile
-  double profile_bytes = 0;       // P
+  int width = 0;             // doubles per sample of the law's profile
+  double profile_bytes = 0;  // P
   double controller_bytes = 0, memory_bytes = 0, sim_bytes = 0, total_bytes = 0;
   double limit_bytes = 0;
-  std::string limit_source;       // "half of this machine's 23.4 GiB of RAM"
-  std::string text() const;       // one line for --check-config
+  std::string limit_source;  // "half of this machine's 23.4 GiB of RAM"
+  std::string text() const;  // one line for --check-config
 };
 // The estimate of e (whose trial and law are in range; samples within kMaxSamples). Does not check.
 MemoryEstimate memory_estimate(const Experiment& e);

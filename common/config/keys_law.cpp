@@ -23,10 +23,11 @@ void add_law_keys(std::vector<Entry>& s) {
     e.get = [](const Experiment& x) { return x.rig; };
     s.push_back(e);
   }
-  s.push_back(positive("trial.duration", [](Experiment& x) -> double& { return x.trial.duration; },
-                       "s", "length T of one iteration"));
-  s.push_back(real("trial.period", [](Experiment& x) -> double& { return x.trial.period; }, 1e-6, 0.1,
-                   false, false, "s", "control period Ts (one sample); see common/math/PAPER.md: Period sweep"));
+  s.push_back(positive(
+      "trial.duration", [](Experiment& x) -> double& { return x.trial.duration; }, "s", "length T of one iteration"));
+  s.push_back(real(
+      "trial.period", [](Experiment& x) -> double& { return x.trial.period; }, 1e-6, 0.1, false, false, "s",
+      "control period Ts (one sample); see common/math/PAPER.md: Period sweep"));
   {
     Entry e;
     e.key = "trial.iterations";
@@ -58,17 +59,20 @@ void add_law_keys(std::vector<Entry>& s) {
     e.get = [](const Experiment& x) { return x.reference.kind; };
     s.push_back(e);
   }
-  s.push_back(any("reference.amplitude", [](Experiment& x) -> double& { return x.reference.amplitude; },
-                  "rad", "cosine amplitude (Section V: 0.5)"));
-  s.push_back(positive("reference.period", [](Experiment& x) -> double& { return x.reference.period; },
-                       "s", "cosine period (Section V: 5, i.e. pi t / 2.5)"));
-  s.push_back(any("reference.offset", [](Experiment& x) -> double& { return x.reference.offset; }, "rad",
-                  "cosine offset"));
+  s.push_back(any(
+      "reference.amplitude", [](Experiment& x) -> double& { return x.reference.amplitude; }, "rad",
+      "cosine amplitude (Section V: 0.5)"));
+  s.push_back(positive(
+      "reference.period", [](Experiment& x) -> double& { return x.reference.period; }, "s",
+      "cosine period (Section V: 5, i.e. pi t / 2.5)"));
+  s.push_back(any(
+      "reference.offset", [](Experiment& x) -> double& { return x.reference.offset; }, "rad", "cosine offset"));
   {
     Entry e;
     e.key = "reference.file";
     e.kind = Kind::Text;
-    e.description = "CSV trajectory (header, then time[s],angle[rad][,velocity][,acceleration]); relative to the experiment file";
+    e.description =
+        "CSV trajectory (header, then time[s],angle[rad][,velocity][,acceleration]); relative to the experiment file";
     e.set_text = [](Experiment& x, const std::string& v) { x.reference.file = v; };
     e.get = [](const Experiment& x) { return x.reference.file; };
     s.push_back(e);
@@ -85,37 +89,48 @@ void add_law_keys(std::vector<Entry>& s) {
     e.get = [](const Experiment& x) { return std::string(math::law_name(x.law.kind)); };
     s.push_back(e);
   }
-  s.push_back(positive("law.lambda", [](Experiment& x) -> double& { return x.law.adaptive.lambda; }, "1/s",
-                       "filtering error s = lambda e1 + e2"));
-  s.push_back(positive("law.mu", [](Experiment& x) -> double& { return x.law.adaptive.mu; }, "1/s",
-                       "decay of the boundary layer phi = |s(0)| e^{-mu t} (13)"));
-  s.push_back(positive("law.gamma1", [](Experiment& x) -> double& { return x.law.adaptive.gamma1; }, "",
-                       "feedback gain (23)"));
-  s.push_back(positive("law.gamma2", [](Experiment& x) -> double& { return x.law.adaptive.gamma2; }, "",
-                       "learning gain of w (25)"));
-  s.push_back(positive("law.gamma3", [](Experiment& x) -> double& { return x.law.adaptive.gamma3; }, "",
-                       "learning gain of the fuzzy weights theta (26)"));
-  s.push_back(positive("law.gamma4", [](Experiment& x) -> double& { return x.law.adaptive.gamma4; }, "",
-                       "learning gain of rho (27)"));
-  s.push_back(positive("law.gamma5", [](Experiment& x) -> double& { return x.law.adaptive.gamma5; }, "",
-                       "learning gain of varrho (28)"));
-  s.push_back(positive("law.b_s", [](Experiment& x) -> double& { return x.law.adaptive.b_s; }, "rad/s",
-                       "barrier: |s_phi| < b_s on every iteration (15)"));
-  s.push_back(positive("law.eta", [](Experiment& x) -> double& { return x.law.adaptive.eta; }, "rad/s",
-                       "fixed boundary layer of fixed-layer (Comparison B)"));
-  s.push_back(any("law.bounds.w_min", [](Experiment& x) -> double& { return x.law.adaptive.w_min; }, "",
-                  "lower sat bound of w (25)"));
-  s.push_back(any("law.bounds.w_max", [](Experiment& x) -> double& { return x.law.adaptive.w_max; }, "",
-                  "upper sat bound of w (25)"));
-  s.push_back(any("law.bounds.theta_min", [](Experiment& x) -> double& { return x.law.adaptive.theta_min; },
-                  "", "lower sat bound of theta (26)"));
-  s.push_back(any("law.bounds.theta_max", [](Experiment& x) -> double& { return x.law.adaptive.theta_max; },
-                  "", "upper sat bound of theta (26)"));
-  s.push_back(positive("law.bounds.rho_max", [](Experiment& x) -> double& { return x.law.adaptive.rho_max; },
-                       "", "upper sat bound of rho (27); true rho = g2/g1 = 0.008"));
-  s.push_back(positive("law.bounds.varrho_max",
-                       [](Experiment& x) -> double& { return x.law.adaptive.varrho_max; }, "",
-                       "upper sat bound of varrho (28)"));
+  s.push_back(positive(
+      "law.lambda", [](Experiment& x) -> double& { return x.law.adaptive.lambda; }, "1/s",
+      "filtering error s = lambda e1 + e2"));
+  s.push_back(positive(
+      "law.mu", [](Experiment& x) -> double& { return x.law.adaptive.mu; }, "1/s",
+      "decay of the boundary layer phi = |s(0)| e^{-mu t} (13)"));
+  s.push_back(positive(
+      "law.gamma1", [](Experiment& x) -> double& { return x.law.adaptive.gamma1; }, "", "feedback gain (23)"));
+  s.push_back(positive(
+      "law.gamma2", [](Experiment& x) -> double& { return x.law.adaptive.gamma2; }, "", "learning gain of w (25)"));
+  s.push_back(positive(
+      "law.gamma3", [](Experiment& x) -> double& { return x.law.adaptive.gamma3; }, "",
+      "learning gain of the fuzzy weights theta (26)"));
+  s.push_back(positive(
+      "law.gamma4", [](Experiment& x) -> double& { return x.law.adaptive.gamma4; }, "", "learning gain of rho (27)"));
+  s.push_back(positive(
+      "law.gamma5", [](Experiment& x) -> double& { return x.law.adaptive.gamma5; }, "",
+      "learning gain of varrho (28)"));
+  s.push_back(positive(
+      "law.b_s", [](Experiment& x) -> double& { return x.law.adaptive.b_s; }, "rad/s",
+      "barrier: |s_phi| < b_s on every iteration (15)"));
+  s.push_back(positive(
+      "law.eta", [](Experiment& x) -> double& { return x.law.adaptive.eta; }, "rad/s",
+      "fixed boundary layer of fixed-layer (Comparison B)"));
+  s.push_back(any(
+      "law.bounds.w_min", [](Experiment& x) -> double& { return x.law.adaptive.w_min; }, "",
+      "lower sat bound of w (25)"));
+  s.push_back(any(
+      "law.bounds.w_max", [](Experiment& x) -> double& { return x.law.adaptive.w_max; }, "",
+      "upper sat bound of w (25)"));
+  s.push_back(any(
+      "law.bounds.theta_min", [](Experiment& x) -> double& { return x.law.adaptive.theta_min; }, "",
+      "lower sat bound of theta (26)"));
+  s.push_back(any(
+      "law.bounds.theta_max", [](Experiment& x) -> double& { return x.law.adaptive.theta_max; }, "",
+      "upper sat bound of theta (26)"));
+  s.push_back(positive(
+      "law.bounds.rho_max", [](Experiment& x) -> double& { return x.law.adaptive.rho_max; }, "",
+      "upper sat bound of rho (27); true rho = g2/g1 = 0.008"));
+  s.push_back(positive(
+      "law.bounds.varrho_max", [](Experiment& x) -> double& { return x.law.adaptive.varrho_max; }, "",
+      "upper sat bound of varrho (28)"));
   for (int input = 0; input < 2; ++input) {
     const std::string name = input == 0 ? "x1" : "x2";
     Entry c;
@@ -148,7 +163,7 @@ void add_law_keys(std::vector<Entry>& s) {
     e.choices = {"off", "cap", "normalize"};
     e.description = "discrete-time safeguard of blf: off (paper as printed), cap, normalize";
     e.set_text = [](Experiment& x, const std::string& v) {
-      x.law.adaptive.safeguard = v == "cap" ? math::SafeguardMode::Cap
+      x.law.adaptive.safeguard = v == "cap"         ? math::SafeguardMode::Cap
                                  : v == "normalize" ? math::SafeguardMode::Normalize
                                                     : math::SafeguardMode::Off;
     };
@@ -161,38 +176,48 @@ void add_law_keys(std::vector<Entry>& s) {
     };
     s.push_back(e);
   }
-  s.push_back(real("law.safeguard.kappa", [](Experiment& x) -> double& { return x.law.adaptive.kappa; }, 0.0,
-                   2.0, true, true, "", "bound of the per-sample learning loop gain"));
-  s.push_back(positive("law.safeguard.g1_max", [](Experiment& x) -> double& { return x.law.adaptive.g1_max; },
-                       "", "upper bound of the input gain g1 (Section V: g1 = 3.6)"));
-  s.push_back(real("law.pd_ilc.kp", [](Experiment& x) -> double& { return x.law.pd.kp; }, 0, INFINITY, false,
-                   false, "V/rad", "pd-ilc learning gain on e1"));
-  s.push_back(real("law.pd_ilc.kd", [](Experiment& x) -> double& { return x.law.pd.kd; }, 0, INFINITY, false,
-                   false, "V s/rad", "pd-ilc learning gain on e2"));
-  s.push_back(real("law.pd_ilc.kp_fb", [](Experiment& x) -> double& { return x.law.pd.kp_fb; }, 0, INFINITY,
-                   false, false, "V/rad", "pd-ilc current-iteration feedback gain on e1"));
-  s.push_back(real("law.pd_ilc.kd_fb", [](Experiment& x) -> double& { return x.law.pd.kd_fb; }, 0, INFINITY,
-                   false, false, "V s/rad", "pd-ilc current-iteration feedback gain on e2"));
-  s.push_back(real("law.pd_ilc.q_cutoff_hz", [](Experiment& x) -> double& { return x.law.pd.q_cutoff_hz; }, 0,
-                   INFINITY, false, false, "Hz", "zero-phase Q filter cut-off between iterations; 0 = off"));
+  s.push_back(real(
+      "law.safeguard.kappa", [](Experiment& x) -> double& { return x.law.adaptive.kappa; }, 0.0, 2.0, true, true, "",
+      "bound of the per-sample learning loop gain"));
+  s.push_back(positive(
+      "law.safeguard.g1_max", [](Experiment& x) -> double& { return x.law.adaptive.g1_max; }, "",
+      "upper bound of the input gain g1 (Section V: g1 = 3.6)"));
+  s.push_back(real(
+      "law.pd_ilc.kp", [](Experiment& x) -> double& { return x.law.pd.kp; }, 0, INFINITY, false, false, "V/rad",
+      "pd-ilc learning gain on e1"));
+  s.push_back(real(
+      "law.pd_ilc.kd", [](Experiment& x) -> double& { return x.law.pd.kd; }, 0, INFINITY, false, false, "V s/rad",
+      "pd-ilc learning gain on e2"));
+  s.push_back(real(
+      "law.pd_ilc.kp_fb", [](Experiment& x) -> double& { return x.law.pd.kp_fb; }, 0, INFINITY, false, false, "V/rad",
+      "pd-ilc current-iteration feedback gain on e1"));
+  s.push_back(real(
+      "law.pd_ilc.kd_fb", [](Experiment& x) -> double& { return x.law.pd.kd_fb; }, 0, INFINITY, false, false, "V s/rad",
+      "pd-ilc current-iteration feedback gain on e2"));
+  s.push_back(real(
+      "law.pd_ilc.q_cutoff_hz", [](Experiment& x) -> double& { return x.law.pd.q_cutoff_hz; }, 0, INFINITY, false,
+      false, "Hz", "zero-phase Q filter cut-off between iterations; 0 = off"));
   // --- the robust variant of the adaptive laws (issue 9; common/math/ROBUST_LEARNING.md): all off
   // by default, so Section V runs as printed; hashed into the lineage only when changed.
   {
     std::vector<Entry> robust;
-    robust.push_back(real("law.robust.q_cutoff_hz", [](Experiment& x) -> double& { return x.law.adaptive.robust.q_cutoff_hz; },
-                          0, INFINITY, false, false, "Hz",
-                          "zero-phase low-pass Q of the learned profile along time between iterations; 0 = off"));
-    robust.push_back(real("law.robust.leakage", [](Experiment& x) -> double& { return x.law.adaptive.robust.leakage; },
-                          0, 1, false, true, "",
-                          "leakage per iteration: the learned profile decays by this fraction towards 0; 0 = off"));
-    robust.push_back(real("law.robust.dead_zone", [](Experiment& x) -> double& { return x.law.adaptive.robust.dead_zone; },
-                          0, INFINITY, false, false, "rad/s",
-                          "no learning from |s_phi| below this (the noise level); 0 = off"));
-    robust.push_back(real("law.robust.learn_after", [](Experiment& x) -> double& { return x.law.adaptive.robust.learn_after; },
-                          0, INFINITY, false, false, "s",
-                          "no learning before this time of each iteration (the initial transient); 0 = off"));
-    robust.push_back(boolean("law.robust.projection", [](Experiment& x) -> bool& { return x.law.adaptive.robust.projection; },
-                             "keep the learned parameters inside law.bounds after each update (not only before)"));
+    robust.push_back(real(
+        "law.robust.q_cutoff_hz", [](Experiment& x) -> double& { return x.law.adaptive.robust.q_cutoff_hz; }, 0,
+        INFINITY, false, false, "Hz",
+        "zero-phase low-pass Q of the learned profile along time between iterations; 0 = off"));
+    robust.push_back(real(
+        "law.robust.leakage", [](Experiment& x) -> double& { return x.law.adaptive.robust.leakage; }, 0, 1, false, true,
+        "", "leakage per iteration: the learned profile decays by this fraction towards 0; 0 = off"));
+    robust.push_back(real(
+        "law.robust.dead_zone", [](Experiment& x) -> double& { return x.law.adaptive.robust.dead_zone; }, 0, INFINITY,
+        false, false, "rad/s", "no learning from |s_phi| below this (the noise level); 0 = off"));
+    robust.push_back(real(
+        "law.robust.learn_after", [](Experiment& x) -> double& { return x.law.adaptive.robust.learn_after; }, 0,
+        INFINITY, false, false, "s",
+        "no learning before this time of each iteration (the initial transient); 0 = off"));
+    robust.push_back(boolean(
+        "law.robust.projection", [](Experiment& x) -> bool& { return x.law.adaptive.robust.projection; },
+        "keep the learned parameters inside law.bounds after each update (not only before)"));
     for (auto& r : robust) {
       r.hashed_only_if_changed = true;
       s.push_back(std::move(r));

@@ -9,57 +9,73 @@ namespace pam::config::schema_detail {
 
 void add_plant_keys(std::vector<Entry>& s) {
   // --- plant
-  s.push_back(text("plant.backend", [](Experiment& x) -> std::string& { return x.plant_backend; }, {"sim", "gateway", "sim_lag"},
-                   "sim: the model (6) of Section V; gateway: real valves and angle sensor over Modbus TCP (gateway.*, needs plant.clock realtime); "
-                   "sim_lag: the model with a first-order lag plant.valve_lag on each valve (the names of services/plant/backend_registry.cpp)"));
-  s.push_back(real("plant.valve_lag", [](Experiment& x) -> double& { return x.plant_valve_lag; }, 0, 1, false, false, "s",
-                   "plant.backend sim_lag: time constant of each valve's first-order lag, v' = (u - v) / valve_lag; 0 = none"));
+  s.push_back(text(
+      "plant.backend", [](Experiment& x) -> std::string& { return x.plant_backend; }, {"sim", "gateway", "sim_lag"},
+      "sim: the model (6) of Section V; gateway: real valves and angle sensor over Modbus TCP (gateway.*, needs "
+      "plant.clock realtime); "
+      "sim_lag: the model with a first-order lag plant.valve_lag on each valve (the names of "
+      "services/plant/backend_registry.cpp)"));
+  s.push_back(real(
+      "plant.valve_lag", [](Experiment& x) -> double& { return x.plant_valve_lag; }, 0, 1, false, false, "s",
+      "plant.backend sim_lag: time constant of each valve's first-order lag, v' = (u - v) / valve_lag; 0 = none"));
   {
     Entry e;
     e.key = "plant.clock";
     e.kind = Kind::Text;
     e.choices = {"lockstep", "realtime"};
-    e.description = "pam-plant: lockstep (one period per command, deterministic) or realtime (monotonic clock, hold last command)";
+    e.description =
+        "pam-plant: lockstep (one period per command, deterministic) or realtime (monotonic clock, hold last command)";
     e.set_text = [](Experiment& x, const std::string& v) { x.plant_service.clock = v; };
     e.get = [](const Experiment& x) { return x.plant_service.clock; };
     s.push_back(e);
   }
-  s.push_back(integer("plant.realtime_priority", [](Experiment& x) -> int& { return x.plant_service.realtime_priority; }, 0, 99, "",
-                      "realtime clock: SCHED_FIFO priority of pam-plant, pam-controller and pam-rig-emulator (root or CAP_SYS_NICE); 0 = normal"));
+  s.push_back(integer(
+      "plant.realtime_priority", [](Experiment& x) -> int& { return x.plant_service.realtime_priority; }, 0, 99, "",
+      "realtime clock: SCHED_FIFO priority of pam-plant, pam-controller and pam-rig-emulator (root or CAP_SYS_NICE); 0 "
+      "= normal"));
   {
     Entry e;
     e.key = "plant.realtime_cpus";
     e.kind = Kind::Text;
-    e.description = "realtime clock: the CPUs pam-plant, pam-controller and pam-rig-emulator run on (a list such as 1 or 2,3 "
-                    "or 0-3, or last = the highest online CPU; empty = no pinning); pam-memory and pam-monitor then keep "
-                    "to the other CPUs";
+    e.description =
+        "realtime clock: the CPUs pam-plant, pam-controller and pam-rig-emulator run on (a list such as 1 or 2,3 "
+        "or 0-3, or last = the highest online CPU; empty = no pinning); pam-memory and pam-monitor then keep "
+        "to the other CPUs";
     e.set_text = [](Experiment& x, const std::string& v) { x.plant_service.realtime_cpus = v; };
     e.get = [](const Experiment& x) { return x.plant_service.realtime_cpus; };
     s.push_back(e);
   }
-  s.push_back(boolean("plant.lock_memory", [](Experiment& x) -> bool& { return x.plant_service.lock_memory; },
-                      "realtime clock: pam-plant and pam-controller lock their memory (mlockall) and pre-fault their stack, "
-                      "so no page fault stalls the loop (needs root or LimitMEMLOCK=infinity; without it they say so and go on)"));
-  s.push_back(real("plant.watchdog", [](Experiment& x) -> double& { return x.plant_service.watchdog; }, 0, 60,
-                   false, false, "s", "pam-plant: no valid command for this long -> safe output; 0 = lockstep 0.5 s, realtime 5 periods; "
-                   "plant.backend gateway: at most 0.1 s or 5 periods, whichever is longer"));
-  s.push_back(positive("plant.alpha0", [](Experiment& x) -> double& { return x.plant.pam.alpha0; }, "",
-                       "pressure per valve volt (2) (Table 1: k0)"));
-  s.push_back(any("plant.alpha1", [](Experiment& x) -> double& { return x.plant.pam.alpha1; }, "",
-                  "force coefficient (3) (Table 1: k1)"));
-  s.push_back(any("plant.alpha2", [](Experiment& x) -> double& { return x.plant.pam.alpha2; }, "",
-                  "force coefficient (3) (Table 1: k2)"));
-  s.push_back(any("plant.alpha3", [](Experiment& x) -> double& { return x.plant.pam.alpha3; }, "",
-                  "force coefficient (3) (Table 1: k3)"));
-  s.push_back(any("plant.eps0", [](Experiment& x) -> double& { return x.plant.pam.eps0; }, "",
-                  "initial shrinking rate"));
-  s.push_back(real("plant.b_v", [](Experiment& x) -> double& { return x.plant.pam.b_v; }, 0, INFINITY, false,
-                   false, "", "damping coefficient"));
-  s.push_back(positive("plant.r", [](Experiment& x) -> double& { return x.plant.pam.r; }, "cm", "pulley radius"));
-  s.push_back(positive("plant.l0", [](Experiment& x) -> double& { return x.plant.pam.l0; }, "cm",
-                       "initial muscle length"));
-  s.push_back(positive("plant.J", [](Experiment& x) -> double& { return x.plant.pam.J; }, "kg cm^2",
-                       "moment of inertia"));
+  s.push_back(boolean(
+      "plant.lock_memory", [](Experiment& x) -> bool& { return x.plant_service.lock_memory; },
+      "realtime clock: pam-plant and pam-controller lock their memory (mlockall) and pre-fault their stack, "
+      "so no page fault stalls the loop (needs root or LimitMEMLOCK=infinity; without it they say so and go on)"));
+  s.push_back(real(
+      "plant.watchdog", [](Experiment& x) -> double& { return x.plant_service.watchdog; }, 0, 60, false, false, "s",
+      "pam-plant: no valid command for this long -> safe output; 0 = lockstep 0.5 s, realtime 5 periods; "
+      "plant.backend gateway: at most 0.1 s or 5 periods, whichever is longer"));
+  s.push_back(positive(
+      "plant.alpha0", [](Experiment& x) -> double& { return x.plant.pam.alpha0; }, "",
+      "pressure per valve volt (2) (Table 1: k0)"));
+  s.push_back(any(
+      "plant.alpha1", [](Experiment& x) -> double& { return x.plant.pam.alpha1; }, "",
+      "force coefficient (3) (Table 1: k1)"));
+  s.push_back(any(
+      "plant.alpha2", [](Experiment& x) -> double& { return x.plant.pam.alpha2; }, "",
+      "force coefficient (3) (Table 1: k2)"));
+  s.push_back(any(
+      "plant.alpha3", [](Experiment& x) -> double& { return x.plant.pam.alpha3; }, "",
+      "force coefficient (3) (Table 1: k3)"));
+  s.push_back(any(
+      "plant.eps0", [](Experiment& x) -> double& { return x.plant.pam.eps0; }, "", "initial shrinking rate"));
+  s.push_back(real(
+      "plant.b_v", [](Experiment& x) -> double& { return x.plant.pam.b_v; }, 0, INFINITY, false, false, "",
+      "damping coefficient"));
+  s.push_back(positive(
+      "plant.r", [](Experiment& x) -> double& { return x.plant.pam.r; }, "cm", "pulley radius"));
+  s.push_back(positive(
+      "plant.l0", [](Experiment& x) -> double& { return x.plant.pam.l0; }, "cm", "initial muscle length"));
+  s.push_back(positive(
+      "plant.J", [](Experiment& x) -> double& { return x.plant.pam.J; }, "kg cm^2", "moment of inertia"));
   {
     Entry e;
     e.key = "plant.substeps";
@@ -70,39 +86,49 @@ void add_plant_keys(std::vector<Entry>& s) {
     e.get = [](const Experiment& x) { return std::to_string(x.plant.substeps); };
     s.push_back(e);
   }
-  s.push_back(positive("plant.x1_limit", [](Experiment& x) -> double& { return x.plant.x1_limit; }, "rad",
-                       "|x1| beyond this stops the run as diverged"));
-  s.push_back(positive("plant.x2_limit", [](Experiment& x) -> double& { return x.plant.x2_limit; }, "rad/s",
-                       "|x2| beyond this stops the run as diverged"));
-  s.push_back(any("plant.disturbance.c0", [](Experiment& x) -> double& { return x.plant.disturbance.c0; }, "",
-                  "d_v = c0 + c1 x1^2 x2^2 + c2 sin(x1) x2 + c3 sgn(x1 x2) + c4 rand1 (Section V: 2)"));
-  s.push_back(any("plant.disturbance.c1", [](Experiment& x) -> double& { return x.plant.disturbance.c1; }, "",
-                  "(Section V: 0.5)"));
-  s.push_back(any("plant.disturbance.c2", [](Experiment& x) -> double& { return x.plant.disturbance.c2; }, "",
-                  "(Section V: 0.8)"));
-  s.push_back(any("plant.disturbance.c3", [](Experiment& x) -> double& { return x.plant.disturbance.c3; }, "",
-                  "(Section V: 0.2)"));
-  s.push_back(any("plant.disturbance.c4", [](Experiment& x) -> double& { return x.plant.disturbance.c4; }, "",
-                  "noise amplitude, rand1 uniform on [0, 1) each period (Section V: 0.2)"));
-  s.push_back(any("plant.initial_state.x1", [](Experiment& x) -> double& { return x.plant.initial.x1_0; },
-                  "rad", "x1(0) = x1 + x1_spread rand2 (Section V: 0.7)"));
-  s.push_back(real("plant.initial_state.x1_spread",
-                   [](Experiment& x) -> double& { return x.plant.initial.x1_spread; }, 0, INFINITY, false,
-                   false, "rad", "(Section V: 0.1)"));
-  s.push_back(any("plant.initial_state.x2", [](Experiment& x) -> double& { return x.plant.initial.x2_0; },
-                  "rad/s", "x2(0) = x2 + x2_spread rand3 (Section V: -0.05)"));
-  s.push_back(real("plant.initial_state.x2_spread",
-                   [](Experiment& x) -> double& { return x.plant.initial.x2_spread; }, 0, INFINITY, false,
-                   false, "rad/s", "(Section V: 0.05)"));
+  s.push_back(positive(
+      "plant.x1_limit", [](Experiment& x) -> double& { return x.plant.x1_limit; }, "rad",
+      "|x1| beyond this stops the run as diverged"));
+  s.push_back(positive(
+      "plant.x2_limit", [](Experiment& x) -> double& { return x.plant.x2_limit; }, "rad/s",
+      "|x2| beyond this stops the run as diverged"));
+  s.push_back(any(
+      "plant.disturbance.c0", [](Experiment& x) -> double& { return x.plant.disturbance.c0; }, "",
+      "d_v = c0 + c1 x1^2 x2^2 + c2 sin(x1) x2 + c3 sgn(x1 x2) + c4 rand1 (Section V: 2)"));
+  s.push_back(any(
+      "plant.disturbance.c1", [](Experiment& x) -> double& { return x.plant.disturbance.c1; }, "", "(Section V: 0.5)"));
+  s.push_back(any(
+      "plant.disturbance.c2", [](Experiment& x) -> double& { return x.plant.disturbance.c2; }, "", "(Section V: 0.8)"));
+  s.push_back(any(
+      "plant.disturbance.c3", [](Experiment& x) -> double& { return x.plant.disturbance.c3; }, "", "(Section V: 0.2)"));
+  s.push_back(any(
+      "plant.disturbance.c4", [](Experiment& x) -> double& { return x.plant.disturbance.c4; }, "",
+      "noise amplitude, rand1 uniform on [0, 1) each period (Section V: 0.2)"));
+  s.push_back(any(
+      "plant.initial_state.x1", [](Experiment& x) -> double& { return x.plant.initial.x1_0; }, "rad",
+      "x1(0) = x1 + x1_spread rand2 (Section V: 0.7)"));
+  s.push_back(real(
+      "plant.initial_state.x1_spread", [](Experiment& x) -> double& { return x.plant.initial.x1_spread; }, 0, INFINITY,
+      false, false, "rad", "(Section V: 0.1)"));
+  s.push_back(any(
+      "plant.initial_state.x2", [](Experiment& x) -> double& { return x.plant.initial.x2_0; }, "rad/s",
+      "x2(0) = x2 + x2_spread rand3 (Section V: -0.05)"));
+  s.push_back(real(
+      "plant.initial_state.x2_spread", [](Experiment& x) -> double& { return x.plant.initial.x2_spread; }, 0, INFINITY,
+      false, false, "rad/s", "(Section V: 0.05)"));
   // --- valves (shared by the plant and the law)
-  s.push_back(positive("valves.u_o", [](Experiment& x) -> double& { return x.plant.pam.u_o; }, "V",
-                       "preload voltage u_o of (1) (Table 1: u_p)"));
-  s.push_back(positive("valves.alpha_u", [](Experiment& x) -> double& { return x.plant.pam.alpha_u; }, "V",
-                       "voltage distribution coefficient of (1) (Table 1: k_u)"));
-  s.push_back(any("valves.v_min", [](Experiment& x) -> double& { return x.plant.valves.v_min; }, "V",
-                  "lowest valve voltage; commands below are clamped and counted"));
-  s.push_back(any("valves.v_max", [](Experiment& x) -> double& { return x.plant.valves.v_max; }, "V",
-                  "highest valve voltage; commands above are clamped and counted"));
+  s.push_back(positive(
+      "valves.u_o", [](Experiment& x) -> double& { return x.plant.pam.u_o; }, "V",
+      "preload voltage u_o of (1) (Table 1: u_p)"));
+  s.push_back(positive(
+      "valves.alpha_u", [](Experiment& x) -> double& { return x.plant.pam.alpha_u; }, "V",
+      "voltage distribution coefficient of (1) (Table 1: k_u)"));
+  s.push_back(any(
+      "valves.v_min", [](Experiment& x) -> double& { return x.plant.valves.v_min; }, "V",
+      "lowest valve voltage; commands below are clamped and counted"));
+  s.push_back(any(
+      "valves.v_max", [](Experiment& x) -> double& { return x.plant.valves.v_max; }, "V",
+      "highest valve voltage; commands above are clamped and counted"));
   // --- the hardware gateway (plant.backend: gateway)
 #define PAM_G(field) [](Experiment& x) -> decltype(x.gateway.field)& { return x.gateway.field; }
   s.push_back(text("gateway.host", PAM_G(host), {}, "IP address of the Modbus TCP I/O module"));
@@ -119,23 +145,25 @@ void add_plant_keys(std::vector<Entry>& s) {
   s.push_back(positive("gateway.valve_counts_per_volt", PAM_G(valve_counts_per_volt), "1/V",
                        "output scaling: counts = offset + volts * this (0-10 V on 0-32767: 3276.7)"));
   s.push_back(any("gateway.valve_offset_counts", PAM_G(valve_offset_counts), "", "output counts at 0 V"));
-  s.push_back(integer("gateway.angle_register", PAM_G(angle_register), 0, 65534, "",
-                      "first input register of the angle"));
+  s.push_back(
+      integer("gateway.angle_register", PAM_G(angle_register), 0, 65534, "", "first input register of the angle"));
   s.push_back(text("gateway.angle_encoding", PAM_G(angle_encoding), {"int16", "uint16", "int32", "float32"},
                    "angle registers: int16/uint16 (one), int32/float32 (two, high word first)"));
-  s.push_back(real("gateway.angle_radians_per_count", PAM_G(angle_radians_per_count), 0, INFINITY, true, false,
-                   "rad", "input scaling: angle = offset + direction * this * counts (16-bit encoder: 2 pi / 65536)"));
+  s.push_back(real("gateway.angle_radians_per_count", PAM_G(angle_radians_per_count), 0, INFINITY, true, false, "rad",
+                   "input scaling: angle = offset + direction * this * counts (16-bit encoder: 2 pi / 65536)"));
   s.push_back(any("gateway.angle_offset", PAM_G(angle_offset), "rad", "angle at 0 counts (calibration)"));
   s.push_back(integer("gateway.angle_direction", PAM_G(angle_direction), -1, 1, "",
                       "+1, or -1 when the sensor counts the other way"));
   s.push_back(integer("gateway.sequence_register", PAM_G(sequence_register), -1, 65535, "",
                       "input register the module increments on each sensor update (stale check); -1 = none"));
-  s.push_back(real("gateway.sequence_period", PAM_G(sequence_period), 0, 1, false, false, "s",
-                   "the module's sensor update period: readings are timed by the counter (exact under jitter); 0 = by the clock"));
-  s.push_back(text("gateway.safe_output", PAM_G(safe_output), {"vent", "preload"},
-                   "the one safe output of a fault, the watchdog, a stop, the end of a run and the module's own "
-                   "watchdog: vent (both valves at 0 V, the joint limp; the default) or preload (both at u_o, the joint "
-                   "held stiff)"));
+  s.push_back(real(
+      "gateway.sequence_period", PAM_G(sequence_period), 0, 1, false, false, "s",
+      "the module's sensor update period: readings are timed by the counter (exact under jitter); 0 = by the clock"));
+  s.push_back(
+      text("gateway.safe_output", PAM_G(safe_output), {"vent", "preload"},
+           "the one safe output of a fault, the watchdog, a stop, the end of a run and the module's own "
+           "watchdog: vent (both valves at 0 V, the joint limp; the default) or preload (both at u_o, the joint "
+           "held stiff)"));
   s.push_back(real("gateway.module_watchdog", PAM_G(module_watchdog), 0, 10, false, false, "s",
                    "the I/O module's own watchdog, written at every connection and read back: no write this long -> "
                    "its outputs at the safe values, even with pam-plant dead; 0 = the module has none (a warning at "
@@ -156,16 +184,22 @@ void add_plant_keys(std::vector<Entry>& s) {
                       "need security off on Fast DDS 2.9.1); false: such an experiment is refused"));
   s.push_back(positive("gateway.velocity_omega", PAM_G(velocity_omega), "rad/s",
                        "bandwidth of the alpha-beta velocity estimate (lag 2/omega)"));
-  s.push_back(any("gateway.angle_min", PAM_G(angle_min), "rad", "lowest valid angle (a little beyond the end stop); below is a sensor fault"));
-  s.push_back(any("gateway.angle_max", PAM_G(angle_max), "rad", "highest valid angle (a little beyond the end stop); above is a sensor fault"));
-  s.push_back(positive("gateway.max_jump", PAM_G(max_jump), "rad", "a larger change between two readings is a sensor fault"));
+  s.push_back(any("gateway.angle_min", PAM_G(angle_min), "rad",
+                  "lowest valid angle (a little beyond the end stop); below is a sensor fault"));
+  s.push_back(any("gateway.angle_max", PAM_G(angle_max), "rad",
+                  "highest valid angle (a little beyond the end stop); above is a sensor fault"));
+  s.push_back(
+      positive("gateway.max_jump", PAM_G(max_jump), "rad", "a larger change between two readings is a sensor fault"));
   s.push_back(real("gateway.stuck_time", PAM_G(stuck_time), 0, INFINITY, false, false, "s",
                    "raw angle unchanged this long while running is a sensor fault; 0 = off"));
   s.push_back(positive("gateway.stale_time", PAM_G(stale_time), "s",
                        "no fresh reading this long (failed reads, sequence counter still) is a sensor fault"));
-  s.push_back(real("gateway.homing.kp", PAM_G(homing_kp), 0, INFINITY, false, false, "1/rad", "homing PID: proportional gain"));
-  s.push_back(real("gateway.homing.ki", PAM_G(homing_ki), 0, INFINITY, false, false, "1/(rad s)", "homing PID: integral gain"));
-  s.push_back(real("gateway.homing.kd", PAM_G(homing_kd), 0, INFINITY, false, false, "s/rad", "homing PID: derivative gain"));
+  s.push_back(
+      real("gateway.homing.kp", PAM_G(homing_kp), 0, INFINITY, false, false, "1/rad", "homing PID: proportional gain"));
+  s.push_back(
+      real("gateway.homing.ki", PAM_G(homing_ki), 0, INFINITY, false, false, "1/(rad s)", "homing PID: integral gain"));
+  s.push_back(
+      real("gateway.homing.kd", PAM_G(homing_kd), 0, INFINITY, false, false, "s/rad", "homing PID: derivative gain"));
   s.push_back(positive("gateway.homing.u_max", PAM_G(homing_u_max), "", "bound of the homing input u of (1)"));
   s.push_back(positive("gateway.homing.tolerance", PAM_G(homing_tolerance), "rad",
                        "|x1 - plant.initial_state.x1| counted as in the start region"));
@@ -175,20 +209,25 @@ void add_plant_keys(std::vector<Entry>& s) {
                    "in the region this long -> ready"));
   s.push_back(positive("gateway.homing.timeout", PAM_G(homing_timeout), "s", "not ready by then -> fault"));
 #undef PAM_G
-  s.push_back(real("metrics.settle_time", [](Experiment& x) -> double& { return x.settle_time; }, 0, INFINITY,
-                   false, false, "s", "max_abs_e1_after_2s counts samples from this time on"));
+  s.push_back(real(
+      "metrics.settle_time", [](Experiment& x) -> double& { return x.settle_time; }, 0, INFINITY, false, false, "s",
+      "max_abs_e1_after_2s counts samples from this time on"));
   // What pam-memory keeps (store::ProfileStore::Retention; tests/README.md, "The store").
-  s.push_back(integer("memory.retention.keep_latest", [](Experiment& x) -> int& { return x.retention_keep_latest; }, 2,
-                      1000000, "", "the latest good iterations of every lineage, always kept (at least 2: a damaged "
-                      "latest one falls back to the one before)"));
-  s.push_back(integer("memory.retention.keep_every", [](Experiment& x) -> int& { return x.retention_keep_every; }, 0,
-                      1000000, "", "also keep every iteration that is a multiple of this, whatever the size (0: none)"));
-  s.push_back(integer("memory.retention.max_mb", [](Experiment& x) -> int& { return x.retention_max_mb; }, 0, 1000000,
-                      "MB", "the other iterations are kept, newest first, while all stored ones fit in this many MB "
-                      "(10^6 bytes); older ones are deleted after each commit (0: keep them all)"));
-  s.push_back(boolean("security.enabled", [](Experiment& x) -> bool& { return x.security_enabled; },
-                      "DDS Security: only the keystore's identities join, each writes and reads only its topics "
-                      "(deploy/security/access.conf); false: plain DDS, for a dashboard without a certificate"));
+  s.push_back(integer(
+      "memory.retention.keep_latest", [](Experiment& x) -> int& { return x.retention_keep_latest; }, 2, 1000000, "",
+      "the latest good iterations of every lineage, always kept (at least 2: a damaged "
+      "latest one falls back to the one before)"));
+  s.push_back(integer(
+      "memory.retention.keep_every", [](Experiment& x) -> int& { return x.retention_keep_every; }, 0, 1000000, "",
+      "also keep every iteration that is a multiple of this, whatever the size (0: none)"));
+  s.push_back(integer(
+      "memory.retention.max_mb", [](Experiment& x) -> int& { return x.retention_max_mb; }, 0, 1000000, "MB",
+      "the other iterations are kept, newest first, while all stored ones fit in this many MB "
+      "(10^6 bytes); older ones are deleted after each commit (0: keep them all)"));
+  s.push_back(boolean(
+      "security.enabled", [](Experiment& x) -> bool& { return x.security_enabled; },
+      "DDS Security: only the keystore's identities join, each writes and reads only its topics "
+      "(deploy/security/access.conf); false: plain DDS, for a dashboard without a certificate"));
 }
 
 }  // namespace pam::config::schema_detail

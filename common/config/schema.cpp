@@ -30,8 +30,8 @@ std::string range_text(const Entry& e) {
 
 // Builders, so the table below reads as a schema.
 using RealRef = double& (*)(Experiment&);
-Entry real(const char* key, RealRef ref, double lo, double hi, bool lo_open, bool hi_open,
-           const char* unit, const char* description) {
+Entry real(const char* key, RealRef ref, double lo, double hi, bool lo_open, bool hi_open, const char* unit,
+           const char* description) {
   Entry e;
   e.key = key;
   e.kind = Kind::Real;
@@ -116,31 +116,30 @@ double parse_number(const Entry& e, const std::string& text) {
   }
   while (used < text.size() && std::isspace(static_cast<unsigned char>(text[used]))) ++used;
   if (text.empty() || used != text.size() || !std::isfinite(v))
-    fail(e.key, text, std::string("not a ") + (e.kind == Kind::Integer ? "whole number" : "finite number") +
-                          "; accepted: " + range_text(e));
+    fail(e.key, text,
+         std::string("not a ") + (e.kind == Kind::Integer ? "whole number" : "finite number") +
+             "; accepted: " + range_text(e));
   if (e.kind == Kind::Integer && v != std::floor(v))
     fail(e.key, text, "not a whole number; accepted: " + range_text(e));
   const bool below = e.lo_open ? !(v > e.lo) : !(v >= e.lo);
   const bool above = e.hi_open ? !(v < e.hi) : !(v <= e.hi);
   if (below || above)
-    fail(e.key, text, "out of range; accepted: " + range_text(e) + (e.unit.empty() ? "" : " " + e.unit) +
-                          " (" + e.description + ")");
+    fail(
+        e.key, text,
+        "out of range; accepted: " + range_text(e) + (e.unit.empty() ? "" : " " + e.unit) + " (" + e.description + ")");
   return v;
 }
 
 void set_entry(Experiment& x, const Entry& e, const std::string& text) {
   switch (e.kind) {
     case Kind::Real:
-    case Kind::Integer:
-      e.set_number(x, parse_number(e, text));
-      return;
+    case Kind::Integer: e.set_number(x, parse_number(e, text)); return;
     case Kind::Text:
       if (!e.choices.empty() && std::find(e.choices.begin(), e.choices.end(), text) == e.choices.end())
         fail(e.key, text, "not accepted; accepted: " + range_text(e));
       e.set_text(x, text);
       return;
-    case Kind::RealList:
-      fail(e.key, text, "expects a YAML list of numbers, e.g. [-1, 0, 1]");
+    case Kind::RealList: fail(e.key, text, "expects a YAML list of numbers, e.g. [-1, 0, 1]");
   }
 }
 

@@ -20,7 +20,7 @@ struct Entry {
   Kind kind = Kind::Real;
   double lo = -INFINITY, hi = INFINITY;  // numbers: accepted range
   bool lo_open = false, hi_open = false;
-  std::vector<std::string> choices;      // text: accepted values
+  std::vector<std::string> choices;  // text: accepted values
   std::string unit, description;
   std::function<void(Experiment&, double)> set_number;
   std::function<void(Experiment&, const std::string&)> set_text;
@@ -39,8 +39,8 @@ std::string range_text(const Entry& e);
 // Builders, so the key tables read as a schema: a real in [lo, hi] (open or closed ends), a
 // positive real, any real, an integer, a boolean (false | true), a text (one of choices, or any).
 using RealRef = double& (*)(Experiment&);
-Entry real(const char* key, RealRef ref, double lo, double hi, bool lo_open, bool hi_open,
-           const char* unit, const char* description);
+Entry real(const char* key, RealRef ref, double lo, double hi, bool lo_open, bool hi_open, const char* unit,
+           const char* description);
 Entry positive(const char* key, RealRef ref, const char* unit, const char* description);
 Entry any(const char* key, RealRef ref, const char* unit, const char* description);
 using IntRef = int& (*)(Experiment&);

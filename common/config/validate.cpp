@@ -79,8 +79,8 @@ void check_size(const Experiment& e) {
                            format_bytes(m.limit_bytes) + " (" + m.limit_source + ")";
   if (!(samples <= static_cast<double>(kMaxSamples)))
     fail("trial.duration", fmt(e.trial.duration),
-         "gives " + fmt(samples) + " samples of trial.period = " + fmt(e.trial.period) + " s, above the most an iteration may have, " +
-             std::to_string(kMaxSamples) + "; " + need);
+         "gives " + fmt(samples) + " samples of trial.period = " + fmt(e.trial.period) +
+             " s, above the most an iteration may have, " + std::to_string(kMaxSamples) + "; " + need);
   if (m.total_bytes > m.limit_bytes)
     fail("trial.duration", fmt(e.trial.duration),
          "too big: " + need + "; shorten trial.duration, lengthen trial.period or use fewer fuzzy sets");
@@ -98,16 +98,19 @@ void check_gateway_safety(const Experiment& e) {
              " s without a valid command (0.1 s, or 5 periods of trial.period when longer)");
   if (g.module_watchdog > 0.0) {
     if (g.module_watchdog_register < 0)
-      fail("gateway.module_watchdog_register", "-1",
-           "must name the I/O module's watchdog-time register while gateway.module_watchdog = " + fmt(g.module_watchdog) +
-               " s (WAGO 750-352: 4096 with gateway.module_watchdog_unit 0.1; Beckhoff BK9000: 4384 with 0.001; see the "
-               "module's manual), or set gateway.module_watchdog: 0 if the module has none (common/rig/README.md, "
-               "\"The module's own watchdog\")");
+      fail(
+          "gateway.module_watchdog_register", "-1",
+          "must name the I/O module's watchdog-time register while gateway.module_watchdog = " +
+              fmt(g.module_watchdog) +
+              " s (WAGO 750-352: 4096 with gateway.module_watchdog_unit 0.1; Beckhoff BK9000: 4384 with 0.001; see the "
+              "module's manual), or set gateway.module_watchdog: 0 if the module has none (common/rig/README.md, "
+              "\"The module's own watchdog\")");
     const double min = std::max(0.05, 4.0 * e.trial.period);
     if (g.module_watchdog < min - 1e-12)
       fail("gateway.module_watchdog", fmt(g.module_watchdog),
-           "must be at least " + fmt(min) + " s (0.05 s and 4 periods of trial.period: pam-plant writes every period "
-           "while moving and every 20 ms between iterations), or 0 if the module has none");
+           "must be at least " + fmt(min) +
+               " s (0.05 s and 4 periods of trial.period: pam-plant writes every period "
+               "while moving and every 20 ms between iterations), or 0 if the module has none");
     const double counts = g.module_watchdog / g.module_watchdog_unit;
     if (std::abs(counts - std::round(counts)) > 1e-6 * std::max(1.0, counts) || std::round(counts) < 1 ||
         std::round(counts) > 65535)
@@ -116,11 +119,12 @@ void check_gateway_safety(const Experiment& e) {
                " s (" + fmt(counts) + " counts)");
   }
   // No two of the module's registers the gateway writes may be the same one.
-  const std::pair<const char*, int> regs[] = {{"gateway.valve_l_register", g.valve_l_register},
-                                              {"gateway.valve_r_register", g.valve_r_register},
-                                              {"gateway.module_watchdog_register", g.module_watchdog > 0.0 ? g.module_watchdog_register : -1},
-                                              {"gateway.safe_l_register", g.safe_l_register},
-                                              {"gateway.safe_r_register", g.safe_r_register}};
+  const std::pair<const char*, int> regs[] = {
+      {"gateway.valve_l_register", g.valve_l_register},
+      {"gateway.valve_r_register", g.valve_r_register},
+      {"gateway.module_watchdog_register", g.module_watchdog > 0.0 ? g.module_watchdog_register : -1},
+      {"gateway.safe_l_register", g.safe_l_register},
+      {"gateway.safe_r_register", g.safe_r_register}};
   for (std::size_t i = 0; i < std::size(regs); ++i)
     for (std::size_t j = 0; j < i; ++j)
       if (regs[i].second >= 0 && regs[i].second == regs[j].second)
@@ -179,19 +183,21 @@ void validate(Experiment& e) {
     fail("valves.u_o", fmt(e.plant.pam.u_o),
          "the preload must lie in [valves.v_min, valves.v_max] = [" + fmt(e.plant.valves.v_min) + ", " +
              fmt(e.plant.valves.v_max) + "] V (it is the safe output)");
-  if (e.rig.size() > 64) fail("rig", e.rig.substr(0, 20) + "...", "at most 64 characters (it becomes part of topic names)");
+  if (e.rig.size() > 64)
+    fail("rig", e.rig.substr(0, 20) + "...", "at most 64 characters (it becomes part of topic names)");
   // [A-Za-z0-9_]+: topic names pam/<rig>/... that every DDS vendor and ROS 2 accept (Cyclone DDS
   // refuses a '-'). A lineage stored under a former name with '-' is still found (MemoryServer::open).
-  if (e.rig.empty() || e.rig.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") !=
-                           std::string::npos) {
+  if (e.rig.empty() ||
+      e.rig.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") != std::string::npos) {
     std::string hint = e.rig;
     for (char& c : hint)
       if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
     fail("rig", e.rig,
          "must be a non-empty name of letters, digits and '_' (it becomes part of topic names, and DDS vendors such as "
          "Cyclone DDS and ROS 2 refuse '-' there)" +
-             (hint.empty() ? std::string() : ", e.g. '" + hint + "' (a lineage learned under '" + e.rig +
-                                                  "' is found under the new name)"));
+             (hint.empty()
+                  ? std::string()
+                  : ", e.g. '" + hint + "' (a lineage learned under '" + e.rig + "' is found under the new name)"));
   }
   try {
     (void)util::parse_cpu_list(e.plant_service.realtime_cpus, 4096);
@@ -203,7 +209,8 @@ void validate(Experiment& e) {
   if (e.plant_backend == "gateway") {
     const auto& g = e.gateway;
     if (e.plant_service.clock != "realtime")
-      fail("plant.clock", e.plant_service.clock, "plant.backend gateway drives a real rig: it needs plant.clock realtime");
+      fail("plant.clock", e.plant_service.clock,
+           "plant.backend gateway drives a real rig: it needs plant.clock realtime");
     if (g.angle_direction == 0) fail("gateway.angle_direction", "0", "must be +1 or -1");
     if (!(g.angle_min < g.angle_max))
       fail("gateway.angle_min", fmt(g.angle_min), "must be below gateway.angle_max = " + fmt(g.angle_max));

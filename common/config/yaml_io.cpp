@@ -114,8 +114,8 @@ Experiment load(const std::string& text, const std::string& origin) {
     throw ConfigError("", "config: " + origin + " is not valid YAML: " + ex.what());
   }
   if (!root.IsDefined() || root.IsNull())
-    throw ConfigError("", "config: " + origin +
-                              " is empty (no keys); leave out --config for the defaults, or write {} for none");
+    throw ConfigError(
+        "", "config: " + origin + " is empty (no keys); leave out --config for the defaults, or write {} for none");
   if (!root.IsMap())
     throw ConfigError("", "config: " + origin + " is not a YAML mapping of keys: found " + found(root) + " (" +
                               shown(root) + ") at the top level, expected keys such as trial: {duration: 7}");
@@ -166,7 +166,8 @@ std::string default_experiment_yaml() { return experiment_yaml(Experiment{}); }
 Experiment load_experiment_file(const std::string& path) {
   std::error_code ec;
   const auto status = fs::status(path, ec);
-  if (ec || !fs::exists(status)) throw ConfigError("", "config: cannot read experiment file '" + path + "': no such file");
+  if (ec || !fs::exists(status))
+    throw ConfigError("", "config: cannot read experiment file '" + path + "': no such file");
   if (!fs::is_regular_file(status))
     throw ConfigError("", "config: experiment file '" + path + "' is not a regular file (a folder or a device?)");
   const auto size = fs::file_size(path, ec);
@@ -194,13 +195,12 @@ void set_value(Experiment& e, const std::string& key, const std::string& value) 
   const Entry* entry = find(key);
   if (!entry) {
     if (is_section(key))
-      throw ConfigError(key, "config: '" + key + "' is a section, not a key; set one of its keys, e.g. " + key + "." +
-                                 [&] {
-                                   for (const auto& s : schema())
-                                     if (s.key.rfind(key + ".", 0) == 0) return s.key.substr(key.size() + 1);
-                                   return std::string();
-                                 }() +
-                                 "=...");
+      throw ConfigError(
+          key, "config: '" + key + "' is a section, not a key; set one of its keys, e.g. " + key + "." + [&] {
+            for (const auto& s : schema())
+              if (s.key.rfind(key + ".", 0) == 0) return s.key.substr(key.size() + 1);
+            return std::string();
+          }() + "=...");
     throw ConfigError(key, "config: unknown key '" + key + "' (pam-sim --print-config lists every key)");
   }
   set_entry(e, *entry, value);
@@ -216,8 +216,7 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
   Experiment e = path.empty() ? Experiment{} : load_experiment_file(path);
   for (const auto& kv : overrides) {
     const auto eq = kv.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw ConfigError(kv, "config: --set expects key=value, got '" + kv + "'");
+    if (eq == std::string::npos || eq == 0) throw ConfigError(kv, "config: --set expects key=value, got '" + kv + "'");
     set_value(e, kv.substr(0, eq), kv.substr(eq + 1));
   }
   validate(e);

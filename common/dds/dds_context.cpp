@@ -2,11 +2,11 @@
 
 #include <arpa/inet.h>
 #include <dirent.h>
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastrtps/utils/IPLocator.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -257,7 +257,7 @@ bool udp_port_bound_here(in_addr_t address, std::uint32_t port) {
 }  // namespace
 
 fdds::DataReader* DdsContext::make_reader(fdds::Topic* topic, const std::string& profile, Transport transport,
-                                         History history) {
+                                          History history) {
   fdds::DataReaderQos qos;
   if (subscriber_->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
     throw DdsError("dds: no data_reader profile '" + profile + "' for " + topic->get_name());
@@ -325,7 +325,8 @@ void DdsContext::wait(double timeout_s) {
   unread_at_return_.clear();
   fdds::ConditionSeq active;
   const double secs = std::floor(timeout_s);
-  const eprosima::fastrtps::Duration_t timeout(static_cast<int32_t>(secs), static_cast<uint32_t>((timeout_s - secs) * 1e9));
+  const eprosima::fastrtps::Duration_t timeout(static_cast<int32_t>(secs),
+                                               static_cast<uint32_t>((timeout_s - secs) * 1e9));
   waitset_.wait(active, timeout);
   guard_.set_trigger_value(false);
   for (fdds::Condition* c : active) {

@@ -41,10 +41,10 @@ class DdsError : public std::runtime_error {
 std::string default_participant_profile();
 
 struct DdsOptions {
-  std::string profiles_file;                     // empty: default_profiles_file()
+  std::string profiles_file;  // empty: default_profiles_file()
   std::string participant_profile = default_participant_profile();
-  int domain = 0;                                // 0..232
-  SecurityOptions security;                      // off unless set (services: security.enabled)
+  int domain = 0;            // 0..232
+  SecurityOptions security;  // off unless set (services: security.enabled)
   // This host's address, peers or discovery servers (LAN profiles only; network.hpp). None set:
   // $PAM_DDS_ADDRESS, $PAM_DDS_PEERS and $PAM_DDS_SERVERS (network_from_env) when the participant is made.
   NetworkOptions network;
@@ -89,7 +89,7 @@ inline constexpr const char* kTransferPartition = "pam.transfer";
 enum class History { Profile, KeepAll };
 
 enum class Transport {
-  Profile,      // whatever the participant profile offers (shared memory and UDP on loopback)
+  Profile,  // whatever the participant profile offers (shared memory and UDP on loopback)
   OwnPort,  // UDP on a port of its own: on 127.0.0.1 (loopback profile), or this host's PAM_DDS_ADDRESS (LAN profiles)
 };
 

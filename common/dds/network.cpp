@@ -1,11 +1,11 @@
 #include "dds/network.hpp"
 
 #include <arpa/inet.h>
-#include <ifaddrs.h>
-#include <net/if.h>
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <ifaddrs.h>
+#include <net/if.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -49,7 +49,8 @@ void check_unicast(const std::string& a, const std::string& what) {
     throw DdsError("dds: " + what + ": '" + a + "' is not an IPv4 address (a.b.c.d)");
   const uint32_t h = ntohl(ip.s_addr);
   if (h == 0 || h == 0xffffffffu || (h >> 28) == 0xe)
-    throw DdsError("dds: " + what + ": '" + a + "' is not a unicast address (0.0.0.0, broadcast and multicast are refused)");
+    throw DdsError("dds: " + what + ": '" + a +
+                   "' is not a unicast address (0.0.0.0, broadcast and multicast are refused)");
 }
 
 rtps::Locator_t udp_locator(const std::string& address, uint32_t port = 0) {
@@ -118,9 +119,8 @@ void check_local_address(const std::string& address) {
   }
   freeifaddrs(list);
   if (!found)
-    throw DdsError("dds: PAM_DDS_ADDRESS = '" + address +
-                   "' is not an address of this host (its IPv4 addresses: " + (seen.empty() ? "none" : seen) +
-                   "); give this host's own address on the rig network");
+    throw DdsError("dds: PAM_DDS_ADDRESS = '" + address + "' is not an address of this host (its IPv4 addresses: " +
+                   (seen.empty() ? "none" : seen) + "); give this host's own address on the rig network");
   if (!up) throw DdsError("dds: PAM_DDS_ADDRESS = '" + address + "': its interface is down");
 }
 
@@ -129,10 +129,10 @@ bool is_lan_profile(const std::string& p) { return p.rfind("pam_lan", 0) == 0; }
 void apply_network(const std::string& profile, const NetworkOptions& net, fdds::DomainParticipantQos& qos) {
   if (!is_lan_profile(profile)) {
     if (net.any())
-      throw DdsError("dds: PAM_DDS_ADDRESS, PAM_DDS_PEERS or PAM_DDS_SERVERS is set, but the participant profile '" +
-                     profile +
-                     "' is loopback only: a host of several uses pam_lan_<role> (pamctl up --role rig|control|dashboard "
-                     "sets both)");
+      throw DdsError(
+          "dds: PAM_DDS_ADDRESS, PAM_DDS_PEERS or PAM_DDS_SERVERS is set, but the participant profile '" + profile +
+          "' is loopback only: a host of several uses pam_lan_<role> (pamctl up --role rig|control|dashboard "
+          "sets both)");
     return;
   }
   if (net.address.empty())
@@ -144,8 +144,9 @@ void apply_network(const std::string& profile, const NetworkOptions& net, fdds::
   if (!client && protocol != rtps::DiscoveryProtocol::SIMPLE)
     throw DdsError("dds: the participant profile '" + profile + "' must use SIMPLE, CLIENT or SUPER_CLIENT discovery");
   if (qos.transport().use_builtin_transports)
-    throw DdsError("dds: the participant profile '" + profile +
-                   "' keeps the built-in transports (UDP on every interface, shared memory): set useBuiltinTransports false");
+    throw DdsError(
+        "dds: the participant profile '" + profile +
+        "' keeps the built-in transports (UDP on every interface, shared memory): set useBuiltinTransports false");
 
   // The profile's UDPv4 transport, bound to this host's address only (a copy: the loaded profile
   // is shared by every participant of the process).
@@ -171,8 +172,9 @@ void apply_network(const std::string& profile, const NetworkOptions& net, fdds::
 
   if (client) {
     if (net.servers.empty())
-      throw DdsError("dds: the participant profile '" + profile +
-                     "' is a discovery-server client and needs the servers: PAM_DDS_SERVERS (pamctl up --servers ip:port,...)");
+      throw DdsError(
+          "dds: the participant profile '" + profile +
+          "' is a discovery-server client and needs the servers: PAM_DDS_SERVERS (pamctl up --servers ip:port,...)");
     std::string list;
     for (const auto& s : net.servers) list += (list.empty() ? "" : ";") + s;
     eprosima::fastdds::rtps::RemoteServerList_t servers;

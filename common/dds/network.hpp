@@ -13,8 +13,8 @@
 namespace pam::bus {
 
 struct NetworkOptions {
-  std::string address;             // this host's IPv4 address on the rig network (PAM_DDS_ADDRESS)
-  std::vector<std::string> peers;  // IPv4 addresses of the other hosts (PAM_DDS_PEERS, comma separated)
+  std::string address;               // this host's IPv4 address on the rig network (PAM_DDS_ADDRESS)
+  std::vector<std::string> peers;    // IPv4 addresses of the other hosts (PAM_DDS_PEERS, comma separated)
   std::vector<std::string> servers;  // discovery servers "ipv4:port", in server-id order (PAM_DDS_SERVERS)
   bool any() const { return !address.empty() || !peers.empty() || !servers.empty(); }
 };

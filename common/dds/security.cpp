@@ -12,10 +12,13 @@ namespace pam::bus {
 std::string default_keystore() {
   if (const char* k = std::getenv("PAM_KEYSTORE"); k && *k) return k;
   std::string state;
-  if (const char* x = std::getenv("XDG_STATE_HOME"); x && *x) state = x;
-  else if (const char* h = std::getenv("HOME"); h && *h) state = std::string(h) + "/.local/state";
+  if (const char* x = std::getenv("XDG_STATE_HOME"); x && *x)
+    state = x;
+  else if (const char* h = std::getenv("HOME"); h && *h)
+    state = std::string(h) + "/.local/state";
   else
-    throw DdsError("dds: security is on and neither PAM_KEYSTORE nor HOME is set: say where the keystore is (PAM_KEYSTORE)");
+    throw DdsError(
+        "dds: security is on and neither PAM_KEYSTORE nor HOME is set: say where the keystore is (PAM_KEYSTORE)");
   return state + "/pam-ilc/keys";
 }
 
@@ -23,9 +26,12 @@ SecurityOptions tool_security(const std::string& fallback_identity) {
   SecurityOptions s;
   const char* env = std::getenv("PAM_SECURITY");
   const std::string v = env ? env : "";
-  if (v.empty() || v == "on" || v == "1" || v == "true") s.enabled = true;
-  else if (v == "off" || v == "0" || v == "false") s.enabled = false;
-  else throw DdsError("dds: PAM_SECURITY = '" + v + "': on or off");
+  if (v.empty() || v == "on" || v == "1" || v == "true")
+    s.enabled = true;
+  else if (v == "off" || v == "0" || v == "false")
+    s.enabled = false;
+  else
+    throw DdsError("dds: PAM_SECURITY = '" + v + "': on or off");
   const char* id = std::getenv("PAM_DDS_IDENTITY");
   s.identity = id && *id ? id : fallback_identity;
   if (s.enabled) s.keystore = default_keystore();
@@ -41,20 +47,22 @@ void check_security(const SecurityOptions& s) {
   if (!s.enabled) return;
   static const std::regex name("[A-Za-z0-9_-]{1,64}");
   if (!std::regex_match(s.identity, name))
-    throw DdsError("dds: the security identity '" + s.identity + "' is not a name of the keystore (letters, digits, '-', '_')");
+    throw DdsError("dds: the security identity '" + s.identity +
+                   "' is not a name of the keystore (letters, digits, '-', '_')");
   const std::string ks = keystore_of(s);
   if (::access(ks.c_str(), F_OK) != 0)
     throw DdsError("dds: security is on (security.enabled) but there is no keystore at " + ks +
                    ": create it with 'deploy/pamctl keys init' (pamctl up and run do it), point PAM_KEYSTORE at "
                    "yours, or run without security (--set security.enabled=false)");
   const std::string id = identity_dir(s);
-  for (const std::string& f : {ks + "/ca/ca.pem", ks + "/governance.p7s", id + "/cert.pem", id + "/key.pem",
-                              id + "/permissions.p7s"}) {
+  for (const std::string& f :
+       {ks + "/ca/ca.pem", ks + "/governance.p7s", id + "/cert.pem", id + "/key.pem", id + "/permissions.p7s"}) {
     if (::access(f.c_str(), R_OK) != 0)
-      throw DdsError("dds: security is on but " + f + " cannot be read" +
-                     (::access(id.c_str(), F_OK) != 0
-                          ? " (the keystore has no identity '" + s.identity + "'; a dashboard's: pamctl keys add-dashboard NAME)"
-                          : " (an incomplete keystore: pamctl keys rotate makes a new one)"));
+      throw DdsError(
+          "dds: security is on but " + f + " cannot be read" +
+          (::access(id.c_str(), F_OK) != 0
+               ? " (the keystore has no identity '" + s.identity + "'; a dashboard's: pamctl keys add-dashboard NAME)"
+               : " (an incomplete keystore: pamctl keys rotate makes a new one)"));
   }
 }
 

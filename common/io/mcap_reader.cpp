@@ -46,7 +46,9 @@ class Cursor {
   void need(uint64_t n) const {
     if (n > b_.size() - pos_) fail("a field runs past the end of its record");
   }
-  [[noreturn]] void fail(const std::string& why) const { throw std::runtime_error(std::string("mcap: ") + what_ + ": " + why); }
+  [[noreturn]] void fail(const std::string& why) const {
+    throw std::runtime_error(std::string("mcap: ") + what_ + ": " + why);
+  }
 
  private:
   uint64_t take(int n) {
@@ -102,7 +104,8 @@ bool McapReader::read_record(uint8_t& opcode, std::vector<uint8_t>& content) {
   opcode = head[0];
   uint64_t n = 0;
   for (int i = 0; i < 8; ++i) n |= static_cast<uint64_t>(head[1 + i]) << (8 * i);
-  if (n > (uint64_t{1} << 32)) throw std::runtime_error("mcap: " + path_ + ": a record of " + std::to_string(n) + " bytes");
+  if (n > (uint64_t{1} << 32))
+    throw std::runtime_error("mcap: " + path_ + ": a record of " + std::to_string(n) + " bytes");
   content.resize(n);
   if (n > 0 && std::fread(content.data(), 1, n, file_) != n) {
     truncated_ = true;
@@ -143,7 +146,8 @@ bool McapReader::handle(uint8_t opcode, const std::vector<uint8_t>& content, Mes
       out.log_time = c.u64();
       out.publish_time = c.u64();
       out.data = c.rest();
-      if (!channels_.count(out.channel_id)) c.fail("a message of channel " + std::to_string(out.channel_id) + ", never defined");
+      if (!channels_.count(out.channel_id))
+        c.fail("a message of channel " + std::to_string(out.channel_id) + ", never defined");
       return true;
     }
     case 0x06: {  // Chunk
@@ -154,7 +158,8 @@ bool McapReader::handle(uint8_t opcode, const std::vector<uint8_t>& content, Mes
       c.u32();  // uncompressed_crc
       const std::string compression = c.str();
       if (!compression.empty())
-        c.fail("a chunk compressed with '" + compression + "': pam-ilc replays uncompressed files (mcap convert --compression none)");
+        c.fail("a chunk compressed with '" + compression +
+               "': pam-ilc replays uncompressed files (mcap convert --compression none)");
       const uint64_t n = c.u64();
       c.need(n);
       chunk_ = c.rest();

@@ -15,8 +15,8 @@ namespace pam::io {
 namespace {
 
 // Record opcodes (spec, "Records").
-constexpr uint8_t kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05,
-                  kStatistics = 0x0B, kMetadata = 0x0C, kSummaryOffset = 0x0E, kDataEnd = 0x0F;
+constexpr uint8_t kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kStatistics = 0x0B,
+                  kMetadata = 0x0C, kSummaryOffset = 0x0E, kDataEnd = 0x0F;
 constexpr std::array<uint8_t, 8> kMagic{0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
 constexpr size_t kBufferBytes = 64 * 1024;
 

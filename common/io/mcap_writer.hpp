@@ -56,8 +56,7 @@ class McapWriter {
   // Appends a Message record; its sequence is the channel's own counter (0, 1, ...).
   // Thread-safe. Throws std::invalid_argument for an unknown channel, std::logic_error after
   // close(), std::runtime_error if the file cannot be written (e.g. disk full).
-  void write(uint16_t channel_id, uint64_t log_time_ns, uint64_t publish_time_ns, const uint8_t* data,
-             size_t size);
+  void write(uint16_t channel_id, uint64_t log_time_ns, uint64_t publish_time_ns, const uint8_t* data, size_t size);
 
   // Hands buffered bytes to the operating system (the writer buffers up to 64 KiB).
   void flush();
@@ -90,12 +89,12 @@ class McapWriter {
   const std::string path_;
   int fd_ = -1;
   bool closed_ = false;
-  std::string error_;             // set by the first failed write; the file is then unusable
-  std::vector<uint8_t> buffer_;   // bytes emitted but not yet written
-  uint64_t offset_ = 0;           // bytes emitted since the start of the file
-  uint32_t crc_ = 0;              // running CRC32 (data section, then summary section)
-  std::vector<Schema> schemas_;   // id = index + 1
-  std::vector<Channel> channels_; // id = index + 1
+  std::string error_;              // set by the first failed write; the file is then unusable
+  std::vector<uint8_t> buffer_;    // bytes emitted but not yet written
+  uint64_t offset_ = 0;            // bytes emitted since the start of the file
+  uint32_t crc_ = 0;               // running CRC32 (data section, then summary section)
+  std::vector<Schema> schemas_;    // id = index + 1
+  std::vector<Channel> channels_;  // id = index + 1
   uint64_t messages_ = 0;
   uint32_t metadata_count_ = 0;
   uint64_t first_log_time_ = 0, last_log_time_ = 0;

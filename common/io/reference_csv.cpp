@@ -51,8 +51,8 @@ std::unique_ptr<math::TableReference> load_reference_csv(const std::string& path
       cols.assign(width, {});
     }
     if (values.size() != width)
-      throw CsvError(path + ":" + std::to_string(line_no) + ": expected " + std::to_string(width) +
-                     " columns, got " + std::to_string(values.size()));
+      throw CsvError(path + ":" + std::to_string(line_no) + ": expected " + std::to_string(width) + " columns, got " +
+                     std::to_string(values.size()));
     for (std::size_t i = 0; i < width; ++i) cols[i].push_back(values[i]);
   }
   if (cols.empty()) throw CsvError(path + ": no data rows");

@@ -15,8 +15,8 @@ const char* const kTraceHeader = "t,x1,x2,x1d,x2d,e1,e2,s,s_phi,u1,u2,u,u_l,u_r"
 std::string summary_row(const math::IterationMetrics& m) {
   char buf[512];
   std::snprintf(buf, sizeof buf, "%u,%.9g,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%llu", m.iteration, m.J,
-                m.constraint_ok ? 1 : 0, m.theorem_bound_ok ? 1 : 0, m.max_abs_e1, m.max_abs_e1_after_settle,
-                m.rms_e1, m.max_abs_u, m.rms_u, static_cast<unsigned long long>(m.valve_clipped_samples));
+                m.constraint_ok ? 1 : 0, m.theorem_bound_ok ? 1 : 0, m.max_abs_e1, m.max_abs_e1_after_settle, m.rms_e1,
+                m.max_abs_u, m.rms_u, static_cast<unsigned long long>(m.valve_clipped_samples));
   return buf;
 }
 
@@ -43,7 +43,8 @@ std::vector<math::IterationMetrics> read_summary_csv(const std::string& path) {
     std::vector<std::string> c;
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) c.push_back(cell);
-    if (c.size() != 10) throw std::runtime_error(path + ": a row has " + std::to_string(c.size()) + " columns: " + line);
+    if (c.size() != 10)
+      throw std::runtime_error(path + ": a row has " + std::to_string(c.size()) + " columns: " + line);
     math::IterationMetrics m;
     try {
       m.iteration = static_cast<std::uint32_t>(std::stoul(c[0]));
@@ -69,17 +70,18 @@ std::vector<math::IterationMetrics> read_summary_csv(const std::string& path) {
 std::string summary_table(const std::vector<math::IterationMetrics>& rows, double b_s) {
   std::ostringstream os;
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%5s %10s %6s %7s %10s %10s %10s %9s %9s %8s\n", "iter", "J", "J<b_s",
-                "thm(29)", "max|e1|", "max|e1|t>2", "rms e1", "max|u|", "rms u", "clipped");
+  std::snprintf(buf, sizeof buf, "%5s %10s %6s %7s %10s %10s %10s %9s %9s %8s\n", "iter", "J", "J<b_s", "thm(29)",
+                "max|e1|", "max|e1|t>2", "rms e1", "max|u|", "rms u", "clipped");
   os << buf;
   for (const auto& m : rows) {
-    std::snprintf(buf, sizeof buf, "%5u %10.4g %6s %7s %10.4g %10.4g %10.4g %9.4g %9.4g %8llu\n", m.iteration,
-                  m.J, m.constraint_ok ? "yes" : "NO", m.theorem_bound_ok ? "yes" : "NO", m.max_abs_e1,
+    std::snprintf(buf, sizeof buf, "%5u %10.4g %6s %7s %10.4g %10.4g %10.4g %9.4g %9.4g %8llu\n", m.iteration, m.J,
+                  m.constraint_ok ? "yes" : "NO", m.theorem_bound_ok ? "yes" : "NO", m.max_abs_e1,
                   m.max_abs_e1_after_settle, m.rms_e1, m.max_abs_u, m.rms_u,
                   static_cast<unsigned long long>(m.valve_clipped_samples));
     os << buf;
   }
-  std::snprintf(buf, sizeof buf, "(b_s = %g; J = max_t |s_phi| (fixed-layer: |s_eta|); clipped = samples with a valve clamped)\n", b_s);
+  std::snprintf(buf, sizeof buf,
+                "(b_s = %g; J = max_t |s_phi| (fixed-layer: |s_eta|); clipped = samples with a valve clamped)\n", b_s);
   os << buf;
   return os.str();
 }
@@ -101,8 +103,8 @@ TraceWriter::~TraceWriter() {
 }
 
 void TraceWriter::write(const sim::TraceSample& r) {
-  std::fprintf(f_, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", r.t, r.x1, r.x2,
-               r.x1d, r.x2d, r.e1, r.e2, r.s, r.s_phi, r.u1, r.u2, r.u, r.u_l, r.u_r);
+  std::fprintf(f_, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", r.t, r.x1, r.x2, r.x1d,
+               r.x2d, r.e1, r.e2, r.s, r.s_phi, r.u1, r.u2, r.u, r.u_l, r.u_r);
 }
 
 void TraceWriter::close() {

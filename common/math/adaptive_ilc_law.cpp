@@ -11,8 +11,8 @@ namespace pam::math {
 
 namespace {
 bool finite(const StepInput& in) {
-  return std::isfinite(in.t) && std::isfinite(in.x1) && std::isfinite(in.x2) &&
-         std::isfinite(in.ref.x1d) && std::isfinite(in.ref.x2d) && std::isfinite(in.ref.x1dd);
+  return std::isfinite(in.t) && std::isfinite(in.x1) && std::isfinite(in.x2) && std::isfinite(in.ref.x1d) &&
+         std::isfinite(in.ref.x2d) && std::isfinite(in.ref.x1dd);
 }
 }  // namespace
 
@@ -49,8 +49,7 @@ StepOutput AdaptiveIlcLaw::step(const StepInput& in, const double* prev, double*
     have_s0_ = true;
   }
   // (12)-(13); Comparison B: s_eta = s - eta sat(s / eta).
-  const double width =
-      variant_ == AdaptiveVariant::FixedLayer ? p_.eta : boundary_width(abs_s0_, p_.mu, in.t);
+  const double width = variant_ == AdaptiveVariant::FixedLayer ? p_.eta : boundary_width(abs_s0_, p_.mu, in.t);
   const double ratio = sat_ratio(e.s, width);
   const double s_l = e.s - width * ratio;
 
@@ -65,7 +64,7 @@ StepOutput AdaptiveIlcLaw::step(const StepInput& in, const double* prev, double*
   double factor = 1.0;      // varpi1/varpi2^3 in (25)-(26)
   double abs_factor = 1.0;  // varpi1/|varpi2|^3 in (27)-(28)
   double feedback = p_.gamma1;
-  double u2_sign = 1.0;     // varpi2/|varpi2| in (24)
+  double u2_sign = 1.0;  // varpi2/|varpi2| in (24)
   if (variant_ == AdaptiveVariant::Barrier) {
     const BarrierTerms b = barrier_terms(s_l, p_.b_s);
     const double v2_cubed = b.varpi2 * b.varpi2 * b.varpi2;
@@ -76,8 +75,7 @@ StepOutput AdaptiveIlcLaw::step(const StepInput& in, const double* prev, double*
       u2_sign = sign(b.varpi2);
     } else {
       // G = Ts g1_max F (gamma2 |xi|^2 + gamma3 |phi|^2 + gamma5) = F / f_max.
-      const double excitation =
-          p_.gamma2 * xi.squaredNorm() + p_.gamma3 * phi_.squaredNorm() + p_.gamma5;
+      const double excitation = p_.gamma2 * xi.squaredNorm() + p_.gamma3 * phi_.squaredNorm() + p_.gamma5;
       const double f_max = p_.kappa / (p_.period * p_.g1_max * excitation);
       const double inf = std::numeric_limits<double>::infinity();
       // Past the barrier (reachable only in discrete time) the sample counts as on it.
@@ -124,8 +122,7 @@ StepOutput AdaptiveIlcLaw::step(const StepInput& in, const double* prev, double*
   const double u1 = -feedback * s_l - w.dot(xi) - theta.dot(phi_);
   // (27) / (64) / (71), using |u_1,k| of this sample.
   const double x1sq = in.x1 * in.x1;
-  double rho =
-      sat(rho_prev, 0.0, p_.rho_max) + abs_factor * p_.gamma4 * std::abs(s_learn) * x1sq * std::abs(u1);
+  double rho = sat(rho_prev, 0.0, p_.rho_max) + abs_factor * p_.gamma4 * std::abs(s_learn) * x1sq * std::abs(u1);
   // (28) / (65) / (72).
   double varrho = sat(varrho_prev, 0.0, p_.varrho_max) + abs_factor * p_.gamma5 * std::abs(s_learn);
   if (p_.robust.projection) {

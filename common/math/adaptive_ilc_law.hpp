@@ -48,26 +48,27 @@ struct RobustParams {
 };
 
 struct AdaptiveLawParams {
-  double lambda = 2.0;   // filtering error gain (Sec. III)
-  double mu = 5.0;       // boundary layer decay rate (13) [1/s]
-  double gamma1 = 5.0;   // feedback gain (23)
-  double gamma2 = 1.0;   // learning gain of w (25)
-  double gamma3 = 1.0;   // learning gain of theta (26)
-  double gamma4 = 0.01;  // learning gain of rho (27)
-  double gamma5 = 0.01;  // learning gain of varrho (28)
-  double b_s = 0.25;     // barrier on |s_phi| (15)
-  double eta = 0.1;      // fixed boundary layer of Comparison B
-  double u_o = 2.5;      // preload voltage in xi (18) [V]
-  double w_min = -5.0, w_max = 5.0;            // sat bounds of w (25)
-  double theta_min = -5.0, theta_max = 5.0;    // sat bounds of theta (26)
-  double rho_max = 0.1;                        // sat_{0,rho_max} (27)
-  double varrho_max = 0.1;                     // sat_{0,varrho_max} (28)
+  double lambda = 2.0;                       // filtering error gain (Sec. III)
+  double mu = 5.0;                           // boundary layer decay rate (13) [1/s]
+  double gamma1 = 5.0;                       // feedback gain (23)
+  double gamma2 = 1.0;                       // learning gain of w (25)
+  double gamma3 = 1.0;                       // learning gain of theta (26)
+  double gamma4 = 0.01;                      // learning gain of rho (27)
+  double gamma5 = 0.01;                      // learning gain of varrho (28)
+  double b_s = 0.25;                         // barrier on |s_phi| (15)
+  double eta = 0.1;                          // fixed boundary layer of Comparison B
+  double u_o = 2.5;                          // preload voltage in xi (18) [V]
+  double w_min = -5.0, w_max = 5.0;          // sat bounds of w (25)
+  double theta_min = -5.0, theta_max = 5.0;  // sat bounds of theta (26)
+  double rho_max = 0.1;                      // sat_{0,rho_max} (27)
+  double varrho_max = 0.1;                   // sat_{0,varrho_max} (28)
   std::vector<FuzzyInputSets> fuzzy = {section5_fuzzy_sets(), section5_fuzzy_sets()};
   SafeguardMode safeguard = SafeguardMode::Off;
-  double kappa = 0.1;      // loop-gain bound of the safeguard, 0 < kappa < 2 (common/math/PAPER.md, "Period sweep": why 0.1)
-  double g1_max = 4.0;     // configured upper bound of g1 for the safeguard
-  double period = 1e-4;    // control period Ts [s] (used by the safeguard and the Q filter)
-  RobustParams robust;     // all off: the law as printed
+  double kappa =
+      0.1;  // loop-gain bound of the safeguard, 0 < kappa < 2 (common/math/PAPER.md, "Period sweep": why 0.1)
+  double g1_max = 4.0;   // configured upper bound of g1 for the safeguard
+  double period = 1e-4;  // control period Ts [s] (used by the safeguard and the Q filter)
+  RobustParams robust;   // all off: the law as printed
 };
 
 class AdaptiveIlcLaw final : public ControlLaw {
@@ -101,7 +102,7 @@ class AdaptiveIlcLaw final : public ControlLaw {
   bool have_s0_ = false;
   double abs_s0_ = 0.0;
   double last_factor_ = 0.0;
-  Eigen::VectorXd phi_;  // fuzzy basis at the current state (work buffer, sized once)
+  Eigen::VectorXd phi_;                           // fuzzy basis at the current state (work buffer, sized once)
   Eigen::Vector4d xi_ = Eigen::Vector4d::Zero();  // xi of (18) at the current step (work buffer)
 };
 

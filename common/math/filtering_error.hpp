@@ -21,8 +21,7 @@ struct TrackingError {
   double s = 0.0;   // lambda e1 + e2 (Sec. III)
 };
 
-inline TrackingError tracking_error(double x1, double x2, const ReferenceSample& r,
-                                    double lambda) noexcept {
+inline TrackingError tracking_error(double x1, double x2, const ReferenceSample& r, double lambda) noexcept {
   TrackingError e;
   e.e1 = x1 - r.x1d;
   e.e2 = x2 - r.x2d;
@@ -31,15 +30,11 @@ inline TrackingError tracking_error(double x1, double x2, const ReferenceSample&
 }
 
 // (13): phi_k(t) = |s_k(0)| e^{-mu t}.
-inline double boundary_width(double abs_s0, double mu, double t) noexcept {
-  return abs_s0 * std::exp(-mu * t);
-}
+inline double boundary_width(double abs_s0, double mu, double t) noexcept { return abs_s0 * std::exp(-mu * t); }
 
 // (12): s_phi = s - phi sat_{-1,1}(s / phi). Zero inside the layer, |s| - phi outside, so
 // s_phi(0) = 0 for every iteration. With phi = eta constant this is s_eta of Comparison B.
-inline double layer_error(double s, double width) noexcept {
-  return s - width * sat_ratio(s, width);
-}
+inline double layer_error(double s, double width) noexcept { return s - width * sat_ratio(s, width); }
 
 // Terms of the barrier Lyapunov function (15): varpi1 = b^2 + s_phi^2, varpi2 = b^2 - s_phi^2,
 // V = s_phi^2 / (2 varpi2^2).

@@ -12,8 +12,7 @@ DerivedConstants derive_constants(const PamParams& p) noexcept {
   // After (6).
   c.h1 = 2.0 / p.J * p.alpha0 * p.r * p.r * (2.0 * p.alpha1 * p.eps0 + p.alpha2) / p.l0;
   c.h2 = -p.b_v / p.J;
-  c.g1 = 2.0 / p.J * p.alpha0 * p.alpha_u * p.r *
-         (p.alpha1 * p.eps0 * p.eps0 + p.alpha2 * p.eps0 + p.alpha3);
+  c.g1 = 2.0 / p.J * p.alpha0 * p.alpha_u * p.r * (p.alpha1 * p.eps0 * p.eps0 + p.alpha2 * p.eps0 + p.alpha3);
   c.g2 = 2.0 / p.J * p.alpha0 * p.alpha_u * p.r * p.alpha1 * (p.r / p.l0) * (p.r / p.l0);
   return c;
 }
@@ -38,8 +37,8 @@ ValveVoltages clamp_valves(double u_l, double u_r, const ValveLimits& limits, do
   return v;
 }
 
-PlantState pam_derivative(const PamParams& p, const DisturbanceParams& d, const PlantState& x,
-                          double u_l, double u_r, double noise01) noexcept {
+PlantState pam_derivative(const PamParams& p, const DisturbanceParams& d, const PlantState& x, double u_l, double u_r,
+                          double noise01) noexcept {
   // (2)-(4): P_i = alpha0 u_i; F_i = P_i (alpha1 eps_i^2 + alpha2 eps_i + alpha3) + alpha4
   // (alpha4 cancels in F1 - F2); J theta'' + b_v theta' = (F1 - F2) r + d_v.
   const double delta = p.r * x.x1 / p.l0;
@@ -47,8 +46,8 @@ PlantState pam_derivative(const PamParams& p, const DisturbanceParams& d, const 
   const double e2 = p.eps0 - delta;
   const double c1 = p.alpha1 * e1 * e1 + p.alpha2 * e1 + p.alpha3;
   const double c2 = p.alpha1 * e2 * e2 + p.alpha2 * e2 + p.alpha3;
-  const double d_v = d.c0 + d.c1 * x.x1 * x.x1 * x.x2 * x.x2 + d.c2 * std::sin(x.x1) * x.x2 +
-                     d.c3 * sign(x.x1 * x.x2) + d.c4 * noise01;
+  const double d_v = d.c0 + d.c1 * x.x1 * x.x1 * x.x2 * x.x2 + d.c2 * std::sin(x.x1) * x.x2 + d.c3 * sign(x.x1 * x.x2) +
+                     d.c4 * noise01;
   PlantState dx;
   dx.x1 = x.x2;
   dx.x2 = (p.r * p.alpha0 * (u_l * c1 - u_r * c2) - p.b_v * x.x2 + d_v) / p.J;

@@ -9,8 +9,8 @@ namespace pam::math {
 // Table 1, read as ERRATA.md says (k0 -> alpha0, k1..k3 -> alpha1..alpha3, k_u -> alpha_u,
 // u_p -> u_o), plugged in as printed (r and l0 in cm, J in kg cm^2).
 struct PamParams {
-  double alpha0 = 0.9;   // pressure per valve volt (2)
-  double alpha1 = 1.0;   // force coefficients (3)
+  double alpha0 = 0.9;  // pressure per valve volt (2)
+  double alpha1 = 1.0;  // force coefficients (3)
   double alpha2 = 1.5;
   double alpha3 = 4.0;
   double alpha_u = 1.0;  // voltage distribution coefficient (1)
@@ -85,8 +85,8 @@ struct PlantState {
 
 // x' of the physical model from the two valve voltages. With u_l, u_r from (1) unclipped this
 // equals (6); with a clamped valve it stays physical (each muscle sees its own pressure).
-PlantState pam_derivative(const PamParams& p, const DisturbanceParams& d, const PlantState& x,
-                          double u_l, double u_r, double noise01) noexcept;
+PlantState pam_derivative(const PamParams& p, const DisturbanceParams& d, const PlantState& x, double u_l, double u_r,
+                          double noise01) noexcept;
 
 class PamPlant {
  public:

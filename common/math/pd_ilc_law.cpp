@@ -11,8 +11,7 @@ PdIlcLaw::PdIlcLaw(PdIlcParams params) : p_(params) {
 
 StepOutput PdIlcLaw::step(const StepInput& in, const double* prev, double* next) noexcept {
   StepOutput out;
-  if (!(std::isfinite(in.x1) && std::isfinite(in.x2) && std::isfinite(in.ref.x1d) &&
-        std::isfinite(in.ref.x2d))) {
+  if (!(std::isfinite(in.x1) && std::isfinite(in.x2) && std::isfinite(in.ref.x1d) && std::isfinite(in.ref.x2d))) {
     next[0] = prev[0];
     out.fault = true;
     return out;
@@ -27,8 +26,8 @@ StepOutput PdIlcLaw::step(const StepInput& in, const double* prev, double* next)
   out.s = e.s;
   out.width = boundary_width(abs_s0_, p_.mu, in.t);
   out.s_layer = layer_error(e.s, out.width);
-  out.u1 = prev[0];                              // learned feed-forward
-  out.u2 = -p_.kp_fb * e.e1 - p_.kd_fb * e.e2;   // current-iteration feedback
+  out.u1 = prev[0];                             // learned feed-forward
+  out.u2 = -p_.kp_fb * e.e1 - p_.kd_fb * e.e2;  // current-iteration feedback
   out.u = out.u1 + out.u2;
   next[0] = out.u - p_.kp * e.e1 - p_.kd * e.e2;  // feed-forward of iteration k+1 (before Q)
   return out;
@@ -38,8 +37,7 @@ void PdIlcLaw::end_iteration(double* profile, std::size_t samples) noexcept {
   if (p_.q_cutoff_hz > 0.0) zero_phase_lowpass(profile, samples, 1, p_.q_cutoff_hz, p_.period);
 }
 
-void zero_phase_lowpass(double* data, std::size_t n, std::size_t stride, double cutoff_hz,
-                        double period) noexcept {
+void zero_phase_lowpass(double* data, std::size_t n, std::size_t stride, double cutoff_hz, double period) noexcept {
   if (n == 0) return;
   const double a = std::exp(-2.0 * M_PI * cutoff_hz * period);
   double y = data[0];

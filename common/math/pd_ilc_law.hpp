@@ -13,14 +13,14 @@
 namespace pam::math {
 
 struct PdIlcParams {
-  double kp = 1.0;        // learning gain on e1 [V/rad]
-  double kd = 0.2;        // learning gain on e2 [V s/rad]
-  double kp_fb = 10.0;    // feedback gain on e1 [V/rad]
-  double kd_fb = 2.0;     // feedback gain on e2 [V s/rad]
+  double kp = 1.0;           // learning gain on e1 [V/rad]
+  double kd = 0.2;           // learning gain on e2 [V s/rad]
+  double kp_fb = 10.0;       // feedback gain on e1 [V/rad]
+  double kd_fb = 2.0;        // feedback gain on e2 [V s/rad]
   double q_cutoff_hz = 1.0;  // Q filter cut-off [Hz]; 0 = no filter
-  double period = 1e-4;   // control period [s] (for the Q filter)
-  double lambda = 2.0;    // for the diagnostic s and s_phi only
-  double mu = 5.0;        // for the diagnostic s_phi only
+  double period = 1e-4;      // control period [s] (for the Q filter)
+  double lambda = 2.0;       // for the diagnostic s and s_phi only
+  double mu = 5.0;           // for the diagnostic s_phi only
 };
 
 class PdIlcLaw final : public ControlLaw {
@@ -42,7 +42,6 @@ class PdIlcLaw final : public ControlLaw {
 
 // Zero-phase first-order low-pass, in place, on n values spaced by stride: one forward and one
 // backward pass of y = a y + (1 - a) x with a = exp(-2 pi fc Ts), each started at its first value.
-void zero_phase_lowpass(double* data, std::size_t n, std::size_t stride, double cutoff_hz,
-                        double period) noexcept;
+void zero_phase_lowpass(double* data, std::size_t n, std::size_t stride, double cutoff_hz, double period) noexcept;
 
 }  // namespace pam::math

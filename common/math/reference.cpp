@@ -28,8 +28,8 @@ std::vector<double> differentiate(const std::vector<double>& t, const std::vecto
   return d;
 }
 
-TableReference::TableReference(std::vector<double> time, std::vector<double> angle,
-                               std::vector<double> velocity, std::vector<double> acceleration)
+TableReference::TableReference(std::vector<double> time, std::vector<double> angle, std::vector<double> velocity,
+                               std::vector<double> acceleration)
     : t_(std::move(time)), x_(std::move(angle)), v_(std::move(velocity)), a_(std::move(acceleration)) {
   if (t_.size() < 2) throw std::invalid_argument("a trajectory needs at least 2 points");
   if (x_.size() != t_.size()) throw std::invalid_argument("trajectory: angle and time differ in length");

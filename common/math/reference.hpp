@@ -34,8 +34,8 @@ class TableReference final : public Reference {
  public:
   // Throws std::invalid_argument if fewer than 2 points, times not strictly increasing, sizes
   // differ, or a value is not finite. Empty velocity/acceleration means "derive it".
-  TableReference(std::vector<double> time, std::vector<double> angle,
-                 std::vector<double> velocity = {}, std::vector<double> acceleration = {});
+  TableReference(std::vector<double> time, std::vector<double> angle, std::vector<double> velocity = {},
+                 std::vector<double> acceleration = {});
   ReferenceSample at(double t) const noexcept override;
   double start_time() const noexcept { return t_.front(); }
   double end_time() const noexcept { return t_.back(); }

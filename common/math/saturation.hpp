@@ -7,9 +7,7 @@
 namespace pam::math {
 
 // sat_{lo,hi}(x): x clamped to [lo, hi]. Requires lo <= hi.
-inline double sat(double x, double lo, double hi) noexcept {
-  return x > hi ? hi : (x < lo ? lo : x);
-}
+inline double sat(double x, double lo, double hi) noexcept { return x > hi ? hi : (x < lo ? lo : x); }
 
 // Element-wise sat_{lo,hi} of a vector, written into out (same size; no allocation).
 inline void sat(const Eigen::Ref<const Eigen::VectorXd>& x, double lo, double hi,

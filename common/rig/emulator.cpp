@@ -36,12 +36,14 @@ EmuFault emu_fault_from_name(const std::string& name) {
 }
 
 EmulatorCore::EmulatorCore(const config::Experiment& e, EmulatorOptions o) : e_(e), o_(o) {
-  if (!(o_.step > 0.0) || !(o_.sensor_period >= o_.step) || !(o_.watchdog >= 0.0) || o_.noise < 0.0 || o_.valve_lag < 0.0)
+  if (!(o_.step > 0.0) || !(o_.sensor_period >= o_.step) || !(o_.watchdog >= 0.0) || o_.noise < 0.0 ||
+      o_.valve_lag < 0.0)
     throw std::invalid_argument("emulator: step > 0, sensor period >= step, watchdog >= 0, noise >= 0, valve lag >= 0");
   const auto& g = e_.gateway;
   const int n = angle_register_count(angle_encoding(g));
-  const int holding = std::max({g.valve_l_register, g.valve_r_register, o_.control_register + 1, g.module_watchdog_register,
-                                g.safe_l_register, g.safe_r_register}) + 1;
+  const int holding = std::max({g.valve_l_register, g.valve_r_register, o_.control_register + 1,
+                                g.module_watchdog_register, g.safe_l_register, g.safe_r_register}) +
+                      1;
   const int input = std::max(g.angle_register + n, g.sequence_register + 1);
   holding_.assign(static_cast<std::size_t>(holding), 0);
   input_.assign(static_cast<std::size_t>(input), 0);
@@ -102,7 +104,8 @@ void EmulatorCore::advance(double now) {
       p_r_ = cmd_r_;
     }
     // The disturbance's rand1 is drawn anew every control period, as in pam-sim.
-    const auto period_index = static_cast<std::uint64_t>((t_ + 0.5 * h) / e_.trial.period);  // mid-step: no rounding at the boundary
+    const auto period_index =
+        static_cast<std::uint64_t>((t_ + 0.5 * h) / e_.trial.period);  // mid-step: no rounding at the boundary
     const double r1 = math::uniform01(e_.trial.seed, 0, math::RandomStream::Disturbance, period_index);
     auto f = [&](const math::PlantState& s) { return math::pam_derivative(p.pam, p.disturbance, s, p_l_, p_r_, r1); };
     const math::PlantState k1 = f(x_);
@@ -170,8 +173,9 @@ bool EmulatorCore::write_holding(int addr, const std::uint16_t* v, int n, double
     const int a = addr + i;
     if (safety_register(a) && holding_[static_cast<std::size_t>(a)] != v[i])
       events_.push_back("register " + std::to_string(a) + " set to " + std::to_string(v[i]) +
-                        (a == g.module_watchdog_register ? " (watchdog " + std::to_string(v[i] * g.module_watchdog_unit) + " s)"
-                                                         : " (a safe value)"));
+                        (a == g.module_watchdog_register
+                             ? " (watchdog " + std::to_string(v[i] * g.module_watchdog_unit) + " s)"
+                             : " (a safe value)"));
     holding_[static_cast<std::size_t>(a)] = v[i];
     valves = valves || a == g.valve_l_register || a == g.valve_r_register;
     control = control || a == o_.control_register || a == o_.control_register + 1;
@@ -209,9 +213,10 @@ void EmulatorCore::set_fault(EmuFault f, double arg, double now) {
   fault_ = f;
   fault_arg_ = arg;
   holding_[static_cast<std::size_t>(o_.control_register)] = static_cast<std::uint16_t>(f);
-  holding_[static_cast<std::size_t>(o_.control_register + 1)] = static_cast<std::uint16_t>(std::clamp(arg, 0.0, 65535.0));
-  events_.push_back(std::string("fault: ") + emu_fault_name(f) + " (argument " + std::to_string(arg) + ") at t = " +
-                    std::to_string(now) + " s");
+  holding_[static_cast<std::size_t>(o_.control_register + 1)] =
+      static_cast<std::uint16_t>(std::clamp(arg, 0.0, 65535.0));
+  events_.push_back(std::string("fault: ") + emu_fault_name(f) + " (argument " + std::to_string(arg) +
+                    ") at t = " + std::to_string(now) + " s");
   sample_sensor(sensor_k_);  // the input image shows it at once
 }
 

@@ -39,15 +39,15 @@ struct EmulatorOptions {
   // and the safe values through gateway.safe_l/r_register (factory: 0 counts); with those at -1 the
   // safe values are gateway.safe_output's (set with the module's own tool).
   double watchdog = 0.0;
-  bool refuse_watchdog = false; // writes to those registers get a Modbus exception (a module without them)
-  double x1_start = 0.0;        // [rad] the joint at rest here at start
-  double end_stop = 2.5;        // [rad] mechanical end stops at +-this
-  int control_register = 100;   // holding registers: fault code, fault argument
-  double wall_offset = 0.0;     // added to the time in the record (wall clock of time 0)
+  bool refuse_watchdog = false;  // writes to those registers get a Modbus exception (a module without them)
+  double x1_start = 0.0;         // [rad] the joint at rest here at start
+  double end_stop = 2.5;         // [rad] mechanical end stops at +-this
+  int control_register = 100;    // holding registers: fault code, fault argument
+  double wall_offset = 0.0;      // added to the time in the record (wall clock of time 0)
 };
 
 struct ValveRecord {
-  double t = 0.0;               // wall-clock time [s]
+  double t = 0.0;  // wall-clock time [s]
   std::uint16_t left = 0, right = 0;
   double u_l = 0.0, u_r = 0.0;  // [V]
   bool by_watchdog = false;     // the module's own watchdog applied the safe values
@@ -94,12 +94,12 @@ class EmulatorCore {
   config::Experiment e_;
   EmulatorOptions o_;
   math::PlantState x_;
-  double t_ = 0.0;            // model time
+  double t_ = 0.0;  // model time
   std::uint64_t steps_ = 0;
-  double cmd_l_, cmd_r_;      // valve setpoints in force [V]
-  double p_l_, p_r_;          // the valves' effective voltages (after the lag)
+  double cmd_l_, cmd_r_;  // valve setpoints in force [V]
+  double p_l_, p_r_;      // the valves' effective voltages (after the lag)
   double last_write_ = 0.0;
-  bool safe_ = true;          // until the first write, the outputs are at the safe values
+  bool safe_ = true;  // until the first write, the outputs are at the safe values
   std::uint64_t trips_ = 0, out_of_range_ = 0;
   std::uint64_t sensor_k_ = 0;
   std::uint16_t sequence_ = 0;

@@ -30,7 +30,8 @@ void Gateway::open(double now) {
   opened_ = true;
   safe_output();
   const Reading r = io_->read_sensor();
-  if (!r.ok) throw RigError("gateway: " + io_->describe() + ": the first angle reading failed: " + io_->health().last_error);
+  if (!r.ok)
+    throw RigError("gateway: " + io_->describe() + ": the first angle reading failed: " + io_->health().last_error);
   const auto& g = e_.gateway;
   if (!std::isfinite(r.angle) || r.angle < g.angle_min || r.angle > g.angle_max) {
     char b[512];
@@ -95,8 +96,8 @@ bool Gateway::write(double u_l, double u_r, double now) {
     return true;
   }
   if (now - last_write_ok_ > e_.gateway.stale_time) {
-    trip("output fault: the valve setpoints could not be written for " + std::to_string(now - last_write_ok_) +
-         " s (" + io_->health().last_error + ")");
+    trip("output fault: the valve setpoints could not be written for " + std::to_string(now - last_write_ok_) + " s (" +
+         io_->health().last_error + ")");
     return false;
   }
   return true;

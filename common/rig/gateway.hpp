@@ -24,7 +24,7 @@ namespace pam::rig {
 
 struct GatewayCounters {
   std::uint64_t writes = 0;
-  std::uint64_t clamped = 0;       // setpoints clamped to [valves.v_min, valves.v_max] before leaving
+  std::uint64_t clamped = 0;  // setpoints clamped to [valves.v_min, valves.v_max] before leaving
   std::uint64_t faults = 0;
   std::uint64_t safe_writes = 0;
 };

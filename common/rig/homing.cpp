@@ -20,8 +20,8 @@ double Homing::step(double now, double x1, double x2, double period) noexcept {
     const double lim = g_.homing_u_max / g_.homing_ki;  // anti-windup: the integral alone never exceeds u_max
     integral_ = math::sat(integral_ + e * period, -lim, lim);
   }
-  const double u = math::sat(g_.homing_kp * e + g_.homing_ki * integral_ - g_.homing_kd * x2, -g_.homing_u_max,
-                             g_.homing_u_max);
+  const double u =
+      math::sat(g_.homing_kp * e + g_.homing_ki * integral_ - g_.homing_kd * x2, -g_.homing_u_max, g_.homing_u_max);
   const bool in_region = std::abs(e) <= g_.homing_tolerance && std::abs(x2) <= g_.homing_velocity_tolerance;
   if (!in_region) {
     in_region_since_ = -1.0;

@@ -12,8 +12,10 @@ namespace {
 void set_timeout(modbus_t* ctx, double s, bool response) {
   const auto sec = static_cast<std::uint32_t>(s);
   const auto usec = static_cast<std::uint32_t>(std::lround((s - sec) * 1e6));
-  if (response) modbus_set_response_timeout(ctx, sec, usec);
-  else modbus_set_byte_timeout(ctx, sec, usec);
+  if (response)
+    modbus_set_response_timeout(ctx, sec, usec);
+  else
+    modbus_set_byte_timeout(ctx, sec, usec);
 }
 }  // namespace
 
@@ -101,7 +103,8 @@ void ModbusTcpDriver::open(const ModuleSafety& safety) {
   const std::string where = describe();
   if (!connect())
     throw RigError("gateway: " + where + ": " + health_.last_error + " (within gateway.connect_timeout " +
-                   std::to_string(g_.connect_timeout) + " s); check gateway.host, gateway.port and the module's power and cable");
+                   std::to_string(g_.connect_timeout) +
+                   " s); check gateway.host, gateway.port and the module's power and cable");
   // The map: the angle registers must be readable, the valve registers writable and read back.
   const int n = angle_register_count(enc_);
   std::uint16_t regs[2] = {0, 0};
@@ -111,7 +114,8 @@ void ModbusTcpDriver::open(const ModuleSafety& safety) {
                    "; " + check("gateway.angle_register, gateway.angle_encoding and gateway.unit_id"));
   if (g_.sequence_register >= 0 && modbus_read_input_registers(ctx_, g_.sequence_register, 1, regs) != 1)
     throw RigError("gateway: " + where + ": reading input register " + std::to_string(g_.sequence_register) +
-                   " failed: " + modbus_strerror(errno) + "; " + check("gateway.sequence_register (-1 if the module has none)"));
+                   " failed: " + modbus_strerror(errno) + "; " +
+                   check("gateway.sequence_register (-1 if the module has none)"));
   for (int reg : {g_.valve_l_register, g_.valve_r_register}) {
     std::uint16_t v = 0;
     if (modbus_read_registers(ctx_, reg, 1, &v) != 1)

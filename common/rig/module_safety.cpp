@@ -7,7 +7,9 @@
 
 namespace pam::rig {
 
-double safe_volts(const config::Experiment& e) noexcept { return e.gateway.safe_output == "vent" ? 0.0 : e.plant.pam.u_o; }
+double safe_volts(const config::Experiment& e) noexcept {
+  return e.gateway.safe_output == "vent" ? 0.0 : e.plant.pam.u_o;
+}
 
 ModuleSafety module_safety(const config::Experiment& e) {
   const auto& g = e.gateway;
@@ -17,21 +19,28 @@ ModuleSafety module_safety(const config::Experiment& e) {
     s.warnings.push_back("gateway.module_watchdog_register is -1: the module's watchdog is not set");
   } else if (g.module_watchdog > 0.0) {
     const auto counts = static_cast<std::uint16_t>(std::lround(g.module_watchdog / g.module_watchdog_unit));
-    std::snprintf(b, sizeof b, "the watchdog time %g s (%u counts of %g s)", g.module_watchdog, counts, g.module_watchdog_unit);
+    std::snprintf(b, sizeof b, "the watchdog time %g s (%u counts of %g s)", g.module_watchdog, counts,
+                  g.module_watchdog_unit);
     s.writes.push_back({g.module_watchdog_register, counts, "gateway.module_watchdog_register", b});
   } else {
-    s.warnings.push_back("gateway.module_watchdog is 0: the I/O module has no watchdog of its own, so if pam-plant dies "
-                         "(kill -9, out of memory, a power cut of its host) the valves keep their last setpoints; "
-                         "common/rig/README.md, \"The module's own watchdog\"");
+    s.warnings.push_back(
+        "gateway.module_watchdog is 0: the I/O module has no watchdog of its own, so if pam-plant dies "
+        "(kill -9, out of memory, a power cut of its host) the valves keep their last setpoints; "
+        "common/rig/README.md, \"The module's own watchdog\"");
   }
   const std::uint16_t safe = volts_to_counts(safe_volts(e), g);
-  std::snprintf(b, sizeof b, "the safe value %u counts (%g V, gateway.safe_output %s)", safe, safe_volts(e), g.safe_output.c_str());
-  if (g.safe_l_register >= 0) s.writes.push_back({g.safe_l_register, safe, "gateway.safe_l_register", std::string("left output: ") + b});
-  if (g.safe_r_register >= 0) s.writes.push_back({g.safe_r_register, safe, "gateway.safe_r_register", std::string("right output: ") + b});
+  std::snprintf(b, sizeof b, "the safe value %u counts (%g V, gateway.safe_output %s)", safe, safe_volts(e),
+                g.safe_output.c_str());
+  if (g.safe_l_register >= 0)
+    s.writes.push_back({g.safe_l_register, safe, "gateway.safe_l_register", std::string("left output: ") + b});
+  if (g.safe_r_register >= 0)
+    s.writes.push_back({g.safe_r_register, safe, "gateway.safe_r_register", std::string("right output: ") + b});
   if (g.module_watchdog > 0.0 && (g.safe_l_register < 0 || g.safe_r_register < 0))
-    s.warnings.push_back(std::string("gateway.safe_") + (g.safe_l_register < 0 ? "l" : "r") +
-                         "_register is -1: the safe values the module's watchdog applies were set with the module's own "
-                         "tool and are not checked; they must be " + b);
+    s.warnings.push_back(
+        std::string("gateway.safe_") + (g.safe_l_register < 0 ? "l" : "r") +
+        "_register is -1: the safe values the module's watchdog applies were set with the module's own "
+        "tool and are not checked; they must be " +
+        b);
   return s;
 }
 

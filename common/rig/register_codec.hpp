@@ -19,8 +19,8 @@ std::uint16_t volts_to_counts(double volts, const config::GatewaySpec& g) noexce
 double counts_to_volts(std::uint16_t counts, const config::GatewaySpec& g) noexcept;
 
 struct DecodedAngle {
-  double angle = 0.0;      // [rad]; NaN when the module reports no valid value
-  std::uint32_t raw = 0;   // the register bits (for the stuck check)
+  double angle = 0.0;     // [rad]; NaN when the module reports no valid value
+  std::uint32_t raw = 0;  // the register bits (for the stuck check)
 };
 // Registers -> radians: offset + direction * radians_per_count * counts. int16/int32 at their most
 // negative value (0x8000, 0x80000000) are the "no valid value" code of many modules (wire break,

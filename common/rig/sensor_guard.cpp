@@ -49,20 +49,22 @@ SensorFault SensorGuard::check(const Reading& r, double now, bool running) noexc
     return fail(SensorFault::Stale, "no fresh reading for " + num(now - fresh_at_) + " s (gateway.stale_time " +
                                         num(g_.stale_time) + " s)");
   if (!r.ok) return SensorFault::None;  // one failed read is tolerated up to stale_time
-  if (!std::isfinite(r.angle)) return fail(SensorFault::NotFinite, "the module reports no valid angle (NaN or its error code)");
+  if (!std::isfinite(r.angle))
+    return fail(SensorFault::NotFinite, "the module reports no valid angle (NaN or its error code)");
   if (r.angle < g_.angle_min || r.angle > g_.angle_max)
-    return fail(SensorFault::OutOfRange, "angle " + num(r.angle) + " rad outside [gateway.angle_min, gateway.angle_max] = [" +
+    return fail(SensorFault::OutOfRange, "angle " + num(r.angle) +
+                                             " rad outside [gateway.angle_min, gateway.angle_max] = [" +
                                              num(g_.angle_min) + ", " + num(g_.angle_max) + "]");
   if (have_last_ && std::abs(r.angle - last_angle_) > g_.max_jump)
-    return fail(SensorFault::Jump, "angle jumped " + num(r.angle - last_angle_) + " rad in one reading (gateway.max_jump " +
-                                       num(g_.max_jump) + ")");
+    return fail(SensorFault::Jump, "angle jumped " + num(r.angle - last_angle_) +
+                                       " rad in one reading (gateway.max_jump " + num(g_.max_jump) + ")");
   if (!have_last_ || r.raw != last_raw_) changed_at_ = now;
   have_last_ = true;
   last_angle_ = r.angle;
   last_raw_ = r.raw;
   if (running && g_.stuck_time > 0.0 && now - changed_at_ > g_.stuck_time)
-    return fail(SensorFault::Stuck, "angle reading unchanged for " + num(now - changed_at_) + " s while running (gateway.stuck_time " +
-                                        num(g_.stuck_time) + " s)");
+    return fail(SensorFault::Stuck, "angle reading unchanged for " + num(now - changed_at_) +
+                                        " s while running (gateway.stuck_time " + num(g_.stuck_time) + " s)");
   return SensorFault::None;
 }
 

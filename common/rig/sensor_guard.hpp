@@ -15,10 +15,10 @@ enum class SensorFault { None, NotFinite, OutOfRange, Jump, Stuck, Stale };
 const char* sensor_fault_name(SensorFault f) noexcept;
 
 struct Reading {
-  bool ok = false;            // the read succeeded
-  double angle = 0.0;         // [rad]
-  std::uint32_t raw = 0;      // register bits
-  int sequence = -1;          // the module's sequence counter, -1 = none
+  bool ok = false;        // the read succeeded
+  double angle = 0.0;     // [rad]
+  std::uint32_t raw = 0;  // register bits
+  int sequence = -1;      // the module's sequence counter, -1 = none
 };
 
 class SensorGuard {
@@ -40,8 +40,8 @@ class SensorGuard {
   double last_angle_ = 0.0;
   std::uint32_t last_raw_ = 0;
   int last_seq_ = -1;
-  double fresh_at_ = 0.0;     // last reading that was new
-  double changed_at_ = 0.0;   // last change of the raw value
+  double fresh_at_ = 0.0;    // last reading that was new
+  double changed_at_ = 0.0;  // last change of the raw value
   std::string what_;
 };
 

@@ -20,17 +20,16 @@ ControlSample control_sample(math::ControlLaw& law, const math::Reference& refer
   in.ref = reference.at(t);
   c.out = law.step(in, prev, next);
   c.valves = math::valve_map(c.out.u, pam, limits);
-  c.row = {t, x.x1, x.x2, in.ref.x1d, in.ref.x2d, c.out.e1, c.out.e2, c.out.s, c.out.s_layer,
-           c.out.u1, c.out.u2, c.out.u, c.valves.u_l, c.valves.u_r};
+  c.row = {t,       x.x1,          x.x2,     in.ref.x1d, in.ref.x2d, c.out.e1,     c.out.e2,
+           c.out.s, c.out.s_layer, c.out.u1, c.out.u2,   c.out.u,    c.valves.u_l, c.valves.u_r};
   return c;
 }
 
-SimRunner::SimRunner(const math::PlantParams& plant, math::ControlLaw& law,
-                     const math::Reference& reference, TrialParams trial, math::MetricsParams metrics)
+SimRunner::SimRunner(const math::PlantParams& plant, math::ControlLaw& law, const math::Reference& reference,
+                     TrialParams trial, math::MetricsParams metrics)
     : plant_(plant), law_(law), reference_(reference), trial_(trial), metrics_(metrics) {}
 
-IterationResult SimRunner::run_iteration(std::uint32_t iteration, const double* prev, double* next,
-                                         SimSink* sink) {
+IterationResult SimRunner::run_iteration(std::uint32_t iteration, const double* prev, double* next, SimSink* sink) {
   const std::uint64_t n = trial_.samples();
   const std::size_t width = static_cast<std::size_t>(law_.profile_width());
   const math::PamParams& pam = plant_.params().pam;

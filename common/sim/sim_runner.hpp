@@ -13,8 +13,8 @@
 namespace pam::sim {
 
 struct TrialParams {
-  double duration = 7.0;       // T [s]
-  double period = 1e-4;        // control period Ts [s]; common/math/PAPER.md: Period sweep
+  double duration = 7.0;  // T [s]
+  double period = 1e-4;   // control period Ts [s]; common/math/PAPER.md: Period sweep
   std::uint32_t iterations = 15;
   std::uint64_t seed = 1;
   std::uint64_t samples() const noexcept;  // round(T / Ts)
@@ -41,8 +41,8 @@ inline math::MetricsSample metrics_sample(const ControlSample& c) noexcept {
 
 struct IterationResult {
   math::IterationMetrics metrics;
-  bool diverged = false;       // the state left the plant's limits or stopped being finite
-  double diverged_at = 0.0;    // time of the sample after which it did [s]
+  bool diverged = false;     // the state left the plant's limits or stopped being finite
+  double diverged_at = 0.0;  // time of the sample after which it did [s]
 };
 
 class SimSink {
@@ -55,13 +55,12 @@ class SimSink {
 
 class SimRunner {
  public:
-  SimRunner(const math::PlantParams& plant, math::ControlLaw& law, const math::Reference& reference,
-            TrialParams trial, math::MetricsParams metrics);
+  SimRunner(const math::PlantParams& plant, math::ControlLaw& law, const math::Reference& reference, TrialParams trial,
+            math::MetricsParams metrics);
 
   // Iteration `iteration` (1-based) reading the profile of the iteration before it and writing
   // its own; both have samples() x law.profile_width() doubles.
-  IterationResult run_iteration(std::uint32_t iteration, const double* prev, double* next,
-                                SimSink* sink);
+  IterationResult run_iteration(std::uint32_t iteration, const double* prev, double* next, SimSink* sink);
   // Iterations 1..trial.iterations from an all-zero profile; stops after a diverged iteration.
   std::vector<IterationResult> run(SimSink* sink);
   // The profile of the last iteration run by run().

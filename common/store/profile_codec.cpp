@@ -129,7 +129,8 @@ std::vector<std::uint8_t> transform_planes(const double* data, std::size_t count
 }
 
 ProfileEncoder::ProfileEncoder(CodecOptions o) : o_(o) {
-  if (o_.level < 1 || o_.level > 19) throw CodecError("profile codec: zstd level " + std::to_string(o_.level) + " is not 1..19");
+  if (o_.level < 1 || o_.level > 19)
+    throw CodecError("profile codec: zstd level " + std::to_string(o_.level) + " is not 1..19");
   for (auto& c : cctx_) {
     c = ZSTD_createCCtx();
     if (!c) throw CodecError("profile codec: zstd: out of memory");
@@ -166,7 +167,8 @@ const std::vector<std::uint8_t>& ProfileEncoder::encode(const double* data, std:
       std::memcpy(slot, plane, count);
       return;
     }
-    const std::size_t z = ZSTD_compressCCtx(static_cast<ZSTD_CCtx*>(cctx_[worker]), slot, bound, plane, count, o_.level);
+    const std::size_t z =
+        ZSTD_compressCCtx(static_cast<ZSTD_CCtx*>(cctx_[worker]), slot, bound, plane, count, o_.level);
     if (ZSTD_isError(z)) {
       error[p] = ZSTD_getErrorName(z);
       return;
@@ -207,7 +209,8 @@ std::vector<double> decode_profile(const std::uint8_t* bytes, std::size_t n) {
   const auto t = static_cast<Transform>(bytes[5]);
   const std::size_t width = get(bytes + 6, 4), count = get(bytes + 10, 8);
   if (width == 0 || count % width != 0 || count > (std::size_t{1} << 32))
-    throw CodecError("profile codec: a header of " + std::to_string(count) + " values of width " + std::to_string(width));
+    throw CodecError("profile codec: a header of " + std::to_string(count) + " values of width " +
+                     std::to_string(width));
   std::size_t offset[kPlanes], end = kPrefix;
   for (std::size_t p = 0; p < kPlanes; ++p) {
     const std::uint8_t m = bytes[kHeader + p * kRecord];
@@ -236,7 +239,8 @@ std::vector<double> decode_profile(const std::uint8_t* bytes, std::size_t n) {
     if (ZSTD_isError(got) || got != count) error[p] = ZSTD_isError(got) ? ZSTD_getErrorName(got) : "short";
   });
   for (std::size_t p = 0; p < kPlanes; ++p)
-    if (!error[p].empty()) throw CodecError("profile codec: plane " + std::to_string(p) + " does not decode: " + error[p]);
+    if (!error[p].empty())
+      throw CodecError("profile codec: plane " + std::to_string(p) + " does not decode: " + error[p]);
   const std::size_t samples = count / width;
   std::vector<double> data(count);
   std::vector<std::uint64_t> b1(width, 0), b2(width, 0);

@@ -37,7 +37,7 @@ class CodecError : public std::runtime_error {
 enum class Transform : std::uint8_t { Xor = 0, Delta = 1, Delta2 = 2 };
 
 struct CodecOptions {
-  int level = 1;                          // zstd level, 1..19 (tests/README.md, "The store": why 1)
+  int level = 1;                           // zstd level, 1..19 (tests/README.md, "The store": why 1)
   Transform transform = Transform::Delta;  // the best of the three at zstd 1 on real blf profiles (same place)
   int threads = 2;                         // planes compressed at once
 };

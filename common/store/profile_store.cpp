@@ -18,9 +18,8 @@ namespace {
 
 [[noreturn]] void throw_full(sqlite3* db) {
   const char* file = sqlite3_db_filename(db, "main");
-  throw StoreFull(std::string("store: the disk holding ") + (file ? file : "the database") +
-                  " is full (SQLite: " + sqlite3_errmsg(db) +
-                  "); nothing more can be committed: free space, then start pam-memory again");
+  throw StoreFull(std::string("store: the disk holding ") + (file ? file : "the database") + " is full (SQLite: " +
+                  sqlite3_errmsg(db) + "); nothing more can be committed: free space, then start pam-memory again");
 }
 
 // RAII for one prepared statement.
@@ -89,7 +88,8 @@ std::uint64_t from_db(std::int64_t v) {
 ProfileStore::ProfileStore(const std::string& path, Open mode) : path_(path) {
   if (mode == Open::MustExist && (path.empty() || !std::ifstream(path).good()))
     throw StoreError("store: no database at " + path + " (pam-memory creates it when it runs; check the path)");
-  const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_FULLMUTEX | (mode == Open::CreateIfMissing ? SQLITE_OPEN_CREATE : 0);
+  const int flags =
+      SQLITE_OPEN_READWRITE | SQLITE_OPEN_FULLMUTEX | (mode == Open::CreateIfMissing ? SQLITE_OPEN_CREATE : 0);
   if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
     const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
@@ -139,7 +139,9 @@ ProfileStore::ProfileStore(const std::string& path, Open mode) : path_(path) {
     // How `data` is stored: 0 = the raw doubles (databases of releases before 2026-12-17, read as
     // they are), 1 = the profile codec (store/profile_codec.hpp). Added to an older database here.
     for (const char* table : {"iteration", "quarantine"}) {
-      Statement has(db_, (std::string("SELECT COUNT(*) FROM pragma_table_info('") + table + "') WHERE name = 'encoding'").c_str());
+      Statement has(
+          db_,
+          (std::string("SELECT COUNT(*) FROM pragma_table_info('") + table + "') WHERE name = 'encoding'").c_str());
       has.step();
       if (has.integer(0) == 0)
         exec((std::string("ALTER TABLE ") + table + " ADD COLUMN encoding INTEGER NOT NULL DEFAULT 0").c_str());
@@ -236,15 +238,19 @@ Lineage ProfileStore::open_lineage(const LineageKey& key, std::uint32_t width, s
   if (auto existing = find_lineage(key)) {
     if (existing->width != width || existing->samples != samples)
       throw StoreError("store: lineage " + key.rig + "/" + key.law + "/" + key.config_hash + " holds profiles of " +
-                       std::to_string(existing->samples) + " x " + std::to_string(existing->width) +
-                       ", refusing " + std::to_string(samples) + " x " + std::to_string(width));
+                       std::to_string(existing->samples) + " x " + std::to_string(existing->width) + ", refusing " +
+                       std::to_string(samples) + " x " + std::to_string(width));
     return *existing;
   }
   // OR IGNORE: another process may have created it since the look-up above.
   Statement ins(db_,
                 "INSERT OR IGNORE INTO lineage (rig, law, config_hash, width, samples, created_at)"
                 " VALUES (?, ?, ?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))");
-  ins.bind(1, key.rig).bind(2, key.law).bind(3, key.config_hash).bind(4, width).bind(5, static_cast<std::int64_t>(samples));
+  ins.bind(1, key.rig)
+      .bind(2, key.law)
+      .bind(3, key.config_hash)
+      .bind(4, width)
+      .bind(5, static_cast<std::int64_t>(samples));
   ins.step();
   const auto created = find_lineage(key);
   if (!created || created->width != width || created->samples != samples)
@@ -366,7 +372,8 @@ bool ProfileStore::commit_checked(std::int64_t lineage_id, std::uint32_t iterati
 }
 
 std::optional<StoredIteration> ProfileStore::load(std::int64_t lineage_id, std::uint32_t iteration) {
-  Statement q(db_, "SELECT checksum, committed_at, data, encoding FROM iteration WHERE lineage_id = ? AND iteration = ?");
+  Statement q(db_,
+              "SELECT checksum, committed_at, data, encoding FROM iteration WHERE lineage_id = ? AND iteration = ?");
   q.bind(1, lineage_id).bind(2, iteration);
   if (!q.step()) return std::nullopt;
   StoredIteration s;
@@ -375,7 +382,8 @@ std::optional<StoredIteration> ProfileStore::load(std::int64_t lineage_id, std::
   s.committed_at = q.text(1);
   std::size_t bytes = 0;
   const void* p = q.blob(2, bytes);
-  const std::string which = "store: iteration " + std::to_string(iteration) + " of lineage " + std::to_string(lineage_id);
+  const std::string which =
+      "store: iteration " + std::to_string(iteration) + " of lineage " + std::to_string(lineage_id);
   if (q.integer(3) == 1) {
     try {
       s.data = decode_profile(static_cast<const std::uint8_t*>(p), bytes);
@@ -384,7 +392,8 @@ std::optional<StoredIteration> ProfileStore::load(std::int64_t lineage_id, std::
                              "): the database file is damaged");
     }
   } else if (q.integer(3) == 0) {
-    if (bytes % sizeof(double) != 0) throw DamagedIteration(which + " is truncated (" + std::to_string(bytes) + " bytes)");
+    if (bytes % sizeof(double) != 0)
+      throw DamagedIteration(which + " is truncated (" + std::to_string(bytes) + " bytes)");
     s.data.resize(bytes / sizeof(double));
     if (bytes) std::memcpy(s.data.data(), p, bytes);
   } else {
@@ -403,7 +412,7 @@ std::optional<StoredIteration> ProfileStore::latest(std::int64_t lineage_id) {
 }
 
 std::optional<StoredIteration> ProfileStore::latest_good(std::int64_t lineage_id,
-                                                        std::vector<QuarantinedIteration>* quarantined) {
+                                                         std::vector<QuarantinedIteration>* quarantined) {
   for (;;) {
     const auto l = lineage_by_id(lineage_id);
     if (!l || l->latest_iteration == 0) return std::nullopt;
@@ -419,10 +428,12 @@ std::optional<StoredIteration> ProfileStore::latest_good(std::int64_t lineage_id
 void ProfileStore::quarantine(std::int64_t lineage_id, std::uint32_t iteration, const std::string& reason) {
   exec("BEGIN IMMEDIATE");
   try {
-    Statement mv(db_,
-                 "INSERT INTO quarantine (lineage_id, iteration, checksum, committed_at, data, encoding, reason, quarantined_at)"
-                 " SELECT lineage_id, iteration, checksum, committed_at, data, encoding, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now')"
-                 " FROM iteration WHERE lineage_id = ? AND iteration = ?");
+    Statement mv(
+        db_,
+        "INSERT INTO quarantine (lineage_id, iteration, checksum, committed_at, data, encoding, reason, quarantined_at)"
+        " SELECT lineage_id, iteration, checksum, committed_at, data, encoding, ?, strftime('%Y-%m-%dT%H:%M:%fZ', "
+        "'now')"
+        " FROM iteration WHERE lineage_id = ? AND iteration = ?");
     mv.bind(1, reason).bind(2, lineage_id).bind(3, iteration);
     mv.step();
     Statement del(db_, "DELETE FROM iteration WHERE lineage_id = ? AND iteration = ?");
@@ -441,8 +452,7 @@ std::vector<QuarantinedIteration> ProfileStore::quarantined(std::int64_t lineage
               " WHERE ? = 0 OR lineage_id = ? ORDER BY quarantined_at, lineage_id, iteration");
   q.bind(1, lineage_id).bind(2, lineage_id);
   std::vector<QuarantinedIteration> out;
-  while (q.step())
-    out.push_back({q.integer(0), static_cast<std::uint32_t>(q.integer(1)), q.text(2), q.text(3)});
+  while (q.step()) out.push_back({q.integer(0), static_cast<std::uint32_t>(q.integer(1)), q.text(2), q.text(3)});
   return out;
 }
 
@@ -465,8 +475,10 @@ std::vector<QuarantinedIteration> ProfileStore::verify() {
 
 void ProfileStore::set_retention(Retention r) {
   if (r.keep_latest < 2)
-    throw StoreError("store: retention keeps at least the 2 latest iterations (a damaged latest one falls back to the "
-                     "one before), not " + std::to_string(r.keep_latest));
+    throw StoreError(
+        "store: retention keeps at least the 2 latest iterations (a damaged latest one falls back to the "
+        "one before), not " +
+        std::to_string(r.keep_latest));
   // Space is given back only with incremental auto-vacuum, which an existing file gets by one VACUUM.
   std::int64_t mode = 0;
   {
@@ -481,7 +493,8 @@ void ProfileStore::set_retention(Retention r) {
   exec("PRAGMA journal_size_limit = 4194304");  // a -wal left after a checkpoint: at most 4 MiB
   retention_ = r;
   if (checkpointer_.joinable()) return;
-  if (sqlite3_open_v2(path_.c_str(), &checkpoint_db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_FULLMUTEX, nullptr) != SQLITE_OK) {
+  if (sqlite3_open_v2(path_.c_str(), &checkpoint_db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_FULLMUTEX, nullptr) !=
+      SQLITE_OK) {
     const std::string msg = checkpoint_db_ ? sqlite3_errmsg(checkpoint_db_) : "out of memory";
     sqlite3_close(checkpoint_db_);
     checkpoint_db_ = nullptr;
@@ -507,7 +520,8 @@ std::size_t ProfileStore::prune(std::int64_t lineage_id, std::uint64_t incoming)
     std::int64_t lineage = 0;
     std::size_t rank = 0;
     while (q.step()) {
-      Row r{q.integer(0), static_cast<std::uint32_t>(q.integer(1)), static_cast<std::uint64_t>(q.integer(2)), q.text(3)};
+      Row r{q.integer(0), static_cast<std::uint32_t>(q.integer(1)), static_cast<std::uint64_t>(q.integer(2)),
+            q.text(3)};
       if (r.lineage != lineage) {
         lineage = r.lineage;
         rank = r.lineage == lineage_id ? 1 : 0;  // the incoming iteration is the committing lineage's latest
@@ -537,7 +551,8 @@ void ProfileStore::limit_size(std::uint64_t bytes) {
   Statement ps(db_, "PRAGMA page_size");
   ps.step();
   const std::int64_t page = ps.integer(0);
-  const std::string sql = "PRAGMA max_page_count = " + std::to_string(std::max<std::int64_t>(1, static_cast<std::int64_t>(bytes) / page));
+  const std::string sql =
+      "PRAGMA max_page_count = " + std::to_string(std::max<std::int64_t>(1, static_cast<std::int64_t>(bytes) / page));
   Statement q(db_, sql.c_str());
   q.step();
 }
@@ -566,14 +581,17 @@ void ProfileStore::export_csv(std::int64_t lineage_id, std::uint32_t iteration, 
   const auto l = lineage_by_id(lineage_id);
   if (!l) throw StoreError("store: no lineage " + std::to_string(lineage_id));
   const auto it = load(lineage_id, iteration);
-  if (!it) throw StoreError("store: lineage " + std::to_string(lineage_id) + " has no iteration " + std::to_string(iteration));
+  if (!it)
+    throw StoreError("store: lineage " + std::to_string(lineage_id) + " has no iteration " + std::to_string(iteration));
   std::ofstream out(path);
   if (!out) throw StoreError("store: cannot write " + path);
   out << "sample";
   const bool named = columns.size() == l->width;
   for (std::uint32_t c = 0; c < l->width; ++c) {
-    if (named) out << "," << columns[c];
-    else out << ",p" << c;
+    if (named)
+      out << "," << columns[c];
+    else
+      out << ",p" << c;
   }
   out << "\n";
   out.precision(17);

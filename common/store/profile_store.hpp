@@ -56,11 +56,11 @@ struct LineageKey {
 struct Lineage {
   std::int64_t id = 0;
   LineageKey key;
-  std::uint32_t width = 0;     // doubles per sample
-  std::uint64_t samples = 0;   // samples per iteration
-  std::string created_at;      // UTC, ISO 8601
-  std::uint32_t iterations = 0;       // committed iterations
-  std::uint32_t latest_iteration = 0; // 0 when none
+  std::uint32_t width = 0;             // doubles per sample
+  std::uint64_t samples = 0;           // samples per iteration
+  std::string created_at;              // UTC, ISO 8601
+  std::uint32_t iterations = 0;        // committed iterations
+  std::uint32_t latest_iteration = 0;  // 0 when none
 };
 
 struct StoredIteration {

@@ -39,11 +39,15 @@ inline std::vector<int> parse_cpu_list(const std::string& text, int online) {
     if (i < text.size() && text[i] == '-') {
       ++i;
       b = number();
-      if (b < a) throw std::invalid_argument("'" + text + "': the range " + std::to_string(a) + "-" + std::to_string(b) + " is backwards");
+      if (b < a)
+        throw std::invalid_argument("'" + text + "': the range " + std::to_string(a) + "-" + std::to_string(b) +
+                                    " is backwards");
     }
     for (int c = a; c <= b; ++c) cpus.push_back(c);
     if (i == text.size()) break;
-    if (text[i] != ',') throw std::invalid_argument("'" + text + "': unexpected '" + std::string(1, text[i]) + "' (CPUs are separated by ',')");
+    if (text[i] != ',')
+      throw std::invalid_argument("'" + text + "': unexpected '" + std::string(1, text[i]) +
+                                  "' (CPUs are separated by ',')");
     ++i;
   }
   std::sort(cpus.begin(), cpus.end());

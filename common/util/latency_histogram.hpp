@@ -17,7 +17,9 @@ class LatencyHistogram {
   // lo_s < hi_s, in seconds; one bin per microsecond between them (allocated and touched here).
   LatencyHistogram(double lo_s, double hi_s)
       : lo_us_(static_cast<std::int64_t>(std::floor(lo_s * 1e6))),
-        bins_(static_cast<std::size_t>(std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(hi_s * 1e6)) - lo_us_)), 0) {}
+        bins_(static_cast<std::size_t>(
+                  std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(hi_s * 1e6)) - lo_us_)),
+              0) {}
 
   void record(double seconds) noexcept {
     if (!std::isfinite(seconds)) return;

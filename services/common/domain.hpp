@@ -14,10 +14,10 @@ struct TelemetrySample {
   std::uint32_t iteration = 0;
   std::uint64_t sample = 0;
   sim::TraceSample row{};
-  double rho = 0.0;     // rho_k(t) (27); 0 when the law has none
-  double varrho = 0.0;  // varrho_k(t) (28); 0 when the law has none
-  bool fault = false;   // the input was not finite
-  bool clipped = false; // a valve was clamped
+  double rho = 0.0;      // rho_k(t) (27); 0 when the law has none
+  double varrho = 0.0;   // varrho_k(t) (28); 0 when the law has none
+  bool fault = false;    // the input was not finite
+  bool clipped = false;  // a valve was clamped
 };
 
 // pam/<rig>/trial/status.

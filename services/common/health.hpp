@@ -50,7 +50,8 @@ class HealthPublisher final : public HealthSink {
 
  private:
   void send(HealthKind kind, std::uint32_t iteration, const std::string& text) {
-    writer_.write(wire::to_wire(HealthView{service_, static_cast<std::uint32_t>(getpid()), to_wire(kind), iteration, text}));
+    writer_.write(
+        wire::to_wire(HealthView{service_, static_cast<std::uint32_t>(getpid()), to_wire(kind), iteration, text}));
   }
   bus::Writer<msg::Health> writer_;
   std::string service_;

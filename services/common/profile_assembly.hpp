@@ -66,8 +66,8 @@ class ProfileAssembler {
   std::vector<double> data_;
   std::vector<bool> received_;
   std::size_t count_ = 0;
-  std::uint64_t running_ = 0;     // FNV-1a state over the chunks so far, in order
-  std::size_t next_offset_ = 0;   // the offset the next chunk in order has
+  std::uint64_t running_ = 0;    // FNV-1a state over the chunks so far, in order
+  std::size_t next_offset_ = 0;  // the offset the next chunk in order has
   bool in_order_ = true;
   bool bad_ = false;
   std::string why_;

@@ -1,9 +1,9 @@
 #include "services/common/realtime.hpp"
 
+#include <alloca.h>
 #include <fcntl.h>
 #include <sched.h>
 #include <spdlog/spdlog.h>
-#include <alloca.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
 #include <unistd.h>

@@ -44,14 +44,16 @@ int service_main(int argc, char** argv, const std::string& name, const std::stri
   app.add_option("--run-dir", o.run_dir, "folder for this run's files")->capture_default_str();
   app.add_option("--domain", domain, "DDS domain, 0..232 (default $PAM_DDS_DOMAIN or 0)")
       ->check(CLI::Range(0, 232, "a DDS domain id in [0, 232]"));
-  app.add_option("--dds-profiles", o.dds.profiles_file, "DDS XML profiles (default $PAM_DDS_PROFILES or deploy/profiles/pam_loopback.xml)");
+  app.add_option("--dds-profiles", o.dds.profiles_file,
+                 "DDS XML profiles (default $PAM_DDS_PROFILES or deploy/profiles/pam_loopback.xml)");
   app.add_option("--keystore", o.dds.security.keystore,
                  "DDS Security keystore (default $PAM_KEYSTORE or ~/.local/state/pam-ilc/keys; pamctl keys init)");
   bool check_only = false;
   app.add_flag("--check-config", check_only,
                "load and validate the experiment (and the keystore when security is on), then exit (0: valid, 2: not)");
   std::string get_key;
-  app.add_option("--get", get_key, "print one key's effective value (file, then --set), then exit: --get security.enabled");
+  app.add_option("--get", get_key,
+                 "print one key's effective value (file, then --set), then exit: --get security.enabled");
   if (extra) extra(app);
   try {
     app.parse(argc, argv);

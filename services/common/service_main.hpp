@@ -15,10 +15,10 @@
 namespace pam::services {
 
 struct ServiceOptions {
-  std::string config_file;             // --config
-  std::vector<std::string> overrides;  // --set key=value
+  std::string config_file;               // --config
+  std::vector<std::string> overrides;    // --set key=value
   std::string run_dir = "runs/current";  // --run-dir: where files are written
-  bus::DdsOptions dds;                 // --domain, --dds-profiles
+  bus::DdsOptions dds;                   // --domain, --dds-profiles
 };
 
 // Set by SIGINT/SIGTERM; services poll it between waits.

@@ -13,7 +13,8 @@ static_assert(to_wire(PlantMode::Idle) == msg::PLANT_IDLE && to_wire(PlantMode::
               to_wire(PlantMode::Finished) == msg::PLANT_FINISHED && to_wire(PlantMode::Homing) == msg::PLANT_HOMING);
 static_assert(to_wire(SafeReason::None) == msg::SAFE_NONE && to_wire(SafeReason::Watchdog) == msg::SAFE_WATCHDOG &&
               to_wire(SafeReason::StateFault) == msg::SAFE_STATE_FAULT &&
-              to_wire(SafeReason::Aborted) == msg::SAFE_ABORTED && to_wire(SafeReason::RigFault) == msg::SAFE_RIG_FAULT &&
+              to_wire(SafeReason::Aborted) == msg::SAFE_ABORTED &&
+              to_wire(SafeReason::RigFault) == msg::SAFE_RIG_FAULT &&
               to_wire(SafeReason::ProcessLost) == msg::SAFE_PROCESS_LOST && latched_reason(msg::SAFE_RIG_FAULT) &&
               latched_reason(msg::SAFE_PROCESS_LOST));
 static_assert(to_wire(HealthKind::Alive) == msg::HEALTH_ALIVE && to_wire(HealthKind::Event) == msg::HEALTH_EVENT &&
@@ -55,8 +56,8 @@ TelemetrySample read_row(std::uint32_t iteration, const Row& x) noexcept {
   TelemetrySample s;
   s.iteration = iteration;
   s.sample = x.sample();
-  s.row = {x.t(),  x.x1(), x.x2(), x.x1d(), x.x2d(), x.e1(),  x.e2(),
-           x.s(),  x.s_phi(), x.u1(), x.u2(),  x.u(),   x.u_l(), x.u_r()};
+  s.row = {x.t(), x.x1(),    x.x2(), x.x1d(), x.x2d(), x.e1(),  x.e2(),
+           x.s(), x.s_phi(), x.u1(), x.u2(),  x.u(),   x.u_l(), x.u_r()};
   s.rho = x.rho();
   s.varrho = x.varrho();
   s.fault = x.fault();
@@ -68,7 +69,9 @@ TelemetrySample read_row(std::uint32_t iteration, const Row& x) noexcept {
 
 void to_wire(const TelemetrySample& s, msg::TelemetryRow& t) noexcept { fill_row(s, t); }
 
-TelemetrySample from_wire(std::uint32_t iteration, const msg::TelemetryRow& x) noexcept { return read_row(iteration, x); }
+TelemetrySample from_wire(std::uint32_t iteration, const msg::TelemetryRow& x) noexcept {
+  return read_row(iteration, x);
+}
 
 void to_flat(const TelemetrySample& s, msg::TelemetrySample& f) noexcept {
   f.iteration(s.iteration);
@@ -195,8 +198,8 @@ msg::MemoryReply to_wire(std::uint64_t request_id, const Reply& r) {
 }
 
 Chunk view(const msg::ProfileChunk& c) noexcept {
-  return {c.lineage_id(), c.iteration(), c.transfer_id(), c.chunk(), c.chunks(), c.count(),
-          c.offset(),     c.checksum(),  c.data().data(), msg::CHUNK_DOUBLES};
+  return {c.lineage_id(), c.iteration(), c.transfer_id(), c.chunk(),       c.chunks(),
+          c.count(),      c.offset(),    c.checksum(),    c.data().data(), msg::CHUNK_DOUBLES};
 }
 
 std::size_t chunk_count(std::size_t size) noexcept {

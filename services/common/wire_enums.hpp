@@ -12,7 +12,14 @@ namespace pam::services {
 // PLANT_* of pam_trial.idl.
 enum class PlantMode : std::uint32_t { Idle = 0, Running = 1, Done = 2, Safe = 3, Finished = 4, Homing = 5 };
 // SAFE_* of pam_trial.idl.
-enum class SafeReason : std::uint32_t { None = 0, Watchdog = 1, StateFault = 2, Aborted = 3, RigFault = 4, ProcessLost = 5 };
+enum class SafeReason : std::uint32_t {
+  None = 0,
+  Watchdog = 1,
+  StateFault = 2,
+  Aborted = 3,
+  RigFault = 4,
+  ProcessLost = 5
+};
 // A reason that stays until an operator clears it (pamctl clear-fault): RigFault, ProcessLost.
 constexpr bool latches(SafeReason r) noexcept { return r == SafeReason::RigFault || r == SafeReason::ProcessLost; }
 constexpr bool latched_reason(std::uint32_t wire) noexcept { return wire == 4 || wire == 5; }

@@ -105,7 +105,8 @@ int run_controller(const config::Experiment& e, const ServiceOptions& o) {
   DdsControllerPort port(e, o);
   // Request ids unique across restarts: the start time in microseconds, then counting.
   const auto first_id = static_cast<std::uint64_t>(
-      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+          .count());
   ControllerSession session(e, port, o.run_dir, first_id);
   session.wait_for_readers(g_wait_readers);
   port.attach(session);

@@ -16,10 +16,10 @@ namespace pam::services {
 class ControllerPort {
  public:
   virtual ~ControllerPort() = default;
-  virtual void send(const msg::TrialCommand& m) = 0;       // pam/<rig>/trial/command
-  virtual void send(const msg::ValveCommand& m) = 0;       // pam/<rig>/valve/command
+  virtual void send(const msg::TrialCommand& m) = 0;  // pam/<rig>/trial/command
+  virtual void send(const msg::ValveCommand& m) = 0;  // pam/<rig>/valve/command
   virtual void send(const msg::ControllerTelemetry& m) = 0;
-  virtual void send(const msg::TelemetrySample& m) = 0;    // pam/<rig>/controller/telemetry_sample
+  virtual void send(const msg::TelemetrySample& m) = 0;  // pam/<rig>/controller/telemetry_sample
   virtual void send(const msg::IterationSummary& m) = 0;
   virtual void send(const msg::MemoryRequest& m) = 0;
   // pam/<rig>/memory/upload. False when the writer cannot take it now (its history is full).
@@ -28,7 +28,7 @@ class ControllerPort {
   virtual bool upload_acknowledged(double timeout) = 0;
   virtual bool take(msg::TrialStatus& m) = 0;
   virtual bool take(msg::MemoryReply& m) = 0;
-  virtual bool take(msg::ProfileChunk& m) = 0;             // pam/<rig>/memory/download
+  virtual bool take(msg::ProfileChunk& m) = 0;  // pam/<rig>/memory/download
   // Until something arrives on a topic taken here, or `seconds` pass.
   virtual void wait(double seconds) = 0;
   virtual void sleep(double seconds) = 0;

@@ -85,7 +85,8 @@ std::optional<LoadedProfile> MemoryClient::load_latest(std::size_t size, std::ui
                                                  std::to_string(r->iteration()));
       return LoadedProfile{r->iteration(), std::move(in.data())};
     }
-    port_.health().fault(0, "download of the latest profile failed (attempt " + std::to_string(attempt) + "), retrying");
+    port_.health().fault(0,
+                         "download of the latest profile failed (attempt " + std::to_string(attempt) + "), retrying");
   }
   return std::nullopt;
 }
@@ -122,12 +123,12 @@ bool MemoryClient::commit(std::uint32_t k, const std::vector<double>& profile) {
     if (r->ok()) return true;
     if (r->fatal()) {
       fatal_ = true;
-      port_.health().fault(k, "commit of iteration " + std::to_string(k) + " refused for good: " +
-                                  r->error().to_string());
+      port_.health().fault(k,
+                           "commit of iteration " + std::to_string(k) + " refused for good: " + r->error().to_string());
       return false;
     }
-    port_.health().fault(k, "commit of iteration " + std::to_string(k) + " refused: " + r->error().to_string() +
-                                "; retrying");
+    port_.health().fault(
+        k, "commit of iteration " + std::to_string(k) + " refused: " + r->error().to_string() + "; retrying");
     if (attempt >= 20) {
       spdlog::error("giving up on committing iteration {}", k);
       return false;

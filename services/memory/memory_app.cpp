@@ -7,19 +7,19 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
-#include <memory>
-#include <vector>
 #include <iostream>
+#include <memory>
 #include <thread>
+#include <vector>
 
 #include "dds/topics.hpp"
 #include "pam_memoryPubSubTypes.h"
 #include "services/common/health.hpp"
 #include "services/common/realtime.hpp"
+#include "services/common/rigs.hpp"
 #include "services/common/service_main.hpp"
 #include "services/memory/memory_service.hpp"
 #include "services/memory/store_tool.hpp"
-#include "services/common/rigs.hpp"
 #include "util/clock.hpp"
 
 namespace pam::services {
@@ -32,8 +32,8 @@ class DdsMemoryPort final : public MemoryPort {
   DdsMemoryPort(bus::DdsContext& ctx, const std::string& rig, const std::string& run_dir)
       : request_r_(ctx.reader<msg::MemoryRequestPubSubType>(bus::topic::memory_request(rig), "request")),
         reply_w_(ctx.writer<msg::MemoryReplyPubSubType>(bus::topic::memory_reply(rig), "request")),
-        upload_r_(ctx.reader<msg::ProfileChunkPubSubType>(bus::topic::memory_upload(rig), "chunks",
-                                                          bus::Transport::OwnPort)),
+        upload_r_(
+            ctx.reader<msg::ProfileChunkPubSubType>(bus::topic::memory_upload(rig), "chunks", bus::Transport::OwnPort)),
         download_w_(ctx.writer<msg::ProfileChunkPubSubType>(bus::topic::memory_download(rig), "chunks")),
         status_w_(ctx.writer<msg::StoreStatusPubSubType>(bus::topic::memory_status(rig), "latched")),
         health_(ctx, rig, "memory", run_dir) {}
@@ -72,10 +72,11 @@ int run_memory(const config::Experiment& e, const ServiceOptions& o) {
   }
   std::string names;
   for (const auto& r : rigs) names += (names.empty() ? "'" : ", '") + r.rig + "'";
-  spdlog::info("rig{} {}, database {} ({} lineages); keeps the {} latest iterations{}{}", rigs.size() > 1 ? "s" : "",
-               names, g_database, store.lineages().size(), e.retention_keep_latest,
-               e.retention_keep_every ? fmt::format(", every {}th", e.retention_keep_every) : std::string(),
-               e.retention_max_mb ? fmt::format(", others up to {} MB", e.retention_max_mb) : std::string(", all others"));
+  spdlog::info(
+      "rig{} {}, database {} ({} lineages); keeps the {} latest iterations{}{}", rigs.size() > 1 ? "s" : "", names,
+      g_database, store.lineages().size(), e.retention_keep_latest,
+      e.retention_keep_every ? fmt::format(", every {}th", e.retention_keep_every) : std::string(),
+      e.retention_max_mb ? fmt::format(", others up to {} MB", e.retention_max_mb) : std::string(", all others"));
   for (auto& s : services) s->start(util::monotonic_seconds());
   for (auto& p : ports) p->ready();
   while (!g_stop) {

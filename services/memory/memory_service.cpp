@@ -6,8 +6,7 @@
 
 namespace pam::services {
 
-MemoryService::MemoryService(store::ProfileStore& store, const std::string& rig, std::string database,
-                             MemoryPort& port)
+MemoryService::MemoryService(store::ProfileStore& store, const std::string& rig, std::string database, MemoryPort& port)
     : store_(store), server_(store, rig), rig_(rig), database_(std::move(database)), port_(port) {}
 
 void MemoryService::start(double now) {
@@ -74,9 +73,9 @@ Reply MemoryService::answer(const msg::MemoryRequest& req) {
       Reply r = server_.load(req.lineage_id(), req.kind() == msg::MEM_LOAD ? req.iteration() : 0, profile_);
       r.transfer_id = ++download_id_;
       reply(req.request_id(), r);
-      if (r.ok && !wire::send_profile([this](const msg::ProfileChunk& c) { return port_.send(c); },
-                                      [this] { port_.sleep(0.01); }, r.lineage_id, r.iteration, r.transfer_id,
-                                      profile_))
+      if (r.ok &&
+          !wire::send_profile([this](const msg::ProfileChunk& c) { return port_.send(c); },
+                              [this] { port_.sleep(0.01); }, r.lineage_id, r.iteration, r.transfer_id, profile_))
         spdlog::warn("download {} of iteration {} did not go out whole", r.transfer_id, r.iteration);
       return r;
     }

@@ -21,12 +21,12 @@ namespace pam::services {
 class MemoryPort {
  public:
   virtual ~MemoryPort() = default;
-  virtual void send(const msg::MemoryReply& m) = 0;   // pam/<rig>/memory/reply
-  virtual void send(const msg::StoreStatus& m) = 0;   // pam/<rig>/memory/status
+  virtual void send(const msg::MemoryReply& m) = 0;  // pam/<rig>/memory/reply
+  virtual void send(const msg::StoreStatus& m) = 0;  // pam/<rig>/memory/status
   // pam/<rig>/memory/download. False when the writer cannot take it now (its history is full).
   virtual bool send(const msg::ProfileChunk& m) = 0;
   virtual bool take(msg::MemoryRequest& m) = 0;
-  virtual bool take(msg::ProfileChunk& m) = 0;        // pam/<rig>/memory/upload
+  virtual bool take(msg::ProfileChunk& m) = 0;  // pam/<rig>/memory/upload
   virtual void sleep(double seconds) = 0;
   virtual HealthSink& health() = 0;
 };

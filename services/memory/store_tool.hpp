@@ -11,7 +11,7 @@
 namespace pam::services {
 
 struct StoreToolArgs {
-  std::string command;          // list, export, delete, verify
+  std::string command;  // list, export, delete, verify
   std::string database;
   std::int64_t lineage = 0;     // --lineage (list: also its iterations)
   std::uint32_t iteration = 0;  // --iteration (export; 0: the latest)

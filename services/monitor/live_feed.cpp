@@ -42,8 +42,16 @@ void LiveFeed::add(const TelemetrySample& s) {
 }
 
 void LiveFeed::summary(const math::IterationMetrics& m, bool recomputed) {
-  const Summary v{m.J,     m.max_abs_e1,    m.max_abs_e1_after_settle, m.rms_e1, m.max_abs_u, m.rms_u,
-                  m.constraint_ok, m.theorem_bound_ok, m.valve_clipped_samples, recomputed};
+  const Summary v{m.J,
+                  m.max_abs_e1,
+                  m.max_abs_e1_after_settle,
+                  m.rms_e1,
+                  m.max_abs_u,
+                  m.rms_u,
+                  m.constraint_ok,
+                  m.theorem_bound_ok,
+                  m.valve_clipped_samples,
+                  recomputed};
   const std::lock_guard<std::mutex> lock(m_);
   summaries_[m.iteration] = v;
   while (summaries_.size() > settings_.max_summaries) summaries_.erase(summaries_.begin());

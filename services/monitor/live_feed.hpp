@@ -4,10 +4,10 @@
 //
 // Two sides share one mutex. The producer is the monitor's DDS loop: add() keeps one sample in
 // `stride` (Decimator) and takes the mutex only for a kept sample (to append one row), the last
-// sample of an iteration or a new iteration; the status calls take it to copy a few fields. The consumers are the HTTP threads:
-// update() copies what a client has not seen under the mutex (at most one iteration of rows) and
-// builds the JSON after releasing it. The producer never waits for a client: nothing it does
-// depends on how many clients there are, how fast they read, or whether they are still there.
+// sample of an iteration or a new iteration; the status calls take it to copy a few fields. The consumers are the HTTP
+// threads: update() copies what a client has not seen under the mutex (at most one iteration of rows) and builds the
+// JSON after releasing it. The producer never waits for a client: nothing it does depends on how many clients there
+// are, how fast they read, or whether they are still there.
 #pragma once
 
 #include <atomic>
@@ -30,16 +30,16 @@ namespace pam::services {
 struct LiveSettings {
   std::string rig = "sim_rig";
   std::string law = "blf";
-  double period = 1e-4;           // Ts [s]
-  std::uint64_t samples = 70000;  // per iteration
-  std::uint32_t iterations = 15;  // in the experiment
-  double b_s = 0.25;              // the band on |s_phi| [rad/s]
-  double settle_time = 2.0;       // max |e1| is also given for t >= this [s]
-  std::uint64_t points = 500;     // at most this many points per chart per iteration
-  double silent_after = 3.0;      // a service without a health message for this long is not alive [s]
+  double period = 1e-4;              // Ts [s]
+  std::uint64_t samples = 70000;     // per iteration
+  std::uint32_t iterations = 15;     // in the experiment
+  double b_s = 0.25;                 // the band on |s_phi| [rad/s]
+  double settle_time = 2.0;          // max |e1| is also given for t >= this [s]
+  std::uint64_t points = 500;        // at most this many points per chart per iteration
+  double silent_after = 3.0;         // a service without a health message for this long is not alive [s]
   std::size_t max_summaries = 5000;  // iterations kept for the per-iteration charts (the latest)
-  std::size_t max_clients = 4;    // browsers streaming at once
-  double rate = 20.0;             // updates per second per browser, at most
+  std::size_t max_clients = 4;       // browsers streaming at once
+  double rate = 20.0;                // updates per second per browser, at most
 };
 
 // One decimated sample: what the charts of the current iteration draw.
@@ -50,13 +50,13 @@ struct LiveRow {
 
 // What one client has been sent; update() advances it.
 struct FeedCursor {
-  std::uint64_t generation = 0;  // 0: nothing sent yet
-  std::uint64_t rows = 0;        // rows of that generation sent
-  std::uint64_t summaries = 0;   // summaries_version_ sent
-  std::uint64_t status = 0;      // status_version_ sent
+  std::uint64_t generation = 0;    // 0: nothing sent yet
+  std::uint64_t rows = 0;          // rows of that generation sent
+  std::uint64_t summaries = 0;     // summaries_version_ sent
+  std::uint64_t status = 0;        // status_version_ sent
   std::uint64_t progress = ~0ull;  // latest sample sent
-  bool meta = false;             // the run's constants sent
-  double status_at = -1e300;     // when the status was last sent [s, the caller's clock]
+  bool meta = false;               // the run's constants sent
+  double status_at = -1e300;       // when the status was last sent [s, the caller's clock]
 };
 
 class LiveFeed {

@@ -32,7 +32,7 @@ namespace {
 
 double seconds_now() { return util::monotonic_seconds(); }
 
-constexpr double kKeepAliveEvery = 5.0;  // [s] an SSE comment when nothing is new, so a dead client is noticed
+constexpr double kKeepAliveEvery = 5.0;           // [s] an SSE comment when nothing is new, so a dead client is noticed
 constexpr int kReconnectAfterReplacedMs = 30000;  // SSE retry sent to a stream a newer browser replaced
 
 // Waits until fd is readable (POLLIN) or writable (POLLOUT), at most `seconds`. False on timeout or error.
@@ -164,7 +164,7 @@ class GuardedServer final : public httplib::Server {
       t_connection = nullptr;
       if (!ret || closed || c.close_after) break;
     }
-    if (c.linger) {  // the client may still be sending the body we refused: read (and drop) a little of
+    if (c.linger) {               // the client may still be sending the body we refused: read (and drop) a little of
       ::shutdown(sock, SHUT_WR);  // it, so that it reads our answer instead of a reset connection
       char sink[16384];
       std::size_t dropped = 0;
@@ -300,8 +300,9 @@ void LiveServer::routes() {
       return H::Handled;
     }
     if (!host_ok(req.get_header_value("Host"))) {
-      refuse(req, res, 421, "this server answers to http://127.0.0.1:" + std::to_string(port_) + "/ and http://localhost:" +
-                           std::to_string(port_) + "/ only");
+      refuse(req, res, 421,
+             "this server answers to http://127.0.0.1:" + std::to_string(port_) +
+                 "/ and http://localhost:" + std::to_string(port_) + "/ only");
       return H::Handled;
     }
     if (req.has_header("Transfer-Encoding")) {
@@ -315,8 +316,8 @@ void LiveServer::routes() {
         return H::Handled;
       }
       if (std::stoull(v) > o_.max_body) {
-        refuse(req, res, 413, "a request body of " + v + " bytes; at most " + std::to_string(o_.max_body) +
-                             " (the page sends none)");
+        refuse(req, res, 413,
+               "a request body of " + v + " bytes; at most " + std::to_string(o_.max_body) + " (the page sends none)");
         return H::Handled;
       }
     }

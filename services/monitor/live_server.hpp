@@ -41,14 +41,14 @@ class Server;
 namespace pam::services {
 
 struct LiveServerOptions {
-  int port = 8787;              // 0: any free port (see port())
-  std::string chartjs_file;     // Chart.js (UMD build)
-  double write_timeout = 2.0;   // [s] a client that takes longer to accept a message is dropped
-  double read_timeout = 2.0;    // [s] a request's line, headers and body, from its first byte
-  std::size_t workers = 16;     // threads for the page's requests, beside one per event stream
-  std::size_t max_queued = 32;  // connections waiting for a thread; beyond: 503 at once
-  std::size_t max_body = 4096;  // [bytes] of a request body (the page sends none): beyond, 413
-  std::size_t max_head = 16384; // [bytes] request line and headers: beyond, the connection is closed
+  int port = 8787;               // 0: any free port (see port())
+  std::string chartjs_file;      // Chart.js (UMD build)
+  double write_timeout = 2.0;    // [s] a client that takes longer to accept a message is dropped
+  double read_timeout = 2.0;     // [s] a request's line, headers and body, from its first byte
+  std::size_t workers = 16;      // threads for the page's requests, beside one per event stream
+  std::size_t max_queued = 32;   // connections waiting for a thread; beyond: 503 at once
+  std::size_t max_body = 4096;   // [bytes] of a request body (the page sends none): beyond, 413
+  std::size_t max_head = 16384;  // [bytes] request line and headers: beyond, the connection is closed
 };
 
 class LiveServer {

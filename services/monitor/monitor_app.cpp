@@ -19,8 +19,8 @@
 #include "pam_telemetryPubSubTypes.h"
 #include "pam_trialPubSubTypes.h"
 #include "services/common/liveness.hpp"
-#include "services/common/rigs.hpp"
 #include "services/common/realtime.hpp"
+#include "services/common/rigs.hpp"
 #include "services/common/service_main.hpp"
 #include "services/monitor/live_server.hpp"
 #include "services/monitor/monitor_service.hpp"
@@ -68,8 +68,9 @@ LivePage start_live_page(const config::Experiment& e, int port) {
   try {
     p.server = std::make_unique<LiveServer>(*p.feed, o);
     p.server->start();
-    spdlog::info("rig '{}': live page on http://127.0.0.1:{}/ (every {}th sample, at most {} points per chart, {} updates/s)",
-                 e.rig, p.server->port(), p.feed->decimator().stride(), s.points, s.rate);
+    spdlog::info(
+        "rig '{}': live page on http://127.0.0.1:{}/ (every {}th sample, at most {} points per chart, {} updates/s)",
+        e.rig, p.server->port(), p.feed->decimator().stride(), s.points, s.rate);
   } catch (const std::exception& x) {
     spdlog::warn("{}; going on without the live page", x.what());
     p.server.reset();
@@ -179,7 +180,8 @@ int main(int argc, char** argv) {
         app.add_option("--http-rate", g_http_rate, "at most this many updates per second to each browser")
             ->capture_default_str()
             ->check(CLI::Range(0.5, 50.0));
-        app.add_option("--http-clients", g_http_clients, "at most this many event streams at once (a new browser replaces the oldest)")
+        app.add_option("--http-clients", g_http_clients,
+                       "at most this many event streams at once (a new browser replaces the oldest)")
             ->capture_default_str()
             ->check(CLI::Range(std::size_t{1}, std::size_t{32}));
         app.add_option("--chartjs", g_chartjs, "Chart.js file the page loads (Debian libjs-chart.js)")

@@ -45,8 +45,8 @@ class MonitorCore {
   std::uint64_t expected_ = 0;
   bool complete_ = false;
   std::unique_ptr<io::TraceWriter> trace_;
-  std::map<std::uint32_t, math::IterationMetrics> rows_;       // recomputed from the wire
-  std::map<std::uint32_t, math::IterationMetrics> reported_;   // from the controller
+  std::map<std::uint32_t, math::IterationMetrics> rows_;      // recomputed from the wire
+  std::map<std::uint32_t, math::IterationMetrics> reported_;  // from the controller
   std::uint64_t gaps_ = 0;
 };
 

@@ -12,8 +12,8 @@ namespace pam::services {
 MonitorService::MonitorService(const config::Experiment& e, const std::string& run_dir, bool traces,
                                double trace_period, LiveFeed* live, std::FILE* table)
     : core_(e, run_dir, traces, trace_period), run_dir_(run_dir), live_(live), table_(table) {
-  std::fprintf(table_, "%5s %10s %6s %7s %10s %10s %9s %8s\n", "iter", "J", "J<b_s", "thm(29)", "max|e1|",
-               "max|e1|t>2", "max|u|", "clipped");
+  std::fprintf(table_, "%5s %10s %6s %7s %10s %10s %9s %8s\n", "iter", "J", "J<b_s", "thm(29)", "max|e1|", "max|e1|t>2",
+               "max|u|", "clipped");
   std::fflush(table_);
 }
 
@@ -39,8 +39,10 @@ void MonitorService::on_summary(const msg::IterationSummary& m) {
     ++mismatches_;
   }
   if (!core_.recomputed(r.iteration))
-    spdlog::warn("iteration {}: its summary row is the controller's report, not recomputed (the monitor missed "
-                 "telemetry of it; summary_unverified.txt)", r.iteration);
+    spdlog::warn(
+        "iteration {}: its summary row is the controller's report, not recomputed (the monitor missed "
+        "telemetry of it; summary_unverified.txt)",
+        r.iteration);
   if (live_) live_->summary(r, core_.recomputed(r.iteration));
 }
 
@@ -54,8 +56,8 @@ void MonitorService::on_status(const msg::TrialStatus& st) {
     if (std::fclose(f) == 0) std::rename(tmp.c_str(), file.c_str());
   }
   if (st.safe_events() > last_safe_) {
-    spdlog::warn("plant went safe in iteration {} (reason {}; {} safe events so far)", st.iteration(),
-                 st.safe_reason(), st.safe_events());
+    spdlog::warn("plant went safe in iteration {} (reason {}; {} safe events so far)", st.iteration(), st.safe_reason(),
+                 st.safe_events());
     last_safe_ = st.safe_events();
   }
 }

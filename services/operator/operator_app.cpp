@@ -65,7 +65,8 @@ int run_operator(const config::Experiment& e, const ServiceOptions& o) {
     ctx.wait(0.05);
     while (status_r.take(st))
       if (!is_latched(st)) {
-        std::printf("pam-operator: rig '%s': the latched fault is cleared (plant state %u)\n", e.rig.c_str(), st.state());
+        std::printf("pam-operator: rig '%s': the latched fault is cleared (plant state %u)\n", e.rig.c_str(),
+                    st.state());
         return 0;
       }
   }

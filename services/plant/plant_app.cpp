@@ -61,8 +61,8 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   enter_realtime(e, "pam-plant");  // before any thread: Fast DDS's inherit it
   bus::DdsContext ctx(o.dds, "pam-plant");
   DdsPlantPort port(ctx, e.rig, o.run_dir);
-  auto command_r = ctx.reader<msg::ValveCommandPubSubType>(bus::topic::valve_command(e.rig), "per_sample",
-                                                           bus::Transport::OwnPort);
+  auto command_r =
+      ctx.reader<msg::ValveCommandPubSubType>(bus::topic::valve_command(e.rig), "per_sample", bus::Transport::OwnPort);
   auto trial_r = ctx.reader<msg::TrialCommandPubSubType>(bus::topic::trial_command(e.rig), "request");
   auto operator_r = ctx.reader<msg::OperatorCommandPubSubType>(bus::topic::operator_command(e.rig), "request");
 

@@ -24,7 +24,8 @@ std::string PlantCore::restore(const SafetyState& s) {
   std::string why = s.text;
   if (s.kind == SafetyState::Kind::Armed) {
     kind = SafeReason::ProcessLost;
-    why = "plant process lost: the last pam-plant ended without a clean stop while iteration " + std::to_string(s.iteration) +
+    why = "plant process lost: the last pam-plant ended without a clean stop while iteration " +
+          std::to_string(s.iteration) +
           " was homing or running (kill -9, a crash, a liveness kill, a power cut); the I/O module's own watchdog "
           "(gateway.module_watchdog) was to apply the safe values. Inspect the rig, then pamctl clear-fault";
   } else if (s.reason == to_wire(SafeReason::ProcessLost)) {
@@ -104,7 +105,8 @@ void PlantCore::apply(double u_l, double u_r) {
   if (const std::string* f = backend_.rig_fault()) {
     abort(SafeReason::RigFault, "sample " + std::to_string(sample_) + ": " + *f);
   } else if (!backend_.state_ok()) {
-    abort(SafeReason::StateFault, "the state left the plant's limits at sample " + std::to_string(sample_) + " (diverged or sensor fault)");
+    abort(SafeReason::StateFault,
+          "the state left the plant's limits at sample " + std::to_string(sample_) + " (diverged or sensor fault)");
   } else if (sample_ == total_) {
     mode_ = PlantMode::Done;
     disarm();
@@ -163,8 +165,10 @@ bool PlantCore::tick(double now) {
   ++counters_.ticks;
   ++ran_;
   if (!have_held_ || held_.sample != sample_) ++counters_.late;
-  if (have_held_) apply(held_.u_l, held_.u_r);
-  else apply(preload_, preload_);
+  if (have_held_)
+    apply(held_.u_l, held_.u_r);
+  else
+    apply(preload_, preload_);
   return true;
 }
 
@@ -172,8 +176,8 @@ bool PlantCore::watchdog(double now) {
   const double since = awaiting_ ? std::max(last_valid_, awaiting_since_) : last_valid_;
   if (mode_ != PlantMode::Running || now - since <= deadline_) return false;
   if (realtime_ && ran_ - valid_tick_ < deadline_ticks_) return false;
-  abort(SafeReason::Watchdog, "no valid command for " + std::to_string(now - since) + " s (deadline " + std::to_string(deadline_) +
-        " s): safe output");
+  abort(SafeReason::Watchdog, "no valid command for " + std::to_string(now - since) + " s (deadline " +
+                                  std::to_string(deadline_) + " s): safe output");
   return true;
 }
 
@@ -212,7 +216,8 @@ bool PlantCore::stop() {
   if (!latched_) {
     latched_ = true;
     latched_kind_ = SafeReason::RigFault;
-    latched_reason_ = "the safe output could not be written when pam-plant stopped: check the valves and the I/O module";
+    latched_reason_ =
+        "the safe output could not be written when pam-plant stopped: check the valves and the I/O module";
     if (store_) store_->latch(to_wire(SafeReason::RigFault), latched_reason_);
   }
   return false;

@@ -19,11 +19,11 @@ namespace pam::services {
 // PlantMode and SafeReason (RigFault is latched until clear_fault()) are the wire's PLANT_* and SAFE_*.
 
 struct PlantCounters {
-  std::uint64_t ticks = 0;      // realtime: periods run
-  std::uint64_t late = 0;       // realtime: ticks without the command for that sample
-  std::uint64_t dropped = 0;    // commands for another iteration/sample, or not finite
+  std::uint64_t ticks = 0;    // realtime: periods run
+  std::uint64_t late = 0;     // realtime: ticks without the command for that sample
+  std::uint64_t dropped = 0;  // commands for another iteration/sample, or not finite
   std::uint64_t safe_events = 0;
-  std::uint64_t clipped = 0;    // commands with a voltage outside [v_min, v_max] (clamped)
+  std::uint64_t clipped = 0;  // commands with a voltage outside [v_min, v_max] (clamped)
 };
 
 struct Command {
@@ -122,7 +122,7 @@ class PlantCore {
   std::string reason_;
   SafeReason safe_reason_ = SafeReason::None;
   bool latched_ = false;
-  bool awaiting_ = false;        // a state went out and no valid command answered it yet
+  bool awaiting_ = false;  // a state went out and no valid command answered it yet
   double awaiting_since_ = 0.0;
   std::string latched_reason_;
   SafeReason latched_kind_ = SafeReason::RigFault;

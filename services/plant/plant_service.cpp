@@ -27,7 +27,8 @@ PlantService::PlantService(PlantBackend& backend, const config::Experiment& e, P
       store_(store) {
   char b[160];
   if (e.plant_backend == "gateway")
-    std::snprintf(b, sizeof b, "both valves at %g V (gateway.safe_output %s)", rig::safe_volts(e), e.gateway.safe_output.c_str());
+    std::snprintf(b, sizeof b, "both valves at %g V (gateway.safe_output %s)", rig::safe_volts(e),
+                  e.gateway.safe_output.c_str());
   else
     std::snprintf(b, sizeof b, "both valves at the preload u_o = %g V", e.plant.pam.u_o);
   safe_text_ = b;
@@ -46,8 +47,9 @@ bool PlantService::open(double now) {
                backend_.name(), clock_, period_, core_.deadline(), core_.samples_total());
   spdlog::info("safe output: {} (on a fault, the watchdog, ABORT, a stop and the end of each iteration)", safe_text_);
   if (unsecured_)
-    spdlog::warn("real valves with DDS Security off (gateway.allow_unsecured): any host that reaches the DDS ports "
-                 "can command them");
+    spdlog::warn(
+        "real valves with DDS Security off (gateway.allow_unsecured): any host that reaches the DDS ports "
+        "can command them");
   if (store_) {
     const std::string why = core_.restore(store_->load());
     if (!why.empty()) {
@@ -240,21 +242,24 @@ double PlantService::next_wait(double now) const {
 }
 
 void PlantService::stop() {
-  if (core_.stop()) spdlog::info("safe output written: {}", safe_text_);
+  if (core_.stop())
+    spdlog::info("safe output written: {}", safe_text_);
   else
-    spdlog::error("the safe output could not be written at stop ({}): the I/O module's own watchdog is left to apply it; "
-                  "latched", safe_text_);
+    spdlog::error(
+        "the safe output could not be written at stop ({}): the I/O module's own watchdog is left to apply it; "
+        "latched",
+        safe_text_);
   if (!core_.store_error().empty()) spdlog::error("the safety record: {}", core_.store_error());
   const PlantCounters& n = core_.counters();
   if (realtime_ && (response_.count() > 0 || wakeup_.count() > 0)) {
     const auto us = [](const util::LatencyHistogram& h, double q) { return std::lround(h.quantile(q) * 1e6); };
-    spdlog::info("timing: command response median {} us, p99 {} us, p99.9 {} us, max {} us ({} commands); "
-                 "lateness median {} us, p99 {} us, p99.9 {} us, max {} us (period {} us); "
-                 "tick wake-up median {} us, p99 {} us, p99.9 {} us, max {} us ({} ticks)",
-                 us(response_, 0.5), us(response_, 0.99), us(response_, 0.999), us(response_, 1.0), response_.count(),
-                 us(lateness_, 0.5), us(lateness_, 0.99), us(lateness_, 0.999), us(lateness_, 1.0),
-                 std::lround(period_ * 1e6), us(wakeup_, 0.5), us(wakeup_, 0.99), us(wakeup_, 0.999),
-                 us(wakeup_, 1.0), wakeup_.count());
+    spdlog::info(
+        "timing: command response median {} us, p99 {} us, p99.9 {} us, max {} us ({} commands); "
+        "lateness median {} us, p99 {} us, p99.9 {} us, max {} us (period {} us); "
+        "tick wake-up median {} us, p99 {} us, p99.9 {} us, max {} us ({} ticks)",
+        us(response_, 0.5), us(response_, 0.99), us(response_, 0.999), us(response_, 1.0), response_.count(),
+        us(lateness_, 0.5), us(lateness_, 0.99), us(lateness_, 0.999), us(lateness_, 1.0), std::lround(period_ * 1e6),
+        us(wakeup_, 0.5), us(wakeup_, 0.99), us(wakeup_, 0.999), us(wakeup_, 1.0), wakeup_.count());
   }
   spdlog::info("stopped: {} late of {} ticks, {} dropped commands, {} safe events", n.late, n.ticks, n.dropped,
                n.safe_events);

@@ -26,8 +26,8 @@ namespace pam::services {
 class PlantPort {
  public:
   virtual ~PlantPort() = default;
-  virtual void send(const msg::PlantState& s) = 0;    // pam/<rig>/plant/state
-  virtual void send(const msg::TrialStatus& s) = 0;   // pam/<rig>/trial/status
+  virtual void send(const msg::PlantState& s) = 0;   // pam/<rig>/plant/state
+  virtual void send(const msg::TrialStatus& s) = 0;  // pam/<rig>/trial/status
   // pam/<rig>/health: ticked on every poll (an alive message at most once a second), events, faults.
   virtual HealthSink& health() = 0;
 };
@@ -99,9 +99,9 @@ class PlantService {
   std::uint64_t request_id_ = 0;          // the trial command in force
   std::uint64_t operator_id_ = 0;         // the last operator command acted on
   double homing_since_ = 0.0;
-  double last_progress_ = 0.0;            // lockstep: the last state that went out or was answered
+  double last_progress_ = 0.0;  // lockstep: the last state that went out or was answered
   double last_status_ = 0.0;
-  double next_tick_ = 0.0;                // realtime
+  double next_tick_ = 0.0;  // realtime
   // Realtime: the last two states out (the current sample's and the one before), for the timing.
   struct Sent {
     std::uint64_t sample = ~std::uint64_t{0};

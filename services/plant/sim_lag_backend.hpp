@@ -24,8 +24,8 @@ class SimLagBackend final : public PlantBackend {
   }
   math::PlantState state() const noexcept override { return plant_.state(); }
   void apply(double u_l, double u_r, double period, std::uint64_t sample) noexcept override {
-    const double end = tau_ > 0.0 ? std::exp(-period / tau_) : 0.0;           // e^{-T/tau}
-    const double mean = tau_ > 0.0 ? tau_ / period * (1.0 - end) : 0.0;       // (tau/T)(1 - e^{-T/tau})
+    const double end = tau_ > 0.0 ? std::exp(-period / tau_) : 0.0;      // e^{-T/tau}
+    const double mean = tau_ > 0.0 ? tau_ / period * (1.0 - end) : 0.0;  // (tau/T)(1 - e^{-T/tau})
     plant_.step(u_l + (v_l_ - u_l) * mean, u_r + (v_r_ - u_r) * mean, period, sample);
     v_l_ = u_l + (v_l_ - u_l) * end;
     v_r_ = u_r + (v_r_ - u_r) * end;

@@ -4,8 +4,8 @@
 //   pam-rig-emulator [--config FILE] [--set key=value]... [--port N] [--record FILE] [--fault-at stuck@3]
 //                    [--watchdog S] [--refuse-watchdog]
 //   pam-rig-emulator inject --port N --fault stuck [--arg 0]
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -33,27 +33,31 @@ int main(int argc, char** argv) {
   app.add_option("--set", overrides, "override one key: key=value");
   app.add_option("--port", so.port, "TCP port on 127.0.0.1 (default: gateway.port)");
   app.add_option("--record", so.record_file, "CSV of every setpoint the valves receive");
-  app.add_option("--duration", so.duration, "stop after this many seconds (0: until SIGTERM)")->check(CLI::NonNegativeNumber);
+  app.add_option("--duration", so.duration, "stop after this many seconds (0: until SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--fault-at", so.fault_at, "NAME@SECONDS[:ARG]: inject a fault this long after the first write");
   app.add_option("--step", eo.step, "internal integration step [s]")->capture_default_str();
   app.add_option("--sensor-period", eo.sensor_period, "sensor update period [s]")->capture_default_str();
   app.add_option("--noise", eo.noise, "sensor noise amplitude, uniform +- [rad]")->capture_default_str();
   app.add_option("--valve-lag", eo.valve_lag, "first-order valve/pressure lag [s]; 0 = none")->capture_default_str();
-  app.add_option("--watchdog", eo.watchdog,
-                 "the module's watchdog as it leaves the factory: no write this long -> outputs to the safe values [s]; "
-                 "0 = none (the last setpoints stay); pam-plant sets it through gateway.module_watchdog_register")
+  app.add_option(
+         "--watchdog", eo.watchdog,
+         "the module's watchdog as it leaves the factory: no write this long -> outputs to the safe values [s]; "
+         "0 = none (the last setpoints stay); pam-plant sets it through gateway.module_watchdog_register")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--refuse-watchdog", eo.refuse_watchdog,
                "answer writes to gateway.module_watchdog_register and gateway.safe_l/r_register with a Modbus "
                "exception, as a module without them");
   app.add_option("--x1-start", eo.x1_start, "the joint at rest at this angle at start [rad]")->capture_default_str();
-  app.add_option("--control-register", eo.control_register, "holding registers of the fault code and its argument")->capture_default_str();
+  app.add_option("--control-register", eo.control_register, "holding registers of the fault code and its argument")
+      ->capture_default_str();
   auto* inject = app.add_subcommand("inject", "set the fault of a running emulator through its control register");
   std::string fault_name = "none", host = "127.0.0.1";
   int arg = 0;
   inject->fallthrough();  // --port and --control-register may follow the subcommand
-  inject->add_option("--fault", fault_name, "none, stuck, dropout, delay, disconnect, jump, out-of-range, nan, stale")->required();
+  inject->add_option("--fault", fault_name, "none, stuck, dropout, delay, disconnect, jump, out-of-range, nan, stale")
+      ->required();
   inject->add_option("--arg", arg, "delay/disconnect: ms; jump: mrad");
   CLI11_PARSE(app, argc, argv);
   try {
@@ -62,18 +66,20 @@ int main(int argc, char** argv) {
     // The module's sensor period is what the gateway's configuration says it is, unless given.
     if (app.get_option("--sensor-period")->count() == 0 && e.gateway.sequence_period > 0.0)
       eo.sensor_period = e.gateway.sequence_period;
-    if (*inject) return rig::inject_fault(host, so.port, eo.control_register, rig::emu_fault_from_name(fault_name), arg);
+    if (*inject)
+      return rig::inject_fault(host, so.port, eo.control_register, rig::emu_fault_from_name(fault_name), arg);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     eo.wall_offset = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
     services::enter_realtime(e, "pam-rig-emulator");
     so.control_register = eo.control_register;
     rig::EmulatorCore core(e, eo);
-    spdlog::info("rig emulator: step {} s, sensor every {} s, noise {} rad, valve lag {} s, factory watchdog {} s{}, "
-                 "watchdog register {}, safe-value registers {} and {}{}",
-                 eo.step, eo.sensor_period, eo.noise, eo.valve_lag, eo.watchdog, eo.watchdog > 0.0 ? "" : " (none)",
-                 e.gateway.module_watchdog_register, e.gateway.safe_l_register, e.gateway.safe_r_register,
-                 eo.refuse_watchdog ? " (refused: --refuse-watchdog)" : "");
+    spdlog::info(
+        "rig emulator: step {} s, sensor every {} s, noise {} rad, valve lag {} s, factory watchdog {} s{}, "
+        "watchdog register {}, safe-value registers {} and {}{}",
+        eo.step, eo.sensor_period, eo.noise, eo.valve_lag, eo.watchdog, eo.watchdog > 0.0 ? "" : " (none)",
+        e.gateway.module_watchdog_register, e.gateway.safe_l_register, e.gateway.safe_r_register,
+        eo.refuse_watchdog ? " (refused: --refuse-watchdog)" : "");
     return rig::serve(core, so, g_stop);
   } catch (const config::ConfigError& err) {
     std::fprintf(stderr, "pam-rig-emulator: %s\n", err.what());

@@ -131,8 +131,10 @@ int serve(EmulatorCore& core, const ServerOptions& o, const std::atomic<bool>& s
       modbus_set_socket(ctx, s);
       const int fd = modbus_tcp_accept(ctx, &s);
       if (fd >= 0) {
-        if (core.fault() == EmuFault::Disconnect) ::close(fd);
-        else clients.insert(fd);
+        if (core.fault() == EmuFault::Disconnect)
+          ::close(fd);
+        else
+          clients.insert(fd);
       }
     }
     for (auto it = clients.begin(); it != clients.end();) {
@@ -156,14 +158,16 @@ int serve(EmulatorCore& core, const ServerOptions& o, const std::atomic<bool>& s
       const std::uint8_t function = query[static_cast<std::size_t>(header)];
       const std::uint8_t* body = &query[static_cast<std::size_t>(header) + 1];
       // The control registers are the test's side channel: always served, whatever the fault.
-      const bool control = (function == MODBUS_FC_WRITE_SINGLE_REGISTER || function == MODBUS_FC_WRITE_MULTIPLE_REGISTERS) &&
-                           (be16(body) == control_register || be16(body) == control_register + 1);
+      const bool control =
+          (function == MODBUS_FC_WRITE_SINGLE_REGISTER || function == MODBUS_FC_WRITE_MULTIPLE_REGISTERS) &&
+          (be16(body) == control_register || be16(body) == control_register + 1);
       if (!control && (core.fault() == EmuFault::Dropout || core.fault() == EmuFault::Disconnect)) {
         ++dropped;
         continue;
       }
       if (!control && core.fault() == EmuFault::Delay)
-        std::this_thread::sleep_for(std::chrono::duration<double>((core.fault_arg() > 0 ? core.fault_arg() : 200.0) * 1e-3));
+        std::this_thread::sleep_for(
+            std::chrono::duration<double>((core.fault_arg() > 0 ? core.fault_arg() : 200.0) * 1e-3));
       bool ok = true;
       if (function == MODBUS_FC_WRITE_SINGLE_REGISTER) {
         const std::uint16_t v = be16(body + 2);
@@ -174,18 +178,21 @@ int serve(EmulatorCore& core, const ServerOptions& o, const std::atomic<bool>& s
         for (int i = 0; i < count && 5 + 2 * i + 1 < len; ++i) v[static_cast<std::size_t>(i)] = be16(body + 5 + 2 * i);
         ok = count > 0 && core.write_holding(addr, v.data(), count, t);
       }
-      if (ok && first_write < 0.0 && (function == MODBUS_FC_WRITE_SINGLE_REGISTER || function == MODBUS_FC_WRITE_MULTIPLE_REGISTERS))
+      if (ok && first_write < 0.0 &&
+          (function == MODBUS_FC_WRITE_SINGLE_REGISTER || function == MODBUS_FC_WRITE_MULTIPLE_REGISTERS))
         first_write = t;
       core.read_holding(0, map->tab_registers, core.holding_count());
       core.read_input(0, map->tab_input_registers, core.input_count());
-      if (!ok) modbus_reply_exception(ctx, query.data(), MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS);
-      else modbus_reply(ctx, query.data(), len, map);
+      if (!ok)
+        modbus_reply_exception(ctx, query.data(), MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS);
+      else
+        modbus_reply(ctx, query.data(), len, map);
     }
   }
   core.advance(mono() - t0);
   flush();
-  spdlog::info("stopped: {} requests, {} valve writes, {} out of range, {} watchdog trips, {} requests dropped", requests,
-               writes, core.out_of_range_writes(), core.watchdog_trips(), dropped);
+  spdlog::info("stopped: {} requests, {} valve writes, {} out of range, {} watchdog trips, {} requests dropped",
+               requests, writes, core.out_of_range_writes(), core.watchdog_trips(), dropped);
   close_all();
   ::close(listener);
   modbus_mapping_free(map);
@@ -196,7 +203,8 @@ int serve(EmulatorCore& core, const ServerOptions& o, const std::atomic<bool>& s
 int inject_fault(const std::string& host, int port, int control_register, EmuFault f, int arg) {
   modbus_t* ctx = modbus_new_tcp(host.c_str(), port);
   if (!ctx || modbus_connect(ctx) != 0) {
-    std::fprintf(stderr, "pam-rig-emulator inject: cannot connect to %s:%d: %s\n", host.c_str(), port, modbus_strerror(errno));
+    std::fprintf(stderr, "pam-rig-emulator inject: cannot connect to %s:%d: %s\n", host.c_str(), port,
+                 modbus_strerror(errno));
     if (ctx) modbus_free(ctx);
     return 1;
   }

@@ -45,7 +45,8 @@ bool parse_sim_options(int argc, char** argv, SimOptions& o, int& exit_code) {
                "print every key with its value (the defaults, --config and --set applied), unit and range, and exit");
   app.add_flag("--check-config", check_config,
                "load and validate the experiment of each law, print its memory estimate, and exit (0: valid, 2: not)");
-  app.add_flag("--list-laws", list_laws, "print the name of every law, one a line (the law registry's order), and exit");
+  app.add_flag("--list-laws", list_laws,
+               "print the name of every law, one a line (the law registry's order), and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -58,9 +59,12 @@ bool parse_sim_options(int argc, char** argv, SimOptions& o, int& exit_code) {
     return false;
   }
   o.traces = !no_traces;
-  if (law == "paper") o.laws = math::paper_law_names();
-  else if (law == "all") o.laws = math::law_names();
-  else if (!law.empty()) o.laws = {law};
+  if (law == "paper")
+    o.laws = math::paper_law_names();
+  else if (law == "all")
+    o.laws = math::law_names();
+  else if (!law.empty())
+    o.laws = {law};
   if (!iterations.empty()) o.overrides.push_back("trial.iterations=" + iterations);
   if (!seed.empty()) o.overrides.push_back("trial.seed=" + seed);
   if (!period.empty()) o.overrides.push_back("trial.period=" + period);
@@ -184,7 +188,8 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
       const auto results = runner.run(&sink);
       const double secs = util::seconds_since(t0);
       io::write_summary_csv(dir + "/summary.csv", sink.rows);
-      out << "\n" << math::law_name(e.law.kind) << ": " << results.size() << " iterations of " << e.trial.duration
+      out << "\n"
+          << math::law_name(e.law.kind) << ": " << results.size() << " iterations of " << e.trial.duration
           << " s at Ts = " << e.trial.period << " s in " << secs << " s; " << dir << "/summary.csv\n"
           << io::summary_table(sink.rows, e.law.adaptive.b_s);
       if (!results.empty() && results.back().diverged) {

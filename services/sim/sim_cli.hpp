@@ -12,13 +12,13 @@
 namespace pam::services {
 
 struct SimOptions {
-  std::string config_file;            // --config
-  std::vector<std::string> laws;      // --law (one, "paper" or "all"); empty = the file's law.name
-  std::vector<std::string> overrides; // --set key=value, then --iterations/--seed/--period
-  std::string out_dir = "runs/sim";   // --out
-  bool traces = true;                 // --no-traces turns them off
-  double trace_period = 1e-3;         // --trace-period: a trace row every this many seconds (0: every sample)
-  bool quiet = false;                 // --quiet: no progress lines
+  std::string config_file;             // --config
+  std::vector<std::string> laws;       // --law (one, "paper" or "all"); empty = the file's law.name
+  std::vector<std::string> overrides;  // --set key=value, then --iterations/--seed/--period
+  std::string out_dir = "runs/sim";    // --out
+  bool traces = true;                  // --no-traces turns them off
+  double trace_period = 1e-3;          // --trace-period: a trace row every this many seconds (0: every sample)
+  bool quiet = false;                  // --quiet: no progress lines
 };
 
 enum ExitCode { kOk = 0, kError = 1, kConfigError = 2, kDiverged = 3 };

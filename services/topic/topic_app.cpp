@@ -26,12 +26,12 @@
 #include <thread>
 
 #include "dds/dds_context.hpp"
+#include "io/mcap_reader.hpp"
 #include "pam_healthPubSubTypes.h"
 #include "pam_memoryPubSubTypes.h"
 #include "pam_plantPubSubTypes.h"
 #include "pam_telemetryPubSubTypes.h"
 #include "pam_trialPubSubTypes.h"
-#include "io/mcap_reader.hpp"
 #include "services/topic/recording.hpp"
 #include "services/topic/topic_tool.hpp"
 #include "util/clock.hpp"
@@ -49,17 +49,23 @@ struct Discovery : bus::fdds::DomainParticipantListener {
   using Guid = eprosima::fastrtps::rtps::GUID_t;
   std::mutex m;
   std::map<std::string, std::set<Guid>> writers, readers;
-  void on_publisher_discovery(bus::fdds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& i) override {
+  void on_publisher_discovery(bus::fdds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& i) override {
     std::lock_guard<std::mutex> l(m);
     auto& set = writers[i.info.topicName().to_string()];
-    if (i.status == eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER) set.insert(i.info.guid());
-    else if (i.status == eprosima::fastrtps::rtps::WriterDiscoveryInfo::REMOVED_WRITER) set.erase(i.info.guid());
+    if (i.status == eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER)
+      set.insert(i.info.guid());
+    else if (i.status == eprosima::fastrtps::rtps::WriterDiscoveryInfo::REMOVED_WRITER)
+      set.erase(i.info.guid());
   }
-  void on_subscriber_discovery(bus::fdds::DomainParticipant*, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& i) override {
+  void on_subscriber_discovery(bus::fdds::DomainParticipant*,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& i) override {
     std::lock_guard<std::mutex> l(m);
     auto& set = readers[i.info.topicName().to_string()];
-    if (i.status == eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERED_READER) set.insert(i.info.guid());
-    else if (i.status == eprosima::fastrtps::rtps::ReaderDiscoveryInfo::REMOVED_READER) set.erase(i.info.guid());
+    if (i.status == eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERED_READER)
+      set.insert(i.info.guid());
+    else if (i.status == eprosima::fastrtps::rtps::ReaderDiscoveryInfo::REMOVED_READER)
+      set.erase(i.info.guid());
   }
   static std::size_t count(const std::set<Guid>& s, const eprosima::fastrtps::rtps::GuidPrefix_t& own) {
     std::size_t n = 0;
@@ -89,7 +95,8 @@ AnyReader make_reader(bus::DdsContext& ctx, const std::string& topic, const std:
 
 // chunks are counted, not printed (4096 doubles each).
 template <>
-AnyReader make_reader<msg::ProfileChunkPubSubType>(bus::DdsContext& ctx, const std::string& topic, const std::string& profile) {
+AnyReader make_reader<msg::ProfileChunkPubSubType>(bus::DdsContext& ctx, const std::string& topic,
+                                                   const std::string& profile) {
   auto r = ctx.reader<msg::ProfileChunkPubSubType>(topic, profile);
   return {[r](const std::function<void(const std::string&)>& sink) mutable {
     msg::ProfileChunk s;
@@ -98,9 +105,11 @@ AnyReader make_reader<msg::ProfileChunkPubSubType>(bus::DdsContext& ctx, const s
       ++n;
       if (sink) {
         char b[160];
-        std::snprintf(b, sizeof b, "{\"lineage_id\":%llu,\"iteration\":%u,\"transfer_id\":%llu,\"chunk\":%u,\"chunks\":%u,\"count\":%u}",
-                      static_cast<unsigned long long>(s.lineage_id()), s.iteration(),
-                      static_cast<unsigned long long>(s.transfer_id()), s.chunk(), s.chunks(), s.count());
+        std::snprintf(
+            b, sizeof b,
+            "{\"lineage_id\":%llu,\"iteration\":%u,\"transfer_id\":%llu,\"chunk\":%u,\"chunks\":%u,\"count\":%u}",
+            static_cast<unsigned long long>(s.lineage_id()), s.iteration(),
+            static_cast<unsigned long long>(s.transfer_id()), s.chunk(), s.chunks(), s.count());
         sink(b);
       }
     }
@@ -190,7 +199,8 @@ double now_s() { return util::monotonic_seconds(); }
 
 uint64_t wall_ns() {
   return static_cast<uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+          .count());
 }
 
 int record_main(const std::string& rig, const std::string& out_file, bool all, double seconds,
@@ -233,8 +243,8 @@ int record_main(const std::string& rig, const std::string& out_file, bool all, d
     const auto topics = recorded_topics(all);
     for (const auto& t : topics)
       if (!(wait_for_run && t.what == "controller/telemetry") && !subscribe(t)) return 2;
-    std::fprintf(stderr, "pam-topic: recording %zu topics of pam/%s/ on domain %d into %s\n", topics.size(), rig.c_str(),
-                 o.domain, out_file.c_str());
+    std::fprintf(stderr, "pam-topic: recording %zu topics of pam/%s/ on domain %d into %s\n", topics.size(),
+                 rig.c_str(), o.domain, out_file.c_str());
     if (wait_for_run) {
       const double t_wait = now_s();
       auto matched = [&](const char* what) {
@@ -288,15 +298,16 @@ int info_main(const std::string& file, bool args_only) {
     }
     const auto meta = in.metadata().find("pam-ilc");
     if (args_only) {
-      if (meta != in.metadata().end() && meta->second.count("args")) std::printf("%s\n", meta->second.at("args").c_str());
+      if (meta != in.metadata().end() && meta->second.count("args"))
+        std::printf("%s\n", meta->second.at("args").c_str());
       return 0;
     }
     std::printf("%s: %llu messages over %.1f s%s\n", file.c_str(), static_cast<unsigned long long>(n),
                 n ? static_cast<double>(last - first) * 1e-9 : 0.0, in.truncated() ? " (cut short: no summary)" : "");
     std::printf("%-48s %-32s %9s\n", "channel", "schema", "messages");
     for (const auto& [id, c] : in.channels())
-      std::printf("%-48s %-32s %9llu\n", c.topic.c_str(),
-                  c.schema_id ? in.schemas().at(c.schema_id).name.c_str() : "-", static_cast<unsigned long long>(counts[id]));
+      std::printf("%-48s %-32s %9llu\n", c.topic.c_str(), c.schema_id ? in.schemas().at(c.schema_id).name.c_str() : "-",
+                  static_cast<unsigned long long>(counts[id]));
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pam-topic: %s\n", e.what());
@@ -341,7 +352,8 @@ int replay_main(const std::string& file, int domain, double rate, int live_domai
     {
       std::lock_guard<std::mutex> l(discovery.m);
       for (const auto& [topic, set] : discovery.writers)
-        if (topic.rfind("pam/" + rig + "/", 0) == 0) foreign += Discovery::count(set, ctx.participant()->guid().guidPrefix);
+        if (topic.rfind("pam/" + rig + "/", 0) == 0)
+          foreign += Discovery::count(set, ctx.participant()->guid().guidPrefix);
     }
     if (auto why = replay_domain_refusal(domain, live_domain >= 0 ? std::optional<int>(live_domain) : std::nullopt,
                                          foreign, rig)) {
@@ -360,7 +372,8 @@ int replay_main(const std::string& file, int domain, double rate, int live_domai
     };
     const double t_wait = now_s();
     while (!g_stop && !any_reader() && now_s() - t_wait < wait_readers) ctx.wait(0.1);
-    if (!any_reader()) std::fprintf(stderr, "pam-topic: no reader on domain %d after %.0f s; replaying anyway\n", domain, wait_readers);
+    if (!any_reader())
+      std::fprintf(stderr, "pam-topic: no reader on domain %d after %.0f s; replaying anyway\n", domain, wait_readers);
     else {
       const double t1 = now_s();
       while (!g_stop && now_s() - t1 < 1.0) ctx.wait(0.1);
@@ -381,12 +394,18 @@ int replay_main(const std::string& file, int domain, double rate, int live_domai
       }
       auto w = writers.find(m->channel_id);
       if (w == writers.end()) continue;
-      if (w->second.write(m->data.data(), m->data.size())) ++sent;
-      else ++refused;
+      if (w->second.write(m->data.data(), m->data.size()))
+        ++sent;
+      else
+        ++refused;
     }
     for (auto& [id, w] : writers) w.wait_acknowledged(5.0);
     std::fprintf(stderr, "pam-topic: replayed %llu messages in %.1f s%s\n", static_cast<unsigned long long>(sent),
-                 now_s() - t0, refused ? (" (" + std::to_string(refused) + " not taken: not a sample of their type, or no reader took them within 10 s)").c_str() : "");
+                 now_s() - t0,
+                 refused ? (" (" + std::to_string(refused) +
+                            " not taken: not a sample of their type, or no reader took them within 10 s)")
+                               .c_str()
+                         : "");
     if (g_stop) return 130;
     return refused ? 1 : 0;
   } catch (const std::exception& e) {
@@ -417,28 +436,35 @@ int main(int argc, char** argv) {
   int live_domain = -1;
   record->add_option("--rig", rig, "the rig (topics pam/<rig>/...)")->capture_default_str();
   record->add_option("--out", out_file, "the MCAP file to write")->required();
-  record->add_flag("--all", all, "every topic, the profile transfers too (identity 'recorder'; ~31 MB per iteration each way)");
+  record->add_flag("--all", all,
+                   "every topic, the profile transfers too (identity 'recorder'; ~31 MB per iteration each way)");
   record->add_option("--seconds", seconds, "stop after this long (default: on SIGINT/SIGTERM or --until-file)")
       ->check(CLI::Range(0.1, 864000.0));
-  record->add_option("--until-file", until_files, "stop 1 s after this file appears (pamctl: the run's controller.exit, .stopping); repeatable");
+  record->add_option("--until-file", until_files,
+                     "stop 1 s after this file appears (pamctl: the run's controller.exit, .stopping); repeatable");
   record->add_flag("--wait-for-run", wait_for_run,
                    "subscribe to controller/telemetry only once the plant's and the controller's writers are matched "
                    "(pamctl up --record: the controller waits for that reader)");
   record->add_option("--args", run_args, "how the recorded run was started, kept in the file's metadata");
   record->add_option("--domain", domain, "DDS domain (default $PAM_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
   replay->add_option("file", in_file, "the MCAP file (pamctl record)")->required()->check(CLI::ExistingFile);
-  replay->add_option("--domain", domain, "the DDS domain to publish on: never a live rig's")->required()->check(CLI::Range(0, 232));
+  replay->add_option("--domain", domain, "the DDS domain to publish on: never a live rig's")
+      ->required()
+      ->check(CLI::Range(0, 232));
   replay->add_option("--rate", replay_rate, "1: as recorded; 2: twice as fast; 0: as fast as the readers take it")
-      ->capture_default_str()->check(CLI::Range(0.0, 1000.0));
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
   replay->add_option("--live-domain", live_domain, "the domain of the run going on, refused (pamctl passes it)")
       ->check(CLI::Range(0, 232));
-  replay->add_option("--wait", wait_readers, "seconds to wait for a reader before publishing")->capture_default_str()
+  replay->add_option("--wait", wait_readers, "seconds to wait for a reader before publishing")
+      ->capture_default_str()
       ->check(CLI::Range(0.0, 600.0));
   info->add_option("file", in_file, "the MCAP file")->required()->check(CLI::ExistingFile);
   info->add_flag("--args", args_only, "print only how the recorded run was started, one argument per line");
   for (auto* sub : {list, echo, hz}) {
     sub->add_option("--rig", rig, "the rig (topics pam/<rig>/...)")->capture_default_str();
-    sub->add_option("--seconds", seconds, "stop after this long (list: 2, hz: 5, echo: never)")->check(CLI::Range(0.1, 86400.0));
+    sub->add_option("--seconds", seconds, "stop after this long (list: 2, hz: 5, echo: never)")
+        ->check(CLI::Range(0.1, 86400.0));
     sub->add_option("--domain", domain, "DDS domain (default $PAM_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
   }
   for (auto* sub : {echo, hz}) sub->add_option("topic", name, "pam/<rig>/<what> or <what> (plant/state)")->required();
@@ -490,11 +516,14 @@ int main(int argc, char** argv) {
       for (std::size_t i = 0; i < readers.size(); ++i) {
         const std::string full = "pam/" + rig + "/" + readers[i].first.what;
         char rate[32];
-        if (readers[i].second.drain) std::snprintf(rate, sizeof rate, "%.1f", static_cast<double>(counts[i]) / span);
-        else std::snprintf(rate, sizeof rate, "%s", "(no read)");
+        if (readers[i].second.drain)
+          std::snprintf(rate, sizeof rate, "%.1f", static_cast<double>(counts[i]) / span);
+        else
+          std::snprintf(rate, sizeof rate, "%s", "(no read)");
         const auto own = ctx.participant()->guid().guidPrefix;
         std::printf("%-40s %-32s %7zu %7zu %10s\n", full.c_str(), readers[i].first.type.c_str(),
-                    Discovery::count(discovery.writers[full], own), Discovery::count(discovery.readers[full], own), rate);
+                    Discovery::count(discovery.writers[full], own), Discovery::count(discovery.readers[full], own),
+                    rate);
       }
       return 0;
     }

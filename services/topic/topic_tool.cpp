@@ -70,12 +70,14 @@ class Obj {
     key(k);
     out_ << '"';
     for (const char c : v) {
-      if (c == '"' || c == '\\') out_ << '\\' << c;
+      if (c == '"' || c == '\\')
+        out_ << '\\' << c;
       else if (static_cast<unsigned char>(c) < 0x20) {
         char b[8];
         std::snprintf(b, sizeof b, "\\u%04x", c);
         out_ << b;
-      } else out_ << c;
+      } else
+        out_ << c;
     }
     out_ << '"';
     return *this;
@@ -123,22 +125,45 @@ std::string row_json(const msg::TelemetryRow& r) {
 }  // namespace
 
 std::string to_json(const msg::PlantState& s) {
-  return Obj().uint("iteration", s.iteration()).uint("sample", s.sample()).num("t", s.t()).num("x1", s.x1())
-      .num("x2", s.x2()).uint("flags", s.flags()).done();
+  return Obj()
+      .uint("iteration", s.iteration())
+      .uint("sample", s.sample())
+      .num("t", s.t())
+      .num("x1", s.x1())
+      .num("x2", s.x2())
+      .uint("flags", s.flags())
+      .done();
 }
 std::string to_json(const msg::ValveCommand& s) {
-  return Obj().uint("session", s.session()).uint("iteration", s.iteration()).uint("sample", s.sample())
-      .num("u", s.u()).num("u_l", s.u_l()).num("u_r", s.u_r()).done();
+  return Obj()
+      .uint("session", s.session())
+      .uint("iteration", s.iteration())
+      .uint("sample", s.sample())
+      .num("u", s.u())
+      .num("u_l", s.u_l())
+      .num("u_r", s.u_r())
+      .done();
 }
 std::string to_json(const msg::TrialCommand& s) {
-  return Obj().uint("request_id", s.request_id()).uint("action", s.action()).uint("iteration", s.iteration())
-      .uint("seed", s.seed()).done();
+  return Obj()
+      .uint("request_id", s.request_id())
+      .uint("action", s.action())
+      .uint("iteration", s.iteration())
+      .uint("seed", s.seed())
+      .done();
 }
 std::string to_json(const msg::TrialStatus& s) {
-  return Obj().uint("request_id", s.request_id()).uint("state", s.state()).uint("iteration", s.iteration())
-      .uint("samples_done", s.samples_done()).uint("samples_total", s.samples_total())
-      .uint("late_commands", s.late_commands()).uint("dropped_commands", s.dropped_commands())
-      .uint("safe_events", s.safe_events()).uint("valve_clipped", s.valve_clipped()).uint("safe_reason", s.safe_reason())
+  return Obj()
+      .uint("request_id", s.request_id())
+      .uint("state", s.state())
+      .uint("iteration", s.iteration())
+      .uint("samples_done", s.samples_done())
+      .uint("samples_total", s.samples_total())
+      .uint("late_commands", s.late_commands())
+      .uint("dropped_commands", s.dropped_commands())
+      .uint("safe_events", s.safe_events())
+      .uint("valve_clipped", s.valve_clipped())
+      .uint("safe_reason", s.safe_reason())
       .done();
 }
 std::string to_json(const msg::OperatorCommand& s) {
@@ -146,44 +171,98 @@ std::string to_json(const msg::OperatorCommand& s) {
 }
 std::string to_json(const msg::ControllerTelemetry& s) {
   std::string rows = "[";
-  for (std::uint32_t i = 0; i < s.count() && i < msg::TELEMETRY_ROWS; ++i) rows += (i ? "," : "") + row_json(s.rows()[i]);
+  for (std::uint32_t i = 0; i < s.count() && i < msg::TELEMETRY_ROWS; ++i)
+    rows += (i ? "," : "") + row_json(s.rows()[i]);
   rows += "]";
   return Obj().uint("iteration", s.iteration()).uint("count", s.count()).raw("rows", rows).done();
 }
 std::string to_json(const msg::TelemetrySample& s) {
-  return Obj().uint("iteration", s.iteration()).uint("sample", s.sample()).num("t", s.t()).num("x1", s.x1())
-      .num("x2", s.x2()).num("x1d", s.x1d()).num("x2d", s.x2d()).num("e1", s.e1()).num("e2", s.e2()).num("s", s.s())
-      .num("s_phi", s.s_phi()).num("u1", s.u1()).num("u2", s.u2()).num("u", s.u()).num("u_l", s.u_l())
-      .num("u_r", s.u_r()).num("rho", s.rho()).num("varrho", s.varrho()).boolean("fault", s.fault())
-      .boolean("clipped", s.clipped()).done();
+  return Obj()
+      .uint("iteration", s.iteration())
+      .uint("sample", s.sample())
+      .num("t", s.t())
+      .num("x1", s.x1())
+      .num("x2", s.x2())
+      .num("x1d", s.x1d())
+      .num("x2d", s.x2d())
+      .num("e1", s.e1())
+      .num("e2", s.e2())
+      .num("s", s.s())
+      .num("s_phi", s.s_phi())
+      .num("u1", s.u1())
+      .num("u2", s.u2())
+      .num("u", s.u())
+      .num("u_l", s.u_l())
+      .num("u_r", s.u_r())
+      .num("rho", s.rho())
+      .num("varrho", s.varrho())
+      .boolean("fault", s.fault())
+      .boolean("clipped", s.clipped())
+      .done();
 }
 std::string to_json(const msg::IterationSummary& s) {
-  return Obj().uint("iteration", s.iteration()).num("J", s.J()).boolean("constraint_ok", s.constraint_ok())
-      .boolean("theorem_bound_ok", s.theorem_bound_ok()).num("max_abs_e1", s.max_abs_e1())
-      .num("max_abs_e1_after_2s", s.max_abs_e1_after_2s()).num("rms_e1", s.rms_e1()).num("max_abs_u", s.max_abs_u())
-      .num("rms_u", s.rms_u()).uint("valve_clipped_samples", s.valve_clipped_samples()).uint("samples", s.samples())
+  return Obj()
+      .uint("iteration", s.iteration())
+      .num("J", s.J())
+      .boolean("constraint_ok", s.constraint_ok())
+      .boolean("theorem_bound_ok", s.theorem_bound_ok())
+      .num("max_abs_e1", s.max_abs_e1())
+      .num("max_abs_e1_after_2s", s.max_abs_e1_after_2s())
+      .num("rms_e1", s.rms_e1())
+      .num("max_abs_u", s.max_abs_u())
+      .num("rms_u", s.rms_u())
+      .uint("valve_clipped_samples", s.valve_clipped_samples())
+      .uint("samples", s.samples())
       .done();
 }
 std::string to_json(const msg::StoreStatus& s) {
-  return Obj().str("database", s.database().to_string()).uint("lineages", s.lineages()).uint("lineage_id", s.lineage_id())
-      .uint("latest_iteration", s.latest_iteration()).uint("latest_checksum", s.latest_checksum())
-      .uint("latest_bytes", s.latest_bytes()).uint("commits", s.commits()).uint("rejected_chunks", s.rejected_chunks())
-      .uint("quarantined", s.quarantined()).done();
+  return Obj()
+      .str("database", s.database().to_string())
+      .uint("lineages", s.lineages())
+      .uint("lineage_id", s.lineage_id())
+      .uint("latest_iteration", s.latest_iteration())
+      .uint("latest_checksum", s.latest_checksum())
+      .uint("latest_bytes", s.latest_bytes())
+      .uint("commits", s.commits())
+      .uint("rejected_chunks", s.rejected_chunks())
+      .uint("quarantined", s.quarantined())
+      .done();
 }
 std::string to_json(const msg::Health& s) {
-  return Obj().str("service", s.service().to_string()).uint("pid", s.pid()).uint("kind", s.kind())
-      .uint("iteration", s.iteration()).str("message", s.message().to_string()).done();
+  return Obj()
+      .str("service", s.service().to_string())
+      .uint("pid", s.pid())
+      .uint("kind", s.kind())
+      .uint("iteration", s.iteration())
+      .str("message", s.message().to_string())
+      .done();
 }
 std::string to_json(const msg::MemoryRequest& s) {
-  return Obj().uint("request_id", s.request_id()).uint("kind", s.kind()).str("law", s.law().to_string())
-      .str("config_hash", s.config_hash().to_string()).uint("width", s.width()).uint("samples", s.samples())
-      .uint("lineage_id", s.lineage_id()).uint("iteration", s.iteration()).uint("transfer_id", s.transfer_id())
-      .uint("checksum", s.checksum()).str("former_config_hash", s.former_config_hash().to_string()).done();
+  return Obj()
+      .uint("request_id", s.request_id())
+      .uint("kind", s.kind())
+      .str("law", s.law().to_string())
+      .str("config_hash", s.config_hash().to_string())
+      .uint("width", s.width())
+      .uint("samples", s.samples())
+      .uint("lineage_id", s.lineage_id())
+      .uint("iteration", s.iteration())
+      .uint("transfer_id", s.transfer_id())
+      .uint("checksum", s.checksum())
+      .str("former_config_hash", s.former_config_hash().to_string())
+      .done();
 }
 std::string to_json(const msg::MemoryReply& s) {
-  return Obj().uint("request_id", s.request_id()).boolean("ok", s.ok()).str("error", s.error().to_string())
-      .uint("lineage_id", s.lineage_id()).uint("iteration", s.iteration()).uint("transfer_id", s.transfer_id())
-      .uint("checksum", s.checksum()).boolean("fatal", s.fatal()).done();
+  return Obj()
+      .uint("request_id", s.request_id())
+      .boolean("ok", s.ok())
+      .str("error", s.error().to_string())
+      .uint("lineage_id", s.lineage_id())
+      .uint("iteration", s.iteration())
+      .uint("transfer_id", s.transfer_id())
+      .uint("checksum", s.checksum())
+      .boolean("fatal", s.fatal())
+      .done();
 }
 
 void RateMeter::add(double t) {

@@ -8,8 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <string>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "config/experiment_config.hpp"
@@ -69,8 +69,8 @@ int main(int argc, char** argv) {
     for (std::uint64_t i = 0; i < n; ++i) {
       const double t = static_cast<double>(i) * T;
       const math::PlantState x = gw.state();  // read at this tick
-      const sim::ControlSample c = sim::control_sample(*law, *ref, e.plant.pam, e.plant.valves, t, x, &prev[i * width],
-                                                       &next[i * width]);
+      const sim::ControlSample c =
+          sim::control_sample(*law, *ref, e.plant.pam, e.plant.valves, t, x, &prev[i * width], &next[i * width]);
       metrics.add(sim::metrics_sample(c));
       if (timing == "arrival") {
         gw.output(c.valves.u_l, c.valves.u_r, clock + delay);  // `delay` after the reading
@@ -114,8 +114,9 @@ int main(int argc, char** argv) {
     trend = b / a;
     check(trend <= 1.2, "upward trend");
   }
-  std::printf("# worst J %.4g; from iteration 6: J %.4g, max|u| %.4g; trend (mean J last fifth / second fifth) %.3f; "
-              "targets: %s\n",
-              worst_J, J6, u6, trend, verdict.empty() ? "met" : ("NOT met (" + verdict + ")").c_str());
+  std::printf(
+      "# worst J %.4g; from iteration 6: J %.4g, max|u| %.4g; trend (mean J last fifth / second fifth) %.3f; "
+      "targets: %s\n",
+      worst_J, J6, u6, trend, verdict.empty() ? "met" : ("NOT met (" + verdict + ")").c_str());
   return 0;
 }

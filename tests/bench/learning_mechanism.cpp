@@ -5,8 +5,8 @@
 //     G the learning's per-sample loop gain (averaged over iteration K2), G1 = Ts g1 gamma1 b_s^2;
 //   - per iteration, max|u| over the first start_window seconds (the start-of-iteration spike).
 //   learning_mechanism [--config F] [--set k=v]... [--k1 20] [--k2 60] [--bands 40] [--out DIR]
-// Writes DIR/growth.csv (f_hz, measured, predicted, predicted_robust: with Q and leakage) and DIR/start.csv (iteration, max_abs_u_start,
-// J, rms_u); prints both as tables.
+// Writes DIR/growth.csv (f_hz, measured, predicted, predicted_robust: with Q and leakage) and DIR/start.csv (iteration,
+// max_abs_u_start, J, rms_u); prints both as tables.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -155,8 +155,8 @@ int main(int argc, char** argv) {
       q *= std::norm((1.0 - a) / (1.0 - a * std::conj(z)));
     }
     const double predicted_robust = q * predicted;
-    const double measured = std::pow(p2[static_cast<std::size_t>(b)] / p1[static_cast<std::size_t>(b)],
-                                     1.0 / (2.0 * (k2 - k1)));
+    const double measured =
+        std::pow(p2[static_cast<std::size_t>(b)] / p1[static_cast<std::size_t>(b)], 1.0 / (2.0 * (k2 - k1)));
     std::printf("%10.2f %10.5f %10.5f %17.5f\n", f, measured, predicted, predicted_robust);
     if (g) g << f << ',' << measured << ',' << predicted << ',' << predicted_robust << '\n';
   }

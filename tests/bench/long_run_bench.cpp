@@ -113,10 +113,10 @@ int main(int argc, char** argv) {
     const double b_s = e.law.adaptive.b_s;
 
     if (!brief) {
-    std::printf("\n== %s, seed %llu: %zu iterations of %g s at Ts = %g s in %.1f s%s\n", label.c_str(),
-                static_cast<unsigned long long>(seed), rows.size(), e.trial.duration, e.trial.period, secs,
-                results.size() < iterations ? "  (DIVERGED: stopped early)" : "");
-    std::printf("%6s %11s %13s %9s %9s %8s\n", "iter", "J", "max|e1|>2s", "max|u|", "rms u", "clipped");
+      std::printf("\n== %s, seed %llu: %zu iterations of %g s at Ts = %g s in %.1f s%s\n", label.c_str(),
+                  static_cast<unsigned long long>(seed), rows.size(), e.trial.duration, e.trial.period, secs,
+                  results.size() < iterations ? "  (DIVERGED: stopped early)" : "");
+      std::printf("%6s %11s %13s %9s %9s %8s\n", "iter", "J", "max|e1|>2s", "max|u|", "rms u", "clipped");
     }
     for (std::uint32_t k : shown) {
       if (brief || k > rows.size()) break;
@@ -143,9 +143,10 @@ int main(int argc, char** argv) {
       clip6 = std::max(clip6, m.valve_clipped_samples);
     }
     if (brief) std::printf("seed %2llu: ", static_cast<unsigned long long>(seed));
-    std::printf("worst: J %.5f (all iterations); from iteration 6: J %.5f (it. %u), max|u| %.4f (it. %u), "
-                "rms u %.4f (it. %u), max|e1|>2s %.6f, clipped %llu%s",
-                J_all, J6, J6_at, u6, u6_at, rms6, rms6_at, e16, static_cast<unsigned long long>(clip6), brief ? "" : "\n");
+    std::printf(
+        "worst: J %.5f (all iterations); from iteration 6: J %.5f (it. %u), max|u| %.4f (it. %u), "
+        "rms u %.4f (it. %u), max|e1|>2s %.6f, clipped %llu%s",
+        J_all, J6, J6_at, u6, u6_at, rms6, rms6_at, e16, static_cast<unsigned long long>(clip6), brief ? "" : "\n");
     Targets t{b_s, ""};
     t.check(rows.size() == iterations, "diverged");
     t.check(J_all < b_s / 2, "J >= b_s/2");
@@ -186,9 +187,10 @@ int main(int argc, char** argv) {
     }
   }
   if (seeds.size() > 1)
-    std::printf("\n== %s, seeds %s: worst J %.5f; from iteration 6: J %.5f, max|u| %.4f, rms u %.4f, "
-                "max|e1|>2s %.6f, clipped %llu, trend %.3f; targets met for %zu of %zu seeds\n",
-                label.c_str(), seeds_text.c_str(), all_J1, all_J, all_u, all_rms, all_e1,
-                static_cast<unsigned long long>(all_clip), all_ratio, seeds.size() - failed_seeds, seeds.size());
+    std::printf(
+        "\n== %s, seeds %s: worst J %.5f; from iteration 6: J %.5f, max|u| %.4f, rms u %.4f, "
+        "max|e1|>2s %.6f, clipped %llu, trend %.3f; targets met for %zu of %zu seeds\n",
+        label.c_str(), seeds_text.c_str(), all_J1, all_J, all_u, all_rms, all_e1,
+        static_cast<unsigned long long>(all_clip), all_ratio, seeds.size() - failed_seeds, seeds.size());
   return 0;
 }

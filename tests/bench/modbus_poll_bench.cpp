@@ -39,14 +39,16 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     if (!io.write_valves(c, c)) ++failed;
     if (!io.read_sensor().ok) ++failed;
-    us[static_cast<std::size_t>(i)] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    us[static_cast<std::size_t>(i)] =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   }
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::sort(us.begin(), us.end());
   auto q = [&](double p) { return us[static_cast<std::size_t>(p * static_cast<double>(us.size() - 1))]; };
-  std::printf("%s: %d periods (write 2 + read 3 registers) in %.2f s = %.0f periods/s; per period median %.0f us, "
-              "p99 %.0f us, p99.9 %.0f us, max %.0f us; %d failed requests\n",
-              io.describe().c_str(), periods, total, periods / total, q(0.5), q(0.99), q(0.999), us.back(), failed);
+  std::printf(
+      "%s: %d periods (write 2 + read 3 registers) in %.2f s = %.0f periods/s; per period median %.0f us, "
+      "p99 %.0f us, p99.9 %.0f us, max %.0f us; %d failed requests\n",
+      io.describe().c_str(), periods, total, periods / total, q(0.5), q(0.99), q(0.999), us.back(), failed);
   io.close();
   return failed == 0 ? 0 : 1;
 }

@@ -9,11 +9,11 @@
 
 #include <algorithm>
 #include <atomic>
-#include <thread>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
@@ -43,8 +43,8 @@ bus::DdsOptions options(int domain, const char* identity) {
 void report(const char* name, std::vector<double> us) {
   std::sort(us.begin(), us.end());
   auto q = [&](double p) { return us[static_cast<std::size_t>(p * static_cast<double>(us.size() - 1))]; };
-  std::printf("%-34s n=%-6zu median %7.1f us  p99 %7.1f us  p99.9 %7.1f us  max %8.1f us  (%.0f round trips/s)\n",
-              name, us.size(), q(0.5), q(0.99), q(0.999), us.back(), 1e6 / q(0.5));
+  std::printf("%-34s n=%-6zu median %7.1f us  p99 %7.1f us  p99.9 %7.1f us  max %8.1f us  (%.0f round trips/s)\n", name,
+              us.size(), q(0.5), q(0.99), q(0.999), us.back(), 1e6 / q(0.5));
   std::fflush(stdout);
 }
 
@@ -154,8 +154,10 @@ struct Ping : fdds_listener {
     while (r->take_next_sample(&c, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data || c.sample() != static_cast<unsigned long long>(i)) continue;
       if (i >= 100) us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
-      if (++i < n + 100) send();
-      else done = true;
+      if (++i < n + 100)
+        send();
+      else
+        done = true;
     }
   }
 };
@@ -185,7 +187,8 @@ std::vector<double> dds_listener_pingpong(int n, int domain) {
   r.get()->set_listener(&p);
   p.send();
   const auto start = Clock::now();
-  while (!p.done && Clock::now() - start < std::chrono::seconds(4 + n / 2000)) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  while (!p.done && Clock::now() - start < std::chrono::seconds(4 + n / 2000))
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   r.get()->set_listener(nullptr);
   waitpid(child, nullptr, 0);
   return p.us;
@@ -200,11 +203,14 @@ int main(int argc, char** argv) {
   const int domain = bus::default_domain() == 0 ? 90 : bus::default_domain();
   if (argc > 2) {
     const std::string mode = argv[2];
-    if (mode == "shm") report("DDS, the profile's transports (UDP since pam_loopback dropped SHM)", dds_pingpong(n, bus::Transport::Profile, domain));
+    if (mode == "shm")
+      report("DDS, the profile's transports (UDP since pam_loopback dropped SHM)",
+             dds_pingpong(n, bus::Transport::Profile, domain));
     if (mode == "udp") report("DDS, UDP on 127.0.0.1 (default)", dds_pingpong(n, bus::Transport::OwnPort, domain));
     if (mode == "listener") report("DDS, UDP, answered in the listener", dds_listener_pingpong(n, domain));
     g_secure = true;
-    if (mode == "udp-secure") report("DDS Security, UDP on 127.0.0.1", dds_pingpong(n, bus::Transport::OwnPort, domain));
+    if (mode == "udp-secure")
+      report("DDS Security, UDP on 127.0.0.1", dds_pingpong(n, bus::Transport::OwnPort, domain));
     if (mode == "listener-secure") report("DDS Security, UDP, in the listener", dds_listener_pingpong(n, domain));
     return 0;
   }

@@ -69,8 +69,8 @@ void BM_Section5Run(benchmark::State& state) {
     sim::SimRunner runner(e.plant, *law, *ref, e.trial, e.metrics());
     benchmark::DoNotOptimize(runner.run(nullptr));
   }
-  state.counters["samples/s"] = benchmark::Counter(
-      static_cast<double>(e.trial.samples() * e.trial.iterations), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["samples/s"] = benchmark::Counter(static_cast<double>(e.trial.samples() * e.trial.iterations),
+                                                   benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_Section5Run)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 

@@ -17,6 +17,7 @@
 // (tests/bench/store_bench.sh). Exits 0 whatever the figures are: it is a benchmark.
 #include <CLI/CLI.hpp>
 
+#include <zstd.h>
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -27,15 +28,14 @@
 #include <fstream>
 #include <string>
 #include <vector>
-#include <zstd.h>
 
-#include "support/process_rss.hpp"
 #include "config/experiment_config.hpp"
 #include "math/law_factory.hpp"
 #include "services/common/wire.hpp"
 #include "services/memory/memory_server.hpp"
 #include "sim/sim_runner.hpp"
 #include "store/profile_codec.hpp"
+#include "support/process_rss.hpp"
 
 namespace fs = std::filesystem;
 using namespace pam;
@@ -114,7 +114,8 @@ std::pair<double, double> upload_and_commit(services::MemoryServer& server, std:
   }
   const double up = ms_since(t0);
   const auto t1 = std::chrono::steady_clock::now();
-  const services::Reply r = server.commit(lineage, k, 1000 + k, store::profile_checksum(profile.data(), profile.size()));
+  const services::Reply r =
+      server.commit(lineage, k, 1000 + k, store::profile_checksum(profile.data(), profile.size()));
   const double commit = ms_since(t1);
   if (!r.ok) {
     std::fprintf(stderr, "store_bench: commit of iteration %u refused: %s\n", k, r.error.c_str());
@@ -155,9 +156,10 @@ int main(int argc, char** argv) {
   }
   const std::vector<double>& last = profiles.back();
   const double raw = static_cast<double>(last.size() * 8);
-  std::printf("profiles: %u iterations of %s, %zu samples x %zu values (Ts = %g s, T = %g s), %.1f MB raw each; "
-              "learned in %.0f ms\n",
-              iterations, law->name(), samples, width, e.trial.period, e.trial.duration, raw / 1e6, ms_since(t0));
+  std::printf(
+      "profiles: %u iterations of %s, %zu samples x %zu values (Ts = %g s, T = %g s), %.1f MB raw each; "
+      "learned in %.0f ms\n",
+      iterations, law->name(), samples, width, e.trial.period, e.trial.duration, raw / 1e6, ms_since(t0));
 
   // One iteration through the codec, as the store encodes it (one encoder kept from one commit to
   // the next: the first call also faults its buffers in).
@@ -181,12 +183,13 @@ int main(int argc, char** argv) {
     (void)sum;
     sum_ms.push_back(ms_since(t0));
   }
-  std::printf("codec (default: %s, zstd %d, 2 threads): iteration %u stored in %.2f MB of %.2f MB: ratio %.3f; "
-              "encode %.0f ms (first call %.0f ms), decode %.0f ms (medians of 5); round trip bit-exact; "
-              "the profile's checksum (FNV-1a 64, computed at each end) %.0f ms\n",
-              name(store::CodecOptions{}.transform), store::CodecOptions{}.level, iterations,
-              static_cast<double>(encoded.size()) / 1e6, raw / 1e6, raw / static_cast<double>(encoded.size()),
-              median(enc_ms), first_ms, median(dec_ms), median(sum_ms));
+  std::printf(
+      "codec (default: %s, zstd %d, 2 threads): iteration %u stored in %.2f MB of %.2f MB: ratio %.3f; "
+      "encode %.0f ms (first call %.0f ms), decode %.0f ms (medians of 5); round trip bit-exact; "
+      "the profile's checksum (FNV-1a 64, computed at each end) %.0f ms\n",
+      name(store::CodecOptions{}.transform), store::CodecOptions{}.level, iterations,
+      static_cast<double>(encoded.size()) / 1e6, raw / 1e6, raw / static_cast<double>(encoded.size()), median(enc_ms),
+      first_ms, median(dec_ms), median(sum_ms));
   std::vector<double> ratios;
   for (const auto& p : profiles) {
     ratios.push_back(raw / static_cast<double>(encoder.encode(p.data(), p.size(), width).size()));
@@ -208,8 +211,9 @@ int main(int argc, char** argv) {
     }
     const auto t = store::CodecOptions{}.transform;
     const auto planes = store::transform_planes(last.data(), last.size(), width, t);
-    std::printf("  byte planes of %s (0 = lowest mantissa byte): order-0 entropy [bits/byte], zstd 3 size / plane size\n",
-                name(t));
+    std::printf(
+        "  byte planes of %s (0 = lowest mantissa byte): order-0 entropy [bits/byte], zstd 3 size / plane size\n",
+        name(t));
     double bound = 0;
     for (std::size_t p = 0; p < 8; ++p) {
       const double h = entropy(planes.data() + p * last.size(), last.size());
@@ -218,14 +222,16 @@ int main(int argc, char** argv) {
                   static_cast<double>(zstd_size(planes.data() + p * last.size(), last.size(), 3)) /
                       static_cast<double>(last.size()));
     }
-    std::printf("  order-0 entropy bound of the planes: ratio %.3f (a coder that sees each byte alone can do no better)\n",
-                64.0 / bound);
+    std::printf(
+        "  order-0 entropy bound of the planes: ratio %.3f (a coder that sees each byte alone can do no better)\n",
+        64.0 / bound);
     const std::size_t rules = width - 6;
     struct Group {
       const char* what;
       std::size_t first, last;
     };
-    for (const Group g : {Group{"w0..w3", 0, 4}, Group{"theta0..", 4, 4 + rules}, Group{"rho, varrho", 4 + rules, width}}) {
+    for (const Group g :
+         {Group{"w0..w3", 0, 4}, Group{"theta0..", 4, 4 + rules}, Group{"rho, varrho", 4 + rules, width}}) {
       const auto cols = columns(last, width, g.first, g.last);
       const auto z = store::encode_profile(cols.data(), cols.size(), g.last - g.first);
       std::printf("  columns %-11s: %5.2f MB raw, ratio %.3f\n", g.what, static_cast<double>(cols.size() * 8) / 1e6,
@@ -245,9 +251,10 @@ int main(int argc, char** argv) {
       }
       changed.push_back(sum / static_cast<double>(samples - 1));
     }
-    std::printf("  bits that change from one sample to the next, mean per column: median %.1f, min %.1f, max %.1f of 64\n",
-                median(changed), *std::min_element(changed.begin(), changed.end()),
-                *std::max_element(changed.begin(), changed.end()));
+    std::printf(
+        "  bits that change from one sample to the next, mean per column: median %.1f, min %.1f, max %.1f of 64\n",
+        median(changed), *std::min_element(changed.begin(), changed.end()),
+        *std::max_element(changed.begin(), changed.end()));
     if (!dump.empty()) {
       std::ofstream out(dump, std::ios::binary);
       out.write(reinterpret_cast<const char*>(planes.data()), static_cast<std::streamsize>(planes.size()));
@@ -263,13 +270,14 @@ int main(int argc, char** argv) {
     const std::string bare_db = dir + "/bare.sqlite";
     store::ProfileStore s(bare_db);
     services::MemoryServer server(s, e.rig);
-    const services::Reply open = server.open(law->name(), config::lineage_identity(e), static_cast<std::uint32_t>(width), samples);
+    const services::Reply open =
+        server.open(law->name(), config::lineage_identity(e), static_cast<std::uint32_t>(width), samples);
     if (!open.ok) return std::fprintf(stderr, "store_bench: %s\n", open.error.c_str()), 1;
     std::vector<double> commit;
     for (std::uint32_t k = 1; k <= std::min<std::uint32_t>(iterations, 6); ++k)
       commit.push_back(upload_and_commit(server, open.lineage_id, k, profiles[k - 1]).second);
-    std::printf("\nwithout retention (nothing pruned, no checkpoint of ours): commit median %.0f ms of %zu\n", median(commit),
-                commit.size());
+    std::printf("\nwithout retention (nothing pruned, no checkpoint of ours): commit median %.0f ms of %zu\n",
+                median(commit), commit.size());
   }
   // A default run: 15 iterations committed through pam-memory's core with the default retention.
   const std::string run_db = dir + "/run.sqlite";
@@ -277,7 +285,8 @@ int main(int argc, char** argv) {
     store::ProfileStore s(run_db);
     s.set_retention(services::retention_of(e));
     services::MemoryServer server(s, e.rig);
-    const services::Reply open = server.open(law->name(), config::lineage_identity(e), static_cast<std::uint32_t>(width), samples);
+    const services::Reply open =
+        server.open(law->name(), config::lineage_identity(e), static_cast<std::uint32_t>(width), samples);
     if (!open.ok) return std::fprintf(stderr, "store_bench: %s\n", open.error.c_str()), 1;
     std::vector<double> up, commit, total;
     double peak = 0;
@@ -290,13 +299,15 @@ int main(int argc, char** argv) {
       s.wait_for_checkpoint();               // as the next iteration's 7 s would
       peak = std::max(peak, db_mb(run_db));
     }
-    std::printf("\ndefault run (retention keep_latest %d, keep_every %d, max_mb %d): %u commits: upload (chunks "
-                "into MemoryServer) median %.0f ms, commit median %.0f ms (max %.0f), upload + commit median %.0f ms\n",
-                e.retention_keep_latest, e.retention_keep_every, e.retention_max_mb, iterations, median(up),
-                median(commit), *std::max_element(commit.begin(), commit.end()), median(total));
-    std::printf("database after %u iterations: %.1f MB (memory.sqlite + -wal; largest seen after a commit %.1f MB), "
-                "%zu iterations kept\n",
-                iterations, db_mb(run_db), peak, s.iterations(static_cast<std::int64_t>(open.lineage_id)).size());
+    std::printf(
+        "\ndefault run (retention keep_latest %d, keep_every %d, max_mb %d): %u commits: upload (chunks "
+        "into MemoryServer) median %.0f ms, commit median %.0f ms (max %.0f), upload + commit median %.0f ms\n",
+        e.retention_keep_latest, e.retention_keep_every, e.retention_max_mb, iterations, median(up), median(commit),
+        *std::max_element(commit.begin(), commit.end()), median(total));
+    std::printf(
+        "database after %u iterations: %.1f MB (memory.sqlite + -wal; largest seen after a commit %.1f MB), "
+        "%zu iterations kept\n",
+        iterations, db_mb(run_db), peak, s.iterations(static_cast<std::int64_t>(open.lineage_id)).size());
   }
 
   if (commits > 0) {
@@ -304,9 +315,11 @@ int main(int argc, char** argv) {
     store::ProfileStore s(long_db);
     s.set_retention(services::retention_of(e));
     services::MemoryServer server(s, e.rig);
-    const services::Reply open = server.open(law->name(), config::lineage_identity(e), static_cast<std::uint32_t>(width), samples);
+    const services::Reply open =
+        server.open(law->name(), config::lineage_identity(e), static_cast<std::uint32_t>(width), samples);
     if (!open.ok) return std::fprintf(stderr, "store_bench: %s\n", open.error.c_str()), 1;
-    std::printf("\n%u commits of 0.1 ms blf profiles (the %u above in turn), default retention:\n", commits, iterations);
+    std::printf("\n%u commits of 0.1 ms blf profiles (the %u above in turn), default retention:\n", commits,
+                iterations);
     std::printf("  start: database %.1f MB, RSS %.1f MB\n", db_mb(long_db), rss_mb());
     t0 = std::chrono::steady_clock::now();
     double max_db = 0;

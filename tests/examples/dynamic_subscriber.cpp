@@ -22,6 +22,10 @@
 // stopped coming for --idle seconds (0: never). A reader that cannot keep up loses samples: the
 // per-sample writers keep the last 16 and never wait for a dashboard.
 // Exit codes: 0 got N samples (or some, then idle), 1 none or a DDS error, 2 bad usage.
+#include <fastrtps/types/DynamicDataFactory.h>
+#include <fastrtps/types/DynamicPubSubType.h>
+#include <fastrtps/types/DynamicTypeMember.h>
+#include <fastrtps/types/TypeObjectFactory.h>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -31,10 +35,6 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastrtps/types/DynamicDataFactory.h>
-#include <fastrtps/types/DynamicPubSubType.h>
-#include <fastrtps/types/DynamicTypeMember.h>
-#include <fastrtps/types/TypeObjectFactory.h>
 
 #include <chrono>
 #include <condition_variable>
@@ -149,9 +149,15 @@ std::string value_of(types::DynamicData& data, types::MemberId id, types::TypeKi
     case types::TK_INT16: std::snprintf(buf, sizeof buf, "%d", int(data.get_int16_value(id))); break;
     case types::TK_UINT16: std::snprintf(buf, sizeof buf, "%u", unsigned(data.get_uint16_value(id))); break;
     case types::TK_INT32: std::snprintf(buf, sizeof buf, "%ld", long(data.get_int32_value(id))); break;
-    case types::TK_UINT32: std::snprintf(buf, sizeof buf, "%lu", static_cast<unsigned long>(data.get_uint32_value(id))); break;
-    case types::TK_INT64: std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(data.get_int64_value(id))); break;
-    case types::TK_UINT64: std::snprintf(buf, sizeof buf, "%llu", static_cast<unsigned long long>(data.get_uint64_value(id))); break;
+    case types::TK_UINT32:
+      std::snprintf(buf, sizeof buf, "%lu", static_cast<unsigned long>(data.get_uint32_value(id)));
+      break;
+    case types::TK_INT64:
+      std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(data.get_int64_value(id)));
+      break;
+    case types::TK_UINT64:
+      std::snprintf(buf, sizeof buf, "%llu", static_cast<unsigned long long>(data.get_uint64_value(id)));
+      break;
     case types::TK_FLOAT32: std::snprintf(buf, sizeof buf, "%.9g", double(data.get_float32_value(id))); break;
     case types::TK_FLOAT64: std::snprintf(buf, sizeof buf, "%.17g", data.get_float64_value(id)); break;
     case types::TK_STRING8: return data.get_string_value(id);
@@ -164,7 +170,8 @@ std::string value_of(types::DynamicData& data, types::MemberId id, types::TypeKi
 int usage(const char* why) {
   std::FILE* out = why ? stderr : stdout;
   if (why) std::fprintf(out, "pam_dynamic_subscriber: %s\n", why);
-  std::fprintf(out, "usage: pam_dynamic_subscriber --topic NAME [--domain N] "
+  std::fprintf(out,
+               "usage: pam_dynamic_subscriber --topic NAME [--domain N] "
                "[--profiles FILE] [--reader-profile NAME] [--samples N] [--timeout SECONDS] [--idle SECONDS]\n"
                "       [--keystore DIR] [--identity NAME] [--security on|off]\n");
   return why ? 2 : 0;
@@ -182,17 +189,28 @@ int main(int argc, char** argv) {
     }
     if (i + 1 >= argc) return usage(("missing the value of " + k).c_str());
     const std::string v = argv[++i];
-    if (k == "--topic") a.topic = v;
-    else if (k == "--domain") a.domain = std::atoi(v.c_str());
-    else if (k == "--profiles") a.profiles = v;
-    else if (k == "--reader-profile") a.reader_profile = v;
-    else if (k == "--samples") a.samples = std::atol(v.c_str());
-    else if (k == "--timeout") a.timeout = std::atof(v.c_str());
-    else if (k == "--idle") a.idle = std::atof(v.c_str());
-    else if (k == "--keystore") a.keystore = v;
-    else if (k == "--identity") a.identity = v;
-    else if (k == "--security") a.security = v;
-    else return usage(("unknown option " + k).c_str());
+    if (k == "--topic")
+      a.topic = v;
+    else if (k == "--domain")
+      a.domain = std::atoi(v.c_str());
+    else if (k == "--profiles")
+      a.profiles = v;
+    else if (k == "--reader-profile")
+      a.reader_profile = v;
+    else if (k == "--samples")
+      a.samples = std::atol(v.c_str());
+    else if (k == "--timeout")
+      a.timeout = std::atof(v.c_str());
+    else if (k == "--idle")
+      a.idle = std::atof(v.c_str());
+    else if (k == "--keystore")
+      a.keystore = v;
+    else if (k == "--identity")
+      a.identity = v;
+    else if (k == "--security")
+      a.security = v;
+    else
+      return usage(("unknown option " + k).c_str());
   }
   if (a.topic.empty()) return usage("--topic is required");
 
@@ -213,12 +231,14 @@ int main(int argc, char** argv) {
     if (a.keystore.empty()) {
       const char* state = std::getenv("XDG_STATE_HOME");
       const char* home = std::getenv("HOME");
-      a.keystore = env_or("PAM_KEYSTORE", state && *state ? std::string(state) + "/pam-ilc/keys"
-                                                          : std::string(home ? home : "") + "/.local/state/pam-ilc/keys");
+      a.keystore =
+          env_or("PAM_KEYSTORE", state && *state ? std::string(state) + "/pam-ilc/keys"
+                                                 : std::string(home ? home : "") + "/.local/state/pam-ilc/keys");
     }
     if (a.identity.empty()) a.identity = env_or("PAM_DDS_IDENTITY", "dashboard");
     if (!std::ifstream(a.keystore + "/identities/" + a.identity + "/cert.pem")) {
-      std::fprintf(stderr, "pam_dynamic_subscriber: security is on but %s has no identity '%s' "
+      std::fprintf(stderr,
+                   "pam_dynamic_subscriber: security is on but %s has no identity '%s' "
                    "(pamctl keys init; or --security off for a run with security.enabled=false)\n",
                    a.keystore.c_str(), a.identity.c_str());
       return 1;
@@ -232,9 +252,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  auto left = [&] {
-    return a.timeout - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
+  auto left = [&] { return a.timeout - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   int rc = 1;
   std::string how;
   types::DynamicType_ptr type = finder.wait(a.timeout, how);
@@ -247,8 +265,8 @@ int main(int argc, char** argv) {
                        "DDS 2.9's dynamic types cannot build: read controller/telemetry_sample, the same rows flat)"
                      : "");
   } else {
-    std::fprintf(stderr, "pam_dynamic_subscriber: type %s of %s from %s\n", type->get_name().c_str(),
-                 a.topic.c_str(), how.c_str());
+    std::fprintf(stderr, "pam_dynamic_subscriber: type %s of %s from %s\n", type->get_name().c_str(), a.topic.c_str(),
+                 how.c_str());
     fdds::TypeSupport support(new types::DynamicPubSubType(type));
     support.register_type(participant);
     auto* topic = participant->create_topic(a.topic, support.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
@@ -291,8 +309,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "pam_dynamic_subscriber: %ld of %ld samples within %g s\n", got, a.samples, a.timeout);
     }
   } else if (type) {
-    std::fprintf(stderr, "pam_dynamic_subscriber: cannot subscribe to '%s' with reader profile '%s'\n",
-                 a.topic.c_str(), a.reader_profile.c_str());
+    std::fprintf(stderr, "pam_dynamic_subscriber: cannot subscribe to '%s' with reader profile '%s'\n", a.topic.c_str(),
+                 a.reader_profile.c_str());
   }
   if (data) types::DynamicDataFactory::get_instance()->delete_data(data);
   participant->delete_contained_entities();

@@ -26,22 +26,33 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
-      std::printf("pam_typed_subscriber [--rig sim_rig] [--samples N] [--timeout SECONDS] [--idle SECONDS]\n"
-                  "  prints a rig's plant/state as CSV rows (a dashboard built with pam-ilc's headers)\n"
-                  "  domain: $PAM_DDS_DOMAIN; profiles: $PAM_DDS_PROFILES; DDS Security: $PAM_KEYSTORE,\n"
-                  "  $PAM_DDS_IDENTITY (default dashboard), PAM_SECURITY=off for a run without security\n");
+      std::printf(
+          "pam_typed_subscriber [--rig sim_rig] [--samples N] [--timeout SECONDS] [--idle SECONDS]\n"
+          "  prints a rig's plant/state as CSV rows (a dashboard built with pam-ilc's headers)\n"
+          "  domain: $PAM_DDS_DOMAIN; profiles: $PAM_DDS_PROFILES; DDS Security: $PAM_KEYSTORE,\n"
+          "  $PAM_DDS_IDENTITY (default dashboard), PAM_SECURITY=off for a run without security\n");
       return 0;
     }
   }
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
-    if (k == "--rig") rig = v;
-    else if (k == "--samples") samples = std::atol(v.c_str());
-    else if (k == "--timeout") timeout = std::atof(v.c_str());
-    else if (k == "--idle") idle = std::atof(v.c_str());
-    else { std::fprintf(stderr, "pam_typed_subscriber: unknown option %s\n", k.c_str()); return 2; }
+    if (k == "--rig")
+      rig = v;
+    else if (k == "--samples")
+      samples = std::atol(v.c_str());
+    else if (k == "--timeout")
+      timeout = std::atof(v.c_str());
+    else if (k == "--idle")
+      idle = std::atof(v.c_str());
+    else {
+      std::fprintf(stderr, "pam_typed_subscriber: unknown option %s\n", k.c_str());
+      return 2;
+    }
   }
-  if (argc % 2 == 0) { std::fprintf(stderr, "pam_typed_subscriber: an option without a value\n"); return 2; }
+  if (argc % 2 == 0) {
+    std::fprintf(stderr, "pam_typed_subscriber: an option without a value\n");
+    return 2;
+  }
   try {
     // Profiles, participant profile (a dashboard host: pam_lan_dashboard), domain and network from the
     // environment (PAM_DDS_PROFILES, PAM_DDS_PARTICIPANT, PAM_DDS_DOMAIN, PAM_DDS_ADDRESS, PAM_DDS_PEERS).
@@ -58,7 +69,9 @@ int main(int argc, char** argv) {
     using clock = std::chrono::steady_clock;
     const auto end = clock::now() + std::chrono::duration<double>(timeout);
     auto last = clock::now();
-    auto idled = [&] { return idle > 0 && got > 0 && std::chrono::duration<double>(clock::now() - last).count() > idle; };
+    auto idled = [&] {
+      return idle > 0 && got > 0 && std::chrono::duration<double>(clock::now() - last).count() > idle;
+    };
     while (got < samples && clock::now() < end && !idled()) {
       ctx.wait(0.5);
       while (got < samples && state.take(s)) {

@@ -28,7 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   pam::fuzz::Input in(data, size);
   ProfileAssembler a;
   std::uint64_t transfer = 100;
-  const std::uint64_t lineage = in.boolean() ? 7 : 0;    // 0: taken from the first chunk
+  const std::uint64_t lineage = in.boolean() ? 7 : 0;  // 0: taken from the first chunk
   const std::uint32_t iteration = in.boolean() ? 3 : 0;
   a.expect(transfer, kSize, lineage, iteration);
 

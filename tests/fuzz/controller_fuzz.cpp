@@ -12,9 +12,9 @@
 //
 // Experiments: every law of math::law_names(), 20 samples of 0.1 ms, 3 iterations.
 // Properties (beside ASan/UBSan): run() returns one of its documented exit codes (0-4); the
-// valve commands are finite (unless memory holds an odd profile); an iteration's summary goes out only after memory said its commit
-// was stored; a run that ends with 0 without a stop has stored every iteration; telemetry batches
-// hold at most TELEMETRY_ROWS rows of the iteration running.
+// valve commands are finite (unless memory holds an odd profile); an iteration's summary goes out only after memory
+// said its commit was stored; a run that ends with 0 without a stop has stored every iteration; telemetry batches hold
+// at most TELEMETRY_ROWS rows of the iteration running.
 #include <cmath>
 #include <cstdint>
 #include <deque>
@@ -63,7 +63,7 @@ class Rig final : public services::ControllerPort, public services::HealthSink {
   void send(const msg::TrialCommand& m) override {
     if (m.action() != msg::TRIAL_START || m.request_id() == running_) return;
     switch (in_.pick(8)) {
-      case 5: return;                                          // the plant does not hear it
+      case 5: return;                                                             // the plant does not hear it
       case 6: status(msg::PLANT_HOMING, msg::SAFE_NONE, m.request_id()); return;  // still homing
       default: break;
     }
@@ -100,8 +100,15 @@ class Rig final : public services::ControllerPort, public services::HealthSink {
     msg::MemoryReply r = answer(m);
     switch (in_.pick(16)) {
       case 9: return;  // lost
-      case 10: r.ok(false); r.error("memory: refused (a fuzz script)"); break;
-      case 11: r.ok(false); r.fatal(true); r.error("store: the disk is full (a fuzz script)"); break;
+      case 10:
+        r.ok(false);
+        r.error("memory: refused (a fuzz script)");
+        break;
+      case 11:
+        r.ok(false);
+        r.fatal(true);
+        r.error("store: the disk is full (a fuzz script)");
+        break;
       case 12: r.request_id(in_.near<std::uint64_t>(m.request_id() + 1)); break;
       case 13: replies_.push_back(r); break;  // twice
       case 14:
@@ -136,7 +143,7 @@ class Rig final : public services::ControllerPort, public services::HealthSink {
       pending_.pop_front();
       switch (in_.pick(32)) {
         case 26: mutate(s); break;
-        case 27: continue;  // lost
+        case 27: continue;                      // lost
         case 28: session_->on_state(s); break;  // twice
         case 29: forged_status(); break;
         case 30: stray_chunk(); break;

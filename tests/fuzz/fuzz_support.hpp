@@ -6,6 +6,7 @@
 #include <fuzzer/FuzzedDataProvider.h>
 #include <spdlog/spdlog.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -15,7 +16,6 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
-#include <unistd.h>
 
 namespace pam::fuzz {
 
@@ -58,9 +58,13 @@ class Input {
   std::size_t remaining() { return p_.remaining_bytes(); }
 
   template <class T>
-  T integral() { return p_.ConsumeIntegral<T>(); }
+  T integral() {
+    return p_.ConsumeIntegral<T>();
+  }
   template <class T>
-  T in(T lo, T hi) { return p_.ConsumeIntegralInRange<T>(lo, hi); }
+  T in(T lo, T hi) {
+    return p_.ConsumeIntegralInRange<T>(lo, hi);
+  }
   bool boolean() { return p_.ConsumeBool(); }
   std::uint8_t byte() { return p_.ConsumeIntegral<std::uint8_t>(); }
   // One of n choices; 0 when the input is used up.
@@ -70,7 +74,11 @@ class Input {
   template <class T>
   T near(T usual) {
     switch (pick(8)) {
-      case 0: case 1: case 2: case 3: case 4: return usual;
+      case 0:
+      case 1:
+      case 2:
+      case 3:
+      case 4: return usual;
       case 5: return static_cast<T>(usual + 1);
       case 6: return static_cast<T>(usual - 1);
       default: return integral<T>();

@@ -140,7 +140,9 @@ class Harness {
   }
 
  private:
-  std::uint64_t request_id() { return next_id_ > 0 && in_.pick(4) == 0 ? in_.in<std::uint64_t>(1, next_id_) : ++next_id_; }
+  std::uint64_t request_id() {
+    return next_id_ > 0 && in_.pick(4) == 0 ? in_.in<std::uint64_t>(1, next_id_) : ++next_id_;
+  }
   std::uint64_t some_lineage() {
     if (!model_.empty() && in_.pick(4) != 0) {
       auto it = model_.begin();
@@ -188,7 +190,9 @@ class Harness {
     Upload u;
     u.lineage = some_lineage();
     const auto m = model_.find(u.lineage);
-    const std::uint64_t size = m != model_.end() ? m->second.size : in_.pick(4) ? last_shape_ : in_.in<std::uint64_t>(0, 5000);
+    const std::uint64_t size = m != model_.end() ? m->second.size
+                               : in_.pick(4)     ? last_shape_
+                                                 : in_.in<std::uint64_t>(0, 5000);
     u.iteration = in_.near<std::uint32_t>(m != model_.end() ? m->second.latest() + 1 : 1);
     u.transfer = in_.near<std::uint64_t>(++next_transfer_);
     std::vector<double> data(size);
@@ -199,9 +203,13 @@ class Harness {
     for (std::size_t i = 0; i < chunks.size(); ++i)
       services::wire::fill_chunk(chunks[i], u.lineage, u.iteration, u.transfer, data, i);
     switch (in_.pick(6)) {
-      case 0: chunks.erase(chunks.begin() + static_cast<std::ptrdiff_t>(in_.in<std::size_t>(0, chunks.size() - 1))); break;
+      case 0:
+        chunks.erase(chunks.begin() + static_cast<std::ptrdiff_t>(in_.in<std::size_t>(0, chunks.size() - 1)));
+        break;
       case 1: chunks.push_back(chunks[in_.in<std::size_t>(0, chunks.size() - 1)]); break;
-      case 2: if (chunks.size() > 1) std::swap(chunks.front(), chunks.back()); break;
+      case 2:
+        if (chunks.size() > 1) std::swap(chunks.front(), chunks.back());
+        break;
       case 3: mutate(chunks[in_.in<std::size_t>(0, chunks.size() - 1)]); break;
       default: break;  // whole
     }
@@ -285,10 +293,12 @@ class Harness {
       const msg::MemoryReply& r = port_.replies[i];
       PAM_FUZZ_CHECK(r.request_id() == q.request_id());
       if (trace())
-        std::fprintf(stderr, "request %llu kind %u lineage %llu iteration %u transfer %llu -> ok %d lineage %llu iteration %u: %s\n",
-                     static_cast<unsigned long long>(q.request_id()), q.kind(), static_cast<unsigned long long>(q.lineage_id()),
-                     q.iteration(), static_cast<unsigned long long>(q.transfer_id()), r.ok(),
-                     static_cast<unsigned long long>(r.lineage_id()), r.iteration(), r.error().to_string().c_str());
+        std::fprintf(
+            stderr,
+            "request %llu kind %u lineage %llu iteration %u transfer %llu -> ok %d lineage %llu iteration %u: %s\n",
+            static_cast<unsigned long long>(q.request_id()), q.kind(), static_cast<unsigned long long>(q.lineage_id()),
+            q.iteration(), static_cast<unsigned long long>(q.transfer_id()), r.ok(),
+            static_cast<unsigned long long>(r.lineage_id()), r.iteration(), r.error().to_string().c_str());
       if (const auto seen = cache_.find(q.request_id()); seen != cache_.end()) {
         PAM_FUZZ_CHECK(same(seen->second, r));  // a repeat: the first answer again, nothing served
         PAM_FUZZ_CHECK(port_.downloads[i].chunks.empty());
@@ -349,13 +359,13 @@ class Harness {
         if (d.refusals >= 500) break;  // a chunk was given up: the download is incomplete by design
         services::ProfileAssembler a;
         a.expect(r.transfer_id(), it->second.size, r.lineage_id(), r.iteration());
-        for (const auto& chunk : d.chunks) PAM_FUZZ_CHECK(a.offer(services::wire::view(chunk)) == services::ChunkResult::Accepted);
+        for (const auto& chunk : d.chunks)
+          PAM_FUZZ_CHECK(a.offer(services::wire::view(chunk)) == services::ChunkResult::Accepted);
         PAM_FUZZ_CHECK(a.complete());
         PAM_FUZZ_CHECK(util::profile_checksum(a.data().data(), a.data().size()) == r.checksum());
         break;
       }
-      default:
-        fuzz::fail("an unknown request kind was answered ok");
+      default: fuzz::fail("an unknown request kind was answered ok");
     }
   }
 

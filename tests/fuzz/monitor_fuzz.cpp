@@ -161,7 +161,8 @@ class Harness {
 
   void step() {
     switch (in_.pick(10)) {
-      case 0: case 1: telemetry(); break;
+      case 0:
+      case 1: telemetry(); break;
       case 2: iteration(); break;
       case 3: summary(); break;
       case 4: status(); break;
@@ -210,7 +211,10 @@ class Harness {
     switch (in_.pick(5)) {
       case 0: s.sample = in_.near<std::uint64_t>(s.sample); break;
       case 1: s.iteration = in_.near<std::uint32_t>(s.iteration); break;
-      case 2: s.fault = true; s.clipped = in_.boolean(); break;
+      case 2:
+        s.fault = true;
+        s.clipped = in_.boolean();
+        break;
       default: *fields[in_.pick(8)] = in_.real(1e6); break;
     }
   }

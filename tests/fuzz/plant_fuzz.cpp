@@ -30,9 +30,9 @@ std::vector<config::Experiment>& experiments() {
     std::vector<config::Experiment> v;
     for (const char* clock : {"lockstep", "realtime"})
       for (const char* backend : {"sim", "sim_lag"})
-        v.push_back(config::load_experiment(
-            "", {"trial.duration=0.002", "trial.period=0.0001", "plant.watchdog=0.005", std::string("plant.clock=") + clock,
-                 std::string("plant.backend=") + backend, "plant.valve_lag=0.002"}));
+        v.push_back(config::load_experiment("", {"trial.duration=0.002", "trial.period=0.0001", "plant.watchdog=0.005",
+                                                 std::string("plant.clock=") + clock,
+                                                 std::string("plant.backend=") + backend, "plant.valve_lag=0.002"}));
     return v;
   }();
   return e;
@@ -85,7 +85,8 @@ class Harness {
   void step() {
     switch (in_.pick(10)) {
       case 0: trial(); break;
-      case 1: case 2: answer(); break;
+      case 1:
+      case 2: answer(); break;
       case 3: run(); break;
       case 4: command(); break;
       case 5: {
@@ -123,7 +124,8 @@ class Harness {
   void trial() {
     msg::TrialCommand t;
     t.request_id(in_.pick(4) == 0 ? request_ : in_.near<std::uint64_t>(request_ + 1));
-    t.action(in_.pick(8) == 0 ? in_.integral<std::uint32_t>() : in_.in<std::uint32_t>(msg::TRIAL_START, msg::TRIAL_FINISH));
+    t.action(in_.pick(8) == 0 ? in_.integral<std::uint32_t>()
+                              : in_.in<std::uint32_t>(msg::TRIAL_START, msg::TRIAL_FINISH));
     t.iteration(in_.near<std::uint32_t>(iteration_ + 1));
     t.seed(in_.pick(2) ? 7 : in_.integral<std::uint64_t>());
     if (t.action() == msg::TRIAL_START && t.request_id() != request_) {

@@ -20,11 +20,11 @@ class CheckedBackend final : public services::PlantBackend {
       : inner_(std::move(inner)), limits_(limits) {}
 
   // --- what the script sets
-  int homing_calls = 0;         // home() answers Moving this many times after each reset
-  bool homing_fails = false;    // ... then Failed
+  int homing_calls = 0;           // home() answers Moving this many times after each reset
+  bool homing_fails = false;      // ... then Failed
   std::uint64_t fault_after = 0;  // a rig fault after this many applies (0: never)
-  bool bad_start = false;       // state_ok() false until the next apply
-  bool on_arrival = false;      // outputs_on_arrival(): the gateway's way
+  bool bad_start = false;         // state_ok() false until the next apply
+  bool on_arrival = false;        // outputs_on_arrival(): the gateway's way
 
   // --- what the harness reads
   std::uint64_t applies = 0;

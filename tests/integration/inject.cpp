@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
       command_w.write(c);
       c.session(session);  // a future sample: the plant must not apply it now
       c.sample(s.sample() + 5);
-      c.u_l(nan);          // (NaN too, so that it can never be applied even if it arrives just in time)
+      c.u_l(nan);  // (NaN too, so that it can never be applied even if it arrives just in time)
       command_w.write(c);
       c.sample(s.sample());  // NaN voltage for the current sample, right session
       command_w.write(c);

@@ -70,7 +70,8 @@ static dds_entity_t make_reader(dds_entity_t participant, const dds_topic_descri
    * iteration 1 in 0.78 s, before this subscriber had matched, and it waited for that row in vain). */
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_durability(qos, strcmp(what, "controller/metrics") == 0 ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+  dds_qset_durability(
+      qos, strcmp(what, "controller/metrics") == 0 ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 4096);
   dds_entity_t reader = dds_create_reader(participant, topic, qos, NULL);
   dds_delete_qos(qos);
@@ -98,18 +99,24 @@ int main(int argc, char** argv) {
       return usage(why);
     }
     const char* v = argv[++i];
-    if (!strcmp(argv[i - 1], "--rig")) rig = v;
-    else if (!strcmp(argv[i - 1], "--domain")) domain = strtol(v, NULL, 10);
-    else if (!strcmp(argv[i - 1], "--out")) out = v;
-    else if (!strcmp(argv[i - 1], "--iterations")) iterations = strtol(v, NULL, 10);
-    else if (!strcmp(argv[i - 1], "--timeout")) timeout = strtod(v, NULL);
+    if (!strcmp(argv[i - 1], "--rig"))
+      rig = v;
+    else if (!strcmp(argv[i - 1], "--domain"))
+      domain = strtol(v, NULL, 10);
+    else if (!strcmp(argv[i - 1], "--out"))
+      out = v;
+    else if (!strcmp(argv[i - 1], "--iterations"))
+      iterations = strtol(v, NULL, 10);
+    else if (!strcmp(argv[i - 1], "--timeout"))
+      timeout = strtod(v, NULL);
     else {
       char why[256];
       snprintf(why, sizeof why, "unknown option %s", argv[i - 1]);
       return usage(why);
     }
   }
-  if (!rig || !out || domain < 0 || domain > 232 || iterations < 1) return usage("--rig, --domain (0..232) and --out are required");
+  if (!rig || !out || domain < 0 || domain > 232 || iterations < 1)
+    return usage("--rig, --domain (0..232) and --out are required");
   mkdir(out, 0755);
 
   dds_entity_t domain_handle = dds_create_domain((dds_domainid_t)domain, kConfig);
@@ -168,7 +175,8 @@ int main(int argc, char** argv) {
                   c->u_r);
         } else if (k == 2) {
           const pam_msg_ControllerTelemetry* b = samples[i];
-          for (uint32_t r = 0; r < b->count && r < pam_msg_TELEMETRY_ROWS; ++r) write_row(files[2], b->iteration, &b->rows[r]);
+          for (uint32_t r = 0; r < b->count && r < pam_msg_TELEMETRY_ROWS; ++r)
+            write_row(files[2], b->iteration, &b->rows[r]);
         } else if (k == 3) {
           const pam_msg_TelemetrySample* f = samples[i];
           fprintf(files[3], "%u,%llu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", f->iteration,

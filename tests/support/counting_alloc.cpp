@@ -95,7 +95,6 @@ void free(void* p) noexcept { __libc_free(p); }
 #define PAM_COUNTS_MALLOC 0
 #endif
 
-
 namespace pam::test {
 AllocationCounts allocation_counts() {
   return {g_new_calls.load(std::memory_order_relaxed), g_malloc_calls.load(std::memory_order_relaxed)};

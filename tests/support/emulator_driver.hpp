@@ -18,7 +18,8 @@ class EmulatorDriver final : public rig::IoDriver {
   void open(const rig::ModuleSafety& safety) override {
     std::uint16_t r[3];
     const int n = rig::angle_register_count(rig::angle_encoding(g_));
-    if (!core_.read_input(g_.angle_register, r, n)) throw rig::RigError("illegal data address: check gateway.angle_register");
+    if (!core_.read_input(g_.angle_register, r, n))
+      throw rig::RigError("illegal data address: check gateway.angle_register");
     if (!core_.read_holding(g_.valve_l_register, r, 1) || !core_.read_holding(g_.valve_r_register, r, 1))
       throw rig::RigError("illegal data address: check gateway.valve_l_register and gateway.valve_r_register");
     const std::string err = rig::apply_module_safety(

@@ -82,9 +82,10 @@ int main(int argc, char** argv) {
       if (!wrote) break;
     }
     w.close();
-    json << "],\"messages\":" << total << ",\"messagesRead\":" << w.messages() << ",\"statistics\":{\"schemaCount\":"
-         << schemas.size() << ",\"channelCount\":" << channels.size() << ",\"chunkCount\":0,\"messageStartTime\":\""
-         << first_time << "\",\"messageEndTime\":\"" << last_time << "\"}}";
+    json << "],\"messages\":" << total << ",\"messagesRead\":" << w.messages()
+         << ",\"statistics\":{\"schemaCount\":" << schemas.size() << ",\"channelCount\":" << channels.size()
+         << ",\"chunkCount\":0,\"messageStartTime\":\"" << first_time << "\",\"messageEndTime\":\"" << last_time
+         << "\"}}";
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pam_mcap_sample: %s\n", e.what());
     return 1;

@@ -6,10 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -119,8 +119,7 @@ TEST(ExperimentConfig, TrailingGarbageAndInfinityAreNotNumbers) {
   Experiment e;
   EXPECT_NE(config_error_of([&] { set_value(e, "law.gamma2", "1.5x"); }).find("not a finite number"),
             std::string::npos);
-  EXPECT_NE(config_error_of([&] { set_value(e, "law.gamma2", "inf"); }).find("not a finite number"),
-            std::string::npos);
+  EXPECT_NE(config_error_of([&] { set_value(e, "law.gamma2", "inf"); }).find("not a finite number"), std::string::npos);
 }
 
 TEST(ExperimentConfig, FractionalIterationCountIsNotAWholeNumber) {
@@ -137,7 +136,8 @@ TEST(ExperimentConfig, RetentionHasBoundedDefaultsAndRefusesBadValuesByName) {
   EXPECT_EQ(d.retention_keep_latest, 2);
   EXPECT_EQ(d.retention_keep_every, 0);
   EXPECT_EQ(d.retention_max_mb, 48);
-  const Experiment y = load_experiment_string("memory:\n  retention:\n    keep_latest: 3\n    keep_every: 5\n    max_mb: 100\n");
+  const Experiment y =
+      load_experiment_string("memory:\n  retention:\n    keep_latest: 3\n    keep_every: 5\n    max_mb: 100\n");
   EXPECT_EQ(y.retention_keep_latest, 3);
   EXPECT_EQ(y.retention_keep_every, 5);
   EXPECT_EQ(y.retention_max_mb, 100);
@@ -394,16 +394,18 @@ namespace {
 // The lineage hash of each law at the defaults, as computed before the robust keys (law.robust.*)
 // existed: keys added later must not change it, or every profile already stored is orphaned.
 TEST(LawConfigHash, UnchangedByKeysAddedAtTheirDefaults) {
-  const std::pair<const char*, const char*> pinned[] = {
-      {"blf", "48e99030f44b1fdc"}, {"unconstrained", "8cd760e85f9ee29d"}, {"fixed-layer", "b61ffb19e19ea0a2"}, {"pd-ilc", "f3a005c92245f709"}};
+  const std::pair<const char*, const char*> pinned[] = {{"blf", "48e99030f44b1fdc"},
+                                                        {"unconstrained", "8cd760e85f9ee29d"},
+                                                        {"fixed-layer", "b61ffb19e19ea0a2"},
+                                                        {"pd-ilc", "f3a005c92245f709"}};
   for (const auto& [law, hash] : pinned)
     EXPECT_EQ(law_config_hash(load_experiment("", {std::string("law.name=") + law})), hash) << law;
   EXPECT_EQ(law_config_hash(load_experiment("", {"trial.period=0.001", "law.safeguard.mode=cap"})), "dea6ead670337fbb");
   // Written out at their defaults, the robust keys change nothing either.
-  EXPECT_EQ(law_config_hash(load_experiment("", {"law.robust.q_cutoff_hz=0", "law.robust.leakage=0",
-                                                 "law.robust.dead_zone=0", "law.robust.learn_after=0",
-                                                 "law.robust.projection=false"})),
-            "48e99030f44b1fdc");
+  EXPECT_EQ(
+      law_config_hash(load_experiment("", {"law.robust.q_cutoff_hz=0", "law.robust.leakage=0", "law.robust.dead_zone=0",
+                                           "law.robust.learn_after=0", "law.robust.projection=false"})),
+      "48e99030f44b1fdc");
 }
 
 TEST(LawConfigHash, EachNonDefaultRobustKeyStartsANewLineage) {
@@ -421,10 +423,10 @@ TEST(LawConfigHash, EachNonDefaultRobustKeyStartsANewLineage) {
 
 TEST(LineageIdentity, GainsBoundsAndTheSafeguardDoNotChangeIt) {
   const std::string base = lineage_identity(load_experiment("", {}));
-  for (const char* kv : {"law.gamma1=4", "law.gamma2=2", "law.gamma5=0.02", "law.b_s=0.3", "law.bounds.w_max=10",
-                         "law.safeguard.mode=cap", "law.safeguard.kappa=0.3", "law.robust.q_cutoff_hz=0",
-                         "law.robust.projection=false", "trial.iterations=99", "trial.seed=5", "rig=other",
-                         "plant.disturbance.c4=0.4", "plant.clock=realtime"})
+  for (const char* kv :
+       {"law.gamma1=4", "law.gamma2=2", "law.gamma5=0.02", "law.b_s=0.3", "law.bounds.w_max=10",
+        "law.safeguard.mode=cap", "law.safeguard.kappa=0.3", "law.robust.q_cutoff_hz=0", "law.robust.projection=false",
+        "trial.iterations=99", "trial.seed=5", "rig=other", "plant.disturbance.c4=0.4", "plant.clock=realtime"})
     EXPECT_EQ(lineage_identity(load_experiment("", {kv})), base) << kv;
 }
 
@@ -440,8 +442,8 @@ TEST(LineageIdentity, WhatAProfileMeansChangesIt) {
   }
   // pd-ilc learns a feed-forward: lambda and mu (its diagnostics) do not change what it holds.
   const std::string pd = lineage_identity(load_experiment("", {"law.name=pd-ilc"}));
-  EXPECT_EQ(lineage_identity(load_experiment("", {"law.name=pd-ilc", "law.lambda=3", "law.pd_ilc.kp=2",
-                                                  "law.robust.q_cutoff_hz=10"})),
+  EXPECT_EQ(lineage_identity(load_experiment(
+                "", {"law.name=pd-ilc", "law.lambda=3", "law.pd_ilc.kp=2", "law.robust.q_cutoff_hz=10"})),
             pd);
   // The former hash differs from the identity (a lineage is found under either, see pam-memory).
   EXPECT_NE(law_config_hash(load_experiment("", {})), base);
@@ -465,8 +467,8 @@ TEST(RobustKeys, RangesAndCrossChecksAreEnforced) {
 }
 
 TEST(ExperimentYaml, PrintsTheGivenValuesAndLoadsBackToThem) {
-  const Experiment e = load_experiment("", {"trial.period=0.001", "law.robust.q_cutoff_hz=10", "law.safeguard.mode=cap",
-                                            "rig=bench_2"});
+  const Experiment e =
+      load_experiment("", {"trial.period=0.001", "law.robust.q_cutoff_hz=10", "law.safeguard.mode=cap", "rig=bench_2"});
   const std::string yaml = experiment_yaml(e);
   EXPECT_NE(yaml.find("q_cutoff_hz: 10  #"), std::string::npos);
   EXPECT_NE(yaml.find("period: 0.001  #"), std::string::npos);
@@ -491,7 +493,8 @@ TEST(LineageIdentity, PinnedPerLawAsBeforeTheRegistry) {
       {{"law.name=unconstrained"}, "96b9e17b09acdb01"},
       {{"law.name=fixed-layer"}, "54fcfc64c7c661b4"},
       {{"law.name=pd-ilc"}, "88746900a0f3a3e1"},
-      {{"law.name=blf", "law.robust.q_cutoff_hz=10", "law.fuzzy.x2.width=0.7", "reference.amplitude=0.4"}, "57ff23adcd5b71b8"},
+      {{"law.name=blf", "law.robust.q_cutoff_hz=10", "law.fuzzy.x2.width=0.7", "reference.amplitude=0.4"},
+       "57ff23adcd5b71b8"},
       {{"law.name=pd-ilc", "law.robust.q_cutoff_hz=10", "law.lambda=3", "trial.period=0.001"}, "5cfc8f4d7c7a2699"},
       {{"law.name=fixed-layer", "law.mu=4", "valves.alpha_u=0.5", "law.eta=0.3"}, "257df265d3b899b7"},
   };
@@ -530,7 +533,8 @@ TEST(LawConfigTable, LawNameAcceptsTheRegistrysNamesAndDescribesEachLaw) {
   for (const auto& p : experiment_schema()) {
     if (p.key != "law.name") continue;
     // Each row's name and summary, in order: as the description read before the registry, then any law added.
-    EXPECT_EQ(p.description.rfind("blf (22)-(28), unconstrained (59)-(65), fixed-layer (66)-(72), pd-ilc baseline", 0), 0u)
+    EXPECT_EQ(p.description.rfind("blf (22)-(28), unconstrained (59)-(65), fixed-layer (66)-(72), pd-ilc baseline", 0),
+              0u)
         << p.description;
     for (const math::LawEntry& row : math::kLawTable)
       EXPECT_NE(p.description.find(std::string(row.name) + " " + row.summary), std::string::npos) << row.name;
@@ -548,10 +552,17 @@ TEST(LawConfigTable, LawNameAcceptsTheRegistrysNamesAndDescribesEachLaw) {
 TEST(LawConfigTable, OnlyTheRowsKeysAndTheCommonOnesChangeALawsIdentity) {
   // For every law and every law.* key: changing the key changes the identity exactly when the
   // law's row says it defines the lineage.
-  const std::pair<const char*, const char*> changed[] = {
-      {"law.lambda", "3"}, {"law.mu", "4"}, {"law.gamma1", "4"}, {"law.b_s", "0.3"}, {"law.eta", "0.2"},
-      {"law.fuzzy.x1.width", "0.5"}, {"law.bounds.w_max", "9"}, {"law.safeguard.mode", "cap"},
-      {"law.pd_ilc.kp", "2"}, {"law.pd_ilc.q_cutoff_hz", "2"}, {"law.robust.leakage", "0.001"}};
+  const std::pair<const char*, const char*> changed[] = {{"law.lambda", "3"},
+                                                         {"law.mu", "4"},
+                                                         {"law.gamma1", "4"},
+                                                         {"law.b_s", "0.3"},
+                                                         {"law.eta", "0.2"},
+                                                         {"law.fuzzy.x1.width", "0.5"},
+                                                         {"law.bounds.w_max", "9"},
+                                                         {"law.safeguard.mode", "cap"},
+                                                         {"law.pd_ilc.kp", "2"},
+                                                         {"law.pd_ilc.q_cutoff_hz", "2"},
+                                                         {"law.robust.leakage", "0.001"}};
   for (const math::LawEntry& row : math::kLawTable) {
     const std::string name = std::string("law.name=") + row.name;
     const std::string base = lineage_identity(load_experiment("", {name}));
@@ -568,8 +579,8 @@ TEST(LawConfigTable, OnlyTheRowsKeysAndTheCommonOnesChangeALawsIdentity) {
 // file: each a ConfigError naming the key, what it expects and what it found, never an abort.
 struct BadYaml {
   const char* yaml;
-  const char* key;                  // ConfigError::key()
-  std::vector<const char*> words;   // in what()
+  const char* key;                 // ConfigError::key()
+  std::vector<const char*> words;  // in what()
 };
 
 TEST(ConfigBadInput, EveryWrongTypeIsAConfigErrorNamingKeyExpectedAndFound) {
@@ -579,9 +590,11 @@ TEST(ConfigBadInput, EveryWrongTypeIsAConfigErrorNamingKeyExpectedAndFound) {
       {"trial: {iterations: [3]}", "trial.iterations", {"trial.iterations", "expected a whole number", "found a list"}},
       {"law: {name: [blf]}", "law.name", {"law.name", "expected a text (one of blf", "found a list"}},
       {"rig: ~", "rig", {"rig", "expected a text", "found nothing (null)"}},
-      {"law: {fuzzy: {x1: {centres: {a: 1}}}}", "law.fuzzy.x1.centres",
+      {"law: {fuzzy: {x1: {centres: {a: 1}}}}",
+       "law.fuzzy.x1.centres",
        {"law.fuzzy.x1.centres", "expected a list of numbers", "found a map"}},
-      {"law: {fuzzy: {x1: {centres: [[1], 2]}}}", "law.fuzzy.x1.centres",
+      {"law: {fuzzy: {x1: {centres: [[1], 2]}}}",
+       "law.fuzzy.x1.centres",
        {"law.fuzzy.x1.centres", "expected a list of numbers", "found a list ([1]) in it"}},
       {"trial: [1, 2]", "trial", {"trial", "expected a section", "found a list"}},
       {"trial: 5", "trial", {"trial", "expected a section", "found a single value"}},
@@ -604,7 +617,8 @@ TEST(ConfigBadInput, EveryWrongTypeIsAConfigErrorNamingKeyExpectedAndFound) {
       const std::string m = ex.what();
       EXPECT_EQ(ex.key(), c.key) << c.yaml << " -> " << m;
       EXPECT_EQ(m.rfind("config: ", 0), 0u) << m;
-      for (const char* w : c.words) EXPECT_NE(m.find(w), std::string::npos) << c.yaml << " -> " << m << "\n  lacks: " << w;
+      for (const char* w : c.words)
+        EXPECT_NE(m.find(w), std::string::npos) << c.yaml << " -> " << m << "\n  lacks: " << w;
       EXPECT_LT(m.size(), 400u) << "a message of one line, not the document: " << m;
     } catch (const std::exception& ex) {
       ADD_FAILURE() << c.yaml << ": not a ConfigError: " << ex.what();
@@ -688,7 +702,8 @@ TEST(ConfigBadInput, ARigNameIsLettersDigitsAndUnderscoresOnly) {
     EXPECT_NE(m.find("letters, digits and '_'"), std::string::npos) << m;
   }
   const std::string m = config_error_of([] { load_experiment("", {"rig=my-rig"}); });
-  EXPECT_NE(m.find("e.g. 'my_rig' (a lineage learned under 'my-rig' is found under the new name)"), std::string::npos) << m;
+  EXPECT_NE(m.find("e.g. 'my_rig' (a lineage learned under 'my-rig' is found under the new name)"), std::string::npos)
+      << m;
   EXPECT_NE(m.find("Cyclone DDS"), std::string::npos) << m;
 }
 

@@ -5,10 +5,10 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <chrono>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <thread>
 
 #include "dds/dds_context.hpp"
@@ -52,8 +52,9 @@ TEST(Network, AddressListsAreCheckedAndNamed) {
   EXPECT_EQ(bus::parse_addresses(" 192.0.2.1, 192.0.2.2 ", "PAM_DDS_PEERS"),
             (std::vector<std::string>{"192.0.2.1", "192.0.2.2"}));
   EXPECT_TRUE(bus::parse_addresses("", "PAM_DDS_PEERS").empty());
-  EXPECT_NE(throws([] { bus::parse_addresses("192.0.2", "PAM_DDS_PEERS"); }).find("PAM_DDS_PEERS: '192.0.2' is not an IPv4"),
-            std::string::npos);
+  EXPECT_NE(
+      throws([] { bus::parse_addresses("192.0.2", "PAM_DDS_PEERS"); }).find("PAM_DDS_PEERS: '192.0.2' is not an IPv4"),
+      std::string::npos);
   EXPECT_NE(throws([] { bus::parse_addresses("rig-pc", "X"); }).find("not an IPv4"), std::string::npos);
   for (const char* bad : {"0.0.0.0", "239.255.0.1", "255.255.255.255"})
     EXPECT_NE(throws([&] { bus::parse_addresses(bad, "X"); }).find("not a unicast address"), std::string::npos) << bad;
@@ -114,7 +115,8 @@ TEST(Network, DiscoveryServerClientsKnowEveryServerById) {
   auto qos = lan_qos("control", "pam_lan_control_ds");
   bus::NetworkOptions n;
   n.address = "192.0.2.2";
-  EXPECT_NE(throws([&] { bus::apply_network("pam_lan_control_ds", n, qos); }).find("PAM_DDS_SERVERS"), std::string::npos);
+  EXPECT_NE(throws([&] { bus::apply_network("pam_lan_control_ds", n, qos); }).find("PAM_DDS_SERVERS"),
+            std::string::npos);
   n.servers = {"192.0.2.2:11811", "192.0.2.1:11812"};
   ASSERT_EQ(throws([&] { bus::apply_network("pam_lan_control_ds", n, qos); }), "");
   const auto& b = qos.wire_protocol().builtin;
@@ -137,7 +139,8 @@ TEST(Network, DiscoveryServerClientsKnowEveryServerById) {
 TEST(Network, TwoParticipantsOfTheLanProfilesTalk) {
   // The rig and the control profile, both on 127.0.0.1 (as two hosts would be on their own addresses).
   bus::DdsOptions a, b;
-  a.profiles_file = b.profiles_file = kDir + "/pam_loopback.xml:" + kDir + "/pam_lan_rig.xml:" + kDir + "/pam_lan_control.xml";
+  a.profiles_file = b.profiles_file =
+      kDir + "/pam_loopback.xml:" + kDir + "/pam_lan_rig.xml:" + kDir + "/pam_lan_control.xml";
   a.participant_profile = "pam_lan_rig";
   b.participant_profile = "pam_lan_control";
   a.domain = b.domain = 110;
@@ -147,7 +150,8 @@ TEST(Network, TwoParticipantsOfTheLanProfilesTalk) {
   bus::DdsContext pb(b, "lan-control");
   auto w = pa.writer<msg::PlantStatePubSubType>(bus::topic::plant_state("lan-test"), "per_sample");
   // A per-sample reader with a port of its own: one of the domain's known range (a firewall lets it through).
-  auto r = pb.reader<msg::PlantStatePubSubType>(bus::topic::plant_state("lan-test"), "per_sample", bus::Transport::OwnPort);
+  auto r =
+      pb.reader<msg::PlantStatePubSubType>(bus::topic::plant_state("lan-test"), "per_sample", bus::Transport::OwnPort);
   const auto& locs = r.get()->get_qos().endpoint().unicast_locator_list;
   ASSERT_EQ(locs.size(), 1u);
   EXPECT_EQ(rtps::IPLocator::ip_to_string(*locs.begin()), "127.0.0.1");
@@ -193,19 +197,22 @@ TEST(Network, AProfilesListWithAMissingFileIsRefusedByName) {
 TEST(Network, TheAddressMustBeOneOfThisHosts) {
   EXPECT_EQ(throws([] { bus::check_local_address("127.0.0.1"); }), "");
   // 192.0.2.77 (TEST-NET-1) is no interface's here: Fast DDS would run deaf on a placeholder address.
-  EXPECT_NE(throws([] { bus::check_local_address("192.0.2.77"); }).find("not an address of this host"), std::string::npos);
+  EXPECT_NE(throws([] { bus::check_local_address("192.0.2.77"); }).find("not an address of this host"),
+            std::string::npos);
   bus::DdsOptions o;
   o.profiles_file = kDir + "/pam_loopback.xml:" + kDir + "/pam_lan_rig.xml";
   o.participant_profile = "pam_lan_rig";
   o.domain = 110;
   o.network.address = "192.0.2.77";
   o.network.peers = {"192.0.2.78"};
-  EXPECT_NE(throws([&] { bus::check_participant(o); }).find("192.0.2.77' is not an address of this host"), std::string::npos);
+  EXPECT_NE(throws([&] { bus::check_participant(o); }).find("192.0.2.77' is not an address of this host"),
+            std::string::npos);
   EXPECT_NE(throws([&] { bus::DdsContext c(o, "x"); }).find("not an address of this host"), std::string::npos);
   o.network.address = "127.0.0.1";
   EXPECT_EQ(throws([&] { bus::check_participant(o); }), "");
   o.participant_profile = "pam_lan_nowhere";
-  EXPECT_NE(throws([&] { bus::check_participant(o); }).find("no participant profile 'pam_lan_nowhere'"), std::string::npos);
+  EXPECT_NE(throws([&] { bus::check_participant(o); }).find("no participant profile 'pam_lan_nowhere'"),
+            std::string::npos);
   // The loopback profile with a LAN address left in the options: refused before any participant.
   o.participant_profile = "pam_loopback";
   EXPECT_NE(throws([&] { bus::check_participant(o); }).find("loopback only"), std::string::npos);

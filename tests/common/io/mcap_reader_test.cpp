@@ -44,7 +44,8 @@ Bytes record(uint8_t op, const Bytes& content) {
 std::string write_sample(const std::string& name) {
   const std::string path = temp_path(name);
   McapWriter w(path);
-  const uint16_t s = w.add_schema("pam::msg::PlantState", "omgidl", "module pam { module msg { struct PlantState { double x1; }; }; };");
+  const uint16_t s = w.add_schema("pam::msg::PlantState", "omgidl",
+                                  "module pam { module msg { struct PlantState { double x1; }; }; };");
   const uint16_t a = w.add_channel(s, "pam/r/plant/state", "cdr", {{"profile", "per_sample"}});
   const uint16_t b = w.add_channel(0, "pam/r/health", "cdr");
   w.add_metadata("pam-ilc", {{"rig", "r"}, {"args", "--set\nrig=r"}});
@@ -125,7 +126,8 @@ Bytes chunk_file(const std::string& compression) {
   le(message, 42, 8);
   le(message, 41, 8);
   message.push_back(0xAB);
-  for (const Bytes& r : {record(0x03, schema), record(0x04, channel), record(0x05, message)}) inner.insert(inner.end(), r.begin(), r.end());
+  for (const Bytes& r : {record(0x03, schema), record(0x04, channel), record(0x05, message)})
+    inner.insert(inner.end(), r.begin(), r.end());
   Bytes chunk;
   le(chunk, 42, 8);
   le(chunk, 42, 8);

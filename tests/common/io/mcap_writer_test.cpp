@@ -25,8 +25,14 @@ using Bytes = std::vector<uint8_t>;
 
 const Bytes kMagic{0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
 enum Op : uint8_t {
-  kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05,
-  kStatistics = 0x0B, kSummaryOffset = 0x0E, kDataEnd = 0x0F,
+  kHeader = 0x01,
+  kFooter = 0x02,
+  kSchema = 0x03,
+  kChannel = 0x04,
+  kMessage = 0x05,
+  kStatistics = 0x0B,
+  kSummaryOffset = 0x0E,
+  kDataEnd = 0x0F,
 };
 
 std::string temp_path(const std::string& name) {
@@ -240,8 +246,8 @@ TEST(McapWriter, WritesRecordsSummaryStatisticsAndOffsets) {
   EXPECT_EQ(st.u32(), 0U);              // attachment_count
   EXPECT_EQ(st.u32(), 0U);              // metadata_count
   EXPECT_EQ(st.u32(), 0U);              // chunk_count
-  const auto [first, last] = std::minmax_element(written.begin(), written.end(),
-                                                 [](const Written& a, const Written& b) { return a.log_time < b.log_time; });
+  const auto [first, last] = std::minmax_element(
+      written.begin(), written.end(), [](const Written& a, const Written& b) { return a.log_time < b.log_time; });
   EXPECT_EQ(st.u64(), first->log_time);
   EXPECT_EQ(st.u64(), last->log_time);
   EXPECT_EQ(st.u32(), 3U * (2 + 8));
@@ -362,7 +368,8 @@ TEST(McapWriter, ConcurrentWritersLoseNothing) {
     m.u64();
     const Bytes payload = m.bytes(m.left());
     ASSERT_EQ(payload.size(), kPayload);
-    for (size_t k = 0; k < kPayload; ++k) ASSERT_EQ(payload[k], static_cast<uint8_t>(id * 31 + seq + k)) << "channel " << id;
+    for (size_t k = 0; k < kPayload; ++k)
+      ASSERT_EQ(payload[k], static_cast<uint8_t>(id * 31 + seq + k)) << "channel " << id;
   }
   ASSERT_EQ(next.size(), static_cast<size_t>(kThreads));
   for (const auto& [id, n] : next) EXPECT_EQ(n, static_cast<uint32_t>(kEach)) << "channel " << id;

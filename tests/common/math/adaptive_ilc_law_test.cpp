@@ -246,10 +246,10 @@ TEST(AdaptiveIlcLaw, PreviousValuesOutsideTheBoundsAreSaturatedBeforeUse) {
   EXPECT_EQ(next[0], 5.0);      // sat_{-5,5}(7)
   EXPECT_EQ(next[1], -5.0);     // sat_{-5,5}(-9)
   EXPECT_EQ(next[2], 3.0);
-  EXPECT_EQ(next[3], 5.0);      // sat_{-5,5}(5.5)
-  EXPECT_EQ(next[4], -5.0);     // theta: sat_{-5,5}(-12)
-  EXPECT_EQ(next[5], 0.0);      // rho: sat_{0,0.1}(-0.3)
-  EXPECT_EQ(next[6], 0.1);      // varrho: sat_{0,0.1}(0.7)
+  EXPECT_EQ(next[3], 5.0);   // sat_{-5,5}(5.5)
+  EXPECT_EQ(next[4], -5.0);  // theta: sat_{-5,5}(-12)
+  EXPECT_EQ(next[5], 0.0);   // rho: sat_{0,0.1}(-0.3)
+  EXPECT_EQ(next[6], 0.1);   // varrho: sat_{0,0.1}(0.7)
   // u1 uses the saturated values: w.xi = 5*0.4 - 5*1.25 + 3*0.1 + 5*(-0.2) = -4.95,
   // u1 = 4.95 - (-5) = 9.95
   EXPECT_NEAR(out.u1, 9.95, 1e-12);
@@ -306,7 +306,7 @@ TEST(AdaptiveIlcLawSafeguard, NormalizeDividesTheFactorByOnePlusGOverKappa) {
   AdaptiveIlcLaw law(AdaptiveVariant::Barrier, p);
   Profile next{};
   second_step(law, next);
-  const double F = 0.26 / (0.24 * 0.24 * 0.24);         // 18.807870
+  const double F = 0.26 / (0.24 * 0.24 * 0.24);            // 18.807870
   const double G = p.period * p.g1_max * F * kExcitation;  // 0.04 * 2.7525 * F = 2.070746
   // F / (1 + G / kappa) = 18.807870 / 3.070746 = 6.124852768
   EXPECT_NEAR(law.last_learning_factor(), F / (1.0 + G / p.kappa), 1e-9);
@@ -440,8 +440,8 @@ TEST(AdaptiveIlcLawRobust, BeforeLearnAfterNothingIsLearnedButTheFeedbackActs) {
 
 TEST(AdaptiveIlcLawRobust, ProjectionKeepsTheUpdatedParametersInsideTheBounds) {
   AdaptiveLawParams p = one_rule_params();
-  p.w_max = 0.32;      // w2 = 0.3 + 0.1 * 0.1 = 0.31 stays, w0 = 0.14 stays
-  p.theta_max = 0.25;  // theta = 0.3 is projected to 0.25
+  p.w_max = 0.32;         // w2 = 0.3 + 0.1 * 0.1 = 0.31 stays, w0 = 0.14 stays
+  p.theta_max = 0.25;     // theta = 0.3 is projected to 0.25
   p.varrho_max = 0.0205;  // varrho = 0.02 + 0.001 = 0.021 is projected to 0.0205
   Profile printed{}, projected{};
   {

@@ -14,8 +14,8 @@ TEST(TrackingError, ErrorsAndFilteringErrorByHand) {
   r.x2d = -0.2;
   r.x1dd = 3.0;  // does not enter e1, e2, s
   const TrackingError e = tracking_error(0.7, 0.1, r, 2.0);
-  EXPECT_NEAR(e.e1, 0.2, 1e-15);           // 0.7 - 0.5
-  EXPECT_NEAR(e.e2, 0.3, 1e-15);           // 0.1 - (-0.2)  (ERRATA: x2 - x2d)
+  EXPECT_NEAR(e.e1, 0.2, 1e-15);             // 0.7 - 0.5
+  EXPECT_NEAR(e.e2, 0.3, 1e-15);             // 0.1 - (-0.2)  (ERRATA: x2 - x2d)
   EXPECT_NEAR(e.s, 2.0 * 0.2 + 0.3, 1e-15);  // lambda e1 + e2 = 0.7
 }
 

@@ -65,8 +65,8 @@ TEST(FuzzyBasis, SingleInputMembershipsNormaliseToHandValues) {
 TEST(FuzzyBasis, SumsToOneAtAnyPoint) {
   const FuzzyBasis b = section5_basis();
   Eigen::VectorXd z(49);
-  const double points[][2] = {{0.0, 0.0}, {0.3, -0.7}, {1.5, 1.5}, {-2.0, 0.9}, {100.0, 0.0},
-                              {-100.0, 100.0}, {5.0, -5.0}};
+  const double points[][2] = {{0.0, 0.0},   {0.3, -0.7},     {1.5, 1.5}, {-2.0, 0.9},
+                              {100.0, 0.0}, {-100.0, 100.0}, {5.0, -5.0}};
   for (const auto& p : points) {
     b.evaluate(p, z);
     EXPECT_NEAR(z.sum(), 1.0, 1e-12) << p[0] << "," << p[1];

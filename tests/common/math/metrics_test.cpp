@@ -48,7 +48,7 @@ TEST(MetricsAccumulator, HandSequenceGivesKnownFigures) {
   const IterationMetrics r = hand_sequence();
   EXPECT_EQ(r.iteration, 4u);
   EXPECT_EQ(r.samples, 4u);
-  EXPECT_DOUBLE_EQ(r.J, 0.1);                   // max |s_layer|
+  EXPECT_DOUBLE_EQ(r.J, 0.1);  // max |s_layer|
   EXPECT_DOUBLE_EQ(r.max_abs_e1, 0.3);
   EXPECT_DOUBLE_EQ(r.max_abs_e1_after_settle, 0.2);  // t >= 2: max(0.2, 0.1)
   // rms e1 = sqrt((0.01 + 0.09 + 0.04 + 0.01) / 4) = sqrt(0.0375) = 0.1936491673

@@ -141,8 +141,10 @@ TEST(PamPlant, InitialStatesDifferAcrossIterationsAndStayInSection5Box) {
     EXPECT_LE(x.x1, 0.8);
     EXPECT_GE(x.x2, -0.05);
     EXPECT_LE(x.x2, 0.0);
-    if (k == 1) first_x1 = x.x1;
-    else if (x.x1 != first_x1) ++distinct;
+    if (k == 1)
+      first_x1 = x.x1;
+    else if (x.x1 != first_x1)
+      ++distinct;
   }
   EXPECT_EQ(distinct, 19);
 }

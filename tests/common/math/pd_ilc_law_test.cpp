@@ -74,8 +74,7 @@ TEST(PdIlcLaw, NanInputIsAFaultAndCarriesTheProfileOver) {
   law.begin_iteration();
   const double prev = 1.25;
   double next = -99.0;
-  const StepOutput out =
-      law.step(input(0.0, std::numeric_limits<double>::quiet_NaN(), 0.0, 0.5, 0.0), &prev, &next);
+  const StepOutput out = law.step(input(0.0, std::numeric_limits<double>::quiet_NaN(), 0.0, 0.5, 0.0), &prev, &next);
   EXPECT_TRUE(out.fault);
   EXPECT_EQ(out.u, 0.0);
   EXPECT_EQ(next, prev);

@@ -38,9 +38,7 @@ TEST(CosineReference, OffsetShiftsTheAngleOnly) {
   EXPECT_NEAR(s.x1dd, 0.7895683521, 1e-9);
 }
 
-TEST(CosineReference, RejectsNonPositivePeriod) {
-  EXPECT_THROW(CosineReference(0.5, 0.0), std::invalid_argument);
-}
+TEST(CosineReference, RejectsNonPositivePeriod) { EXPECT_THROW(CosineReference(0.5, 0.0), std::invalid_argument); }
 
 TEST(TableReference, InterpolatesGivenColumnsLinearly) {
   const TableReference r({0.0, 1.0, 3.0}, {0.0, 2.0, 0.0}, {1.0, 0.0, -1.0}, {0.0, -2.0, 4.0});
@@ -94,8 +92,7 @@ TEST(TableReference, RejectsTooFewPointsMismatchedSizesAndNonFiniteValues) {
   EXPECT_THROW(TableReference({0.0}, {0.0}), std::invalid_argument);
   EXPECT_THROW(TableReference({0.0, 1.0}, {0.0}), std::invalid_argument);
   EXPECT_THROW(TableReference({0.0, 1.0}, {0.0, 1.0}, {0.0}), std::invalid_argument);
-  EXPECT_THROW(TableReference({0.0, 1.0}, {0.0, std::numeric_limits<double>::quiet_NaN()}),
-               std::invalid_argument);
+  EXPECT_THROW(TableReference({0.0, 1.0}, {0.0, std::numeric_limits<double>::quiet_NaN()}), std::invalid_argument);
 }
 
 TEST(Differentiate, CentralInsideOneSidedAtTheEnds) {

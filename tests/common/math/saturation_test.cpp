@@ -13,13 +13,9 @@ TEST(Saturation, ScalarInsideRangeIsUnchanged) {
   EXPECT_DOUBLE_EQ(sat(-1.0, -1.0, 1.0), -1.0);  // on the bound
 }
 
-TEST(Saturation, ScalarBelowRangeGivesLowerBound) {
-  EXPECT_DOUBLE_EQ(sat(-7.5, -2.0, 3.0), -2.0);
-}
+TEST(Saturation, ScalarBelowRangeGivesLowerBound) { EXPECT_DOUBLE_EQ(sat(-7.5, -2.0, 3.0), -2.0); }
 
-TEST(Saturation, ScalarAboveRangeGivesUpperBound) {
-  EXPECT_DOUBLE_EQ(sat(4.0, -2.0, 3.0), 3.0);
-}
+TEST(Saturation, ScalarAboveRangeGivesUpperBound) { EXPECT_DOUBLE_EQ(sat(4.0, -2.0, 3.0), 3.0); }
 
 TEST(Saturation, VectorIsClampedElementWise) {
   Eigen::VectorXd x(4);

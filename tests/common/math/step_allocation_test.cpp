@@ -49,7 +49,7 @@ TEST(AllocationCounter, CountsAVectorGrowingAndAMalloc) {
 Counts count_real_time_loop(LawKind kind, bool robust = false) {
   LawParams lp;
   lp.kind = kind;
-  lp.adaptive.safeguard = SafeguardMode::Cap;  // the safeguard branch is exercised too
+  lp.adaptive.safeguard = SafeguardMode::Cap;                         // the safeguard branch is exercised too
   if (robust) lp.adaptive.robust = {10.0, 0.001, 0.002, 0.01, true};  // every robust branch, end_iteration too
   const std::unique_ptr<ControlLaw> law = make_law(lp);
   PlantParams pp;

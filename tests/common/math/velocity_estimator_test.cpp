@@ -68,7 +68,7 @@ TEST(AlphaBetaEstimator, ALateReadingIsNoVelocitySpikeWhenItsIntervalIsGiven) {
   fixed.update(0.5 * t);
   EXPECT_NEAR(timed.estimate().x2, 0.5, 1e-9);
   EXPECT_GT(fixed.estimate().x2, 0.5 + 0.1);  // beta / Ts * (0.01 rad) = 0.3 rad/s too much
-  timed.update(0.5 * t, 0.0);  // the same instant again: ignored
+  timed.update(0.5 * t, 0.0);                 // the same instant again: ignored
   EXPECT_NEAR(timed.estimate().x2, 0.5, 1e-9);
 }
 
@@ -121,7 +121,8 @@ Trace run_through_sensor(double omega) {
 double rms(const Trace& tr, const std::vector<double>& a, int delay) {
   double s = 0.0;
   int n = 0;
-  for (int k = 1000; k < 7000; ++k, ++n) s += std::pow(a[static_cast<std::size_t>(k)] - tr.truth[static_cast<std::size_t>(k - delay)], 2);
+  for (int k = 1000; k < 7000; ++k, ++n)
+    s += std::pow(a[static_cast<std::size_t>(k)] - tr.truth[static_cast<std::size_t>(k - delay)], 2);
   return std::sqrt(s / n);
 }
 
@@ -132,9 +133,10 @@ TEST(AlphaBetaEstimator, LagIsTwoOverOmegaAndNoiseIsFarBelowDifferencingAQuantis
     for (int d = 1; d <= 100; ++d)
       if (rms(tr, tr.est, d) < rms(tr, tr.est, best)) best = d;
     const double aligned = rms(tr, tr.est, best), naive = rms(tr, tr.naive, 0);
-    std::printf("omega %.0f rad/s: lag %d ms (2/omega = %.0f ms), rms error once aligned %.4f rad/s, "
-                "unaligned %.4f; differencing the encoder %.3f rad/s\n",
-                omega, best, 2000.0 / omega, aligned, rms(tr, tr.est, 0), naive);
+    std::printf(
+        "omega %.0f rad/s: lag %d ms (2/omega = %.0f ms), rms error once aligned %.4f rad/s, "
+        "unaligned %.4f; differencing the encoder %.3f rad/s\n",
+        omega, best, 2000.0 / omega, aligned, rms(tr, tr.est, 0), naive);
     EXPECT_NEAR(best, 2000.0 / omega, 0.25 * 2000.0 / omega);
     EXPECT_LT(aligned, 0.1 * naive);
   }

@@ -147,11 +147,12 @@ TEST(Gateway, ReadingsAreTimedByTheModulesSequenceCounterNotByWhenTheReplyCame) 
       r.gw->output(3.2, 1.8, r.clock);  // pushes the joint: it moves at a steady speed
       const double late = k == 150 ? 0.010 : 0.0;
       ASSERT_TRUE(r.gw->measure(r.clock + late)) << r.gw->fault();
-      if (k >= 150 && k < 160) worst[by_counter] = std::max(worst[by_counter], std::abs(r.gw->state().x2 - r.core->state().x2));
+      if (k >= 150 && k < 160)
+        worst[by_counter] = std::max(worst[by_counter], std::abs(r.gw->state().x2 - r.core->state().x2));
     }
   }
-  std::printf("velocity error after a reply 10 ms late: timed by the clock %.3f rad/s, by the counter %.3f rad/s\n", worst[0],
-              worst[1]);
+  std::printf("velocity error after a reply 10 ms late: timed by the clock %.3f rad/s, by the counter %.3f rad/s\n",
+              worst[0], worst[1]);
   EXPECT_LT(worst[1], 0.1);
   EXPECT_GT(worst[0], 2 * worst[1]);
 }

@@ -18,9 +18,14 @@ namespace pam::rig {
 namespace {
 
 config::Experiment experiment(std::vector<std::string> extra = {}) {
-  std::vector<std::string> o{"plant.backend=gateway", "plant.clock=realtime", "trial.period=0.005",
-                             "trial.duration=0.5", "gateway.module_watchdog=0.2", "gateway.module_watchdog_register=4096",
-                             "gateway.module_watchdog_unit=0.1", "gateway.safe_l_register=4098",
+  std::vector<std::string> o{"plant.backend=gateway",
+                             "plant.clock=realtime",
+                             "trial.period=0.005",
+                             "trial.duration=0.5",
+                             "gateway.module_watchdog=0.2",
+                             "gateway.module_watchdog_register=4096",
+                             "gateway.module_watchdog_unit=0.1",
+                             "gateway.safe_l_register=4098",
                              "gateway.safe_r_register=4099"};
   o.insert(o.end(), extra.begin(), extra.end());
   return config::load_experiment("", o);
@@ -47,7 +52,8 @@ TEST(ModuleSafety, NoWatchdogOrSafeValuesSetElsewhereAreWarnings) {
   const ModuleSafety s = module_safety(experiment({"gateway.module_watchdog=0"}));
   EXPECT_EQ(s.writes.size(), 2u);
   ASSERT_EQ(s.warnings.size(), 1u);
-  EXPECT_NE(s.warnings[0].find("gateway.module_watchdog is 0: the I/O module has no watchdog of its own"), std::string::npos);
+  EXPECT_NE(s.warnings[0].find("gateway.module_watchdog is 0: the I/O module has no watchdog of its own"),
+            std::string::npos);
   const ModuleSafety t = module_safety(experiment({"gateway.safe_l_register=-1"}));
   ASSERT_EQ(t.writes.size(), 2u);
   ASSERT_EQ(t.warnings.size(), 1u);
@@ -70,9 +76,10 @@ TEST(ModuleSafety, AReadBackThatDiffersIsAnErrorNamingTheRegisterAndTheKey) {
         v = regs[a];
         return true;
       });
-  EXPECT_EQ(err, "reading back holding register 4098 (gateway.safe_l_register, left output: the safe value 0 counts (0 V, "
-                 "gateway.safe_output vent)) gave 1, not 0: the module did not take it; check gateway.safe_l_register "
-                 "and the module's configuration");
+  EXPECT_EQ(err,
+            "reading back holding register 4098 (gateway.safe_l_register, left output: the safe value 0 counts (0 V, "
+            "gateway.safe_output vent)) gave 1, not 0: the module did not take it; check gateway.safe_l_register "
+            "and the module's configuration");
 }
 
 struct Module {
@@ -115,10 +122,11 @@ TEST(ModuleSafety, AModuleThatRefusesTheWatchdogRegisterStopsTheGatewayAtOpen) {
     m.gw.open(0.0);
     FAIL() << "open() accepted a module that refused its watchdog";
   } catch (const RigError& err) {
-    EXPECT_EQ(std::string(err.what()).rfind("writing holding register 4096 (gateway.module_watchdog_register, the watchdog "
-                                            "time 0.2 s (2 counts of 0.1 s)) failed: illegal data address; check "
-                                            "gateway.module_watchdog_register",
-                                            0),
+    EXPECT_EQ(std::string(err.what())
+                  .rfind("writing holding register 4096 (gateway.module_watchdog_register, the watchdog "
+                         "time 0.2 s (2 counts of 0.1 s)) failed: illegal data address; check "
+                         "gateway.module_watchdog_register",
+                         0),
               0u)
         << err.what();
   }
@@ -127,7 +135,8 @@ TEST(ModuleSafety, AModuleThatRefusesTheWatchdogRegisterStopsTheGatewayAtOpen) {
 TEST(ModuleSafetyConfig, EachGatewaySafetyErrorNamesItsKeyAndBound) {
   auto error = [](std::vector<std::string> sets) {
     try {
-      std::vector<std::string> o{"plant.backend=gateway", "plant.clock=realtime", "trial.period=0.005", "trial.duration=0.5"};
+      std::vector<std::string> o{"plant.backend=gateway", "plant.clock=realtime", "trial.period=0.005",
+                                 "trial.duration=0.5"};
       o.insert(o.end(), sets.begin(), sets.end());
       config::load_experiment("", o);
     } catch (const config::ConfigError& e) {
@@ -136,18 +145,23 @@ TEST(ModuleSafetyConfig, EachGatewaySafetyErrorNamesItsKeyAndBound) {
     return std::string("accepted");
   };
   const std::string map = "gateway.module_watchdog_register=4096";
-  EXPECT_NE(error({}).find("gateway.module_watchdog_register = '-1': must name the I/O module's watchdog-time register"),
-            std::string::npos);
+  EXPECT_NE(
+      error({}).find("gateway.module_watchdog_register = '-1': must name the I/O module's watchdog-time register"),
+      std::string::npos);
   EXPECT_EQ(error({map, "gateway.module_watchdog_unit=0.1"}), "accepted");
   EXPECT_EQ(error({"gateway.module_watchdog=0"}), "accepted");  // allowed, with a warning at every start
-  EXPECT_NE(error({map, "gateway.module_watchdog_unit=0.3"}).find("must be a whole number (1 to 65535) of gateway.module_watchdog_unit"),
+  EXPECT_NE(error({map, "gateway.module_watchdog_unit=0.3"})
+                .find("must be a whole number (1 to 65535) of gateway.module_watchdog_unit"),
             std::string::npos);
-  EXPECT_NE(error({map, "gateway.module_watchdog=0.01"}).find("gateway.module_watchdog = '0.01': must be at least 0.05 s"),
-            std::string::npos);
-  EXPECT_NE(error({map, "gateway.safe_l_register=0"}).find("gateway.safe_l_register = '0': is also gateway.valve_l_register"),
-            std::string::npos);
+  EXPECT_NE(
+      error({map, "gateway.module_watchdog=0.01"}).find("gateway.module_watchdog = '0.01': must be at least 0.05 s"),
+      std::string::npos);
+  EXPECT_NE(
+      error({map, "gateway.safe_l_register=0"}).find("gateway.safe_l_register = '0': is also gateway.valve_l_register"),
+      std::string::npos);
   // The plant's own watchdog: at most 0.1 s (or 5 periods) on real valves.
-  EXPECT_NE(error({map, "plant.watchdog=0.5"}).find("plant.watchdog = '0.5': real valves (plant.backend gateway) may run at most 0.1 s"),
+  EXPECT_NE(error({map, "plant.watchdog=0.5"})
+                .find("plant.watchdog = '0.5': real valves (plant.backend gateway) may run at most 0.1 s"),
             std::string::npos);
   EXPECT_EQ(error({map, "plant.watchdog=0.1"}), "accepted");
   // No DDS Security on real valves only when asked for.
@@ -156,7 +170,8 @@ TEST(ModuleSafetyConfig, EachGatewaySafetyErrorNamesItsKeyAndBound) {
   EXPECT_NE(unsecured.find("gateway.allow_unsecured: true"), std::string::npos) << unsecured;
   EXPECT_EQ(error({map, "security.enabled=false", "gateway.allow_unsecured=true"}), "accepted");
   // The simulated plant keeps today's bounds.
-  EXPECT_EQ(error({"plant.backend=sim", "plant.clock=lockstep", "plant.watchdog=5", "security.enabled=false"}), "accepted");
+  EXPECT_EQ(error({"plant.backend=sim", "plant.clock=lockstep", "plant.watchdog=5", "security.enabled=false"}),
+            "accepted");
 }
 
 }  // namespace

@@ -13,8 +13,8 @@ TEST(RegisterCodec, VoltsToCountsByHand) {
   config::GatewaySpec g;  // 3276.7 counts/V, offset 0: 0-10 V on 0-32767
   EXPECT_EQ(volts_to_counts(0.0, g), 0);
   EXPECT_EQ(volts_to_counts(10.0, g), 32767);
-  EXPECT_EQ(volts_to_counts(2.5, g), 8192);   // 8191.75 rounds up
-  EXPECT_EQ(volts_to_counts(-1.0, g), 0);     // clamped to the register
+  EXPECT_EQ(volts_to_counts(2.5, g), 8192);  // 8191.75 rounds up
+  EXPECT_EQ(volts_to_counts(-1.0, g), 0);    // clamped to the register
   EXPECT_EQ(volts_to_counts(100.0, g), 32767 * 10 > 65535 ? 65535 : 0);
   EXPECT_EQ(volts_to_counts(std::nan(""), g), 0);
   EXPECT_DOUBLE_EQ(counts_to_volts(32767, g), 10.0);

@@ -42,15 +42,16 @@ TEST(SensorGuard, OutOfRangeNanAndJump) {
   EXPECT_NE(s.what().find("outside"), std::string::npos);
   EXPECT_EQ(s.check(at(std::nan(""), 2), 0.0, false), SensorFault::NotFinite);
   EXPECT_EQ(s.check(at(0.5, 3), 0.0, false), SensorFault::None);
-  EXPECT_EQ(s.check(at(0.59, 4), 0.005, false), SensorFault::None);   // 0.09 < 0.1
-  EXPECT_EQ(s.check(at(0.70, 5), 0.010, false), SensorFault::Jump);   // 0.11 > 0.1
+  EXPECT_EQ(s.check(at(0.59, 4), 0.005, false), SensorFault::None);  // 0.09 < 0.1
+  EXPECT_EQ(s.check(at(0.70, 5), 0.010, false), SensorFault::Jump);  // 0.11 > 0.1
   EXPECT_NE(s.what().find("jumped"), std::string::npos);
 }
 
 TEST(SensorGuard, StuckOnlyWhileRunningAndAfterTheStuckTime) {
   SensorGuard s(spec());
   s.reset(0.0);
-  for (int i = 0; i <= 200; ++i) EXPECT_EQ(s.check(at(0.3, 7, i), 0.005 * i, false), SensorFault::None);  // 1 s at rest, homing
+  for (int i = 0; i <= 200; ++i)
+    EXPECT_EQ(s.check(at(0.3, 7, i), 0.005 * i, false), SensorFault::None);  // 1 s at rest, homing
   s.arm_stuck(1.0);
   EXPECT_EQ(s.check(at(0.3, 7, 201), 1.4, true), SensorFault::None);
   EXPECT_EQ(s.check(at(0.3, 7, 202), 1.501, true), SensorFault::Stuck);
@@ -72,7 +73,8 @@ TEST(SensorGuard, StaleByFailedReadsOrASequenceCounterStandingStill) {
   // No sequence register (-1): only failed reads make it stale.
   SensorGuard c(spec());
   c.reset(0.0);
-  for (int i = 0; i < 50; ++i) EXPECT_EQ(c.check(at(0.3 + 0.001 * i, static_cast<std::uint32_t>(i)), 0.01 * i, true), SensorFault::None);
+  for (int i = 0; i < 50; ++i)
+    EXPECT_EQ(c.check(at(0.3 + 0.001 * i, static_cast<std::uint32_t>(i)), 0.01 * i, true), SensorFault::None);
 }
 
 }  // namespace

@@ -65,8 +65,9 @@ TEST(RobustLearning, AnotherReferenceMeetsTheTargetsButTheErrorAfter2sOfItsLarge
   expect_targets(run("robust-1khz.yaml", {"reference.amplitude=0.3", "reference.period=4"}), "reference 0.3 rad 4 s",
                  0.015);
   // The same reference with the start offset of Section V (x1(0) = 0.5..0.6): every target.
-  expect_targets(run("robust-1khz.yaml", {"reference.amplitude=0.3", "reference.period=4", "plant.initial_state.x1=0.5"}),
-                 "reference 0.3 rad 4 s, start 0.5 rad");
+  expect_targets(
+      run("robust-1khz.yaml", {"reference.amplitude=0.3", "reference.period=4", "plant.initial_state.x1=0.5"}),
+      "reference 0.3 rad 4 s, start 0.5 rad");
 }
 
 TEST(RobustLearning, WithoutTheRobustKeysTheStartSpikeGrows) {

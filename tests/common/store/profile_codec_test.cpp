@@ -18,9 +18,16 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 TEST(ProfileCodec, EveryBitComesBackEvenOfOddValues) {
-  std::vector<double> p = {0.0, -0.0, 1.5, -2.25, std::numeric_limits<double>::infinity(),
-                           -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::denorm_min(),
-                           std::numeric_limits<double>::max(), 1e-300, 3.0};
+  std::vector<double> p = {0.0,
+                           -0.0,
+                           1.5,
+                           -2.25,
+                           std::numeric_limits<double>::infinity(),
+                           -std::numeric_limits<double>::infinity(),
+                           std::numeric_limits<double>::denorm_min(),
+                           std::numeric_limits<double>::max(),
+                           1e-300,
+                           3.0};
   std::uint64_t payload = 0x7FF8DEADBEEF0001ULL;  // a NaN with a payload
   double nan;
   std::memcpy(&nan, &payload, 8);
@@ -43,10 +50,10 @@ TEST(ProfileCodec, TheHeaderSaysWidthAndCount) {
   const auto e = encode_profile(p.data(), p.size(), 4);
   ASSERT_GE(e.size(), 18u + 8 * 9);
   EXPECT_EQ(std::memcmp(e.data(), "PAMZ", 4), 0);
-  EXPECT_EQ(e[4], 2);                                // version
+  EXPECT_EQ(e[4], 2);  // version
   EXPECT_EQ(e[5], static_cast<std::uint8_t>(CodecOptions{}.transform));
-  EXPECT_EQ(e[6] | e[7] << 8, 4);                    // width, little endian
-  EXPECT_EQ(e[10], 12);                              // count
+  EXPECT_EQ(e[6] | e[7] << 8, 4);                                   // width, little endian
+  EXPECT_EQ(e[10], 12);                                             // count
   EXPECT_THROW(encode_profile(p.data(), p.size(), 5), CodecError);  // 12 values are not rows of 5
   EXPECT_THROW(encode_profile(p.data(), p.size(), 0), CodecError);
 }
@@ -54,7 +61,7 @@ TEST(ProfileCodec, TheHeaderSaysWidthAndCount) {
 TEST(ProfileCodec, BytesThatAreNotAnEncodedProfileAreRefused) {
   const std::vector<double> p(100, 0.25);
   auto e = encode_profile(p.data(), p.size(), 10);
-  EXPECT_THROW(decode_profile(e.data(), 10), CodecError);  // cut inside the header
+  EXPECT_THROW(decode_profile(e.data(), 10), CodecError);            // cut inside the header
   EXPECT_THROW(decode_profile(e.data(), e.size() - 3), CodecError);  // cut inside the frame
   auto wrong = e;
   wrong[0] = 'X';

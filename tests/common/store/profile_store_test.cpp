@@ -28,7 +28,8 @@ namespace {
 class ProfileStoreTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(PAM_TEST_DATA_DIR) / ("store_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    dir_ = fs::path(PAM_TEST_DATA_DIR) /
+           ("store_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     path_ = (dir_ / "memory.sqlite").string();
@@ -283,8 +284,10 @@ namespace {
 void flip_a_byte(const std::string& path, std::uint32_t iteration) {
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  const std::string sql = "UPDATE iteration SET data = CAST(substr(data, 1, 8) AS BLOB) || x'ff' || "
-                          "CAST(substr(data, 10) AS BLOB) WHERE iteration = " + std::to_string(iteration);
+  const std::string sql =
+      "UPDATE iteration SET data = CAST(substr(data, 1, 8) AS BLOB) || x'ff' || "
+      "CAST(substr(data, 10) AS BLOB) WHERE iteration = " +
+      std::to_string(iteration);
   ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(db);
 }
@@ -339,7 +342,7 @@ TEST_F(ProfileStoreTest, AFullDiskIsStoreFullWithWhatToDoAndTheCommittedDataStay
   const auto l = s.open_lineage(key_, 55, 1000);  // 440 KB per iteration, noise: stored at about that size
   ASSERT_TRUE(s.commit(l.id, 1, noise(55000, 1)));
   ASSERT_GT(s.iterations(l.id)[0].bytes, 360000u);  // so that two do not fit in the 700 KB below
-  s.limit_size(std::uint64_t{700} * 1024);  // room for one more page or so, not an iteration
+  s.limit_size(std::uint64_t{700} * 1024);          // room for one more page or so, not an iteration
   try {
     s.commit(l.id, 2, noise(55000, 2));
     FAIL() << "a commit past the size limit went through";
@@ -363,7 +366,8 @@ TEST_F(ProfileStoreTest, ProfilesAreStoredCompressedAndComeBackBitForBit) {
   ProfileStore s(path_);
   const auto l = s.open_lineage(key_, 55, 2000);
   std::vector<double> p(55 * 2000);
-  for (std::size_t i = 0; i < p.size(); ++i) p[i] = 0.2 * std::sin(1e-3 * static_cast<double>(i / 55)) + 1e-3 * static_cast<double>(i % 55);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    p[i] = 0.2 * std::sin(1e-3 * static_cast<double>(i / 55)) + 1e-3 * static_cast<double>(i % 55);
   p[7] = -0.0;
   ASSERT_TRUE(s.commit(l.id, 1, p));
   const auto info = s.iterations(l.id);
@@ -395,7 +399,9 @@ TEST_F(ProfileStoreTest, ADatabaseOfTheEarlierReleaseIsMigratedAndItsRawIteratio
         "INSERT INTO lineage VALUES (1, 'rig-a', 'blf', '0123456789abcdef', 3, 100, '2026-12-16T00:00:00Z');";
     ASSERT_EQ(sqlite3_exec(db, schema, nullptr, nullptr, nullptr), SQLITE_OK);
     sqlite3_stmt* st = nullptr;
-    ASSERT_EQ(sqlite3_prepare_v2(db, "INSERT INTO iteration VALUES (1, 1, ?, '2026-12-16T00:00:01Z', ?)", -1, &st, nullptr), SQLITE_OK);
+    ASSERT_EQ(
+        sqlite3_prepare_v2(db, "INSERT INTO iteration VALUES (1, 1, ?, '2026-12-16T00:00:01Z', ?)", -1, &st, nullptr),
+        SQLITE_OK);
     sqlite3_bind_int64(st, 1, static_cast<sqlite3_int64>(pam::util::profile_checksum(p.data(), p.size())));
     sqlite3_bind_blob(st, 2, p.data(), static_cast<int>(p.size() * sizeof(double)), SQLITE_TRANSIENT);
     ASSERT_EQ(sqlite3_step(st), SQLITE_DONE);
@@ -487,7 +493,8 @@ TEST_F(ProfileStoreTest, ACorruptCompressedBlobIsQuarantinedAndTheGoodOnesStay) 
   ProfileStore s(path_);
   const auto l = s.open_lineage(key_, 55, 1000);
   std::vector<double> smooth(55000);
-  for (std::size_t i = 0; i < smooth.size(); ++i) smooth[i] = std::sin(1e-3 * static_cast<double>(i / 55)) + 0.01 * static_cast<double>(i % 55);
+  for (std::size_t i = 0; i < smooth.size(); ++i)
+    smooth[i] = std::sin(1e-3 * static_cast<double>(i / 55)) + 0.01 * static_cast<double>(i % 55);
   ASSERT_TRUE(s.commit(l.id, 1, smooth));
   ASSERT_TRUE(s.commit(l.id, 2, smooth));
   ASSERT_TRUE(s.commit(l.id, 3, smooth));
@@ -523,7 +530,8 @@ TEST_F(ProfileStoreTest, RetentionSwitchesAnOlderFileToIncrementalVacuum) {
   {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
-    ASSERT_EQ(sqlite3_exec(db, "PRAGMA auto_vacuum = NONE; CREATE TABLE t (x INTEGER)", nullptr, nullptr, nullptr), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "PRAGMA auto_vacuum = NONE; CREATE TABLE t (x INTEGER)", nullptr, nullptr, nullptr),
+              SQLITE_OK);
     sqlite3_close(db);
   }
   ProfileStore s(path_);

@@ -173,7 +173,7 @@ TEST(ProfileAssembler, AChunkWhoseOffsetWrapsAroundMarksItBad) {
   const std::vector<double> data = profile();
   Assembler a;
   a.expect(9, kSize);
-  msg::ProfileChunk c = chunk_of(data, 9, 2);  // 100 values
+  msg::ProfileChunk c = chunk_of(data, 9, 2);                // 100 values
   c.offset(std::numeric_limits<std::uint64_t>::max() - 49);  // offset + count wraps to 50
   EXPECT_FALSE(a.add(c));
   EXPECT_TRUE(a.bad());
@@ -212,7 +212,8 @@ TEST(SendProfile, CutsTheProfileAndRetriesAWriteThatFailsUntilItIsTaken) {
     sent.push_back(c);
     return true;
   };
-  EXPECT_TRUE(wire::send_profile(write, [&] { ++pauses; }, 1, 3, 9, data));
+  EXPECT_TRUE(wire::send_profile(
+      write, [&] { ++pauses; }, 1, 3, 9, data));
   EXPECT_EQ(pauses, 2);
   ASSERT_EQ(sent.size(), 3u);
   Assembler a;

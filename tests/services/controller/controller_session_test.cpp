@@ -21,9 +21,9 @@
 #include "services/common/profile_assembly.hpp"
 #include "services/common/wire.hpp"
 #include "sim/sim_runner.hpp"
-#include "support/metrics_expect.hpp"
 #include "support/counting_alloc.hpp"
 #include "support/fake_queue.hpp"
+#include "support/metrics_expect.hpp"
 #include "util/fnv1a.hpp"
 
 namespace pam::services {
@@ -46,17 +46,17 @@ class FakeRig final : public ControllerPort, public HealthSink {
   // how many were left then.
   std::deque<std::pair<std::uint32_t, std::uint32_t>> after_safe;
   std::size_t after_safe_left_at_rerun = 99;
-  bool nan_state_once = false;             // one non-finite state before the first sample
-  bool flagged_state_once = false;         // one state flagged STATE_SENSOR_FAULT before the first sample
-  bool stray_states = false;               // states of another iteration before each iteration
+  bool nan_state_once = false;      // one non-finite state before the first sample
+  bool flagged_state_once = false;  // one state flagged STATE_SENSOR_FAULT before the first sample
+  bool stray_states = false;        // states of another iteration before each iteration
   bool refuse_open = false;
   int refuse_commits = 0;
   int corrupt_downloads = 0;
-  int plant_silent_iterations = 0;         // the plant never starts these many iterations
-  bool memory_silent = false;              // pam-memory never answers
-  bool latest_damaged = false;             // memory quarantines the latest at load and serves the one before
-  bool disk_full = false;                  // every commit is refused for good
-  int stuck_upload_readers = 0;            // readers of memory/upload that never acknowledge
+  int plant_silent_iterations = 0;  // the plant never starts these many iterations
+  bool memory_silent = false;       // pam-memory never answers
+  bool latest_damaged = false;      // memory quarantines the latest at load and serves the one before
+  bool disk_full = false;           // every commit is refused for good
+  int stuck_upload_readers = 0;     // readers of memory/upload that never acknowledge
   std::map<std::uint32_t, std::vector<double>> stored;  // pam-memory's lineage: iteration -> profile
 
   // --- what a test reads
@@ -65,7 +65,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
   std::vector<msg::ControllerTelemetry> telemetry;
   std::vector<msg::TelemetrySample> flat;  // controller/telemetry_sample
   std::size_t flat_readers = 0;
-  double readers_at = 0;                  // from this time on, telemetry_reader_count readers
+  double readers_at = 0;  // from this time on, telemetry_reader_count readers
   std::size_t telemetry_reader_count = 1;
   std::vector<msg::ValveCommand> commands;
   std::vector<std::string> faults, events;
@@ -449,7 +449,8 @@ TEST(ControllerSession, ItWaitsForTheReadersItIsToldOfBoundedAndSaysWhenTheyDidN
   EXPECT_GE(rig.clock, ControllerSession::kListenerWait);
   EXPECT_EQ(rig.summaries.size(), 1u);
   bool said = false;
-  for (const auto& ev : rig.events) said = said || ev.find("starting with 1 of 2 telemetry readers") != std::string::npos;
+  for (const auto& ev : rig.events)
+    said = said || ev.find("starting with 1 of 2 telemetry readers") != std::string::npos;
   EXPECT_TRUE(said);
 }
 
@@ -494,8 +495,11 @@ TEST(ControllerSession, ALatchedFaultWaitsForTheOperatorsClearNotForAnyStatusTha
     FakeRig rig(e);
     rig.safe_once_at_sample = 150;
     rig.safe_reason = reason;
-    rig.after_safe = {{msg::PLANT_SAFE, reason}, {msg::PLANT_IDLE, reason}, {msg::PLANT_HOMING, reason},
-                      {msg::PLANT_SAFE, reason}, {msg::PLANT_IDLE, msg::SAFE_NONE}};
+    rig.after_safe = {{msg::PLANT_SAFE, reason},
+                      {msg::PLANT_IDLE, reason},
+                      {msg::PLANT_HOMING, reason},
+                      {msg::PLANT_SAFE, reason},
+                      {msg::PLANT_IDLE, msg::SAFE_NONE}};
     ControllerSession s(e, rig, run_dir("latched_" + std::to_string(reason)), 0);
     rig.attach(s);
     EXPECT_EQ(s.run(), 0);
@@ -612,7 +616,8 @@ TEST(ControllerSession, AFullDiskIsAFinalErrorWithItsOwnExitCode) {
   EXPECT_EQ(s.run(), ControllerSession::kStoreFull);
   EXPECT_EQ(rig.started(), (std::vector<std::uint32_t>{1}));  // not run again and again
   EXPECT_NE(rig.faults.back().find("refused for good: store: the disk holding memory.sqlite is full"),
-            std::string::npos) << rig.faults.back();
+            std::string::npos)
+      << rig.faults.back();
 }
 
 TEST(ControllerSession, AMemoryThatNeverAnswersIsAFinalErrorAfterItsDeadline) {
@@ -626,7 +631,8 @@ TEST(ControllerSession, AMemoryThatNeverAnswersIsAFinalErrorAfterItsDeadline) {
   EXPECT_GE(rig.memory_requests, 55);  // sent again every second
   ASSERT_FALSE(rig.faults.empty());
   EXPECT_NE(rig.faults.back().find("pam-memory did not answer for 60 s (open the lineage); giving up"),
-            std::string::npos) << rig.faults.back();
+            std::string::npos)
+      << rig.faults.back();
 }
 
 TEST(ControllerSession, APlantThatNeverStartsIsAFinalErrorAfterItsDeadline) {

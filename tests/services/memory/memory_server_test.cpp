@@ -1,8 +1,8 @@
 // pam-memory's request handling apart from DDS, over a real store file: lineages, uploads
 // assembled from checksummed chunks, what makes a transfer fail, commits and loads.
 // (Over 15 KB: one case per way a transfer or a commit can fail, over one fixture.)
-#include "support/process_rss.hpp"
 #include "services/memory/memory_server.hpp"
+#include "support/process_rss.hpp"
 
 #include <gtest/gtest.h>
 
@@ -472,7 +472,7 @@ TEST_F(MemoryServerTest, OpenQuarantinesADamagedLatestIterationAndAnswersTheLast
 TEST_F(MemoryServerTest, ACommitOnAFullDiskIsAFatalReply) {
   const Reply o = server_->open("blf", "fedcba9876543210", 55, 1000);  // 440 KB a profile
   ASSERT_TRUE(o.ok) << o.error;
-  store_->limit_size(1);  // no page more than the file has
+  store_->limit_size(1);                // no page more than the file has
   std::vector<double> data(55 * 1000);  // random: it does not compress into the file's free pages
   std::mt19937_64 rng(41);
   for (auto& v : data) v = std::uniform_real_distribution<double>(-1, 1)(rng);
@@ -496,7 +496,7 @@ TEST_F(MemoryServerTest, AChunkCountBeyondTheLineagesShapeIsRejectedBeforeAlloca
 TEST_F(MemoryServerTest, AChunkWhoseOffsetWrapsAroundIsRejected) {
   const std::uint64_t lineage = open_lineage();
   const std::vector<double> data = profile(1.0);
-  Chunk c = cut(lineage, 1, 42, data, 5)[2];  // 2 values
+  Chunk c = cut(lineage, 1, 42, data, 5)[2];             // 2 values
   c.offset = std::numeric_limits<std::uint64_t>::max();  // offset + count wraps to 1
   fs::remove_all(dir_);  // the files stay open; nothing is left behind if the process aborts
   EXPECT_FALSE(server_->chunk(c));
@@ -525,7 +525,7 @@ TEST(LineageFixture, TodaysCodeFindsAndContinuesTheLineageOfTheReleaseOf20261216
   const std::uint64_t samples = e.trial.samples();
 
   store::ProfileStore store(db.string());  // migrated: the encoding column added (0: raw doubles)
-  store.set_retention(retention_of(e));     // as pam-memory does: the file switched to incremental vacuum
+  store.set_retention(retention_of(e));    // as pam-memory does: the file switched to incremental vacuum
   MemoryServer server(store, e.rig);
   // The fixture's lineage is keyed by the former hash; the controller sends the identity and it.
   const Reply open = server.open(law->name(), config::lineage_identity(e), width, samples, config::law_config_hash(e));
@@ -598,8 +598,7 @@ TEST(MemoryFootprint, ManyCommitsStayWithinTheRetentionsSizeWithFlatMemory) {
   fs::create_directories(dir);
   const fs::path db = dir / "memory.sqlite";
   // blf at 0.1 ms for 0.7 s: 7,000 x 55 values, 3.1 MB raw (a tenth of the default run's), 8 MB kept.
-  const config::Experiment e =
-      config::load_experiment("", {"trial.duration=0.7", "memory.retention.max_mb=8"});
+  const config::Experiment e = config::load_experiment("", {"trial.duration=0.7", "memory.retention.max_mb=8"});
   const auto law = math::make_law(e.law);
   const auto width = static_cast<std::uint32_t>(law->profile_width());
   const std::uint64_t samples = e.trial.samples();

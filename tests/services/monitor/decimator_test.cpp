@@ -25,7 +25,7 @@ TEST(Decimator, HandWorkedSizes) {
   const Decimator odd(1001, 500);  // 1001 / 500 = 2.002 -> 3
   EXPECT_EQ(odd.stride(), 3u);
   EXPECT_EQ(odd.points_for(1001), 334u);  // samples 0, 3, ..., 999
-  const Decimator small(100, 500);  // fewer samples than points: all of them
+  const Decimator small(100, 500);        // fewer samples than points: all of them
   EXPECT_EQ(small.stride(), 1u);
   EXPECT_EQ(small.points_for(100), 100u);
   EXPECT_EQ(Decimator(0, 500).stride(), 1u);
@@ -40,7 +40,8 @@ TEST(Decimator, NeverMorePointsThanAskedAndTheSmallestStrideThatKeepsThePromise)
       ASSERT_EQ(kept, d.points_for(samples)) << samples << " samples, " << points << " points";
       ASSERT_LE(kept, points) << samples << " samples, " << points << " points";
       if (d.stride() > 1) {  // one less would give too many points
-        ASSERT_GT((samples + d.stride() - 2) / (d.stride() - 1), points) << "stride " << d.stride() << " is not the smallest";
+        ASSERT_GT((samples + d.stride() - 2) / (d.stride() - 1), points)
+            << "stride " << d.stride() << " is not the smallest";
       }
     }
   }

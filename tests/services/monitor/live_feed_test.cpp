@@ -57,7 +57,8 @@ TEST(LiveFeed, FirstUpdateHasTheRunTheDecimatedRowsAndTheRunningMaxOfSPhi) {
   FeedCursor c;
   const auto u = f.update(c, 100.0);
   ASSERT_TRUE(u);
-  EXPECT_EQ(*u, "{" + kMeta + R"(,"generation":1,"iteration":1,"reset":true,"rows":{"sample":[0,4,8],)"
+  EXPECT_EQ(*u, "{" + kMeta +
+                    R"(,"generation":1,"iteration":1,"reset":true,"rows":{"sample":[0,4,8],)"
                     R"("t":[0,0.004,0.008],"x1":[0,4,8],"x1d":[0.5,4.5,8.5],"x2":[0,8,16],"x2d":[0,0,0],)"
                     R"("e1":[0.5,0.5,0.5],"e2":[0,0,0],"u":[1,1,1],"u_l":[3.5,3.5,3.5],"u_r":[1.5,1.5,1.5],)"
                     R"("s_phi":[0.01,0.01,0.01]},"progress":{"sample":8,"t":0.008,"J_so_far":0.2},)" +
@@ -73,9 +74,11 @@ TEST(LiveFeed, NextUpdatesCarryOnlyWhatTheClientHasNotSeen) {
   feed_samples(f, 1, 10, 20);  // kept: 12, 16; the last sample (19) moves the progress
   const auto u = f.update(c, 100.6);
   ASSERT_TRUE(u);
-  EXPECT_EQ(*u, R"({"generation":1,"iteration":1,"reset":false,"rows":{"sample":[12,16],"t":[0.012,0.016],)"
-                R"("x1":[12,16],"x1d":[12.5,16.5],"x2":[24,32],"x2d":[0,0],"e1":[0.5,0.5],"e2":[0,0],"u":[1,1],)"
-                R"("u_l":[3.5,3.5],"u_r":[1.5,1.5],"s_phi":[0.01,0.01]},"progress":{"sample":19,"t":0.019,"J_so_far":0.01}})");
+  EXPECT_EQ(
+      *u,
+      R"({"generation":1,"iteration":1,"reset":false,"rows":{"sample":[12,16],"t":[0.012,0.016],)"
+      R"("x1":[12,16],"x1d":[12.5,16.5],"x2":[24,32],"x2d":[0,0],"e1":[0.5,0.5],"e2":[0,0],"u":[1,1],)"
+      R"("u_l":[3.5,3.5],"u_r":[1.5,1.5],"s_phi":[0.01,0.01]},"progress":{"sample":19,"t":0.019,"J_so_far":0.01}})");
   // A second client sees the whole iteration at once.
   FeedCursor other;
   EXPECT_NE(f.update(other, 100.6)->find(R"("reset":true,"rows":{"sample":[0,4,8,12,16],)"), std::string::npos);
@@ -141,10 +144,11 @@ TEST(LiveFeed, MetricsPerIterationInOrderWithNullForNaNAndOnlyTheLatestKept) {
   f.summary(m);
   FeedCursor c;
   std::string u = *f.update(c, 1.0);
-  EXPECT_NE(u.find(R"("summary":{"iteration":[1,2],"J":[null,0.001],"max_abs_e1":[0.3,0.3],)"
-                   R"("e1_after_settle":[0.005,0.005],"rms_e1":[0.05,0.05],"max_abs_u":[1.5,1.5],"rms_u":[0.25,0.25],)"
-                   R"("constraint_ok":[false,true],"theorem_ok":[true,true],"clipped":[1,1],"recomputed":[true,true]})"),
-            std::string::npos)
+  EXPECT_NE(
+      u.find(R"("summary":{"iteration":[1,2],"J":[null,0.001],"max_abs_e1":[0.3,0.3],)"
+             R"("e1_after_settle":[0.005,0.005],"rms_e1":[0.05,0.05],"max_abs_u":[1.5,1.5],"rms_u":[0.25,0.25],)"
+             R"("constraint_ok":[false,true],"theorem_ok":[true,true],"clipped":[1,1],"recomputed":[true,true]})"),
+      std::string::npos)
       << u;
   EXPECT_FALSE(f.update(c, 1.5));
   m.iteration = 3;
@@ -182,11 +186,13 @@ TEST(LiveFeed, PlantStoreAndMonitorStateAsReceived) {
   ASSERT_TRUE(f.try_join());
   const auto u = f.update(c, 1.1);  // changed: sent at once
   ASSERT_TRUE(u);
-  EXPECT_EQ(*u, R"({"generation":0,"iteration":0,"status":{"services":[],"plant":{"state":"safe","iteration":2,)"
-                R"("samples_done":100,"samples_total":5000,"late":1,"dropped":2,"safe_events":1,)"
-                R"("safe_reason":"watchdog","clipped":4},"store":{"database":"/tmp/m.sqlite","lineages":1,)"
-                R"("lineage":7,"latest_iteration":3,"latest_bytes":30800000,"commits":3,"rejected_chunks":0,"quarantined":0},)"
-                R"("monitor":{"gaps":1,"mismatches":2,"clients":1}}})");
+  EXPECT_EQ(
+      *u,
+      R"({"generation":0,"iteration":0,"status":{"services":[],"plant":{"state":"safe","iteration":2,)"
+      R"("samples_done":100,"samples_total":5000,"late":1,"dropped":2,"safe_events":1,)"
+      R"("safe_reason":"watchdog","clipped":4},"store":{"database":"/tmp/m.sqlite","lineages":1,)"
+      R"("lineage":7,"latest_iteration":3,"latest_bytes":30800000,"commits":3,"rejected_chunks":0,"quarantined":0},)"
+      R"("monitor":{"gaps":1,"mismatches":2,"clients":1}}})");
 }
 
 TEST(LiveFeed, AtMostMaxClientsAtOnce) {

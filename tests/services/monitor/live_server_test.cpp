@@ -350,8 +350,9 @@ TEST_F(LiveServerTest, TheHostMustBeThisServerOnLoopback) {
   EXPECT_EQ(get("Host: 127.0.0.1:" + p + "\r\n"), 200);
   EXPECT_EQ(get("Host: localhost:" + p + "\r\n"), 200);
   EXPECT_EQ(get("Host: LocalHost:" + p + "\r\n"), 200);  // names are not case-sensitive
-  for (const std::string& h : std::vector<std::string>{"evil.example", "evil.example:" + p, "127.0.0.1", "localhost", "127.0.0.1:1" + p,
-                              "127.0.0.1:" + p + ".evil.example", "localhost.:" + p, "127.0.0.2:" + p, "[::1]:" + p})
+  for (const std::string& h :
+       std::vector<std::string>{"evil.example", "evil.example:" + p, "127.0.0.1", "localhost", "127.0.0.1:1" + p,
+                                "127.0.0.1:" + p + ".evil.example", "localhost.:" + p, "127.0.0.2:" + p, "[::1]:" + p})
     EXPECT_EQ(get("Host: " + h + "\r\n"), 421) << h;
   EXPECT_EQ(get(""), 400) << "no Host";
   EXPECT_EQ(get("Host: 127.0.0.1:" + p + "\r\nHost: evil.example\r\n"), 400) << "two Hosts";

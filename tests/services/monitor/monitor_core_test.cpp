@@ -151,7 +151,7 @@ TEST_F(MonitorCoreTest, ATracePeriodBelowThePeriodTracesEverySample) {
 TEST_F(MonitorCoreTest, AGapLeavesThatIterationOutButTheNextIsRecomputed) {
   MonitorCore m(e_, dir(), false, 0.0);
   EXPECT_FALSE(feed(m, 1, 0, kSamples, 57));  // sample 57 lost
-  EXPECT_EQ(m.gaps(), 1u);                   // one gap, not one per later sample
+  EXPECT_EQ(m.gaps(), 1u);                    // one gap, not one per later sample
   EXPECT_TRUE(m.rows().empty());
   EXPECT_FALSE(fs::exists(path("summary.csv")));
   const auto done = feed(m, 2, 0, kSamples);

@@ -126,7 +126,7 @@ TEST(GatewayPlant, WatchdogNeedsTheDeadlineInTicksToo) {
   r.home();
   ASSERT_EQ(r.plant.mode(), PlantMode::Running);
   r.plant.offer({1, 0, 3.0, 2.0, 7}, r.clock);
-  r.tick();  // 1 tick since the command
+  r.tick();                                       // 1 tick since the command
   EXPECT_FALSE(r.plant.watchdog(r.clock + 1.0));  // a second later, but the plant did not tick
   for (int i = 0; i < 4; ++i) r.tick();
   EXPECT_TRUE(r.plant.watchdog(r.clock + 0.001));

@@ -33,15 +33,15 @@ TEST(LatencyHistogram, QuantilesOfTenValuesAreTheUpperEdgesOfTheirMicrosecondBin
 
 TEST(LatencyHistogram, OutsideTheRangeTheExactMinimumAndMaximumAnswer) {
   util::LatencyHistogram h(-0.001, 0.002);  // -1 ms .. 2 ms
-  h.record(-0.005);                          // under
-  h.record(-0.0005);                         // -500 us
-  h.record(0.0001);                          // 100 us
-  h.record(0.5);                             // over
-  h.record(std::nan(""));                    // not counted
+  h.record(-0.005);                         // under
+  h.record(-0.0005);                        // -500 us
+  h.record(0.0001);                         // 100 us
+  h.record(0.5);                            // over
+  h.record(std::nan(""));                   // not counted
   EXPECT_EQ(h.count(), 4u);
-  EXPECT_DOUBLE_EQ(h.quantile(0.25), -0.005);        // rank 1: under -> the minimum
-  EXPECT_NEAR(h.quantile(0.5), -499e-6, 1e-12);      // rank 2: bin [-500, -499)
-  EXPECT_NEAR(h.quantile(0.75), 101e-6, 1e-12);      // rank 3
+  EXPECT_DOUBLE_EQ(h.quantile(0.25), -0.005);    // rank 1: under -> the minimum
+  EXPECT_NEAR(h.quantile(0.5), -499e-6, 1e-12);  // rank 2: bin [-500, -499)
+  EXPECT_NEAR(h.quantile(0.75), 101e-6, 1e-12);  // rank 3
   EXPECT_DOUBLE_EQ(h.quantile(1.0), 0.5);
 }
 
@@ -96,13 +96,13 @@ TEST(PlantRealtime, NextTickIsTheAbsoluteTimeOfTheNextPeriodWhileTicking) {
 TEST(PlantRealtime, ResponseAndLatenessOfEachCommandAreTimedOnceFromItsState) {
   SimRig r(ten_samples({"plant.clock=realtime"}));
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), at(0));       // state 0 out at at(0), due at(1)
-  r.service.on_command(command(1, 1, 0), at(0.3));             // response 0.3 T, lateness -0.7 T
-  r.service.on_command(command(1, 1, 0), at(0.4));             // a repeat: not timed again
-  r.service.tick_due(at(1.0));                                 // state 1 out at at(1), due at(2)
-  r.service.tick_due(at(2.0));                                 // nothing for sample 1: late
-  r.service.on_command(command(1, 1, 1), at(2.5));             // sample 1's, after its tick: lateness +0.5 T
-  r.service.on_command(command(9, 1, 2), at(2.6));             // another session: dropped, not timed
+  r.service.on_trial(trial(1, msg::TRIAL_START), at(0));  // state 0 out at at(0), due at(1)
+  r.service.on_command(command(1, 1, 0), at(0.3));        // response 0.3 T, lateness -0.7 T
+  r.service.on_command(command(1, 1, 0), at(0.4));        // a repeat: not timed again
+  r.service.tick_due(at(1.0));                            // state 1 out at at(1), due at(2)
+  r.service.tick_due(at(2.0));                            // nothing for sample 1: late
+  r.service.on_command(command(1, 1, 1), at(2.5));        // sample 1's, after its tick: lateness +0.5 T
+  r.service.on_command(command(9, 1, 2), at(2.6));        // another session: dropped, not timed
   EXPECT_EQ(r.service.core().counters().late, 1u);
   const auto& resp = r.service.response();
   const auto& late = r.service.lateness();

@@ -81,7 +81,8 @@ TEST(PlantSafety, SigtermWritesTheSafeOutputSaysSoAndRemovesTheRecord) {
   LogCapture log;
   r.service.stop();  // what pam-plant does on SIGTERM/SIGINT
   EXPECT_EQ(r.backend.safe_outputs, safe_before + 1);
-  EXPECT_EQ(log.text().rfind("info: safe output written: both valves at the preload u_o = 2.5 V\n", 0), 0u) << log.text();
+  EXPECT_EQ(log.text().rfind("info: safe output written: both valves at the preload u_o = 2.5 V\n", 0), 0u)
+      << log.text();
   EXPECT_FALSE(std::filesystem::exists(path));
 }
 
@@ -131,7 +132,8 @@ TEST(PlantSafety, AnExceptionOnTheTickThreadEndsInTheSafeOutputAndALatchedFault)
   const SafetyState s = SafetyFile(path).load();
   EXPECT_EQ(s.kind, SafetyState::Kind::Fault);
   EXPECT_EQ(s.text, "internal error in pam-plant: a test hook threw on the tick thread");
-  EXPECT_NE(log.text().find("critical: internal error: a test hook threw on the tick thread"), std::string::npos) << log.text();
+  EXPECT_NE(log.text().find("critical: internal error: a test hook threw on the tick thread"), std::string::npos)
+      << log.text();
 }
 
 TEST(PlantSafety, ALatchedRigFaultIsOnDiskBeforeItsStatusGoesOut) {
@@ -166,10 +168,12 @@ TEST(PlantSafety, ARestartThatFindsArmedLatchesProcessLostUntilClearFault) {
   EXPECT_EQ(r.port.status().safe_reason(), msg::SAFE_PROCESS_LOST);
   ASSERT_FALSE(r.port.record.faults.empty());
   EXPECT_EQ(r.port.record.faults[0].rfind("latched: plant process lost: the last pam-plant ended without a clean stop "
-                                          "while iteration 3 was homing or running", 0),
+                                          "while iteration 3 was homing or running",
+                                          0),
             0u)
       << r.port.record.faults[0];
-  EXPECT_NE(log.text().find("error: latched from before this process: plant process lost"), std::string::npos) << log.text();
+  EXPECT_NE(log.text().find("error: latched from before this process: plant process lost"), std::string::npos)
+      << log.text();
   EXPECT_EQ(SafetyFile(path).load().reason, msg::SAFE_PROCESS_LOST);  // the record now holds the fault
   // A start is refused: no homing, the safe output again.
   const int safe_before = r.backend.safe_outputs;
@@ -219,7 +223,7 @@ TEST(PlantSafety, TheWatchdogOfAControllerThatStoppedIsNotLatched) {
   r.service.poll(10.6);  // the deadline is 0.5 s
   EXPECT_EQ(r.port.status().safe_reason(), msg::SAFE_WATCHDOG);
   EXPECT_FALSE(r.service.core().latched());
-  EXPECT_FALSE(std::filesystem::exists(path));  // safe output written: nothing to latch
+  EXPECT_FALSE(std::filesystem::exists(path));           // safe output written: nothing to latch
   r.service.on_trial(trial(2, msg::TRIAL_START), 10.7);  // the controller's rerun, at once
   EXPECT_EQ(r.port.status().state(), msg::PLANT_RUNNING);
 }

@@ -96,7 +96,8 @@ struct FakeBackend final : PlantBackend {
   bool state_ok() const noexcept override { return true; }
 };
 
-inline msg::TrialCommand trial(std::uint64_t request, std::uint32_t action, std::uint32_t iteration = 1, std::uint64_t seed = 7) {
+inline msg::TrialCommand trial(std::uint64_t request, std::uint32_t action, std::uint32_t iteration = 1,
+                               std::uint64_t seed = 7) {
   msg::TrialCommand t;
   t.request_id(request);
   t.action(action);
@@ -106,7 +107,7 @@ inline msg::TrialCommand trial(std::uint64_t request, std::uint32_t action, std:
 }
 
 inline msg::ValveCommand command(std::uint64_t session, std::uint32_t iteration, std::uint64_t sample, double u_l = 2.5,
-                          double u_r = 2.5) {
+                                 double u_r = 2.5) {
   msg::ValveCommand c;
   c.session(session);
   c.iteration(iteration);

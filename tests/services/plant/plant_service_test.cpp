@@ -266,7 +266,7 @@ TEST(PlantService, RealtimeTicksWhenDueAndCountsTheLateOnes) {
   SimRig r(ten_samples({"plant.clock=realtime"}));
   ASSERT_TRUE(r.service.open(0.0));
   EXPECT_FALSE(r.service.lockstep());
-  EXPECT_EQ(r.service.next_wait(0.0), 0.05);  // not ticking yet
+  EXPECT_EQ(r.service.next_wait(0.0), 0.05);                               // not ticking yet
   const auto at = [](double periods) { return 1.0 + periods * kPeriod; };  // time since the start
   r.service.on_trial(trial(1, msg::TRIAL_START), at(0));
   ASSERT_EQ(r.port.states.size(), 1u);  // sample 0
@@ -295,14 +295,14 @@ TEST(PlantService, RealtimeAfterAStallSkipsTheMissedPeriodsAndDoesNotBurst) {
   SimRig r(ten_samples({"plant.clock=realtime", "plant.watchdog=1", "trial.duration=0.1"}));
   ASSERT_TRUE(r.service.open(0.0));
   r.service.on_trial(trial(1, msg::TRIAL_START), 0.0);  // the first tick due at 1 T
-  r.service.poll(100.3 * kPeriod);                       // woke 99.3 periods late
+  r.service.poll(100.3 * kPeriod);                      // woke 99.3 periods late
   // One tick ran (sample 1); the periods 2 T .. 100 T were skipped, each a late tick: 100 periods
   // went by, 100 ticks counted, all late (no command came at all).
   EXPECT_EQ(r.service.core().sample(), 1u);
   EXPECT_EQ(r.service.core().counters().ticks, 100u);
   EXPECT_EQ(r.service.core().counters().late, 100u);
   EXPECT_EQ(r.service.core().mode(), PlantMode::Running);  // the watchdog counts ticks run, not skipped
-  r.service.poll(100.8 * kPeriod);  // the next tick keeps the grid: 101 T, not at once
+  r.service.poll(100.8 * kPeriod);                         // the next tick keeps the grid: 101 T, not at once
   EXPECT_EQ(r.service.core().sample(), 1u);
   r.service.poll(101.05 * kPeriod);
   EXPECT_EQ(r.service.core().sample(), 2u);

@@ -22,7 +22,8 @@ namespace {
 
 // tau = 20 ms, T = 1 ms: T / tau = 0.05.
 config::Experiment lagged(std::vector<std::string> extra = {}) {
-  std::vector<std::string> o{"plant.backend=sim_lag", "plant.valve_lag=0.02", "trial.period=0.001", "trial.duration=0.1"};
+  std::vector<std::string> o{"plant.backend=sim_lag", "plant.valve_lag=0.02", "trial.period=0.001",
+                             "trial.duration=0.1"};
   o.insert(o.end(), extra.begin(), extra.end());
   return config::load_experiment("", o);
 }

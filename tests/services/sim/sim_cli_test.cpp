@@ -38,8 +38,8 @@ class PamSim : public ::testing::Test {
 
   // Runs pam-sim with args; stdout and stderr go to files in the folder. Returns the exit code.
   int run(const std::string& args) {
-    const std::string cmd = std::string("'") + PAM_SIM_BINARY + "' " + args + " >'" + out_path() + "' 2>'" +
-                            err_path() + "'";
+    const std::string cmd =
+        std::string("'") + PAM_SIM_BINARY + "' " + args + " >'" + out_path() + "' 2>'" + err_path() + "'";
     const int status = std::system(cmd.c_str());
     if (status == -1 || !WIFEXITED(status)) return -1;
     return WEXITSTATUS(status);
@@ -74,9 +74,9 @@ std::vector<std::string> split(const std::string& line) {
 
 TEST_F(PamSim, TwoIterationsWriteTheSummaryAndTraces) {
   // Period and trace period pinned: one trace row per sample at 0.2 ms.
-  ASSERT_EQ(run("--iterations 2 --set trial.duration=0.5 --period 2e-4 --trace-period 0 --quiet --out '" +
-                out_dir() + "'"),
-            0)
+  ASSERT_EQ(
+      run("--iterations 2 --set trial.duration=0.5 --period 2e-4 --trace-period 0 --quiet --out '" + out_dir() + "'"),
+      0)
       << read_all(err_path());
   const std::vector<std::string> summary = read_lines(out_dir() + "/summary.csv");
   ASSERT_EQ(summary.size(), 3u);
@@ -127,8 +127,8 @@ TEST_F(PamSim, NoTracesWritesNoIterationFile) {
 }
 
 TEST_F(PamSim, LawPaperRunsTheThreeLawsOfThePaperInSubfolders) {
-  const int code = run("--law paper --iterations 1 --set trial.duration=0.5 --no-traces --quiet --out '" +
-                       out_dir() + "'");
+  const int code =
+      run("--law paper --iterations 1 --set trial.duration=0.5 --no-traces --quiet --out '" + out_dir() + "'");
   EXPECT_EQ(code, 0) << read_all(err_path());
   for (const char* law : {"blf", "unconstrained", "fixed-layer"}) {
     const std::vector<std::string> summary = read_lines(out_dir() + "/" + law + "/summary.csv");
@@ -165,11 +165,10 @@ TEST_F(PamSim, AConfigFileIsReadAndFlagsOverrideIt) {
     std::ofstream f(yaml);
     f << "trial:\n  duration: 0.2\n  iterations: 5\n";
   }
-  ASSERT_EQ(run("--config '" + yaml + "' --iterations 1 --period 2e-4 --trace-period 0 --quiet --out '" +
-                out_dir() + "'"),
-            0)
+  ASSERT_EQ(
+      run("--config '" + yaml + "' --iterations 1 --period 2e-4 --trace-period 0 --quiet --out '" + out_dir() + "'"), 0)
       << read_all(err_path());
-  EXPECT_EQ(read_lines(out_dir() + "/summary.csv").size(), 2u);               // --iterations 1 wins
+  EXPECT_EQ(read_lines(out_dir() + "/summary.csv").size(), 2u);              // --iterations 1 wins
   EXPECT_EQ(read_lines(out_dir() + "/iteration_1.csv").size(), 1u + 1000u);  // 0.2 s / 2e-4 s
 }
 
@@ -180,7 +179,8 @@ TEST_F(PamSim, PrintConfigExitsZeroAndPrintsTheKeys) {
   EXPECT_NE(out.find("period:"), std::string::npos);
   // The rig-safety keys of issue 24, each with its unit and range.
   EXPECT_NE(out.find("  module_watchdog: 0.2  # [s] the I/O module's own watchdog"), std::string::npos);
-  EXPECT_NE(out.find("  module_watchdog_register: -1  # holding register of the module's watchdog time"), std::string::npos);
+  EXPECT_NE(out.find("  module_watchdog_register: -1  # holding register of the module's watchdog time"),
+            std::string::npos);
   EXPECT_NE(out.find("; [-1, 65535]\n  module_watchdog_unit: 0.001  # [s] seconds per count"), std::string::npos);
   EXPECT_NE(out.find("  safe_l_register: -1  #"), std::string::npos);
   EXPECT_NE(out.find("  safe_r_register: -1  #"), std::string::npos);
@@ -258,8 +258,8 @@ TEST_F(PamSim, ADivergingRunExitsWithCode3) {
 
 // In-process: option parsing and experiment building.
 TEST(SimOptionsParsing, LawPaperAndFlagsBecomeOverrides) {
-  std::vector<std::string> args = {"pam-sim", "--law", "paper", "--iterations", "4", "--seed", "9",
-                                   "--period", "1e-3", "--set", "law.gamma1=3", "--no-traces"};
+  std::vector<std::string> args = {"pam-sim",  "--law", "paper", "--iterations", "4",          "--seed", "9",
+                                   "--period", "1e-3",  "--set", "law.gamma1=3", "--no-traces"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   SimOptions o;
@@ -267,8 +267,8 @@ TEST(SimOptionsParsing, LawPaperAndFlagsBecomeOverrides) {
   ASSERT_TRUE(parse_sim_options(static_cast<int>(argv.size()), argv.data(), o, code));
   EXPECT_EQ(o.laws, (std::vector<std::string>{"blf", "unconstrained", "fixed-layer"}));
   EXPECT_FALSE(o.traces);
-  EXPECT_EQ(o.overrides, (std::vector<std::string>{"law.gamma1=3", "trial.iterations=4", "trial.seed=9",
-                                                   "trial.period=1e-3"}));
+  EXPECT_EQ(o.overrides,
+            (std::vector<std::string>{"law.gamma1=3", "trial.iterations=4", "trial.seed=9", "trial.period=1e-3"}));
   const std::vector<config::Experiment> e = make_experiments(o);
   ASSERT_EQ(e.size(), 3u);
   EXPECT_EQ(e[1].law.kind, math::LawKind::Unconstrained);

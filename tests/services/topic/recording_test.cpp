@@ -41,7 +41,7 @@ TEST(Recording, TheFileHasOneSchemaPerTypeOneChannelPerTopicAndHowTheRunStarted)
     Recording r(path, "bench_1", "--set\nrig=bench_1");
     const TopicInfo state = resolve("plant/state", "x")->first;
     const uint16_t a = r.channel(state);
-    EXPECT_EQ(r.channel(state), a);  // made once
+    EXPECT_EQ(r.channel(state), a);                                      // made once
     const uint16_t b = r.channel(resolve("valve/command", "x")->first);  // same file, same schema
     const uint16_t c = r.channel(resolve("controller/metrics", "x")->first);
     const uint8_t cdr[8] = {0, 1, 0, 0, 42, 0, 0, 0};

@@ -54,7 +54,8 @@ TEST(TopicTool, ASampleIsOneJsonLineThatReadsBackExactly) {
   s.x1(0.1);
   s.x2(std::nan(""));
   s.flags(4);
-  EXPECT_EQ(to_json(s), R"({"iteration":3,"sample":42,"t":0.0041999999999999997,"x1":0.10000000000000001,"x2":null,"flags":4})");
+  EXPECT_EQ(to_json(s),
+            R"({"iteration":3,"sample":42,"t":0.0041999999999999997,"x1":0.10000000000000001,"x2":null,"flags":4})");
   EXPECT_EQ(std::strtod("0.0041999999999999997", nullptr), 0.0042);  // 17 digits: the same double
   msg::Health h;
   h.service("plant");
