@@ -19,7 +19,8 @@ fuzz_build() {
   rt="$(clang -print-resource-dir)/lib/linux/libclang_rt.fuzzer-$(uname -m).a"
   [ -f "$rt" ] || { echo "fuzz: libFuzzer is missing ($rt; Debian: libclang-rt-14-dev, deploy/setup.sh)" >&2; return 1; }
   if [ ! -f "$OUT/build/CMakeCache.txt" ]; then
-    CC=clang CXX=clang++ cmake -S "$SRC" -B "$OUT/build" -DPAM_FUZZ=ON -DPAM_BUILD_BENCHMARKS=OFF \
+    # A unity build: 74 s instead of about 140 s from nothing on 2 cores (2026-12-21, AMD EPYC VM).
+    CC=clang CXX=clang++ cmake -S "$SRC" -B "$OUT/build" -DPAM_FUZZ=ON -DPAM_BUILD_BENCHMARKS=OFF -DCMAKE_UNITY_BUILD=ON \
       -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_C_FLAGS_FUZZ="$opt -gline-tables-only" \
       -DCMAKE_CXX_FLAGS_FUZZ="$opt -gline-tables-only" >"$OUT/configure.log" 2>&1 ||
       { tail -30 "$OUT/configure.log" >&2; echo "fuzz: configuring the clang build failed ($OUT/configure.log)" >&2; return 1; }
