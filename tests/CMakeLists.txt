@@ -5,16 +5,21 @@ include(GoogleTest)
 # Every ctest test carries exactly one tier label (tests/README.md, "Tiers"): unit (no service or
 # tool of ours started, the test binary aside; no DDS participant; under 5 s), service (the rest),
 # long (over 60 s on the CI VM). Tests.tiers fails when one does not. A test binary's cases are
-# unit unless TIER says otherwise; pam_tier() below relabels single tests.
+# unit unless TIER says otherwise. LOCK: the binary's cases share something (a keystore, a domain)
+# and run one at a time (ctest's RESOURCE_LOCK), whatever -j.
 function(pam_test name)
-  cmake_parse_arguments(T "" "TIER" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "TIER;LOCK" "SOURCES;LIBS" ${ARGN})
   if(NOT T_TIER)
     set(T_TIER unit)
+  endif()
+  set(lock "")
+  if(T_LOCK)
+    set(lock RESOURCE_LOCK ${T_LOCK})
   endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main pam_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${T_TIER})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${T_TIER} ${lock})
 endfunction()
 
 add_subdirectory(common)

@@ -5,16 +5,30 @@ forget its tier. Reads ctest's own list of the build tree (ctest --show-only=jso
 
 usage: tiers.py BUILD_DIR"""
 import json
+import os
 import subprocess
 import sys
 
 TIERS = {"unit", "service", "long"}
 
 
+def show_only(build: str) -> str:
+    """ctest's list of the tests as JSON. Listing rewrites Testing/Temporary/LastTest.log, the
+    record of the last run that tests/bench/suite_time.sh reads: it is put back afterwards."""
+    log = os.path.join(build, "Testing", "Temporary", "LastTest.log")
+    kept = open(log, "rb").read() if os.path.exists(log) else None
+    try:
+        return subprocess.run(["ctest", "--test-dir", build, "--show-only=json-v1"], check=True,
+                              capture_output=True, text=True).stdout
+    finally:
+        if kept is not None:
+            with open(log, "wb") as f:
+                f.write(kept)
+
+
 def main() -> int:
     build = sys.argv[1] if len(sys.argv) > 1 else "build"
-    out = subprocess.run(["ctest", "--test-dir", build, "--show-only=json-v1"], check=True,
-                         capture_output=True, text=True).stdout
+    out = show_only(build)
     tests = json.loads(out)["tests"]
     counts = {t: 0 for t in TIERS}
     bad = []

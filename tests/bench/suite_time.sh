@@ -8,6 +8,10 @@ BUILD=${1:-build}
 N=${2:-20}
 LOG=$BUILD/Testing/Temporary/LastTest.log
 [ -f "$LOG" ] || { echo "suite_time: no $LOG: run ctest --test-dir $BUILD first" >&2; exit 2; }
+# Listing the tests (for their labels) rewrites LastTest.log: read a copy, and put it back.
+copy=$(mktemp)
+cp "$LOG" "$copy"
+trap 'cp "$copy" "$LOG"; rm -f "$copy"' EXIT
 ctest --test-dir "$BUILD" --show-only=json-v1 | python3 -c '
 import json, re, sys
 log, n = sys.argv[1], int(sys.argv[2])
@@ -32,4 +36,4 @@ print(f"the {n} slowest (seconds, labels, test):")
 for k, t in sorted(times.items(), key=lambda kv: -kv[1])[:n]:
     tags = ",".join(labels.get(k, [])) or "-"
     print(f"{t:9.2f}  {tags:14s} {k}")
-' "$LOG" "$N"
+' "$copy" "$N"

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Issue 24: a latched sensor fault survives pam-plant's restarts, a kill -9 (the supervisor's
-# restart) and pamctl down / up of the same run folder: each new process latches it again from the
-# safety record, nothing homes, the controller waits. pamctl clear-fault clears it, and the run ends
-# with every iteration committed once.
+# restart), pamctl down / up of the same run folder, and pamctl up into a new run folder (the latch
+# belongs to the rig): each new process latches it again from the safety record, nothing homes, the
+# controller waits. pamctl clear-fault clears it, and the run ends with every iteration committed once.
 TEST_DOMAIN=106
 TEST_DURATION=2.0
 source "$(dirname "$0")/lib.sh"
@@ -27,6 +27,18 @@ grep -q "safe output written" "$RUN/plant.log" || fail "pam-plant did not say it
 "$PAMCTL" up --emulator --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up (again)"
 for _ in $(seq 1 300); do [ "$(latched)" -ge 2 ] && break; sleep 0.1; done
 [ "$(latched)" = 2 ] || fail "the plant of the second up did not latch the fault again"
+# 3. A new run folder: pamctl carries the rig's record over, its pam-plant latches it too.
+"$PAMCTL" down --run-dir "$RUN" > /dev/null
+RUN2=$WORK/run2
+"$PAMCTL" up --emulator --run-dir "$RUN2" "${COMMON[@]}" --set trial.iterations=$N > "$WORK/up2.txt" 2>&1 || { cat "$WORK/up2.txt"; fail "pamctl up (a new folder)"; }
+grep -q "carried over" "$WORK/up2.txt" || { cat "$WORK/up2.txt"; fail "pamctl did not say it carried the latch over"; }
+for _ in $(seq 1 300); do grep -q "latched from before this process: .*jump" "$RUN2/plant.log" 2> /dev/null && break; sleep 0.1; done
+grep -q "latched from before this process: .*jump" "$RUN2/plant.log" || fail "the plant of a new run folder did not latch the fault"
+grep -q ": homed in" "$RUN2/plant.log" && fail "the joint homed in the new run folder"
+"$PAMCTL" down --run-dir "$RUN2" > /dev/null
+"$PAMCTL" up --emulator --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up (the first folder again)"
+for _ in $(seq 1 300); do [ "$(latched)" -ge 3 ] && break; sleep 0.1; done
+[ "$(latched)" = 3 ] || fail "the plant of the third up did not latch the fault again"
 for _ in $(seq 1 150); do [ "$(grep -c "waiting for an operator" "$RUN/controller.log")" -ge 2 ] && break; sleep 0.1; done
 [ "$(grep -c "waiting for an operator" "$RUN/controller.log")" -ge 2 ] || fail "the restarted controller did not wait for an operator"
 sleep 1
@@ -39,4 +51,4 @@ wait_controller_exit 240
 [ "$(committed)" = "$N" ] || fail "$(committed) iterations committed, expected $N"
 [ -e "$RUN/plant.safety" ] && fail "the safety record is left after a clean end"
 [ "$(out_of_range_writes)" = 0 ] || fail "setpoints outside the valve range were written"
-pass "a latched jump survived kill -9 and pamctl down/up (latched again twice, no homing) until clear-fault; $N iterations committed"
+pass "a latched jump survived kill -9, pamctl down/up and a new run folder (latched again each time, no homing) until clear-fault; $N iterations committed"

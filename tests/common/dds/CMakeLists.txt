@@ -1,8 +1,10 @@
-# DDS participants: the service tier.
-pam_test(pam_dds_test TIER service SOURCES dds_context_test.cpp network_test.cpp security_test.cpp LIBS pam_dds)
+# DDS participants: the service tier; its cases share domain 75 and one test keystore, which some of
+# them remove and make again (seen run two at a time: a writer refused while another case re-made
+# the keystore), so one at a time.
+pam_test(pam_dds_test TIER service LOCK pam_dds_test SOURCES dds_context_test.cpp network_test.cpp security_test.cpp LIBS pam_dds)
 target_compile_definitions(pam_dds_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}"
   PAM_PROFILES_DIR="${PROJECT_SOURCE_DIR}/deploy/profiles"
   PAM_KEYS_SCRIPT="${PROJECT_SOURCE_DIR}/deploy/security/pam-keys")
 add_test(NAME DdsTraffic.GoesToLoopbackOnly
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/loopback_only.sh $<TARGET_FILE:pam_dds_test>)
-set_tests_properties(DdsTraffic.GoesToLoopbackOnly PROPERTIES TIMEOUT 120 LABELS service)
+set_tests_properties(DdsTraffic.GoesToLoopbackOnly PROPERTIES TIMEOUT 120 LABELS service RESOURCE_LOCK pam_dds_test)
