@@ -51,11 +51,10 @@ void PlantCore::start(std::uint32_t iteration, std::uint64_t seed, double now, s
   reason_.clear();
   safe_reason_ = SafeReason::None;
   // Real valves: "the joint may move" is on disk before it does.
+  // A record that cannot be made is latched like a rig fault (the operator fixes the disk, then
+  // clear-fault), so that the controller waits for a clear it can get.
   if (store_ && !store_->arm(iteration)) {
-    mode_ = PlantMode::Safe;
-    safe_reason_ = SafeReason::RigFault;
-    reason_ = "cannot record that the rig moves (" + store_->error() + "): not moving";
-    backend_.safe_output();
+    abort(SafeReason::RigFault, "cannot record that the rig moves (" + store_->error() + "): not moving");
     return;
   }
   backend_.reset(seed, iteration);

@@ -228,6 +228,29 @@ TEST(PlantSafety, TheWatchdogOfAControllerThatStoppedIsNotLatched) {
   EXPECT_EQ(r.port.status().state(), msg::PLANT_RUNNING);
 }
 
+TEST(PlantSafety, ARecordThatCannotBeWrittenStopsTheStartAsALatchedFaultAnOperatorCanClear) {
+  SafetyFile nowhere("/nonexistent-folder-of-pam/plant.safety");
+  FakeRig r(realtime(), &nowhere);
+  ASSERT_TRUE(r.service.open(0.0));
+  r.service.on_trial(trial(1, msg::TRIAL_START), 0.0);
+  EXPECT_EQ(r.backend.resets, 0);  // nothing moved
+  EXPECT_EQ(r.port.status().state(), msg::PLANT_SAFE);
+  EXPECT_EQ(r.port.status().safe_reason(), msg::SAFE_RIG_FAULT);
+  EXPECT_TRUE(r.service.core().latched());
+  EXPECT_EQ(
+      r.service.core().reason().rfind("cannot record that the rig moves (cannot write /nonexistent-folder-of-pam/", 0),
+      0u)
+      << r.service.core().reason();
+  // clear-fault cannot remove a record in a folder that is not there either: it says so, stays latched.
+  r.service.on_operator(clear_fault(1), 0.1);
+  EXPECT_TRUE(r.service.core().latched());
+  ASSERT_FALSE(r.port.record.faults.empty());
+  EXPECT_NE(
+      r.port.record.faults.back().find("clear-fault failed: cannot sync the folder of /nonexistent-folder-of-pam/"),
+      std::string::npos)
+      << r.port.record.faults.back();
+}
+
 TEST(PlantSafety, OnlyTheGatewayKeepsADurableRecord) {
   const auto e = realtime();
   EXPECT_FALSE(SimBackend(e).real_rig());
