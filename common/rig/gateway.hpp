@@ -41,6 +41,8 @@ class Gateway {
   void open(double now);
   // What the configuration leaves unchecked (no module watchdog, safe values set with the module's tool).
   const std::vector<std::string>& warnings() const noexcept { return safety_.warnings; }
+  // What open() wrote to the module and read back.
+  const ModuleSafety& module_settings() const noexcept { return safety_; }
   // Starts bringing the joint to the start region.
   void start_homing(double now);
   // One homing period: read, estimate, check, the homing law, write.

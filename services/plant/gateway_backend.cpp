@@ -18,12 +18,12 @@ GatewayBackend::GatewayBackend(const config::Experiment& e)
 
 GatewayBackend::GatewayBackend(const config::Experiment& e, std::unique_ptr<rig::IoDriver> io,
                                std::function<double()> clock)
-    : gw_(e, std::move(io), clock), clock_(std::move(clock)), safety_(rig::module_safety(e)) {}
+    : gw_(e, std::move(io), clock), clock_(std::move(clock)) {}
 
 void GatewayBackend::open(double now) {
   gw_.open(now);
   for (const std::string& w : gw_.warnings()) spdlog::warn("{}", w);
-  for (const rig::ModuleRegister& r : safety_.writes)
+  for (const rig::ModuleRegister& r : gw_.module_settings().writes)
     spdlog::info("I/O module: holding register {} ({}): {} written and read back", r.address, r.key, r.what);
   spdlog::info("gateway open: first angle {:.6f} rad", gw_.state().x1);
 }

@@ -37,7 +37,6 @@ class GatewayBackend final : public PlantBackend {
  private:
   rig::Gateway gw_;
   std::function<double()> clock_;
-  rig::ModuleSafety safety_;  // what open() set on the module (for the log)
   double last_idle_ = -1.0;
   bool sent_ = false;  // this period's setpoints already went out
 };
