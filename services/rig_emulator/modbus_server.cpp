@@ -5,14 +5,13 @@
 #include <sys/select.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
-#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <set>
 #include <stdexcept>
-#include <thread>
 #include <vector>
 
 #include "util/clock.hpp"
@@ -42,6 +41,13 @@ Scheduled parse_fault_at(const std::string& s) {
   f.pending = true;
   return f;
 }
+
+// A request held back by the delay fault until it is due.
+struct Delayed {
+  int fd;
+  double due;
+  std::vector<std::uint8_t> query;
+};
 
 std::uint16_t be16(const std::uint8_t* p) { return static_cast<std::uint16_t>((p[0] << 8) | p[1]); }
 
@@ -90,6 +96,35 @@ int serve(EmulatorCore& core, const ServerOptions& o, const std::atomic<bool>& s
     if (record.is_open()) record.flush();
     for (const auto& ev : core.take_events()) spdlog::warn("{}", ev);
   };
+  // A request answered: the registers read or written, the reply sent on its connection.
+  auto answer = [&](int fd, std::uint8_t* q, int len) {
+    modbus_set_socket(ctx, fd);
+    const double t = mono() - t0;
+    core.advance(t);
+    const int header = modbus_get_header_length(ctx);
+    const std::uint8_t function = q[static_cast<std::size_t>(header)];
+    const std::uint8_t* body = &q[static_cast<std::size_t>(header) + 1];
+    bool ok = true;
+    if (function == MODBUS_FC_WRITE_SINGLE_REGISTER) {
+      const std::uint16_t v = be16(body + 2);
+      ok = core.write_holding(be16(body), &v, 1, t);
+    } else if (function == MODBUS_FC_WRITE_MULTIPLE_REGISTERS) {
+      const int addr = be16(body), count = be16(body + 2);
+      std::vector<std::uint16_t> v(static_cast<std::size_t>(std::max(count, 0)));
+      for (int i = 0; i < count && 5 + 2 * i + 1 < len; ++i) v[static_cast<std::size_t>(i)] = be16(body + 5 + 2 * i);
+      ok = count > 0 && core.write_holding(addr, v.data(), count, t);
+    }
+    if (ok && first_write < 0.0 &&
+        (function == MODBUS_FC_WRITE_SINGLE_REGISTER || function == MODBUS_FC_WRITE_MULTIPLE_REGISTERS))
+      first_write = t;
+    core.read_holding(0, map->tab_registers, core.holding_count());
+    core.read_input(0, map->tab_input_registers, core.input_count());
+    if (!ok)
+      modbus_reply_exception(ctx, q, MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS);
+    else
+      modbus_reply(ctx, q, len, map);
+  };
+  std::vector<Delayed> delayed;  // requests held back by the delay fault, oldest first
   int rc_exit = 0;
   while (!stop) {
     const double now = mono() - t0;
@@ -125,8 +160,7 @@ int serve(EmulatorCore& core, const ServerOptions& o, const std::atomic<bool>& s
       rc_exit = 1;
       break;
     }
-    if (n == 0) continue;
-    if (FD_ISSET(listener, &fds)) {
+    if (n > 0 && FD_ISSET(listener, &fds)) {
       int s = listener;
       modbus_set_socket(ctx, s);
       const int fd = modbus_tcp_accept(ctx, &s);
@@ -145,15 +179,15 @@ int serve(EmulatorCore& core, const ServerOptions& o, const std::atomic<bool>& s
       }
       modbus_set_socket(ctx, fd);
       const int len = modbus_receive(ctx, query.data());
-      if (len <= 0) {  // closed by the client, or garbage
+      if (len <= 0) {  // closed by the client, or garbage: its delayed replies go nowhere
         ::close(fd);
+        delayed.erase(std::remove_if(delayed.begin(), delayed.end(), [fd](const Delayed& d) { return d.fd == fd; }),
+                      delayed.end());
         it = clients.erase(it);
         continue;
       }
       ++it;
       ++requests;
-      const double t = mono() - t0;
-      core.advance(t);
       const int header = modbus_get_header_length(ctx);
       const std::uint8_t function = query[static_cast<std::size_t>(header)];
       const std::uint8_t* body = &query[static_cast<std::size_t>(header) + 1];
@@ -165,28 +199,22 @@ int serve(EmulatorCore& core, const ServerOptions& o, const std::atomic<bool>& s
         ++dropped;
         continue;
       }
-      if (!control && core.fault() == EmuFault::Delay)
-        std::this_thread::sleep_for(
-            std::chrono::duration<double>((core.fault_arg() > 0 ? core.fault_arg() : 200.0) * 1e-3));
-      bool ok = true;
-      if (function == MODBUS_FC_WRITE_SINGLE_REGISTER) {
-        const std::uint16_t v = be16(body + 2);
-        ok = core.write_holding(be16(body), &v, 1, t);
-      } else if (function == MODBUS_FC_WRITE_MULTIPLE_REGISTERS) {
-        const int addr = be16(body), count = be16(body + 2);
-        std::vector<std::uint16_t> v(static_cast<std::size_t>(std::max(count, 0)));
-        for (int i = 0; i < count && 5 + 2 * i + 1 < len; ++i) v[static_cast<std::size_t>(i)] = be16(body + 5 + 2 * i);
-        ok = count > 0 && core.write_holding(addr, v.data(), count, t);
+      if (!control && core.fault() == EmuFault::Delay) {
+        // Answered later, without holding up the other connections (a test's inject among them):
+        // a sleep here once queued the gateway's reconnections behind one another, and a clear
+        // took 4.4 s to get through (seen failing 30 tries on a slower machine).
+        const double ms = core.fault_arg() > 0 ? core.fault_arg() : 200.0;
+        delayed.push_back({fd, mono() - t0 + ms * 1e-3, std::vector<std::uint8_t>(query.begin(), query.begin() + len)});
+        continue;
       }
-      if (ok && first_write < 0.0 &&
-          (function == MODBUS_FC_WRITE_SINGLE_REGISTER || function == MODBUS_FC_WRITE_MULTIPLE_REGISTERS))
-        first_write = t;
-      core.read_holding(0, map->tab_registers, core.holding_count());
-      core.read_input(0, map->tab_input_registers, core.input_count());
-      if (!ok)
-        modbus_reply_exception(ctx, query.data(), MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS);
-      else
-        modbus_reply(ctx, query.data(), len, map);
+      answer(fd, query.data(), len);
+    }
+    // The delayed requests that are due, in the order they came.
+    const double due_now = mono() - t0;
+    while (!delayed.empty() && delayed.front().due <= due_now) {
+      Delayed d = std::move(delayed.front());
+      delayed.erase(delayed.begin());
+      answer(d.fd, d.query.data(), static_cast<int>(d.query.size()));
     }
   }
   core.advance(mono() - t0);

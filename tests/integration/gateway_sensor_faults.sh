@@ -45,6 +45,7 @@ for spec in "${FAULTS[@]}"; do
     sleep 0.05; t=$((t + 1)); [ $t -gt 1200 ] && fail "no iteration started before injecting $fault"
     # (seen once on a loaded machine: a reading 0.106 s late after the dropout); then wait again
     clear_own_fault "while homing before $fault"
+    [ "$extra_clears" -le 3 ] || fail "more than 3 faults of the machine's own (the last injected fault still acting?)"
   done
   sleep 0.5
   faults_before=$(grep -c "safe output: sample" "$RUN/plant.log")
@@ -64,7 +65,9 @@ for spec in "${FAULTS[@]}"; do
   awk -v t="$took" -v s="$stated" 'BEGIN { exit !(t <= s + 0.1) }' || fail "$fault: safe output after $took s (stated $stated s)"
   report+="$fault ${took}s; "
   # (a disconnect refuses connections for its 400 ms, so the clear may need a few tries)
-  for _ in $(seq 1 30); do "$EMU" inject --port "$GW_PORT" --fault none > /dev/null 2>&1 && break; sleep 0.1; done
+  cleared_fault=0
+  for _ in $(seq 1 30); do "$EMU" inject --port "$GW_PORT" --fault none > /dev/null 2>&1 && { cleared_fault=1; break; }; sleep 0.1; done
+  [ "$cleared_fault" = 1 ] || fail "$fault: the emulator did not take --fault none in 30 tries"
   # Latched: the controller's restart request is refused until an operator clears the fault.
   grep -q "latched" "$RUN/controller.log" || grep -q "waiting for an operator" "$RUN/controller.log" || sleep 1
   grep -q "waiting for an operator" "$RUN/controller.log" || fail "$fault: the controller did not report the latched fault"
