@@ -1,5 +1,7 @@
 #include "io/mcap_reader.hpp"
 
+#include <sys/stat.h>
+
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -13,7 +15,8 @@ constexpr uint8_t kMagic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
 // Bounds-checked little-endian reads over one record's content.
 class Cursor {
  public:
-  Cursor(const std::vector<uint8_t>& b, const char* what) : b_(b), what_(what) {}
+  Cursor(const uint8_t* data, size_t size, const char* what) : d_(data), size_(size), what_(what) {}
+  Cursor(const std::vector<uint8_t>& b, const char* what) : Cursor(b.data(), b.size(), what) {}
   uint8_t u8() { return static_cast<uint8_t>(take(1)); }
   uint16_t u16() { return static_cast<uint16_t>(take(2)); }
   uint32_t u32() { return static_cast<uint32_t>(take(4)); }
@@ -21,7 +24,7 @@ class Cursor {
   std::string str() {
     const uint32_t n = u32();
     need(n);
-    std::string s(reinterpret_cast<const char*>(b_.data() + pos_), n);
+    std::string s(reinterpret_cast<const char*>(d_ + pos_), n);
     pos_ += n;
     return s;
   }
@@ -38,13 +41,13 @@ class Cursor {
     return m;
   }
   std::vector<uint8_t> rest() {
-    std::vector<uint8_t> r(b_.begin() + static_cast<long>(pos_), b_.end());
-    pos_ = b_.size();
+    std::vector<uint8_t> r(d_ + pos_, d_ + size_);
+    pos_ = size_;
     return r;
   }
   size_t pos() const { return pos_; }
   void need(uint64_t n) const {
-    if (n > b_.size() - pos_) fail("a field runs past the end of its record");
+    if (n > size_ - pos_) fail("a field runs past the end of its record");
   }
   [[noreturn]] void fail(const std::string& why) const {
     throw std::runtime_error(std::string("mcap: ") + what_ + ": " + why);
@@ -54,11 +57,12 @@ class Cursor {
   uint64_t take(int n) {
     need(static_cast<uint64_t>(n));
     uint64_t v = 0;
-    for (int i = 0; i < n; ++i) v |= static_cast<uint64_t>(b_[pos_ + static_cast<size_t>(i)]) << (8 * i);
+    for (int i = 0; i < n; ++i) v |= static_cast<uint64_t>(d_[pos_ + static_cast<size_t>(i)]) << (8 * i);
     pos_ += static_cast<size_t>(n);
     return v;
   }
-  const std::vector<uint8_t>& b_;
+  const uint8_t* d_;
+  size_t size_;
   size_t pos_ = 0;
   const char* what_;
 };
@@ -74,6 +78,13 @@ McapReader::McapReader(const std::string& path) : path_(path) {
     file_ = nullptr;
     throw std::runtime_error("mcap: " + path + " is not an MCAP file (its first 8 bytes are not the MCAP magic)");
   }
+  struct stat st {};
+  if (::fstat(::fileno(file_), &st) != 0 || !S_ISREG(st.st_mode)) {
+    std::fclose(file_);
+    file_ = nullptr;
+    throw std::runtime_error("mcap: " + path + " is not a regular file");
+  }
+  file_size_ = static_cast<uint64_t>(st.st_size);
 }
 
 McapReader::~McapReader() {
@@ -81,13 +92,13 @@ McapReader::~McapReader() {
 }
 
 bool McapReader::read_record(uint8_t& opcode, std::vector<uint8_t>& content) {
-  if (chunk_pos_ < chunk_.size()) {  // inside a chunk
-    std::vector<uint8_t> rest(chunk_.begin() + static_cast<long>(chunk_pos_), chunk_.end());
-    Cursor r(rest, "chunk record");
+  if (chunk_pos_ < chunk_.size()) {  // inside a chunk: read in place (no copy of what is left of it)
+    Cursor r(chunk_.data() + chunk_pos_, chunk_.size() - chunk_pos_, "chunk record");
     opcode = r.u8();
     const uint64_t n = r.u64();
     r.need(n);
-    content.assign(rest.begin() + 9, rest.begin() + 9 + static_cast<long>(n));
+    const uint8_t* at = chunk_.data() + chunk_pos_ + 9;
+    content.assign(at, at + n);
     chunk_pos_ += 9 + n;
     return true;
   }
@@ -104,8 +115,13 @@ bool McapReader::read_record(uint8_t& opcode, std::vector<uint8_t>& content) {
   opcode = head[0];
   uint64_t n = 0;
   for (int i = 0; i < 8; ++i) n |= static_cast<uint64_t>(head[1 + i]) << (8 * i);
-  if (n > (uint64_t{1} << 32))
-    throw std::runtime_error("mcap: " + path_ + ": a record of " + std::to_string(n) + " bytes");
+  // A record is never larger than what is left of the file: checked before anything is allocated
+  // (a 17-byte file once asked for 4 GiB). One that runs past the end is a file cut short.
+  const long at = std::ftell(file_);
+  if (at < 0 || n > file_size_ - static_cast<uint64_t>(at)) {
+    truncated_ = true;
+    return false;
+  }
   content.resize(n);
   if (n > 0 && std::fread(content.data(), 1, n, file_) != n) {
     truncated_ = true;
@@ -154,7 +170,7 @@ bool McapReader::handle(uint8_t opcode, const std::vector<uint8_t>& content, Mes
       Cursor c(content, "Chunk");
       c.u64();  // message_start_time
       c.u64();  // message_end_time
-      c.u64();  // uncompressed_size
+      const uint64_t uncompressed = c.u64();
       c.u32();  // uncompressed_crc
       const std::string compression = c.str();
       if (!compression.empty())
@@ -162,6 +178,8 @@ bool McapReader::handle(uint8_t opcode, const std::vector<uint8_t>& content, Mes
                "': pam-ilc replays uncompressed files (mcap convert --compression none)");
       const uint64_t n = c.u64();
       c.need(n);
+      if (uncompressed != n)
+        c.fail("an uncompressed chunk of " + std::to_string(n) + " bytes declares " + std::to_string(uncompressed));
       chunk_ = c.rest();
       chunk_.resize(n);
       chunk_pos_ = 0;

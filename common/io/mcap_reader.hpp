@@ -3,7 +3,8 @@
 // Message (0x05) records, also inside Chunk records (0x06) whose compression is "" (none); it refuses a
 // compressed chunk with a message naming the compression. Other records are skipped. It stops at
 // Data End (0x0F), or at the end of the file: a file cut short (the recorder was killed) reads up
-// to its last whole record, and truncated() says so. Spec: https://mcap.dev/spec.
+// to its last whole record, and truncated() says so. No record is allocated larger than what is left
+// of the file, and a chunk's records are read in place. Spec: https://mcap.dev/spec.
 #pragma once
 
 #include <cstdint>
@@ -58,6 +59,7 @@ class McapReader {
 
   std::string path_;
   std::FILE* file_ = nullptr;
+  uint64_t file_size_ = 0;  // a record larger than what is left of it is never allocated
   bool done_ = false, truncated_ = false;
   std::map<uint16_t, Schema> schemas_;
   std::map<uint16_t, Channel> channels_;

@@ -200,7 +200,7 @@ const std::vector<std::uint8_t>& ProfileEncoder::encode(const double* data, std:
   return out_;
 }
 
-std::vector<double> decode_profile(const std::uint8_t* bytes, std::size_t n) {
+std::vector<double> decode_profile(const std::uint8_t* bytes, std::size_t n, std::size_t expected_count) {
   if (n < kPrefix || std::memcmp(bytes, kMagic, 4) != 0)
     throw CodecError("profile codec: not an encoded profile (no PAMZ header)");
   if (bytes[4] != kVersion) throw CodecError("profile codec: version " + std::to_string(bytes[4]) + " is not known");
@@ -211,6 +211,9 @@ std::vector<double> decode_profile(const std::uint8_t* bytes, std::size_t n) {
   if (width == 0 || count % width != 0 || count > (std::size_t{1} << 32))
     throw CodecError("profile codec: a header of " + std::to_string(count) + " values of width " +
                      std::to_string(width));
+  if (count != expected_count)
+    throw CodecError("profile codec: the header declares " + std::to_string(count) + " values, the lineage holds " +
+                     std::to_string(expected_count));
   std::size_t offset[kPlanes], end = kPrefix;
   for (std::size_t p = 0; p < kPlanes; ++p) {
     const std::uint8_t m = bytes[kHeader + p * kRecord];
@@ -222,6 +225,12 @@ std::vector<double> decode_profile(const std::uint8_t* bytes, std::size_t n) {
     if (end > n) throw CodecError("profile codec: cut short in plane " + std::to_string(p));
   }
   if (end != n) throw CodecError("profile codec: " + std::to_string(n - end) + " bytes after the last plane");
+  for (std::size_t p = 0; p < kPlanes; ++p) {  // before the planes are allocated
+    const std::size_t z = (p + 1 < kPlanes ? offset[p + 1] : end) - offset[p];
+    if (bytes[kHeader + p * kRecord] == kZstd && ZSTD_getFrameContentSize(bytes + offset[p], z) != count)
+      throw CodecError("profile codec: plane " + std::to_string(p) + " does not decode: its frame does not hold " +
+                       std::to_string(count) + " bytes");
+  }
   std::vector<std::uint8_t> planes(count * kPlanes);
   std::string error[kPlanes];
   parallel(kPlanes, count * 8 < (1u << 20) ? 1 : 2, [&](std::size_t p, int) {
@@ -229,10 +238,6 @@ std::vector<double> decode_profile(const std::uint8_t* bytes, std::size_t n) {
     const std::size_t z = (p + 1 < kPlanes ? offset[p + 1] : end) - offset[p];
     if (bytes[kHeader + p * kRecord] == kStored) {
       std::memcpy(planes.data() + p * count, src, count);
-      return;
-    }
-    if (ZSTD_getFrameContentSize(src, z) != count) {
-      error[p] = "its frame does not hold " + std::to_string(count) + " bytes";
       return;
     }
     const std::size_t got = ZSTD_decompress(planes.data() + p * count, count, src, z);

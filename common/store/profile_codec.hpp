@@ -64,9 +64,10 @@ class ProfileEncoder {
 // The same, once: a new encoder for one profile.
 std::vector<std::uint8_t> encode_profile(const double* data, std::size_t count, std::size_t width,
                                          const CodecOptions& options = {});
-// Throws CodecError for bytes that are not an encoded profile, or whose planes do not decode to
-// the count it declares.
-std::vector<double> decode_profile(const std::uint8_t* bytes, std::size_t n);
+// Throws CodecError for bytes that are not an encoded profile, whose header declares another count
+// than `expected_count` (the lineage's samples x width: checked before anything is allocated, so
+// a damaged header cannot ask for 32 GiB), or whose planes do not decode to that count.
+std::vector<double> decode_profile(const std::uint8_t* bytes, std::size_t n, std::size_t expected_count);
 
 // The transform alone, for the benchmark's analysis: 8 planes of count bytes each, plane b holding
 // byte b of every residual, column-major.

@@ -384,20 +384,31 @@ std::optional<StoredIteration> ProfileStore::load(std::int64_t lineage_id, std::
   const void* p = q.blob(2, bytes);
   const std::string which =
       "store: iteration " + std::to_string(iteration) + " of lineage " + std::to_string(lineage_id);
+  // The lineage's shape is what the bytes must hold: checked before anything is allocated for them.
+  const auto l = lineage_by_id(lineage_id);
+  if (!l) throw StoreError("store: no lineage " + std::to_string(lineage_id));
+  if (l->width == 0 || l->samples == 0 || l->samples > kMaxProfileDoubles / l->width)
+    throw StoreError("store: lineage " + std::to_string(lineage_id) + " declares " + std::to_string(l->samples) +
+                     " samples of width " + std::to_string(l->width) + ": its row in the database is damaged");
+  const std::uint64_t expected = l->samples * l->width;
   if (q.integer(3) == 1) {
     try {
-      s.data = decode_profile(static_cast<const std::uint8_t*>(p), bytes);
+      s.data = decode_profile(static_cast<const std::uint8_t*>(p), bytes, expected);
     } catch (const CodecError& e) {
       throw DamagedIteration(which + " fails its checksum (it does not even decode: " + e.what() +
                              "): the database file is damaged");
     }
   } else if (q.integer(3) == 0) {
-    if (bytes % sizeof(double) != 0)
-      throw DamagedIteration(which + " is truncated (" + std::to_string(bytes) + " bytes)");
+    if (bytes != expected * sizeof(double))
+      throw DamagedIteration(which + " holds " + std::to_string(bytes) + " bytes, its lineage's " +
+                             std::to_string(l->samples) + " x " + std::to_string(l->width) + " doubles are " +
+                             std::to_string(expected * sizeof(double)) + ": the database file is damaged");
     s.data.resize(bytes / sizeof(double));
     if (bytes) std::memcpy(s.data.data(), p, bytes);
   } else {
-    throw DamagedIteration(which + " has an unknown encoding " + std::to_string(q.integer(3)));
+    throw NewerEncoding(which + " is in encoding " + std::to_string(q.integer(3)) +
+                        ", which this release does not know (it reads 0 and 1): it was written by a newer "
+                        "release of pam-ilc; run that release again (nothing was changed in the file)");
   }
   if (profile_checksum(s.data.data(), s.data.size()) != s.checksum)
     throw DamagedIteration("store: iteration " + std::to_string(iteration) + " of lineage " +
@@ -413,15 +424,58 @@ std::optional<StoredIteration> ProfileStore::latest(std::int64_t lineage_id) {
 
 std::optional<StoredIteration> ProfileStore::latest_good(std::int64_t lineage_id,
                                                          std::vector<QuarantinedIteration>* quarantined) {
-  for (;;) {
+  for (int moved = 0;; ++moved) {
     const auto l = lineage_by_id(lineage_id);
     if (!l || l->latest_iteration == 0) return std::nullopt;
     try {
       return load(lineage_id, l->latest_iteration);
     } catch (const DamagedIteration& e) {
+      if (moved == kMaxQuarantinedInOneOpen)
+        throw StoreError("store: lineage " + std::to_string(lineage_id) + ": " + std::to_string(moved + 1) +
+                         " damaged iterations in a row (the latest: " + e.what() + "); " + std::to_string(moved) +
+                         " were quarantined and no more are moved in one open, so that a damaged file does not "
+                         "empty the lineage: check the disk, `pam-memory verify`, then `pam-memory restore` "
+                         "or restore the file from a backup");
       quarantine(lineage_id, l->latest_iteration, e.what());
       if (quarantined) quarantined->push_back({lineage_id, l->latest_iteration, e.what(), ""});
     }
+  }
+}
+
+std::uint64_t ProfileStore::restore(std::int64_t lineage_id, std::uint32_t iteration) {
+  const auto l = lineage_by_id(lineage_id);
+  if (!l) throw StoreError("store: no lineage " + std::to_string(lineage_id));
+  if (iteration <= l->latest_iteration)
+    throw StoreError("store: lineage " + std::to_string(lineage_id) + " went on to iteration " +
+                     std::to_string(l->latest_iteration) + " after iteration " + std::to_string(iteration) +
+                     " was quarantined; only an iteration above the latest can be put back (delete the later ones "
+                     "first, or export the quarantined bytes)");
+  if (iteration > l->latest_iteration + 1)
+    throw StoreError("store: lineage " + std::to_string(lineage_id) + " is at iteration " +
+                     std::to_string(l->latest_iteration) + ": iteration " + std::to_string(iteration) +
+                     " was learned from the ones between; restore iteration " +
+                     std::to_string(l->latest_iteration + 1) + " first");
+  exec("BEGIN IMMEDIATE");
+  try {
+    Statement mv(db_,
+                 "INSERT INTO iteration (lineage_id, iteration, checksum, committed_at, data, encoding)"
+                 " SELECT lineage_id, iteration, checksum, committed_at, data, encoding FROM quarantine"
+                 " WHERE lineage_id = ? AND iteration = ? ORDER BY quarantined_at DESC LIMIT 1");
+    mv.bind(1, lineage_id).bind(2, iteration);
+    mv.step();
+    if (sqlite3_changes(db_) == 0)
+      throw StoreError("store: lineage " + std::to_string(lineage_id) + " has no quarantined iteration " +
+                       std::to_string(iteration) + " (pam-memory list --lineage " + std::to_string(lineage_id) +
+                       " shows them)");
+    const auto back = load(lineage_id, iteration);  // the checksum, the shape: still damaged is refused
+    Statement del(db_, "DELETE FROM quarantine WHERE lineage_id = ? AND iteration = ?");
+    del.bind(1, lineage_id).bind(2, iteration);
+    del.step();
+    exec("COMMIT");
+    return back->checksum;
+  } catch (const StoreError&) {
+    if (!sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
   }
 }
 
@@ -454,6 +508,15 @@ std::vector<QuarantinedIteration> ProfileStore::quarantined(std::int64_t lineage
   std::vector<QuarantinedIteration> out;
   while (q.step()) out.push_back({q.integer(0), static_cast<std::uint32_t>(q.integer(1)), q.text(2), q.text(3)});
   return out;
+}
+
+void ProfileStore::check_encodings() {
+  Statement q(db_, "SELECT lineage_id, iteration, encoding FROM iteration WHERE encoding NOT IN (0, 1) LIMIT 1");
+  if (q.step())
+    throw NewerEncoding("store: " + path_ + ": iteration " + std::to_string(q.integer(1)) + " of lineage " +
+                        std::to_string(q.integer(0)) + " is in encoding " + std::to_string(q.integer(2)) +
+                        ", which this release does not know (it reads 0 and 1): the file was written by a newer "
+                        "release of pam-ilc; run that release (nothing was changed in the file)");
 }
 
 std::vector<QuarantinedIteration> ProfileStore::verify() {

@@ -35,12 +35,23 @@ class DamagedIteration : public StoreError {
  public:
   using StoreError::StoreError;
 };
+// A stored iteration in an encoding this release does not know: written by a newer release
+// (after a rollback of the software). Not damage: nothing is quarantined, pam-memory exits 2.
+class NewerEncoding : public StoreError {
+ public:
+  using StoreError::StoreError;
+};
 // The disk (or the size limit) is full: nothing more can be committed until space is freed.
 // Retrying does not help; the message says what to do.
 class StoreFull : public StoreError {
  public:
   using StoreError::StoreError;
 };
+
+// The most iterations latest_good() quarantines in one call: more damaged ones in a row than this
+// is not a damaged row but a damaged file (or a bug), and emptying the lineage would throw away
+// what was learned; it stops with a StoreError that says so, and nothing more is moved.
+constexpr int kMaxQuarantinedInOneOpen = 3;
 
 // The largest profile a lineage may hold (2^25 doubles, 256 MiB: 600,000 samples of the adaptive
 // laws' 55 values): a declared shape beyond it is refused, so no request can make the store
@@ -129,10 +140,19 @@ class ProfileStore {
   std::optional<StoredIteration> latest(std::int64_t lineage_id);
   // The latest iteration that passes its checksum. Each damaged one above it is quarantined (moved
   // out of the lineage, in one transaction, with the reason) and listed in `quarantined`: the
-  // lineage goes on from the last good iteration.
+  // lineage goes on from the last good iteration. At most kMaxQuarantinedInOneOpen of them: past
+  // that a StoreError, the rest left in place. An iteration of a newer encoding: NewerEncoding.
   std::optional<StoredIteration> latest_good(std::int64_t lineage_id, std::vector<QuarantinedIteration>* quarantined);
+  // Puts quarantined iteration `iteration` of a lineage back (pam-memory restore), checksum
+  // verified first: only the one after the lineage's latest iteration (iterations committed since
+  // the quarantine were learned from its predecessor; one further up from the ones between).
+  // Throws StoreError naming what stops it; returns the restored iteration's checksum.
+  std::uint64_t restore(std::int64_t lineage_id, std::uint32_t iteration);
   // The iterations quarantined so far (all lineages when lineage_id is 0).
   std::vector<QuarantinedIteration> quarantined(std::int64_t lineage_id = 0);
+  // NewerEncoding when any stored iteration is in an encoding this release does not read (a file
+  // written by a newer release, found at start instead of on the first load).
+  void check_encodings();
   // Every stored iteration checked against its checksum; the damaged ones, nothing changed.
   std::vector<QuarantinedIteration> verify();
   std::optional<StoredIteration> load(std::int64_t lineage_id, std::uint32_t iteration);

@@ -61,6 +61,12 @@ int run_memory(const config::Experiment& e, const ServiceOptions& o) {
   const std::vector<config::Experiment> rigs = experiments_for_rigs(e, g_rigs);  // ConfigError: exit 2
   keep_off_realtime_cpus(e, "pam-memory");  // before any thread (the store's, Fast DDS's) inherits it
   store::ProfileStore store(g_database);
+  try {
+    store.check_encodings();
+  } catch (const store::NewerEncoding& err) {  // not damage: nothing quarantined, not restarted
+    spdlog::error("{}", err.what());
+    return 2;
+  }
   store.set_retention(retention_of(e));  // applied after each commit
   bus::DdsContext ctx(o.dds, "pam-memory");
   // One port and one service per rig, all on the one store: each rig's lineages are its own.
@@ -99,7 +105,7 @@ int main(int argc, char** argv) {
     CLI::App app{"pam-memory " + a.command + ": on the database file, no DDS"};
     app.add_option("--database", a.database, "SQLite file")->capture_default_str();
     app.add_option("--lineage", a.lineage, "lineage id (pam-memory list)");
-    app.add_option("--iteration", a.iteration, "export: iteration (default: latest)");
+    app.add_option("--iteration", a.iteration, "export: iteration (default: latest); restore: the quarantined one");
     app.add_option("--out", a.out, "export: CSV file");
     try {
       app.parse(argc - 1, argv + 1);
@@ -112,7 +118,8 @@ int main(int argc, char** argv) {
     }
   }
   return service_main(
-      argc, argv, "pam-memory", "the learned-parameter store (SQLite) on DDS; also: list | export | delete | verify",
+      argc, argv, "pam-memory",
+      "the learned-parameter store (SQLite) on DDS; also: list | export | delete | verify | restore",
       [](CLI::App& app) {
         app.add_option("--database", g_database, "SQLite file")->capture_default_str();
         app.add_option("--rigs", g_rigs,

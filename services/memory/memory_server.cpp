@@ -42,6 +42,10 @@ Reply MemoryServer::open(const std::string& law, const std::string& config_hash,
     r.ok = false;
     r.error = e.what();
     r.fatal = true;
+  } catch (const store::NewerEncoding& e) {  // retrying cannot help either
+    r.ok = false;
+    r.error = e.what();
+    r.fatal = true;
   } catch (const store::StoreError& e) {
     r.ok = false;
     r.error = e.what();
@@ -64,6 +68,9 @@ Reply MemoryServer::load(std::uint64_t lineage_id, std::uint32_t iteration, std:
     r.ok = true;
     r.iteration = it->iteration;
     r.checksum = it->checksum;
+  } catch (const store::NewerEncoding& e) {
+    r.error = e.what();
+    r.fatal = true;
   } catch (const store::StoreError& e) {
     r.error = e.what();
   }

@@ -9,7 +9,7 @@
 namespace pam::services {
 
 bool is_store_tool_command(const std::string& word) {
-  return word == "list" || word == "export" || word == "delete" || word == "verify";
+  return word == "list" || word == "export" || word == "delete" || word == "verify" || word == "restore";
 }
 
 namespace {
@@ -92,7 +92,23 @@ int run_store_tool(const StoreToolArgs& a, std::ostream& out, std::ostream& err)
     return 0;
   }
   if (a.command == "export") return export_csv(store, a, out, err);
-  err << "pam-memory: unknown command '" << a.command << "'; accepted: list, export, delete, verify\n";
+  if (a.command == "restore") {
+    if (a.iteration == 0) {
+      err << "pam-memory restore: --iteration K is required (pam-memory list --lineage " << a.lineage
+          << " shows the quarantined ones)\n";
+      return 2;
+    }
+    try {
+      const std::uint64_t sum = store.restore(a.lineage, a.iteration);
+      out << format("restored iteration %u of lineage %lld (checksum %016llx): the lineage goes on from it\n",
+                    a.iteration, static_cast<long long>(a.lineage), static_cast<unsigned long long>(sum));
+      return 0;
+    } catch (const store::StoreError& e) {
+      err << "pam-memory restore: " << e.what() << "\n";
+      return 1;
+    }
+  }
+  err << "pam-memory: unknown command '" << a.command << "'; accepted: list, export, delete, verify, restore\n";
   return 2;
 }
 

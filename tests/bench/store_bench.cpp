@@ -172,7 +172,7 @@ int main(int argc, char** argv) {
     encoded = encoder.encode(last.data(), last.size(), width);
     (rep == 0 ? first_ms : enc_ms.emplace_back()) = ms_since(t0);
     t0 = std::chrono::steady_clock::now();
-    const auto back = store::decode_profile(encoded.data(), encoded.size());
+    const auto back = store::decode_profile(encoded.data(), encoded.size(), last.size());
     dec_ms.push_back(ms_since(t0));
     if (back.size() != last.size() || std::memcmp(back.data(), last.data(), last.size() * 8) != 0) {
       std::fprintf(stderr, "store_bench: the round trip is not bit-exact\n");

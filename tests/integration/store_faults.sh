@@ -3,7 +3,8 @@
 # iteration: the next run quarantines it, goes on from the last good one and ends with pam-sim's
 # summary; pam-memory verify finds the damage before, and none after. (2) A full disk (the database
 # on a 3 MB tmpfs, room for one iteration): the controller stops with exit 4, saying so, and is not
-# restarted in a loop; the committed iteration stays intact.
+# restarted in a loop; the committed iteration stays intact. (Issue 26: restore refused for a
+# superseded iteration; a newer release's encoding is exit 2, not damage.)
 TEST_DOMAIN=73
 TEST_DURATION=0.5
 source "$(dirname "$0")/lib.sh"
@@ -26,6 +27,20 @@ same_files "$WORK/sim_3_5.csv" "$RUN2/controller_summary.csv"
 "$MEMORY" verify --database "$DB" > "$WORK/verify2.txt" || { cat "$WORK/verify2.txt"; fail "damage left after the run"; }
 "$MEMORY" list --database "$DB" > "$WORK/list.txt"
 grep -q "quarantined: lineage 1 iteration 3" "$WORK/list.txt" || { cat "$WORK/list.txt"; fail "list does not show the quarantined iteration"; }
+# Issue 26: the quarantined iteration 3 cannot be put back, since the lineage went on from 2 (restore
+# says so, exit 1); a file with an iteration in an encoding of a newer release: pam-memory exits 2
+# saying so, nothing quarantined, nothing changed.
+"$MEMORY" restore --database "$DB" --lineage 1 --iteration 3 > "$WORK/restore.txt" 2>&1; rc=$?
+[ "$rc" = 1 ] && grep -q "went on to iteration 5 after iteration 3 was quarantined" "$WORK/restore.txt" ||
+  { cat "$WORK/restore.txt"; fail "pam-memory restore of a superseded iteration: exit $rc"; }
+NEWER=$WORK/newer.sqlite
+cp "$DB" "$NEWER"
+sqlite3 "$NEWER" "UPDATE iteration SET encoding = 9 WHERE iteration = 5" || fail "sqlite3 could not change the encoding"
+before=$(sqlite3 "$NEWER" "SELECT COUNT(*) FROM quarantine")
+timeout 20 "$MEMORY" --run-dir "$WORK/newer" --database "$NEWER" "${COMMON[@]}" > "$WORK/newer.txt" 2>&1; rc=$?
+[ "$rc" = 2 ] && grep -q "encoding 9, which this release does not know.*written by a newer release" "$WORK/newer.txt" ||
+  { cat "$WORK/newer.txt"; fail "pam-memory on a newer release's file: exit $rc, expected 2 with the reason"; }
+[ "$(sqlite3 "$NEWER" "SELECT COUNT(*) FROM quarantine")" = "$before" ] || fail "a newer encoding was quarantined"
 
 # (2) A full disk.
 FULL=$WORK/full
@@ -43,4 +58,4 @@ start=$SECONDS
 grep -q "refused for good: store: the disk holding" "$RUN3/controller.log" || fail "the controller did not say the disk is full"
 [ "$(cat "$RUN3/controller.restarts")" = 0 ] || fail "the controller was restarted $(cat "$RUN3/controller.restarts") times"
 "$MEMORY" verify --database "$FULL/memory.sqlite" > "$WORK/verify3.txt" || { cat "$WORK/verify3.txt"; fail "the full store is damaged"; }
-pass "a damaged iteration 3 quarantined, the run went on from 2 and equals pam-sim; a full disk: exit 4 after $((SECONDS - start)) s, $(tail -n 1 "$WORK/verify3.txt")"
+pass "a damaged iteration 3 quarantined, the run went on from 2 and equals pam-sim, restore refused; a newer encoding exit 2; a full disk: exit 4 after $((SECONDS - start)) s, $(tail -n 1 "$WORK/verify3.txt")"

@@ -166,6 +166,43 @@ TEST(McapReader, ReadsAnUncompressedChunkAndRefusesACompressedOneByName) {
   }
 }
 
+// Issue 26: declared sizes are checked against what is there before anything is allocated. A
+// 17-byte file (the magic, an opcode, a length of 4 GiB) once asked for 4 GiB: it is a file cut
+// short. A chunk that declares another uncompressed size than its records' is refused, and so is a
+// record inside a chunk that runs past the chunk's end.
+TEST(McapReader, DeclaredSizesAreCheckedBeforeAnythingIsAllocated) {
+  const std::string tiny = temp_path("tiny.mcap");
+  Bytes t{0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n', 0x05};
+  le(t, uint64_t{1} << 32, 8);
+  ASSERT_EQ(t.size(), 17u);
+  std::ofstream(tiny, std::ios::binary).write(reinterpret_cast<const char*>(t.data()), static_cast<long>(t.size()));
+  McapReader r(tiny);
+  EXPECT_FALSE(r.next().has_value());
+  EXPECT_TRUE(r.truncated());
+  // A chunk whose uncompressed_size (offset 16 of its content, after the 9-byte record header
+  // and the 8-byte magic: byte 8 + 9 + 16 of the file) says 4 GiB.
+  Bytes c = chunk_file("");
+  for (int i = 0; i < 8; ++i) c[static_cast<size_t>(8 + 9 + 16 + i)] = i == 4 ? 1 : 0;
+  const std::string big = temp_path("big_chunk.mcap");
+  std::ofstream(big, std::ios::binary).write(reinterpret_cast<const char*>(c.data()), static_cast<long>(c.size()));
+  McapReader b(big);
+  try {
+    b.next();
+    FAIL() << "a chunk declaring 4 GiB was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("declares 4294967296"), std::string::npos) << e.what();
+  }
+  // The schema record inside the chunk declares more bytes than the chunk holds.
+  Bytes d = chunk_file("");
+  const size_t records = 8 + 9 + 8 + 8 + 8 + 4 + 4 + 8;  // the chunk's fields before its records
+  d[records + 1] = 0xFF;                                 // the first inner record's length, low byte
+  d[records + 2] = 0xFF;
+  const std::string past = temp_path("past_chunk.mcap");
+  std::ofstream(past, std::ios::binary).write(reinterpret_cast<const char*>(d.data()), static_cast<long>(d.size()));
+  McapReader p(past);
+  EXPECT_THROW(p.next(), std::runtime_error);
+}
+
 TEST(McapReader, AFileThatIsNotMcapIsRefused) {
   const std::string p = temp_path("not.mcap");
   std::ofstream(p) << "iteration,J\n1,0.5\n";

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace pam::store {
@@ -34,7 +35,7 @@ TEST(ProfileCodec, EveryBitComesBackEvenOfOddValues) {
   p.push_back(nan);
   p.push_back(42.0);
   const auto e = encode_profile(p.data(), p.size(), 3);
-  EXPECT_TRUE(same_bits(decode_profile(e.data(), e.size()), p));
+  EXPECT_TRUE(same_bits(decode_profile(e.data(), e.size(), p.size()), p));
   std::mt19937_64 rng(7);  // random bits: no structure to exploit, still lossless
   std::vector<double> r(3000);
   for (auto& v : r) {
@@ -42,7 +43,7 @@ TEST(ProfileCodec, EveryBitComesBackEvenOfOddValues) {
     std::memcpy(&v, &bits, 8);
   }
   const auto er = encode_profile(r.data(), r.size(), 4);  // width 4
-  EXPECT_TRUE(same_bits(decode_profile(er.data(), er.size()), r));
+  EXPECT_TRUE(same_bits(decode_profile(er.data(), er.size(), r.size()), r));
 }
 
 TEST(ProfileCodec, TheHeaderSaysWidthAndCount) {
@@ -61,24 +62,50 @@ TEST(ProfileCodec, TheHeaderSaysWidthAndCount) {
 TEST(ProfileCodec, BytesThatAreNotAnEncodedProfileAreRefused) {
   const std::vector<double> p(100, 0.25);
   auto e = encode_profile(p.data(), p.size(), 10);
-  EXPECT_THROW(decode_profile(e.data(), 10), CodecError);            // cut inside the header
-  EXPECT_THROW(decode_profile(e.data(), e.size() - 3), CodecError);  // cut inside the frame
+  EXPECT_THROW(decode_profile(e.data(), 10, p.size()), CodecError);            // cut inside the header
+  EXPECT_THROW(decode_profile(e.data(), e.size() - 3, p.size()), CodecError);  // cut inside the frame
   auto wrong = e;
   wrong[0] = 'X';
-  EXPECT_THROW(decode_profile(wrong.data(), wrong.size()), CodecError);
+  EXPECT_THROW(decode_profile(wrong.data(), wrong.size(), p.size()), CodecError);
   wrong = e;
   wrong[10] = 90;  // says 90 values: the planes hold 100
-  EXPECT_THROW(decode_profile(wrong.data(), wrong.size()), CodecError);
+  EXPECT_THROW(decode_profile(wrong.data(), wrong.size(), p.size()), CodecError);
   wrong = e;
   wrong[4] = 1;  // the unreleased first layout
-  EXPECT_THROW(decode_profile(wrong.data(), wrong.size()), CodecError);
+  EXPECT_THROW(decode_profile(wrong.data(), wrong.size(), p.size()), CodecError);
   wrong = e;
   wrong[5] = 7;  // no such transform
-  EXPECT_THROW(decode_profile(wrong.data(), wrong.size()), CodecError);
+  EXPECT_THROW(decode_profile(wrong.data(), wrong.size(), p.size()), CodecError);
   wrong = e;
   wrong.push_back(0);  // a byte after the last plane
-  EXPECT_THROW(decode_profile(wrong.data(), wrong.size()), CodecError);
+  EXPECT_THROW(decode_profile(wrong.data(), wrong.size(), p.size()), CodecError);
   EXPECT_THROW(encode_profile(p.data(), p.size(), 10, {0, Transform::Delta2, 2}), CodecError);  // zstd level 0
+}
+
+// Issue 26: the count a damaged header declares is compared with the lineage's shape before
+// anything is allocated: 2^32 values (32 GiB of planes) is refused at once, and so is a whole,
+// valid profile of another shape.
+TEST(ProfileCodec, AHeaderIsCheckedAgainstTheLineageBeforeAnythingIsAllocated) {
+  const std::vector<double> p(100, 0.25);
+  const auto e = encode_profile(p.data(), p.size(), 10);
+  EXPECT_TRUE(same_bits(decode_profile(e.data(), e.size(), 100), p));
+  try {
+    decode_profile(e.data(), e.size(), 120);
+    ADD_FAILURE() << "a profile of 100 values taken for one of 120";
+  } catch (const CodecError& err) {
+    EXPECT_NE(std::string(err.what()).find("declares 100 values, the lineage holds 120"), std::string::npos)
+        << err.what();
+  }
+  auto huge = e;  // width 1, count 2^32
+  huge[6] = 1;
+  huge[7] = huge[8] = huge[9] = 0;
+  for (int i = 10; i < 18; ++i) huge[static_cast<std::size_t>(i)] = 0;
+  huge[14] = 1;  // 2^32, little endian
+  EXPECT_THROW(decode_profile(huge.data(), huge.size(), 100), CodecError);
+  // A frame that declares another size than the header: refused before the planes exist.
+  auto frame = e;
+  frame[10] = 90;
+  EXPECT_THROW(decode_profile(frame.data(), frame.size(), 90), CodecError);
 }
 
 // Every transform and thread count gives every bit back, on a profile large enough to be
@@ -97,7 +124,7 @@ TEST(ProfileCodec, EveryTransformAndThreadCountIsLossless) {
   for (const Transform t : {Transform::Xor, Transform::Delta, Transform::Delta2})
     for (const int threads : {1, 2}) {
       const auto e = encode_profile(p.data(), p.size(), width, {1, t, threads});
-      EXPECT_TRUE(same_bits(decode_profile(e.data(), e.size()), p)) << static_cast<int>(t) << " " << threads;
+      EXPECT_TRUE(same_bits(decode_profile(e.data(), e.size(), p.size()), p)) << static_cast<int>(t) << " " << threads;
       EXPECT_LT(e.size(), p.size() * 8) << static_cast<int>(t);
     }
 }
@@ -126,8 +153,8 @@ TEST(ProfileCodec, ConstantsAndStraightLinesShrinkToAlmostNothingAndNoiseDoesNot
   EXPECT_LE(static_cast<double>(er.size()), raw + 90) << er.size();
   const auto xl = encode_profile(line.data(), line.size(), width, {1, Transform::Xor, 2});
   EXPECT_GT(xl.size(), 10 * el.size()) << "XOR leaves a line's changing low bits; Delta2 removes them";
-  EXPECT_TRUE(same_bits(decode_profile(el.data(), el.size()), line));
-  EXPECT_TRUE(same_bits(decode_profile(er.data(), er.size()), random));
+  EXPECT_TRUE(same_bits(decode_profile(el.data(), el.size(), line.size()), line));
+  EXPECT_TRUE(same_bits(decode_profile(er.data(), er.size(), random.size()), random));
 }
 
 }  // namespace

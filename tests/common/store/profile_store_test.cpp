@@ -315,6 +315,115 @@ TEST_F(ProfileStoreTest, ADamagedLatestIterationIsQuarantinedAndTheLastGoodOneSe
   EXPECT_EQ(s.latest(l.id)->data, profile(300, 30.0));
 }
 
+namespace {
+// Runs one SQL statement on the file behind the store's back.
+void sql_on(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sql;
+  sqlite3_close(db);
+}
+}  // namespace
+
+// Issue 26: a stored iteration whose size is not its lineage's shape is damage, found before
+// the bytes are used (it once over-read in pam-memory export and sent the controller into a
+// download retry loop): raw doubles of the wrong length, and an encoded profile whose header
+// declares 2^32 values (it asked for 32 GiB before any check).
+TEST_F(ProfileStoreTest, AStoredSizeOtherThanTheLineagesShapeIsDamageFoundBeforeAnyAllocation) {
+  ProfileStore s(path_);
+  const auto l = s.open_lineage(key_, 3, 100);
+  for (std::uint32_t k = 1; k <= 3; ++k) ASSERT_TRUE(s.commit(l.id, k, profile(300, k)));
+  // Iteration 3 as raw doubles (encoding 0), one sample short.
+  sql_on(path_, "UPDATE iteration SET encoding = 0, data = zeroblob(2376) WHERE iteration = 3");
+  const std::string raw = message_of([&] { s.load(l.id, 3); });
+  EXPECT_NE(raw.find("holds 2376 bytes, its lineage's 100 x 3 doubles are 2400"), std::string::npos) << raw;
+  EXPECT_THROW(s.load(l.id, 3), pam::store::DamagedIteration);
+  // Iteration 2's header (PAMZ, version, transform, width u32 at 6, count u64 at 10): width 1,
+  // count 2^32.
+  sql_on(path_,
+         "UPDATE iteration SET data = substr(data, 1, 6) || x'01000000' || x'0000000001000000' || "
+         "substr(data, 19) WHERE iteration = 2");
+  const std::string big = message_of([&] { s.load(l.id, 2); });
+  EXPECT_NE(big.find("does not even decode"), std::string::npos) << big;
+  EXPECT_THROW(s.load(l.id, 2), pam::store::DamagedIteration);
+  // Both quarantined by latest_good, iteration 1 served.
+  std::vector<pam::store::QuarantinedIteration> moved;
+  const auto good = s.latest_good(l.id, &moved);
+  ASSERT_TRUE(good.has_value());
+  EXPECT_EQ(good->iteration, 1u);
+  EXPECT_EQ(moved.size(), 2u);
+}
+
+// Issue 26: an encoding this release does not know was written by a newer release (a rollback of
+// the software), not damage: NewerEncoding, nothing quarantined, and check_encodings() finds it
+// at start.
+TEST_F(ProfileStoreTest, AnUnknownEncodingIsANewerReleaseNotDamageAndNothingIsQuarantined) {
+  ProfileStore s(path_);
+  const auto l = s.open_lineage(key_, 3, 100);
+  for (std::uint32_t k = 1; k <= 2; ++k) ASSERT_TRUE(s.commit(l.id, k, profile(300, k)));
+  EXPECT_NO_THROW(s.check_encodings());
+  sql_on(path_, "UPDATE iteration SET encoding = 7 WHERE iteration = 2");
+  const std::string m = message_of([&] { s.check_encodings(); });
+  EXPECT_NE(m.find("encoding 7"), std::string::npos) << m;
+  EXPECT_NE(m.find("written by a newer release"), std::string::npos) << m;
+  EXPECT_THROW(s.check_encodings(), pam::store::NewerEncoding);
+  EXPECT_THROW(s.latest_good(l.id, nullptr), pam::store::NewerEncoding);
+  EXPECT_TRUE(s.quarantined().empty());
+  EXPECT_EQ(s.iterations(l.id).size(), 2u);
+}
+
+// Issue 26: one open quarantines at most kMaxQuarantinedInOneOpen iterations; a file damaged
+// beyond that stops with an error and keeps the rest, so nothing learned is thrown away by it.
+TEST_F(ProfileStoreTest, OneOpenQuarantinesAtMostThreeIterationsAndKeepsTheRest) {
+  ProfileStore s(path_);
+  const auto l = s.open_lineage(key_, 3, 100);
+  for (std::uint32_t k = 1; k <= 6; ++k) ASSERT_TRUE(s.commit(l.id, k, profile(300, k)));
+  for (std::uint32_t k = 2; k <= 6; ++k) flip_a_byte(path_, k);  // 5 damaged in a row
+  std::vector<pam::store::QuarantinedIteration> moved;
+  const std::string m = message_of([&] { s.latest_good(l.id, &moved); });
+  EXPECT_NE(m.find("4 damaged iterations in a row"), std::string::npos) << m;
+  EXPECT_NE(m.find("pam-memory restore"), std::string::npos) << m;
+  EXPECT_EQ(moved.size(), static_cast<std::size_t>(pam::store::kMaxQuarantinedInOneOpen));
+  EXPECT_EQ(s.quarantined(l.id).size(), 3u);
+  EXPECT_EQ(s.lineage_by_id(l.id)->latest_iteration, 3u) << "iterations 1-3 stay in the lineage";
+}
+
+// Issue 26: a quarantined iteration can be put back (pam-memory restore) once it is whole again,
+// only as the one after the lineage's latest; a still damaged one is refused and stays quarantined.
+TEST_F(ProfileStoreTest, AQuarantinedIterationIsRestoredOnlyWholeAndAboveTheLatest) {
+  ProfileStore s(path_);
+  const auto l = s.open_lineage(key_, 3, 100);
+  for (std::uint32_t k = 1; k <= 3; ++k) ASSERT_TRUE(s.commit(l.id, k, profile(300, k)));
+  flip_a_byte(path_, 3);
+  ASSERT_EQ(s.latest_good(l.id, nullptr)->iteration, 2u);
+  // Still damaged: refused, nothing changed.
+  const std::string bad = message_of([&] { s.restore(l.id, 3); });
+  EXPECT_NE(bad.find("fails its checksum"), std::string::npos) << bad;
+  EXPECT_EQ(s.quarantined(l.id).size(), 1u);
+  EXPECT_EQ(s.lineage_by_id(l.id)->latest_iteration, 2u);
+  // Mended (the byte put back, as a repair from a backup would): restored, the lineage at 3.
+  const std::vector<double> p3 = profile(300, 3);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  {
+    ProfileStore fresh((dir_ / "fresh.sqlite").string());
+    const auto fl = fresh.open_lineage(key_, 3, 100);
+    ASSERT_TRUE(fresh.commit(fl.id, 1, p3));
+  }
+  const std::string attach = "ATTACH '" + (dir_ / "fresh.sqlite").string() +
+                             "' AS f; UPDATE quarantine SET data = (SELECT data FROM f.iteration), encoding = "
+                             "(SELECT encoding FROM f.iteration) WHERE iteration = 3;";
+  ASSERT_EQ(sqlite3_exec(db, attach.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+  EXPECT_EQ(s.restore(l.id, 3), pam::store::profile_checksum(p3.data(), p3.size()));
+  EXPECT_TRUE(s.quarantined(l.id).empty());
+  EXPECT_EQ(s.latest(l.id)->data, p3);
+  // Below the latest, or never quarantined: refused with the reason.
+  EXPECT_NE(message_of([&] { s.restore(l.id, 2); }).find("only an iteration above the latest"), std::string::npos);
+  EXPECT_NE(message_of([&] { s.restore(l.id, 9); }).find("restore iteration 4 first"), std::string::npos);
+  EXPECT_NE(message_of([&] { s.restore(l.id, 4); }).find("no quarantined iteration 4"), std::string::npos);
+}
+
 TEST_F(ProfileStoreTest, VerifyListsEveryDamagedIterationAndChangesNothing) {
   ProfileStore s(path_);
   const auto l = s.open_lineage(key_, 3, 100);
