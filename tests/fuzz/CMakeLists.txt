@@ -1,5 +1,6 @@
 # libFuzzer harnesses (issue 11, item 5): the YAML config loader, the chunk assembler, and the
-# message handlers of the four service cores, each behind a fake port. No DDS participant is
+# message handlers of the four service cores, each behind a fake port; the profile codec and the
+# MCAP reader (issue 26: the decoders of bytes read from files). No DDS participant is
 # created: the harnesses link the DDS-free cores only (pam_idl's plain types, no pam_dds).
 #
 #   PAM_FUZZ=OFF (the default build, gcc): only the smoke test, tests/fuzz/smoke.sh, which builds
@@ -11,7 +12,7 @@
 #   cmake --build build-fuzz --target pam_fuzz
 #   build-fuzz/tests/fuzz/fuzz_config tests/fuzz/corpus/config -max_total_time=60
 #   tests/bench/fuzz_long.sh: 10 minutes of each, with their figures.
-set(PAM_FUZZ_TARGETS config assembler memory plant controller monitor)
+set(PAM_FUZZ_TARGETS config assembler memory plant controller monitor profile_codec mcap_reader)
 
 if(NOT PAM_FUZZ)
   add_test(NAME fuzz_smoke
@@ -77,3 +78,5 @@ pam_fuzzer(memory LIBS pam_memory_server pam_wire pam_store)
 pam_fuzzer(plant LIBS pam_plant_core pam_wire pam_config)
 pam_fuzzer(controller LIBS pam_controller_core pam_wire pam_config pam_math)
 pam_fuzzer(monitor LIBS pam_monitor_service pam_live_feed pam_wire pam_config)
+pam_fuzzer(profile_codec LIBS pam_store)
+pam_fuzzer(mcap_reader LIBS pam_io)

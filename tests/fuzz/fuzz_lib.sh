@@ -3,7 +3,7 @@
 # folder of its own, e.g. under the build tree). Nothing here opens a socket: the harnesses link
 # the DDS-free cores only and create no participant.
 
-PAM_FUZZ_TARGETS=(config assembler memory plant controller monitor)
+PAM_FUZZ_TARGETS=(config assembler memory plant controller monitor profile_codec mcap_reader)
 
 # fuzz_build JOBS OPT: a clang build of the harnesses in $OUT/build: every library of the tree
 # with -fsanitize=fuzzer-no-link,address,undefined (tests/fuzz/CMakeLists.txt), OPT (-O1: -O0
@@ -36,13 +36,14 @@ fuzz_run() {
   local dir="$OUT/runs/$t"
   rm -rf "$dir"
   mkdir -p "$dir/tmp" "$corpus"
-  local seeds="$SRC/tests/fuzz/corpus/$t"
+  local seeds="$SRC/tests/fuzz/corpus/$t" dict=()
+  [ -f "$SRC/tests/fuzz/$t.dict" ] && dict=(-dict="$SRC/tests/fuzz/$t.dict")  # the format's magic words
   # -timeout: an input that takes 10 s is a hang; -malloc_limit_mb: one allocation of 256 MiB is a
   # bug in any of these harnesses (their shapes are small); -len_control=0: longer inputs at once
   # (most harnesses read a script of steps, and a 15 s run would otherwise stay at a few bytes).
   (cd "$dir" && TMPDIR="$dir/tmp" ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=0 \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    "${FUZZ_BIN:-$OUT/build/tests/fuzz}/fuzz_$t" "$corpus" "$seeds" -max_total_time="$seconds" -timeout=10 -len_control=0 \
+    "${FUZZ_BIN:-$OUT/build/tests/fuzz}/fuzz_$t" "$corpus" "$seeds" -max_total_time="$seconds" -timeout=10 -len_control=0 "${dict[@]}" \
     -malloc_limit_mb=256 -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$dir/" >"$dir/log" 2>&1)
   echo $? >"$dir/rc"
 }
