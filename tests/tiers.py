@@ -3,30 +3,39 @@
 (tests/README.md, "Tiers"), so that `ctest -L unit` is the edit loop and a test added later cannot
 forget its tier. Reads ctest's own list of the build tree (ctest --show-only=json-v1).
 
-usage: tiers.py BUILD_DIR"""
+usage: tiers.py BUILD_DIR        (the check)
+       tiers.py --json BUILD_DIR (ctest's list, LastTest.log untouched)"""
 import json
 import os
+import shutil
 import subprocess
 import sys
+import tempfile
 
 TIERS = {"unit", "service", "long"}
 
 
 def show_only(build: str) -> str:
-    """ctest's list of the tests as JSON. Listing rewrites Testing/Temporary/LastTest.log, the
-    record of the last run that tests/bench/suite_time.sh reads: it is put back afterwards."""
-    log = os.path.join(build, "Testing", "Temporary", "LastTest.log")
-    kept = open(log, "rb").read() if os.path.exists(log) else None
-    try:
-        return subprocess.run(["ctest", "--test-dir", build, "--show-only=json-v1"], check=True,
+    """ctest's list of the tests as JSON. Listing writes Testing/Temporary/LastTest.log where it
+    runs, so it runs on a shadow of the build tree (its CTestTestfile.cmake files, which name the
+    real binaries by absolute path): the build's own LastTest.log, being written by the ctest run
+    this check is part of, or read by tests/bench/suite_time.sh, is never touched. (Putting it back
+    after listing, as this did before, cut the log of the run in progress: seen 2026-12-21.)"""
+    build = os.path.abspath(build)
+    with tempfile.TemporaryDirectory(prefix="pam-tiers-") as shadow:
+        for root, _dirs, files in os.walk(build):
+            if "CTestTestfile.cmake" in files:
+                dest = os.path.join(shadow, os.path.relpath(root, build))
+                os.makedirs(dest, exist_ok=True)
+                shutil.copy(os.path.join(root, "CTestTestfile.cmake"), dest)
+        return subprocess.run(["ctest", "--test-dir", shadow, "--show-only=json-v1"], check=True,
                               capture_output=True, text=True).stdout
-    finally:
-        if kept is not None:
-            with open(log, "wb") as f:
-                f.write(kept)
 
 
 def main() -> int:
+    if len(sys.argv) > 2 and sys.argv[1] == "--json":  # the list alone (tests/bench/suite_time.sh)
+        sys.stdout.write(show_only(sys.argv[2]))
+        return 0
     build = sys.argv[1] if len(sys.argv) > 1 else "build"
     out = show_only(build)
     tests = json.loads(out)["tests"]

@@ -8,11 +8,12 @@ BUILD=${1:-build}
 N=${2:-20}
 LOG=$BUILD/Testing/Temporary/LastTest.log
 [ -f "$LOG" ] || { echo "suite_time: no $LOG: run ctest --test-dir $BUILD first" >&2; exit 2; }
-# Listing the tests (for their labels) rewrites LastTest.log: read a copy, and put it back.
+# The labels from ctest's list, made on a shadow of the build tree so that LastTest.log stays as
+# the run left it (tests/tiers.py).
 copy=$(mktemp)
 cp "$LOG" "$copy"
-trap 'cp "$copy" "$LOG"; rm -f "$copy"' EXIT
-ctest --test-dir "$BUILD" --show-only=json-v1 | python3 -c '
+trap 'rm -f "$copy"' EXIT
+python3 "$(dirname "$0")/../tiers.py" --json "$BUILD" | python3 -c '
 import json, re, sys
 log, n = sys.argv[1], int(sys.argv[2])
 labels = {t["name"]: [v for p in t.get("properties", []) if p["name"] == "LABELS" for v in p["value"]]
