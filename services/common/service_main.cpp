@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -36,6 +37,9 @@ void check_run_dir(const std::string& dir) {
 
 int service_main(int argc, char** argv, const std::string& name, const std::string& description,
                  const std::function<void(CLI::App&)>& extra, const ServiceRun& run) {
+  // What a service writes (its run folder, memory.sqlite and its -wal, the plant's fault record,
+  // recordings) is the user's and the group's to read, nobody else's (issue 26): 0750 / 0640.
+  ::umask(0027);
   CLI::App app{name + ": " + description};
   ServiceOptions o;
   int domain = -1;  // -1: not given, $PAM_DDS_DOMAIN or 0

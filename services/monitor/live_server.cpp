@@ -248,6 +248,11 @@ class BoundedPool final : public httplib::TaskQueue {
   bool shutdown_ = false;
 };
 
+// The page loads /js/chart.js, /live.js and /live.css and opens /events: nothing else, nothing inline.
+constexpr const char* kContentSecurityPolicy =
+    "default-src 'none'; script-src 'self'; style-src 'self'; connect-src 'self'; img-src 'self' data:; "
+    "base-uri 'none'; form-action 'none'; frame-ancestors 'none'";
+
 bool iequals(const std::string& a, const std::string& b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
            return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
@@ -462,6 +467,12 @@ void LiveServer::start() {
   });
   const auto wt = std::chrono::duration<double>(o_.write_timeout);
   server_->set_write_timeout(std::chrono::duration_cast<std::chrono::microseconds>(wt));
+  // On every answer, refusals included (issue 26): no content sniffing, no framing by another
+  // page (clickjacking), scripts, styles and connections from this origin only, no referrer.
+  server_->set_default_headers({{"X-Content-Type-Options", "nosniff"},
+                                {"Content-Security-Policy", kContentSecurityPolicy},
+                                {"X-Frame-Options", "DENY"},
+                                {"Referrer-Policy", "no-referrer"}});
   routes();
   if (o_.port == 0) {
     port_ = server_->bind_to_any_port("127.0.0.1");

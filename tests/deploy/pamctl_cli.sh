@@ -78,6 +78,24 @@ grep -q "committed iterations: 1 (run folder $RUN)" "$WORK/status.out" || { cat 
 "$PAMCTL" logs controller | grep -q "experiment done: 1 iterations" || fail "logs did not show the run started last"
 pass "ROS_DISCOVERY_SERVER ignored and said; status and logs show the --run-dir run started last"
 
+# Issue 26: the run folder and the database are the user's and the group's only; a pid file whose
+# process is gone and whose pid now names another process (a reboot, a long time) makes neither
+# status nor down touch that process.
+[ "$(stat -c %a "$RUN")" = 750 ] || fail "the run folder is $(stat -c %a "$RUN"), expected 750"
+for f in memory.sqlite controller.log plant.log controller_summary.csv; do
+  m=$(stat -c %a "$RUN/$f") || fail "no $f"
+  [ "$m" = 640 ] || fail "$f is $m, expected 640"
+done
+sleep 60 &
+stranger=$!
+echo "$stranger" > "$RUN/plant.pid"  # the plant.pid.start of the real plant stays: another start time
+"$PAMCTL" status --run-dir "$RUN" > "$WORK/status2.out" 2>&1
+grep -qE "^plant +stopped" "$WORK/status2.out" || { cat "$WORK/status2.out"; fail "status took pid $stranger for the plant"; }
+"$PAMCTL" down --run-dir "$RUN" > /dev/null 2>&1
+kill -0 "$stranger" 2> /dev/null || fail "pamctl down signalled pid $stranger, which it did not start"
+kill "$stranger"
+pass "run folder 750, its files 640; a reused pid is not taken for the service, nor signalled by down"
+
 # pamctl run shows progress within an iteration and a restart as it happens, and ends when
 # pamctl down runs elsewhere.
 rm -rf "$RUN"

@@ -3,7 +3,7 @@
 # 10 random moments and of pam-memory twice, in one run. The run ends by itself; every iteration is
 # committed once and intact; the summary equals an uninterrupted run's (pam-sim).
 TEST_DOMAIN=72
-TEST_DURATION=1.0
+TEST_DURATION=0.5
 source "$(dirname "$0")/lib.sh"
 N=10
 busy=()

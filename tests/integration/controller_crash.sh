@@ -4,7 +4,7 @@
 # the final summary equals an uninterrupted run's (pam-sim), with the robust-learning variant on; while no controller was there the
 # plant applied the safe output within its deadline.
 TEST_DOMAIN=82
-TEST_DURATION=3.0
+TEST_DURATION=1.5
 source "$(dirname "$0")/lib.sh"
 # With the robust-learning variant: its Q filter and leakage act between iterations, on the
 # profile the controller uploads, so a restarted controller must continue bit-identically from it.

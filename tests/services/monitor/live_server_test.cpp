@@ -188,6 +188,25 @@ TEST_F(LiveServerTest, ServesThePageChartJsAndTheState) {
   EXPECT_EQ(c.Get("/nothing-here")->status, 404);
 }
 
+// Issue 26: every answer, a refusal too, says no sniffing, no framing, this origin only.
+TEST_F(LiveServerTest, EveryAnswerCarriesTheSecurityHeaders) {
+  start(2);
+  auto c = client();
+  for (const char* path : {"/", "/live.js", "/api/state", "/nothing-here"}) {
+    auto r = c.Get(path);
+    ASSERT_TRUE(r) << path;
+    EXPECT_EQ(r->get_header_value("X-Content-Type-Options"), "nosniff") << path;
+    EXPECT_EQ(r->get_header_value("X-Frame-Options"), "DENY") << path;
+    const std::string csp = r->get_header_value("Content-Security-Policy");
+    EXPECT_NE(csp.find("frame-ancestors 'none'"), std::string::npos) << path << ": " << csp;
+    EXPECT_NE(csp.find("script-src 'self'"), std::string::npos) << path << ": " << csp;
+    EXPECT_EQ(csp.find("unsafe-inline"), std::string::npos) << path << ": " << csp;
+  }
+  const std::string refused = raw_request("GET / HTTP/1.1\r\nHost: evil.example\r\n\r\n");
+  EXPECT_NE(refused.find("421"), std::string::npos) << refused;
+  EXPECT_NE(refused.find("X-Content-Type-Options: nosniff"), std::string::npos) << refused;
+}
+
 TEST_F(LiveServerTest, StreamsUpdatesAsServerSentEvents) {
   start(2);
   for (std::uint64_t k = 0; k < 50; ++k) {
