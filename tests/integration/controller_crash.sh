@@ -10,14 +10,14 @@ source "$(dirname "$0")/lib.sh"
 # profile the controller uploads, so a restarted controller must continue bit-identically from it.
 COMMON+=(--set law.robust.q_cutoff_hz=20 --set law.robust.leakage=0.001)
 # Every iteration's row is checked below: the store keeps them all (its default retention keeps the 2
-# latest and others up to 48 MB, and 6 of these 3 s iterations take about 50 MB).
+# latest and others up to 48 MB; 6 of these 1.5 s iterations take about 25 MB, and a longer trial more).
 COMMON+=(--set memory.retention.max_mb=0)
 N=6
 "$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
 kills=0
 for target in 2 4 6; do
   # Wait until the plant runs iteration `target`, then kill at a random moment inside it
-  # (an iteration of 3 s takes about 2 s here).
+  # (an iteration of 1.5 s, 15,000 samples, takes about 3 s here, secured: issue 25).
   t=0
   until grep -q "iteration $target started" "$RUN/plant.log" 2> /dev/null; do
     sleep 0.05; t=$((t + 1)); [ $t -gt 2400 ] && fail "iteration $target never started"
