@@ -9,3 +9,6 @@ set_tests_properties(Deploy.keys PROPERTIES TIMEOUT 180 LABELS service ENVIRONME
 add_test(NAME Deploy.pamctl_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pamctl_cli.sh)
 set_tests_properties(Deploy.pamctl_cli PROPERTIES TIMEOUT 240 LABELS service ENVIRONMENT "PAM_BUILD_DIR=${PROJECT_BINARY_DIR}"
   RESOURCE_LOCK pam_services)
+# The systemd units as deploy/install.sh installs them into a DESTDIR: systemd-analyze security and verify.
+add_test(NAME Deploy.units COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/units.sh)
+set_tests_properties(Deploy.units PROPERTIES TIMEOUT 120 LABELS service ENVIRONMENT "PAM_BUILD_DIR=${PROJECT_BINARY_DIR}")
