@@ -25,6 +25,7 @@ PACKAGES=(
   libmodbus-dev            # the hardware gateway (Modbus TCP) and the rig emulator
   cyclonedds-dev cyclonedds-tools  # another vendor's DDS (C, idlc) for the interop test (tests/interop)
   libsystemd-dev           # sd_notify: READY=1 and the watchdog of the systemd units
+  systemd                  # systemd-analyze: Deploy.units checks the units as installed (security, verify)
   openssl                  # pamctl keys: the DDS Security CA, certificates and signed documents
   libcpp-httplib-dev       # the monitor's live page (HTTP + Server-Sent Events)
   libjs-chart.js           # the live page's charts (served from /usr/share/javascript)
