@@ -19,11 +19,17 @@ for id in plant controller memory monitor operator dashboard recorder; do
   openssl smime -verify -in "$KS/identities/$id/permissions.p7s" -CAfile "$KS/ca/ca.pem" -out /dev/null 2> /dev/null ||
     fail "$id's permissions do not verify against the CA"
 done
-[ "$(stat -c %a "$KS/ca/ca.key")" = 600 ] && [ "$(stat -c %a "$KS")" = 700 ] || fail "the CA key or the keystore folder is open to others"
+[ "$(stat -c %a "$KS.ca/ca.key")" = 600 ] && [ "$(stat -c %a "$KS.ca")" = 700 ] && [ "$(stat -c %a "$KS")" = 700 ] ||
+  fail "the CA key, its folder or the keystore folder is open to others"
+# Issue 26: the CA's key is not in what the services read, only beside it.
+[ -e "$KS/ca/ca.key" ] && fail "the CA's key is in the keystore"
+[ "$(ls "$KS/ca")" = ca.pem ] || fail "the keystore's ca/ holds $(ls "$KS/ca")"
+[ "$("$PAMCTL" keys path --ca --keystore "$KS")" = "$KS.ca" ] || fail "keys path --ca"
+grep -r -l "BEGIN.*PRIVATE KEY" "$KS" | grep -v "/identities/[a-z_]*/key.pem$" && fail "a private key other than an identity's in the keystore"
 openssl smime -verify -in "$KS/governance.p7s" -CAfile "$KS/ca/ca.pem" -out /dev/null 2> /dev/null || fail "the governance does not verify"
 grep -q "<allow_unauthenticated_participants>false" "$KS/governance.xml" || fail "the governance lets unauthenticated participants in"
 ls -a "$WORK" | grep -q "keys-new" && fail "a half-made keystore was left behind"
-pass "init: CA, governance and seven identities; keys 0600, folder 0700; every certificate and signed document verifies"
+pass "init: CA, governance and seven identities; keys 0600, folder 0700, the CA's key apart in $KS.ca; every certificate and signed document verifies"
 
 # 2. The permissions follow access.conf.
 p() { cat "$KS/identities/$1/permissions.xml"; }
@@ -86,6 +92,27 @@ done
 "$PAMCTL" keys init --keystore "$KS" | grep -q "signed the permissions" && fail "a third init signed the permissions again"
 pass "an older keystore: init adds the recorder and signs the permissions again from access.conf, same CA"
 
+# 4c. Issue 26: a keystore of an earlier release (the CA's key in ca/ca.key): init moves it out. With
+# the CA folder offline, an access.conf change starts with the permissions there, saying how to sign
+# them again; adding a dashboard is refused, naming the folder.
+mv "$KS.ca/ca.key" "$KS/ca/ca.key" && rmdir "$KS.ca"
+"$PAMCTL" keys init --keystore "$KS" > "$WORK/move.out" 2>&1 || { cat "$WORK/move.out"; fail "init of a keystore with its CA key inside"; }
+grep -q "moved the CA's key out of the keystore to $KS.ca/ca.key" "$WORK/move.out" || fail "init did not say it moved the key: $(cat "$WORK/move.out")"
+[ -e "$KS/ca/ca.key" ] && fail "the CA's key stayed in the keystore"
+[ "$(stat -c %a "$KS.ca/ca.key")" = 600 ] && [ "$(stat -c %a "$KS.ca")" = 700 ] || fail "the moved key or its folder is open to others"
+mv "$KS.ca" "$WORK/offline-ca"
+echo changed > "$KS/access.sha256"
+before=$(md5sum < "$KS/identities/plant/permissions.p7s")
+"$PAMCTL" keys init --keystore "$KS" > "$WORK/offline.out" 2>&1 || { cat "$WORK/offline.out"; fail "init with the CA offline refused to start"; }
+grep -q "starting with the existing permissions; to sign them again, bring $KS.ca back" "$WORK/offline.out" ||
+  fail "init with the CA offline did not say what to do: $(cat "$WORK/offline.out")"
+[ "$(md5sum < "$KS/identities/plant/permissions.p7s")" = "$before" ] || fail "the permissions changed without the CA's key"
+out=$("$PAMCTL" keys add-dashboard laptop --keystore "$KS" 2>&1) && fail "add-dashboard with the CA offline: $out"
+echo "$out" | grep -q "$KS.ca" || fail "add-dashboard with the CA offline said: $out"
+mv "$WORK/offline-ca" "$KS.ca"
+"$PAMCTL" keys init --keystore "$KS" | grep -q "signed the permissions in $KS again" || fail "init with the CA back did not sign again"
+pass "the CA's key of an older keystore moved out to $KS.ca; with it offline an access.conf change starts and says how to sign again"
+
 # 5. rotate: a new CA, the old keystore aside, the added dashboard made again.
 "$PAMCTL" keys rotate --keystore "$KS" > "$WORK/rotate.out" 2>&1 || { cat "$WORK/rotate.out"; fail "rotate failed"; }
 [ "$(md5sum < "$KS/ca/ca.pem")" != "$ca" ] || fail "rotate kept the CA"
@@ -120,7 +147,12 @@ for role in rig control dashboard; do
 done
 [ "$(ls "$WORK/host-rig/identities" | tr '\n' ' ')" = "operator plant " ] || fail "the rig keystore holds $(ls "$WORK/host-rig/identities")"
 [ "$(ls "$WORK/host-control/identities" | tr '\n' ' ')" = "controller memory " ] || fail "the control keystore holds $(ls "$WORK/host-control/identities")"
-for id in monitor dashboard recorder; do [ -d "$WORK/host-dashboard/identities/$id" ] || fail "the dashboard keystore has no $id"; done
+for id in monitor dashboard; do [ -d "$WORK/host-dashboard/identities/$id" ] || fail "the dashboard keystore has no $id"; done
+# Issue 26: the recorder reads memory/* (the learned profiles): only with --with-recorder.
+[ -e "$WORK/host-dashboard/identities/recorder" ] && fail "the dashboard keystore holds the recorder without --with-recorder"
+"$PAMCTL" keys export --quiet --role dashboard --with-recorder --out "$WORK/host-dashboard-rec" --keystore "$KS2" || fail "export --with-recorder"
+[ -d "$WORK/host-dashboard-rec/identities/recorder" ] || fail "export --with-recorder left the recorder out"
+"$PAMCTL" keys init --quiet --keystore "$WORK/host-dashboard-rec" || fail "init refuses the dashboard keystore with the recorder"
 [ -e "$WORK/host-dashboard/identities/plant" ] && fail "the dashboard keystore holds the plant's identity"
 cmp -s "$KS2/identities/plant/key.pem" "$WORK/host-rig/identities/plant/key.pem" || fail "the exported plant key is not the keystore's"
 out=$("$PAMCTL" keys export --role rig --out "$WORK/host-rig" --keystore "$KS2" 2>&1) && fail "export over an existing folder: $out"
@@ -131,7 +163,7 @@ out=$("$PAMCTL" keys export --role rig --out "$WORK/host-y" --keystore "$WORK/ho
 echo "$out" | grep -q "is itself a host's keystore" || fail "export from a host's keystore said: $out"
 out=$("$PAMCTL" keys add-dashboard laptop --keystore "$WORK/host-dashboard" 2>&1) && fail "add-dashboard without the CA key: $out"
 echo "$out" | grep -q "CA's key" || fail "add-dashboard without the CA key said: $out"
-pass "export: one keystore per role, the CA's certificate without its key, only that role's identities; bad roles, existing folders and host keystores refused"
+pass "export: one keystore per role, the CA's certificate without its key, only that role's identities (the recorder only when asked); bad roles, existing folders and host keystores refused"
 
 # 7. On a machine without a keystore, the first run makes one in the user's state folder.
 export HOME=$WORK/home
