@@ -3,4 +3,4 @@ add_library(pam_dds dds_context.cpp network.cpp security.cpp)
 target_include_directories(pam_dds PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_compile_definitions(pam_dds PRIVATE
   PAM_DEFAULT_DDS_PROFILES="${PROJECT_SOURCE_DIR}/deploy/profiles/pam_loopback.xml")
-target_link_libraries(pam_dds PUBLIC pam_idl fastrtps PRIVATE pam_warnings)
+target_link_libraries(pam_dds PUBLIC pam_idl fastrtps PRIVATE OpenSSL::Crypto spdlog::spdlog pam_warnings)

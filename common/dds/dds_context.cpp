@@ -1,5 +1,7 @@
 #include "dds/dds_context.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <arpa/inet.h>
 #include <dirent.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -135,6 +137,7 @@ DdsContext::DdsContext(const DdsOptions& options, const std::string& name) {
   }
   domain_ = options.domain;
   check_security(options.security);
+  if (const std::string w = expiry_warning(options.security); !w.empty()) spdlog::warn("{}", w);
   apply_security(options.security, qos);
   register_type_objects();
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), qos, options.listener,

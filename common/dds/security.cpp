@@ -1,7 +1,12 @@
 #include "dds/security.hpp"
 
+#include <openssl/asn1.h>
+#include <openssl/pem.h>
+#include <openssl/x509.h>
 #include <unistd.h>
 
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <regex>
 
@@ -81,6 +86,30 @@ void apply_security(const SecurityOptions& s, eprosima::fastdds::dds::DomainPart
   set("dds.sec.access.builtin.Access-Permissions.governance", ks + "/governance.p7s");
   set("dds.sec.access.builtin.Access-Permissions.permissions", id + "/permissions.p7s");
   set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  const std::string crl = keystore_of(s) + "/ca/crl.pem";
+  if (::access(crl.c_str(), R_OK) == 0) set("dds.sec.auth.builtin.PKI-DH.identity_crl", "file://" + crl);
+}
+
+std::string expiry_warning(const SecurityOptions& s, double days) {
+  if (!s.enabled) return "";
+  const std::string path = identity_dir(s) + "/cert.pem";
+  std::FILE* f = std::fopen(path.c_str(), "r");
+  if (!f) return "";
+  X509* cert = PEM_read_X509(f, nullptr, nullptr, nullptr);
+  std::fclose(f);
+  if (!cert) return "";
+  int left_days = 0, left_seconds = 0;
+  const bool ok = ASN1_TIME_diff(&left_days, &left_seconds, nullptr, X509_get0_notAfter(cert)) == 1;
+  X509_free(cert);
+  if (!ok) return "";
+  const double left = left_days + left_seconds / 86400.0;
+  if (left >= days) return "";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.1f", std::abs(left));
+  return "dds: the certificate of identity '" + s.identity + "' (" + path + ") " +
+         (left < 0 ? std::string("expired ") + b + " days ago: peers refuse it"
+                   : std::string("expires in ") + b + " days") +
+         "; renew it with 'pamctl keys renew " + s.identity + "' where the CA's key is, then restart";
 }
 
 }  // namespace pam::bus

@@ -2,6 +2,7 @@
 // authentication, Access-Permissions, AES-GCM-GMAC) with one identity of the project's keystore
 // (deploy/security/pam-keys, run as `pamctl keys`). The keystore's layout:
 //   KEYSTORE/ca/ca.pem                           the CA of every identity and signed document
+//   KEYSTORE/ca/crl.pem                          the revoked certificates (pamctl keys revoke), when there
 //   KEYSTORE/governance.p7s                      the domain rules (who may join, what is protected)
 //   KEYSTORE/identities/NAME/{cert.pem,key.pem,permissions.p7s}
 // Who may read and write which topic: deploy/security/access.conf.
@@ -31,7 +32,14 @@ SecurityOptions tool_security(const std::string& fallback_identity = "dashboard"
 // is not and how to make it (pamctl keys init / add-dashboard). Does nothing when !enabled.
 void check_security(const SecurityOptions& s);
 
-// Sets the participant's dds.sec.* properties for that identity (after check_security).
+// A warning when the identity's certificate expires within `days` (or has expired): what it says
+// and the command that renews it; empty otherwise, or when !enabled or the file cannot be read
+// (check_security says that).
+std::string expiry_warning(const SecurityOptions& s, double days = 30.0);
+
+// Sets the participant's dds.sec.* properties for that identity (after check_security), the
+// revocation list among them when the keystore has one (every participant then refuses a revoked
+// identity, and a revoked one cannot start).
 void apply_security(const SecurityOptions& s, eprosima::fastdds::dds::DomainParticipantQos& qos);
 
 }  // namespace pam::bus

@@ -23,7 +23,8 @@ done
   fail "the CA key, its folder or the keystore folder is open to others"
 # Issue 26: the CA's key is not in what the services read, only beside it.
 [ -e "$KS/ca/ca.key" ] && fail "the CA's key is in the keystore"
-[ "$(ls "$KS/ca")" = ca.pem ] || fail "the keystore's ca/ holds $(ls "$KS/ca")"
+[ "$(ls "$KS/ca" | tr '\n' ' ')" = "ca.pem crl.pem " ] || fail "the keystore's ca/ holds $(ls "$KS/ca")"
+openssl crl -in "$KS/ca/crl.pem" -CAfile "$KS/ca/ca.pem" -noout 2> /dev/null || fail "the CRL does not verify against the CA"
 [ "$("$PAMCTL" keys path --ca --keystore "$KS")" = "$KS.ca" ] || fail "keys path --ca"
 grep -r -l "BEGIN.*PRIVATE KEY" "$KS" | grep -v "/identities/[a-z_]*/key.pem$" && fail "a private key other than an identity's in the keystore"
 openssl smime -verify -in "$KS/governance.p7s" -CAfile "$KS/ca/ca.pem" -out /dev/null 2> /dev/null || fail "the governance does not verify"
@@ -95,7 +96,7 @@ pass "an older keystore: init adds the recorder and signs the permissions again 
 # 4c. Issue 26: a keystore of an earlier release (the CA's key in ca/ca.key): init moves it out. With
 # the CA folder offline, an access.conf change starts with the permissions there, saying how to sign
 # them again; adding a dashboard is refused, naming the folder.
-mv "$KS.ca/ca.key" "$KS/ca/ca.key" && rmdir "$KS.ca"
+mv "$KS.ca/ca.key" "$KS/ca/ca.key" && rm -r "$KS.ca"
 "$PAMCTL" keys init --keystore "$KS" > "$WORK/move.out" 2>&1 || { cat "$WORK/move.out"; fail "init of a keystore with its CA key inside"; }
 grep -q "moved the CA's key out of the keystore to $KS.ca/ca.key" "$WORK/move.out" || fail "init did not say it moved the key: $(cat "$WORK/move.out")"
 [ -e "$KS/ca/ca.key" ] && fail "the CA's key stayed in the keystore"
@@ -112,6 +113,33 @@ echo "$out" | grep -q "$KS.ca" || fail "add-dashboard with the CA offline said: 
 mv "$WORK/offline-ca" "$KS.ca"
 "$PAMCTL" keys init --keystore "$KS" | grep -q "signed the permissions in $KS again" || fail "init with the CA back did not sign again"
 pass "the CA's key of an older keystore moved out to $KS.ca; with it offline an access.conf change starts and says how to sign again"
+
+# 4d. Issue 26: revoke puts the certificate in the CRL and the identity aside; the next init makes a
+# builtin one again with a new key; certificates last two years; list flags one that expires soon.
+"$PAMCTL" keys add-dashboard tablet --keystore "$KS" > /dev/null || fail "add-dashboard tablet"
+serial=$(openssl x509 -in "$KS/identities/tablet/cert.pem" -noout -serial | sed 's/serial=//')
+old_key=$(md5sum < "$KS/identities/monitor/key.pem")
+"$PAMCTL" keys revoke tablet --keystore "$KS" > /dev/null || fail "revoke tablet"
+"$PAMCTL" keys revoke monitor --keystore "$KS" > /dev/null || fail "revoke monitor"
+openssl crl -in "$KS/ca/crl.pem" -noout -text | grep -qi "Serial Number: $serial" || fail "the CRL does not list tablet's certificate"
+[ -e "$KS/identities/tablet" ] || [ -e "$KS/identities/monitor" ] && fail "a revoked identity stayed in the keystore"
+grep -qx tablet "$KS/dashboards.txt" && fail "the revoked dashboard is still listed for rotate"
+"$PAMCTL" keys init --keystore "$KS" > "$WORK/remake.out" 2>&1
+grep -q "added the identities monitor" "$WORK/remake.out" || fail "init did not make the revoked monitor again: $(cat "$WORK/remake.out")"
+[ "$(md5sum < "$KS/identities/monitor/key.pem")" != "$old_key" ] || fail "the monitor's new identity has the revoked one's key"
+"$PAMCTL" keys list --keystore "$KS" > "$WORK/list.out"
+grep -q "^revoked:" "$WORK/list.out" && [ "$(grep -c "  serial " "$WORK/list.out")" = 2 ] || { cat "$WORK/list.out"; fail "list does not show the 2 revoked"; }
+end=$(openssl x509 -in "$KS/identities/plant/cert.pem" -noout -enddate | sed 's/notAfter=//')
+days=$(( ($(date -d "$end" +%s) - $(date +%s)) / 86400 ))
+[ "$days" -ge 700 ] && [ "$days" -le 731 ] || fail "an identity's certificate lasts $days days, expected two years"
+grep -q "EXPIRES SOON" "$WORK/list.out" && fail "list flags a certificate of two years"
+PAM_KEYS_DAYS=5 "$PAMCTL" keys renew operator --keystore "$KS" > /dev/null || fail "renew operator"
+"$PAMCTL" keys list --keystore "$KS" > "$WORK/list2.out"
+grep -q "^operator .*EXPIRES SOON (pamctl keys renew operator)" "$WORK/list2.out" || fail "list does not flag the operator"
+"$PAMCTL" keys renew --keystore "$KS" > /dev/null || fail "renew all"
+"$PAMCTL" keys list --keystore "$KS" > "$WORK/list3.out"
+grep -q "EXPIRES SOON" "$WORK/list3.out" && fail "renew left one expiring"
+pass "revoke: in the CRL, out of the keystore, made again with a new key; certificates of two years; list flags one expiring, renew extends it"
 
 # 5. rotate: a new CA, the old keystore aside, the added dashboard made again.
 "$PAMCTL" keys rotate --keystore "$KS" > "$WORK/rotate.out" 2>&1 || { cat "$WORK/rotate.out"; fail "rotate failed"; }

@@ -109,7 +109,8 @@ TEST(Security, TheBuiltinPluginsWithTheIdentitysFiles) {
   std::map<std::string, std::string> p;  // the dds.sec.* ones (Fast DDS sets a few of its own)
   for (const auto& kv : q.properties().properties())
     if (kv.name().rfind("dds.sec.", 0) == 0) p[kv.name()] = kv.value();
-  EXPECT_EQ(p.size(), 9u);
+  EXPECT_EQ(p.size(), 10u);  // nine, and the revocation list (issue 26)
+  EXPECT_EQ(p["dds.sec.auth.builtin.PKI-DH.identity_crl"], "file://" + keystore() + "/ca/crl.pem");
   EXPECT_EQ(p["dds.sec.auth.plugin"], "builtin.PKI-DH");
   EXPECT_EQ(p["dds.sec.access.plugin"], "builtin.Access-Permissions");
   EXPECT_EQ(p["dds.sec.crypto.plugin"], "builtin.AES-GCM-GMAC");
@@ -194,4 +195,70 @@ TEST(Security, AParticipantWithoutACertificateGetsNothing) {
   EXPECT_EQ(forged.matched(), 0u);
   EXPECT_EQ(received, 0u);
   EXPECT_EQ(applied, 0u);
+}
+
+namespace {
+// A keystore of its own, made by the project's script (with `env` before it, e.g. PAM_KEYS_DAYS=10).
+std::string make_keystore(const std::string& name, const std::string& env = "") {
+  const std::string d = std::string(PAM_TEST_DATA_DIR) + "/" + name;
+  fs::remove_all(d);
+  fs::remove_all(d + ".ca");
+  const std::string cmd = env + " " + std::string(PAM_KEYS_SCRIPT) + " init --quiet --keystore " + d;
+  if (std::system(cmd.c_str()) != 0) throw std::runtime_error("cannot make a keystore: " + cmd);
+  return d;
+}
+bus::SecurityOptions secure_in(const std::string& ks, const std::string& identity) {
+  bus::SecurityOptions s = secure(identity);
+  s.keystore = ks;
+  return s;
+}
+}  // namespace
+
+// Issue 26: `pamctl keys revoke dashboard`, and a participant with a copy of the dashboard's files
+// taken before (a stolen laptop) gets nothing from the plant, whose keystore now has the CRL; a
+// dashboard identity that was not revoked still reads.
+TEST(Security, ARevokedIdentityIsRefused) {
+  const std::string ks = make_keystore("keystore-revoke");
+  const std::string stolen = ks + "-stolen";
+  fs::remove_all(stolen);
+  fs::copy(ks, stolen, fs::copy_options::recursive);
+  const std::string revoke = std::string(PAM_KEYS_SCRIPT) + " revoke dashboard --quiet --keystore " + ks;
+  ASSERT_EQ(std::system(revoke.c_str()), 0) << revoke;
+  ASSERT_TRUE(fs::exists(ks + "/ca/crl.pem"));
+  EXPECT_FALSE(fs::exists(ks + "/identities/dashboard")) << "the revoked identity stays in the keystore";
+  bus::DdsContext plant(options(secure_in(ks, "plant")), "test-plant");
+  bus::DdsContext controller(options(secure_in(ks, "controller")), "test-controller");
+  bus::DdsContext thief(options(secure_in(stolen, "dashboard")), "test-thief");
+  const std::string topic = bus::topic::plant_state("sec-revoke");
+  auto w = plant.writer<msg::PlantStatePubSubType>(topic, "per_sample");
+  auto good = controller.reader<msg::PlantStatePubSubType>(topic, "per_sample");
+  auto bad = thief.reader<msg::PlantStatePubSubType>(topic, "per_sample");
+  ASSERT_TRUE(wait_matched(w, 15)) << "the controller did not match";
+  msg::PlantState st, got;
+  std::size_t to_controller = 0, to_thief = 0;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(4);
+  while (std::chrono::steady_clock::now() < end) {
+    w.write(st);
+    plant.wait(0.02);
+    while (good.take(got)) ++to_controller;
+    while (bad.take(got)) ++to_thief;
+  }
+  EXPECT_GT(to_controller, 0u);
+  EXPECT_EQ(to_thief, 0u) << "a revoked identity read the plant's state";
+  EXPECT_EQ(w.matched(), 1u) << "the writer matched the revoked reader";
+}
+
+// Issue 26: an identity whose certificate expires within 30 days is warned about at start, with
+// the command that renews it; two years (the default) is not.
+TEST(Security, AnExpiringCertificateIsWarnedWithTheCommandThatRenewsIt) {
+  EXPECT_EQ(bus::expiry_warning(secure("plant")), "");
+  const std::string ks = make_keystore("keystore-expiring", "PAM_KEYS_DAYS=10");
+  const std::string w = bus::expiry_warning(secure_in(ks, "plant"));
+  EXPECT_NE(w.find("expires in "), std::string::npos) << w;
+  EXPECT_NE(w.find(" days; renew it"), std::string::npos) << w;
+  EXPECT_NE(w.find("pamctl keys renew plant"), std::string::npos) << w;
+  const std::string renew = std::string(PAM_KEYS_SCRIPT) + " renew plant --quiet --keystore " + ks;
+  ASSERT_EQ(std::system(renew.c_str()), 0) << renew;
+  EXPECT_EQ(bus::expiry_warning(secure_in(ks, "plant")), "") << "renewed for two years";
+  EXPECT_NE(bus::expiry_warning(secure_in(ks, "controller")), "") << "renew NAME renews that one only";
 }
