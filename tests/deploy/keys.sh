@@ -51,7 +51,7 @@ pass "permissions: owners only write their topics, the dashboard writes nothing 
 
 # 3. Again: nothing changes. Several at once into a fresh folder: one keystore, complete.
 ca=$(md5sum < "$KS/ca/ca.pem")
-"$PAMCTL" keys init --keystore "$KS" | grep -q "exists" || fail "a second init did not say the keystore exists"
+grep -q "exists" <("$PAMCTL" keys init --keystore "$KS") || fail "a second init did not say the keystore exists"
 [ "$(md5sum < "$KS/ca/ca.pem")" = "$ca" ] || fail "a second init changed the CA"
 pids=()
 for i in 1 2 3 4; do "$PAMCTL" keys init --keystore "$WORK/together" > "$WORK/together.$i" 2>&1 & pids+=($!); done
@@ -74,7 +74,7 @@ for bad in plant "bad name" wall_screen; do
   "$PAMCTL" keys add-dashboard "$bad" --keystore "$KS" > "$WORK/bad.out" 2>&1 && fail "add-dashboard '$bad' was accepted"
   [ -s "$WORK/bad.out" ] || fail "add-dashboard '$bad' failed without a word"
 done
-"$PAMCTL" keys list --keystore "$KS" | grep -q "^wall_screen .*CN=wall_screen,O=pam-ilc" || fail "list does not show the dashboard"
+grep -q "^wall_screen .*CN=wall_screen,O=pam-ilc" <("$PAMCTL" keys list --keystore "$KS") || fail "list does not show the dashboard"
 pass "add-dashboard: a read-only identity with the dashboard's rules; a builtin name, a bad name and a second one refused"
 
 # 4b. A keystore of an earlier release (no recorder, permissions from an older access.conf): init
@@ -111,7 +111,14 @@ grep -q "starting with the existing permissions; to sign them again, bring $KS.c
 out=$("$PAMCTL" keys add-dashboard laptop --keystore "$KS" 2>&1) && fail "add-dashboard with the CA offline: $out"
 echo "$out" | grep -q "$KS.ca" || fail "add-dashboard with the CA offline said: $out"
 mv "$WORK/offline-ca" "$KS.ca"
-"$PAMCTL" keys init --keystore "$KS" | grep -q "signed the permissions in $KS again" || fail "init with the CA back did not sign again"
+# Four inits at once on a keystore of the earlier layout (the tests' first run on such a machine).
+cp -a "$KS" "$WORK/old-layout" && cp "$KS.ca/ca.key" "$WORK/old-layout/ca/ca.key" && rm -f "$WORK/old-layout/ca/crl.pem"
+pids=()
+for i in 1 2 3 4; do "$PAMCTL" keys init --keystore "$WORK/old-layout" > "$WORK/old.$i" 2>&1 & pids+=($!); done
+for pid in "${pids[@]}"; do wait "$pid" || fail "an init of an old keystore started together failed: $(cat "$WORK"/old.*)"; done
+[ -r "$WORK/old-layout.ca/ca.key" ] && [ ! -e "$WORK/old-layout/ca/ca.key" ] && [ -s "$WORK/old-layout/ca/crl.pem" ] ||
+  fail "four inits at once did not move the key out and make the CRL"
+grep -q "signed the permissions in $KS again" <("$PAMCTL" keys init --keystore "$KS") || fail "init with the CA back did not sign again"
 pass "the CA's key of an older keystore moved out to $KS.ca; with it offline an access.conf change starts and says how to sign again"
 
 # 4d. Issue 26: revoke puts the certificate in the CRL and the identity aside; the next init makes a
@@ -121,7 +128,7 @@ serial=$(openssl x509 -in "$KS/identities/tablet/cert.pem" -noout -serial | sed 
 old_key=$(md5sum < "$KS/identities/monitor/key.pem")
 "$PAMCTL" keys revoke tablet --keystore "$KS" > /dev/null || fail "revoke tablet"
 "$PAMCTL" keys revoke monitor --keystore "$KS" > /dev/null || fail "revoke monitor"
-openssl crl -in "$KS/ca/crl.pem" -noout -text | grep -qi "Serial Number: $serial" || fail "the CRL does not list tablet's certificate"
+grep -qi "Serial Number: $serial" <(openssl crl -in "$KS/ca/crl.pem" -noout -text) || fail "the CRL does not list tablet's certificate"
 [ -e "$KS/identities/tablet" ] || [ -e "$KS/identities/monitor" ] && fail "a revoked identity stayed in the keystore"
 grep -qx tablet "$KS/dashboards.txt" && fail "the revoked dashboard is still listed for rotate"
 "$PAMCTL" keys init --keystore "$KS" > "$WORK/remake.out" 2>&1
