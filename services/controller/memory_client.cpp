@@ -93,6 +93,7 @@ std::optional<LoadedProfile> MemoryClient::load_latest(std::size_t size, std::ui
 
 bool MemoryClient::commit(std::uint32_t k, const std::vector<double>& profile) {
   const std::uint64_t checksum = util::profile_checksum(profile.data(), profile.size());
+  const double t0 = port_.now();
   int failed_uploads = 0;
   for (int attempt = 1; !port_.stop_requested(); ++attempt) {
     const std::uint64_t transfer = ids_.next();
@@ -120,7 +121,12 @@ bool MemoryClient::commit(std::uint32_t k, const std::vector<double>& profile) {
     req.checksum(checksum);
     auto r = request(req, "commit iteration " + std::to_string(k));
     if (!r) return false;
-    if (r->ok()) return true;
+    if (r->ok()) {
+      // What the upload costs (the chunks, encrypted for memory's identity: tests/README.md, "Security cost").
+      spdlog::info("iteration {} committed: {:.1f} MB uploaded in {:.2f} s", k,
+                   static_cast<double>(profile.size()) * sizeof(double) / 1e6, port_.now() - t0);
+      return true;
+    }
     if (r->fatal()) {
       fatal_ = true;
       port_.health().fault(k,
