@@ -29,6 +29,11 @@ openssl crl -in "$KS/ca/crl.pem" -CAfile "$KS/ca/ca.pem" -noout 2> /dev/null || 
 grep -r -l "BEGIN.*PRIVATE KEY" "$KS" | grep -v "/identities/[a-z_]*/key.pem$" && fail "a private key other than an identity's in the keystore"
 openssl smime -verify -in "$KS/governance.p7s" -CAfile "$KS/ca/ca.pem" -out /dev/null 2> /dev/null || fail "the governance does not verify"
 grep -q "<allow_unauthenticated_participants>false" "$KS/governance.xml" || fail "the governance lets unauthenticated participants in"
+# Issue 26: the learned profiles' payloads encrypted for the permitted readers only, by the first rule.
+[ "$(grep -o "<topic_expression>[^<]*</topic_expression>" "$KS/governance.xml" | tr '\n' ' ')" = \
+  "<topic_expression>pam/*/memory/*</topic_expression> <topic_expression>*</topic_expression> " ] || fail "the governance's topic rules"
+grep -A7 "<topic_expression>pam/\*/memory/\*</topic_expression>" "$KS/governance.xml" | grep -q "<data_protection_kind>ENCRYPT<" ||
+  fail "memory/* payloads are not encrypted"
 ls -a "$WORK" | grep -q "keys-new" && fail "a half-made keystore was left behind"
 pass "init: CA, governance and seven identities; keys 0600, folder 0700, the CA's key apart in $KS.ca; every certificate and signed document verifies"
 
@@ -91,7 +96,12 @@ for id in recorder dashboard wall_screen; do
     fail "$id's new permissions do not verify"
 done
 "$PAMCTL" keys init --keystore "$KS" | grep -q "signed the permissions" && fail "a third init signed the permissions again"
-pass "an older keystore: init adds the recorder and signs the permissions again from access.conf, same CA"
+# ... and a governance of an earlier release (no memory/* rule) is signed again.
+sed -i '/pam\/\*\/memory\/\*/,+6d' "$KS/governance.xml"
+grep -q "signed this release's governance in $KS" <("$PAMCTL" keys init --keystore "$KS") || fail "init did not sign the new governance"
+grep -q "<topic_expression>pam/\*/memory/\*</topic_expression>" "$KS/governance.xml" || fail "the governance was not made again"
+openssl smime -verify -in "$KS/governance.p7s" -CAfile "$KS/ca/ca.pem" -out /dev/null 2> /dev/null || fail "the new governance does not verify"
+pass "an older keystore: init adds the recorder, signs the permissions again from access.conf and this release's governance, same CA"
 
 # 4c. Issue 26: a keystore of an earlier release (the CA's key in ca/ca.key): init moves it out. With
 # the CA folder offline, an access.conf change starts with the permissions there, saying how to sign
