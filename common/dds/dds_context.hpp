@@ -120,10 +120,20 @@ class Reader {
  public:
   explicit Reader(fdds::DataReader* r = nullptr) : r_(r) {}
   // Takes the next valid sample; false when none is left.
-  bool take(T& out) {
+  // The next valid sample; `source`, when given, gets a 64-bit hash of its writer's GUID (which
+  // participant and writer sent it).
+  bool take(T& out, std::uint64_t* source = nullptr) {
     fdds::SampleInfo info;
     while (r_->take_next_sample(&out, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) return true;
+      if (!info.valid_data) continue;
+      if (source) {
+        const auto& g = info.sample_identity.writer_guid();
+        std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the 16 bytes of the GUID
+        for (auto b : g.guidPrefix.value) h = (h ^ b) * 1099511628211ULL;
+        for (auto b : g.entityId.value) h = (h ^ b) * 1099511628211ULL;
+        *source = h;
+      }
+      return true;
     }
     return false;
   }

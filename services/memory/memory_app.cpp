@@ -40,7 +40,8 @@ class DdsMemoryPort final : public MemoryPort {
   void send(const msg::MemoryReply& m) override { reply_w_.write(m); }
   void send(const msg::StoreStatus& m) override { status_w_.write(m); }
   bool send(const msg::ProfileChunk& m) override { return download_w_.write(m); }
-  bool take(msg::MemoryRequest& m) override { return request_r_.take(m); }
+  bool take(msg::MemoryRequest& m) override { return request_r_.take(m, &source_); }
+  std::uint64_t request_source() const override { return source_; }
   bool take(msg::ProfileChunk& m) override { return upload_r_.take(m); }
   void sleep(double seconds) override { std::this_thread::sleep_for(std::chrono::duration<double>(seconds)); }
   HealthSink& health() override { return health_; }
@@ -53,6 +54,7 @@ class DdsMemoryPort final : public MemoryPort {
   bus::Writer<msg::ProfileChunk> download_w_;
   bus::Writer<msg::StoreStatus> status_w_;
   HealthPublisher health_;
+  std::uint64_t source_ = 0;  // the writer of the last request taken
 };
 
 std::string g_rigs;  // --rigs a,b,c: one store for several rigs

@@ -20,7 +20,7 @@ void MemoryService::poll(double now) {
     if (!server_.chunk(wire::view(chunk)))
       spdlog::warn("rejected chunk {} of transfer {}", chunk.chunk(), chunk.transfer_id());
   msg::MemoryRequest req;
-  while (port_.take(req)) handle(req);
+  while (port_.take(req)) handle(req, port_.request_source());
   if (now - last_status_ > 1.0) {
     publish_status();
     last_status_ = now;
@@ -28,8 +28,9 @@ void MemoryService::poll(double now) {
   port_.health().tick(last_iteration_);
 }
 
-void MemoryService::handle(const msg::MemoryRequest& req) {
-  if (const auto seen = answered_.find(req.request_id()); seen != answered_.end()) {
+void MemoryService::handle(const msg::MemoryRequest& req, std::uint64_t source) {
+  const RequestKey key{source, req.request_id()};
+  if (const auto seen = answered_.find(key); seen != answered_.end()) {
     ++repeated_;
     reply(req.request_id(), seen->second);  // the same answer; a download is not sent again
     return;
@@ -40,8 +41,8 @@ void MemoryService::handle(const msg::MemoryRequest& req) {
     port_.health().fault(q.iteration, q.reason + ": quarantined (pam-memory list shows it); lineage " +
                                           std::to_string(q.lineage_id) + " goes on from its last good iteration");
   }
-  answered_[req.request_id()] = r;
-  answered_order_.push_back(req.request_id());
+  answered_[key] = r;
+  answered_order_.push_back(key);
   if (answered_order_.size() > kRemembered) {
     answered_.erase(answered_order_.front());
     answered_order_.pop_front();

@@ -26,6 +26,10 @@ class MemoryPort {
   // pam/<rig>/memory/download. False when the writer cannot take it now (its history is full).
   virtual bool send(const msg::ProfileChunk& m) = 0;
   virtual bool take(msg::MemoryRequest& m) = 0;
+  // Who sent the request take() gave last (the writer's identity on the bus): a controller's
+  // session. Its repeated requests get the first answer again; another session's request with the
+  // same id (ids start from the wall clock) is answered on its own (issue 26). 0: one session.
+  virtual std::uint64_t request_source() const { return 0; }
   virtual bool take(msg::ProfileChunk& m) = 0;  // pam/<rig>/memory/upload
   virtual void sleep(double seconds) = 0;
   virtual HealthSink& health() = 0;
@@ -41,7 +45,7 @@ class MemoryService {
   const MemoryServer& server() const noexcept { return server_; }
 
  private:
-  void handle(const msg::MemoryRequest& req);
+  void handle(const msg::MemoryRequest& req, std::uint64_t source);
   Reply answer(const msg::MemoryRequest& req);
   void reply(std::uint64_t request_id, const Reply& r);
   void publish_status();
@@ -54,10 +58,11 @@ class MemoryService {
   std::uint32_t last_iteration_ = 0;
   double last_status_ = 0.0;
   std::vector<double> profile_;
-  // The replies to the last kRemembered requests, by request id.
+  // The replies to the last kRemembered requests, by (session, request id).
   static constexpr std::size_t kRemembered = 64;
-  std::map<std::uint64_t, Reply> answered_;
-  std::deque<std::uint64_t> answered_order_;
+  using RequestKey = std::pair<std::uint64_t, std::uint64_t>;
+  std::map<RequestKey, Reply> answered_;
+  std::deque<RequestKey> answered_order_;
 
  public:
   std::uint64_t repeated_requests() const noexcept { return repeated_; }

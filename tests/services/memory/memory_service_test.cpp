@@ -42,7 +42,15 @@ class FakeMemoryPort final : public MemoryPort, public HealthSink {
     downloads.push_back(m);
     return true;
   }
-  bool take(msg::MemoryRequest& m) override { return testing_support::take_front(requests, m); }
+  bool take(msg::MemoryRequest& m) override {
+    if (!testing_support::take_front(requests, m)) return false;
+    source = sources.empty() ? 0 : sources.front();
+    if (!sources.empty()) sources.pop_front();
+    return true;
+  }
+  std::uint64_t request_source() const override { return source; }
+  std::deque<std::uint64_t> sources;  // the sender of each request, in order (none: one session)
+  std::uint64_t source = 0;
   bool take(msg::ProfileChunk& m) override { return testing_support::take_front(uploads, m); }
   void sleep(double) override {}
   HealthSink& health() override { return *this; }
@@ -211,6 +219,28 @@ TEST_F(MemoryServiceTest, ARepeatedRequestGetsTheSameReplyAndNoSecondDownload) {
   EXPECT_TRUE(port_.replies.back().ok());
   EXPECT_EQ(port_.replies.back().iteration(), 1u);
   EXPECT_EQ(service_->server().commits(), 1u);
+}
+
+// Issue 26: the cache of answers is keyed by session and request id. Two controllers (a restarted
+// one, another rig's by mistake) whose ids collide each get their own answer and download; the
+// same session's repeat still gets the first answer and no second download.
+TEST_F(MemoryServiceTest, TheSameRequestIdFromAnotherSessionIsAnsweredOnItsOwn) {
+  const std::uint64_t lineage = open();
+  ASSERT_TRUE(commit(lineage, 1, profile(1.0)).ok());
+  msg::MemoryRequest load = request(30, msg::MEM_LOAD_LATEST);
+  load.lineage_id(lineage);
+  const std::size_t replies = port_.replies.size(), downloads = port_.downloads.size();
+  for (std::uint64_t who : {111u, 222u, 111u}) {
+    port_.requests.push_back(load);
+    port_.sources.push_back(who);
+  }
+  service_->poll(0.3);
+  ASSERT_EQ(port_.replies.size(), replies + 3);
+  const std::size_t chunks = wire::chunk_count(profile(1.0).size());
+  EXPECT_EQ(port_.downloads.size(), downloads + 2 * chunks) << "session 222 got no download of its own";
+  EXPECT_NE(port_.replies[replies].transfer_id(), port_.replies[replies + 1].transfer_id());
+  EXPECT_EQ(port_.replies[replies + 2].transfer_id(), port_.replies[replies].transfer_id()) << "111's repeat";
+  EXPECT_EQ(service_->repeated_requests(), 1u);
 }
 
 TEST_F(MemoryServiceTest, AnUnknownRequestKindGetsAnError) {
