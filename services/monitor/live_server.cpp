@@ -143,6 +143,13 @@ class GuardedServer final : public httplib::Server {
   // httplib listens with a backlog of 5: connections beyond wait for a SYN retry (1 s) before
   // accept() sees them. Listening again on the bound socket sets a longer one.
   void set_backlog(int n) { ::listen(svr_sock_, n); }
+  // One connection on `sock`, on this thread, without a listening socket (the fuzz harness).
+  bool serve_fd(int sock) {
+    serving_fd_ = true;
+    const bool r = process_and_close_socket(sock);
+    serving_fd_ = false;
+    return r;
+  }
 
  private:
   bool process_and_close_socket(socket_t sock) override {
@@ -155,7 +162,7 @@ class GuardedServer final : public httplib::Server {
     }
     Connection c(sock, o_.write_timeout);
     bool ret = false;
-    for (std::size_t count = keep_alive_max_count_; count > 0 && svr_sock_ != INVALID_SOCKET; --count) {
+    for (std::size_t count = keep_alive_max_count_; count > 0 && serving(); --count) {
       if (!first_byte(c, sock)) break;
       c.begin_request(o_.read_timeout, o_.max_head + o_.max_body);
       bool closed = false;
@@ -183,7 +190,7 @@ class GuardedServer final : public httplib::Server {
   bool first_byte(const Connection& c, int sock) const {
     if (c.buffered() > 0) return true;
     const double end = seconds_now() + static_cast<double>(keep_alive_timeout_sec_);
-    while (svr_sock_ != INVALID_SOCKET) {
+    while (serving()) {
       const double left = end - seconds_now();
       if (left <= 0) return false;
       pollfd p{sock, POLLIN, 0};
@@ -193,8 +200,10 @@ class GuardedServer final : public httplib::Server {
     }
     return false;
   }
+  bool serving() const { return svr_sock_ != INVALID_SOCKET || serving_fd_; }
   const LiveServerOptions& o_;
   std::atomic<std::uint64_t>& refused_;
+  bool serving_fd_ = false;
 };
 
 // httplib's thread pool, with a bound on the connections waiting: beyond max_queued, the task runs at
@@ -444,7 +453,7 @@ bool LiveServer::host_ok(const std::string& host) const {
   return false;
 }
 
-void LiveServer::start() {
+void LiveServer::configure() {
   {
     const std::lock_guard<std::mutex> lock(stop_m_);
     stopping_ = false;
@@ -474,6 +483,18 @@ void LiveServer::start() {
                                 {"X-Frame-Options", "DENY"},
                                 {"Referrer-Policy", "no-referrer"}});
   routes();
+}
+
+bool LiveServer::serve_connection(int fd) {
+  if (!server_) {
+    configure();
+    port_ = o_.port;  // the port the Host header must name
+  }
+  return static_cast<GuardedServer&>(*server_).serve_fd(fd);
+}
+
+void LiveServer::start() {
+  configure();
   if (o_.port == 0) {
     port_ = server_->bind_to_any_port("127.0.0.1");
     if (port_ <= 0) throw std::runtime_error("live page: cannot listen on 127.0.0.1 (any port)");

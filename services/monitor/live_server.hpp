@@ -62,6 +62,10 @@ class LiveServer {
   // reason when it cannot (port in use, Chart.js missing is only a warning on the page).
   void start();
   void stop();
+  // Serves one connection on `fd` (an end of a socketpair) on the calling thread, with the same
+  // routes and limits, without listening anywhere: the fuzz harness's way in
+  // (tests/fuzz/http_request_fuzz.cpp). The Host header must name options.port. Closes fd.
+  bool serve_connection(int fd);
   int port() const noexcept { return port_; }
   // Event streams replaced by a newer browser, and connections refused because every thread and
   // queue place was taken (503), since start().
@@ -69,7 +73,8 @@ class LiveServer {
   std::uint64_t connections_refused() const noexcept { return refused_.load(); }
 
  private:
-  struct Stream;  // one event stream (live_server.cpp)
+  struct Stream;     // one event stream (live_server.cpp)
+  void configure();  // the server, its limits and routes, not bound
   void routes();
   bool host_ok(const std::string& host) const;
   bool take_stream_place();  // try_join, replacing the oldest stream if need be

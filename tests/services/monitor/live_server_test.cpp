@@ -188,6 +188,35 @@ TEST_F(LiveServerTest, ServesThePageChartJsAndTheState) {
   EXPECT_EQ(c.Get("/nothing-here")->status, 404);
 }
 
+// The fuzz harness's way in (tests/fuzz/http_request_fuzz.cpp): one connection on a socketpair,
+// served with the same routes and checks, nothing bound.
+TEST(LiveServerConnection, AConnectionOnASocketpairIsServedWithTheSameChecks) {
+  LiveFeed feed(settings(2));
+  LiveServerOptions o;
+  o.port = 8787;
+  o.chartjs_file = "/nonexistent/chart.js";
+  LiveServer server(feed, o);
+  auto exchange = [&](const std::string& request) {
+    int sv[2];
+    EXPECT_EQ(::socketpair(AF_UNIX, SOCK_STREAM, 0, sv), 0);
+    EXPECT_EQ(::send(sv[0], request.data(), request.size(), MSG_NOSIGNAL), static_cast<ssize_t>(request.size()));
+    std::thread t([&] { server.serve_connection(sv[1]); });
+    std::string got;
+    char buf[4096];
+    for (ssize_t n; (n = ::recv(sv[0], buf, sizeof buf, 0)) > 0;) got.append(buf, static_cast<std::size_t>(n));
+    ::close(sv[0]);
+    t.join();
+    return got;
+  };
+  // (Connection: close: the server ends the connection after its answer. A client that half-closes
+  // is taken for gone, as httplib's own stream does.)
+  const std::string page = exchange("GET / HTTP/1.1\r\nHost: 127.0.0.1:8787\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(status_of(page), 200) << page.substr(0, 200);
+  EXPECT_NE(page.find("<title>pam-ilc live</title>"), std::string::npos);
+  EXPECT_EQ(status_of(exchange("GET / HTTP/1.1\r\nHost: evil.example\r\n\r\n")), 421);
+  EXPECT_EQ(status_of(exchange("DELETE / HTTP/1.1\r\nHost: 127.0.0.1:8787\r\nConnection: close\r\n\r\n")), 405);
+}
+
 // Issue 26: every answer, a refusal too, says no sniffing, no framing, this origin only.
 TEST_F(LiveServerTest, EveryAnswerCarriesTheSecurityHeaders) {
   start(2);
