@@ -46,7 +46,27 @@ SecurityOptions tool_security(const std::string& fallback_identity) {
 namespace {
 std::string keystore_of(const SecurityOptions& s) { return s.keystore.empty() ? default_keystore() : s.keystore; }
 std::string identity_dir(const SecurityOptions& s) { return keystore_of(s) + "/identities/" + s.identity; }
+// systemd's LoadCredential= folder, when it holds an identity (a key.pem).
+std::string credentials_dir() {
+  const char* c = std::getenv("CREDENTIALS_DIRECTORY");
+  if (!c || !*c) return "";
+  const std::string d = c;
+  return ::access((d + "/key.pem").c_str(), F_OK) == 0 ? d : "";
+}
 }  // namespace
+
+SecurityFiles security_files(const SecurityOptions& s) {
+  SecurityFiles f;
+  if (const std::string c = credentials_dir(); !c.empty()) {
+    f = {c + "/ca.pem", c + "/governance.p7s", c + "/cert.pem", c + "/key.pem", c + "/permissions.p7s", c + "/crl.pem"};
+    f.from_credentials = true;
+    return f;
+  }
+  const std::string ks = keystore_of(s), id = identity_dir(s);
+  f = {ks + "/ca/ca.pem", ks + "/governance.p7s",  id + "/cert.pem",
+       id + "/key.pem",   id + "/permissions.p7s", ks + "/ca/crl.pem"};
+  return f;
+}
 
 void check_security(const SecurityOptions& s) {
   if (!s.enabled) return;
@@ -54,6 +74,15 @@ void check_security(const SecurityOptions& s) {
   if (!std::regex_match(s.identity, name))
     throw DdsError("dds: the security identity '" + s.identity +
                    "' is not a name of the keystore (letters, digits, '-', '_')");
+  const SecurityFiles files = security_files(s);
+  if (files.from_credentials) {  // systemd's LoadCredential= (deploy/systemd): the unit's own identity only
+    for (const std::string& f : {files.ca, files.governance, files.cert, files.key, files.permissions})
+      if (::access(f.c_str(), R_OK) != 0)
+        throw DdsError("dds: security is on and the unit's credentials (CREDENTIALS_DIRECTORY) lack " + f +
+                       ": its LoadCredential= lines name ca.pem, governance.p7s, cert.pem, key.pem and "
+                       "permissions.p7s (deploy/systemd)");
+    return;
+  }
   const std::string ks = keystore_of(s);
   if (::access(ks.c_str(), F_OK) != 0)
     throw DdsError("dds: security is on (security.enabled) but there is no keystore at " + ks +
@@ -73,26 +102,24 @@ void check_security(const SecurityOptions& s) {
 
 void apply_security(const SecurityOptions& s, eprosima::fastdds::dds::DomainParticipantQos& qos) {
   if (!s.enabled) return;
-  const std::string ks = "file://" + keystore_of(s);
-  const std::string id = "file://" + identity_dir(s);
+  const SecurityFiles f = security_files(s);
   auto& p = qos.properties().properties();
-  auto set = [&](const char* k, const std::string& v) { p.emplace_back(k, v); };
-  set("dds.sec.auth.plugin", "builtin.PKI-DH");
-  set("dds.sec.auth.builtin.PKI-DH.identity_ca", ks + "/ca/ca.pem");
-  set("dds.sec.auth.builtin.PKI-DH.identity_certificate", id + "/cert.pem");
-  set("dds.sec.auth.builtin.PKI-DH.private_key", id + "/key.pem");
-  set("dds.sec.access.plugin", "builtin.Access-Permissions");
-  set("dds.sec.access.builtin.Access-Permissions.permissions_ca", ks + "/ca/ca.pem");
-  set("dds.sec.access.builtin.Access-Permissions.governance", ks + "/governance.p7s");
-  set("dds.sec.access.builtin.Access-Permissions.permissions", id + "/permissions.p7s");
-  set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
-  const std::string crl = keystore_of(s) + "/ca/crl.pem";
-  if (::access(crl.c_str(), R_OK) == 0) set("dds.sec.auth.builtin.PKI-DH.identity_crl", "file://" + crl);
+  auto set = [&](const char* k, const std::string& v) { p.emplace_back(k, "file://" + v); };
+  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  set("dds.sec.auth.builtin.PKI-DH.identity_ca", f.ca);
+  set("dds.sec.auth.builtin.PKI-DH.identity_certificate", f.cert);
+  set("dds.sec.auth.builtin.PKI-DH.private_key", f.key);
+  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  set("dds.sec.access.builtin.Access-Permissions.permissions_ca", f.ca);
+  set("dds.sec.access.builtin.Access-Permissions.governance", f.governance);
+  set("dds.sec.access.builtin.Access-Permissions.permissions", f.permissions);
+  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  if (::access(f.crl.c_str(), R_OK) == 0) set("dds.sec.auth.builtin.PKI-DH.identity_crl", f.crl);
 }
 
 std::string expiry_warning(const SecurityOptions& s, double days) {
   if (!s.enabled) return "";
-  const std::string path = identity_dir(s) + "/cert.pem";
+  const std::string path = security_files(s).cert;
   std::FILE* f = std::fopen(path.c_str(), "r");
   if (!f) return "";
   X509* cert = PEM_read_X509(f, nullptr, nullptr, nullptr);

@@ -37,6 +37,16 @@ void check_security(const SecurityOptions& s);
 // (check_security says that).
 std::string expiry_warning(const SecurityOptions& s, double days = 30.0);
 
+// The files a participant's security reads: the keystore's (KEYSTORE/ca/ca.pem, governance.p7s,
+// identities/NAME/...), or, under systemd with LoadCredential= (deploy/systemd: each unit gets
+// only its own identity, the keystore stays root's), $CREDENTIALS_DIRECTORY/{ca.pem,
+// governance.p7s, cert.pem, key.pem, permissions.p7s, crl.pem} when it holds a key.pem.
+struct SecurityFiles {
+  std::string ca, governance, cert, key, permissions, crl;
+  bool from_credentials = false;
+};
+SecurityFiles security_files(const SecurityOptions& s);
+
 // Sets the participant's dds.sec.* properties for that identity (after check_security), the
 // revocation list among them when the keystore has one (every participant then refuses a revoked
 // identity, and a revoked one cannot start).

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <thread>
 
@@ -261,4 +262,44 @@ TEST(Security, AnExpiringCertificateIsWarnedWithTheCommandThatRenewsIt) {
   ASSERT_EQ(std::system(renew.c_str()), 0) << renew;
   EXPECT_EQ(bus::expiry_warning(secure_in(ks, "plant")), "") << "renewed for two years";
   EXPECT_NE(bus::expiry_warning(secure_in(ks, "controller")), "") << "renew NAME renews that one only";
+}
+
+// Issue 26: under systemd's LoadCredential= a service gets its own identity's files in
+// $CREDENTIALS_DIRECTORY and takes them from there (the keystore stays root's); a folder without a
+// key.pem is not an identity (the keystore is used); a credentials folder that lacks one is said.
+TEST(Security, TheUnitsCredentialsFolderIsUsedWhenItHoldsAnIdentity) {
+  const std::string creds = std::string(PAM_TEST_DATA_DIR) + "/credentials-test";
+  fs::remove_all(creds);
+  fs::create_directories(creds);
+  const std::string id = keystore() + "/identities/plant/";
+  ::setenv("CREDENTIALS_DIRECTORY", creds.c_str(), 1);
+  EXPECT_FALSE(bus::security_files(secure("plant")).from_credentials) << "an empty folder taken for an identity";
+  fs::copy_file(id + "key.pem", creds + "/key.pem");
+  fs::copy_file(id + "cert.pem", creds + "/cert.pem");
+  const std::string lacking = error_of(secure("plant"));
+  EXPECT_NE(lacking.find("lack " + creds + "/ca.pem"), std::string::npos) << lacking;
+  fs::copy_file(keystore() + "/ca/ca.pem", creds + "/ca.pem");
+  fs::copy_file(keystore() + "/ca/crl.pem", creds + "/crl.pem");
+  fs::copy_file(keystore() + "/governance.p7s", creds + "/governance.p7s");
+  fs::copy_file(id + "permissions.p7s", creds + "/permissions.p7s");
+  EXPECT_EQ(error_of(secure("plant")), "");
+  eprosima::fastdds::dds::DomainParticipantQos q;
+  bus::apply_security(secure("plant"), q);
+  std::map<std::string, std::string> p;
+  for (const auto& kv : q.properties().properties()) p[kv.name()] = kv.value();
+  EXPECT_EQ(p["dds.sec.auth.builtin.PKI-DH.private_key"], "file://" + creds + "/key.pem");
+  EXPECT_EQ(p["dds.sec.access.builtin.Access-Permissions.governance"], "file://" + creds + "/governance.p7s");
+  EXPECT_EQ(p["dds.sec.auth.builtin.PKI-DH.identity_crl"], "file://" + creds + "/crl.pem");
+  // A participant made from them talks to one made from the keystore.
+  {
+    bus::DdsContext plant(options(secure("plant")), "test-plant-creds");
+    ::unsetenv("CREDENTIALS_DIRECTORY");
+    bus::DdsContext controller(options(secure("controller")), "test-controller");
+    const std::string topic = bus::topic::plant_state("sec-creds");
+    auto w = plant.writer<msg::PlantStatePubSubType>(topic, "per_sample");
+    auto r = controller.reader<msg::PlantStatePubSubType>(topic, "per_sample");
+    EXPECT_TRUE(wait_matched(w, 15)) << "the plant from its credentials did not match the controller";
+    EXPECT_EQ(r.matched(), 1u);
+  }
+  ::unsetenv("CREDENTIALS_DIRECTORY");
 }
