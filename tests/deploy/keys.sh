@@ -98,7 +98,7 @@ done
 "$PAMCTL" keys init --keystore "$KS" | grep -q "signed the permissions" && fail "a third init signed the permissions again"
 # ... and a governance of an earlier release (no memory/* rule) is signed again.
 sed -i '/pam\/\*\/memory\/\*/,+6d' "$KS/governance.xml"
-grep -q "signed this release's governance in $KS" <("$PAMCTL" keys init --keystore "$KS") || fail "init did not sign the new governance"
+grep -q "signed this release's governance in $KS" <("$PAMCTL" keys init --keystore "$KS" 2>&1) || fail "init did not sign the new governance"
 grep -q "<topic_expression>pam/\*/memory/\*</topic_expression>" "$KS/governance.xml" || fail "the governance was not made again"
 openssl smime -verify -in "$KS/governance.p7s" -CAfile "$KS/ca/ca.pem" -out /dev/null 2> /dev/null || fail "the new governance does not verify"
 pass "an older keystore: init adds the recorder, signs the permissions again from access.conf and this release's governance, same CA"
