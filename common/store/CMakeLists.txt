@@ -1,6 +1,6 @@
 # pam_store: the learned-parameter store (SQLite) of pam-memory. No DDS.
 find_package(SQLite3 REQUIRED)
-add_library(pam_store profile_store.cpp profile_codec.cpp)
+add_library(pam_store profile_store.cpp profile_store_damage.cpp profile_store_retention.cpp profile_codec.cpp)
 target_include_directories(pam_store PUBLIC ${PROJECT_SOURCE_DIR}/common)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET GLOBAL libzstd)  # GLOBAL: tests/bench/store_bench uses it too

@@ -1,5 +1,6 @@
-// (Over 15 KB: one class over one SQLite schema - lineages, iterations, quarantine - whose
-// statements and transactions read best side by side.)
+// ProfileStore: the schema, lineages, commits, loads, export. Its damage handling (quarantine,
+// restore, verify) is in profile_store_damage.cpp, its retention (pruning, the checkpointer) in
+// profile_store_retention.cpp; the SQLite helpers they share in sqlite_statement.hpp.
 #include "store/profile_store.hpp"
 
 #include <sqlite3.h>
@@ -11,79 +12,14 @@
 #include <tuple>
 
 #include "store/profile_codec.hpp"
+#include "store/sqlite_statement.hpp"
 
 namespace pam::store {
 
-namespace {
-
-[[noreturn]] void throw_full(sqlite3* db) {
-  const char* file = sqlite3_db_filename(db, "main");
-  throw StoreFull(std::string("store: the disk holding ") + (file ? file : "the database") + " is full (SQLite: " +
-                  sqlite3_errmsg(db) + "); nothing more can be committed: free space, then start pam-memory again");
-}
-
-// RAII for one prepared statement.
-class Statement {
- public:
-  Statement(sqlite3* db, const char* sql) : db_(db) {
-    if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK)
-      throw StoreError(std::string("store: cannot prepare '") + sql + "': " + sqlite3_errmsg(db));
-  }
-  ~Statement() { sqlite3_finalize(stmt_); }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-  Statement& bind(int i, std::int64_t v) {
-    check(sqlite3_bind_int64(stmt_, i, v));
-    return *this;
-  }
-  Statement& bind(int i, const std::string& v) {
-    check(sqlite3_bind_text(stmt_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
-    return *this;
-  }
-  Statement& bind_blob(int i, const void* data, std::size_t bytes) {
-    check(sqlite3_bind_blob64(stmt_, i, data, bytes, SQLITE_STATIC));
-    return *this;
-  }
-  // True while there is a row.
-  bool step() {
-    const int rc = sqlite3_step(stmt_);
-    if (rc == SQLITE_ROW) return true;
-    if (rc == SQLITE_DONE) return false;
-    if (rc == SQLITE_FULL) throw_full(db_);
-    throw StoreError(std::string("store: ") + sqlite3_errmsg(db_));
-  }
-  std::int64_t integer(int col) { return sqlite3_column_int64(stmt_, col); }
-  std::string text(int col) {
-    const unsigned char* t = sqlite3_column_text(stmt_, col);
-    return t ? reinterpret_cast<const char*>(t) : "";
-  }
-  const void* blob(int col, std::size_t& bytes) {
-    const void* p = sqlite3_column_blob(stmt_, col);
-    bytes = static_cast<std::size_t>(sqlite3_column_bytes(stmt_, col));
-    return p;
-  }
-
- private:
-  void check(int rc) {
-    if (rc != SQLITE_OK) throw StoreError(std::string("store: bind failed: ") + sqlite3_errmsg(db_));
-  }
-  sqlite3* db_;
-  sqlite3_stmt* stmt_ = nullptr;
-};
-
-// The checksum travels as a signed 64-bit integer in SQLite; the bits are the same.
-std::int64_t to_db(std::uint64_t v) {
-  std::int64_t s;
-  std::memcpy(&s, &v, sizeof s);
-  return s;
-}
-std::uint64_t from_db(std::int64_t v) {
-  std::uint64_t u;
-  std::memcpy(&u, &v, sizeof u);
-  return u;
-}
-
-}  // namespace
+using sql::from_db;
+using sql::Statement;
+using sql::throw_full;
+using sql::to_db;
 
 ProfileStore::ProfileStore(const std::string& path, Open mode) : path_(path) {
   if (mode == Open::MustExist && (path.empty() || !std::ifstream(path).good()))
@@ -164,28 +100,6 @@ ProfileStore::~ProfileStore() {
   }
   if (checkpoint_db_) sqlite3_close(checkpoint_db_);
   if (db_) sqlite3_close(db_);
-}
-
-void ProfileStore::checkpoint_loop() {
-  std::unique_lock<std::mutex> lock(mutex_);
-  for (;;) {
-    wake_.wait(lock, [this] { return checkpoint_pending_ || stopping_; });
-    if (stopping_) return;
-    checkpoint_pending_ = false;
-    checkpoint_running_ = true;
-    lock.unlock();
-    // A checkpoint that cannot finish now (busy) is done again after the next commit; the WAL's
-    // autocheckpoint stays on as the last resort.
-    sqlite3_exec(checkpoint_db_, "PRAGMA wal_checkpoint(TRUNCATE)", nullptr, nullptr, nullptr);
-    lock.lock();
-    checkpoint_running_ = false;
-    done_.notify_all();
-  }
-}
-
-void ProfileStore::wait_for_checkpoint() {
-  std::unique_lock<std::mutex> lock(mutex_);
-  done_.wait(lock, [this] { return !checkpointer_.joinable() || (!checkpoint_pending_ && !checkpoint_running_); });
 }
 
 void ProfileStore::exec(const char* sql) {
@@ -420,204 +334,6 @@ std::optional<StoredIteration> ProfileStore::latest(std::int64_t lineage_id) {
   const auto l = lineage_by_id(lineage_id);
   if (!l || l->latest_iteration == 0) return std::nullopt;
   return load(lineage_id, l->latest_iteration);
-}
-
-std::optional<StoredIteration> ProfileStore::latest_good(std::int64_t lineage_id,
-                                                         std::vector<QuarantinedIteration>* quarantined) {
-  for (int moved = 0;; ++moved) {
-    const auto l = lineage_by_id(lineage_id);
-    if (!l || l->latest_iteration == 0) return std::nullopt;
-    try {
-      return load(lineage_id, l->latest_iteration);
-    } catch (const DamagedIteration& e) {
-      if (moved == kMaxQuarantinedInOneOpen)
-        throw StoreError("store: lineage " + std::to_string(lineage_id) + ": " + std::to_string(moved + 1) +
-                         " damaged iterations in a row (the latest: " + e.what() + "); " + std::to_string(moved) +
-                         " were quarantined and no more are moved in one open, so that a damaged file does not "
-                         "empty the lineage: check the disk, `pam-memory verify`, then `pam-memory restore` "
-                         "or restore the file from a backup");
-      quarantine(lineage_id, l->latest_iteration, e.what());
-      if (quarantined) quarantined->push_back({lineage_id, l->latest_iteration, e.what(), ""});
-    }
-  }
-}
-
-std::uint64_t ProfileStore::restore(std::int64_t lineage_id, std::uint32_t iteration) {
-  const auto l = lineage_by_id(lineage_id);
-  if (!l) throw StoreError("store: no lineage " + std::to_string(lineage_id));
-  if (iteration <= l->latest_iteration)
-    throw StoreError("store: lineage " + std::to_string(lineage_id) + " went on to iteration " +
-                     std::to_string(l->latest_iteration) + " after iteration " + std::to_string(iteration) +
-                     " was quarantined; only an iteration above the latest can be put back (delete the later ones "
-                     "first, or export the quarantined bytes)");
-  if (iteration > l->latest_iteration + 1)
-    throw StoreError("store: lineage " + std::to_string(lineage_id) + " is at iteration " +
-                     std::to_string(l->latest_iteration) + ": iteration " + std::to_string(iteration) +
-                     " was learned from the ones between; restore iteration " +
-                     std::to_string(l->latest_iteration + 1) + " first");
-  exec("BEGIN IMMEDIATE");
-  try {
-    Statement mv(db_,
-                 "INSERT INTO iteration (lineage_id, iteration, checksum, committed_at, data, encoding)"
-                 " SELECT lineage_id, iteration, checksum, committed_at, data, encoding FROM quarantine"
-                 " WHERE lineage_id = ? AND iteration = ? ORDER BY quarantined_at DESC LIMIT 1");
-    mv.bind(1, lineage_id).bind(2, iteration);
-    mv.step();
-    if (sqlite3_changes(db_) == 0)
-      throw StoreError("store: lineage " + std::to_string(lineage_id) + " has no quarantined iteration " +
-                       std::to_string(iteration) + " (pam-memory list --lineage " + std::to_string(lineage_id) +
-                       " shows them)");
-    const auto back = load(lineage_id, iteration);  // the checksum, the shape: still damaged is refused
-    Statement del(db_, "DELETE FROM quarantine WHERE lineage_id = ? AND iteration = ?");
-    del.bind(1, lineage_id).bind(2, iteration);
-    del.step();
-    exec("COMMIT");
-    return back->checksum;
-  } catch (const StoreError&) {
-    if (!sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-    throw;
-  }
-}
-
-void ProfileStore::quarantine(std::int64_t lineage_id, std::uint32_t iteration, const std::string& reason) {
-  exec("BEGIN IMMEDIATE");
-  try {
-    Statement mv(
-        db_,
-        "INSERT INTO quarantine (lineage_id, iteration, checksum, committed_at, data, encoding, reason, quarantined_at)"
-        " SELECT lineage_id, iteration, checksum, committed_at, data, encoding, ?, strftime('%Y-%m-%dT%H:%M:%fZ', "
-        "'now')"
-        " FROM iteration WHERE lineage_id = ? AND iteration = ?");
-    mv.bind(1, reason).bind(2, lineage_id).bind(3, iteration);
-    mv.step();
-    Statement del(db_, "DELETE FROM iteration WHERE lineage_id = ? AND iteration = ?");
-    del.bind(1, lineage_id).bind(2, iteration);
-    del.step();
-    exec("COMMIT");
-  } catch (const StoreError&) {
-    if (!sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-    throw;
-  }
-}
-
-std::vector<QuarantinedIteration> ProfileStore::quarantined(std::int64_t lineage_id) {
-  Statement q(db_,
-              "SELECT lineage_id, iteration, reason, quarantined_at FROM quarantine"
-              " WHERE ? = 0 OR lineage_id = ? ORDER BY quarantined_at, lineage_id, iteration");
-  q.bind(1, lineage_id).bind(2, lineage_id);
-  std::vector<QuarantinedIteration> out;
-  while (q.step()) out.push_back({q.integer(0), static_cast<std::uint32_t>(q.integer(1)), q.text(2), q.text(3)});
-  return out;
-}
-
-void ProfileStore::check_encodings() {
-  Statement q(db_, "SELECT lineage_id, iteration, encoding FROM iteration WHERE encoding NOT IN (0, 1) LIMIT 1");
-  if (q.step())
-    throw NewerEncoding("store: " + path_ + ": iteration " + std::to_string(q.integer(1)) + " of lineage " +
-                        std::to_string(q.integer(0)) + " is in encoding " + std::to_string(q.integer(2)) +
-                        ", which this release does not know (it reads 0 and 1): the file was written by a newer "
-                        "release of pam-ilc; run that release (nothing was changed in the file)");
-}
-
-std::vector<QuarantinedIteration> ProfileStore::verify() {
-  std::vector<std::pair<std::int64_t, std::uint32_t>> all;
-  {
-    Statement q(db_, "SELECT lineage_id, iteration FROM iteration ORDER BY lineage_id, iteration");
-    while (q.step()) all.emplace_back(q.integer(0), static_cast<std::uint32_t>(q.integer(1)));
-  }
-  std::vector<QuarantinedIteration> damaged;
-  for (const auto& [lineage, iteration] : all) {
-    try {
-      load(lineage, iteration);
-    } catch (const DamagedIteration& e) {
-      damaged.push_back({lineage, iteration, e.what(), ""});
-    }
-  }
-  return damaged;
-}
-
-void ProfileStore::set_retention(Retention r) {
-  if (r.keep_latest < 2)
-    throw StoreError(
-        "store: retention keeps at least the 2 latest iterations (a damaged latest one falls back to the "
-        "one before), not " +
-        std::to_string(r.keep_latest));
-  // Space is given back only with incremental auto-vacuum, which an existing file gets by one VACUUM.
-  std::int64_t mode = 0;
-  {
-    Statement q(db_, "PRAGMA auto_vacuum");
-    q.step();
-    mode = q.integer(0);
-  }  // finalized: VACUUM refuses to run beside an open statement
-  if (mode != 2) {
-    exec("PRAGMA auto_vacuum = INCREMENTAL");
-    exec("VACUUM");
-  }
-  exec("PRAGMA journal_size_limit = 4194304");  // a -wal left after a checkpoint: at most 4 MiB
-  retention_ = r;
-  if (checkpointer_.joinable()) return;
-  if (sqlite3_open_v2(path_.c_str(), &checkpoint_db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_FULLMUTEX, nullptr) !=
-      SQLITE_OK) {
-    const std::string msg = checkpoint_db_ ? sqlite3_errmsg(checkpoint_db_) : "out of memory";
-    sqlite3_close(checkpoint_db_);
-    checkpoint_db_ = nullptr;
-    throw StoreError("store: cannot open " + path_ + " for its checkpoints: " + msg);
-  }
-  sqlite3_busy_timeout(checkpoint_db_, 5000);
-  checkpointer_ = std::thread([this] { checkpoint_loop(); });
-}
-
-std::size_t ProfileStore::prune(std::int64_t lineage_id, std::uint64_t incoming) {
-  struct Row {
-    std::int64_t lineage;
-    std::uint32_t iteration;
-    std::uint64_t bytes;
-    std::string committed_at;
-  };
-  std::vector<Row> others;  // not kept whatever the size
-  std::uint64_t total = incoming;
-  {
-    Statement q(db_,
-                "SELECT lineage_id, iteration, length(data), committed_at FROM iteration"
-                " ORDER BY lineage_id, iteration DESC");
-    std::int64_t lineage = 0;
-    std::size_t rank = 0;
-    while (q.step()) {
-      Row r{q.integer(0), static_cast<std::uint32_t>(q.integer(1)), static_cast<std::uint64_t>(q.integer(2)),
-            q.text(3)};
-      if (r.lineage != lineage) {
-        lineage = r.lineage;
-        rank = r.lineage == lineage_id ? 1 : 0;  // the incoming iteration is the committing lineage's latest
-      }
-      total += r.bytes;
-      if (!always_kept(*retention_, r.iteration, rank++)) others.push_back(std::move(r));
-    }
-  }
-  if (retention_->max_bytes == 0) return 0;
-  // Oldest first.
-  std::sort(others.begin(), others.end(), [](const Row& a, const Row& b) {
-    return std::tie(a.committed_at, a.lineage, a.iteration) < std::tie(b.committed_at, b.lineage, b.iteration);
-  });
-  std::size_t deleted = 0;
-  for (const Row& r : others) {
-    if (total <= retention_->max_bytes) break;
-    Statement del(db_, "DELETE FROM iteration WHERE lineage_id = ? AND iteration = ?");
-    del.bind(1, r.lineage).bind(2, r.iteration);
-    del.step();
-    total -= r.bytes;
-    ++deleted;
-  }
-  return deleted;
-}
-
-void ProfileStore::limit_size(std::uint64_t bytes) {
-  Statement ps(db_, "PRAGMA page_size");
-  ps.step();
-  const std::int64_t page = ps.integer(0);
-  const std::string sql =
-      "PRAGMA max_page_count = " + std::to_string(std::max<std::int64_t>(1, static_cast<std::int64_t>(bytes) / page));
-  Statement q(db_, sql.c_str());
-  q.step();
 }
 
 std::vector<IterationInfo> ProfileStore::iterations(std::int64_t lineage_id) {

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -33,6 +35,11 @@ void le(Bytes& b, uint64_t v, int n) {
 void str(Bytes& b, const std::string& s) {
   le(b, s.size(), 4);
   b.insert(b.end(), s.begin(), s.end());
+}
+// Writes the first `n` bytes of `b` (all of them by default) to `path`.
+void write_file(const std::string& path, const Bytes& b, size_t n = SIZE_MAX) {
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(b.data()), static_cast<long>(std::min(n, b.size())));
 }
 Bytes record(uint8_t op, const Bytes& content) {
   Bytes r{op};
@@ -99,7 +106,7 @@ TEST(McapReader, AFileCutShortReadsUpToItsLastWholeRecord) {
     pos += 9 + n;
   }
   ASSERT_GT(cut_at, first_message);
-  std::ofstream(cut, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), static_cast<long>(cut_at));
+  write_file(cut, b, cut_at);
   McapReader r(cut);
   int n = 0;
   while (r.next()) ++n;
@@ -146,8 +153,8 @@ Bytes chunk_file(const std::string& compression) {
 TEST(McapReader, ReadsAnUncompressedChunkAndRefusesACompressedOneByName) {
   const std::string plain = temp_path("chunk.mcap"), zstd = temp_path("zstd.mcap");
   const Bytes a = chunk_file(""), b = chunk_file("zstd");
-  std::ofstream(plain, std::ios::binary).write(reinterpret_cast<const char*>(a.data()), static_cast<long>(a.size()));
-  std::ofstream(zstd, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), static_cast<long>(b.size()));
+  write_file(plain, a);
+  write_file(zstd, b);
   McapReader r(plain);
   const auto m = r.next();
   ASSERT_TRUE(m.has_value());
@@ -175,7 +182,7 @@ TEST(McapReader, DeclaredSizesAreCheckedBeforeAnythingIsAllocated) {
   Bytes t{0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n', 0x05};
   le(t, uint64_t{1} << 32, 8);
   ASSERT_EQ(t.size(), 17u);
-  std::ofstream(tiny, std::ios::binary).write(reinterpret_cast<const char*>(t.data()), static_cast<long>(t.size()));
+  write_file(tiny, t);
   McapReader r(tiny);
   EXPECT_FALSE(r.next().has_value());
   EXPECT_TRUE(r.truncated());
@@ -184,7 +191,7 @@ TEST(McapReader, DeclaredSizesAreCheckedBeforeAnythingIsAllocated) {
   Bytes c = chunk_file("");
   for (int i = 0; i < 8; ++i) c[static_cast<size_t>(8 + 9 + 16 + i)] = i == 4 ? 1 : 0;
   const std::string big = temp_path("big_chunk.mcap");
-  std::ofstream(big, std::ios::binary).write(reinterpret_cast<const char*>(c.data()), static_cast<long>(c.size()));
+  write_file(big, c);
   McapReader b(big);
   try {
     b.next();
@@ -198,7 +205,7 @@ TEST(McapReader, DeclaredSizesAreCheckedBeforeAnythingIsAllocated) {
   d[records + 1] = 0xFF;                                 // the first inner record's length, low byte
   d[records + 2] = 0xFF;
   const std::string past = temp_path("past_chunk.mcap");
-  std::ofstream(past, std::ios::binary).write(reinterpret_cast<const char*>(d.data()), static_cast<long>(d.size()));
+  write_file(past, d);
   McapReader p(past);
   EXPECT_THROW(p.next(), std::runtime_error);
 }

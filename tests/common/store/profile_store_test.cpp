@@ -280,16 +280,19 @@ TEST_F(ProfileStoreTest, SurvivesAWriterKilledInTheMiddleOfCommits) {
 }
 
 namespace {
-// Flips one byte of a stored iteration's data behind the store's back (the length stays).
-void flip_a_byte(const std::string& path, std::uint32_t iteration) {
+// Runs one SQL statement on the file behind the store's back.
+void sql_on(const std::string& path, const std::string& sql) {
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  const std::string sql =
-      "UPDATE iteration SET data = CAST(substr(data, 1, 8) AS BLOB) || x'ff' || "
-      "CAST(substr(data, 10) AS BLOB) WHERE iteration = " +
-      std::to_string(iteration);
-  ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sql;
   sqlite3_close(db);
+}
+// Flips one byte of a stored iteration's data behind the store's back (the length stays).
+void flip_a_byte(const std::string& path, std::uint32_t iteration) {
+  sql_on(path,
+         "UPDATE iteration SET data = CAST(substr(data, 1, 8) AS BLOB) || x'ff' || "
+         "CAST(substr(data, 10) AS BLOB) WHERE iteration = " +
+             std::to_string(iteration));
 }
 }  // namespace
 
@@ -314,16 +317,6 @@ TEST_F(ProfileStoreTest, ADamagedLatestIterationIsQuarantinedAndTheLastGoodOneSe
   EXPECT_TRUE(s.commit(l.id, 3, profile(300, 30.0)));
   EXPECT_EQ(s.latest(l.id)->data, profile(300, 30.0));
 }
-
-namespace {
-// Runs one SQL statement on the file behind the store's back.
-void sql_on(const std::string& path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sql;
-  sqlite3_close(db);
-}
-}  // namespace
 
 // Issue 26: a stored iteration whose size is not its lineage's shape is damage, found before
 // the bytes are used (it once over-read in pam-memory export and sent the controller into a
@@ -403,18 +396,14 @@ TEST_F(ProfileStoreTest, AQuarantinedIterationIsRestoredOnlyWholeAndAboveTheLate
   EXPECT_EQ(s.lineage_by_id(l.id)->latest_iteration, 2u);
   // Mended (the byte put back, as a repair from a backup would): restored, the lineage at 3.
   const std::vector<double> p3 = profile(300, 3);
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
   {
     ProfileStore fresh((dir_ / "fresh.sqlite").string());
     const auto fl = fresh.open_lineage(key_, 3, 100);
     ASSERT_TRUE(fresh.commit(fl.id, 1, p3));
   }
-  const std::string attach = "ATTACH '" + (dir_ / "fresh.sqlite").string() +
-                             "' AS f; UPDATE quarantine SET data = (SELECT data FROM f.iteration), encoding = "
-                             "(SELECT encoding FROM f.iteration) WHERE iteration = 3;";
-  ASSERT_EQ(sqlite3_exec(db, attach.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
-  sqlite3_close(db);
+  sql_on(path_, "ATTACH '" + (dir_ / "fresh.sqlite").string() +
+                    "' AS f; UPDATE quarantine SET data = (SELECT data FROM f.iteration), encoding = "
+                    "(SELECT encoding FROM f.iteration) WHERE iteration = 3;");
   EXPECT_EQ(s.restore(l.id, 3), pam::store::profile_checksum(p3.data(), p3.size()));
   EXPECT_TRUE(s.quarantined(l.id).empty());
   EXPECT_EQ(s.latest(l.id)->data, p3);
