@@ -84,7 +84,8 @@ pass "replayed into a monitor on domain $REPLAY_DOMAIN: summary.csv and $N trace
 first=$!
 sleep 4
 "$PAMCTL" replay "$REC" --domain $REPLAY_DOMAIN --no-monitor > "$WORK/second.out" 2>&1; rc=$?
-kill -INT $first 2> /dev/null; wait $first 2> /dev/null
+# TERM: a background job of a script ignores SIGINT (bash), so INT would leave it to run out its 13 s.
+kill -TERM $first 2> /dev/null; wait $first 2> /dev/null
 [ $rc = 2 ] && grep -q "refusing to replay: domain $REPLAY_DOMAIN already has [0-9]* writer(s) of pam/$RIG/" "$WORK/second.out" ||
   { cat "$WORK/second.out"; fail "a replay onto a domain with a rig's writers: exit $rc"; }
 "$PAMCTL" replay "$REC" > "$WORK/nodomain.out" 2>&1; rc1=$?
