@@ -3,11 +3,13 @@
 # through the gateway. The emulator sees the safe output (both valves at the preload) within the
 # plant's watchdog deadline (5 periods = 25 ms) plus one period; the restarted controller goes on
 # from memory: every iteration committed exactly once, intact, the constraint kept on each.
+# Three iterations of 2 s (issue 25; were four of 3 s): the kill 1.0-1.8 s into iteration 2 is still
+# inside it, and iteration 3 runs after the rerun.
 TEST_DOMAIN=90
-TEST_DURATION=3.0
+TEST_DURATION=2.0
 source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/gateway_lib.sh"
-N=4
+N=3
 "$PAMCTL" up --emulator --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
 kill_in_iteration controller 2 "1.$((RANDOM % 9))"
 wait_controller_exit 240
