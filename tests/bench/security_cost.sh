@@ -3,7 +3,11 @@
 # round trip (pam_roundtrip_bench, without and with the plant's and controller's identities) and
 # lockstep throughput through the four services (pamctl run, security.enabled false and true,
 # alternated so that both see the same machine), each as a ratio secure / plain.
+# Then (issue 27, item 3) the same lockstep run under other governances, signed by the bench's CA:
+# the protection of the whole RTPS message against per-topic (submessage) protection of the
+# per-sample topics (plant/state, valve/command), each as a ratio to today's (pam-keys) governance.
 #   tests/bench/security_cost.sh [round_trips=5000] [repeats=3] [iteration seconds=2]
+#   PAM_BENCH_GOVERNANCES=0 skips the governance rows.
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${PAM_BUILD_DIR:-$ROOT/build}
@@ -44,3 +48,66 @@ echo "== security / plain"
 awk -v a="${rt[udp]}" -v b="${rt[udp-secure]}" 'BEGIN { printf "round trip (WaitSet)   %7.1f us -> %7.1f us   x %.2f\n", a, b, b / a }'
 awk -v a="${rt[listener]}" -v b="${rt[listener-secure]}" 'BEGIN { printf "round trip (listener)  %7.1f us -> %7.1f us   x %.2f\n", a, b, b / a }'
 awk -v a="$plain" -v b="$secure" -v n="$samples" 'BEGIN { printf "lockstep, per sample   %7.1f us -> %7.1f us   x %.2f  (%.0f -> %.0f samples/s; medians of iterations)\n", 1e6 * a / n, 1e6 * b / n, b / a, n / a, n / b }'
+
+[ "${PAM_BENCH_GOVERNANCES:-1}" = 1 ] || exit 0
+# A governance variant: a copy of the bench's keystore whose governance.xml has RTPS protection
+# $2 and the metadata protection $3 on the per-sample topics, $4 on memory/* (data ENCRYPT, as
+# today) and $5 on every other topic, signed by the CA's key (the copy has none beside it: pamctl
+# keys init keeps it and says so).
+variant() {  # NAME RTPS PER_SAMPLE MEMORY OTHERS
+  local d=$WORK/gov_$1
+  rm -rf "$d" && cp -a "$WORK/keys" "$d" || exit 1
+  python3 - "$d/governance.xml" "$2" "$3" "$4" "$5" <<'PY' || exit 1
+import re, sys
+path, rtps, sample, memory, others = sys.argv[1:]
+s = open(path).read()
+s = re.sub(r"<rtps_protection_kind>[A-Z_]*<", f"<rtps_protection_kind>{rtps}<", s)
+rule = lambda expr, meta, data: f"""        <topic_rule>
+          <topic_expression>{expr}</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>{meta}</metadata_protection_kind>
+          <data_protection_kind>{data}</data_protection_kind>
+        </topic_rule>
+"""
+rules = (rule("pam/*/plant/state", sample, "NONE") + rule("pam/*/valve/command", sample, "NONE")
+         + rule("pam/*/memory/*", memory, "ENCRYPT") + rule("*", others, "NONE"))
+a, b = s.index("        <topic_rule>"), s.index("      </topic_access_rules>")
+open(path, "w").write(s[:a] + rules + s[b:])
+PY
+  openssl smime -sign -in "$d/governance.xml" -text -out "$d/governance.p7s" -signer "$d/ca/ca.pem" \
+    -inkey "$WORK/keys.ca/ca.key" 2> "$WORK/sign.err" || { cat "$WORK/sign.err"; exit 1; }
+}
+declare -A gov=(
+  [today]="$WORK/keys"
+)
+E=ENCRYPT_WITH_ORIGIN_AUTHENTICATION S=SIGN_WITH_ORIGIN_AUTHENTICATION
+variant rtps-sign SIGN_WITH_ORIGIN_AUTHENTICATION NONE NONE NONE && gov[rtps-sign]=$WORK/gov_rtps-sign
+variant issue27-table NONE "$S" "$E" "$E" && gov[issue27-table]=$WORK/gov_issue27-table
+variant per-sample-sign-origin NONE "$S" "$E" NONE && gov[per-sample-sign-origin]=$WORK/gov_per-sample-sign-origin
+variant per-sample-sign NONE SIGN "$E" NONE && gov[per-sample-sign]=$WORK/gov_per-sample-sign
+variant no-message-protection NONE NONE NONE NONE && gov[no-message-protection]=$WORK/gov_no-message-protection
+order=(today rtps-sign issue27-table per-sample-sign-origin per-sample-sign no-message-protection)
+echo
+echo "== lockstep under other governances, $REPEATS x (3 iterations of $DURATION s) each (s per iteration)"
+declare -A gtimes
+for r in $(seq 1 "$REPEATS"); do
+  for g in "${order[@]}"; do
+    rm -rf "$WORK/run"
+    PAM_KEYSTORE=${gov[$g]} "$ROOT/deploy/pamctl" run --run-dir "$WORK/run" --set rig=cost --set trial.iterations=3 \
+      --set trial.duration="$DURATION" > "$WORK/out" 2>&1 || { cat "$WORK/out"; exit 1; }
+    t=$(grep -ho "done in [0-9.]* s" "$WORK/run/controller.log" | awk '{ print $3 }' | tr '\n' ' ')
+    echo "$g  run $r: $t"
+    gtimes[$g]="${gtimes[$g]:-} $t"
+  done
+done
+echo
+echo "== governance / today's (rtps ENCRYPT_WITH_ORIGIN_AUTHENTICATION, topics NONE, memory/* data ENCRYPT)"
+base=$(echo "${gtimes[today]}" | tr ' ' '\n' | grep . | median)
+for g in "${order[@]}"; do
+  m=$(echo "${gtimes[$g]}" | tr ' ' '\n' | grep . | median)
+  awk -v g="$g" -v m="$m" -v b="$base" -v p="$plain" -v n="$samples" \
+    'BEGIN { printf "%-24s per sample %7.1f us   x %.2f of today, x %.2f of security off\n", g, 1e6 * m / n, m / b, m / p }'
+done
