@@ -13,7 +13,7 @@
 namespace pam::rig {
 namespace {
 
-config::Experiment experiment() {
+config::Experiment emulator_experiment() {
   config::Experiment e;
   e.trial.period = 0.005;
   return e;
@@ -31,7 +31,7 @@ void write_volts(EmulatorCore& c, const config::GatewaySpec& g, double l, double
 }
 
 TEST(EmulatorCore, ModelMatchesPamPlantAtTheSameStep) {
-  const auto e = experiment();
+  const auto e = emulator_experiment();
   EmulatorOptions o;
   o.noise = 0.0;
   o.x1_start = 0.7;
@@ -59,7 +59,7 @@ TEST(EmulatorCore, ModelMatchesPamPlantAtTheSameStep) {
 }
 
 TEST(EmulatorCore, SensorIsQuantisedAndNoisyWithinItsBounds) {
-  auto e = experiment();
+  auto e = emulator_experiment();
   EmulatorOptions o;
   o.noise = 0.002;
   EmulatorCore c(e, o);
@@ -88,7 +88,7 @@ TEST(EmulatorCore, SensorIsQuantisedAndNoisyWithinItsBounds) {
 }
 
 TEST(EmulatorCore, RecordsWritesFlagsOutOfRangeAndWatchdogGoesSafe) {
-  auto e = experiment();
+  auto e = emulator_experiment();
   EmulatorOptions o;
   o.watchdog = 0.1;
   EmulatorCore c(e, o);
@@ -117,7 +117,7 @@ TEST(EmulatorCore, RecordsWritesFlagsOutOfRangeAndWatchdogGoesSafe) {
 }
 
 TEST(EmulatorCore, IllegalAddressesAreRefused) {
-  auto e = experiment();
+  auto e = emulator_experiment();
   EmulatorCore c(e, {});
   std::uint16_t r[4];
   EXPECT_FALSE(c.read_input(50, r, 1));
@@ -127,7 +127,7 @@ TEST(EmulatorCore, IllegalAddressesAreRefused) {
 }
 
 TEST(EmulatorCore, FaultsShowInTheInputImage) {
-  auto e = experiment();
+  auto e = emulator_experiment();
   EmulatorOptions o;
   o.noise = 0.0;
   o.x1_start = 0.5;

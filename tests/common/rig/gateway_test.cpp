@@ -39,7 +39,7 @@ struct Rig {
   }
 };
 
-config::Experiment experiment() {
+config::Experiment gateway_experiment() {
   config::Experiment e;
   e.plant_backend = "gateway";
   e.plant_service.clock = "realtime";
@@ -52,7 +52,7 @@ class HomingFrom : public ::testing::TestWithParam<double> {};
 TEST_P(HomingFrom, BoundedPidBringsTheSimulatedJointToTheStartRegion) {
   // Against the model itself (no sensor): from rest at the start angle to x1_0 = 0.7 rad; -2.5 and
   // 2.5 are the emulator's end stops, where the joint lies after a long time at the safe output.
-  const auto e = experiment();
+  const auto e = gateway_experiment();
   math::PlantParams p = e.plant;
   p.initial = {GetParam(), 0.0, 0.0, 0.0};
   p.substeps = 5;
@@ -85,7 +85,7 @@ TEST(Homing, TheJointAtTheSafeOutputRestsInsideTheValidRange) {
   // The model is open-loop unstable at the preload: left at the safe output (the module's
   // watchdog, a latched fault) the joint runs to an end stop. Lying there must not read as a
   // sensor fault (the valid range contains the stops), and homing must bring it back (above).
-  const auto e = experiment();
+  const auto e = gateway_experiment();
   EmulatorOptions o;
   o.x1_start = 0.7;
   EmulatorCore c(e, o);
@@ -97,7 +97,7 @@ TEST(Homing, TheJointAtTheSafeOutputRestsInsideTheValidRange) {
 }
 
 TEST(Homing, FailsAfterItsTimeoutWhenTheJointDoesNotMove) {
-  auto e = experiment();
+  auto e = gateway_experiment();
   Homing h(e.gateway, 0.7);
   h.start(0.0);
   double t = 0.0;
@@ -110,7 +110,7 @@ TEST(Homing, FailsAfterItsTimeoutWhenTheJointDoesNotMove) {
 }
 
 TEST(Gateway, HomesThroughTheEmulatedSensorAndRunsWithClampedSetpoints) {
-  Rig r(experiment());
+  Rig r(gateway_experiment());
   r.gw->open(r.clock);
   const double t = r.home();
   ASSERT_GT(t, 0.0) << r.gw->fault();
@@ -134,7 +134,7 @@ TEST(Gateway, ReadingsAreTimedByTheModulesSequenceCounterNotByWhenTheReplyCame) 
   // process): timed by the gateway's clock the velocity estimate jumps; timed by the counter not.
   double worst[2] = {0.0, 0.0};
   for (int by_counter = 0; by_counter < 2; ++by_counter) {
-    auto e = experiment();
+    auto e = gateway_experiment();
     if (!by_counter) e.gateway.sequence_period = 0.0;
     EmulatorOptions o;
     o.noise = 0.0;
@@ -160,7 +160,7 @@ TEST(Gateway, ReadingsAreTimedByTheModulesSequenceCounterNotByWhenTheReplyCame) 
 class SensorFaults : public ::testing::TestWithParam<EmuFault> {};
 
 TEST_P(SensorFaults, GoSafeLatchAndNeedAClear) {
-  auto e = experiment();
+  auto e = gateway_experiment();
   e.gateway.stuck_time = 0.2;
   EmulatorOptions o;
   o.noise = 0.0;  // so that "stuck" cannot be told from noise by the emulator's own doing
@@ -210,7 +210,7 @@ INSTANTIATE_TEST_SUITE_P(Each, SensorFaults,
                          });
 
 TEST(Gateway, WrongRegisterMapOrScalingIsAClearStartUpError) {
-  auto e = experiment();
+  auto e = gateway_experiment();
   EmulatorCore core(e, {});
   double clock = 0.0;
   auto wrong = e;
@@ -234,7 +234,7 @@ TEST(Gateway, WrongRegisterMapOrScalingIsAClearStartUpError) {
 }
 
 TEST(Gateway, VentSafeOutputWritesZeroVolts) {
-  auto e = experiment();
+  auto e = gateway_experiment();
   e.gateway.safe_output = "vent";
   Rig r(e);
   r.gw->open(r.clock);
