@@ -12,6 +12,13 @@ endif()
 include(CTest)
 option(PAM_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" ON)
 option(PAM_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; instruments every library with ASan/UBSan)" OFF)
+# A unity build by default (issue 25): each target's sources compiled a few at a time (a test program
+# as one), so the headers' inline code (Eigen, spdlog, Fast DDS, gtest) is compiled and optimised once
+# per target, not once per file: a fresh build 313 s -> 264 s on 2 cores (2026-12-21, AMD EPYC VM).
+# -DCMAKE_UNITY_BUILD=OFF compiles file by file (what an editor's tooling or a bisect may want).
+if(NOT DEFINED CMAKE_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON CACHE BOOL "Compile each target's sources together (unity build)")
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)

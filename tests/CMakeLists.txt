@@ -1,5 +1,4 @@
 find_package(GTest REQUIRED)
-option(PAM_TEST_UNITY "compile each test program as one translation unit" ON)
 include(GoogleTest)
 
 # One test program per folder of the tree it mirrors.
@@ -20,10 +19,10 @@ function(pam_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main pam_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  # One translation unit per test program (issue 25: gtest's and the headers' inline code compiled
-  # and optimised once, not once per file). PAM_TEST_UNITY=OFF compiles the files one by one.
-  if(PAM_TEST_UNITY)
-    set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+  # In the unity build (CMAKE_UNITY_BUILD, the default: CMakeLists.txt) a test program is one
+  # translation unit: gtest's and the headers' inline code compiled and optimised once per program.
+  if(CMAKE_UNITY_BUILD)
+    set_target_properties(${name} PROPERTIES UNITY_BUILD_BATCH_SIZE 0)
     # (the files' fixtures in anonymous namespaces are then in an included file, which gcc warns of)
     target_compile_options(${name} PRIVATE -Wno-subobject-linkage)
   endif()

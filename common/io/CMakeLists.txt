@@ -2,3 +2,5 @@
 add_library(pam_io reference_csv.cpp run_files.cpp mcap_writer.cpp mcap_reader.cpp)
 target_include_directories(pam_io PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(pam_io PUBLIC pam_math pam_sim_core PRIVATE pam_warnings)
+# Compiled file by file in a unity build (CMAKE_UNITY_BUILD): the MCAP reader and writer share file-local names.
+set_target_properties(pam_io PROPERTIES UNITY_BUILD OFF)

@@ -55,9 +55,8 @@ function(pam_fuzz_instrument dir)
 endfunction()
 pam_fuzz_instrument(${PROJECT_SOURCE_DIR})
 # fuzz_lib.sh builds this tree as a unity build (CMAKE_UNITY_BUILD): the libraries' sources compiled
-# a few at a time, which saves most of the time the headers (Eigen, spdlog, Fast CDR) cost. The MCAP
-# reader and writer share file-local names, so pam_io is built file by file.
-set_target_properties(pam_io PROPERTIES UNITY_BUILD OFF)
+# a few at a time, which saves most of the time the headers (Eigen, spdlog, Fast CDR) cost (pam_io is
+# built file by file: common/io/CMakeLists.txt).
 # The generated IDL code is not what is fuzzed (plain types, the TypeObjects registered once): not
 # optimized, it compiles in two thirds of the time.
 target_compile_options(pam_idl PRIVATE -O0)
