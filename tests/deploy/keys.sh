@@ -32,25 +32,25 @@ grep -q "<allow_unauthenticated_participants>false" "$KS/governance.xml" || fail
 # Issue 26: the learned profiles' payloads encrypted for the permitted readers only, by the first rule.
 [ "$(grep -o "<topic_expression>[^<]*</topic_expression>" "$KS/governance.xml" | tr '\n' ' ')" = \
   "<topic_expression>pam/*/memory/*</topic_expression> <topic_expression>*</topic_expression> " ] || fail "the governance's topic rules"
-grep -A7 "<topic_expression>pam/\*/memory/\*</topic_expression>" "$KS/governance.xml" | grep -q "<data_protection_kind>ENCRYPT<" ||
+grep -A7 "<topic_expression>pam/\*/memory/\*</topic_expression>" "$KS/governance.xml" | grep "<data_protection_kind>ENCRYPT<" > /dev/null ||
   fail "memory/* payloads are not encrypted"
-ls -a "$WORK" | grep -q "keys-new" && fail "a half-made keystore was left behind"
+ls -a "$WORK" | grep "keys-new" > /dev/null && fail "a half-made keystore was left behind"
 pass "init: CA, governance and seven identities; keys 0600, folder 0700, the CA's key apart in $KS.ca; every certificate and signed document verifies"
 
 # 2. The permissions follow access.conf.
 p() { cat "$KS/identities/$1/permissions.xml"; }
-p plant | grep -q "<topic>pam/\*/plant/state</topic>" || fail "the plant may not publish its state"
-p dashboard | grep -q "<publish>" && fail "the dashboard may publish"
-p dashboard | grep -q "memory/request\|memory/upload\|memory/download\|memory/reply" && fail "the dashboard may read memory/*"
-p monitor | grep -q "<publish>" && fail "the monitor may publish something other than its rules say"
-p controller | tr -d '\n ' | grep -q "<publish><topics><topic>pam/\*/memory/upload</topic></topics><partitions><partition>pam.transfer</partition>" ||
+p plant | grep "<topic>pam/\*/plant/state</topic>" > /dev/null || fail "the plant may not publish its state"
+p dashboard | grep "<publish>" > /dev/null && fail "the dashboard may publish"
+p dashboard | grep "memory/request\|memory/upload\|memory/download\|memory/reply" > /dev/null && fail "the dashboard may read memory/*"
+p monitor | grep "<publish>" > /dev/null && fail "the monitor may publish something other than its rules say"
+p controller | tr -d '\n ' | grep "<publish><topics><topic>pam/\*/memory/upload</topic></topics><partitions><partition>pam.transfer</partition>" > /dev/null ||
   fail "the controller's upload is not in the transfer partition"
-p operator | grep -q "operator/command" || fail "the operator may not clear faults"
+p operator | grep "operator/command" > /dev/null || fail "the operator may not clear faults"
 for id in plant controller memory monitor dashboard; do
-  [ "$id" = operator ] || { p $id | grep -A2 "<publish>" | grep -q "operator/command" && fail "$id may clear faults"; }
+  [ "$id" = operator ] || { p $id | grep -A2 "<publish>" | grep "operator/command" > /dev/null && fail "$id may clear faults"; }
 done
-p recorder | grep -q "<publish>" && fail "the recorder may publish"
-p recorder | tr -d '\n ' | grep -q "<subscribe><topics><topic>pam/\*/memory/upload</topic><topic>pam/\*/memory/download</topic></topics><partitions><partition>pam.transfer</partition>" ||
+p recorder | grep "<publish>" > /dev/null && fail "the recorder may publish"
+p recorder | tr -d '\n ' | grep "<subscribe><topics><topic>pam/\*/memory/upload</topic><topic>pam/\*/memory/download</topic></topics><partitions><partition>pam.transfer</partition>" > /dev/null ||
   fail "the recorder may not read the transfers (pamctl record --all)"
 pass "permissions: owners only write their topics, the dashboard writes nothing and reads no memory/* but status; the recorder reads all, writes nothing"
 
@@ -66,7 +66,7 @@ for id in plant dashboard; do
   openssl verify -CAfile "$WORK/together/ca/ca.pem" "$WORK/together/identities/$id/cert.pem" > /dev/null 2>&1 ||
     fail "the keystore made together mixes CAs"
 done
-ls -a "$WORK" | grep -q "keys-new" && fail "the losers' folders were left behind"
+ls -a "$WORK" | grep "keys-new" > /dev/null && fail "the losers' folders were left behind"
 pass "init twice keeps the CA; four inits at once make one complete keystore"
 
 # 4. add-dashboard, and its errors.
@@ -90,12 +90,12 @@ sed -i 's|<topic>pam/\*/controller/telemetry_sample</topic>||' "$KS/identities/d
 grep -q "added the identities recorder" "$WORK/upgrade.out" && grep -q "signed the permissions in $KS again" "$WORK/upgrade.out" ||
   fail "init did not say what it changed: $(cat "$WORK/upgrade.out")"
 [ "$(md5sum < "$KS/ca/ca.pem")" = "$ca" ] || fail "the upgrade changed the CA"
-p dashboard | grep -q "controller/telemetry_sample" || fail "the dashboard's permissions were not made again from access.conf"
+p dashboard | grep "controller/telemetry_sample" > /dev/null || fail "the dashboard's permissions were not made again from access.conf"
 for id in recorder dashboard wall_screen; do
   openssl smime -verify -in "$KS/identities/$id/permissions.p7s" -CAfile "$KS/ca/ca.pem" -out /dev/null 2> /dev/null ||
     fail "$id's new permissions do not verify"
 done
-"$PAMCTL" keys init --keystore "$KS" | grep -q "signed the permissions" && fail "a third init signed the permissions again"
+"$PAMCTL" keys init --keystore "$KS" | grep "signed the permissions" > /dev/null && fail "a third init signed the permissions again"
 # ... and a governance of an earlier release (no memory/* rule) is signed again.
 sed -i '/pam\/\*\/memory\/\*/,+6d' "$KS/governance.xml"
 grep -q "signed this release's governance in $KS" <("$PAMCTL" keys init --keystore "$KS" 2>&1) || fail "init did not sign the new governance"
@@ -119,7 +119,7 @@ grep -q "starting with the existing permissions; to sign them again, bring $KS.c
   fail "init with the CA offline did not say what to do: $(cat "$WORK/offline.out")"
 [ "$(md5sum < "$KS/identities/plant/permissions.p7s")" = "$before" ] || fail "the permissions changed without the CA's key"
 out=$("$PAMCTL" keys add-dashboard laptop --keystore "$KS" 2>&1) && fail "add-dashboard with the CA offline: $out"
-echo "$out" | grep -q "$KS.ca" || fail "add-dashboard with the CA offline said: $out"
+grep -q "$KS.ca" <<< "$out" || fail "add-dashboard with the CA offline said: $out"
 mv "$WORK/offline-ca" "$KS.ca"
 # Four inits at once on a keystore of the earlier layout (the tests' first run on such a machine).
 cp -a "$KS" "$WORK/old-layout" && cp "$KS.ca/ca.key" "$WORK/old-layout/ca/ca.key" && rm -f "$WORK/old-layout/ca/crl.pem"
@@ -201,13 +201,13 @@ for id in monitor dashboard; do [ -d "$WORK/host-dashboard/identities/$id" ] || 
 [ -e "$WORK/host-dashboard/identities/plant" ] && fail "the dashboard keystore holds the plant's identity"
 cmp -s "$KS2/identities/plant/key.pem" "$WORK/host-rig/identities/plant/key.pem" || fail "the exported plant key is not the keystore's"
 out=$("$PAMCTL" keys export --role rig --out "$WORK/host-rig" --keystore "$KS2" 2>&1) && fail "export over an existing folder: $out"
-echo "$out" | grep -q "exists: export makes a new folder" || fail "export over an existing folder said: $out"
+grep -q "exists: export makes a new folder" <<< "$out" || fail "export over an existing folder said: $out"
 out=$("$PAMCTL" keys export --role robot --out "$WORK/host-x" --keystore "$KS2" 2>&1) && fail "export --role robot: $out"
-echo "$out" | grep -q "rig, control or dashboard" || fail "a bad role said: $out"
+grep -q "rig, control or dashboard" <<< "$out" || fail "a bad role said: $out"
 out=$("$PAMCTL" keys export --role rig --out "$WORK/host-y" --keystore "$WORK/host-control" 2>&1) && fail "export from a host's keystore: $out"
-echo "$out" | grep -q "is itself a host's keystore" || fail "export from a host's keystore said: $out"
+grep -q "is itself a host's keystore" <<< "$out" || fail "export from a host's keystore said: $out"
 out=$("$PAMCTL" keys add-dashboard laptop --keystore "$WORK/host-dashboard" 2>&1) && fail "add-dashboard without the CA key: $out"
-echo "$out" | grep -q "CA's key" || fail "add-dashboard without the CA key said: $out"
+grep -q "CA's key" <<< "$out" || fail "add-dashboard without the CA key said: $out"
 pass "export: one keystore per role, the CA's certificate without its key, only that role's identities (the recorder only when asked); bad roles, existing folders and host keystores refused"
 
 # 7. On a machine without a keystore, the first run makes one in the user's state folder.

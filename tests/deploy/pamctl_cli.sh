@@ -12,7 +12,7 @@ expect() {
   local rc=$1 pattern=$2; shift 2
   local out; out=$("$@" 2>&1); local got=$?
   [ "$got" = "$rc" ] || fail "'$*' exited $got, expected $rc: $out"
-  echo "$out" | grep -qE -- "$pattern" || fail "'$*' did not say /$pattern/: $out"
+  grep -qE -- "$pattern" <<< "$out" || fail "'$*' did not say /$pattern/: $out"
 }
 for h in --help -h help; do expect 0 "pamctl up .*--config FILE" "$PAMCTL" $h; done
 for c in up run down status clear-fault; do expect 0 "pamctl logs SERVICE" "$PAMCTL" $c --help; done
@@ -75,7 +75,7 @@ ROS_DISCOVERY_SERVER=127.0.0.1:11811 timeout 120 "$PAMCTL" run --run-dir "$RUN" 
 grep -q "ignoring ROS_DISCOVERY_SERVER=127.0.0.1:11811" "$WORK/run.out" || fail "pamctl did not say it ignored ROS_DISCOVERY_SERVER"
 "$PAMCTL" status > "$WORK/status.out" 2>&1 || fail "status of the last run failed"
 grep -q "committed iterations: 1 (run folder $RUN)" "$WORK/status.out" || { cat "$WORK/status.out"; fail "status did not show the run started last"; }
-"$PAMCTL" logs controller | grep -q "experiment done: 1 iterations" || fail "logs did not show the run started last"
+"$PAMCTL" logs controller | grep "experiment done: 1 iterations" > /dev/null || fail "logs did not show the run started last"
 pass "ROS_DISCOVERY_SERVER ignored and said; status and logs show the --run-dir run started last"
 
 # Issue 26: the run folder and the database are the user's and the group's only; a pid file whose

@@ -74,7 +74,7 @@ expect_error() {
   local out; out=$("$PAMCTL" report "$@" --out "$WORK/never" 2>&1)
   local rc=$?
   [ $rc -eq 2 ] || fail "report $*: exit $rc, expected 2 (output: $out)"
-  echo "$out" | grep -q -- "$want" || fail "report $*: the message '$out' does not say '$want'"
+  grep -q -- "$want" <<< "$out" || fail "report $*: the message '$out' does not say '$want'"
   [ ! -e "$WORK/never" ] || fail "report $*: wrote $WORK/never despite the error"
 }
 mkdir -p "$WORK/empty" "$WORK/header_only" "$WORK/no_J" "$WORK/bad_trace"

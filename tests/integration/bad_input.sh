@@ -19,8 +19,8 @@ bad_service() {
   rm -rf "$BADRUN"
   out=$(timeout 20 "$bin" --run-dir "${RUNDIR:-$BADRUN}" "$@" 2>&1); rc=$?
   [ "$rc" = 2 ] || fail "$(basename "$bin") $* exited $rc, not 2: $out"
-  echo "$out" | grep -qF -- "$words" || fail "$(basename "$bin") $*: the message lacks '$words': $out"
-  echo "$out" | grep -q "terminate called\|Aborted\|core dumped" && fail "$(basename "$bin") $* aborted: $out"
+  grep -qF -- "$words" <<< "$out" || fail "$(basename "$bin") $*: the message lacks '$words': $out"
+  grep -q "terminate called\|Aborted\|core dumped" <<< "$out" && fail "$(basename "$bin") $* aborted: $out"
   [ -e "$BADRUN" ] && fail "$(basename "$bin") $*: the run folder was made, it got past the checks"
   return 0
 }
@@ -56,16 +56,16 @@ for svc in controller memory plant monitor; do
   PAM_DDS_DOMAIN=-3 bad_service "$bin" "PAM_DDS_DOMAIN = '-3': must be a whole number in [0, 232]"
 done
 out=$("$PAM_BIN/controller/pam-controller" --check-config "${COMMON[@]}" 2>&1) || fail "--check-config: $out"
-echo "$out" | grep -q "the configuration is valid; memory estimate: a profile of 5000 samples x 55 values = 2.1 MiB" ||
+grep -q "the configuration is valid; memory estimate: a profile of 5000 samples x 55 values = 2.1 MiB" <<< "$out" ||
   fail "--check-config does not print the memory estimate: $out"
 out=$("$SIM" --check-config --law pd-ilc "${COMMON[@]}" 2>&1) || fail "pam-sim --check-config: $out"
-echo "$out" | grep -q "pam-sim: the configuration of pd-ilc is valid; memory estimate: a profile of 5000 samples x 1 values" ||
+grep -q "pam-sim: the configuration of pd-ilc is valid; memory estimate: a profile of 5000 samples x 1 values" <<< "$out" ||
   fail "pam-sim --check-config does not print the memory estimate: $out"
 out=$("$SIM" --set trial.duration=1e12 --out "$WORK/sim-bad" 2>&1); rc=$?
-[ "$rc" = 2 ] && echo "$out" | grep -q "gives 1e+16 samples" || fail "pam-sim trial.duration=1e12: exit $rc: $out"
+[ "$rc" = 2 ] && grep -q "gives 1e+16 samples" <<< "$out" || fail "pam-sim trial.duration=1e12: exit $rc: $out"
 pass "bad config types, absurd sizes and bad flags: exit 2 with the key and what is wrong, before any participant ($(echo "$out" | grep -o 'config: .*' | cut -c1-120)...)"
 out=$("$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set law.gamma1=-1 2>&1) && fail "pamctl up accepted law.gamma1=-1"
-echo "$out" | grep -q "law.gamma1" || fail "the error does not name the key: $out"
+grep -q "law.gamma1" <<< "$out" || fail "the error does not name the key: $out"
 [ -f "$RUN/controller.pid" ] && fail "a service was started despite the bad value"
 pass "a bad value stops pamctl up before anything starts: $(echo "$out" | grep -o 'config: .*' | head -1)"
 
@@ -102,5 +102,5 @@ RUN3=$WORK/run3
 run_on_db "$RUN3" --set trial.iterations=9 --set law.gamma1=4
 [ "$(grep -c "$RIG" "$WORK/list.txt")" = 2 ] || { cat "$WORK/list.txt"; fail "a gain change made a new lineage"; }
 grep -q "latest committed iteration 8" "$RUN3/controller.log" || fail "the gain change did not continue the first lineage"
-"$MEMORY" list --database "$db" --lineage 1 | grep -q "^  iteration *9" || { "$MEMORY" list --database "$db" --lineage 1; fail "iteration 9 was not committed to lineage 1"; }
+"$MEMORY" list --database "$db" --lineage 1 | grep "^  iteration *9" > /dev/null || { "$MEMORY" list --database "$db" --lineage 1; fail "iteration 9 was not committed to lineage 1"; }
 pass "a gain change continued the first lineage (iterations 1-8 there, 9 committed)"

@@ -14,7 +14,7 @@ sleep 0.3
 inject jump
 wait_plant_log "safe output: sample.*jump" 10 || fail "the jump was not latched"
 inject none
-head -n 1 "$RUN/plant.safety" | grep -q "^fault 4$" || fail "the fault is not in the safety record"
+head -n 1 "$RUN/plant.safety" | grep "^fault 4$" > /dev/null || fail "the fault is not in the safety record"
 homed=$(grep -c ": homed in" "$RUN/plant.log")
 latched() { grep -c "latched from before this process: .*jump" "$RUN/plant.log"; }
 # 1. kill -9: the supervisor restarts pam-plant, which latches the fault again.

@@ -17,7 +17,7 @@ multi_rig_run 2 $N "$WORK/rigs"
 # The live pages while the monitor still runs: rig i on port 8786 + i.
 for i in 1 2; do
   page=$(in_host dashboard curl -s --max-time 5 "http://127.0.0.1:$((8786 + i))/api/state") || fail "no live page on port $((8786 + i))"
-  echo "$page" | grep -q "\"rig\":\"${RIG_NAMES[$((i - 1))]}\"" || fail "the live page on port $((8786 + i)) does not show ${RIG_NAMES[$((i - 1))]}: ${page:0:200}"
+  grep -q "\"rig\":\"${RIG_NAMES[$((i - 1))]}\"" <<< "$page" || fail "the live page on port $((8786 + i)) does not show ${RIG_NAMES[$((i - 1))]}: ${page:0:200}"
 done
 sleep 1
 stop_hosts

@@ -18,7 +18,7 @@ SERVERS="${ADDR[control]}:11811,${ADDR[rig]}:11811"
 out=$(host_pamctl rig up --role rig --address "${ADDR[rig]}" --servers "$SERVERS" --run-dir "$WORK/refused" "${COMMON[@]}" 2>&1)
 rc=$?
 [ $rc = 2 ] || fail "pamctl up --servers with security on exited $rc, expected 2: $out"
-echo "$out" | grep -q "without DDS Security on Fast DDS 2.9.1" || fail "the refusal does not say why: $out"
+grep -q "without DDS Security on Fast DDS 2.9.1" <<< "$out" || fail "the refusal does not say why: $out"
 [ ! -f "$WORK/refused/plant.super" ] || fail "something started although pamctl refused"
 COMMON+=(--set security.enabled=false)
 server() {  # ID HOST

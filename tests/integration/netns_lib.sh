@@ -47,7 +47,7 @@ netns_up() {
   # The bridge forwards once its ports are up (no STP): wait until each host has its link.
   local t=0
   for h in "${HOSTS[@]}"; do
-    until ip -n "$NS-$h" link show eth0 | grep -q "state UP"; do sleep 0.1; t=$((t + 1)); [ $t -gt 100 ] && fail "the veth of $h did not come up"; done
+    until ip -n "$NS-$h" link show eth0 | grep "state UP" > /dev/null; do sleep 0.1; t=$((t + 1)); [ $t -gt 100 ] && fail "the veth of $h did not come up"; done
   done
 }
 

@@ -18,7 +18,7 @@ grep -q "register 4096 set to 2 (watchdog 0.2" "$RUN/emulator.log" || fail "pam-
 # The restarted plant latches "plant process lost" from its record, before anything moves.
 wait_plant_log "latched from before this process: plant process lost" 60 || fail "the restarted plant did not latch 'plant process lost'"
 homed=$(grep -c ": homed in" "$RUN/plant.log")
-head -n 1 "$RUN/plant.safety" | grep -q "^fault 5$" || fail "the safety record does not hold SAFE_PROCESS_LOST: $(head -n 1 "$RUN/plant.safety")"
+head -n 1 "$RUN/plant.safety" | grep "^fault 5$" > /dev/null || fail "the safety record does not hold SAFE_PROCESS_LOST: $(head -n 1 "$RUN/plant.safety")"
 # It stays so: the controller's reruns are refused and it waits for an operator.
 for _ in $(seq 1 100); do grep -q "waiting for an operator" "$RUN/controller.log" && break; sleep 0.1; done
 grep -q "waiting for an operator" "$RUN/controller.log" || fail "the controller did not wait for an operator"

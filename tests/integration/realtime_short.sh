@@ -17,7 +17,7 @@ for s in plant controller; do
   [ -n "$line" ] || fail "pam-$s did not say how it is scheduled"
   if [ "$(id -u)" = 0 ]; then
     last=$(($(nproc) - 1))
-    echo "$line" | grep -q "SCHED_FIFO 80, memory locked, CPUs $last$" || fail "pam-$s as root: $line"
+    grep -q "SCHED_FIFO 80, memory locked, CPUs $last$" <<< "$line" || fail "pam-$s as root: $line"
   fi
 done
 if [ "$(nproc)" -gt 1 ]; then
@@ -27,7 +27,7 @@ if [ "$(nproc)" -gt 1 ]; then
 fi
 stop=$(grep -h "stopped:" "$RUN/plant.log" | tail -n 1)
 timing=$(grep -h "timing:" "$RUN/plant.log" | tail -n 1)
-echo "$stop" | grep -Eq "stopped: [0-9]+ late of [0-9]+ ticks, [0-9]+ dropped commands, [0-9]+ safe events$" ||
+grep -Eq "stopped: [0-9]+ late of [0-9]+ ticks, [0-9]+ dropped commands, [0-9]+ safe events$" <<< "$stop" ||
   fail "the final line changed form: $stop"
 ticks=$(echo "$stop" | sed -E 's/.* of ([0-9]+) ticks.*/\1/')
 late=$(echo "$stop" | sed -E 's/.*stopped: ([0-9]+) late.*/\1/')

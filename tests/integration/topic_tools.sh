@@ -21,7 +21,7 @@ read -r _ type writers readers rate <<< "$(row plant/state)"
 [ "$type" = pam::msg::PlantState ] && [ "$writers" = 1 ] && [ "$readers" -ge 1 ] ||
   fail "plant/state: type $type, $writers writers, $readers readers (expected PlantState, 1, >= 1)"
 awk -v r="$rate" 'BEGIN { exit !(r > 100) }' || fail "plant/state at $rate Hz during lockstep"
-row memory/upload | grep -q "(no read)" || fail "the dashboard identity read memory/upload"
+row memory/upload | grep "(no read)" > /dev/null || fail "the dashboard identity read memory/upload"
 pass "pamctl topics: 14 topics; plant/state: $writers writer, $readers reader(s), $rate Hz"
 
 "$PAMCTL" echo plant/state --count 20 > "$WORK/echo.jsonl" 2> "$WORK/echo.err" || { cat "$WORK/echo.err"; fail "pamctl echo failed"; }
@@ -29,7 +29,7 @@ pass "pamctl topics: 14 topics; plant/state: $writers writer, $readers reader(s)
 "$PAMCTL" echo controller/metrics --count 1 > "$WORK/metrics.jsonl" 2> "$WORK/echo.err" || fail "pamctl echo controller/metrics failed"
 "$PAMCTL" hz plant/state --seconds 3 > "$WORK/hz.out" 2>&1 || { cat "$WORK/hz.out"; fail "pamctl hz failed"; }
 last=$(tail -n 1 "$WORK/hz.out")
-echo "$last" | grep -qE "^pam/$RIG/plant/state: [0-9.]+ Hz \([0-9]+ samples\)$" || fail "pamctl hz printed '$last'"
+grep -qE "^pam/$RIG/plant/state: [0-9.]+ Hz \([0-9]+ samples\)$" <<< "$last" || fail "pamctl hz printed '$last'"
 "$PAMCTL" echo memory/request --count 1 > /dev/null 2> "$WORK/refused.err"; rc=$?
 [ $rc = 2 ] && grep -q "cannot read pam/$RIG/memory/request with the identity 'dashboard'" "$WORK/refused.err" ||
   { cat "$WORK/refused.err"; fail "pamctl echo memory/request: exit $rc, expected 2 and the reason"; }
