@@ -31,10 +31,14 @@ PACKAGES=(
   libjs-chart.js           # the live page's charts (served from /usr/share/javascript)
   gnuplot-nox              # pamctl report: the paper's figures as PNG
   chromium                 # the headless browser test of the live page
-  nodejs                   # drives that Chromium over its DevTools pipe (no npm packages)
+  nodejs                   # drives that Chromium over its DevTools pipe; runs the reference readers of tests/tools
   curl                     # the live page's bench (readers of /events)
   fonts-dejavu-core        # fonts for gnuplot's PNGs and the browser's screenshots
 )
+
+# npm: tests/tools installs its reference readers (@mcap/core, Foxglove's) with npm ci (Tools.npm_install).
+# Debian's nodejs has no npm (its package is npm); a nodejs that brings its own (NodeSource's) keeps it.
+command -v npm > /dev/null 2>&1 || PACKAGES+=(npm)
 
 missing=()
 for p in "${PACKAGES[@]}"; do

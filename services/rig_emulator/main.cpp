@@ -59,7 +59,12 @@ int main(int argc, char** argv) {
   inject->add_option("--fault", fault_name, "none, stuck, dropout, delay, disconnect, jump, out-of-range, nan, stale")
       ->required();
   inject->add_option("--arg", arg, "delay/disconnect: ms; jump: mrad");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0
+                            : 2;  // --help 0; a bad argument 2, as every pam-ilc binary (CLI11's own codes are 100+)
+  }
   try {
     const config::Experiment e = config::load_experiment(config_file, overrides);
     if (so.port < 0) so.port = e.gateway.port;

@@ -55,6 +55,17 @@ for svc in controller memory plant monitor; do
   RUNDIR=$WORK/a-file/run bad_service "$bin" "'$WORK/a-file' is a file, not a folder"
   PAM_DDS_DOMAIN=-3 bad_service "$bin" "PAM_DDS_DOMAIN = '-3': must be a whole number in [0, 232]"
 done
+# pam-rig-emulator (no run folder): a bad argument is exit 2 with CLI11's line, as for the services
+# (it was CLI11's own 106 and 109); --help is 0.
+EMU=$PAM_BIN/rig_emulator/pam-rig-emulator
+for spec in "--bogus;The following argument was not expected: --bogus" "--port abc;Could not convert: --port = abc" \
+            "inject;--fault is required"; do
+  IFS=';' read -r args words <<< "$spec"
+  # shellcheck disable=SC2086
+  out=$(timeout 20 "$EMU" $args 2>&1); rc=$?
+  [ "$rc" = 2 ] && grep -qF -- "$words" <<< "$out" || fail "pam-rig-emulator $args: exit $rc, not 2 with '$words': $out"
+done
+timeout 20 "$EMU" --help > /dev/null 2>&1 || fail "pam-rig-emulator --help: exit $?"
 out=$("$PAM_BIN/controller/pam-controller" --check-config "${COMMON[@]}" 2>&1) || fail "--check-config: $out"
 grep -q "the configuration is valid; memory estimate: a profile of 5000 samples x 55 values = 2.1 MiB" <<< "$out" ||
   fail "--check-config does not print the memory estimate: $out"
