@@ -78,7 +78,14 @@ pass "bad config types, absurd sizes and bad flags: exit 2 with the key and what
 out=$("$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set law.gamma1=-1 2>&1) && fail "pamctl up accepted law.gamma1=-1"
 grep -q "law.gamma1" <<< "$out" || fail "the error does not name the key: $out"
 [ -f "$RUN/controller.pid" ] && fail "a service was started despite the bad value"
-pass "a bad value stops pamctl up before anything starts: $(echo "$out" | grep -o 'config: .*' | head -1)"
+# A refused run leaves no run folder and runs/current as it was (issue 29), for up and run alike.
+before=$(readlink "$PAMCTL_RUNS/current" 2> /dev/null || echo none)
+[ -e "$RUN" ] && fail "the refused pamctl up made its run folder $RUN"
+out=$("$PAMCTL" run "${COMMON[@]}" --set law.gamma1=-1 2>&1) && fail "pamctl run accepted law.gamma1=-1"
+grep -q "nothing started" <<< "$out" || fail "the refused pamctl run does not say nothing started: $out"
+[ "$(readlink "$PAMCTL_RUNS/current" 2> /dev/null || echo none)" = "$before" ] || fail "a refused pamctl run moved runs/current"
+[ -z "$(ls -A "$PAMCTL_RUNS" 2> /dev/null | grep -v '^current$')" ] || fail "a refused pamctl run made a folder: $(ls "$PAMCTL_RUNS")"
+pass "a bad value stops pamctl up and run before anything starts, with no run folder and runs/current unchanged: $(echo "$out" | grep -o 'config: .*' | head -1)"
 
 "$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=8 > /dev/null || fail "pamctl up"
 t=0
