@@ -18,6 +18,7 @@ N=3
 REC=$RUN/record.mcap
 [ -s "$REC" ] || fail "no $REC"
 grep -q "recorded [0-9]* messages" "$WORK/run.out" || fail "pamctl did not say what it recorded"
+grep -qF "pamctl: live page: http://127.0.0.1:$PAM_HTTP_PORT/" "$WORK/run.out" || { cat "$WORK/run.out"; fail "pamctl run did not print the live page's address"; }
 node "$TOOLS/mcap_check.js" "$REC" > "$WORK/check.json" || fail "@mcap/core does not read $REC"
 node "$TOOLS/mcap_decode.js" "$REC" > "$WORK/decode.json" || fail "Foxglove's omgidl reader does not decode $REC"
 node - "$WORK/check.json" "$WORK/decode.json" "$RUN" "$ROOT/idl" "$RIG" $N <<'JS' > "$WORK/verdict.out" || { cat "$WORK/verdict.out"; fail "the recording is not the run"; }
