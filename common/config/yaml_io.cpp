@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "config/experiment_config.hpp"
@@ -62,9 +63,18 @@ bool is_section(const std::string& key) {
   return false;
 }
 
-void walk(Experiment& x, const YAML::Node& node, const std::string& prefix) {
-  std::vector<std::string> seen;
-  for (const auto& item : node) {
+// Where a key is, for messages: " (in FILE, line L)" (yaml-cpp counts lines from 0).
+std::string at(const std::string& origin, const YAML::Node& key) {
+  const YAML::Mark m = key.Mark();
+  if (m.is_null() || m.line < 0) return "";
+  return " (in " + origin + ", line " + std::to_string(m.line + 1) + ")";
+}
+
+// One entry of a map: its key checked and its value set; a section of keys is returned by its full
+// key, for walk() to walk.
+std::optional<std::string> walk_entry(Experiment& x, const YAML::const_iterator::value_type& item,
+                                      const std::string& prefix, std::vector<std::string>& seen) {
+  {
     const std::string where = prefix.empty() ? "the top level" : "'" + prefix + "'";
     if (!item.first.IsScalar())
       throw ConfigError(prefix, "config: a key in " + where + " is " + found(item.first) + " (" + shown(item.first) +
@@ -77,11 +87,8 @@ void walk(Experiment& x, const YAML::Node& node, const std::string& prefix) {
     const Entry* e = find(key);
     if (!e) {
       if (is_section(key)) {
-        if (value.IsMap()) {
-          walk(x, value, key);
-          continue;
-        }
-        if (value.IsNull()) continue;  // "trial:" with every key commented out: no keys
+        if (value.IsMap()) return key;
+        if (value.IsNull()) return std::nullopt;  // "trial:" with every key commented out: no keys
         fail(key, shown(value), "expected a section (a map of the keys " + key + ".*), found " + found(value));
       }
       throw ConfigError(key, "config: unknown key '" + key + "' (pam-sim --print-config lists every key)");
@@ -97,10 +104,25 @@ void walk(Experiment& x, const YAML::Node& node, const std::string& prefix) {
         list.push_back(parse_number(probe, v.Scalar()));
       }
       e->set_list(x, list);
-      continue;
+      return std::nullopt;
     }
     if (!value.IsScalar()) fail(key, shown(value), "expected " + expected(*e) + ", found " + found(value));
     set_entry(x, *e, value.Scalar());
+  }
+  return std::nullopt;
+}
+
+// Every error about an entry names the file and the line of its key; a section's entries name their own.
+void walk(Experiment& x, const YAML::Node& node, const std::string& prefix, const std::string& origin) {
+  std::vector<std::string> seen;
+  for (const auto& item : node) {
+    std::optional<std::string> section;
+    try {
+      section = walk_entry(x, item, prefix, seen);
+    } catch (const ConfigError& err) {
+      throw ConfigError(err.key(), err.what() + at(origin, item.first));
+    }
+    if (section) walk(x, item.second, *section, origin);
   }
 }
 
@@ -121,7 +143,7 @@ Experiment load(const std::string& text, const std::string& origin) {
                               shown(root) + ") at the top level, expected keys such as trial: {duration: 7}");
   Experiment x;
   try {
-    walk(x, root, "");
+    walk(x, root, "", origin);
   } catch (const YAML::Exception& ex) {
     throw ConfigError("", "config: " + origin + ": " + ex.what());
   }

@@ -178,6 +178,30 @@ TEST(ExperimentConfig, UnknownKeyInYamlIsNamedWithItsSection) {
   EXPECT_NE(m.find("unknown key 'law.gama1'"), std::string::npos) << m;
 }
 
+// Issue 29: an error in a file names the file and the line of the key (1-based), at any depth; a
+// value given by --set has no line and gets none.
+TEST(ExperimentConfig, AnErrorInAFileNamesTheFileAndTheLineOfItsKey) {
+  const std::string f = temp_path("lines.yaml");
+  write_file(f, "# a comment\ntrial:\n  duration: 1\n  period: [1, 2]\n");
+  std::string m = config_error_of([&] { load_experiment(f, {}); });
+  EXPECT_NE(m.find("trial.period = '[1, 2]': expected a number"), std::string::npos) << m;
+  EXPECT_NE(m.find("(in " + f + ", line 4)"), std::string::npos) << m;
+  write_file(f, "law:\n  name: blf\n  safeguard:\n    mode: cap\n    kappa: -1\n");
+  m = config_error_of([&] { load_experiment(f, {}); });
+  EXPECT_NE(m.find("law.safeguard.kappa = '-1'"), std::string::npos) << m;
+  EXPECT_NE(m.find("(in " + f + ", line 5)"), std::string::npos) << m;
+  EXPECT_EQ(m.find("line 3"), std::string::npos) << m;  // the innermost key's line only
+  write_file(f, "trial:\n  duration: 1\nbogus: 3\n");
+  m = config_error_of([&] { load_experiment(f, {}); });
+  EXPECT_NE(m.find("unknown key 'bogus'"), std::string::npos) << m;
+  EXPECT_NE(m.find("line 3)"), std::string::npos) << m;
+  m = config_error_of([] { load_experiment_string("law:\n  gama1: 3\n"); });
+  EXPECT_NE(m.find("(in the experiment, line 2)"), std::string::npos) << m;
+  m = config_error_of([] { load_experiment("", {"law.gamma1=-1"}); });
+  EXPECT_NE(m.find("law.gamma1"), std::string::npos) << m;
+  EXPECT_EQ(m.find("line"), std::string::npos) << m;
+}
+
 TEST(ExperimentConfig, YamlStringSetsNestedKeys) {
   const Experiment e = load_experiment_string(
       "trial:\n  duration: 1.5\n  iterations: 4\nlaw:\n  gamma1: 3\n  bounds:\n    w_max: 8\n"
