@@ -1,7 +1,7 @@
 # pam_service: the shared skeleton of the DDS services (flags, signals, health).
 add_library(pam_service service_main.cpp rigs.cpp)
 target_include_directories(pam_service PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pam_service PUBLIC pam_config pam_dds pam_wire pam_liveness pam_util CLI11::CLI11 spdlog::spdlog PRIVATE pam_warnings)
+target_link_libraries(pam_service PUBLIC pam_config pam_dds pam_wire pam_liveness pam_util CLI11::CLI11 spdlog::spdlog PRIVATE pam_version pam_warnings)
 
 # pam_domain: what the services say to each other, as plain C++ (no DDS, no generated types): the
 # wire's enumerations by name, the domain's messages, the one profile re-assembler.

@@ -11,6 +11,7 @@
 #include <iostream>
 
 #include "config/experiment_config.hpp"
+#include "util/version.hpp"
 
 namespace pam::services {
 
@@ -41,6 +42,7 @@ int service_main(int argc, char** argv, const std::string& name, const std::stri
   // recordings) is the user's and the group's to read, nobody else's (issue 26): 0750 / 0640.
   ::umask(0027);
   CLI::App app{name + ": " + description};
+  app.set_version_flag("--version", util::version_text(name));
   ServiceOptions o;
   int domain = -1;  // -1: not given, $PAM_DDS_DOMAIN or 0
   app.add_option("--config", o.config_file, "YAML experiment file (defaults: Section V)");

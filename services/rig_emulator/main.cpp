@@ -15,6 +15,7 @@
 #include "config/experiment_config.hpp"
 #include "services/common/realtime.hpp"
 #include "services/rig_emulator/modbus_server.hpp"
+#include "util/version.hpp"
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -24,6 +25,7 @@ void on_signal(int) { g_stop = true; }
 int main(int argc, char** argv) {
   using namespace pam;
   CLI::App app{"pam-rig-emulator: an emulated PAM rig behind a Modbus TCP I/O module on 127.0.0.1"};
+  app.set_version_flag("--version", pam::util::version_text("pam-rig-emulator"));
   std::string config_file;
   std::vector<std::string> overrides;
   rig::EmulatorOptions eo;

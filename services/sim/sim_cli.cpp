@@ -15,6 +15,7 @@
 #include "math/law_factory.hpp"
 #include "sim/sim_runner.hpp"
 #include "util/clock.hpp"
+#include "util/version.hpp"
 
 namespace pam::services {
 
@@ -22,6 +23,7 @@ namespace fs = std::filesystem;
 
 bool parse_sim_options(int argc, char** argv, SimOptions& o, int& exit_code) {
   CLI::App app{"pam-sim: the paper's Section V experiment in one process (no DDS)"};
+  app.set_version_flag("--version", util::version_text("pam-sim"));
   std::string law, iterations, seed, period;
   bool print_config = false, no_traces = false, list_laws = false, check_config = false;
   // "blf | unconstrained | fixed-layer | pd-ilc | paper (blf, unconstrained, fixed-layer) | all"

@@ -35,6 +35,7 @@
 #include "services/topic/recording.hpp"
 #include "services/topic/topic_tool.hpp"
 #include "util/clock.hpp"
+#include "util/version.hpp"
 
 using namespace pam;
 using namespace pam::services::topic;
@@ -418,6 +419,7 @@ int replay_main(const std::string& file, int domain, double rate, int live_domai
 
 int main(int argc, char** argv) {
   CLI::App app{"pam-topic: a rig's DDS topics from outside (pamctl topics | echo | hz | record | replay)"};
+  app.set_version_flag("--version", pam::util::version_text("pam-topic"));
   app.require_subcommand(1);
   std::string rig = "sim_rig", name;
   double seconds = 0;

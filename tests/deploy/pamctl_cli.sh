@@ -17,6 +17,14 @@ expect() {
 for h in --help -h help; do expect 0 "pamctl up .*--config FILE" "$PAMCTL" $h; done
 for c in up run down status clear-fault; do expect 0 "pamctl logs SERVICE" "$PAMCTL" $c --help; done
 expect 0 "pamctl logs SERVICE" "$PAMCTL" logs --help
+# --version (issue 29): pamctl from the checkout, every binary from its build, the same version and commit
+# (or "unknown" outside a git clone, or where git refuses the checkout's owner).
+v=$(sed -n 's/^project(pam_ilc VERSION \([0-9.]*\).*/\1/p' "$ROOT/CMakeLists.txt")
+expect 0 "^pamctl \(pam-ilc $v, commit ([0-9a-f]{12}(-dirty)?|unknown) of ([0-9]{4}-[0-9]{2}-[0-9]{2}|unknown)\)$" "$PAMCTL" --version
+for b in plant/pam-plant controller/pam-controller memory/pam-memory monitor/pam-monitor operator/pam-operator \
+         sim/pam-sim topic/pam-topic rig_emulator/pam-rig-emulator; do
+  expect 0 "^$(basename "$b") \(pam-ilc $v, commit ([0-9a-f]{12}(-dirty)?|unknown) of ([0-9]{4}-[0-9]{2}-[0-9]{2}|unknown)\)$" "$BUILD/services/$b" --version
+done
 expect 2 "pamctl up" "$PAMCTL"
 expect 2 "unknown command 'bogus'" "$PAMCTL" bogus
 expect 2 "unknown option '--bogus'" "$PAMCTL" up --bogus
