@@ -15,8 +15,14 @@ expect() {
   grep -qE -- "$pattern" <<< "$out" || fail "'$*' did not say /$pattern/: $out"
 }
 for h in --help -h help; do expect 0 "pamctl up .*--config FILE" "$PAMCTL" $h; done
-for c in up run down status clear-fault; do expect 0 "pamctl logs SERVICE" "$PAMCTL" $c --help; done
-expect 0 "pamctl logs SERVICE" "$PAMCTL" logs --help
+# A sub-command's --help is that sub-command's usage (run: up's options too), and where the rest is.
+for c in up run down status logs clear-fault record replay server; do
+  expect 0 "^  pamctl $c " "$PAMCTL" $c --help
+  expect 0 "pamctl --help: every command" "$PAMCTL" $c --help
+  other=status; [ $c = status ] && other=down
+  out=$("$PAMCTL" $c --help 2>&1); grep -q "^  pamctl $other " <<< "$out" && fail "pamctl $c --help shows pamctl $other too: $out"
+done
+expect 0 "--record-all" "$PAMCTL" run --help
 # --version (issue 29): pamctl from the checkout, every binary from its build, the same version and commit
 # (or "unknown" outside a git clone, or where git refuses the checkout's owner).
 v=$(sed -n 's/^project(pam_ilc VERSION \([0-9.]*\).*/\1/p' "$ROOT/CMakeLists.txt")
