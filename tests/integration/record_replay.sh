@@ -74,8 +74,11 @@ JS
 pass "the recording, read by @mcap/core and decoded by Foxglove's omgidl reader: $(cat "$WORK/verdict.out")"
 
 # Replay into a monitor of its own, as fast as it takes it: the same summary and traces, byte for byte.
-"$PAMCTL" replay "$REC" --domain $REPLAY_DOMAIN --rate 0 --run-dir "$WORK/replay" --http-port 0 > "$WORK/replay.out" 2>&1 ||
+# (no --http-port: the default is any free port, and pamctl prints the address the monitor bound)
+"$PAMCTL" replay "$REC" --domain $REPLAY_DOMAIN --rate 0 --run-dir "$WORK/replay" > "$WORK/replay.out" 2>&1 ||
   { cat "$WORK/replay.out"; tail -5 "$WORK/replay/monitor.log"; fail "pamctl replay failed"; }
+grep -qE "into a monitor in $WORK/replay \(live page on http://127\.0\.0\.1:[0-9]+/\)" "$WORK/replay.out" ||
+  { cat "$WORK/replay.out"; fail "pamctl replay did not print the live page it bound"; }
 same_files "$RUN/summary.csv" "$WORK/replay/summary.csv"
 for k in $(seq 1 $N); do same_files "$RUN/iteration_$k.csv" "$WORK/replay/iteration_$k.csv"; done
 pass "replayed into a monitor on domain $REPLAY_DOMAIN: summary.csv and $N traces equal to the run's, byte for byte ($(grep -o "replayed [0-9]* messages in [0-9.]* s" "$WORK/replay.out"))"
