@@ -3,7 +3,7 @@ add_test(NAME Deploy.report COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report.sh)
 set_tests_properties(Deploy.report PROPERTIES TIMEOUT 120 LABELS service ENVIRONMENT "PAM_BUILD_DIR=${PROJECT_BINARY_DIR}")
 # pamctl keys, and the first secured run on a machine without a keystore (services: one at a time).
 add_test(NAME Deploy.keys COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/keys.sh)
-set_tests_properties(Deploy.keys PROPERTIES TIMEOUT 180 LABELS service ENVIRONMENT "PAM_BUILD_DIR=${PROJECT_BINARY_DIR}"
+set_tests_properties(Deploy.keys PROPERTIES TIMEOUT 180 COST 43 LABELS service ENVIRONMENT "PAM_BUILD_DIR=${PROJECT_BINARY_DIR}"
   RESOURCE_LOCK pam_services)
 # pamctl's command line: help, errors, the run started last, ROS_DISCOVERY_SERVER, run ending on down.
 add_test(NAME Deploy.pamctl_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pamctl_cli.sh)

@@ -19,7 +19,7 @@ if(NOT PAM_FUZZ)
   add_test(NAME fuzz_smoke
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/smoke)
   # The clang build (about 2 minutes on 2 cores from nothing) and 15 s of each harness, two at a time.
-  set_tests_properties(fuzz_smoke PROPERTIES TIMEOUT 600 PROCESSORS 2 LABELS "fuzz;long")
+  set_tests_properties(fuzz_smoke PROPERTIES TIMEOUT 600 PROCESSORS 2 LABELS "fuzz;long" COST 160)  # (seconds in a fresh clone: ctest starts it early)
   return()
 endif()
 

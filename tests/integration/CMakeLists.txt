@@ -49,3 +49,18 @@ set_tests_properties(Distributed.record_replay PROPERTIES FIXTURES_REQUIRED pam_
 # message, exit 77, where namespaces cannot be made). Traffic leaves loopback only on those veths.
 pam_service_tests("" 600 SERIAL TESTS
   multi_host_simple multi_host_servers multi_host_faults multi_host_rigs multi_host_gateway)
+
+# What the longer lockstep tests cost (seconds, in-tree `ctest -j2` on the 2-core VM, 2026-12-21):
+# ctest starts the costliest first, which it otherwise does only from the records of an earlier run
+# (Testing/Temporary/CTestCostData.txt); a fresh clone has none and ran them in the order they were
+# added, so that a long one could start last beside nothing (issue 25).
+foreach(cost IN ITEMS Distributed.controller_crash=87 Distributed.chaos=85 Distributed.equivalence=44
+                      Distributed.bad_input=44 Distributed.topic_tools=40 Distributed.memory_crash=32
+                      Distributed.full_trial=28 Distributed.record_replay=28 Distributed.store_faults=28
+                      Distributed.security=26 Distributed.liveness=25 Distributed.monitor_restart=20
+                      Distributed.live_page=20 Distributed.dynamic_types=19)
+  string(REPLACE "=" ";" kv ${cost})
+  list(GET kv 0 name)
+  list(GET kv 1 seconds)
+  set_tests_properties(${name} PROPERTIES COST ${seconds})
+endforeach()
