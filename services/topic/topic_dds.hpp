@@ -41,21 +41,25 @@ struct Discovery : bus::fdds::DomainParticipantListener {
   std::map<std::string, std::set<Guid>> writers, readers;
   void on_publisher_discovery(bus::fdds::DomainParticipant*,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& i) override {
-    std::lock_guard<std::mutex> l(m);
-    auto& set = writers[i.info.topicName().to_string()];
-    if (i.status == eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER)
-      set.insert(i.info.guid());
-    else if (i.status == eprosima::fastrtps::rtps::WriterDiscoveryInfo::REMOVED_WRITER)
-      set.erase(i.info.guid());
+    using W = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
+    track(writers, i.info.topicName().to_string(), i.info.guid(), i.status == W::DISCOVERED_WRITER,
+          i.status == W::REMOVED_WRITER);
   }
   void on_subscriber_discovery(bus::fdds::DomainParticipant*,
                                eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& i) override {
+    using R = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
+    track(readers, i.info.topicName().to_string(), i.info.guid(), i.status == R::DISCOVERED_READER,
+          i.status == R::REMOVED_READER);
+  }
+  // One endpoint found or gone (other statuses, such as a changed QoS, change nothing).
+  void track(std::map<std::string, std::set<Guid>>& by_topic, const std::string& topic, const Guid& guid,
+             bool discovered, bool removed) {
     std::lock_guard<std::mutex> l(m);
-    auto& set = readers[i.info.topicName().to_string()];
-    if (i.status == eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERED_READER)
-      set.insert(i.info.guid());
-    else if (i.status == eprosima::fastrtps::rtps::ReaderDiscoveryInfo::REMOVED_READER)
-      set.erase(i.info.guid());
+    auto& set = by_topic[topic];
+    if (discovered)
+      set.insert(guid);
+    else if (removed)
+      set.erase(guid);
   }
   static std::size_t count(const std::set<Guid>& s, const eprosima::fastrtps::rtps::GuidPrefix_t& own) {
     std::size_t n = 0;
