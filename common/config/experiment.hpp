@@ -37,6 +37,20 @@ struct PlantServiceSpec {
   static double gateway_bound(double period) { return 5.0 * period > 0.1 ? 5.0 * period : 0.1; }
 };
 
+// How pam-controller is scheduled with a realtime clock (controller.*): each as plant.* unless set,
+// so that plant and controller can run on separate CPUs and priorities.
+struct ControllerServiceSpec {
+  int realtime_priority = -1;           // SCHED_FIFO priority; -1 = plant.realtime_priority, 0 = normal
+  std::string realtime_cpus = "plant";  // "plant" = plant.realtime_cpus; "" = not pinned; a list or "last"
+  // The settings in force, plant.* filled in where these say "as the plant".
+  int priority(const PlantServiceSpec& p) const {
+    return realtime_priority < 0 ? p.realtime_priority : realtime_priority;
+  }
+  const std::string& cpus(const PlantServiceSpec& p) const {
+    return realtime_cpus == "plant" ? p.realtime_cpus : realtime_cpus;
+  }
+};
+
 // The hardware gateway (plant.backend: gateway): how pam-plant talks to the rig's I/O module over
 // Modbus TCP, how registers scale to volts and radians, when the sensor counts as faulty, and how
 // the joint is brought to the start region between iterations. common/rig/README.md.
@@ -99,6 +113,7 @@ struct Experiment {
   math::LawParams law;
   math::PlantParams plant;
   PlantServiceSpec plant_service;
+  ControllerServiceSpec controller_service;
   std::string plant_backend = "sim";  // sim | gateway | sim_lag (services/plant/backend_registry.cpp)
   double plant_valve_lag = 0.02;      // [s] plant.valve_lag: sim_lag's valve time constant
   GatewaySpec gateway;

@@ -31,16 +31,16 @@ void add_plant_keys(std::vector<Entry>& s) {
   }
   s.push_back(integer(
       "plant.realtime_priority", [](Experiment& x) -> int& { return x.plant_service.realtime_priority; }, 0, 99, "",
-      "realtime clock: SCHED_FIFO priority of pam-plant, pam-controller and pam-rig-emulator (root or CAP_SYS_NICE); 0 "
-      "= normal"));
+      "realtime clock: SCHED_FIFO priority of pam-plant, pam-rig-emulator and (unless controller.realtime_priority "
+      "says otherwise) pam-controller (root or CAP_SYS_NICE); 0 = normal"));
   {
     Entry e;
     e.key = "plant.realtime_cpus";
     e.kind = Kind::Text;
     e.description =
-        "realtime clock: the CPUs pam-plant, pam-controller and pam-rig-emulator run on (a list such as 1 or 2,3 "
-        "or 0-3, or last = the highest online CPU; empty = no pinning); pam-memory and pam-monitor then keep "
-        "to the other CPUs";
+        "realtime clock: the CPUs pam-plant, pam-rig-emulator and (unless controller.realtime_cpus says "
+        "otherwise) pam-controller run on (a list such as 1 or 2,3 or 0-3, or last = the highest online CPU; "
+        "empty = no pinning); pam-memory and pam-monitor then keep to the other CPUs";
     e.set_text = [](Experiment& x, const std::string& v) { x.plant_service.realtime_cpus = v; };
     e.get = [](const Experiment& x) { return x.plant_service.realtime_cpus; };
     s.push_back(e);
@@ -117,6 +117,22 @@ void add_plant_keys(std::vector<Entry>& s) {
       "plant.initial_state.x2_spread", [](Experiment& x) -> double& { return x.plant.initial.x2_spread; }, 0, INFINITY,
       false, false, "rad/s", "(Section V: 0.05)"));
   // --- valves (shared by the plant and the law)
+  s.push_back(integer(
+      "controller.realtime_priority", [](Experiment& x) -> int& { return x.controller_service.realtime_priority; }, -1,
+      99, "",
+      "realtime clock: SCHED_FIFO priority of pam-controller (its receive threads; its main thread one below); "
+      "-1 = plant.realtime_priority, 0 = normal"));
+  {
+    Entry e;
+    e.key = "controller.realtime_cpus";
+    e.kind = Kind::Text;
+    e.description =
+        "realtime clock: the CPUs pam-controller runs on (a list such as 0 or 2,3, last, or empty = no pinning); "
+        "plant = those of plant.realtime_cpus; pam-memory and pam-monitor keep off both";
+    e.set_text = [](Experiment& x, const std::string& v) { x.controller_service.realtime_cpus = v; };
+    e.get = [](const Experiment& x) { return x.controller_service.realtime_cpus; };
+    s.push_back(e);
+  }
   s.push_back(positive(
       "valves.u_o", [](Experiment& x) -> double& { return x.plant.pam.u_o; }, "V",
       "preload voltage u_o of (1) (Table 1: u_p)"));

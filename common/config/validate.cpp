@@ -204,6 +204,14 @@ void validate(Experiment& e) {
   } catch (const std::invalid_argument& err) {
     fail("plant.realtime_cpus", e.plant_service.realtime_cpus, err.what());
   }
+  if (e.controller_service.realtime_cpus != "plant") {
+    try {
+      (void)util::parse_cpu_list(e.controller_service.realtime_cpus, 4096);
+    } catch (const std::invalid_argument& err) {
+      fail("controller.realtime_cpus", e.controller_service.realtime_cpus,
+           std::string(err.what()) + "; or plant, as plant.realtime_cpus");
+    }
+  }
   if (e.reference.kind == "csv" && e.reference.file.empty())
     fail("reference.file", "", "reference.kind is csv, so a trajectory file is required");
   if (e.plant_backend == "gateway") {

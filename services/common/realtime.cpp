@@ -45,10 +45,13 @@ __attribute__((noinline)) void prefault_stack(std::size_t bytes) {
 
 }  // namespace
 
-RealtimeState enter_realtime(const config::Experiment& e, const char* who) {
+RealtimeState enter_realtime(const config::Experiment& e, const char* who, LoopRole role) {
   RealtimeState st;
   const auto& rt = e.plant_service;
   if (rt.clock != "realtime") return st;
+  const bool controller = role == LoopRole::Controller;
+  const int priority = controller ? e.controller_service.priority(rt) : rt.realtime_priority;
+  const std::string& cpu_text = controller ? e.controller_service.cpus(rt) : rt.realtime_cpus;
   std::vector<std::string> refused;
   if (rt.lock_memory) {
     rlimit lim{};
@@ -64,25 +67,25 @@ RealtimeState enter_realtime(const config::Experiment& e, const char* who) {
     }
   }
   const int online = online_cpus();
-  std::vector<int> cpus = util::parse_cpu_list(rt.realtime_cpus, online);  // checked with the config
+  std::vector<int> cpus = util::parse_cpu_list(cpu_text, online);  // checked with the config
   std::vector<int> present;
   for (int c : cpus)
     if (c < online) present.push_back(c);
   if (!cpus.empty() && present.size() != cpus.size())
-    refused.push_back("CPUs " + rt.realtime_cpus + " (this machine has " + std::to_string(online) + " online)");
+    refused.push_back("CPUs " + cpu_text + " (this machine has " + std::to_string(online) + " online)");
   if (!present.empty()) {
     if (set_affinity(present))
       st.cpus = present;
     else
       refused.push_back(std::string("CPU affinity (") + std::strerror(errno) + ")");
   }
-  if (rt.realtime_priority > 0) {
+  if (priority > 0) {
     sched_param p{};
-    p.sched_priority = rt.realtime_priority;
+    p.sched_priority = priority;
     if (sched_setscheduler(0, SCHED_FIFO, &p) == 0)
       st.fifo = true;
     else
-      refused.push_back("SCHED_FIFO " + std::to_string(rt.realtime_priority) + " (" + std::strerror(errno) +
+      refused.push_back("SCHED_FIFO " + std::to_string(priority) + " (" + std::strerror(errno) +
                         ": root, CAP_SYS_NICE or LimitRTPRIO)");
     // Held for the process's life: the CPU leaves no deep idle state between ticks (root only).
     const int fd = open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
@@ -92,8 +95,8 @@ RealtimeState enter_realtime(const config::Experiment& e, const char* who) {
     }
   }
   spdlog::info("{} real time: SCHED_FIFO {}, memory {}, CPUs {}", who,
-               st.fifo ? std::to_string(rt.realtime_priority) : std::string("off"),
-               st.memory_locked ? "locked" : "not locked", st.cpus.empty() ? std::string("any") : join(st.cpus));
+               st.fifo ? std::to_string(priority) : std::string("off"), st.memory_locked ? "locked" : "not locked",
+               st.cpus.empty() ? std::string("any") : join(st.cpus));
   if (!refused.empty()) {
     std::string what;
     for (const auto& r : refused) what += (what.empty() ? "" : "; ") + r;
@@ -110,18 +113,42 @@ void raise_this_thread_above_process() {
   pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
 }
 
+void lower_main_thread(const char* who) {
+  int policy = 0;
+  sched_param p{};
+  if (pthread_getschedparam(pthread_self(), &policy, &p) != 0 || policy != SCHED_FIFO) return;
+  const int was = p.sched_priority;
+  p.sched_priority = std::max(was - 1, sched_get_priority_min(SCHED_FIFO));
+  if (p.sched_priority == was) return;
+  if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0)
+    spdlog::info("{}: main thread at SCHED_FIFO {}, below the receive threads' {}", who, p.sched_priority, was);
+}
+
+std::vector<int> loop_cpus(const config::Experiment& e, int online) {
+  const auto& ps = e.plant_service;
+  std::vector<int> rt = util::parse_cpu_list(ps.realtime_cpus, online);
+  for (int c : util::parse_cpu_list(e.controller_service.cpus(ps), online)) rt.push_back(c);
+  std::sort(rt.begin(), rt.end());
+  rt.erase(std::unique(rt.begin(), rt.end()), rt.end());
+  return rt;
+}
+
 void keep_off_realtime_cpus(const config::Experiment& e, const char* who) {
-  if (e.plant_service.clock != "realtime" || e.plant_service.realtime_cpus.empty()) return;
+  if (e.plant_service.clock != "realtime") return;
   const int online = online_cpus();
-  const std::vector<int> rt = util::parse_cpu_list(e.plant_service.realtime_cpus, online);
+  const std::vector<int> rt = loop_cpus(e, online);
+  if (rt.empty()) return;
   std::vector<int> rest;
   for (int c = 0; c < online; ++c)
     if (std::find(rt.begin(), rt.end(), c) == rt.end()) rest.push_back(c);
-  if (rest.empty()) return;  // the loop has every CPU: nowhere else to go
+  if (rest.empty()) {  // the loop has every CPU: nowhere else to go (SCHED_OTHER: its threads come first)
+    spdlog::info("{}: the real-time loop has every CPU ({}); running beside it at normal priority", who, join(rt));
+    return;
+  }
   if (set_affinity(rest))
-    spdlog::info("{}: on CPUs {}, off the real-time loop's {}", who, join(rest), e.plant_service.realtime_cpus);
+    spdlog::info("{}: on CPUs {}, off the real-time loop's {}", who, join(rest), join(rt));
   else
-    spdlog::warn("{}: could not keep off CPUs {} ({})", who, e.plant_service.realtime_cpus, std::strerror(errno));
+    spdlog::warn("{}: could not keep off CPUs {} ({})", who, join(rt), std::strerror(errno));
 }
 
 PiMutex::PiMutex() {

@@ -1,5 +1,6 @@
 // Real-time set-up of the processes of a realtime loop (pam-plant, pam-controller,
-// pam-rig-emulator), the way real-time Linux control is tuned, from the experiment (plant.*):
+// pam-rig-emulator), the way real-time Linux control is tuned, from the experiment (plant.*, and
+// controller.* for pam-controller where it differs):
 //   - plant.lock_memory: mlockall(MCL_CURRENT | MCL_FUTURE) and a pre-faulted stack, so that no page
 //     fault stalls the loop; only where the memory-lock limit allows it (root, or LimitMEMLOCK=infinity
 //     in the systemd unit), since MCL_FUTURE under a finite limit would make later allocations fail;
@@ -9,7 +10,11 @@
 // Called first, before the DDS participant exists, so that Fast DDS's threads inherit all of it.
 // Whatever is refused is said in one warning and the process goes on with normal scheduling: an
 // experiment moves between machines, and the late counts in the final line show the cost.
-// pam-memory and pam-monitor call keep_off_realtime_cpus(): the CPUs not in plant.realtime_cpus.
+// pam-memory and pam-monitor call keep_off_realtime_cpus(): the CPUs of neither plant nor controller.
+// Fast DDS 2.9.1 has no thread settings (2.12 added them): its threads take the scheduling of the
+// thread that creates them, so the process enters its priority first and, once every endpoint
+// exists, lower_main_thread() puts the main thread (trial protocol, status, health, uploads) one
+// step below the receive threads that carry the per-sample hop.
 #pragma once
 
 #include <pthread.h>
@@ -27,14 +32,24 @@ struct RealtimeState {
   std::vector<int> cpus;  // empty: not pinned
 };
 
+// Whose settings: the plant's (plant.*: pam-plant, pam-rig-emulator) or the controller's
+// (controller.*, each as plant.* unless set).
+enum class LoopRole { Plant, Controller };
+
 // For a realtime clock (plant.clock realtime) only; does nothing in lockstep.
-RealtimeState enter_realtime(const config::Experiment& e, const char* who);
+RealtimeState enter_realtime(const config::Experiment& e, const char* who, LoopRole role = LoopRole::Plant);
+// The calling (main) thread one step below the process's SCHED_FIFO priority (at least 1), when the
+// process runs SCHED_FIFO; threads it creates afterwards inherit that. Does nothing otherwise.
+void lower_main_thread(const char* who);
 // The calling thread one step above the process's SCHED_FIFO priority (at most 99), when the
 // process runs SCHED_FIFO: pam-plant's tick thread, so that it preempts Fast DDS's threads and the
 // controller on the same CPU when its period is due. Does nothing otherwise.
 void raise_this_thread_above_process();
-// pam-memory, pam-monitor: off the loop's CPUs (when plant.realtime_cpus leaves any); realtime only.
+// pam-memory, pam-monitor: off the loop's CPUs (plant.realtime_cpus and controller.realtime_cpus,
+// when they leave any); realtime only.
 void keep_off_realtime_cpus(const config::Experiment& e, const char* who);
+// The CPUs of the loop (plant.realtime_cpus and controller.realtime_cpus), sorted, each once.
+std::vector<int> loop_cpus(const config::Experiment& e, int online);
 
 // A mutex with priority inheritance (PTHREAD_PRIO_INHERIT): a normal-priority thread that holds it
 // runs at the waiting real-time thread's priority until it lets go (no priority inversion).

@@ -99,6 +99,7 @@ void ControllerSession::on_state(const msg::PlantState& s) {
   loop_.running = true;
   loop_.last_state = port_.now();
   if (s.sample() == core_.next_sample() && s.sample() < core_.samples()) {
+    const double arrived = loop_.last_state;
     const sim::ControlSample c = core_.step(s.sample(), {s.x1(), s.x2()});
     loop_.last.session(loop_.session);
     loop_.last.iteration(loop_.k);
@@ -108,6 +109,8 @@ void ControllerSession::on_state(const msg::PlantState& s) {
     loop_.last.u_r(c.valves.u_r);
     loop_.have_last = true;
     port_.send(loop_.last);
+    ++loop_.answered;
+    if (s.sample() == 0) loop_.first_delay = port_.now() - arrived;
     publish_telemetry(loop_.k, s.sample(), c);
   } else if (loop_.have_last && s.sample() == loop_.last.sample()) {
     port_.send(loop_.last);  // the plant did not get it: the same answer again
@@ -196,8 +199,8 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
         if (core_.next_sample() == core_.samples()) {
           loop_.active = false;
           metrics_ = core_.finish();
-          spdlog::info("iteration {} done in {:.2f} s: J = {:.4g}, max|e1| (t >= 2 s) = {:.4g}", k, port_.now() - t0,
-                       metrics_.J, metrics_.max_abs_e1_after_settle);
+          spdlog::info("iteration {} done in {:.2f} s: J = {:.4g}, max|e1| (t >= 2 s) = {:.4g}; {}", k,
+                       port_.now() - t0, metrics_.J, metrics_.max_abs_e1_after_settle, first_answer_text());
           return Outcome::Done;
         }
       }
@@ -213,8 +216,13 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
           health_.fault(k, "iteration " + std::to_string(k) + ": the plant state left its limits (diverged)");
           return Outcome::Diverged;
         }
+        std::string answers;
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          answers = std::to_string(loop_.answered) + " states answered, " + first_answer_text();
+        }
         health_.fault(k, "iteration " + std::to_string(k) + ": the plant went safe (reason " +
-                             std::to_string(st.safe_reason()) + "); rerunning it");
+                             std::to_string(st.safe_reason()) + "); rerunning it (" + answers + ")");
         return Outcome::Rerun;
       }
     }
@@ -225,6 +233,12 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
     health_.tick(k);
   }
   return std::nullopt;
+}
+
+// How soon this start of the iteration answered its first state (under mutex_).
+std::string ControllerSession::first_answer_text() const {
+  if (loop_.first_delay < 0.0) return "no first answer";
+  return "first answer " + std::to_string(std::lround(loop_.first_delay * 1e6)) + " us after its state";
 }
 
 // Adds sample n to the telemetry batch; sends the batch when full or at the iteration's end. The

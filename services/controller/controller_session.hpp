@@ -58,12 +58,15 @@ class ControllerSession {
     double last_state = 0.0;
     msg::ValveCommand last;
     bool have_last = false;
+    double first_delay = -1.0;   // [s] from the arrival of the state of sample 0 to its answer; < 0: none yet
+    std::uint64_t answered = 0;  // states answered in this start of the iteration
   };
   std::optional<Outcome> run_iteration(std::uint32_t k);
   bool wait_for_clear(std::uint32_t k);
   void wait_for_listeners();
   void publish_telemetry(std::uint32_t k, std::uint64_t n, const sim::ControlSample& c);
   void publish_summary(std::uint32_t k);
+  std::string first_answer_text() const;
   void read_summary();
   std::string summary_path() const { return run_dir_ + "/controller_summary.csv"; }
 

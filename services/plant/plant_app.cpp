@@ -125,6 +125,7 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
       if (t.joinable()) t.join();
     }
   } join{quit, ticker};
+  lower_main_thread("pam-plant");  // after the tick thread started: it stays above the receive threads
   port.ready();
 
   msg::TrialCommand t;

@@ -87,9 +87,18 @@ bool PlantCore::clear_fault(double now) {
   return true;
 }
 
+void PlantCore::drop(std::uint64_t PlantCounters::*reason) noexcept {
+  ++counters_.dropped;
+  ++(counters_.*reason);
+}
+
 bool PlantCore::valid(const Command& c) {
-  if (c.session != session_ || c.iteration != iteration_ || !std::isfinite(c.u_l) || !std::isfinite(c.u_r)) {
-    ++counters_.dropped;
+  if (c.session != session_ || c.iteration != iteration_) {
+    drop(&PlantCounters::dropped_session);
+    return false;
+  }
+  if (!std::isfinite(c.u_l) || !std::isfinite(c.u_r)) {
+    drop(&PlantCounters::dropped_not_finite);
     return false;
   }
   return true;
@@ -114,12 +123,12 @@ void PlantCore::apply(double u_l, double u_r) {
 
 bool PlantCore::command(const Command& c, double now) {
   if (mode_ != PlantMode::Running) {
-    ++counters_.dropped;
+    drop(&PlantCounters::dropped_idle);
     return false;
   }
   if (!valid(c)) return false;
   if (c.sample != sample_) {  // a duplicate or a command for another sample
-    ++counters_.dropped;
+    drop(c.sample < sample_ ? &PlantCounters::dropped_duplicate : &PlantCounters::dropped_future);
     return false;
   }
   last_valid_ = now;
@@ -130,9 +139,13 @@ bool PlantCore::command(const Command& c, double now) {
 }
 
 bool PlantCore::offer(const Command& c, double now) {
-  if (mode_ != PlantMode::Running || !valid(c)) return false;
+  if (mode_ != PlantMode::Running) {
+    drop(&PlantCounters::dropped_idle);
+    return false;
+  }
+  if (!valid(c)) return false;
   if (c.sample + 1 < sample_ || c.sample > sample_) {  // stale or from the future
-    ++counters_.dropped;
+    drop(c.sample > sample_ ? &PlantCounters::dropped_future : &PlantCounters::dropped_stale);
     return false;
   }
   held_ = c;
@@ -176,7 +189,8 @@ bool PlantCore::watchdog(double now) {
   if (mode_ != PlantMode::Running || now - since <= deadline_) return false;
   if (realtime_ && ran_ - valid_tick_ < deadline_ticks_) return false;
   abort(SafeReason::Watchdog, "no valid command for " + std::to_string(now - since) + " s (deadline " +
-                                  std::to_string(deadline_) + " s): safe output");
+                                  std::to_string(deadline_) + " s) at sample " + std::to_string(sample_) + " of " +
+                                  std::to_string(total_) + ": safe output");
   return true;
 }
 

@@ -21,7 +21,14 @@ namespace pam::services {
 struct PlantCounters {
   std::uint64_t ticks = 0;    // realtime: periods run
   std::uint64_t late = 0;     // realtime: ticks without the command for that sample
-  std::uint64_t dropped = 0;  // commands for another iteration/sample, or not finite
+  std::uint64_t dropped = 0;  // commands for another iteration/sample, or not finite: the sum of
+  // the reasons below (the `timing:` line prints them):
+  std::uint64_t dropped_idle = 0;        // arrived while not running (homing, safe, done, between iterations)
+  std::uint64_t dropped_session = 0;     // for another iteration or another start of it (an old controller)
+  std::uint64_t dropped_not_finite = 0;  // a voltage NaN or infinite
+  std::uint64_t dropped_stale = 0;       // realtime: for a sample before the previous one (too late to use)
+  std::uint64_t dropped_duplicate = 0;   // lockstep: for a sample already answered
+  std::uint64_t dropped_future = 0;      // for a sample the plant has not reached
   std::uint64_t safe_events = 0;
   std::uint64_t clipped = 0;  // commands with a voltage outside [v_min, v_max] (clamped)
 };
@@ -100,6 +107,7 @@ class PlantCore {
 
  private:
   bool valid(const Command& c);
+  void drop(std::uint64_t PlantCounters::*reason) noexcept;  // counts a dropped command and its reason
   void apply(double u_l, double u_r);
   PlantBackend& backend_;
   math::ValveLimits limits_;

@@ -256,10 +256,12 @@ void PlantService::stop() {
     spdlog::info(
         "timing: command response median {} us, p99 {} us, p99.9 {} us, max {} us ({} commands); "
         "lateness median {} us, p99 {} us, p99.9 {} us, max {} us (period {} us); "
-        "tick wake-up median {} us, p99 {} us, p99.9 {} us, max {} us ({} ticks)",
+        "tick wake-up median {} us, p99 {} us, p99.9 {} us, max {} us ({} ticks); "
+        "dropped {} stale, {} duplicate, {} session, {} idle, {} not finite, {} future",
         us(response_, 0.5), us(response_, 0.99), us(response_, 0.999), us(response_, 1.0), response_.count(),
         us(lateness_, 0.5), us(lateness_, 0.99), us(lateness_, 0.999), us(lateness_, 1.0), std::lround(period_ * 1e6),
-        us(wakeup_, 0.5), us(wakeup_, 0.99), us(wakeup_, 0.999), us(wakeup_, 1.0), wakeup_.count());
+        us(wakeup_, 0.5), us(wakeup_, 0.99), us(wakeup_, 0.999), us(wakeup_, 1.0), wakeup_.count(), n.dropped_stale,
+        n.dropped_duplicate, n.dropped_session, n.dropped_idle, n.dropped_not_finite, n.dropped_future);
   }
   spdlog::info("stopped: {} late of {} ticks, {} dropped commands, {} safe events", n.late, n.ticks, n.dropped,
                n.safe_events);

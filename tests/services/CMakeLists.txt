@@ -10,7 +10,8 @@ pam_test(pam_plant_core_test SOURCES plant/plant_core_test.cpp plant/gateway_pla
   LIBS pam_plant_core pam_controller_core pam_sim_core pam_config)
 # The plant's service loop against a recording port, the backend registry, plant.backend sim_lag.
 pam_test(pam_plant_service_test SOURCES plant/plant_service_test.cpp plant/plant_realtime_test.cpp plant/backend_registry_test.cpp
-  plant/sim_lag_backend_test.cpp plant/plant_safety_test.cpp LIBS pam_plant_core pam_controller_core pam_config spdlog::spdlog)
+  plant/sim_lag_backend_test.cpp plant/plant_safety_test.cpp LIBS pam_plant_core pam_controller_core pam_config pam_realtime
+  spdlog::spdlog)
 target_compile_definitions(pam_plant_service_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
 # Its own program: it replaces the global operator new to count allocations.

@@ -482,6 +482,9 @@ TEST(ControllerSession, AnIterationThePlantAbortsIsRerunFromTheSameProfile) {
   EXPECT_EQ(rig.started(), (std::vector<std::uint32_t>{1, 1, 2}));
   ASSERT_EQ(rig.faults.size(), 1u);
   EXPECT_NE(rig.faults[0].find("went safe (reason 1); rerunning it"), std::string::npos);
+  // How far the interrupted start got, and how soon it answered its first state (issue 27's trips).
+  EXPECT_NE(rig.faults[0].find(" states answered, first answer "), std::string::npos) << rig.faults[0];
+  EXPECT_NE(rig.faults[0].find(" us after its state)"), std::string::npos) << rig.faults[0];
   EXPECT_EQ(rig.stored.at(1), expected.profiles[0]);
   EXPECT_EQ(rig.stored.at(2), expected.profiles[1]);
 }

@@ -7,8 +7,10 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "plant_service_fixtures.hpp"
+#include "services/common/realtime.hpp"
 #include "util/cpu_list.hpp"
 #include "util/latency_histogram.hpp"
 
@@ -72,6 +74,35 @@ TEST(RealtimeConfig, ABadCpuListIsAConfigErrorNamingTheKey) {
   const config::Experiment ok = ten_samples({"plant.clock=realtime", "plant.realtime_cpus=last"});
   EXPECT_EQ(ok.plant_service.realtime_cpus, "last");
   EXPECT_TRUE(ok.plant_service.lock_memory);  // the default
+}
+
+TEST(RealtimeConfig, TheControllerRunsAsThePlantUnlessItsOwnKeysSayOtherwise) {
+  const config::Experiment same =
+      ten_samples({"plant.clock=realtime", "plant.realtime_cpus=1", "plant.realtime_priority=70"});
+  EXPECT_EQ(same.controller_service.cpus(same.plant_service), "1");
+  EXPECT_EQ(same.controller_service.priority(same.plant_service), 70);
+  EXPECT_EQ(loop_cpus(same, 2), (std::vector<int>{1}));
+  const config::Experiment split =
+      ten_samples({"plant.clock=realtime", "plant.realtime_cpus=last", "plant.realtime_priority=70",
+                   "controller.realtime_cpus=0", "controller.realtime_priority=60"});
+  EXPECT_EQ(split.controller_service.cpus(split.plant_service), "0");
+  EXPECT_EQ(split.controller_service.priority(split.plant_service), 60);
+  EXPECT_EQ(loop_cpus(split, 4), (std::vector<int>{0, 3}));  // memory and monitor get 1 and 2
+  const config::Experiment floating =
+      ten_samples({"plant.clock=realtime", "plant.realtime_cpus=1", "controller.realtime_cpus="});
+  EXPECT_EQ(floating.controller_service.cpus(floating.plant_service), "");
+  try {
+    ten_samples({"plant.clock=realtime", "controller.realtime_cpus=first"});
+    FAIL() << "accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("controller.realtime_cpus"), std::string::npos) << e.what();
+  }
+  try {
+    ten_samples({"controller.realtime_priority=-2"});
+    FAIL() << "accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("controller.realtime_priority"), std::string::npos) << e.what();
+  }
 }
 
 const auto at = [](double periods) { return 1.0 + periods * kPeriod; };
@@ -143,6 +174,37 @@ TEST(PlantRealtime, AControllerSilentForTheDeadlineInTicksTripsIt) {
   EXPECT_EQ(r.service.core().counters().safe_events, 1u);
 }
 
+TEST(PlantRealtime, EachDroppedCommandIsCountedUnderItsReason) {
+  SimRig r(ten_samples({"plant.clock=realtime"}));
+  ASSERT_TRUE(r.service.open(0.0));
+  r.service.on_command(command(1, 1, 0), at(0));  // before any start: idle
+  r.service.on_trial(trial(1, msg::TRIAL_START), at(0));
+  r.service.on_command(command(1, 1, 0), at(0.2));  // taken
+  r.service.tick_due(at(1));
+  r.service.tick_due(at(2));
+  r.service.tick_due(at(3));                                           // at sample 3
+  r.service.on_command(command(1, 1, 1), at(3.1));                     // two behind: stale
+  r.service.on_command(command(1, 1, 2), at(3.2));                     // one behind: held, not dropped
+  r.service.on_command(command(1, 1, 7), at(3.3));                     // ahead: future
+  r.service.on_command(command(8, 1, 3), at(3.4));                     // another start: session
+  r.service.on_command(command(1, 2, 3), at(3.5));                     // another iteration: session
+  r.service.on_command(command(1, 1, 3, std::nan(""), 2.5), at(3.6));  // not finite
+  const PlantCounters& n = r.service.core().counters();
+  EXPECT_EQ(n.dropped_idle, 1u);
+  EXPECT_EQ(n.dropped_stale, 1u);
+  EXPECT_EQ(n.dropped_future, 1u);
+  EXPECT_EQ(n.dropped_session, 2u);
+  EXPECT_EQ(n.dropped_not_finite, 1u);
+  EXPECT_EQ(n.dropped_duplicate, 0u);  // a realtime repeat of the held sample is not a drop
+  EXPECT_EQ(n.dropped, 6u);            // the sum, as the final line says
+  LogCapture log;
+  r.service.stop();
+  EXPECT_NE(log.text().find("dropped 1 stale, 0 duplicate, 2 session, 1 idle, 1 not finite, 1 future\n"),
+            std::string::npos)
+      << log.text();
+  EXPECT_NE(log.text().find("6 dropped commands"), std::string::npos) << log.text();
+}
+
 TEST(PlantRealtime, StopLogsTheTimingLineBeforeTheFinalLine) {
   FakeRig r(ten_samples({"plant.clock=realtime", "plant.watchdog=1"}));
   ASSERT_TRUE(r.service.open(0.0));
@@ -155,7 +217,8 @@ TEST(PlantRealtime, StopLogsTheTimingLineBeforeTheFinalLine) {
             "info: safe output written: both valves at the preload u_o = 2.5 V\n"
             "info: timing: command response median 25 us, p99 25 us, p99.9 25 us, max 25 us (1 commands); "
             "lateness median -75 us, p99 -75 us, p99.9 -75 us, max -75 us (period 100 us); "
-            "tick wake-up median 0 us, p99 0 us, p99.9 0 us, max 0 us (1 ticks)\n"
+            "tick wake-up median 0 us, p99 0 us, p99.9 0 us, max 0 us (1 ticks); "
+            "dropped 0 stale, 0 duplicate, 0 session, 0 idle, 0 not finite, 0 future\n"
             "info: stopped: 0 late of 1 ticks, 0 dropped commands, 0 safe events\n");
 }
 

@@ -83,8 +83,14 @@ TEST(PlantService, ACommandOfAnotherSessionOrSampleIsDroppedAndNoStateGoesOut) {
   r.service.on_command(command(5, 1, 1), 0.0);  // from the future
   EXPECT_EQ(r.port.states.size(), 1u);
   EXPECT_EQ(r.service.core().counters().dropped, 2u);
+  EXPECT_EQ(r.service.core().counters().dropped_session, 1u);
+  EXPECT_EQ(r.service.core().counters().dropped_future, 1u);
   r.service.on_command(command(5, 1, 0), 0.0);
   EXPECT_EQ(r.port.states.size(), 2u);
+  r.service.on_command(command(5, 1, 0), 0.0);  // answered already: a duplicate
+  EXPECT_EQ(r.port.states.size(), 2u);
+  EXPECT_EQ(r.service.core().counters().dropped_duplicate, 1u);
+  EXPECT_EQ(r.service.core().counters().dropped, 3u);
 }
 
 TEST(PlantService, ARepeatedTrialCommandIsIgnored) {
