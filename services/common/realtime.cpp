@@ -11,7 +11,10 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <stdexcept>
 
 #include "util/cpu_list.hpp"
@@ -44,6 +47,27 @@ __attribute__((noinline)) void prefault_stack(std::size_t bytes) {
 }
 
 }  // namespace
+
+std::string damon_warning(const std::string& root) {
+  const std::filesystem::path dir = std::filesystem::path(root) / "kernel/mm/damon/admin/kdamonds";
+  std::error_code ec;
+  std::string on;
+  for (const auto& d : std::filesystem::directory_iterator(dir, ec)) {
+    std::ifstream state(d.path() / "state");
+    std::string word;
+    if (!(state >> word) || word != "on") continue;
+    std::string sample;
+    std::ifstream(d.path() / "contexts/0/monitoring_attrs/intervals/sample_us") >> sample;
+    on += (on.empty() ? "" : ", ") + d.path().filename().string() +
+          (sample.empty() ? std::string()
+                          : " (sampling every " + std::to_string(std::atol(sample.c_str()) / 1000) + " ms)");
+  }
+  if (on.empty()) return "";
+  return "the kernel's DAMON memory monitor is on (kdamond " + on +
+         "): each sampling can stall the loop's CPUs for milliseconds on a virtual machine; for real time turn it "
+         "off (echo off > " +
+         (dir / "N/state").string() + ") or expect late commands and watchdog trips";
+}
 
 RealtimeState enter_realtime(const config::Experiment& e, const char* who, LoopRole role) {
   RealtimeState st;
@@ -94,6 +118,7 @@ RealtimeState enter_realtime(const config::Experiment& e, const char* who, LoopR
       if (write(fd, &zero, sizeof zero) != static_cast<ssize_t>(sizeof zero)) close(fd);
     }
   }
+  if (const std::string damon = damon_warning(); !damon.empty()) spdlog::warn("{}: {}", who, damon);
   spdlog::info("{} real time: SCHED_FIFO {}, memory {}, CPUs {}", who,
                st.fifo ? std::to_string(priority) : std::string("off"), st.memory_locked ? "locked" : "not locked",
                st.cpus.empty() ? std::string("any") : join(st.cpus));
@@ -145,8 +170,12 @@ void keep_off_realtime_cpus(const config::Experiment& e, const char* who) {
     spdlog::info("{}: the real-time loop has every CPU ({}); running beside it at normal priority", who, join(rt));
     return;
   }
+  // The loop's CPUs as the experiment names them: "last", or "last and the controller's 0".
+  const std::string& ctl = e.controller_service.cpus(e.plant_service);
+  const std::string named =
+      e.plant_service.realtime_cpus + (ctl == e.plant_service.realtime_cpus ? "" : " and the controller's " + ctl);
   if (set_affinity(rest))
-    spdlog::info("{}: on CPUs {}, off the real-time loop's {}", who, join(rest), join(rt));
+    spdlog::info("{}: on CPUs {}, off the real-time loop's {} ({})", who, join(rest), named, join(rt));
   else
     spdlog::warn("{}: could not keep off CPUs {} ({})", who, join(rt), std::strerror(errno));
 }

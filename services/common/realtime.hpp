@@ -48,6 +48,13 @@ void raise_this_thread_above_process();
 // pam-memory, pam-monitor: off the loop's CPUs (plant.realtime_cpus and controller.realtime_cpus,
 // when they leave any); realtime only.
 void keep_off_realtime_cpus(const config::Experiment& e, const char* who);
+// The kernel's DAMON access monitors that are on (/sys/kernel/mm/damon/admin/kdamonds/N/state),
+// as one warning, or "" when none is: each of their samplings (every sample_us, 500 ms on the VMs
+// this was measured on) walks the page tables of every process, and on a virtual machine stalls
+// the loop's CPUs for 1-3 ms (tests/README.md, "Real time": at 0.5 ms the plant's watchdog tripped
+// every 0.5 s with it on, never with it off). `root` is the sysfs root (tests pass a folder).
+std::string damon_warning(const std::string& root = "/sys");
+
 // The CPUs of the loop (plant.realtime_cpus and controller.realtime_cpus), sorted, each once.
 std::vector<int> loop_cpus(const config::Experiment& e, int online);
 

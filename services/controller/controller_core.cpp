@@ -1,6 +1,8 @@
 #include "services/controller/controller_core.hpp"
 
+#include <algorithm>
 #include <stdexcept>
+#include <string>
 
 #include "config/experiment_config.hpp"
 #include "math/law_factory.hpp"
@@ -29,6 +31,19 @@ void ControllerCore::begin(std::uint32_t iteration) {
   metrics_.begin(iteration);
   std::fill(next_.begin(), next_.end(), 0.0);
   next_sample_ = 0;
+  skipped_ = 0;
+}
+
+void ControllerCore::skip_to(std::uint64_t n) {
+  if (n > samples_)
+    throw std::out_of_range("controller: skip to sample " + std::to_string(n) + " of " + std::to_string(samples_));
+  if (n <= next_sample_) return;
+  const std::size_t w = width();
+  std::copy(prev_.begin() + static_cast<std::ptrdiff_t>(next_sample_ * w),
+            prev_.begin() + static_cast<std::ptrdiff_t>(n * w),
+            next_.begin() + static_cast<std::ptrdiff_t>(next_sample_ * w));
+  skipped_ += n - next_sample_;
+  next_sample_ = n;
 }
 
 sim::ControlSample ControllerCore::step(std::uint64_t n, const math::PlantState& x) {

@@ -33,6 +33,11 @@ class ControllerCore {
   // Sample n of the running iteration. Requires n == next_sample().
   sim::ControlSample step(std::uint64_t n, const math::PlantState& x);
   std::uint64_t next_sample() const noexcept { return next_sample_; }
+  // Realtime: the plant skipped samples next_sample()..n-1 (it slept through their periods, or their
+  // states never came): nothing was learned there, so those rows of this iteration's profile keep
+  // the previous iteration's values, and the next step is sample n. n <= samples().
+  void skip_to(std::uint64_t n);
+  std::uint64_t skipped() const noexcept { return skipped_; }  // samples skipped in this iteration
   // After the last sample: the law's end-of-iteration pass; returns the iteration's metrics.
   math::IterationMetrics finish();
   // The profile of the iteration just finished.
@@ -48,6 +53,7 @@ class ControllerCore {
   std::uint64_t samples_;
   std::vector<double> prev_, next_;
   std::uint64_t next_sample_ = 0;
+  std::uint64_t skipped_ = 0;
 };
 
 }  // namespace pam::services

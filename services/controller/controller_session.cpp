@@ -16,6 +16,7 @@ namespace pam::services {
 ControllerSession::ControllerSession(const config::Experiment& e, ControllerPort& port, std::string run_dir,
                                      std::uint64_t first_id)
     : e_(e),
+      realtime_(e.plant_service.clock == "realtime"),
       port_(port),
       health_(port.health()),
       run_dir_(std::move(run_dir)),
@@ -98,6 +99,12 @@ void ControllerSession::on_state(const msg::PlantState& s) {
   }
   loop_.running = true;
   loop_.last_state = port_.now();
+  // Realtime: the sample index is the plant's time. A state ahead of the next sample means the plant
+  // skipped periods (it slept through them) or their states were overwritten unread: the law answers
+  // this one at its own index, and the samples between keep what was learned before. Only once this
+  // start has answered a state: a state of the start before (same iteration) may still be on its way.
+  if (realtime_ && loop_.answered > 0 && s.sample() > core_.next_sample() && s.sample() < core_.samples())
+    core_.skip_to(s.sample());
   if (s.sample() == core_.next_sample() && s.sample() < core_.samples()) {
     const double arrived = loop_.last_state;
     const sim::ControlSample c = core_.step(s.sample(), {s.x1(), s.x2()});
@@ -161,6 +168,7 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
   double sent = t0 - 10.0;
   double last_heard = t0;  // the plant's last status for this start (homing counts as progress)
   bool warned = false;
+  double done_seen = -1.0;  // realtime: when the plant said DONE before every sample was answered
   msg::TrialStatus st;
   while (!port_.stop_requested()) {
     bool running = false;
@@ -169,6 +177,10 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
       std::lock_guard<std::mutex> lock(mutex_);
       running = loop_.running;
       quiet = port_.now() - loop_.last_state;
+      if (done_seen >= 0.0 && (core_.next_sample() == core_.samples() || port_.now() - done_seen > 0.1)) {
+        core_.skip_to(core_.samples());
+        return finish_iteration(k, t0);
+      }
     }
     if (!running && port_.now() - sent > 0.5) {
       port_.send(start);
@@ -196,13 +208,10 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
       }
       if (st.state() == msg::PLANT_DONE && st.iteration() == k) {
         std::lock_guard<std::mutex> lock(mutex_);
-        if (core_.next_sample() == core_.samples()) {
-          loop_.active = false;
-          metrics_ = core_.finish();
-          spdlog::info("iteration {} done in {:.2f} s: J = {:.4g}, max|e1| (t >= 2 s) = {:.4g}; {}", k,
-                       port_.now() - t0, metrics_.J, metrics_.max_abs_e1_after_settle, first_answer_text());
-          return Outcome::Done;
-        }
+        if (core_.next_sample() == core_.samples()) return finish_iteration(k, t0);
+        // Realtime: the plant ran every period, but the last states may have been skipped (it slept
+        // through them) or still be on their way: 0.1 s for them, then the rest counts as skipped.
+        if (realtime_ && done_seen < 0.0) done_seen = port_.now();
       }
       if (st.state() == msg::PLANT_SAFE && latched_reason(st.safe_reason())) {
         health_.fault(k, "iteration " + std::to_string(k) + ": the rig reports a latched fault (" +
@@ -233,6 +242,19 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
     health_.tick(k);
   }
   return std::nullopt;
+}
+
+// The plant is done and every sample was answered or skipped: the law's end-of-iteration pass and
+// the metrics (under mutex_).
+ControllerSession::Outcome ControllerSession::finish_iteration(std::uint32_t k, double t0) {
+  loop_.active = false;
+  metrics_ = core_.finish();
+  const std::string skipped =
+      core_.skipped() > 0 ? "; " + std::to_string(core_.skipped()) + " samples skipped (kept from the iteration before)"
+                          : "";
+  spdlog::info("iteration {} done in {:.2f} s: J = {:.4g}, max|e1| (t >= 2 s) = {:.4g}; {}{}", k, port_.now() - t0,
+               metrics_.J, metrics_.max_abs_e1_after_settle, first_answer_text(), skipped);
+  return Outcome::Done;
 }
 
 // How soon this start of the iteration answered its first state (under mutex_).

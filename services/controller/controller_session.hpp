@@ -67,10 +67,12 @@ class ControllerSession {
   void publish_telemetry(std::uint32_t k, std::uint64_t n, const sim::ControlSample& c);
   void publish_summary(std::uint32_t k);
   std::string first_answer_text() const;
+  Outcome finish_iteration(std::uint32_t k, double t0);
   void read_summary();
   std::string summary_path() const { return run_dir_ + "/controller_summary.csv"; }
 
   config::Experiment e_;
+  bool realtime_;  // plant.clock realtime: the plant's sample index is its time, and may skip
   ControllerPort& port_;
   HealthSink& health_;
   std::string run_dir_;

@@ -24,6 +24,7 @@ class GatewayBackend final : public PlantBackend {
   void idle(double now) noexcept override;
   math::PlantState state() const noexcept override { return gw_.state(); }
   void apply(double u_l, double u_r, double period, std::uint64_t sample) noexcept override;
+  void skip(double, double, double, std::uint64_t) noexcept override {}  // the rig moved on; no exchange
   bool outputs_on_arrival() const noexcept override { return true; }
   void output(double u_l, double u_r) noexcept override;
   bool safe_output() noexcept override { return gw_.safe_output(); }

@@ -61,6 +61,12 @@ class PlantBackend {
   virtual math::PlantState state() const noexcept = 0;
   // write: apply the valve voltages for one period (zero-order hold).
   virtual void apply(double u_l, double u_r, double period, std::uint64_t sample) noexcept = 0;
+  // A period the plant skipped (realtime, a late wake-up): the rig went through it with the held
+  // voltages. The simulations integrate it (apply); real I/O does nothing (the rig moved on its own,
+  // the next apply() measures it), so a stall is never followed by a burst of exchanges.
+  virtual void skip(double u_l, double u_r, double period, std::uint64_t sample) noexcept {
+    apply(u_l, u_r, period, sample);
+  }
   // deactivate: the one safe output of every stop path: both valves at the preload (u = 0 in (1)) or,
   // for the gateway, gateway.safe_output (vent: 0 V). False if it could not be written.
   virtual bool safe_output() noexcept = 0;

@@ -104,11 +104,14 @@ bool PlantCore::valid(const Command& c) {
   return true;
 }
 
-void PlantCore::apply(double u_l, double u_r) {
+void PlantCore::apply(double u_l, double u_r, bool skipped) {
   // Voltages are clamped to the valves' range here too, whatever the sender did.
   const math::ValveVoltages v = math::clamp_valves(u_l, u_r, limits_, preload_);
-  if (v.clipped) ++counters_.clipped;
-  backend_.apply(v.u_l, v.u_r, period_, sample_);
+  if (v.clipped && !skipped) ++counters_.clipped;
+  if (skipped)
+    backend_.skip(v.u_l, v.u_r, period_, sample_);
+  else
+    backend_.apply(v.u_l, v.u_r, period_, sample_);
   ++sample_;
   if (const std::string* f = backend_.rig_fault()) {
     abort(SafeReason::RigFault, "sample " + std::to_string(sample_) + ": " + *f);
@@ -182,6 +185,16 @@ bool PlantCore::tick(double now) {
   else
     apply(preload_, preload_);
   return true;
+}
+
+void PlantCore::missed_period() {
+  if (mode_ != PlantMode::Running) return;
+  ++counters_.ticks;
+  ++counters_.late;
+  if (have_held_)
+    apply(held_.u_l, held_.u_r, true);
+  else
+    apply(preload_, preload_, true);
 }
 
 bool PlantCore::watchdog(double now) {

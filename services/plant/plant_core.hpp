@@ -64,13 +64,11 @@ class PlantCore {
   bool offer(const Command& c, double now);
   // Realtime: one period with the held command, or one period of homing. Returns false if neither.
   bool tick(double now);
-  // Realtime, Running: a period the plant skipped (it woke after the next one was due): a tick
-  // without a command on time, counted as run and late; nothing is applied.
-  void missed_period() noexcept {
-    if (mode_ != PlantMode::Running) return;
-    ++counters_.ticks;
-    ++counters_.late;
-  }
+  // Realtime, Running: a period the plant skipped (it woke after the next one was due). The rig
+  // moved on through it with the held command, so it is a skipped index, not a shifted one: the
+  // sample advances (the simulated plant integrates that period) and no state goes out for it;
+  // counted as a late tick, not as one the watchdog's count ran.
+  void missed_period();
   // The state of the current sample went out at `now` (the controller can answer from now on).
   // The watchdog counts from the later of the last valid command and the first state not yet
   // answered: a plant stalled in its own I/O (a Modbus time-out) does not blame the controller.
@@ -108,7 +106,7 @@ class PlantCore {
  private:
   bool valid(const Command& c);
   void drop(std::uint64_t PlantCounters::*reason) noexcept;  // counts a dropped command and its reason
-  void apply(double u_l, double u_r);
+  void apply(double u_l, double u_r, bool skipped = false);  // skipped: a period the plant slept through
   PlantBackend& backend_;
   math::ValveLimits limits_;
   double preload_;

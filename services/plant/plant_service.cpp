@@ -204,11 +204,14 @@ void PlantService::tick_unguarded(double now) {
     core_.tick(now);
     next_tick_ += period_;
     // After a late wake-up (a stall of this host): the periods missed are skipped, each counted as
-    // a late tick, and the next tick keeps the grid. Catching up in a burst would give the controller
-    // no time to answer (each tick of the burst late, and the watchdog's ticks run out in one go).
+    // a late tick, and the next tick keeps the grid. Each is an index of its own (the rig moved on
+    // through it with the held command): the sample index stays the time, so what the controller
+    // learns at index n is what happened at n periods. Only the state after them goes out: catching
+    // up state by state would give the controller no time to answer (each tick of the burst late,
+    // and the watchdog's ticks run out in one go).
     while (next_tick_ <= now) {
       next_tick_ += period_;
-      core_.missed_period();
+      if (was_running) core_.missed_period();  // (periods slept through while homing are no samples)
     }
     if (core_.mode() == PlantMode::Running && (was_running || core_.sample() == 0)) publish_state(now);
   }

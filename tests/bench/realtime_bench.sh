@@ -12,6 +12,16 @@
 #   watchdog, a state fault), the plant's own tick wake-up delay, and cyclictest's figures.
 #   tests/bench/realtime_bench.sh [iterations=15] [periods...=0.005 0.002 0.001 0.0005 0.0002]
 #   (PAM_BENCH_CONFIG names another experiment; PAM_CYCLICTEST_SECONDS the cyclictest time, 10)
+# Beside each row's late share: cyclictest's share of wake-ups later than the period, and beside the
+# response median the pipe round trip (pam_roundtrip_bench pipe) measured just before on the same CPU
+# and priority, with their ratio.
+# PAM_BENCH_ROWS adds rows "SETTING:PERIOD", SETTING one of page (the live page on, one headless
+# Chromium), nosec (DDS Security off) or ctl=LIST (controller.realtime_cpus=LIST: 0 puts the
+# controller on CPU 0, beside the plant's last CPU; plant = on the plant's CPUs), e.g.
+#   PAM_BENCH_ROWS="ctl=0:0.0005 ctl=0:0.0002" tests/bench/realtime_bench.sh 15 0.001 0.0005 0.0002
+# The kernel's DAMON memory monitor, where it is on, stalls the CPUs at each of its samplings (every
+# 500 ms on the VMs measured; tests/README.md, "Real time"): the header says whether it is on;
+# PAM_BENCH_DAMON=off turns it off for the bench and back on at the end (root).
 # Needs root (or CAP_SYS_NICE and a memory-lock limit) for SCHED_FIFO and mlockall, as the services do.
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
@@ -22,7 +32,11 @@ CT_SECONDS=${PAM_CYCLICTEST_SECONDS:-10}
 export PAM_DDS_DOMAIN=${PAM_DDS_DOMAIN:-91}
 PORT=${PAM_BENCH_PORT:-28791}
 WORK=$(mktemp -d /tmp/pam-rt-bench.XXXXXX)
-trap 'pkill -KILL -f -- "--user-data-dir=$WORK/" 2> /dev/null; for d in "$WORK"/run-*; do [ -d "$d" ] && "$ROOT/deploy/pamctl" down --run-dir "$d" > /dev/null 2>&1; done; rm -rf "$WORK"' EXIT
+DAMON_DIR=/sys/kernel/mm/damon/admin/kdamonds
+damon_on() { for f in "$DAMON_DIR"/*/state; do [ -f "$f" ] && [ "$(cat "$f")" = on ] && echo "$f"; done; }
+DAMON_TURNED_OFF=()
+restore_damon() { for f in "${DAMON_TURNED_OFF[@]}"; do echo on > "$f" 2> /dev/null; done; }
+trap 'restore_damon; pkill -KILL -f -- "--user-data-dir=$WORK/" 2> /dev/null; for d in "$WORK"/run-*; do [ -d "$d" ] && "$ROOT/deploy/pamctl" down --run-dir "$d" > /dev/null 2>&1; done; rm -rf "$WORK"' EXIT
 command -v cyclictest > /dev/null || { echo "realtime_bench: cyclictest is missing (deploy/setup.sh installs rt-tests)" >&2; exit 1; }
 
 # The loop's CPU and priority as the experiment sets them (pam-sim resolves the file and defaults).
@@ -30,6 +44,22 @@ print_key() { "$ROOT/build/services/sim/pam-sim" --config "$CONFIG" --print-conf
 PRIO=$(print_key realtime_priority); CPUS=$(print_key realtime_cpus)
 [ "$CPUS" = last ] && CPUS=$(($(nproc) - 1))
 [ -n "$PRIO" ] && [ "$PRIO" != 0 ] || PRIO=80
+
+echo "# $(date -u +%Y-%m-%dT%H:%MZ), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(nproc) CPUs, kernel $(uname -r)"
+if [ "${PAM_BENCH_DAMON:-}" = off ]; then
+  for f in $(damon_on); do echo off > "$f" && DAMON_TURNED_OFF+=("$f"); done
+  echo "# DAMON: turned off for the bench (${#DAMON_TURNED_OFF[@]} monitors), on again at its end"
+else
+  n_on=$(damon_on | wc -l)
+  echo "# DAMON: $([ "$n_on" -gt 0 ] && echo "$n_on monitors on (PAM_BENCH_DAMON=off turns them off for the bench)" || echo off)"
+fi
+RT=$ROOT/build/tests/bench/pam_roundtrip_bench
+# The pipe round trip's median (us) on the loop's CPU and priority: the machine's floor for a hop.
+pipe_median() {
+  [ -x "$RT" ] || { echo "?"; return; }
+  local aff=(); [ -n "$CPUS" ] && aff=(taskset -c "$CPUS")
+  "${aff[@]}" chrt -f "$PRIO" "$RT" 10000 pipe 2> /dev/null | sed -nE 's/.*median +([0-9.]+) us.*/\1/p'
+}
 
 # cyclictest at interval p (s) for CT_SECONDS: "median p99 p99.9 max over-period count" in us.
 cyclic() {
@@ -51,19 +81,22 @@ cyclic() {
     }' "$WORK/ct.txt"
 }
 
-echo "| period | page | ticks | late | late % | lateness median / p99 / p99.9 / max (us) | response median / p99 / p99.9 / max (us) | dropped | safe events | plant wake-up p99 / max (us) | cyclictest median / p99 / p99.9 / max (us) | cyclictest wake-ups later than a period |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| period | setting | ticks | late | late % | cyclictest later than a period % | lateness median / p99 / p99.9 / max (us) | response median / p99 / p99.9 / max (us) | pipe round trip median (us) | response / pipe | dropped | safe events | plant wake-up p99 / max (us) | cyclictest median / p99 / p99.9 / max (us) | cyclictest wake-ups later than a period |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 runs="$PERIODS"
 [ "${PAM_BENCH_PAGE:-0}" = 1 ] && runs="$runs page:0.001"
 [ "${PAM_BENCH_NOSEC:-0}" = 1 ] && runs="$runs nosec:0.001"
+runs="$runs ${PAM_BENCH_ROWS:-}"
 i=0
 for spec in $runs; do
-  i=$((i + 1)); p=${spec#*:}; page=off; extra=()
+  i=$((i + 1)); p=${spec##*:}; page=off; extra=()
   case $spec in
     page:*) page=on ;;
-    nosec:*) page="off, security off"; extra=(--set security.enabled=false) ;;
+    nosec:*) page="security off"; extra=(--set security.enabled=false) ;;
+    ctl=*) c=${spec%:*}; c=${c#ctl=}; page="controller on CPUs $c"; extra=(--set "controller.realtime_cpus=$c") ;;
   esac
   read -r ct_med ct_99 ct_999 ct_max ct_over ct_n < <(cyclic "$p")
+  pipe=$(pipe_median)
   dir=$WORK/run-$i
   port=0; [ "$page" = on ] && port=$PORT
   if [ "$page" = on ]; then  # one browser on the live page for the whole run
@@ -81,7 +114,7 @@ for spec in $runs; do
   while kill -0 $run_pid 2> /dev/null && [ $((SECONDS - t0)) -lt $limit ]; do sleep 1; done
   if kill -0 $run_pid 2> /dev/null; then
     "$ROOT/deploy/pamctl" down --run-dir "$dir" > /dev/null 2>&1
-    echo "| $(awk -v p="$p" 'BEGIN { print p * 1000 }') ms | $page | did not finish in $limit s: $(grep -c 'committed iteration' "$dir/controller.log" 2> /dev/null) iterations committed, $(grep -c 'iteration [0-9]*: safe output:' "$dir/plant.log" 2> /dev/null) safe events |||||||||"
+    echo "| $(awk -v p="$p" 'BEGIN { print p * 1000 }') ms | $page | did not finish in $limit s: $(grep -c 'info: committed iteration' "$dir/controller.log" 2> /dev/null) iterations committed, $(grep -c 'iteration [0-9]*: safe output:' "$dir/plant.log" 2> /dev/null) safe events, $(cat "$dir/plant.log" "$dir/controller.log" 2> /dev/null | grep "exited with" | grep -vc "not restarted") restarts; cyclictest $ct_over of $ct_n later than a period, pipe $pipe us ||||||||||||"
     wait $run_pid 2> /dev/null
     continue
   fi
@@ -91,10 +124,10 @@ for spec in $runs; do
   stop=$(grep -h "stopped:" "$dir/plant.log" 2> /dev/null | tail -1)
   timing=$(grep -h "timing:" "$dir/plant.log" 2> /dev/null | tail -1)
   if [ -z "$stop" ]; then
-    echo "| $(awk -v p="$p" 'BEGIN { print p * 1000 }') ms | $page | failed (exit $rc): $(tail -1 "$dir.out") |||||||||"
+    echo "| $(awk -v p="$p" 'BEGIN { print p * 1000 }') ms | $page | failed (exit $rc): $(tail -1 "$dir.out") ||||||||||||"
     continue
   fi
-  restarts=$(grep -c "exited with" "$dir/plant.log" 2> /dev/null)
+  restarts=$(cat "$dir/plant.log" "$dir/controller.log" 2> /dev/null | grep "exited with" | grep -vc "not restarted")
   num() { echo "$1" | sed -nE "s/.*$2.*/\1/p"; }  # the first group of a sed -E pattern, or nothing
   four() {  # "median / p99 / p99.9 / max" of one part (response, lateness, wake-up) of the timing line
     local part; part=$(echo "$timing" | sed -nE "s/.*$1 median (-?[0-9]+) us, p99 (-?[0-9]+) us, p99.9 (-?[0-9]+) us, max (-?[0-9]+) us.*/\1 \/ \2 \/ \3 \/ \4/p")
@@ -103,8 +136,12 @@ for spec in $runs; do
   late=$(num "$stop" 'stopped: ([0-9]+) late'); ticks=$(num "$stop" 'late of ([0-9]+) ticks')
   dropped=$(num "$stop" ' ([0-9]+) dropped'); safe=$(num "$stop" ' ([0-9]+) safe events')
   wake=$(four "tick wake-up" | awk -F' / ' '{ print $2 " / " $4 }')
-  note=""; [ "$restarts" -gt 0 ] && note=", plant restarted ${restarts}x"; [ $rc -ne 0 ] && note="$note, exit $rc"
+  note=""; [ "$restarts" -gt 0 ] && note=", ${restarts} service restarts"; [ $rc -ne 0 ] && note="$note, exit $rc"
   ms=$(awk -v p="$p" 'BEGIN { printf "%g", p * 1000 }')
   pct=$(awk -v late="$late" -v ticks="$ticks" 'BEGIN { printf "%.3f", (ticks > 0 ? 100 * late / ticks : 0) }')
-  echo "| $ms ms | $page | $ticks | $late | $pct % | $(four lateness) | $(four "command response") | $dropped | $safe$note | $wake | $ct_med / $ct_99 / $ct_999 / $ct_max | $ct_over of $ct_n ($((SECONDS - t0)) s) |"
+  ct_pct=$(awk -v o="$ct_over" -v n="$ct_n" 'BEGIN { printf "%.3f", (n > 0 ? 100 * o / n : 0) }')
+  resp=$(four "command response")
+  ratio=$(awk -v r="${resp%% *}" -v q="$pipe" 'BEGIN { if (q + 0 > 0) printf "%.1fx", r / q; else print "?" }')
+  drop_why=$(echo "$timing" | sed -nE 's/.*; dropped (.*)$/\1/p')
+  echo "| $ms ms | $page | $ticks | $late | $pct % | $ct_pct % | $(four lateness) | $resp | $pipe | $ratio | $dropped${drop_why:+ ($drop_why)} | $safe$note | $wake | $ct_med / $ct_99 / $ct_999 / $ct_max | $ct_over of $ct_n ($((SECONDS - t0)) s) |"
 done

@@ -3,7 +3,8 @@
 // loopback only) and, as the floor this machine allows, over a pair of pipes. Prints median,
 // p99, p99.9 and max in microseconds. With DDS Security (the plant's and the controller's
 // identities of $PAM_KEYSTORE; tests/bench/security_cost.sh makes one) as well, when asked:
-//   build/tests/bench/pam_roundtrip_bench [round_trips] [udp|listener|udp-secure|listener-secure|shm]
+//   build/tests/bench/pam_roundtrip_bench [round_trips] [udp|listener|udp-secure|listener-secure|shm|pipe]
+// (pipe: the pipe ping-pong alone, as tests/bench/realtime_bench.sh runs it on the loop's CPU and priority)
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -203,6 +204,10 @@ int main(int argc, char** argv) {
   const int domain = bus::default_domain() == 0 ? 90 : bus::default_domain();
   if (argc > 2) {
     const std::string mode = argv[2];
+    if (mode == "pipe") {
+      report("pipe ping-pong (the floor)", pipe_pingpong(n));
+      return 0;
+    }
     if (mode == "shm")
       report("DDS, the profile's transports (UDP since pam_loopback dropped SHM)",
              dds_pingpong(n, bus::Transport::Profile, domain));

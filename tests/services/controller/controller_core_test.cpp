@@ -106,6 +106,37 @@ TEST(ControllerCore, SetPreviousWithTheRightSizeIsKept) {
   EXPECT_EQ(c.previous(), p);
 }
 
+TEST(ControllerCore, SkippedSamplesKeepThePreviousProfileAndTheNextStepIsAtItsOwnIndex) {
+  const config::Experiment e = experiment("blf", "0.002");  // 20 samples
+  ControllerCore c(e);
+  const std::size_t w = c.width();
+  std::vector<double> prev(c.samples() * w);
+  for (std::size_t i = 0; i < prev.size(); ++i) prev[i] = 0.001 * static_cast<double>(i);
+  c.set_previous(prev);
+  c.begin(2);
+  math::PamPlant plant(e.plant);
+  plant.reset(e.trial.seed, 2);
+  for (std::uint64_t n = 0; n < 5; ++n) c.step(n, plant.state());
+  c.skip_to(9);  // samples 5..8: the plant slept through them
+  EXPECT_EQ(c.next_sample(), 9u);
+  EXPECT_EQ(c.skipped(), 4u);
+  const sim::ControlSample at9 = c.step(9, plant.state());
+  EXPECT_DOUBLE_EQ(at9.row.t, 9 * e.trial.period);  // the law heard sample 9's time, not sample 5's
+  c.skip_to(c.samples());                           // the last ones too (the plant was done)
+  EXPECT_EQ(c.skipped(), 4u + 10u);
+  const math::IterationMetrics m = c.finish();
+  EXPECT_EQ(m.samples, 6u);  // the metrics are over the samples answered
+  for (std::size_t n = 5; n < 9; ++n)
+    for (std::size_t j = 0; j < w; ++j) EXPECT_EQ(c.current()[n * w + j], prev[n * w + j]) << n << "," << j;
+  for (std::size_t n = 10; n < c.samples(); ++n) EXPECT_EQ(c.current()[n * w], prev[n * w]) << n;
+  bool learned_at_9 = false;  // sample 9's row moved (the law's update there)
+  for (std::size_t j = 0; j < w; ++j) learned_at_9 = learned_at_9 || c.current()[9 * w + j] != prev[9 * w + j];
+  EXPECT_TRUE(learned_at_9);
+  EXPECT_THROW(c.skip_to(c.samples() + 1), std::out_of_range);
+  c.begin(3);
+  EXPECT_EQ(c.skipped(), 0u);  // counted per iteration
+}
+
 class ControllerMatchesSim : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(ControllerMatchesSim, OneIterationOnAPamPlantGivesTheMetricsRowsAndProfileOfSimRunner) {

@@ -6,9 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <map>
 #include <string>
@@ -41,6 +43,11 @@ class FakeRig final : public ControllerPort, public HealthSink {
 
   // --- what a test sets up
   std::uint32_t safe_once_at_sample = 0;  // > 0: the plant goes safe (safe_reason) once there
+  // > 0: after answering this sample, the plant sleeps through `skip_periods` periods once (realtime:
+  // it integrates them with the held command, and its next state is that many samples on).
+  std::uint64_t skip_after_sample = 0;
+  std::uint64_t skip_periods = 0;
+  std::function<void(std::uint32_t)> on_start;  // called as the plant starts iteration k
   std::uint32_t safe_reason = msg::SAFE_WATCHDOG;
   // After that safe status, one of these (state, safe_reason) per wait; the rerun's start notes
   // how many were left then.
@@ -85,6 +92,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
     running_request_ = m.request_id();
     k_ = m.iteration();
     n_ = 0;
+    if (on_start) on_start(k_);
     plant_.reset(m.seed(), k_);
     status(msg::PLANT_RUNNING);
     if (stray_states) pending_.push_back(state_for(k_ + 1, 0));
@@ -121,6 +129,11 @@ class FakeRig final : public ControllerPort, public HealthSink {
     if (m.session() != running_request_ || m.iteration() != k_ || m.sample() != n_) return;
     plant_.step(m.u_l(), m.u_r(), e_.trial.period, n_);
     ++n_;
+    if (skip_after_sample > 0 && n_ == skip_after_sample + 1) {
+      skip_after_sample = 0;
+      for (std::uint64_t i = 0; i < skip_periods && n_ < e_.trial.samples(); ++i, ++n_)
+        plant_.step(m.u_l(), m.u_r(), e_.trial.period, n_);
+    }
     if (safe_once_at_sample > 0 && n_ == safe_once_at_sample) {
       safe_once_at_sample = 0;
       status(msg::PLANT_SAFE, safe_reason);
@@ -487,6 +500,68 @@ TEST(ControllerSession, AnIterationThePlantAbortsIsRerunFromTheSameProfile) {
   EXPECT_NE(rig.faults[0].find(" us after its state)"), std::string::npos) << rig.faults[0];
   EXPECT_EQ(rig.stored.at(1), expected.profiles[0]);
   EXPECT_EQ(rig.stored.at(2), expected.profiles[1]);
+}
+
+TEST(ControllerSession, InRealTimeAStateAheadIsAnsweredAtItsOwnIndexAndTheSkippedRowsKeepThePrevious) {
+  // Issue 27, item 4: the plant slept through samples 101..103 of iteration 2 and its next state is
+  // sample 104. The law answers 104 at sample 104's time; rows 101..103 keep iteration 1's profile.
+  const config::Experiment e = config::load_experiment(
+      "", {"trial.duration=0.03", "trial.period=0.0001", "law.name=blf", "trial.iterations=2", "plant.clock=realtime"});
+  FakeRig rig(e);
+  ControllerSession s(e, rig, run_dir("realtime_skip"), 0);
+  rig.attach(s);
+  rig.skip_after_sample = 0;
+  // Iteration 1 whole, then the skip in iteration 2 (armed when iteration 2 starts).
+  rig.on_start = [&](std::uint32_t k) {
+    if (k == 2) rig.skip_after_sample = 100, rig.skip_periods = 3;
+  };
+  EXPECT_EQ(s.run(), 0);
+  ASSERT_EQ(rig.stored.count(1), 1u);
+  ASSERT_EQ(rig.stored.count(2), 1u);
+  const std::size_t w = rig.stored.at(1).size() / e.trial.samples();
+  const auto& p1 = rig.stored.at(1);
+  const auto& p2 = rig.stored.at(2);
+  for (std::size_t n = 101; n <= 103; ++n)
+    for (std::size_t j = 0; j < w; ++j) EXPECT_EQ(p2[n * w + j], p1[n * w + j]) << "sample " << n << ", value " << j;
+  // The law heard sample 104's time: its telemetry row says t = 104 periods.
+  bool row_104 = false;
+  for (const auto& b : rig.telemetry)
+    for (std::uint32_t i = 0; i < b.count(); ++i)
+      if (b.iteration() == 2 && b.rows()[i].sample() == 104) {
+        row_104 = true;
+        EXPECT_DOUBLE_EQ(b.rows()[i].t(), 104 * e.trial.period);
+      }
+  EXPECT_TRUE(row_104);
+  // The answer to state 104 carries sample 104; no answer for 101..103 went out in iteration 2.
+  std::size_t answers_2 = 0;
+  for (const auto& c : rig.commands)
+    if (c.iteration() == 2) {
+      ++answers_2;
+      EXPECT_TRUE(c.sample() < 101 || c.sample() > 103) << c.sample();
+    }
+  EXPECT_EQ(answers_2, e.trial.samples() - 3);
+}
+
+TEST(ControllerSession, InLockstepAStateAheadIsNotAnswered) {
+  // Lockstep never skips: a state ahead of the next sample is not the one the plant waits for. The
+  // start goes quiet, is restarted after 5 s, and the rerun (no skip) completes.
+  const config::Experiment e = experiment("blf", 1);
+  const SimRun expected = sim_run(e);
+  FakeRig rig(e);
+  ControllerSession s(e, rig, run_dir("lockstep_ahead"), 0);
+  rig.attach(s);
+  rig.skip_after_sample = 100;
+  rig.skip_periods = 3;
+  EXPECT_EQ(s.run(), 0);
+  ASSERT_FALSE(rig.trial.empty());
+  const std::uint64_t first = rig.trial.front().request_id();
+  std::uint64_t last_of_first = 0;
+  for (const auto& c : rig.commands)
+    if (c.session() == first) last_of_first = std::max<std::uint64_t>(last_of_first, c.sample());
+  EXPECT_EQ(last_of_first, 100u);
+  ASSERT_FALSE(rig.faults.empty());
+  EXPECT_NE(rig.faults[0].find("no state from pam-plant for 5 s"), std::string::npos) << rig.faults[0];
+  EXPECT_EQ(rig.stored.at(1), expected.profiles[0]);  // the rerun, whole: pam-sim's profile
 }
 
 TEST(ControllerSession, ALatchedFaultWaitsForTheOperatorsClearNotForAnyStatusThatIsNotSafe) {

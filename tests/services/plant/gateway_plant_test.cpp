@@ -57,6 +57,24 @@ TEST(GatewayPlant, HomesThenRunsWithSetpointsOutOnArrival) {
   EXPECT_EQ(r.core.record().size(), writes + 4);
 }
 
+TEST(GatewayPlant, APeriodSleptThroughAdvancesTheSampleWithoutAnExchange) {
+  // Real I/O: the rig moved on by itself during a stall; the skipped periods are indices of their
+  // own but write and read nothing (no burst of exchanges after a stall).
+  GatewayRig r;
+  r.plant.start(1, 1, r.clock, 7);
+  r.home();
+  ASSERT_EQ(r.plant.mode(), PlantMode::Running);
+  ASSERT_TRUE(r.plant.offer({1, 0, 4.0, 1.0, 7}, r.clock));
+  const auto writes = r.core.record().size();
+  r.plant.missed_period();
+  r.plant.missed_period();
+  EXPECT_EQ(r.plant.sample(), 2u);
+  EXPECT_EQ(r.core.record().size(), writes);
+  EXPECT_EQ(r.plant.counters().late, 2u);
+  r.tick();  // the next tick measures the rig where it now is
+  EXPECT_EQ(r.plant.sample(), 3u);
+}
+
 TEST(GatewayPlant, SensorFaultGoesSafeAndStaysLatchedUntilCleared) {
   GatewayRig r;
   r.plant.start(1, 1, r.clock, 7);

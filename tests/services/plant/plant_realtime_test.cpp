@@ -4,7 +4,11 @@
 // own stall.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -105,6 +109,22 @@ TEST(RealtimeConfig, TheControllerRunsAsThePlantUnlessItsOwnKeysSayOtherwise) {
   }
 }
 
+TEST(RealtimeHost, ADamonMonitorThatIsOnIsNamedWithItsSamplingInterval) {
+  const auto root = std::filesystem::temp_directory_path() / ("pam-damon-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(root);
+  EXPECT_EQ(damon_warning(root.string()), "");  // no DAMON at all
+  const auto k0 = root / "kernel/mm/damon/admin/kdamonds/0";
+  std::filesystem::create_directories(k0 / "contexts/0/monitoring_attrs/intervals");
+  std::ofstream(k0 / "state") << "off\n";
+  std::ofstream(k0 / "contexts/0/monitoring_attrs/intervals/sample_us") << "500000\n";
+  EXPECT_EQ(damon_warning(root.string()), "");  // there, but off
+  std::ofstream(k0 / "state") << "on\n";
+  const std::string w = damon_warning(root.string());
+  EXPECT_NE(w.find("DAMON memory monitor is on (kdamond 0 (sampling every 500 ms))"), std::string::npos) << w;
+  EXPECT_NE(w.find("echo off > " + (root / "kernel/mm/damon/admin/kdamonds/N/state").string()), std::string::npos) << w;
+  std::filesystem::remove_all(root);
+}
+
 const auto at = [](double periods) { return 1.0 + periods * kPeriod; };
 
 TEST(PlantRealtime, NextTickIsTheAbsoluteTimeOfTheNextPeriodWhileTicking) {
@@ -148,14 +168,50 @@ TEST(PlantRealtime, ResponseAndLatenessOfEachCommandAreTimedOnceFromItsState) {
 TEST(PlantRealtime, APlantStalledWithItsHostDoesNotTripTheWatchdog) {
   // Deadline 5 periods (the realtime default). The controller answers at once; then the plant's own
   // thread sleeps 20 periods (a VM's pause): the next tick finds an answered state and goes on.
-  SimRig r(ten_samples({"plant.clock=realtime"}));
+  SimRig r(ten_samples({"plant.clock=realtime", "trial.duration=0.01"}));  // 100 samples
   ASSERT_TRUE(r.service.open(0.0));
   r.service.on_trial(trial(1, msg::TRIAL_START), at(0));
   r.service.on_command(command(1, 1, 0), at(0.1));
   r.service.tick_due(at(20));
   EXPECT_EQ(r.service.core().mode(), PlantMode::Running);
   EXPECT_EQ(r.service.core().counters().safe_events, 0u);
-  EXPECT_EQ(r.service.core().sample(), 1u);
+  // The tick due at 1 ran; those due at 2..20 were slept through: each a sample of its own (the
+  // index stays the time), counted late, and only the state after them went out.
+  EXPECT_EQ(r.service.core().sample(), 20u);
+  EXPECT_EQ(r.service.core().counters().ticks, 20u);
+  EXPECT_EQ(r.service.core().counters().late, 19u);
+  ASSERT_FALSE(r.port.states.empty());
+  EXPECT_EQ(r.port.states.back().sample(), 20u);
+  EXPECT_DOUBLE_EQ(r.port.states.back().t(), 20 * kPeriod);
+  EXPECT_EQ(r.port.states.size(), 2u);  // sample 0's, then sample 20's
+}
+
+TEST(PlantRealtime, ASkippedPeriodIsIntegratedWithTheHeldCommandLikeATick) {
+  // The simulated rig goes through a period the plant slept through as it would have with the
+  // tick: the same state as two ticks in time, with the same held command.
+  SimRig slept(ten_samples({"plant.clock=realtime", "plant.watchdog=1"}));
+  SimRig awake(ten_samples({"plant.clock=realtime", "plant.watchdog=1"}));
+  for (SimRig* r : {&slept, &awake}) {
+    ASSERT_TRUE(r->service.open(0.0));
+    r->service.on_trial(trial(1, msg::TRIAL_START), at(0));
+    r->service.on_command(command(1, 1, 0, 4.0, 1.0), at(0.1));
+  }
+  slept.service.tick_due(at(2.5));  // ticks 1 (run) and 2 (slept through)
+  awake.service.tick_due(at(1));
+  awake.service.tick_due(at(2));
+  EXPECT_EQ(slept.service.core().sample(), awake.service.core().sample());
+  EXPECT_EQ(slept.service.core().state().x1, awake.service.core().state().x1);
+  EXPECT_EQ(slept.service.core().state().x2, awake.service.core().state().x2);
+}
+
+TEST(PlantRealtime, TheLastPeriodsSleptThroughEndTheIteration) {
+  SimRig r(ten_samples({"plant.clock=realtime", "plant.watchdog=1"}));
+  ASSERT_TRUE(r.service.open(0.0));
+  r.service.on_trial(trial(1, msg::TRIAL_START), at(0));
+  r.service.on_command(command(1, 1, 0), at(0.1));
+  r.service.tick_due(at(30));  // far past the iteration's 10 samples
+  EXPECT_EQ(r.service.core().mode(), PlantMode::Done);
+  EXPECT_EQ(r.service.core().sample(), 10u);
 }
 
 TEST(PlantRealtime, AControllerSilentForTheDeadlineInTicksTripsIt) {

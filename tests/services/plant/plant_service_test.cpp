@@ -302,16 +302,19 @@ TEST(PlantService, RealtimeAfterAStallSkipsTheMissedPeriodsAndDoesNotBurst) {
   ASSERT_TRUE(r.service.open(0.0));
   r.service.on_trial(trial(1, msg::TRIAL_START), 0.0);  // the first tick due at 1 T
   r.service.poll(100.3 * kPeriod);                      // woke 99.3 periods late
-  // One tick ran (sample 1); the periods 2 T .. 100 T were skipped, each a late tick: 100 periods
-  // went by, 100 ticks counted, all late (no command came at all).
-  EXPECT_EQ(r.service.core().sample(), 1u);
+  // One tick ran (sample 1); the periods 2 T .. 100 T were skipped, each a late tick and a sample of
+  // its own (the index stays the time): 100 periods went by, 100 ticks counted, all late (no
+  // command came at all), and one state went out after them (sample 0's at the start, then 100's).
+  EXPECT_EQ(r.service.core().sample(), 100u);
   EXPECT_EQ(r.service.core().counters().ticks, 100u);
   EXPECT_EQ(r.service.core().counters().late, 100u);
+  EXPECT_EQ(r.port.states.size(), 2u);
+  EXPECT_EQ(r.port.states.back().sample(), 100u);
   EXPECT_EQ(r.service.core().mode(), PlantMode::Running);  // the watchdog counts ticks run, not skipped
   r.service.poll(100.8 * kPeriod);                         // the next tick keeps the grid: 101 T, not at once
-  EXPECT_EQ(r.service.core().sample(), 1u);
+  EXPECT_EQ(r.service.core().sample(), 100u);
   r.service.poll(101.05 * kPeriod);
-  EXPECT_EQ(r.service.core().sample(), 2u);
+  EXPECT_EQ(r.service.core().sample(), 101u);
   EXPECT_EQ(r.service.core().counters().ticks, 101u);
 }
 
