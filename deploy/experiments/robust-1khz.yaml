@@ -26,10 +26,17 @@ law:
     learn_after: 0     # off: freezing the first samples leaves the joint open-loop there (worse, measured)
     projection: false  # off: makes no difference with these bounds (measured)
 # With plant.clock realtime (--set plant.clock=realtime): how the loop's processes are scheduled.
-# pam-plant and pam-controller run SCHED_FIFO 80 with their memory locked, on the last CPU;
-# pam-memory and pam-monitor keep to the others (tests/README.md: Real time). Without root (or the systemd
-# units' LimitRTPRIO / LimitMEMLOCK) each service says what it was refused and runs anyway.
+# pam-plant and pam-controller run SCHED_FIFO 80 with their memory locked, on the last CPU (their main
+# threads at 79, the plant's tick thread at 81); pam-memory and pam-monitor keep to the others
+# (tests/README.md: Real time). Without root (or the systemd units' LimitRTPRIO / LimitMEMLOCK) each
+# service says what it was refused and runs anyway. Measured on 2 CPUs (2026-12-21): plant and
+# controller on one CPU hold 1 ms and 0.5 ms best (0.05-0.13 % and 0.96 % late, no safe event); the
+# controller on CPU 0 (controller.realtime_cpus: 0, beside memory and monitor) doubles the late share
+# there, and is what makes 0.2 ms run at all. With more CPUs, give the controller one of its own.
 plant:
   realtime_priority: 80
   realtime_cpus: last
   lock_memory: true
+controller:
+  realtime_cpus: plant    # as plant.realtime_cpus (0 here: the first CPU)
+  realtime_priority: -1   # as plant.realtime_priority
