@@ -1,5 +1,5 @@
-// Topic names: pam/<rig>/<what>. The rig's name is in the topic name, not in a key, so the
-// per-sample types stay unkeyed (a condition for zero-copy data-sharing).
+// Topic names: pam/<rig>/<what>. The rig's name is in the topic name, not in a key: a topic per rig,
+// and the per-sample types stay plain and unkeyed.
 #pragma once
 
 #include <string>

@@ -16,8 +16,9 @@
 # response median the pipe round trip (pam_roundtrip_bench pipe) measured just before on the same CPU
 # and priority, with their ratio.
 # PAM_BENCH_ROWS adds rows "SETTING:PERIOD", SETTING one of page (the live page on, one headless
-# Chromium), nosec (DDS Security off) or ctl=LIST (controller.realtime_cpus=LIST: 0 puts the
-# controller on CPU 0, beside the plant's last CPU; plant = on the plant's CPUs), e.g.
+# Chromium), nosec (DDS Security off), ctl=LIST (controller.realtime_cpus=LIST: 0 puts the
+# controller on CPU 0, beside the plant's last CPU; plant = on the plant's CPUs) or set=K=V+K=V (any
+# keys, e.g. set=plant.watchdog=0.005+controller.realtime_cpus=0), e.g.
 #   PAM_BENCH_ROWS="ctl=0:0.0005 ctl=0:0.0002" tests/bench/realtime_bench.sh 15 0.001 0.0005 0.0002
 # The kernel's DAMON memory monitor, where it is on, stalls the CPUs at each of its samplings (every
 # 500 ms on the VMs measured; tests/README.md, "Real time"): the header says whether it is on;
@@ -94,6 +95,7 @@ for spec in $runs; do
     page:*) page=on ;;
     nosec:*) page="security off"; extra=(--set security.enabled=false) ;;
     ctl=*) c=${spec%:*}; c=${c#ctl=}; page="controller on CPUs $c"; extra=(--set "controller.realtime_cpus=$c") ;;
+    set=*) c=${spec%:*}; c=${c#set=}; page="${c//+/, }"; IFS=+ read -ra kv <<< "$c"; for x in "${kv[@]}"; do extra+=(--set "$x"); done ;;
   esac
   read -r ct_med ct_99 ct_999 ct_max ct_over ct_n < <(cyclic "$p")
   pipe=$(pipe_median)
