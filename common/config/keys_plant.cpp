@@ -33,18 +33,11 @@ void add_plant_keys(std::vector<Entry>& s) {
       "plant.realtime_priority", [](Experiment& x) -> int& { return x.plant_service.realtime_priority; }, 0, 99, "",
       "realtime clock: SCHED_FIFO priority of pam-plant, pam-rig-emulator and (unless controller.realtime_priority "
       "says otherwise) pam-controller (root or CAP_SYS_NICE); 0 = normal"));
-  {
-    Entry e;
-    e.key = "plant.realtime_cpus";
-    e.kind = Kind::Text;
-    e.description =
-        "realtime clock: the CPUs pam-plant, pam-rig-emulator and (unless controller.realtime_cpus says "
-        "otherwise) pam-controller run on (a list such as 1 or 2,3 or 0-3, or last = the highest online CPU; "
-        "empty = no pinning); pam-memory and pam-monitor then keep to the other CPUs";
-    e.set_text = [](Experiment& x, const std::string& v) { x.plant_service.realtime_cpus = v; };
-    e.get = [](const Experiment& x) { return x.plant_service.realtime_cpus; };
-    s.push_back(e);
-  }
+  s.push_back(text(
+      "plant.realtime_cpus", [](Experiment& x) -> std::string& { return x.plant_service.realtime_cpus; }, {},
+      "realtime clock: the CPUs pam-plant, pam-rig-emulator and (unless controller.realtime_cpus says "
+      "otherwise) pam-controller run on (a list such as 1 or 2,3 or 0-3, or last = the highest online CPU; "
+      "empty = no pinning); pam-memory and pam-monitor then keep to the other CPUs"));
   s.push_back(boolean(
       "plant.lock_memory", [](Experiment& x) -> bool& { return x.plant_service.lock_memory; },
       "realtime clock: pam-plant and pam-controller lock their memory (mlockall) and pre-fault their stack, "
@@ -122,17 +115,10 @@ void add_plant_keys(std::vector<Entry>& s) {
       99, "",
       "realtime clock: SCHED_FIFO priority of pam-controller (its receive threads; its main thread one below); "
       "-1 = plant.realtime_priority, 0 = normal"));
-  {
-    Entry e;
-    e.key = "controller.realtime_cpus";
-    e.kind = Kind::Text;
-    e.description =
-        "realtime clock: the CPUs pam-controller runs on (a list such as 0 or 2,3, last, or empty = no pinning); "
-        "plant = those of plant.realtime_cpus; pam-memory and pam-monitor keep off both";
-    e.set_text = [](Experiment& x, const std::string& v) { x.controller_service.realtime_cpus = v; };
-    e.get = [](const Experiment& x) { return x.controller_service.realtime_cpus; };
-    s.push_back(e);
-  }
+  s.push_back(text(
+      "controller.realtime_cpus", [](Experiment& x) -> std::string& { return x.controller_service.realtime_cpus; }, {},
+      "realtime clock: the CPUs pam-controller runs on (a list such as 0 or 2,3, last, or empty = no pinning); "
+      "plant = those of plant.realtime_cpus; pam-memory and pam-monitor keep off both"));
   s.push_back(positive(
       "valves.u_o", [](Experiment& x) -> double& { return x.plant.pam.u_o; }, "V",
       "preload voltage u_o of (1) (Table 1: u_p)"));

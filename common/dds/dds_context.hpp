@@ -122,10 +122,13 @@ class Reader {
   // Takes the next valid sample; false when none is left.
   // The next valid sample; `source`, when given, gets a 64-bit hash of its writer's GUID (which
   // participant and writer sent it).
-  bool take(T& out, std::uint64_t* source = nullptr) {
+  // `sequence`, when given, gets the writer's sequence number of it (consecutive per writer: a gap is
+  // what the reader's history did not keep).
+  bool take(T& out, std::uint64_t* source = nullptr, std::uint64_t* sequence = nullptr) {
     fdds::SampleInfo info;
     while (r_->take_next_sample(&out, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
+      if (sequence) *sequence = static_cast<std::uint64_t>(info.sample_identity.sequence_number().to64long());
       if (source) {
         const auto& g = info.sample_identity.writer_guid();
         std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the 16 bytes of the GUID

@@ -1,7 +1,7 @@
 // pam-topic (run as `pamctl topics|echo|hz|record|replay`): a rig's topics from outside, with the
 // dashboard identity when DDS Security is on (PAM_SECURITY, PAM_KEYSTORE, PAM_DDS_IDENTITY).
 //   pam-topic list [--rig R] [--seconds 2]          every topic: type, writers, readers, rate
-//   pam-topic echo TOPIC [--rig R] [--count N] [--seconds S]   samples as JSON lines
+//   pam-topic echo TOPIC [--rig R] [--count N] [--seconds S] [--timeout S]   samples as JSON lines
 //   pam-topic hz TOPIC [--rig R] [--seconds 5]       the rate, once a second
 //   pam-topic record --out FILE [--rig R] [--all] [--seconds S] [--until-file F] [--args TEXT]
 //        the monitoring topics (--all: every topic, with the identity 'recorder') into an MCAP file
@@ -11,6 +11,7 @@
 // TOPIC: pam/<rig>/<what> or <what> (plant/state) with --rig. Exit 0, 1 (nothing came), 2 (usage).
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -102,6 +103,9 @@ int main(int argc, char** argv) {
   }
   for (auto* sub : {echo, hz}) sub->add_option("topic", name, "pam/<rig>/<what> or <what> (plant/state)")->required();
   echo->add_option("--count", count, "stop after this many samples")->check(CLI::Range(1L, 1000000000L));
+  double timeout = 0;
+  echo->add_option("--timeout", timeout, "give up (exit 1) when no sample came within this long; 0 = wait")
+      ->check(CLI::Range(0.0, 86400.0));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -145,6 +149,8 @@ int main(int argc, char** argv) {
           if (readers[i].second.drain) counts[i] += readers[i].second.drain(nullptr);
       }
       const double span = elapsed();
+      for (std::size_t i = 0; i < readers.size(); ++i)  // every sample published, not only those kept
+        if (readers[i].second.published) counts[i] = std::max<std::size_t>(counts[i], readers[i].second.published());
       std::printf("%-40s %-32s %7s %7s %10s\n", "topic", "type", "writers", "readers", "rate [Hz]");
       std::lock_guard<std::mutex> l(discovery.m);
       for (std::size_t i = 0; i < readers.size(); ++i) {
@@ -174,9 +180,21 @@ int main(int argc, char** argv) {
                    o.security.identity.c_str(), e.what());
       return 2;
     }
+    // What a silent topic is waiting for, in one line (stderr: stdout stays the samples).
+    const std::string where = t->second + " on domain " + std::to_string(o.domain) + " (rig " + rig + ")";
     if (echo->parsed()) {
       long got = 0;
+      bool said = false;
       while (!g_stop && (seconds == 0 || elapsed() < seconds) && (count == 0 || got < count)) {
+        if (got == 0 && timeout > 0 && elapsed() >= timeout) {
+          std::fprintf(stderr, "pam-topic: nothing on %s within %g s (%zu writers matched)\n", where.c_str(), timeout,
+                       r.writers());
+          return 1;
+        }
+        if (!said && elapsed() > 0.5 && r.writers() == 0) {
+          std::fprintf(stderr, "pam-topic: waiting for a writer of %s ...\n", where.c_str());
+          said = true;
+        }
         ctx.wait(0.1);
         r.drain([&](const std::string& json) {
           if (count != 0 && got >= count) return;
@@ -188,16 +206,26 @@ int main(int argc, char** argv) {
       return got > 0 ? 0 : 1;
     }
     if (seconds == 0) seconds = 5;
+    // The rate from the writers' sequence numbers: every sample published counts, also those the
+    // reader's history overwrote before this loop took them (a per-sample topic at 5 kHz).
     RateMeter meter(2.0);
     double next = 1.0;
+    std::uint64_t counted = 0;
     while (!g_stop && elapsed() < seconds) {
       ctx.wait(0.01);
       const double now = elapsed();
-      const std::size_t n = r.drain(nullptr);
-      for (std::size_t i = 0; i < n; ++i) meter.add(now);
+      r.drain(nullptr);
+      const std::uint64_t published = r.published();
+      meter.add(now, published - counted);
+      counted = published;
       if (now >= next) {
-        std::printf("%s: %.1f Hz (%llu samples)\n", t->second.c_str(), meter.rate(now),
-                    static_cast<unsigned long long>(meter.total()));
+        const std::size_t writers = r.writers();
+        std::printf("%s: %.1f Hz (%llu samples)%s\n", t->second.c_str(), meter.rate(now),
+                    static_cast<unsigned long long>(meter.total()),
+                    writers == 0 ? (" - no writer of it on domain " + std::to_string(o.domain) +
+                                    " (is the rig running? pamctl topics lists what is there)")
+                                       .c_str()
+                                 : "");
         std::fflush(stdout);
         next += 1.0;
       }

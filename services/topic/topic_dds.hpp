@@ -13,6 +13,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "dds/dds_context.hpp"
 #include "pam_healthPubSubTypes.h"
@@ -68,23 +69,46 @@ struct Discovery : bus::fdds::DomainParticipantListener {
   }
 };
 
-// A reader of one topic whose samples go, as JSON, to `sink`; drain() takes what came.
+// What the writers of a topic published, from the sequence numbers of the samples taken: per writer
+// the first and the last seen, so that the samples a reader's history overwrote still count.
+struct Published {
+  std::map<std::uint64_t, std::pair<std::uint64_t, std::uint64_t>> by_writer;  // source -> (first, last)
+  void saw(std::uint64_t source, std::uint64_t sequence) {
+    auto [it, fresh] = by_writer.try_emplace(source, sequence, sequence);
+    if (!fresh && sequence > it->second.second) it->second.second = sequence;
+  }
+  std::uint64_t count() const {
+    std::uint64_t n = 0;
+    for (const auto& [source, range] : by_writer) n += range.second - range.first + 1;
+    return n;
+  }
+};
+
+// A reader of one topic whose samples go, as JSON, to `sink`; drain() takes what came and returns
+// how many; writers() is how many writers it is matched with; published() how many samples they
+// published since the first one this reader took (Published).
 struct AnyReader {
   std::function<std::size_t(const std::function<void(const std::string&)>&)> drain;
+  std::function<std::size_t()> writers;
+  std::function<std::uint64_t()> published;
 };
 
 template <typename PubSub>
 AnyReader make_reader(bus::DdsContext& ctx, const std::string& topic, const std::string& profile) {
   auto r = ctx.reader<PubSub>(topic, profile);
-  return {[r](const std::function<void(const std::string&)>& sink) mutable {
-    typename PubSub::type s;
-    std::size_t n = 0;
-    while (r.take(s)) {
-      ++n;
-      if (sink) sink(to_json(s));
-    }
-    return n;
-  }};
+  auto seen = std::make_shared<Published>();
+  return {[r, seen](const std::function<void(const std::string&)>& sink) mutable {
+            typename PubSub::type s;
+            std::size_t n = 0;
+            std::uint64_t source = 0, sequence = 0;
+            while (r.take(s, &source, &sequence)) {
+              ++n;
+              seen->saw(source, sequence);
+              if (sink) sink(to_json(s));
+            }
+            return n;
+          },
+          [r] { return r.matched(); }, [seen] { return seen->count(); }};
 }
 
 // chunks are counted, not printed (4096 doubles each).
@@ -92,23 +116,28 @@ template <>
 inline AnyReader make_reader<msg::ProfileChunkPubSubType>(bus::DdsContext& ctx, const std::string& topic,
                                                           const std::string& profile) {
   auto r = ctx.reader<msg::ProfileChunkPubSubType>(topic, profile);
-  return {[r](const std::function<void(const std::string&)>& sink) mutable {
-    msg::ProfileChunk s;
-    std::size_t n = 0;
-    while (r.take(s)) {
-      ++n;
-      if (sink) {
-        char b[160];
-        std::snprintf(
-            b, sizeof b,
-            "{\"lineage_id\":%llu,\"iteration\":%u,\"transfer_id\":%llu,\"chunk\":%u,\"chunks\":%u,\"count\":%u}",
-            static_cast<unsigned long long>(s.lineage_id()), s.iteration(),
-            static_cast<unsigned long long>(s.transfer_id()), s.chunk(), s.chunks(), s.count());
-        sink(b);
-      }
-    }
-    return n;
-  }};
+  auto seen = std::make_shared<Published>();
+  return {
+      [r, seen](const std::function<void(const std::string&)>& sink) mutable {
+        msg::ProfileChunk s;
+        std::size_t n = 0;
+        std::uint64_t source = 0, sequence = 0;
+        while (r.take(s, &source, &sequence)) {
+          ++n;
+          seen->saw(source, sequence);
+          if (sink) {
+            char b[160];
+            std::snprintf(
+                b, sizeof b,
+                "{\"lineage_id\":%llu,\"iteration\":%u,\"transfer_id\":%llu,\"chunk\":%u,\"chunks\":%u,\"count\":%u}",
+                static_cast<unsigned long long>(s.lineage_id()), s.iteration(),
+                static_cast<unsigned long long>(s.transfer_id()), s.chunk(), s.chunks(), s.count());
+            sink(b);
+          }
+        }
+        return n;
+      },
+      [r] { return r.matched(); }, [seen] { return seen->count(); }};
 }
 
 // Calls f(P{}) with the PubSubType P of the pam type named `type`.

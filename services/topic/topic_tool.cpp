@@ -265,16 +265,23 @@ std::string to_json(const msg::MemoryReply& s) {
       .done();
 }
 
-void RateMeter::add(double t) {
-  times_.push_back(t);
-  ++total_;
+void RateMeter::add(double t, std::uint64_t n) {
+  if (n == 0) return;
+  seen_.emplace_back(t, n);
+  in_window_ += n;
+  total_ += n;
 }
 
 double RateMeter::rate(double now) {
-  while (!times_.empty() && times_.front() < now - window_) times_.pop_front();
-  if (times_.size() < 2) return 0.0;
-  const double span = times_.back() - times_.front();
-  return span > 0 ? static_cast<double>(times_.size() - 1) / span : 0.0;
+  while (!seen_.empty() && seen_.front().first < now - window_) {
+    in_window_ -= seen_.front().second;
+    seen_.pop_front();
+  }
+  if (seen_.empty()) return 0.0;
+  // The samples after the first time in the window, over the time from it to the last.
+  const double span = seen_.back().first - seen_.front().first;
+  const std::uint64_t after_first = in_window_ - seen_.front().second;
+  return span > 0 && after_first > 0 ? static_cast<double>(after_first) / span : 0.0;
 }
 
 }  // namespace pam::services::topic

@@ -7,6 +7,7 @@
 #include <deque>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pam_health.h"
@@ -50,14 +51,18 @@ std::string to_json(const msg::MemoryReply& s);
 class RateMeter {
  public:
   explicit RateMeter(double window = 2.0) : window_(window) {}
-  void add(double t);
+  void add(double t) { add(t, 1); }
+  // `n` samples seen at time t (published since the last look: a reader's history may have kept
+  // fewer, hz counts them from the writers' sequence numbers).
+  void add(double t, std::uint64_t n);
   // The rate at time `now` (0 with fewer than two samples in the window).
   double rate(double now);
   std::uint64_t total() const noexcept { return total_; }
 
  private:
   double window_;
-  std::deque<double> times_;
+  std::deque<std::pair<double, std::uint64_t>> seen_;  // (time, samples then)
+  std::uint64_t in_window_ = 0;
   std::uint64_t total_ = 0;
 };
 

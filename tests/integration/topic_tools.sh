@@ -3,7 +3,9 @@
 # but the run started last: `pamctl topics` lists the rig's topics with their writers, readers and
 # rates; `pamctl echo plant/state` prints JSON lines whose values are pam-sim's for that iteration
 # and sample; `pamctl echo controller/metrics` the summary's J; `pamctl hz` a rate; and a topic the
-# dashboard may not read is refused with the reason.
+# dashboard may not read is refused with the reason. hz counts every sample the plant published (from
+# the writer's sequence numbers): within 5 % of the plant's own rate from its log; echo of a topic
+# nobody writes says what it waits for, and --timeout ends it.
 TEST_DOMAIN=95
 TEST_DURATION=2
 source "$(dirname "$0")/lib.sh"
@@ -27,9 +29,44 @@ pass "pamctl topics: 14 topics; plant/state: $writers writer, $readers reader(s)
 "$PAMCTL" echo plant/state --count 20 > "$WORK/echo.jsonl" 2> "$WORK/echo.err" || { cat "$WORK/echo.err"; fail "pamctl echo failed"; }
 [ "$(wc -l < "$WORK/echo.jsonl")" = 20 ] || fail "pamctl echo --count 20 printed $(wc -l < "$WORK/echo.jsonl") lines"
 "$PAMCTL" echo controller/metrics --count 1 > "$WORK/metrics.jsonl" 2> "$WORK/echo.err" || fail "pamctl echo controller/metrics failed"
-"$PAMCTL" hz plant/state --seconds 3 > "$WORK/hz.out" 2>&1 || { cat "$WORK/hz.out"; fail "pamctl hz failed"; }
-last=$(tail -n 1 "$WORK/hz.out")
+# hz for 8 s (an iteration takes about 4 s here), each line stamped with the wall clock as it comes.
+"$PAMCTL" hz plant/state --seconds 8 2>&1 | while IFS= read -r l; do echo "$(date +%s.%N) $l"; done > "$WORK/hz.out" ||
+  { cat "$WORK/hz.out"; fail "pamctl hz failed"; }
+last=$(tail -n 1 "$WORK/hz.out" | cut -d' ' -f2-)
 grep -qE "^pam/$RIG/plant/state: [0-9.]+ Hz \([0-9]+ samples\)$" <<< "$last" || fail "pamctl hz printed '$last'"
+# The rate hz printed against the plant's own: its lines whose 2 s window lies inside one iteration,
+# against that iteration's samples over its time in plant.log ("started" to "done (S samples)").
+hz_check=$(python3 - "$WORK/hz.out" "$RUN/plant.log" <<'PY'
+import datetime, re, sys
+hz = []
+for line in open(sys.argv[1]):
+    m = re.match(r"([0-9.]+) \S+: ([0-9.]+) Hz", line)
+    if m: hz.append((float(m.group(1)), float(m.group(2))))
+its, start = [], {}
+for line in open(sys.argv[2]):
+    t = datetime.datetime.strptime(line[:23], "%Y-%m-%d %H:%M:%S.%f").timestamp()
+    m = re.search(r"iteration (\d+) started", line)
+    if m: start[m.group(1)] = t
+    m = re.search(r"iteration (\d+) done \((\d+) samples\)", line)
+    if m and m.group(1) in start: its.append((start[m.group(1)], t, int(m.group(2)) / (t - start[m.group(1)])))
+pairs = [(r, own) for (t, r) in hz for (a, b, own) in its if a + 0.1 <= t - 2.0 and t <= b]
+if not pairs: print("none"); sys.exit(0)
+# The plant's rate drifts within an iteration (here 5,100 -> 4,300 Hz), and its own figure is the
+# iteration's mean: the mean of hz's lines against the mean of their iterations.
+rate = sum(r for r, _ in pairs) / len(pairs)
+own = sum(o for _, o in pairs) / len(pairs)
+print("%d %.4f %.1f %.1f" % (len(pairs), abs(rate - own) / own, rate, own))
+PY
+)
+read -r hz_n hz_worst hz_rate hz_own <<< "$hz_check"
+[ "$hz_n" != none ] && [ -n "$hz_worst" ] || { cat "$WORK/hz.out"; fail "no hz line fell inside an iteration ($hz_check)"; }
+awk -v w="$hz_worst" 'BEGIN { exit !(w <= 0.05) }' ||
+  { cat "$WORK/hz.out"; fail "pamctl hz ($hz_rate Hz) differs from the plant's own rate ($hz_own Hz) by more than 5 %"; }
+# A topic nobody writes (another rig): echo says what it waits for, and --timeout ends it.
+"$PAMCTL" echo plant/state --rig no_such_rig --timeout 2 > /dev/null 2> "$WORK/timeout.err"; rc=$?
+[ $rc = 1 ] && grep -q "waiting for a writer of pam/no_such_rig/plant/state on domain $TEST_DOMAIN (rig no_such_rig)" "$WORK/timeout.err" &&
+  grep -q "nothing on pam/no_such_rig/plant/state on domain $TEST_DOMAIN (rig no_such_rig) within 2 s" "$WORK/timeout.err" ||
+  { cat "$WORK/timeout.err"; fail "pamctl echo --timeout on a topic without a writer: exit $rc"; }
 "$PAMCTL" echo memory/request --count 1 > /dev/null 2> "$WORK/refused.err"; rc=$?
 [ $rc = 2 ] && grep -q "cannot read pam/$RIG/memory/request with the identity 'dashboard'" "$WORK/refused.err" ||
   { cat "$WORK/refused.err"; fail "pamctl echo memory/request: exit $rc, expected 2 and the reason"; }
@@ -55,4 +92,5 @@ node -e '
   if (!row || Math.abs(+row.split(",")[1] - m.J) > 1e-9 * Math.abs(m.J)) { console.log(`J ${m.J} vs ${row}`); bad++; }
   process.exit(bad ? 1 : 0);' "$WORK/echo.jsonl" "$WORK/sim" "$WORK/metrics.jsonl" "$WORK/sim/summary.csv" ||
   fail "pamctl echo's values differ from pam-sim's"
+pass "pamctl hz: $hz_rate Hz over $hz_n lines inside iterations, $(awk -v w="$hz_worst" 'BEGIN { printf "%.1f", 100 * w }') % from the plant's own $hz_own Hz; echo --timeout on a silent topic: exit 1 with what it waited for"
 pass "pamctl echo: 20 plant states equal to pam-sim's trace, iteration $(node -p 'JSON.parse(require("fs").readFileSync(process.argv[1],"utf8").split("\n")[0]).iteration' "$WORK/metrics.jsonl")'s J equal to the summary; hz: $last; memory/request refused to the dashboard"

@@ -86,5 +86,16 @@ TEST(TopicTool, TheRateIsSamplesPerSecondOverTheWindow) {
   EXPECT_EQ(m.rate(5.0), 0.0);           // all older than the window
 }
 
+TEST(TopicTool, TheRateCountsEverySamplePublishedNotOnlyThoseKept) {
+  // hz looks every 10 ms and learns from the sequence numbers how many were published since: 50
+  // per look is 5,000 Hz, whatever the reader's history kept.
+  RateMeter m(2.0);
+  for (int i = 0; i <= 100; ++i) m.add(0.01 * i, 50);
+  EXPECT_NEAR(m.rate(1.0), 5000.0, 1e-6);
+  EXPECT_EQ(m.total(), 101u * 50u);
+  m.add(1.01, 0);  // a look that found nothing adds nothing
+  EXPECT_EQ(m.total(), 101u * 50u);
+}
+
 }  // namespace
 }  // namespace pam::services::topic
