@@ -151,20 +151,43 @@ int main(int argc, char** argv) {
       const double span = elapsed();
       for (std::size_t i = 0; i < readers.size(); ++i)  // every sample published, not only those kept
         if (readers[i].second.published) counts[i] = std::max<std::size_t>(counts[i], readers[i].second.published());
-      std::printf("%-40s %-32s %7s %7s %10s\n", "topic", "type", "writers", "readers", "rate [Hz]");
+      // What discovery found (others' endpoints: this tool's own readers do not count): the rig's
+      // topics that have a writer or a reader, and the other rigs on the domain.
       std::lock_guard<std::mutex> l(discovery.m);
+      const auto own = ctx.participant()->guid().guidPrefix;
+      auto present = [&](const std::string& full) {
+        return Discovery::count(discovery.writers[full], own) + Discovery::count(discovery.readers[full], own) > 0;
+      };
+      std::set<std::string> other_rigs;
+      for (const auto* by_topic : {&discovery.writers, &discovery.readers})
+        for (const auto& [topic, guids] : *by_topic) {
+          if (topic.rfind("pam/", 0) != 0 || Discovery::count(guids, own) == 0) continue;
+          const std::string r = topic.substr(4, topic.find('/', 4) - 4);
+          if (r != rig) other_rigs.insert(r);
+        }
+      std::string others;
+      for (const auto& r : other_rigs) others += (others.empty() ? "" : ", ") + r;
+      std::size_t shown = 0;
       for (std::size_t i = 0; i < readers.size(); ++i) {
         const std::string full = "pam/" + rig + "/" + readers[i].first.what;
+        if (!present(full)) continue;
+        if (shown++ == 0) std::printf("%-40s %-32s %7s %7s %10s\n", "topic", "type", "writers", "readers", "rate [Hz]");
         char rate[32];
         if (readers[i].second.drain)
           std::snprintf(rate, sizeof rate, "%.1f", static_cast<double>(counts[i]) / span);
         else
           std::snprintf(rate, sizeof rate, "%s", "(no read)");
-        const auto own = ctx.participant()->guid().guidPrefix;
         std::printf("%-40s %-32s %7zu %7zu %10s\n", full.c_str(), readers[i].first.type.c_str(),
                     Discovery::count(discovery.writers[full], own), Discovery::count(discovery.readers[full], own),
                     rate);
       }
+      if (shown == 0 && others.empty())
+        std::printf("pamctl topics: nothing on domain %d\n", o.domain);
+      else if (shown == 0)
+        std::printf("pamctl topics: nothing of rig %s on domain %d; rigs there: %s (--rig)\n", rig.c_str(), o.domain,
+                    others.c_str());
+      else if (!others.empty())
+        std::printf("other rigs on domain %d: %s (--rig)\n", o.domain, others.c_str());
       return 0;
     }
     const auto t = resolve(name, rig);

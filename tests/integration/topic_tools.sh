@@ -62,6 +62,10 @@ read -r hz_n hz_worst hz_rate hz_own <<< "$hz_check"
 [ "$hz_n" != none ] && [ -n "$hz_worst" ] || { cat "$WORK/hz.out"; fail "no hz line fell inside an iteration ($hz_check)"; }
 awk -v w="$hz_worst" 'BEGIN { exit !(w <= 0.05) }' ||
   { cat "$WORK/hz.out"; fail "pamctl hz ($hz_rate Hz) differs from the plant's own rate ($hz_own Hz) by more than 5 %"; }
+# A domain without a pam-ilc participant: topics says so, and that is not an error.
+"$PAMCTL" topics --domain 229 --seconds 1 > "$WORK/empty.out" 2> "$WORK/empty.err" ||
+  { cat "$WORK/empty.err"; fail "pamctl topics on an empty domain failed"; }
+grep -qx "pamctl topics: nothing on domain 229" "$WORK/empty.out" || { cat "$WORK/empty.out"; fail "pamctl topics on an empty domain printed that"; }
 # A topic nobody writes (another rig): echo says what it waits for, and --timeout ends it.
 "$PAMCTL" echo plant/state --rig no_such_rig --timeout 2 > /dev/null 2> "$WORK/timeout.err"; rc=$?
 [ $rc = 1 ] && grep -q "waiting for a writer of pam/no_such_rig/plant/state on domain $TEST_DOMAIN (rig no_such_rig)" "$WORK/timeout.err" &&
