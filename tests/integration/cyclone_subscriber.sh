@@ -9,7 +9,7 @@ TEST_DOMAIN=76
 source "$(dirname "$0")/lib.sh"
 CYC=$BUILD/tests/interop/pam_cyclone_subscriber
 [ -x "$CYC" ] || fail "$CYC is not built: Cyclone DDS is missing (deploy/setup.sh installs cyclonedds-dev and cyclonedds-tools)"
-N=3
+N=4  # the subscriber matches by iteration 2 at the latest; the iterations after are checked whole
 "$CYC" --rig "$RIG" --domain $TEST_DOMAIN --out "$WORK/cyclone" --iterations $N --timeout 240 2> "$WORK/cyclone.err" &
 cyc=$!
 trap 'kill $cyc 2> /dev/null; cleanup' EXIT
@@ -24,6 +24,7 @@ const N = +n, Ts = 1e-4;
 const csv = (f) => fs.readFileSync(f, "utf8").trim().split("\n").slice(1).map((l) => l.split(","));
 const cols = (f) => fs.readFileSync(f, "utf8").split("\n")[0].split(",");
 let bad = 0;
+const firsts = {};
 const report = (m) => { if (bad++ < 20) console.log(m); };
 const near = (a, b, rel = 1e-8) => Math.abs(a - b) <= rel * Math.max(1, Math.abs(b));
 // pam-sim's trace of every sample: sim[k][n] = {t, x1, ...}
@@ -43,9 +44,15 @@ function check(file, fields, what) {
     if ("t" in v && !near(v.t, s * Ts, 1e-9)) report(`${what} ${k}/${s}: t ${v.t}`);
     for (const f of fields) if (!near(v[f], trace[k][s][f])) report(`${what} ${k}/${s}: ${f} ${v[f]}, pam-sim ${trace[k][s][f]}`);
   }
-  // Matched before iteration 2 starts: from then on, every sample (reliable readers).
-  for (let k = 2; k <= N; k++) if (seen[k] !== per) report(`${what}: ${seen[k] || 0} of ${per} samples of iteration ${k}`);
-  return `${what} ${rows.length}`;
+  // Matched during iteration `first` (discovery of another vendor's participant can take a second or
+  // two on a loaded machine, longer than an iteration here: seen in a fresh clone, matched at iteration
+  // 2 sample 500), at the latest in iteration 2: from the iteration after it on, every sample (reliable
+  // readers).
+  const first = Math.min(...Object.keys(seen).map(Number));
+  if (!(first <= 2)) report(`${what}: first sample in iteration ${first}, expected by iteration 2`);
+  for (let k = first + 1; k <= N; k++) if (seen[k] !== per) report(`${what}: ${seen[k] || 0} of ${per} samples of iteration ${k}`);
+  firsts[what] = first;
+  return `${what} ${rows.length} (whole from iteration ${first + 1})`;
 }
 const out = [
   check("plant_state.csv", ["x1", "x2"], "plant/state"),
@@ -57,7 +64,7 @@ const out = [
 const ps = {};
 for (const r of csv(`${dir}/plant_state.csv`)) ps[`${r[0]},${r[1]}`] = +r[3];
 let traced = 0;
-for (let k = 2; k <= N; k++)
+for (let k = firsts["plant/state"] + 1; k <= N; k++)
   for (const r of csv(`${run}/iteration_${k}.csv`)) {
     const s = Math.round(+r[0] / Ts), x = ps[`${k},${s}`];
     if (x === undefined || !near(x, +r[1])) report(`run trace ${k}/${s}: x1 ${r[1]}, Cyclone ${x}`); else traced++;
