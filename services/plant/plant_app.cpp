@@ -84,8 +84,10 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
     void on_data_available(bus::fdds::DataReader*) override { on_data(); }
   } listener;
   msg::ValveCommand c;
+  bool stopping = false;  // under the mutex: after it, a callback still in flight touches nothing
   listener.on_data = [&] {
     std::lock_guard<PiMutex> lock(mutex);
+    if (stopping) return;
     while (command_r.take(c)) plant.on_command(c, now_s());
     plant.report(now_s());
   };
@@ -148,6 +150,13 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   }
   quit = true;
   if (ticker.joinable()) ticker.join();
+  // No command may reach the valves after the safe output: the listener goes first (its receive
+  // thread runs above this one and would otherwise slip a command in between).
+  {
+    std::lock_guard<PiMutex> lock(mutex);
+    stopping = true;
+  }
+  ctx.listen(command_r.get(), nullptr);
   std::lock_guard<PiMutex> lock(mutex);
   plant.stop();
   return plant.failed() ? 1 : 0;  // 1: restarted by the supervisor, and still latched

@@ -235,6 +235,9 @@ void PlantCore::finish() {
 }
 
 bool PlantCore::stop() {
+  // Nothing moves after this: a command still on its way (the controller has not heard of the stop)
+  // is dropped, not written after the safe output.
+  if (mode_ == PlantMode::Running || mode_ == PlantMode::Homing) mode_ = PlantMode::Finished;
   if (backend_.safe_output()) {
     if (store_ && !latched_ && !store_->clear()) store_error_ = store_->error();
     return true;

@@ -261,6 +261,22 @@ TEST(PlantRealtime, EachDroppedCommandIsCountedUnderItsReason) {
   EXPECT_NE(log.text().find("6 dropped commands"), std::string::npos) << log.text();
 }
 
+TEST(PlantRealtime, ACommandAfterTheStopIsDroppedNotWrittenAfterTheSafeOutput) {
+  // SIGTERM: the safe output goes out; a command still on its way (the controller has not heard of
+  // the stop) must not reach the valves after it (GatewayRig.gateway_sigterm saw one once).
+  FakeRig r(ten_samples({"plant.clock=realtime", "plant.watchdog=1"}));
+  ASSERT_TRUE(r.service.open(0.0));
+  r.service.on_trial(trial(1, msg::TRIAL_START), at(0));
+  r.service.on_command(command(1, 1, 0), at(0.2));
+  const int safe_before = r.backend.safe_outputs;
+  r.service.stop();
+  EXPECT_EQ(r.backend.safe_outputs, safe_before + 1);
+  r.service.on_command(command(1, 1, 0), at(0.3));
+  EXPECT_EQ(r.service.core().counters().dropped_idle, 1u);
+  r.service.tick_due(at(1));  // and no tick moves anything either
+  EXPECT_EQ(r.backend.periods, 0u);
+}
+
 TEST(PlantRealtime, StopLogsTheTimingLineBeforeTheFinalLine) {
   FakeRig r(ten_samples({"plant.clock=realtime", "plant.watchdog=1"}));
   ASSERT_TRUE(r.service.open(0.0));
