@@ -27,10 +27,11 @@ struct PlantServiceSpec {
   int realtime_priority = 0;       // SCHED_FIFO priority in realtime mode; 0 = normal scheduling
   std::string realtime_cpus;       // realtime: CPUs of plant and controller ("" none, "last", "1", "2,3")
   bool lock_memory = true;         // realtime: mlockall and a pre-faulted stack in plant and controller
+  bool realtime() const noexcept { return clock == "realtime"; }
   // The watchdog deadline in force: lockstep 0.5 s, realtime 5 periods, unless set.
   double watchdog_deadline(double period) const {
     if (watchdog > 0.0) return watchdog;
-    return clock == "realtime" ? 5.0 * period : 0.5;
+    return realtime() ? 5.0 * period : 0.5;
   }
   // plant.backend gateway: the longest plant.watchdog real valves may have (a person may be strapped
   // to the joint): 0.1 s, or 5 periods when those are longer.

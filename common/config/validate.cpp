@@ -216,7 +216,7 @@ void validate(Experiment& e) {
     fail("reference.file", "", "reference.kind is csv, so a trajectory file is required");
   if (e.plant_backend == "gateway") {
     const auto& g = e.gateway;
-    if (e.plant_service.clock != "realtime")
+    if (!e.plant_service.realtime())
       fail("plant.clock", e.plant_service.clock,
            "plant.backend gateway drives a real rig: it needs plant.clock realtime");
     if (g.angle_direction == 0) fail("gateway.angle_direction", "0", "must be +1 or -1");

@@ -72,7 +72,7 @@ std::string damon_warning(const std::string& root) {
 RealtimeState enter_realtime(const config::Experiment& e, const char* who, LoopRole role) {
   RealtimeState st;
   const auto& rt = e.plant_service;
-  if (rt.clock != "realtime") return st;
+  if (!rt.realtime()) return st;
   const bool controller = role == LoopRole::Controller;
   const int priority = controller ? e.controller_service.priority(rt) : rt.realtime_priority;
   const std::string& cpu_text = controller ? e.controller_service.cpus(rt) : rt.realtime_cpus;
@@ -159,7 +159,7 @@ std::vector<int> loop_cpus(const config::Experiment& e, int online) {
 }
 
 void keep_off_realtime_cpus(const config::Experiment& e, const char* who) {
-  if (e.plant_service.clock != "realtime") return;
+  if (!e.plant_service.realtime()) return;
   const int online = online_cpus();
   const std::vector<int> rt = loop_cpus(e, online);
   if (rt.empty()) return;

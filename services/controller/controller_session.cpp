@@ -16,7 +16,7 @@ namespace pam::services {
 ControllerSession::ControllerSession(const config::Experiment& e, ControllerPort& port, std::string run_dir,
                                      std::uint64_t first_id)
     : e_(e),
-      realtime_(e.plant_service.clock == "realtime"),
+      realtime_(e.plant_service.realtime()),
       port_(port),
       health_(port.health()),
       run_dir_(std::move(run_dir)),

@@ -13,7 +13,7 @@ PlantCore::PlantCore(PlantBackend& backend, const config::Experiment& e, SafetyS
       preload_(e.plant.pam.u_o),
       period_(e.trial.period),
       deadline_(e.plant_service.watchdog_deadline(e.trial.period)),
-      realtime_(e.plant_service.clock == "realtime"),
+      realtime_(e.plant_service.realtime()),
       deadline_ticks_(std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::floor(deadline_ / period_ + 1e-9)))),
       total_(e.trial.samples()),
       store_(store) {}

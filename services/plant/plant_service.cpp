@@ -19,7 +19,7 @@ PlantService::PlantService(PlantBackend& backend, const config::Experiment& e, P
       rig_(e.rig),
       clock_(e.plant_service.clock),
       period_(e.trial.period),
-      realtime_(e.plant_service.clock == "realtime"),
+      realtime_(e.plant_service.realtime()),
       // 1 us bins up to 50 ms (a later command is past any watchdog); lateness from a period early.
       response_(0.0, 0.05),
       lateness_(-period_, 0.05),
