@@ -4,8 +4,8 @@
 # rates; `pamctl echo plant/state` prints JSON lines whose values are pam-sim's for that iteration
 # and sample; `pamctl echo controller/metrics` the summary's J; `pamctl hz` a rate; and a topic the
 # dashboard may not read is refused with the reason. hz counts every sample the plant published (from
-# the writer's sequence numbers): within 5 % of the plant's own rate from its log; echo of a topic
-# nobody writes says what it waits for, and --timeout ends it.
+# the writer's sequence numbers): within 5 % of the plant's own rate over the same windows (from its
+# trial/status samples_done); echo of a topic nobody writes says what it waits for, and --timeout ends it.
 TEST_DOMAIN=95
 TEST_DURATION=2
 source "$(dirname "$0")/lib.sh"
@@ -29,37 +29,56 @@ pass "pamctl topics: 14 topics; plant/state: $writers writer, $readers reader(s)
 "$PAMCTL" echo plant/state --count 20 > "$WORK/echo.jsonl" 2> "$WORK/echo.err" || { cat "$WORK/echo.err"; fail "pamctl echo failed"; }
 [ "$(wc -l < "$WORK/echo.jsonl")" = 20 ] || fail "pamctl echo --count 20 printed $(wc -l < "$WORK/echo.jsonl") lines"
 "$PAMCTL" echo controller/metrics --count 1 > "$WORK/metrics.jsonl" 2> "$WORK/echo.err" || fail "pamctl echo controller/metrics failed"
-# hz for 8 s (an iteration takes about 4 s here), each line stamped with the wall clock as it comes.
-"$PAMCTL" hz plant/state --seconds 8 2>&1 | while IFS= read -r l; do echo "$(date +%s.%N) $l"; done > "$WORK/hz.out" ||
+# hz for 8 s (an iteration takes about 4 s here), each line stamped with the wall clock as it comes;
+# beside it the plant's own trial/status (samples_done, about 6 a second), stamped the same way.
+stamp() { while IFS= read -r l; do echo "$(date +%s.%N) $l"; done; }
+# A reader that joins is given the status history at once (stamped alike): the statuses of its first
+# second are not used, and hz starts a second after the first one came.
+"$PAMCTL" echo trial/status --seconds 11 2> "$WORK/status.err" | stamp > "$WORK/status.out" &
+status_pid=$!
+for _ in $(seq 50); do [ -s "$WORK/status.out" ] && break; sleep 0.1; done
+sleep 1
+"$PAMCTL" hz plant/state --seconds 8 2>&1 | stamp > "$WORK/hz.out" ||
   { cat "$WORK/hz.out"; fail "pamctl hz failed"; }
+wait $status_pid || { cat "$WORK/status.err"; fail "pamctl echo trial/status failed"; }
 last=$(tail -n 1 "$WORK/hz.out" | cut -d' ' -f2-)
 grep -qE "^pam/$RIG/plant/state: [0-9.]+ Hz \([0-9]+ samples\)$" <<< "$last" || fail "pamctl hz printed '$last'"
-# The rate hz printed against the plant's own: its lines whose 2 s window lies inside one iteration,
-# against that iteration's samples over its time in plant.log ("started" to "done (S samples)").
-hz_check=$(python3 - "$WORK/hz.out" "$RUN/plant.log" <<'PY'
-import datetime, re, sys
+# The rate hz printed against the plant's own over the same 2 s window: samples_done at the line's
+# time minus samples_done 2 s before (each interpolated between the two status messages around it),
+# for the lines whose window lies inside one running iteration. The plant's rate drifts (another
+# test shares the cores: 1,900 -> 3,700 Hz within one iteration was seen), so an iteration's mean
+# is not a reference for a window of it.
+hz_check=$(python3 - "$WORK/hz.out" "$WORK/status.out" <<'PY'
+import json, re, sys
 hz = []
 for line in open(sys.argv[1]):
     m = re.match(r"([0-9.]+) \S+: ([0-9.]+) Hz", line)
     if m: hz.append((float(m.group(1)), float(m.group(2))))
-its, start = [], {}
+st = []
 for line in open(sys.argv[2]):
-    t = datetime.datetime.strptime(line[:23], "%Y-%m-%d %H:%M:%S.%f").timestamp()
-    m = re.search(r"iteration (\d+) started", line)
-    if m: start[m.group(1)] = t
-    m = re.search(r"iteration (\d+) done \((\d+) samples\)", line)
-    if m and m.group(1) in start: its.append((start[m.group(1)], t, int(m.group(2)) / (t - start[m.group(1)])))
-pairs = [(r, own) for (t, r) in hz for (a, b, own) in its if a + 0.1 <= t - 2.0 and t <= b]
-if not pairs: print("none"); sys.exit(0)
-# The plant's rate drifts within an iteration (here 5,100 -> 4,300 Hz), and its own figure is the
-# iteration's mean: the mean of hz's lines against the mean of their iterations.
+    t, _, j = line.partition(" ")
+    try: m = json.loads(j)
+    except ValueError: continue
+    st.append((float(t), m["iteration"], m["state"], m["samples_done"]))
+st = [x for x in st if x[0] >= st[0][0] + 1.0] if st else st
+def done_at(t):
+    # samples_done at wall time t, and its iteration, if t lies between two RUNNING statuses of one iteration
+    for (t0, i0, s0, d0), (t1, i1, s1, d1) in zip(st, st[1:]):
+        if t0 <= t <= t1 and i0 == i1 and s0 == s1 == 1 and t1 > t0:
+            return i0, d0 + (d1 - d0) * (t - t0) / (t1 - t0)
+    return None
+pairs = []
+for t, r in hz:
+    a, b = done_at(t - 2.0), done_at(t)
+    if a and b and a[0] == b[0]: pairs.append((r, (b[1] - a[1]) / 2.0))
+if not pairs: print("none %d %d" % (len(hz), len(st))); sys.exit(0)
 rate = sum(r for r, _ in pairs) / len(pairs)
 own = sum(o for _, o in pairs) / len(pairs)
 print("%d %.4f %.1f %.1f" % (len(pairs), abs(rate - own) / own, rate, own))
 PY
 )
 read -r hz_n hz_worst hz_rate hz_own <<< "$hz_check"
-[ "$hz_n" != none ] && [ -n "$hz_worst" ] || { cat "$WORK/hz.out"; fail "no hz line fell inside an iteration ($hz_check)"; }
+[ "$hz_n" != none ] && [ -n "$hz_worst" ] || { cat "$WORK/hz.out" "$WORK/status.out"; fail "no hz line's window fell inside a running iteration ($hz_check)"; }
 awk -v w="$hz_worst" 'BEGIN { exit !(w <= 0.05) }' ||
   { cat "$WORK/hz.out"; fail "pamctl hz ($hz_rate Hz) differs from the plant's own rate ($hz_own Hz) by more than 5 %"; }
 # A domain without a pam-ilc participant: topics says so, and that is not an error.
