@@ -81,6 +81,8 @@ class EmulatorCore {
   std::uint64_t watchdog_trips() const noexcept { return trips_; }
   std::uint64_t out_of_range_writes() const noexcept { return out_of_range_; }
   const std::vector<ValveRecord>& record() const noexcept { return record_; }
+  // The wall clock of time 0, read by the server beside its own time 0 (the records' t).
+  void set_wall_offset(double wall) noexcept { o_.wall_offset = wall; }
   // Removes and returns the records so far (the server appends them to its file).
   std::vector<ValveRecord> take_record();
   // Events in words (watchdog, faults), taken by the server for its log.

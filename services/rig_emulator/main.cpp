@@ -8,7 +8,6 @@
 #include <CLI/CLI.hpp>
 
 #include <atomic>
-#include <chrono>
 #include <csignal>
 #include <cstdio>
 
@@ -77,7 +76,6 @@ int main(int argc, char** argv) {
       return rig::inject_fault(host, so.port, eo.control_register, rig::emu_fault_from_name(fault_name), arg);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    eo.wall_offset = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
     services::enter_realtime(e, "pam-rig-emulator");
     so.control_register = eo.control_register;
     rig::EmulatorCore core(e, eo);

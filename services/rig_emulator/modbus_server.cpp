@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -75,7 +76,11 @@ int serve(EmulatorCore& core, const ServerOptions& o, const std::atomic<bool>& s
   spdlog::info("listening on 127.0.0.1:{} ({} holding, {} input registers)", o.port, core.holding_count(),
                core.input_count());
   std::set<int> clients;
+  // Time 0 of the joint and of the record, read together: the record's wall times are what a test
+  // compares with its own (a kill, a clear). Read before enter_realtime's mlockall instead, they
+  // were 23 ms early beside a busy test, and plant_killed saw the module's watchdog "too soon".
   const double t0 = mono();
+  core.set_wall_offset(std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
   double first_write = -1.0, reconnect_after = 0.0;
   std::uint64_t requests = 0, dropped = 0, writes = 0;
   std::vector<std::uint8_t> query(MODBUS_TCP_MAX_ADU_LENGTH);
