@@ -48,11 +48,12 @@ int main(int argc, char** argv) {
   const auto width = static_cast<std::size_t>(law->profile_width());
   std::vector<double> prev(n * width, 0.0), next(n * width, 0.0);
   const double T = e.trial.period;
-  std::printf("iter,J,ok,max_abs_e1_after_2s,rms_e1,max_abs_u,rms_u,valve_clipped_samples\n");
+  std::printf("iter,J,ok,max_abs_e1_after_2s,rms_e1,max_abs_u,rms_u,valve_clipped_samples,homing_s\n");
   std::vector<double> js;
   double worst_J = 0.0, J6 = 0.0, u6 = 0.0;
   for (std::uint32_t k = 1; k <= e.trial.iterations; ++k) {
     gw.start_homing(clock);
+    const double homing_from = clock;
     rig::HomingState h = rig::HomingState::Moving;
     while (h == rig::HomingState::Moving) {
       clock += T;
@@ -62,6 +63,7 @@ int main(int argc, char** argv) {
       std::printf("homing failed: %s\n", gw.fault().c_str());
       return 1;
     }
+    const double homing_s = clock - homing_from;
     gw.begin_run(clock);
     law->begin_iteration();
     metrics.begin(k);
@@ -89,8 +91,9 @@ int main(int argc, char** argv) {
     law->end_iteration(next.data(), n);
     prev.swap(next);
     const auto m = metrics.result();
-    std::printf("%u,%.4g,%d,%.4g,%.4g,%.4g,%.4g,%llu\n", k, m.J, m.constraint_ok ? 1 : 0, m.max_abs_e1_after_settle,
-                m.rms_e1, m.max_abs_u, m.rms_u, static_cast<unsigned long long>(m.valve_clipped_samples));
+    std::printf("%u,%.4g,%d,%.4g,%.4g,%.4g,%.4g,%llu,%.3f\n", k, m.J, m.constraint_ok ? 1 : 0,
+                m.max_abs_e1_after_settle, m.rms_e1, m.max_abs_u, m.rms_u,
+                static_cast<unsigned long long>(m.valve_clipped_samples), homing_s);
     js.push_back(m.J);
     worst_J = std::max(worst_J, m.J);
     if (k >= 6) J6 = std::max(J6, m.J), u6 = std::max(u6, m.max_abs_u);
