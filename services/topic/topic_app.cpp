@@ -11,36 +11,17 @@
 // TOPIC: pam/<rig>/<what> or <what> (plant/state) with --rig. Exit 0, 1 (nothing came), 2 (usage).
 #include <CLI/CLI.hpp>
 
-#include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
-#include <functional>
-#include <map>
-#include <mutex>
-#include <set>
-#include <sstream>
+#include <exception>
 #include <string>
-#include <thread>
+#include <vector>
 
-#include "dds/dds_context.hpp"
-#include "io/mcap_reader.hpp"
-#include "pam_healthPubSubTypes.h"
-#include "pam_memoryPubSubTypes.h"
-#include "pam_plantPubSubTypes.h"
-#include "pam_telemetryPubSubTypes.h"
-#include "pam_trialPubSubTypes.h"
-#include "services/topic/recording.hpp"
-#include "services/topic/topic_dds.hpp"
 #include "services/topic/topic_files.hpp"
-#include "services/topic/topic_tool.hpp"
-#include "util/clock.hpp"
+#include "services/topic/topic_live.hpp"
 #include "util/version.hpp"
 
-using namespace pam;
 using namespace pam::services::topic;
 
 namespace {
@@ -119,141 +100,10 @@ int main(int argc, char** argv) {
   if (record->parsed())
     return record_main(rig, out_file, all, seconds, until_files, run_args, domain, wait_for_run, g_stop);
   try {
-    Discovery discovery;
-    bus::DdsOptions o;
-    o.domain = domain >= 0 ? domain : bus::default_domain();
-    o.security = bus::tool_security("dashboard");
-    o.listener = &discovery;
-    bus::DdsContext ctx(o, "pam-topic");
-    const double t0 = util::monotonic_seconds();
-    auto elapsed = [&] { return util::monotonic_seconds() - t0; };
-    if (list->parsed()) {
-      if (seconds == 0) seconds = 2;
-      std::vector<std::pair<TopicInfo, AnyReader>> readers;
-      std::vector<std::size_t> counts;
-      for (const auto& t : catalog()) {
-        const std::string full = "pam/" + rig + "/" + t.what;
-        AnyReader r;
-        if (!o.security.enabled || t.dashboard) {
-          try {
-            r = reader_for(ctx, t, full);
-          } catch (const bus::DdsError&) {  // not allowed to this identity
-          }
-        }
-        readers.emplace_back(t, r);
-        counts.push_back(0);
-      }
-      while (!g_stop && elapsed() < seconds) {
-        ctx.wait(0.05);
-        for (std::size_t i = 0; i < readers.size(); ++i)
-          if (readers[i].second.drain) counts[i] += readers[i].second.drain(nullptr);
-      }
-      const double span = elapsed();
-      for (std::size_t i = 0; i < readers.size(); ++i)  // every sample published, not only those kept
-        if (readers[i].second.published) counts[i] = std::max<std::size_t>(counts[i], readers[i].second.published());
-      // What discovery found (others' endpoints: this tool's own readers do not count): the rig's
-      // topics that have a writer or a reader, and the other rigs on the domain.
-      std::lock_guard<std::mutex> l(discovery.m);
-      const auto own = ctx.participant()->guid().guidPrefix;
-      auto present = [&](const std::string& full) {
-        return Discovery::count(discovery.writers[full], own) + Discovery::count(discovery.readers[full], own) > 0;
-      };
-      std::set<std::string> other_rigs;
-      for (const auto* by_topic : {&discovery.writers, &discovery.readers})
-        for (const auto& [topic, guids] : *by_topic) {
-          if (topic.rfind("pam/", 0) != 0 || Discovery::count(guids, own) == 0) continue;
-          const std::string r = topic.substr(4, topic.find('/', 4) - 4);
-          if (r != rig) other_rigs.insert(r);
-        }
-      std::string others;
-      for (const auto& r : other_rigs) others += (others.empty() ? "" : ", ") + r;
-      std::size_t shown = 0;
-      for (std::size_t i = 0; i < readers.size(); ++i) {
-        const std::string full = "pam/" + rig + "/" + readers[i].first.what;
-        if (!present(full)) continue;
-        if (shown++ == 0) std::printf("%-40s %-32s %7s %7s %10s\n", "topic", "type", "writers", "readers", "rate [Hz]");
-        char rate[32];
-        if (readers[i].second.drain)
-          std::snprintf(rate, sizeof rate, "%.1f", static_cast<double>(counts[i]) / span);
-        else
-          std::snprintf(rate, sizeof rate, "%s", "(no read)");
-        std::printf("%-40s %-32s %7zu %7zu %10s\n", full.c_str(), readers[i].first.type.c_str(),
-                    Discovery::count(discovery.writers[full], own), Discovery::count(discovery.readers[full], own),
-                    rate);
-      }
-      if (shown == 0 && others.empty())
-        std::printf("pamctl topics: nothing on domain %d\n", o.domain);
-      else if (shown == 0)
-        std::printf("pamctl topics: nothing of rig %s on domain %d; rigs there: %s (--rig)\n", rig.c_str(), o.domain,
-                    others.c_str());
-      else if (!others.empty())
-        std::printf("other rigs on domain %d: %s (--rig)\n", o.domain, others.c_str());
-      return 0;
-    }
-    const auto t = resolve(name, rig);
-    if (!t) {
-      std::fprintf(stderr, "pam-topic: '%s' is not a pam-ilc topic (pam-topic list shows them)\n", name.c_str());
-      return 2;
-    }
-    AnyReader r;
-    try {
-      r = reader_for(ctx, t->first, t->second);
-    } catch (const bus::DdsError& e) {
-      std::fprintf(stderr, "pam-topic: cannot read %s with the identity '%s' (%s)\n", t->second.c_str(),
-                   o.security.identity.c_str(), e.what());
-      return 2;
-    }
-    // What a silent topic is waiting for, in one line (stderr: stdout stays the samples).
-    const std::string where = t->second + " on domain " + std::to_string(o.domain) + " (rig " + rig + ")";
-    if (echo->parsed()) {
-      long got = 0;
-      bool said = false;
-      while (!g_stop && (seconds == 0 || elapsed() < seconds) && (count == 0 || got < count)) {
-        if (got == 0 && timeout > 0 && elapsed() >= timeout) {
-          std::fprintf(stderr, "pam-topic: nothing on %s within %g s (%zu writers matched)\n", where.c_str(), timeout,
-                       r.writers());
-          return 1;
-        }
-        if (!said && elapsed() > 0.5 && r.writers() == 0) {
-          std::fprintf(stderr, "pam-topic: waiting for a writer of %s ...\n", where.c_str());
-          said = true;
-        }
-        ctx.wait(0.1);
-        r.drain([&](const std::string& json) {
-          if (count != 0 && got >= count) return;
-          std::printf("%s\n", json.c_str());
-          ++got;
-        });
-        std::fflush(stdout);
-      }
-      return got > 0 ? 0 : 1;
-    }
-    if (seconds == 0) seconds = 5;
-    // The rate from the writers' sequence numbers: every sample published counts, also those the
-    // reader's history overwrote before this loop took them (a per-sample topic at 5 kHz).
-    RateMeter meter(2.0);
-    double next = 1.0;
-    std::uint64_t counted = 0;
-    while (!g_stop && elapsed() < seconds) {
-      ctx.wait(0.01);
-      const double now = elapsed();
-      r.drain(nullptr);
-      const std::uint64_t published = r.published();
-      meter.add(now, published - counted);
-      counted = published;
-      if (now >= next) {
-        const std::size_t writers = r.writers();
-        std::printf("%s: %.1f Hz (%llu samples)%s\n", t->second.c_str(), meter.rate(now),
-                    static_cast<unsigned long long>(meter.total()),
-                    writers == 0 ? (" - no writer of it on domain " + std::to_string(o.domain) +
-                                    " (is the rig running? pamctl topics lists what is there)")
-                                       .c_str()
-                                 : "");
-        std::fflush(stdout);
-        next += 1.0;
-      }
-    }
-    return meter.total() > 0 ? 0 : 1;
+    const LiveOptions live{rig, domain, seconds};
+    if (list->parsed()) return list_main(live, g_stop);
+    if (echo->parsed()) return echo_main(live, name, count, timeout, g_stop);
+    return hz_main(live, name, g_stop);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pam-topic: %s\n", e.what());
     return 1;
