@@ -11,7 +11,7 @@ PACKAGES=(
   libyaml-cpp-dev          # experiment files
   libcli11-dev             # command lines
   libsqlite3-dev sqlite3   # the learning memory
-  libzstd-dev              # the learned profiles, stored compressed (common/store/profile_codec)
+  libzstd-dev              # the learned profiles, stored compressed (common/store/profile_codec); MCAP chunks
   zstd xz-utils bc         # tests/bench/store_bench.sh: what offline compressors reach on the same planes
   libgtest-dev libgmock-dev googletest  # tests
   libbenchmark-dev         # benchmarks

@@ -1,16 +1,20 @@
 #include "io/mcap_reader.hpp"
 
 #include <sys/stat.h>
+#include <zstd.h>
 
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
+
+#include "io/mcap_crc.hpp"
 
 namespace pam::io {
 
 namespace {
 
 constexpr uint8_t kMagic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
+constexpr uint64_t kMaxChunkBytes = uint64_t{256} << 20;  // pam-ilc writes 1 MiB; the mcap library's largest is 32 MiB
 
 // Bounds-checked little-endian reads over one record's content.
 class Cursor {
@@ -171,17 +175,34 @@ bool McapReader::handle(uint8_t opcode, const std::vector<uint8_t>& content, Mes
       c.u64();  // message_start_time
       c.u64();  // message_end_time
       const uint64_t uncompressed = c.u64();
-      c.u32();  // uncompressed_crc
+      const uint32_t crc = c.u32();
       const std::string compression = c.str();
-      if (!compression.empty())
-        c.fail("a chunk compressed with '" + compression +
-               "': pam-ilc replays uncompressed files (mcap convert --compression none)");
       const uint64_t n = c.u64();
       c.need(n);
-      if (uncompressed != n)
-        c.fail("an uncompressed chunk of " + std::to_string(n) + " bytes declares " + std::to_string(uncompressed));
-      chunk_ = c.rest();
-      chunk_.resize(n);
+      const uint8_t* records = content.data() + c.pos();
+      if (compression.empty()) {
+        if (uncompressed != n)
+          c.fail("an uncompressed chunk of " + std::to_string(n) + " bytes declares " + std::to_string(uncompressed));
+        chunk_.assign(records, records + n);
+      } else if (compression == "zstd") {
+        // The declared size is checked against zstd's own frame header and a bound before anything
+        // is allocated: a few bytes must not make the reader ask for gigabytes.
+        const unsigned long long framed = ZSTD_getFrameContentSize(records, n);
+        if (framed == ZSTD_CONTENTSIZE_ERROR || framed == ZSTD_CONTENTSIZE_UNKNOWN || framed != uncompressed)
+          c.fail("a zstd chunk whose frame does not declare its " + std::to_string(uncompressed) + " bytes");
+        if (uncompressed > kMaxChunkBytes)
+          c.fail("a chunk of " + std::to_string(uncompressed) + " bytes uncompressed (at most " +
+                 std::to_string(kMaxChunkBytes) + ")");
+        chunk_.resize(uncompressed);
+        const size_t got = ZSTD_decompress(chunk_.data(), chunk_.size(), records, n);
+        if (ZSTD_isError(got) != 0U || got != uncompressed)
+          c.fail(std::string("a zstd chunk that does not decompress: ") +
+                 (ZSTD_isError(got) != 0U ? ZSTD_getErrorName(got) : "short"));
+      } else {
+        c.fail("a chunk compressed with '" + compression + "': pam-ilc reads zstd and uncompressed chunks");
+      }
+      if (crc != 0 && mcap_crc::of(chunk_.data(), chunk_.size()) != crc)
+        c.fail("a chunk whose records do not match its CRC");
       chunk_pos_ = 0;
       return false;
     }

@@ -1,10 +1,11 @@
 // pam::io::McapReader: reads back the MCAP files pam-ilc records (pam::io::McapWriter), for replay.
 // It reads the data section in file order: Schema (0x03), Channel (0x04), Metadata (0x0C) and
-// Message (0x05) records, also inside Chunk records (0x06) whose compression is "" (none); it refuses a
-// compressed chunk with a message naming the compression. Other records are skipped. It stops at
-// Data End (0x0F), or at the end of the file: a file cut short (the recorder was killed) reads up
-// to its last whole record, and truncated() says so. No record is allocated larger than what is left
-// of the file, and a chunk's records are read in place. Spec: https://mcap.dev/spec.
+// Message (0x05) records, also inside Chunk records (0x06), zstd-compressed (as pam-ilc and the mcap
+// library write them) or not; a chunk's CRC is checked when not 0; other compressions are refused
+// with a message naming them. Other records are skipped. It stops at Data End (0x0F), or at the end
+// of the file: a file cut short (the recorder was killed) reads up to its last whole record (its last
+// whole chunk), and truncated() says so. No record is allocated larger than what is left of the
+// file, and no chunk larger than its zstd frame declares, nor over 256 MiB. Spec: https://mcap.dev/spec.
 #pragma once
 
 #include <cstdint>
@@ -41,7 +42,7 @@ class McapReader {
   McapReader& operator=(const McapReader&) = delete;
 
   // The next message in file order (schemas and channels met on the way are kept); nullopt at the
-  // end. Throws std::runtime_error for a malformed record or a compressed chunk, and for a message
+  // end. Throws std::runtime_error for a malformed record or chunk, and for a message
   // of a channel never defined before it.
   std::optional<Message> next();
 

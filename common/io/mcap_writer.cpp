@@ -3,6 +3,7 @@
 
 #include <fcntl.h>
 #include <unistd.h>
+#include <zstd.h>
 
 #include <algorithm>
 #include <array>
@@ -11,31 +12,21 @@
 #include <limits>
 #include <stdexcept>
 
+#include "io/mcap_crc.hpp"
+
 namespace pam::io {
 namespace {
 
 // Record opcodes (spec, "Records").
-constexpr uint8_t kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kStatistics = 0x0B,
-                  kMetadata = 0x0C, kSummaryOffset = 0x0E, kDataEnd = 0x0F;
+constexpr uint8_t kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06,
+                  kMessageIndex = 0x07, kChunkIndex = 0x08, kStatistics = 0x0B, kMetadata = 0x0C, kMetadataIndex = 0x0D,
+                  kSummaryOffset = 0x0E, kDataEnd = 0x0F;
+constexpr int kZstdLevel = 3;  // zstd's default, as the mcap library's
 constexpr std::array<uint8_t, 8> kMagic{0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
 constexpr size_t kBufferBytes = 64 * 1024;
 
-// CRC-32 (IEEE 802.3, reflected polynomial 0xEDB88320): the one zlib and the spec use.
-constexpr std::array<uint32_t, 256> make_crc_table() {
-  std::array<uint32_t, 256> table{};
-  for (uint32_t i = 0; i < 256; ++i) {
-    uint32_t c = i;
-    for (int k = 0; k < 8; ++k) c = (c & 1U) != 0 ? 0xEDB88320U ^ (c >> 1) : c >> 1;
-    table[i] = c;
-  }
-  return table;
-}
-constexpr auto kCrcTable = make_crc_table();
-constexpr uint32_t kCrcInit = 0xFFFFFFFFU;  // running value; the CRC is its complement
-uint32_t crc_update(uint32_t crc, const uint8_t* p, size_t n) {
-  for (size_t i = 0; i < n; ++i) crc = kCrcTable[(crc ^ p[i]) & 0xFFU] ^ (crc >> 8);
-  return crc;
-}
+using mcap_crc::kInit;
+using mcap_crc::update;
 
 void put_u8(std::vector<uint8_t>& b, uint8_t v) { b.push_back(v); }
 void put_u16(std::vector<uint8_t>& b, uint16_t v) {
@@ -73,11 +64,11 @@ std::string system_error(const std::string& what, const std::string& path) {
 
 }  // namespace
 
-McapWriter::McapWriter(const std::string& path) : path_(path) {
+McapWriter::McapWriter(const std::string& path, size_t chunk_bytes) : path_(path), chunk_bytes_(chunk_bytes) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error(system_error("cannot open", path_));
   buffer_.reserve(kBufferBytes + 1024);
-  crc_ = kCrcInit;
+  crc_ = kInit;
   emit(kMagic.data(), kMagic.size());
   std::vector<uint8_t> header;
   put_string(header, "");         // profile: none of the well-known ones (ros1, ros2) fits
@@ -93,7 +84,7 @@ McapWriter::~McapWriter() {
 }
 
 void McapWriter::emit(const uint8_t* bytes, size_t n) {
-  crc_ = crc_update(crc_, bytes, n);
+  crc_ = update(crc_, bytes, n);
   offset_ += n;
   buffer_.insert(buffer_.end(), bytes, bytes + n);
   if (buffer_.size() >= kBufferBytes) flush_locked();
@@ -171,7 +162,10 @@ void McapWriter::add_metadata(const std::string& name, const std::map<std::strin
   std::vector<uint8_t> content;
   put_string(content, name);
   put_map(content, metadata);
+  const uint64_t at = offset_;
   emit_record(kMetadata, content);
+  metadata_records_.emplace_back(at, offset_ - at);
+  metadata_names_.push_back(name);
   ++metadata_count_;
 }
 
@@ -190,12 +184,61 @@ void McapWriter::write(uint16_t channel_id, uint64_t log_time_ns, uint64_t publi
   put_u32(prefix, static_cast<uint32_t>(channel.count));  // sequence: wraps after 2^32 messages
   put_u64(prefix, log_time_ns);
   put_u64(prefix, publish_time_ns);
-  emit(prefix.data(), prefix.size());
-  emit(data, size);
+  if (chunk_bytes_ == 0) {
+    emit(prefix.data(), prefix.size());
+    emit(data, size);
+  } else {
+    if (chunk_.empty()) chunk_start_ = chunk_end_ = log_time_ns;
+    chunk_start_ = std::min(chunk_start_, log_time_ns);
+    chunk_end_ = std::max(chunk_end_, log_time_ns);
+    chunk_messages_[channel_id].emplace_back(log_time_ns, chunk_.size());
+    chunk_.insert(chunk_.end(), prefix.begin(), prefix.end());
+    chunk_.insert(chunk_.end(), data, data + size);
+  }
   ++channel.count;
   first_log_time_ = messages_ == 0 ? log_time_ns : std::min(first_log_time_, log_time_ns);
   last_log_time_ = messages_ == 0 ? log_time_ns : std::max(last_log_time_, log_time_ns);
   ++messages_;
+  if (chunk_bytes_ != 0 && chunk_.size() >= chunk_bytes_) write_chunk_locked();
+}
+
+void McapWriter::write_chunk_locked() {
+  if (chunk_.empty()) return;
+  std::vector<uint8_t> packed(ZSTD_compressBound(chunk_.size()));
+  const size_t packed_size = ZSTD_compress(packed.data(), packed.size(), chunk_.data(), chunk_.size(), kZstdLevel);
+  if (ZSTD_isError(packed_size) != 0U)
+    throw std::runtime_error("McapWriter: zstd: " + std::string(ZSTD_getErrorName(packed_size)));
+  ChunkIndex index{chunk_start_, chunk_end_, offset_, 0, {}, 0, packed_size, chunk_.size()};
+  std::vector<uint8_t> content;
+  put_u64(content, chunk_start_);
+  put_u64(content, chunk_end_);
+  put_u64(content, chunk_.size());
+  put_u32(content, mcap_crc::of(chunk_.data(), chunk_.size()));
+  put_string(content, "zstd");
+  put_u64(content, packed_size);
+  std::vector<uint8_t> prefix;
+  put_u8(prefix, kChunk);
+  put_u64(prefix, content.size() + packed_size);
+  emit(prefix.data(), prefix.size());
+  emit(content.data(), content.size());
+  emit(packed.data(), packed_size);
+  index.length = offset_ - index.offset;
+  const uint64_t indexes_start = offset_;
+  for (const auto& [id, entries] : chunk_messages_) {  // by channel id
+    index.message_index_offsets[id] = offset_;
+    std::vector<uint8_t> mi;
+    put_u16(mi, id);
+    put_u32(mi, length32(entries.size() * 16, "message index"));
+    for (const auto& [t, at] : entries) {
+      put_u64(mi, t);
+      put_u64(mi, at);
+    }
+    emit_record(kMessageIndex, mi);
+  }
+  index.message_index_length = offset_ - indexes_start;
+  chunk_indexes_.push_back(std::move(index));
+  chunk_.clear();
+  chunk_messages_.clear();
 }
 
 void McapWriter::flush() {
@@ -209,15 +252,21 @@ uint64_t McapWriter::messages() const {
   return messages_;
 }
 
+uint32_t McapWriter::chunks() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return static_cast<uint32_t>(chunk_indexes_.size());
+}
+
 void McapWriter::finish_locked() {
   if (!error_.empty()) throw std::runtime_error(error_ + " (the file has no summary)");
+  write_chunk_locked();
   // Data End: CRC of every byte so far, from the leading magic on.
   std::vector<uint8_t> data_end;
-  put_u32(data_end, crc_ ^ kCrcInit);
+  put_u32(data_end, crc_ ^ kInit);
   emit_record(kDataEnd, data_end);
 
   // Summary section, grouped by opcode; the Summary Offset records say where each group is.
-  crc_ = kCrcInit;
+  crc_ = kInit;
   const uint64_t summary_start = offset_;
   struct Group {
     uint8_t opcode;
@@ -260,7 +309,7 @@ void McapWriter::finish_locked() {
   put_u32(stats, static_cast<uint32_t>(channels_.size()));
   put_u32(stats, 0);  // attachment_count
   put_u32(stats, metadata_count_);
-  put_u32(stats, 0);  // chunk_count
+  put_u32(stats, static_cast<uint32_t>(chunk_indexes_.size()));
   put_u64(stats, first_log_time_);
   put_u64(stats, last_log_time_);
   put_u32(stats, static_cast<uint32_t>(channels_.size() * (2 + 8)));  // channel_message_counts
@@ -270,6 +319,38 @@ void McapWriter::finish_locked() {
   }
   emit_record(kStatistics, stats);
   end_group();
+  if (!metadata_records_.empty()) {
+    begin_group(kMetadataIndex);
+    for (size_t i = 0; i < metadata_records_.size(); ++i) {
+      std::vector<uint8_t> content;
+      put_u64(content, metadata_records_[i].first);
+      put_u64(content, metadata_records_[i].second);
+      put_string(content, metadata_names_[i]);
+      emit_record(kMetadataIndex, content);
+    }
+    end_group();
+  }
+  if (!chunk_indexes_.empty()) {
+    begin_group(kChunkIndex);
+    for (const ChunkIndex& c : chunk_indexes_) {
+      std::vector<uint8_t> content;
+      put_u64(content, c.start_time);
+      put_u64(content, c.end_time);
+      put_u64(content, c.offset);
+      put_u64(content, c.length);
+      put_u32(content, length32(c.message_index_offsets.size() * 10, "message index offsets"));
+      for (const auto& [id, at] : c.message_index_offsets) {
+        put_u16(content, id);
+        put_u64(content, at);
+      }
+      put_u64(content, c.message_index_length);
+      put_string(content, "zstd");
+      put_u64(content, c.compressed_size);
+      put_u64(content, c.uncompressed_size);
+      emit_record(kChunkIndex, content);
+    }
+    end_group();
+  }
 
   const uint64_t summary_offset_start = offset_;
   for (const Group& g : groups) {
@@ -288,7 +369,7 @@ void McapWriter::finish_locked() {
   put_u64(footer, summary_offset_start);
   emit(footer.data(), footer.size());
   std::vector<uint8_t> crc;
-  put_u32(crc, crc_ ^ kCrcInit);
+  put_u32(crc, crc_ ^ kInit);
   emit(crc.data(), crc.size());
   emit(kMagic.data(), kMagic.size());
   flush_locked();

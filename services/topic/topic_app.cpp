@@ -8,6 +8,7 @@
 //   pam-topic replay FILE --domain N [--rate X] [--live-domain D] [--wait S]
 //        publishes a recording again, plain DDS (no security), on a domain of its own
 //   pam-topic info FILE [--args]                     a recording's channels and counts (or its args)
+//   pam-topic recover FILE [--out F]                 a whole, indexed copy of a recording cut short
 // TOPIC: pam/<rig>/<what> or <what> (plant/state) with --rig. Exit 0, 1 (nothing came), 2 (usage).
 #include <CLI/CLI.hpp>
 
@@ -44,6 +45,8 @@ int main(int argc, char** argv) {
   auto* record = app.add_subcommand("record", "write the rig's monitoring topics (--all: every topic) to an MCAP file");
   auto* replay = app.add_subcommand("replay", "publish a recording again, on a domain of its own (plain DDS)");
   auto* info = app.add_subcommand("info", "a recording's channels, message counts and how its run was started");
+  auto* recover =
+      app.add_subcommand("recover", "a whole, indexed copy of a recording cut short (default FILE.recovered.mcap)");
   std::string out_file, run_args, in_file;
   std::vector<std::string> until_files;
   bool all = false, args_only = false, wait_for_run = false;
@@ -76,6 +79,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 600.0));
   info->add_option("file", in_file, "the MCAP file")->required()->check(CLI::ExistingFile);
   info->add_flag("--args", args_only, "print only how the recorded run was started, one argument per line");
+  std::string recovered;
+  recover->add_option("file", in_file, "the MCAP file (pamctl record), whole or cut short")
+      ->required()
+      ->check(CLI::ExistingFile);
+  recover->add_option("--out", recovered,
+                      "the copy to write (must not exist; default FILE without .mcap + .recovered.mcap)");
   for (auto* sub : {list, echo, hz}) {
     sub->add_option("--rig", rig, "the rig (topics pam/<rig>/...)")->capture_default_str();
     sub->add_option("--seconds", seconds, "stop after this long (list: 2, hz: 5, echo: never)")
@@ -96,6 +105,14 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, [](int) { g_stop = true; });
   std::signal(SIGPIPE, [](int) { g_stop = true; });
   if (info->parsed()) return info_main(in_file, args_only);
+  if (recover->parsed()) {
+    if (recovered.empty())
+      recovered = (in_file.size() > 5 && in_file.compare(in_file.size() - 5, 5, ".mcap") == 0
+                       ? in_file.substr(0, in_file.size() - 5)
+                       : in_file) +
+                  ".recovered.mcap";
+    return recover_main(in_file, recovered);
+  }
   if (replay->parsed()) return replay_main(in_file, domain, replay_rate, live_domain, wait_readers, g_stop);
   if (record->parsed())
     return record_main(rig, out_file, all, seconds, until_files, run_args, domain, wait_for_run, g_stop);

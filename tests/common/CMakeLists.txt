@@ -21,9 +21,9 @@ target_compile_definitions(pam_config_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CU
 pam_test(pam_io_test SOURCES io/run_files_test.cpp io/reference_csv_test.cpp LIBS pam_io)
 target_compile_definitions(pam_io_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
-pam_test(pam_mcap_writer_test SOURCES io/mcap_writer_test.cpp LIBS pam_io)
+pam_test(pam_mcap_writer_test SOURCES io/mcap_writer_test.cpp LIBS pam_io PkgConfig::ZSTD)
 target_compile_definitions(pam_mcap_writer_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
-pam_test(pam_mcap_reader_test SOURCES io/mcap_reader_test.cpp LIBS pam_io)
+pam_test(pam_mcap_reader_test SOURCES io/mcap_reader_test.cpp LIBS pam_io PkgConfig::ZSTD)
 target_compile_definitions(pam_mcap_reader_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
 pam_test(pam_sim_core_test SOURCES sim/sim_runner_test.cpp sim/long_run_test.cpp LIBS pam_sim_core pam_config)

@@ -9,3 +9,8 @@ set_tests_properties(Tools.mcap_reference_reader PROPERTIES TIMEOUT 300 LABELS s
 add_test(NAME Tools.npm_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/npm_install.sh)
 set_tests_properties(Tools.npm_install PROPERTIES TIMEOUT 300 FIXTURES_SETUP pam_npm LABELS service)
 set_tests_properties(Tools.mcap_reference_reader PROPERTIES FIXTURES_REQUIRED pam_npm)
+# A recording cut short made whole by pamctl record --recover, read by the reference reader.
+add_test(NAME Tools.mcap_recover
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mcap_recover_check.sh $<TARGET_FILE:pam_mcap_sample> ${PROJECT_BINARY_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/mcap_recover)
+set_tests_properties(Tools.mcap_recover PROPERTIES TIMEOUT 120 LABELS service FIXTURES_REQUIRED pam_npm)

@@ -2,19 +2,22 @@
 // Reads an MCAP file with the reference TypeScript library (@mcap/core, pinned in package.json)
 // and prints what it found as JSON; exit 1 (message on stderr) if the file does not parse.
 //   usage: node tests/tools/mcap_check.js FILE
-// Two passes:
+// Both with @mcap/support's decompress handlers (zstd, lz4, bz2), as the Foxglove app opens a file.
+// Three passes:
 //   - McapIndexedReader: magic, Header, Footer, the summary (its CRC is checked when not 0), the
-//     Schema and Channel records and the Statistics found there.
-//   - McapStreamReader over the whole file: every record of the data section, so Message records
-//     are counted for real (McapIndexedReader.readMessages only follows Chunk Indexes, and an
-//     unchunked file has none). The data section's CRC (Data End) is recomputed with zlib.crc32
-//     (Node 20.15 and later; older ones skip that comparison and print computed: null).
+//     Schema and Channel records and the Statistics found there;
+//   - its readMessages, which follows the Chunk Indexes (messagesIndexed: what the Foxglove app
+//     finds; an unchunked file has no index, so 0);
+//   - McapStreamReader over the whole file: every record of the data section, chunks opened, so
+//     Message records are counted for real. The data section's CRC (Data End) is recomputed with
+//     zlib.crc32 (Node 20.15 and later; older ones skip that comparison and print computed: null).
 // Timestamps are printed as decimal strings: nanoseconds since 1970 do not fit a JS number.
 "use strict";
 
 const fs = require("node:fs");
 const zlib = require("node:zlib");
 const { McapIndexedReader, McapStreamReader } = require("@mcap/core");
+const { loadDecompressHandlers } = require("@mcap/support");
 
 function fail(message) {
   process.stderr.write(`mcap_check: ${message}\n`);
@@ -36,8 +39,8 @@ function fileReadable(fd) {
 
 // Every record, in file order, read 4 MiB at a time; counts the messages per channel and computes
 // the CRC of the first `crcBytes` bytes (the data section).
-function streamPass(fd, crcBytes) {
-  const reader = new McapStreamReader({ validateCrcs: true });
+function streamPass(fd, crcBytes, decompressHandlers) {
+  const reader = new McapStreamReader({ validateCrcs: true, decompressHandlers });
   const perChannel = new Map();
   let messages = 0;
   let dataEnd;
@@ -69,16 +72,19 @@ async function main() {
   } catch (e) {
     fail(`cannot open ${path}: ${e.message}`);
   }
+  const decompressHandlers = await loadDecompressHandlers();
   let indexed;
+  let messagesIndexed = 0;
   try {
-    indexed = await McapIndexedReader.Initialize({ readable: fileReadable(fd) });
+    indexed = await McapIndexedReader.Initialize({ readable: fileReadable(fd), decompressHandlers });
+    for await (const _ of indexed.readMessages()) messagesIndexed += 1;
   } catch (e) {
     fail(`${path}: McapIndexedReader: ${e.message}`);
   }
   // The data section's CRC covers every byte before the Data End record (right before summary_start).
   let stream;
   try {
-    stream = streamPass(fd, Number(indexed.dataEndOffset));
+    stream = streamPass(fd, Number(indexed.dataEndOffset), decompressHandlers);
   } catch (e) {
     fail(`${path}: McapStreamReader: ${e.message}`);
   }
@@ -110,6 +116,7 @@ async function main() {
       })),
     messages: stats ? Number(stats.messageCount) : null,
     messagesRead: stream.messages,
+    messagesIndexed,
     statistics: stats
       ? {
           schemaCount: stats.schemaCount,

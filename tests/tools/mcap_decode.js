@@ -1,49 +1,60 @@
 #!/usr/bin/env node
-// Decodes every message of an MCAP file of pam-ilc topics with Foxglove's own OMG IDL parser and
-// CDR reader (@foxglove/omgidl-parser, @foxglove/omgidl-serialization: what Foxglove uses to open
-// "omgidl"/"cdr" channels), each channel with its schema's text only; prints JSON: per channel the
-// schema's name and text, and per iteration the message count; every controller/metrics message;
-// the plant states as {iteration: {sample: x1}}. Exit 1 (message on stderr) if anything does not decode.
+// Decodes every message of an MCAP file of pam-ilc topics as the Foxglove app opens a local file:
+// McapIndexedReader (@mcap/core) through the chunk indexes, with @mcap/support's decompress handlers,
+// and Foxglove's own OMG IDL parser and CDR reader (@foxglove/omgidl-parser,
+// @foxglove/omgidl-serialization: what Foxglove uses for "omgidl"/"cdr" channels), each channel with
+// its schema's text only. Prints JSON: per channel the schema's name and text, and per iteration the
+// message count; every controller/metrics message; the plant states as {iteration: {sample: x1}};
+// the Statistics' message count. Exit 1 (message on stderr) if anything does not decode, or if the
+// indexes do not lead to every message the Statistics count.
 //   usage: node tests/tools/mcap_decode.js FILE
 "use strict";
 const fs = require("node:fs");
-const { McapStreamReader } = require("@mcap/core");
+const { McapIndexedReader } = require("@mcap/core");
+const { loadDecompressHandlers } = require("@mcap/support");
 const { parseIDL } = require("@foxglove/omgidl-parser");
 const { MessageReader } = require("@foxglove/omgidl-serialization");
 
 const fail = (m) => { process.stderr.write(`mcap_decode: ${m}\n`); process.exit(1); };
 const file = process.argv[2];
 if (!file) fail("usage: mcap_decode.js FILE");
-const reader = new McapStreamReader({ validateCrcs: true });
-const fd = fs.openSync(file, "r");
-const buffer = Buffer.alloc(4 << 20);
-const schemas = new Map(), channels = new Map(), decoders = new Map();
-const out = { channels: {}, metrics: [], states: {} };
-const count = (topic, k) => { const c = out.channels[topic].iterations; c[k] = (c[k] || 0) + 1; };
-let dataEnd = false;  // the summary section repeats the Schema and Channel records: stop before it
-for (let pos = 0, n; !dataEnd && (n = fs.readSync(fd, buffer, 0, buffer.length, pos)) > 0; pos += n) {
-  reader.append(buffer.subarray(0, n));
-  for (let rec; !dataEnd && (rec = reader.nextRecord()); ) {
-    if (rec.type === "DataEnd") dataEnd = true;
-    else if (rec.type === "Schema") schemas.set(rec.id, rec);
-    else if (rec.type === "Channel") {
-      const s = schemas.get(rec.schemaId);
-      if (!s) fail(`channel ${rec.topic}: no schema ${rec.schemaId}`);
-      const text = new TextDecoder().decode(s.data);
-      try {
-        decoders.set(rec.id, new MessageReader(s.name, parseIDL(text)));
-      } catch (e) { fail(`channel ${rec.topic}: schema ${s.name} does not parse: ${e.message}`); }
-      channels.set(rec.id, rec);
-      out.channels[rec.topic] = { schema: s.name, encoding: s.encoding, messageEncoding: rec.messageEncoding, text, iterations: {}, messages: 0 };
-    } else if (rec.type === "Message") {
-      const ch = channels.get(rec.channelId);
-      let m;
-      try { m = decoders.get(rec.channelId).readMessage(rec.data); } catch (e) { fail(`a message of ${ch.topic} does not decode: ${e.message}`); }
-      out.channels[ch.topic].messages++;
-      count(ch.topic, m.iteration ?? "-");
-      if (ch.topic.endsWith("/controller/metrics")) out.metrics.push({ iteration: m.iteration, J: m.J, samples: Number(m.samples) });
-      if (ch.topic.endsWith("/plant/state")) (out.states[m.iteration] ??= {})[Number(m.sample)] = m.x1;
-    }
+
+async function main() {
+  const fd = fs.openSync(file, "r");
+  const readable = {
+    size: async () => BigInt(fs.fstatSync(fd).size),
+    read: async (offset, size) => {
+      const b = Buffer.alloc(Number(size));
+      if (fs.readSync(fd, b, 0, b.length, Number(offset)) !== b.length) throw new Error(`short read at ${offset}`);
+      return new Uint8Array(b.buffer, b.byteOffset, b.byteLength);
+    },
+  };
+  const reader = await McapIndexedReader.Initialize({ readable, decompressHandlers: await loadDecompressHandlers() });
+  const out = { channels: {}, metrics: [], states: {}, messages: 0, statisticsMessages: null };
+  const decoders = new Map();
+  for (const ch of reader.channelsById.values()) {
+    const s = reader.schemasById.get(ch.schemaId);
+    if (!s) fail(`channel ${ch.topic}: no schema ${ch.schemaId}`);
+    const text = new TextDecoder().decode(s.data);
+    try {
+      decoders.set(ch.id, new MessageReader(s.name, parseIDL(text)));
+    } catch (e) { fail(`channel ${ch.topic}: schema ${s.name} does not parse: ${e.message}`); }
+    out.channels[ch.topic] = { schema: s.name, encoding: s.encoding, messageEncoding: ch.messageEncoding, text, iterations: {}, messages: 0 };
   }
+  for await (const rec of reader.readMessages()) {
+    const ch = reader.channelsById.get(rec.channelId);
+    let m;
+    try { m = decoders.get(rec.channelId).readMessage(rec.data); } catch (e) { fail(`a message of ${ch.topic} does not decode: ${e.message}`); }
+    const c = out.channels[ch.topic];
+    c.messages++;
+    c.iterations[m.iteration ?? "-"] = (c.iterations[m.iteration ?? "-"] || 0) + 1;
+    out.messages++;
+    if (ch.topic.endsWith("/controller/metrics")) out.metrics.push({ iteration: m.iteration, J: m.J, samples: Number(m.samples) });
+    if (ch.topic.endsWith("/plant/state")) (out.states[m.iteration] ??= {})[Number(m.sample)] = m.x1;
+  }
+  if (reader.statistics) out.statisticsMessages = Number(reader.statistics.messageCount);
+  if (out.statisticsMessages !== out.messages)
+    fail(`the chunk indexes lead to ${out.messages} messages, the Statistics count ${out.statisticsMessages}`);
+  process.stdout.write(JSON.stringify(out) + "\n");
 }
-process.stdout.write(JSON.stringify(out) + "\n");
+main().catch((e) => fail(e.stack || String(e)));

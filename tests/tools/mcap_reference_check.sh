@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # ctest Tools.mcap_reference_reader: pam_mcap_sample writes an MCAP file with pam::io::McapWriter and
 # prints what it wrote; tests/tools/mcap_check.js reads the file back with the reference library
-# (@mcap/core) and the two JSON descriptions must agree. A truncated copy must be refused (the
-# check is not vacuous). Installs @mcap/core (npm ci, versions from package-lock.json) into
+# (@mcap/core, with @mcap/support's zstd) and the two JSON descriptions must agree, for zstd-chunked
+# files (the indexed reader finds every message through the chunk indexes) and an unchunked one. A
+# truncated copy must be refused (the check is not vacuous). Installs @mcap/core (npm ci, versions from package-lock.json) into
 # tests/tools/node_modules when it is missing; fails, never skips, without node or npm.
 #   usage: mcap_reference_check.sh PAM_MCAP_SAMPLE OUT_DIR
 set -uo pipefail
@@ -27,7 +28,11 @@ echo "mcap reference check: @mcap/core $(node -p "require('$TOOLS/node_modules/@
 
 rm -rf "$OUT"
 mkdir -p "$OUT" || fail "cannot create $OUT"
-"$SAMPLE" "$OUT/sample.mcap" >"$OUT/written.json" || fail "$SAMPLE could not write $OUT/sample.mcap"
+# Three files: zstd chunks of 1 KiB (several chunks, each with its message indexes), the recorder's
+# 1 MiB (one chunk here), and unchunked (chunk size 0: what earlier releases wrote).
+for chunk in 1024 1048576 0; do
+echo "mcap reference check: chunks of $chunk bytes"
+"$SAMPLE" "$OUT/sample.mcap" "$chunk" >"$OUT/written.json" || fail "$SAMPLE could not write $OUT/sample.mcap"
 node "$TOOLS/mcap_check.js" "$OUT/sample.mcap" >"$OUT/read.json" || fail "the reference reader refused $OUT/sample.mcap"
 
 # What was written must be found, field by field (the reader's extra fields are not compared).
@@ -54,12 +59,17 @@ compare(written, read, "file");
 if (read.dataSectionCrc.stored === 0 || read.dataSectionCrc.stored !== read.dataSectionCrc.computed)
   problems.push(`data section CRC: ${JSON.stringify(read.dataSectionCrc)}`);
 if (read.summaryCrc === 0) problems.push("the Footer has no summary CRC");
+if (read.statistics.chunkCount > 0 && read.messagesIndexed !== read.messages)
+  problems.push(`the indexed reader found ${read.messagesIndexed} of ${read.messages} messages`);
 for (const p of problems) console.error(`  ${p}`);
 console.log(`mcap reference check: ${read.schemas.length} schemas, ${read.channels.length} channels, ` +
-  `${read.messagesRead} messages read (${read.messages} in Statistics); ` +
+  `${read.messagesRead} messages read (${read.messages} in Statistics, ${read.messagesIndexed} through the ` +
+  `${read.chunkIndexes} chunk indexes); ` +
   `CRCs: data ${read.dataSectionCrc.stored}, summary ${read.summaryCrc}; ${problems.length} differences`);
 process.exit(problems.length ? 1 : 0);
 JS
+
+done
 
 # A file cut short (no Footer, no trailing magic) must be refused.
 size=$(stat -c %s "$OUT/sample.mcap")

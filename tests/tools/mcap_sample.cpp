@@ -1,9 +1,12 @@
-// pam_mcap_sample OUT: writes an MCAP file with pam::io::McapWriter (2 schemas, 3 channels, one of
-// them without messages, timestamps of today's magnitude) and prints, as JSON on stdout, what it
-// wrote in the shape tests/tools/mcap_check.js prints, for mcap_reference_check.sh to compare.
+// pam_mcap_sample OUT [CHUNK_BYTES]: writes an MCAP file with pam::io::McapWriter (2 schemas, 3
+// channels, one of them without messages, timestamps of today's magnitude; zstd chunks of
+// CHUNK_BYTES, default 1 KiB so that there are several; 0: unchunked, as earlier releases wrote) and
+// prints, as JSON on stdout, what it wrote in the shape tests/tools/mcap_check.js prints, for
+// mcap_reference_check.sh to compare.
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <map>
 #include <sstream>
@@ -26,10 +29,11 @@ std::string quoted(const std::string& s) { return "\"" + s + "\""; }  // the nam
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: pam_mcap_sample OUT.mcap\n");
+  if (argc != 2 && argc != 3) {
+    std::fprintf(stderr, "usage: pam_mcap_sample OUT.mcap [CHUNK_BYTES]\n");
     return 2;
   }
+  const size_t chunk_bytes = argc == 3 ? std::strtoull(argv[2], nullptr, 10) : 1024;
   const std::vector<std::pair<std::string, std::string>> schemas{
       {"pam::JointState", "module pam { struct JointState { double angle; double velocity; }; };"},
       {"pam::Status", "module pam { struct Status { unsigned long iteration; string state; }; };"}};
@@ -41,7 +45,7 @@ int main(int argc, char** argv) {
 
   std::ostringstream json;
   try {
-    pam::io::McapWriter w(argv[1]);
+    pam::io::McapWriter w(argv[1], chunk_bytes);
     std::vector<uint16_t> schema_ids;
     json << "{\"header\":{\"profile\":\"\",\"library\":\"pam-ilc\"},\"schemas\":[";
     for (size_t i = 0; i < schemas.size(); ++i) {
@@ -83,9 +87,10 @@ int main(int argc, char** argv) {
     }
     w.close();
     json << "],\"messages\":" << total << ",\"messagesRead\":" << w.messages()
+         << ",\"messagesIndexed\":" << (w.chunks() > 0 ? w.messages() : 0)
          << ",\"statistics\":{\"schemaCount\":" << schemas.size() << ",\"channelCount\":" << channels.size()
-         << ",\"chunkCount\":0,\"messageStartTime\":\"" << first_time << "\",\"messageEndTime\":\"" << last_time
-         << "\"}}";
+         << ",\"chunkCount\":" << w.chunks() << ",\"messageStartTime\":\"" << first_time
+         << "\",\"messageEndTime\":\"" << last_time << "\"},\"chunkIndexes\":" << w.chunks() << "}";
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pam_mcap_sample: %s\n", e.what());
     return 1;

@@ -1,10 +1,12 @@
 // McapReader: what McapWriter wrote reads back the same (schemas, channels, every message in
-// order); a file cut short reads up to its last whole record; an uncompressed chunk written by
-// hand here from the spec is read, a compressed one is refused by name; a file that is not MCAP
-// is refused.
+// order), chunked (zstd) or not; a file cut short reads up to its last whole record or chunk;
+// chunks written by hand here from the spec, uncompressed and zstd, are read, another compression
+// is refused by name, and so is a chunk whose CRC or declared size is wrong; a file that is not
+// MCAP is refused.
 #include "io/mcap_reader.hpp"
 
 #include <gtest/gtest.h>
+#include <zstd.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -48,9 +50,9 @@ Bytes record(uint8_t op, const Bytes& content) {
   return r;
 }
 
-std::string write_sample(const std::string& name) {
+std::string write_sample(const std::string& name, size_t chunk_bytes = McapWriter::kDefaultChunkBytes) {
   const std::string path = temp_path(name);
-  McapWriter w(path);
+  McapWriter w(path, chunk_bytes);
   const uint16_t s = w.add_schema("pam::msg::PlantState", "omgidl",
                                   "module pam { module msg { struct PlantState { double x1; }; }; };");
   const uint16_t a = w.add_channel(s, "pam/r/plant/state", "cdr", {{"profile", "per_sample"}});
@@ -65,30 +67,33 @@ std::string write_sample(const std::string& name) {
 }
 
 TEST(McapReader, ReadsBackWhatTheWriterWrote) {
-  McapReader r(write_sample("sample.mcap"));
-  std::vector<McapReader::Message> got;
-  while (auto m = r.next()) got.push_back(*m);
-  ASSERT_EQ(got.size(), 5u);
-  EXPECT_FALSE(r.truncated());
-  ASSERT_EQ(r.schemas().size(), 1u);
-  EXPECT_EQ(r.schemas().at(1).name, "pam::msg::PlantState");
-  EXPECT_EQ(r.schemas().at(1).encoding, "omgidl");
-  ASSERT_EQ(r.channels().size(), 2u);
-  EXPECT_EQ(r.channels().at(1).topic, "pam/r/plant/state");
-  EXPECT_EQ(r.channels().at(1).metadata.at("profile"), "per_sample");
-  EXPECT_EQ(r.channels().at(2).schema_id, 0);
-  EXPECT_EQ(r.metadata().at("pam-ilc").at("args"), "--set\nrig=r");
-  for (uint8_t i = 0; i < 5; ++i) {
-    EXPECT_EQ(got[i].channel_id, i % 2 ? 2 : 1);
-    EXPECT_EQ(got[i].log_time, 1000u + i);
-    EXPECT_EQ(got[i].publish_time, 900u + i);
-    EXPECT_EQ(got[i].sequence, i / 2u);  // each channel counts its own
-    EXPECT_EQ(got[i].data, (Bytes{i, static_cast<uint8_t>(i + 1), 7}));
+  for (const size_t chunk : {McapWriter::kDefaultChunkBytes, size_t{0}, size_t{40}}) {
+    SCOPED_TRACE("chunks of " + std::to_string(chunk) + " bytes");
+    McapReader r(write_sample("sample.mcap", chunk));
+    std::vector<McapReader::Message> got;
+    while (auto m = r.next()) got.push_back(*m);
+    ASSERT_EQ(got.size(), 5u);
+    EXPECT_FALSE(r.truncated());
+    ASSERT_EQ(r.schemas().size(), 1u);
+    EXPECT_EQ(r.schemas().at(1).name, "pam::msg::PlantState");
+    EXPECT_EQ(r.schemas().at(1).encoding, "omgidl");
+    ASSERT_EQ(r.channels().size(), 2u);
+    EXPECT_EQ(r.channels().at(1).topic, "pam/r/plant/state");
+    EXPECT_EQ(r.channels().at(1).metadata.at("profile"), "per_sample");
+    EXPECT_EQ(r.channels().at(2).schema_id, 0);
+    EXPECT_EQ(r.metadata().at("pam-ilc").at("args"), "--set\nrig=r");
+    for (uint8_t i = 0; i < 5; ++i) {
+      EXPECT_EQ(got[i].channel_id, i % 2 ? 2 : 1);
+      EXPECT_EQ(got[i].log_time, 1000u + i);
+      EXPECT_EQ(got[i].publish_time, 900u + i);
+      EXPECT_EQ(got[i].sequence, i / 2u);  // each channel counts its own
+      EXPECT_EQ(got[i].data, (Bytes{i, static_cast<uint8_t>(i + 1), 7}));
+    }
   }
 }
 
 TEST(McapReader, AFileCutShortReadsUpToItsLastWholeRecord) {
-  const std::string whole = write_sample("whole.mcap");
+  const std::string whole = write_sample("whole.mcap", 0);  // unchunked: messages are records of the file
   std::ifstream in(whole, std::ios::binary);
   Bytes b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   // Magic 8, Header 9 + 4 + 0 + 4 + 7, Schema, Channel, Channel, then messages of 9 + 2+4+8+8+3 = 34 bytes.
@@ -114,7 +119,33 @@ TEST(McapReader, AFileCutShortReadsUpToItsLastWholeRecord) {
   EXPECT_TRUE(r.truncated());
 }
 
-Bytes chunk_file(const std::string& compression) {
+// A chunked file cut in its second chunk (a recorder killed): the first chunk's messages, then the end.
+TEST(McapReader, AChunkedFileCutShortReadsUpToItsLastWholeChunk) {
+  const std::string whole = write_sample("whole_chunked.mcap", 60);  // a chunk every 2 messages of 34 bytes
+  std::ifstream in(whole, std::ios::binary);
+  Bytes b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  size_t pos = 8, chunks = 0, cut_at = 0;
+  while (pos + 9 <= b.size()) {
+    uint64_t n = 0;
+    for (int i = 0; i < 8; ++i) n |= static_cast<uint64_t>(b[pos + 1 + static_cast<size_t>(i)]) << (8 * i);
+    if (b[pos] == 0x06 && ++chunks == 2) {
+      cut_at = pos + 9 + n / 2;  // in the middle of the second chunk
+      break;
+    }
+    pos += 9 + n;
+  }
+  ASSERT_EQ(chunks, 2u);
+  const std::string cut = temp_path("cut_chunked.mcap");
+  write_file(cut, b, cut_at);
+  McapReader r(cut);
+  std::vector<uint64_t> times;
+  while (auto m = r.next()) times.push_back(m->log_time);
+  EXPECT_EQ(times, (std::vector<uint64_t>{1000, 1001}));
+  EXPECT_TRUE(r.truncated());
+}
+
+// One chunk holding a schema, a channel and a message; `crc` is its uncompressed_crc (0: none).
+Bytes chunk_file(const std::string& compression, uint32_t crc = 0) {
   Bytes inner;
   Bytes schema;
   le(schema, 1, 2);
@@ -135,14 +166,19 @@ Bytes chunk_file(const std::string& compression) {
   message.push_back(0xAB);
   for (const Bytes& r : {record(0x03, schema), record(0x04, channel), record(0x05, message)})
     inner.insert(inner.end(), r.begin(), r.end());
+  Bytes records = inner;
+  if (compression == "zstd") {
+    records.resize(ZSTD_compressBound(inner.size()));
+    records.resize(ZSTD_compress(records.data(), records.size(), inner.data(), inner.size(), 3));
+  }
   Bytes chunk;
   le(chunk, 42, 8);
   le(chunk, 42, 8);
   le(chunk, inner.size(), 8);
-  le(chunk, 0, 4);
+  le(chunk, crc, 4);
   str(chunk, compression);
-  le(chunk, inner.size(), 8);
-  chunk.insert(chunk.end(), inner.begin(), inner.end());
+  le(chunk, records.size(), 8);
+  chunk.insert(chunk.end(), records.begin(), records.end());
   Bytes file{0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
   const Bytes c = record(0x06, chunk), end = record(0x0F, Bytes(4, 0));
   file.insert(file.end(), c.begin(), c.end());
@@ -150,26 +186,53 @@ Bytes chunk_file(const std::string& compression) {
   return file;
 }
 
-TEST(McapReader, ReadsAnUncompressedChunkAndRefusesACompressedOneByName) {
-  const std::string plain = temp_path("chunk.mcap"), zstd = temp_path("zstd.mcap");
-  const Bytes a = chunk_file(""), b = chunk_file("zstd");
-  write_file(plain, a);
-  write_file(zstd, b);
-  McapReader r(plain);
-  const auto m = r.next();
-  ASSERT_TRUE(m.has_value());
-  EXPECT_EQ(m->channel_id, 3);
-  EXPECT_EQ(m->log_time, 42u);
-  EXPECT_EQ(m->data, Bytes{0xAB});
-  EXPECT_EQ(r.channels().at(3).topic, "pam/r/x");
-  EXPECT_FALSE(r.next().has_value());
-  EXPECT_FALSE(r.truncated());
-  McapReader z(zstd);
+TEST(McapReader, ReadsUncompressedAndZstdChunksAndRefusesAnotherCompressionByName) {
+  for (const std::string compression : {"", "zstd"}) {
+    SCOPED_TRACE("compression '" + compression + "'");
+    const std::string path = temp_path("chunk.mcap");
+    write_file(path, chunk_file(compression));
+    McapReader r(path);
+    const auto m = r.next();
+    ASSERT_TRUE(m.has_value());
+    EXPECT_EQ(m->channel_id, 3);
+    EXPECT_EQ(m->log_time, 42u);
+    EXPECT_EQ(m->data, Bytes{0xAB});
+    EXPECT_EQ(r.channels().at(3).topic, "pam/r/x");
+    EXPECT_FALSE(r.next().has_value());
+    EXPECT_FALSE(r.truncated());
+  }
+  const std::string lz4 = temp_path("lz4.mcap");
+  write_file(lz4, chunk_file("lz4"));
+  McapReader z(lz4);
   try {
     z.next();
-    FAIL() << "a zstd chunk was read";
+    FAIL() << "an lz4 chunk was read";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("compressed with 'zstd'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("compressed with 'lz4'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(McapReader, AChunkWhoseCrcOrZstdSizeIsWrongIsRefused) {
+  const std::string bad_crc = temp_path("bad_crc.mcap");
+  write_file(bad_crc, chunk_file("zstd", 0x12345678));
+  McapReader c(bad_crc);
+  try {
+    c.next();
+    FAIL() << "a chunk with a wrong CRC was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("CRC"), std::string::npos) << e.what();
+  }
+  // uncompressed_size (byte 8 + 9 + 16 of the file) one more than the zstd frame declares.
+  Bytes b = chunk_file("zstd");
+  ++b[8 + 9 + 16];
+  const std::string bad_size = temp_path("bad_size.mcap");
+  write_file(bad_size, b);
+  McapReader s(bad_size);
+  try {
+    s.next();
+    FAIL() << "a zstd chunk declaring another size than its frame was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("does not declare"), std::string::npos) << e.what();
   }
 }
 

@@ -1,8 +1,9 @@
 // McapWriter: files read back record by record with a minimal reader written here from the spec
-// (https://mcap.dev/spec), independent of the writer's code.
+// (https://mcap.dev/spec), independent of the writer's code (chunks decompressed with libzstd).
 #include "io/mcap_writer.hpp"
 
 #include <gtest/gtest.h>
+#include <zstd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -30,7 +31,12 @@ enum Op : uint8_t {
   kSchema = 0x03,
   kChannel = 0x04,
   kMessage = 0x05,
+  kChunk = 0x06,
+  kMessageIndex = 0x07,
+  kChunkIndex = 0x08,
   kStatistics = 0x0B,
+  kMetadata = 0x0C,
+  kMetadataIndex = 0x0D,
   kSummaryOffset = 0x0E,
   kDataEnd = 0x0F,
 };
@@ -135,6 +141,48 @@ Parsed parse(const std::string& path) {
   return p;
 }
 
+// A chunk's records, decompressed (zstd) or as they are ("").
+Bytes chunk_records(const Parsed& p, const Record& chunk) {
+  Cursor c = chunk.content(p.file);
+  c.u64();
+  c.u64();
+  const uint64_t uncompressed = c.u64();
+  const uint32_t crc = c.u32();
+  const std::string compression = c.str();
+  const Bytes packed = c.bytes(c.u64());
+  Bytes out(uncompressed);
+  if (compression == "zstd") {
+    const size_t n = ZSTD_decompress(out.data(), out.size(), packed.data(), packed.size());
+    if (ZSTD_isError(n) != 0U || n != uncompressed) throw std::runtime_error("a chunk that does not decompress");
+  } else {
+    out = packed;
+  }
+  if (crc != crc32(out.data(), out.size())) throw std::runtime_error("a chunk's CRC");
+  return out;
+}
+
+// The content of every Message record, in file order: in the data section or inside its chunks.
+std::vector<Bytes> message_contents(const Parsed& p) {
+  std::vector<Bytes> out;
+  for (const Record& r : p.records) {
+    if (r.opcode == kMessage) {
+      Cursor c = r.content(p.file);
+      out.push_back(c.bytes(c.left()));
+    } else if (r.opcode == kChunk) {
+      const Bytes inner = chunk_records(p, r);
+      for (size_t pos = 0; pos < inner.size();) {
+        Cursor h{inner, pos + 1, pos + 9};
+        const uint64_t n = h.u64();
+        if (inner[pos] != kMessage) throw std::runtime_error("a chunk record that is not a message");
+        Cursor m{inner, pos + 9, pos + 9 + n};
+        out.push_back(m.bytes(n));
+        pos += 9 + n;
+      }
+    }
+  }
+  return out;
+}
+
 struct Written {
   uint16_t channel;
   uint64_t log_time, publish_time;
@@ -146,6 +194,7 @@ TEST(McapWriter, TestCrcMatchesTheStandardCheckValue) {
   EXPECT_EQ(crc32(reinterpret_cast<const uint8_t*>(check.data()), check.size()), 0xCBF43926U);
 }
 
+// Unchunked (chunk size 0: as earlier releases wrote, and what replay still reads).
 TEST(McapWriter, WritesRecordsSummaryStatisticsAndOffsets) {
   const std::string path = temp_path("three_channels.mcap");
   const std::string idl_a = "module pam { struct A { double x; }; };";
@@ -153,7 +202,7 @@ TEST(McapWriter, WritesRecordsSummaryStatisticsAndOffsets) {
   std::vector<Written> written;
   std::vector<uint16_t> schemas, channels;
   {
-    McapWriter w(path);
+    McapWriter w(path, 0);
     schemas.push_back(w.add_schema("pam::A", "omgidl", idl_a));
     schemas.push_back(w.add_schema("pam::B", "omgidl", idl_b));
     channels.push_back(w.add_channel(schemas[0], "rt/joint_state", "cdr", {{"qos", "reliable"}, {"rate", "1000"}}));
@@ -296,6 +345,137 @@ TEST(McapWriter, WritesRecordsSummaryStatisticsAndOffsets) {
   EXPECT_EQ(groups, (std::vector<uint8_t>{kSchema, kChannel, kStatistics}));
 }
 
+// Chunked, as the recorder writes: zstd Chunk records, each followed by a Message Index per channel
+// in it; the summary's Chunk Indexes and Metadata Index point at them; Statistics count the chunks.
+TEST(McapWriter, WritesZstdChunksWithMessageAndChunkIndexes) {
+  const std::string path = temp_path("chunked.mcap");
+  std::vector<Written> written;
+  {
+    McapWriter w(path, 200);  // a chunk every 5 or 6 messages of 10 bytes
+    const uint16_t s = w.add_schema("pam::A", "omgidl", "module pam { struct A { double x; }; };");
+    const uint16_t a = w.add_channel(s, "rt/a", "cdr");
+    const uint16_t b = w.add_channel(s, "rt/b", "cdr");
+    w.add_metadata("pam-ilc", {{"args", "--set rig=r"}});
+    for (uint64_t i = 0; i < 23; ++i) {
+      const uint16_t ch = i % 3 == 0 ? b : a;
+      const Bytes data(10, static_cast<uint8_t>(i));
+      written.push_back({ch, 1000 + 10 * i, 990 + 10 * i, data});
+      w.write(ch, 1000 + 10 * i, 990 + 10 * i, data.data(), data.size());
+    }
+    w.close();
+    EXPECT_EQ(w.chunks(), 5U);  // 23 messages of 41 bytes, a chunk once 200 bytes are in it
+  }
+  const Parsed p = parse(path);
+  const Bytes& f = p.file;
+  std::vector<const Record*> chunks;
+  std::map<const Record*, std::vector<const Record*>> indexes;  // each chunk's Message Indexes
+  const Record* metadata = nullptr;
+  std::vector<const Record*> chunk_index_records;
+  const Record* statistics = nullptr;
+  std::vector<uint8_t> groups;
+  for (const Record& r : p.records) {
+    if (r.opcode == kChunk) chunks.push_back(&r);
+    if (r.opcode == kMessageIndex) {
+      ASSERT_FALSE(chunks.empty()) << "a Message Index before any chunk";
+      indexes[chunks.back()].push_back(&r);
+    }
+    if (r.opcode == kMetadata) metadata = &r;
+    if (r.opcode == kChunkIndex) chunk_index_records.push_back(&r);
+    if (r.opcode == kStatistics) statistics = &r;
+    if (r.opcode == kSummaryOffset) groups.push_back(r.content(f).u8());
+    EXPECT_NE(r.opcode, kMessage) << "a message outside the chunks";
+  }
+  ASSERT_EQ(chunks.size(), 5U);
+  ASSERT_EQ(chunk_index_records.size(), chunks.size());
+  EXPECT_EQ(groups, (std::vector<uint8_t>{kSchema, kChannel, kStatistics, kMetadataIndex, kChunkIndex}));
+
+  size_t next_message = 0;
+  for (size_t k = 0; k < chunks.size(); ++k) {
+    SCOPED_TRACE("chunk " + std::to_string(k));
+    const Record& chunk = *chunks[k];
+    Cursor c = chunk.content(f);
+    const uint64_t start = c.u64(), end = c.u64(), uncompressed = c.u64();
+    c.u32();
+    EXPECT_EQ(c.str(), "zstd");
+    const uint64_t compressed = c.u64();
+    const Bytes inner = chunk_records(p, chunk);  // checks the CRC too
+    // Its messages, as written and in order; the Message Indexes give each one's time and offset.
+    std::map<uint16_t, std::vector<std::pair<uint64_t, uint64_t>>> expected_index;
+    uint64_t lo = UINT64_MAX, hi = 0;
+    for (size_t pos = 0; pos < inner.size(); ++next_message) {
+      ASSERT_LT(next_message, written.size());
+      const Written& want = written[next_message];
+      Cursor h{inner, pos + 1, pos + 9};
+      const uint64_t n = h.u64();
+      Cursor m{inner, pos + 9, pos + 9 + n};
+      EXPECT_EQ(m.u16(), want.channel);
+      m.u32();
+      EXPECT_EQ(m.u64(), want.log_time);
+      EXPECT_EQ(m.u64(), want.publish_time);
+      EXPECT_EQ(m.bytes(m.left()), want.data);
+      expected_index[want.channel].emplace_back(want.log_time, pos);
+      lo = std::min(lo, want.log_time);
+      hi = std::max(hi, want.log_time);
+      pos += 9 + n;
+    }
+    EXPECT_EQ(start, lo);
+    EXPECT_EQ(end, hi);
+    std::map<uint16_t, std::vector<std::pair<uint64_t, uint64_t>>> index;
+    std::map<uint16_t, uint64_t> index_offsets;
+    for (const Record* mi : indexes[&chunk]) {
+      Cursor x = mi->content(f);
+      const uint16_t ch = x.u16();
+      index_offsets[ch] = mi->offset;
+      const uint32_t bytes = x.u32();
+      EXPECT_EQ(bytes, x.left());
+      while (x.left() > 0) {
+        const uint64_t t = x.u64();
+        index[ch].emplace_back(t, x.u64());
+      }
+    }
+    EXPECT_EQ(index, expected_index);
+    // Its Chunk Index.
+    Cursor ci = chunk_index_records[k]->content(f);
+    EXPECT_EQ(ci.u64(), start);
+    EXPECT_EQ(ci.u64(), end);
+    EXPECT_EQ(ci.u64(), chunk.offset);
+    EXPECT_EQ(ci.u64(), chunk.length);
+    const uint32_t map_bytes = ci.u32();
+    EXPECT_EQ(map_bytes, index_offsets.size() * 10);
+    std::map<uint16_t, uint64_t> offsets;
+    for (uint32_t i = 0; i < map_bytes / 10; ++i) {
+      const uint16_t ch = ci.u16();
+      offsets[ch] = ci.u64();
+    }
+    EXPECT_EQ(offsets, index_offsets);
+    const Record* last_index = indexes[&chunk].back();
+    EXPECT_EQ(ci.u64(), last_index->offset + last_index->length - (chunk.offset + chunk.length));
+    EXPECT_EQ(ci.str(), "zstd");
+    EXPECT_EQ(ci.u64(), compressed);
+    EXPECT_EQ(ci.u64(), uncompressed);
+    EXPECT_EQ(ci.left(), 0U);
+  }
+  EXPECT_EQ(next_message, written.size());
+  // Statistics: 23 messages, 1 metadata record, 5 chunks.
+  ASSERT_NE(statistics, nullptr);
+  Cursor st = statistics->content(f);
+  EXPECT_EQ(st.u64(), written.size());
+  st.u16();
+  st.u32();
+  EXPECT_EQ(st.u32(), 0U);  // attachments
+  EXPECT_EQ(st.u32(), 1U);  // metadata
+  EXPECT_EQ(st.u32(), 5U);  // chunks
+  // The Metadata Index points at the Metadata record.
+  ASSERT_NE(metadata, nullptr);
+  for (const Record& r : p.records) {
+    if (r.opcode != kMetadataIndex) continue;
+    Cursor mi = r.content(f);
+    EXPECT_EQ(mi.u64(), metadata->offset);
+    EXPECT_EQ(mi.u64(), metadata->length);
+    EXPECT_EQ(mi.str(), "pam-ilc");
+  }
+}
+
 TEST(McapWriter, EmptyFileIsComplete) {
   const std::string path = temp_path("empty.mcap");
   McapWriter(path).close();
@@ -316,22 +496,22 @@ TEST(McapWriter, EmptyFileIsComplete) {
 }
 
 TEST(McapWriter, MessageLargerThanTheBufferRoundTrips) {
-  const std::string path = temp_path("large.mcap");
   Bytes big(300 * 1024);
   for (size_t i = 0; i < big.size(); ++i) big[i] = static_cast<uint8_t>(i * 7 + i / 251);
-  {
-    McapWriter w(path);
-    const uint16_t ch = w.add_channel(0, "rt/blob", "cdr");
-    w.write(ch, 1, 1, big.data(), big.size());
-    w.write(ch, 2, 2, nullptr, 0);
+  for (const size_t chunk : {size_t{0}, McapWriter::kDefaultChunkBytes, size_t{1000}}) {
+    SCOPED_TRACE("chunks of " + std::to_string(chunk) + " bytes");
+    const std::string path = temp_path("large.mcap");
+    {
+      McapWriter w(path, chunk);
+      const uint16_t ch = w.add_channel(0, "rt/blob", "cdr");
+      w.write(ch, 1, 1, big.data(), big.size());
+      w.write(ch, 2, 2, nullptr, 0);
+    }
+    const std::vector<Bytes> m = message_contents(parse(path));
+    ASSERT_EQ(m.size(), 2U);
+    EXPECT_EQ(Bytes(m[0].begin() + 22, m[0].end()), big);
+    EXPECT_EQ(m[1].size(), 22U);
   }
-  const Parsed p = parse(path);
-  ASSERT_EQ(p.opcodes()[2], kMessage);
-  ASSERT_EQ(p.opcodes()[3], kMessage);
-  Cursor m = p.records[2].content(p.file);
-  m.bytes(22);
-  EXPECT_EQ(m.bytes(m.left()), big);
-  EXPECT_EQ(p.records[3].length, 9U + 22U);
 }
 
 TEST(McapWriter, ConcurrentWritersLoseNothing) {
@@ -358,9 +538,8 @@ TEST(McapWriter, ConcurrentWritersLoseNothing) {
   }
   const Parsed p = parse(path);
   std::map<uint16_t, uint32_t> next;
-  for (const Record& r : p.records) {
-    if (r.opcode != kMessage) continue;
-    Cursor m = r.content(p.file);
+  for (const Bytes& content : message_contents(p)) {  // zstd chunks of 1 MiB: 8 MiB of messages
+    Cursor m{content, 0, content.size()};
     const uint16_t id = m.u16();
     const uint32_t seq = m.u32();
     ASSERT_EQ(seq, next[id]++) << "channel " << id;
@@ -425,10 +604,14 @@ TEST(McapWriter, DiskFullThrowsWithTheReason) {
   if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
   McapWriter w("/dev/full");
   const uint16_t ch = w.add_channel(0, "rt/x", "cdr");
-  const Bytes data(4096, 0);
+  Bytes data(4096);  // not compressible: the chunks stay as large as what was written
+  uint32_t x = 12345;
   std::string what;
   try {
-    for (int i = 0; i < 64; ++i) w.write(ch, 1, 1, data.data(), data.size());  // 256 KiB: past the buffer
+    for (int i = 0; i < 512; ++i) {  // 2 MiB: past a chunk, each message new (zstd finds repeats)
+      for (uint8_t& b : data) b = static_cast<uint8_t>((x = x * 1664525U + 1013904223U) >> 24);
+      w.write(ch, 1, 1, data.data(), data.size());
+    }
   } catch (const std::runtime_error& e) {
     what = e.what();
   }
