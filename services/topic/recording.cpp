@@ -7,9 +7,12 @@
 namespace pam::services::topic {
 
 std::vector<TopicInfo> recorded_topics(bool all) {
+  // The flat telemetry holds the rows of the batched one, one message per sample; the controller
+  // writes it only while a reader is matched, and reading it slowed a lockstep run about 1.8x in one
+  // measurement: recorded with --all only.
   std::vector<TopicInfo> out;
   for (const auto& t : catalog())
-    if (all || t.dashboard) out.push_back(t);
+    if (all || (t.dashboard && t.what != "controller/telemetry_sample")) out.push_back(t);
   return out;
 }
 

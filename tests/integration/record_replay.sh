@@ -30,12 +30,14 @@ const no = (m) => { console.log(m); bad++; };
 const types = {
   "plant/state": "PlantState", "valve/command": "ValveCommand", "trial/command": "TrialCommand",
   "trial/status": "TrialStatus", "operator/command": "OperatorCommand", "controller/telemetry": "ControllerTelemetry",
-  "controller/telemetry_sample": "TelemetrySample", "controller/metrics": "IterationSummary",
+  "controller/metrics": "IterationSummary",
   "memory/status": "StoreStatus", "health": "Health",
 };
 const idlOf = (name) => fs.readdirSync(idl).filter((f) => f.endsWith(".idl")).map((f) => fs.readFileSync(`${idl}/${f}`, "utf8"))
   .find((t) => t.includes(`struct ${name} {`));
-// Every monitoring topic has its channel, with its type's schema: omgidl, the text of its idl/ file.
+// Every monitoring topic has its channel, with its type's schema: omgidl, the text of its idl/ file;
+// the flat telemetry (its rows are the batched one's) only with --record-all.
+if (check.channels.some((x) => x.topic === `pam/${rig}/controller/telemetry_sample`)) no("the flat telemetry was recorded without --record-all");
 if (check.channels.length !== Object.keys(types).length) no(`${check.channels.length} channels, expected ${Object.keys(types).length}`);
 for (const [what, name] of Object.entries(types)) {
   const topic = `pam/${rig}/${what}`, c = check.channels.find((x) => x.topic === topic), d = dec.channels[topic];
@@ -50,7 +52,7 @@ if (check.messages !== check.messagesRead) no(`Statistics: ${check.messages} mes
 const summary = fs.readFileSync(`${run}/summary.csv`, "utf8").trim().split("\n").slice(1).map((l) => l.split(","));
 if (summary.length !== N) no(`the run's summary has ${summary.length} rows`);
 const per = dec.metrics.length ? dec.metrics[0].samples : 0;
-const want = { "plant/state": per, "valve/command": per, "controller/telemetry_sample": per, "controller/telemetry": Math.ceil(per / 100), "controller/metrics": 1 };
+const want = { "plant/state": per, "valve/command": per, "controller/telemetry": Math.ceil(per / 100), "controller/metrics": 1 };
 for (const [what, w] of Object.entries(want))
   for (let k = 1; k <= N; k++) {
     const got = dec.channels[`pam/${rig}/${what}`].iterations[k] || 0;

@@ -22,6 +22,8 @@ TEST(Recording, MonitoringTopicsByDefaultEveryTopicWithAll) {
   EXPECT_TRUE(some.count("plant/state") && some.count("controller/telemetry") && some.count("controller/metrics"));
   EXPECT_FALSE(some.count("memory/upload") || some.count("memory/download") || some.count("memory/request"));
   EXPECT_TRUE(all.count("memory/upload") && all.count("memory/download"));
+  EXPECT_FALSE(some.count("controller/telemetry_sample"));  // the batched telemetry holds its rows
+  EXPECT_TRUE(all.count("controller/telemetry_sample"));
 }
 
 TEST(Recording, EveryTypeHasTheIdlFileThatDefinesItAsItsSchema) {
