@@ -89,8 +89,8 @@ int main(int argc, char** argv) {
     json << "],\"messages\":" << total << ",\"messagesRead\":" << w.messages()
          << ",\"messagesIndexed\":" << (w.chunks() > 0 ? w.messages() : 0)
          << ",\"statistics\":{\"schemaCount\":" << schemas.size() << ",\"channelCount\":" << channels.size()
-         << ",\"chunkCount\":" << w.chunks() << ",\"messageStartTime\":\"" << first_time
-         << "\",\"messageEndTime\":\"" << last_time << "\"},\"chunkIndexes\":" << w.chunks() << "}";
+         << ",\"chunkCount\":" << w.chunks() << ",\"messageStartTime\":\"" << first_time << "\",\"messageEndTime\":\""
+         << last_time << "\"},\"chunkIndexes\":" << w.chunks() << "}";
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pam_mcap_sample: %s\n", e.what());
     return 1;
