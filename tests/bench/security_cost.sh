@@ -85,11 +85,11 @@ declare -A gov=(
 )
 E=ENCRYPT_WITH_ORIGIN_AUTHENTICATION S=SIGN_WITH_ORIGIN_AUTHENTICATION
 variant rtps-sign SIGN_WITH_ORIGIN_AUTHENTICATION NONE NONE NONE && gov[rtps-sign]=$WORK/gov_rtps-sign
-variant issue27-table NONE "$S" "$E" "$E" && gov[issue27-table]=$WORK/gov_issue27-table
+variant proposed-table NONE "$S" "$E" "$E" && gov[proposed-table]=$WORK/gov_proposed-table
 variant per-sample-sign-origin NONE "$S" "$E" NONE && gov[per-sample-sign-origin]=$WORK/gov_per-sample-sign-origin
 variant per-sample-sign NONE SIGN "$E" NONE && gov[per-sample-sign]=$WORK/gov_per-sample-sign
 variant no-message-protection NONE NONE NONE NONE && gov[no-message-protection]=$WORK/gov_no-message-protection
-order=(today rtps-sign issue27-table per-sample-sign-origin per-sample-sign no-message-protection)
+order=(today rtps-sign proposed-table per-sample-sign-origin per-sample-sign no-message-protection)
 echo
 echo "== lockstep under other governances, $REPEATS x (3 iterations of $DURATION s) each (s per iteration)"
 declare -A gtimes
