@@ -3,6 +3,9 @@
 // quantisation and noise, the velocity estimate, when a setpoint reaches the valves) can be
 // measured over many iterations in seconds instead of minutes. Prints the summary per iteration.
 //   gateway_loop_bench [--config FILE] [--set k=v]... [--timing arrival|next-tick] [--delay S]
+//                      [--stall K:S:N]   (iteration K, after sample S: the host stalls N periods, as a
+//                      late wake-up in real time: the valves hold the last setpoint, the samples
+//                      between are skipped, their profile rows kept from the iteration before)
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -32,7 +35,15 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"arrival", "next-tick"}));
   app.add_option("--delay", delay, "arrival: state -> setpoint latency [s]")->capture_default_str();
   app.add_option("--noise", noise, "sensor noise amplitude [rad]")->capture_default_str();
+  std::string stall;
+  app.add_option("--stall", stall, "K:S:N: in iteration K after sample S the host stalls N periods");
   CLI11_PARSE(app, argc, argv);
+  unsigned stall_k = 0, stall_n = 0;
+  unsigned long long stall_s = 0;
+  if (!stall.empty() && std::sscanf(stall.c_str(), "%u:%llu:%u", &stall_k, &stall_s, &stall_n) != 3) {
+    std::fprintf(stderr, "gateway_loop_bench: --stall K:S:N, got '%s'\n", stall.c_str());
+    return 2;
+  }
   config::Experiment e = config::load_experiment(config_file, sets);
   rig::EmulatorOptions eo;
   eo.noise = noise;
@@ -69,6 +80,17 @@ int main(int argc, char** argv) {
     metrics.begin(k);
     math::ValveVoltages held{e.plant.pam.u_o, e.plant.pam.u_o, false};
     for (std::uint64_t i = 0; i < n; ++i) {
+      if (k == stall_k && i == stall_s + 1 && stall_n > 0) {  // the stall: held setpoints, rows kept
+        for (unsigned j = 0; j < stall_n && i < n; ++j, ++i) {
+          std::copy(&prev[i * width], &prev[(i + 1) * width], &next[i * width]);
+          clock += T;
+        }
+        gw.measure(clock);
+        std::printf("# stall: samples %llu-%llu skipped, state then x1 %.4f x2 %.4f\n",
+                    static_cast<unsigned long long>(stall_s + 1), static_cast<unsigned long long>(i - 1), gw.state().x1,
+                    gw.state().x2);
+        if (i >= n) break;
+      }
       const double t = static_cast<double>(i) * T;
       const math::PlantState x = gw.state();  // read at this tick
       const sim::ControlSample c =
