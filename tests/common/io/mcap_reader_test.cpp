@@ -66,6 +66,24 @@ std::string write_sample(const std::string& name, size_t chunk_bytes = McapWrite
   return path;
 }
 
+Bytes read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return Bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+// The offset of the middle of the `nth` record of `opcode` in a file's data section, read by hand
+// (0 if there is none).
+size_t middle_of(const Bytes& b, uint8_t opcode, int nth) {
+  size_t pos = 8;
+  int seen = 0;
+  while (pos + 9 <= b.size()) {
+    uint64_t n = 0;
+    for (int i = 0; i < 8; ++i) n |= static_cast<uint64_t>(b[pos + 1 + static_cast<size_t>(i)]) << (8 * i);
+    if (b[pos] == opcode && ++seen == nth) return pos + 9 + n / 2;
+    pos += 9 + n;
+  }
+  return 0;
+}
+
 TEST(McapReader, ReadsBackWhatTheWriterWrote) {
   for (const size_t chunk : {McapWriter::kDefaultChunkBytes, size_t{0}, size_t{40}}) {
     SCOPED_TRACE("chunks of " + std::to_string(chunk) + " bytes");
@@ -93,23 +111,11 @@ TEST(McapReader, ReadsBackWhatTheWriterWrote) {
 }
 
 TEST(McapReader, AFileCutShortReadsUpToItsLastWholeRecord) {
-  const std::string whole = write_sample("whole.mcap", 0);  // unchunked: messages are records of the file
-  std::ifstream in(whole, std::ios::binary);
-  Bytes b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const Bytes b = read_all(write_sample("whole.mcap", 0));  // unchunked: messages are records of the file
   // Magic 8, Header 9 + 4 + 0 + 4 + 7, Schema, Channel, Channel, then messages of 9 + 2+4+8+8+3 = 34 bytes.
   const std::string cut = temp_path("cut.mcap");
-  size_t first_message = 8 + 9 + 4 + 4 + 7;
-  // Find the offset of the third message by reading the records of the whole file by hand.
-  size_t pos = 8, messages = 0, cut_at = 0;
-  while (pos + 9 <= b.size()) {
-    uint64_t n = 0;
-    for (int i = 0; i < 8; ++i) n |= static_cast<uint64_t>(b[pos + 1 + static_cast<size_t>(i)]) << (8 * i);
-    if (b[pos] == 0x05 && ++messages == 3) {
-      cut_at = pos + 9 + n / 2;  // in the middle of the third message
-      break;
-    }
-    pos += 9 + n;
-  }
+  const size_t first_message = 8 + 9 + 4 + 4 + 7;
+  const size_t cut_at = middle_of(b, 0x05, 3);  // in the middle of the third message
   ASSERT_GT(cut_at, first_message);
   write_file(cut, b, cut_at);
   McapReader r(cut);
@@ -121,20 +127,9 @@ TEST(McapReader, AFileCutShortReadsUpToItsLastWholeRecord) {
 
 // A chunked file cut in its second chunk (a recorder killed): the first chunk's messages, then the end.
 TEST(McapReader, AChunkedFileCutShortReadsUpToItsLastWholeChunk) {
-  const std::string whole = write_sample("whole_chunked.mcap", 60);  // a chunk every 2 messages of 34 bytes
-  std::ifstream in(whole, std::ios::binary);
-  Bytes b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  size_t pos = 8, chunks = 0, cut_at = 0;
-  while (pos + 9 <= b.size()) {
-    uint64_t n = 0;
-    for (int i = 0; i < 8; ++i) n |= static_cast<uint64_t>(b[pos + 1 + static_cast<size_t>(i)]) << (8 * i);
-    if (b[pos] == 0x06 && ++chunks == 2) {
-      cut_at = pos + 9 + n / 2;  // in the middle of the second chunk
-      break;
-    }
-    pos += 9 + n;
-  }
-  ASSERT_EQ(chunks, 2u);
+  const Bytes b = read_all(write_sample("whole_chunked.mcap", 60));  // a chunk every 2 messages of 34 bytes
+  const size_t cut_at = middle_of(b, 0x06, 2);                       // in the middle of the second chunk
+  ASSERT_GT(cut_at, 0u);
   const std::string cut = temp_path("cut_chunked.mcap");
   write_file(cut, b, cut_at);
   McapReader r(cut);
