@@ -26,6 +26,10 @@ class AlphaBetaEstimator {
   // ignored. update(z) is update(z, period).
   const VelocityEstimate& update(double measured_x1, double dt) noexcept;
 
+  // Back to an earlier estimate (the caller's copy of it), the counts kept: for a caller that
+  // predicted through failed readings and then gets one timed from the last good reading.
+  void rewind(const VelocityEstimate& earlier) noexcept { est_ = earlier; }
+
   const VelocityEstimate& estimate() const noexcept { return est_; }
   double alpha() const noexcept { return alpha_; }
   double beta() const noexcept { return beta_; }

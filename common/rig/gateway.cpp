@@ -44,6 +44,8 @@ void Gateway::open(double now) {
   }
   angle_ = r.angle;
   est_.reset(r.angle);
+  good_ = est_.estimate();
+  predicted_ = false;
   last_read_ = now;
   guard_.reset(now);
   guard_.check(r, now, false);
@@ -73,15 +75,26 @@ bool Gateway::read(double now, bool running) {
   // With a sequence counter of known period, the time between two readings is the module's, not
   // the gateway's: a reply that waited in a queue is not a sample taken late (seen: |s_phi| 0.51
   // from such a reading on a loaded machine).
+  bool by_counter = false;
   if (r.ok && r.sequence >= 0 && e_.gateway.sequence_period > 0.0) {
-    if (last_seq_ >= 0) dt = static_cast<double>((r.sequence - last_seq_ + 65536) % 65536) * e_.gateway.sequence_period;
+    if (last_seq_ >= 0) {
+      dt = static_cast<double>((r.sequence - last_seq_ + 65536) % 65536) * e_.gateway.sequence_period;
+      by_counter = true;
+    }
     last_seq_ = r.sequence;
   }
   if (r.ok) {
     angle_ = r.angle;
+    // Timed by the counter, dt runs from the last good reading: the predictions made since for the
+    // failed ones covered part of it already and are undone first. Counted twice, 20 ms without an
+    // answer moved the estimate by about half the velocity, and the valves got 0 and 8.2 V.
+    if (by_counter && predicted_) est_.rewind(good_);
     est_.update(r.angle, dt);
+    good_ = est_.estimate();
+    predicted_ = false;
   } else {
     est_.update(std::nan(""), dt);  // prediction only until the next good reading
+    predicted_ = true;
   }
   return true;
 }
@@ -105,6 +118,8 @@ bool Gateway::write(double u_l, double u_r, double now) {
 
 void Gateway::start_homing(double now) {
   est_.reset(angle_);
+  good_ = est_.estimate();
+  predicted_ = false;
   last_read_ = now;
   homing_.start(now);
 }

@@ -83,6 +83,10 @@ class Gateway {
   double angle_ = 0.0;
   double last_read_ = 0.0;  // when the last reading was taken
   int last_seq_ = -1;       // its sequence counter
+  // The estimate at the last good reading, and whether failed readings have been predicted since
+  // (a reading timed by the counter spans them: their prediction is undone before it counts).
+  math::VelocityEstimate good_;
+  bool predicted_ = false;
   double last_write_ok_ = 0.0;
   std::optional<std::string> fault_;
   std::string none_;

@@ -157,6 +157,40 @@ TEST(Gateway, ReadingsAreTimedByTheModulesSequenceCounterNotByWhenTheReplyCame) 
   EXPECT_GT(worst[0], 2 * worst[1]);
 }
 
+TEST(Gateway, ReadingsThatFailedDoNotCountTwiceInTheVelocityEstimate) {
+  // The module does not answer for 4 periods (20 ms, under gateway.stale_time): the gateway predicts
+  // meanwhile; the next reading, timed by the counter, spans the whole gap, and the prediction made for
+  // it must not be counted again. It was: the estimate was off by 2.25 rad/s here, and on the
+  // emulated rig the law's s went far outside its boundary layer and the valves got 0 and 8.2 V.
+  // Against the same run without the gap (the filter's own lag while the joint accelerates).
+  double worst[2] = {0.0, 0.0}, speed = 0.0;
+  for (int gap = 0; gap < 2; ++gap) {
+    auto e = gateway_experiment();
+    EmulatorOptions o;
+    o.noise = 0.0;
+    Rig r(e, o);
+    r.gw->open(r.clock);
+    ASSERT_GT(r.home(), 0.0);
+    r.gw->begin_run(r.clock);
+    for (int k = 0; k < 200; ++k) {
+      r.tick();
+      r.gw->output(3.2, 1.8, r.clock);  // pushes the joint: it speeds up
+      if (gap && k == 150) r.core->set_fault(EmuFault::Dropout, 0, r.clock);
+      if (gap && k == 154) r.core->set_fault(EmuFault::None, 0, r.clock);
+      ASSERT_TRUE(r.gw->measure(r.clock)) << r.gw->fault();
+      if (k >= 154 && k < 164) {
+        worst[gap] = std::max(worst[gap], std::abs(r.gw->state().x2 - r.core->state().x2));
+        speed = std::max(speed, std::abs(r.core->state().x2));
+      }
+    }
+  }
+  std::printf("velocity error after 4 failed readings: %.3f rad/s (without them %.3f; the joint at %.3f rad/s)\n",
+              worst[1], worst[0], speed);
+  EXPECT_GT(speed, 1.0);  // the joint moves: a double count would show
+  EXPECT_LT(worst[1], worst[0] + 0.1);
+  EXPECT_LT(worst[1], 0.05 * speed);
+}
+
 class SensorFaults : public ::testing::TestWithParam<EmuFault> {};
 
 TEST_P(SensorFaults, GoSafeLatchAndNeedAClear) {
