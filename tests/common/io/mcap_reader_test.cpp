@@ -139,6 +139,21 @@ TEST(McapReader, AChunkedFileCutShortReadsUpToItsLastWholeChunk) {
   EXPECT_TRUE(r.truncated());
 }
 
+// What McapReader says when it refuses `file` (written as `name`) on its way to the end; "" if it
+// read it all.
+std::string refusal(const Bytes& file, const std::string& name) {
+  const std::string path = temp_path(name);
+  write_file(path, file);
+  McapReader r(path);
+  try {
+    while (r.next()) {
+    }
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
 // One chunk holding a schema, a channel and a message; `crc` is its uncompressed_crc (0: none).
 Bytes chunk_file(const std::string& compression, uint32_t crc = 0) {
   Bytes inner;
@@ -196,39 +211,18 @@ TEST(McapReader, ReadsUncompressedAndZstdChunksAndRefusesAnotherCompressionByNam
     EXPECT_FALSE(r.next().has_value());
     EXPECT_FALSE(r.truncated());
   }
-  const std::string lz4 = temp_path("lz4.mcap");
-  write_file(lz4, chunk_file("lz4"));
-  McapReader z(lz4);
-  try {
-    z.next();
-    FAIL() << "an lz4 chunk was read";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("compressed with 'lz4'"), std::string::npos) << e.what();
-  }
+  const std::string why = refusal(chunk_file("lz4"), "lz4.mcap");
+  EXPECT_NE(why.find("compressed with 'lz4'"), std::string::npos) << "an lz4 chunk: '" << why << "'";
 }
 
 TEST(McapReader, AChunkWhoseCrcOrZstdSizeIsWrongIsRefused) {
-  const std::string bad_crc = temp_path("bad_crc.mcap");
-  write_file(bad_crc, chunk_file("zstd", 0x12345678));
-  McapReader c(bad_crc);
-  try {
-    c.next();
-    FAIL() << "a chunk with a wrong CRC was read";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("CRC"), std::string::npos) << e.what();
-  }
+  const std::string crc = refusal(chunk_file("zstd", 0x12345678), "bad_crc.mcap");
+  EXPECT_NE(crc.find("CRC"), std::string::npos) << "a chunk with a wrong CRC: '" << crc << "'";
   // uncompressed_size (byte 8 + 9 + 16 of the file) one more than the zstd frame declares.
   Bytes b = chunk_file("zstd");
   ++b[8 + 9 + 16];
-  const std::string bad_size = temp_path("bad_size.mcap");
-  write_file(bad_size, b);
-  McapReader s(bad_size);
-  try {
-    s.next();
-    FAIL() << "a zstd chunk declaring another size than its frame was read";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("does not declare"), std::string::npos) << e.what();
-  }
+  const std::string size = refusal(b, "bad_size.mcap");
+  EXPECT_NE(size.find("does not declare"), std::string::npos) << "a zstd chunk of another size: '" << size << "'";
 }
 
 // Issue 26: declared sizes are checked against what is there before anything is allocated. A
@@ -248,15 +242,8 @@ TEST(McapReader, DeclaredSizesAreCheckedBeforeAnythingIsAllocated) {
   // and the 8-byte magic: byte 8 + 9 + 16 of the file) says 4 GiB.
   Bytes c = chunk_file("");
   for (int i = 0; i < 8; ++i) c[static_cast<size_t>(8 + 9 + 16 + i)] = i == 4 ? 1 : 0;
-  const std::string big = temp_path("big_chunk.mcap");
-  write_file(big, c);
-  McapReader b(big);
-  try {
-    b.next();
-    FAIL() << "a chunk declaring 4 GiB was read";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("declares 4294967296"), std::string::npos) << e.what();
-  }
+  const std::string big = refusal(c, "big_chunk.mcap");
+  EXPECT_NE(big.find("declares 4294967296"), std::string::npos) << "a chunk declaring 4 GiB: '" << big << "'";
   // The schema record inside the chunk declares more bytes than the chunk holds.
   Bytes d = chunk_file("");
   const size_t records = 8 + 9 + 8 + 8 + 8 + 4 + 4 + 8;  // the chunk's fields before its records

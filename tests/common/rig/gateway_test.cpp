@@ -129,32 +129,47 @@ TEST(Gateway, HomesThroughTheEmulatedSensorAndRunsWithClampedSetpoints) {
   EXPECT_NEAR(r.gw->state().x2, r.core->state().x2, 0.1 + 0.1 * std::abs(r.core->state().x2));
 }
 
+// A noiseless rig, homed and running, the joint pushed to one side for 200 periods (it speeds up);
+// `before(k, r)` runs before the k-th reading and returns how late that reading is taken. The worst
+// |estimated - true velocity| over the readings [from, from + 10), and the fastest true velocity there.
+struct Push {
+  double worst = 0.0, speed = 0.0;
+};
+template <class Before>
+void push_joint(const config::Experiment& e, int from, Before before, Push* out) {
+  EmulatorOptions o;
+  o.noise = 0.0;
+  Rig r(e, o);
+  r.gw->open(r.clock);
+  ASSERT_GT(r.home(), 0.0);
+  r.gw->begin_run(r.clock);
+  for (int k = 0; k < 200; ++k) {
+    r.tick();
+    r.gw->output(3.2, 1.8, r.clock);
+    const double late = before(k, r);
+    ASSERT_TRUE(r.gw->measure(r.clock + late)) << r.gw->fault();
+    if (k >= from && k < from + 10) {
+      out->worst = std::max(out->worst, std::abs(r.gw->state().x2 - r.core->state().x2));
+      out->speed = std::max(out->speed, std::abs(r.core->state().x2));
+    }
+  }
+}
+
 TEST(Gateway, ReadingsAreTimedByTheModulesSequenceCounterNotByWhenTheReplyCame) {
   // A reply that reaches the gateway 10 ms after the module sampled (a queue, a preempted
   // process): timed by the gateway's clock the velocity estimate jumps; timed by the counter not.
-  double worst[2] = {0.0, 0.0};
+  Push p[2];
   for (int by_counter = 0; by_counter < 2; ++by_counter) {
     auto e = gateway_experiment();
     if (!by_counter) e.gateway.sequence_period = 0.0;
-    EmulatorOptions o;
-    o.noise = 0.0;
-    Rig r(e, o);
-    r.gw->open(r.clock);
-    ASSERT_GT(r.home(), 0.0);
-    r.gw->begin_run(r.clock);
-    for (int k = 0; k < 200; ++k) {
-      r.tick();
-      r.gw->output(3.2, 1.8, r.clock);  // pushes the joint: it moves at a steady speed
-      const double late = k == 150 ? 0.010 : 0.0;
-      ASSERT_TRUE(r.gw->measure(r.clock + late)) << r.gw->fault();
-      if (k >= 150 && k < 160)
-        worst[by_counter] = std::max(worst[by_counter], std::abs(r.gw->state().x2 - r.core->state().x2));
-    }
+    push_joint(
+        e, 150, [](int k, Rig&) { return k == 150 ? 0.010 : 0.0; }, &p[by_counter]);
+    if (HasFatalFailure()) return;
   }
   std::printf("velocity error after a reply 10 ms late: timed by the clock %.3f rad/s, by the counter %.3f rad/s\n",
-              worst[0], worst[1]);
-  EXPECT_LT(worst[1], 0.1);
-  EXPECT_GT(worst[0], 2 * worst[1]);
+              p[0].worst, p[1].worst);
+  EXPECT_LT(p[1].worst, 0.1);
+  EXPECT_GT(p[0].worst, 2 * p[1].worst);
 }
 
 TEST(Gateway, ReadingsThatFailedDoNotCountTwiceInTheVelocityEstimate) {
@@ -163,32 +178,23 @@ TEST(Gateway, ReadingsThatFailedDoNotCountTwiceInTheVelocityEstimate) {
   // it must not be counted again. It was: the estimate was off by 2.25 rad/s here, and on the
   // emulated rig the law's s went far outside its boundary layer and the valves got 0 and 8.2 V.
   // Against the same run without the gap (the filter's own lag while the joint accelerates).
-  double worst[2] = {0.0, 0.0}, speed = 0.0;
+  Push p[2];
   for (int gap = 0; gap < 2; ++gap) {
-    auto e = gateway_experiment();
-    EmulatorOptions o;
-    o.noise = 0.0;
-    Rig r(e, o);
-    r.gw->open(r.clock);
-    ASSERT_GT(r.home(), 0.0);
-    r.gw->begin_run(r.clock);
-    for (int k = 0; k < 200; ++k) {
-      r.tick();
-      r.gw->output(3.2, 1.8, r.clock);  // pushes the joint: it speeds up
-      if (gap && k == 150) r.core->set_fault(EmuFault::Dropout, 0, r.clock);
-      if (gap && k == 154) r.core->set_fault(EmuFault::None, 0, r.clock);
-      ASSERT_TRUE(r.gw->measure(r.clock)) << r.gw->fault();
-      if (k >= 154 && k < 164) {
-        worst[gap] = std::max(worst[gap], std::abs(r.gw->state().x2 - r.core->state().x2));
-        speed = std::max(speed, std::abs(r.core->state().x2));
-      }
-    }
+    push_joint(
+        gateway_experiment(), 154,
+        [gap](int k, Rig& r) {
+          if (gap && k == 150) r.core->set_fault(EmuFault::Dropout, 0, r.clock);
+          if (gap && k == 154) r.core->set_fault(EmuFault::None, 0, r.clock);
+          return 0.0;
+        },
+        &p[gap]);
+    if (HasFatalFailure()) return;
   }
   std::printf("velocity error after 4 failed readings: %.3f rad/s (without them %.3f; the joint at %.3f rad/s)\n",
-              worst[1], worst[0], speed);
-  EXPECT_GT(speed, 1.0);  // the joint moves: a double count would show
-  EXPECT_LT(worst[1], worst[0] + 0.1);
-  EXPECT_LT(worst[1], 0.05 * speed);
+              p[1].worst, p[0].worst, p[1].speed);
+  EXPECT_GT(p[1].speed, 1.0);  // the joint moves: a double count would show
+  EXPECT_LT(p[1].worst, p[0].worst + 0.1);
+  EXPECT_LT(p[1].worst, 0.05 * p[1].speed);
 }
 
 class SensorFaults : public ::testing::TestWithParam<EmuFault> {};
