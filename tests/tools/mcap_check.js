@@ -18,23 +18,11 @@ const fs = require("node:fs");
 const zlib = require("node:zlib");
 const { McapIndexedReader, McapStreamReader } = require("@mcap/core");
 const { loadDecompressHandlers } = require("@mcap/support");
+const fileReadable = require("./file_readable.js");
 
 function fail(message) {
   process.stderr.write(`mcap_check: ${message}\n`);
   process.exit(1);
-}
-
-// IReadable (size, read) over a file descriptor.
-function fileReadable(fd) {
-  return {
-    size: async () => BigInt(fs.fstatSync(fd).size),
-    read: async (offset, size) => {
-      const buffer = Buffer.alloc(Number(size));
-      const n = fs.readSync(fd, buffer, 0, buffer.length, Number(offset));
-      if (n !== buffer.length) throw new Error(`short read at ${offset}: ${n} of ${size} bytes`);
-      return new Uint8Array(buffer.buffer, buffer.byteOffset, buffer.byteLength);
-    },
-  };
 }
 
 // Every record, in file order, read 4 MiB at a time; counts the messages per channel and computes

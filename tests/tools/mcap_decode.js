@@ -12,6 +12,7 @@
 const fs = require("node:fs");
 const { McapIndexedReader } = require("@mcap/core");
 const { loadDecompressHandlers } = require("@mcap/support");
+const fileReadable = require("./file_readable.js");
 const { parseIDL } = require("@foxglove/omgidl-parser");
 const { MessageReader } = require("@foxglove/omgidl-serialization");
 
@@ -20,15 +21,7 @@ const file = process.argv[2];
 if (!file) fail("usage: mcap_decode.js FILE");
 
 async function main() {
-  const fd = fs.openSync(file, "r");
-  const readable = {
-    size: async () => BigInt(fs.fstatSync(fd).size),
-    read: async (offset, size) => {
-      const b = Buffer.alloc(Number(size));
-      if (fs.readSync(fd, b, 0, b.length, Number(offset)) !== b.length) throw new Error(`short read at ${offset}`);
-      return new Uint8Array(b.buffer, b.byteOffset, b.byteLength);
-    },
-  };
+  const readable = fileReadable(fs.openSync(file, "r"));
   const reader = await McapIndexedReader.Initialize({ readable, decompressHandlers: await loadDecompressHandlers() });
   const out = { channels: {}, metrics: [], states: {}, messages: 0, statisticsMessages: null };
   const decoders = new Map();
