@@ -21,7 +21,7 @@ while [ $# -gt 0 ]; do
     *) echo "install.sh: unknown argument '$1' (--build DIR, --destdir DIR)" >&2; exit 2 ;;
   esac
 done
-services=(memory plant controller monitor)
+services=(memory plant controller monitor foxglove)
 tools=(sim topic operator rig_emulator)
 for s in "${services[@]}" "${tools[@]}"; do
   bin=$BUILD/services/$s/pam-${s//_/-}
@@ -56,4 +56,4 @@ if [ -z "$DEST" ]; then
   command -v systemctl > /dev/null && [ -d /run/systemd/system ] && systemctl daemon-reload
 fi
 echo "installed into ${DEST:-/}: /opt/pam-ilc/bin (${#services[@]} services, ${#tools[@]} tools), /opt/pam-ilc/deploy, /etc/pam-ilc, the units in /etc/systemd/system"
-[ -n "$DEST" ] || echo "next: sudo -u pam-ilc PAM_KEYSTORE=/var/lib/pam-ilc/keys /opt/pam-ilc/deploy/pamctl keys init; put the experiment in /etc/pam-ilc/NAME.yaml; systemctl enable --now pam-memory@NAME pam-plant@NAME pam-controller@NAME pam-monitor@NAME"
+[ -n "$DEST" ] || echo "next: sudo -u pam-ilc PAM_KEYSTORE=/var/lib/pam-ilc/keys /opt/pam-ilc/deploy/pamctl keys init; put the experiment in /etc/pam-ilc/NAME.yaml; systemctl enable --now pam-memory@NAME pam-plant@NAME pam-controller@NAME pam-monitor@NAME pam-foxglove@NAME"

@@ -28,6 +28,7 @@ PACKAGES=(
   systemd                  # systemd-analyze: Deploy.units checks the units as installed (security, verify)
   openssl                  # pamctl keys: the DDS Security CA, certificates and signed documents
   libcpp-httplib-dev       # the monitor's live page (HTTP + Server-Sent Events)
+  libwebsocketpp-dev libasio-dev nlohmann-json3-dev  # pam-foxglove: the Foxglove WebSocket server (as foxglove_bridge)
   libjs-chart.js           # the live page's charts (served from /usr/share/javascript)
   gnuplot-nox              # pamctl report: the paper's figures as PNG
   chromium                 # the headless browser test of the live page

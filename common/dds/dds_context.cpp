@@ -176,6 +176,16 @@ DdsContext::~DdsContext() {
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
+void DdsContext::drop_reader(fdds::DataReader* reader) {
+  if (!reader) return;
+  waitset_.detach_condition(reader->get_statuscondition());
+  for (auto it = unread_at_return_.begin(); it != unread_at_return_.end();)
+    it = it->first == reader ? unread_at_return_.erase(it) : it + 1;
+  auto* sub = const_cast<fdds::Subscriber*>(reader->get_subscriber());
+  if (sub->delete_datareader(reader) != ReturnCode_t::RETCODE_OK)
+    throw DdsError("dds: cannot delete the reader of " + reader->get_topicdescription()->get_name());
+}
+
 namespace {
 template <typename Qos>
 void keep_all(Qos& qos) {

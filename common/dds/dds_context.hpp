@@ -181,6 +181,9 @@ class DdsContext {
     if (!listener) waitset_.attach_condition(reader->get_statuscondition());
   }
 
+  // Deletes a reader made by reader() (pam-foxglove reads a topic only while a client subscribes).
+  void drop_reader(fdds::DataReader* reader);
+
   // Blocks until a reader of this context has data, wake() was called, or the timeout passed.
   // A reader that still holds every sample it held when the last wait() returned was not taken
   // from in between (its topic is another phase's: the latched trial status while the controller

@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -37,7 +39,7 @@ void check_run_dir(const std::string& dir) {
 }  // namespace
 
 int service_main(int argc, char** argv, const std::string& name, const std::string& description,
-                 const std::function<void(CLI::App&)>& extra, const ServiceRun& run) {
+                 const std::function<void(CLI::App&)>& extra, const ServiceRun& run, const std::string& identity) {
   // What a service writes (its run folder, memory.sqlite and its -wal, the plant's fault record,
   // recordings) is the user's and the group's to read, nobody else's (issue 26): 0750 / 0640.
   ::umask(0027);
@@ -78,9 +80,10 @@ int service_main(int argc, char** argv, const std::string& name, const std::stri
       return 0;
     }
     estimate = config::memory_estimate(experiment).text();
-    // The identity is the service's own name (pam-plant: plant), a key pair of the keystore.
+    // The identity is the service's own name (pam-plant: plant), a key pair of the keystore, unless
+    // it reads as a dashboard does (pam-foxglove: dashboard).
     o.dds.security.enabled = experiment.security_enabled;
-    o.dds.security.identity = name.rfind("pam-", 0) == 0 ? name.substr(4) : name;
+    o.dds.security.identity = !identity.empty() ? identity : name.rfind("pam-", 0) == 0 ? name.substr(4) : name;
     bus::check_security(o.dds.security);
     o.dds.domain = domain >= 0 ? domain : bus::default_domain();
     const std::string profiles = o.dds.profiles_file.empty() ? bus::default_profiles_file() : o.dds.profiles_file;
@@ -128,6 +131,19 @@ int service_main(int argc, char** argv, const std::string& name, const std::stri
     spdlog::error("{}", e.what());
     return 1;
   }
+}
+
+int env_port(const char* var, int fallback, const std::string& who, const std::string& zero_means) {
+  const char* env = std::getenv(var);
+  if (!env) return fallback;
+  char* end = nullptr;
+  const long port = std::strtol(env, &end, 10);
+  if (*env == '\0' || *end != '\0' || port < 0 || port > 65535) {
+    std::fprintf(stderr, "%s: %s = '%s': not a port; accepted: [0, 65535] (0 = %s)\n", who.c_str(), var, env,
+                 zero_means.c_str());
+    return -1;
+  }
+  return static_cast<int>(port);
 }
 
 }  // namespace pam::services

@@ -153,15 +153,8 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
 
 int main(int argc, char** argv) {
   using namespace pam::services;
-  if (const char* env = std::getenv("PAM_HTTP_PORT")) {  // so that pamctl can pass it: PAM_HTTP_PORT=N pamctl run
-    char* end = nullptr;
-    const long port = std::strtol(env, &end, 10);
-    if (*env == '\0' || *end != '\0' || port < 0 || port > 65535) {
-      std::fprintf(stderr, "pam-monitor: PAM_HTTP_PORT = '%s': not a port; accepted: [0, 65535] (0 = no page)\n", env);
-      return 2;
-    }
-    g_http_port = static_cast<int>(port);
-  }
+  g_http_port = env_port("PAM_HTTP_PORT", g_http_port, "pam-monitor", "no page");
+  if (g_http_port < 0) return 2;
   return service_main(
       argc, argv, "pam-monitor", "read-only: metrics recomputed from the wire, summary.csv, traces, a live table",
       [](CLI::App& app) {

@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "pam_idl_text.h"
+#include "services/topic/idl_schema.hpp"
 
 namespace pam::services::topic {
 
@@ -36,6 +37,10 @@ std::string schema_of(const std::string& type) {
   const char* text = pam_idl_text(file.c_str());
   if (!text) throw std::invalid_argument("idl/" + file + " is not among the embedded IDL files");
   return text;
+}
+
+std::optional<std::string> ros2msg_schema_of(const std::string& type) {
+  return ros2msg_of(parse_idl(schema_of(type)), type);
 }
 
 Recording::Recording(const std::string& path, const std::string& rig, const std::string& args)

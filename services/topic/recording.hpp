@@ -25,6 +25,9 @@ std::vector<TopicInfo> recorded_topics(bool all);
 std::string idl_file_of(const std::string& type);
 // That file's text: the MCAP schema of the type.
 std::string schema_of(const std::string& type);
+// The type in ROS 2's message language (idl_schema.hpp), made from that file; nullopt when a member
+// has no ros2msg type.
+std::optional<std::string> ros2msg_schema_of(const std::string& type);
 
 // An MCAP file of one rig's topics: one schema per type, one channel per topic, made when the
 // recorder subscribes (so a topic with no message still has its channel), and a Metadata record

@@ -163,6 +163,7 @@ void with_type(const std::string& type, F&& f) {
 struct RawReader {
   // sink(bytes, size, source timestamp in ns); returns how many were taken.
   std::function<std::size_t(const std::function<void(const uint8_t*, std::size_t, uint64_t)>&)> drain;
+  bus::fdds::DataReader* reader = nullptr;  // (DdsContext::drop_reader)
 };
 
 template <typename P>
@@ -171,17 +172,18 @@ RawReader raw_reader(bus::DdsContext& ctx, const std::string& topic, const std::
   auto type = std::make_shared<P>();
   auto sample = std::make_shared<typename P::type>();
   return {[r, type, sample](const std::function<void(const uint8_t*, std::size_t, uint64_t)>& sink) {
-    bus::fdds::SampleInfo info;
-    std::size_t n = 0;
-    while (r.get()->take_next_sample(sample.get(), &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      eprosima::fastrtps::rtps::SerializedPayload_t p(type->getSerializedSizeProvider(sample.get())());
-      if (!type->serialize(sample.get(), &p)) continue;
-      sink(p.data, p.length, static_cast<uint64_t>(info.source_timestamp.to_ns()));
-      ++n;
-    }
-    return n;
-  }};
+            bus::fdds::SampleInfo info;
+            std::size_t n = 0;
+            while (r.get()->take_next_sample(sample.get(), &info) == ReturnCode_t::RETCODE_OK) {
+              if (!info.valid_data) continue;
+              eprosima::fastrtps::rtps::SerializedPayload_t p(type->getSerializedSizeProvider(sample.get())());
+              if (!type->serialize(sample.get(), &p)) continue;
+              sink(p.data, p.length, static_cast<uint64_t>(info.source_timestamp.to_ns()));
+              ++n;
+            }
+            return n;
+          },
+          r.get()};
 }
 
 // A keep-all writer of CDR bytes: write() is false for bytes that are not a sample of the type, or

@@ -16,6 +16,8 @@ export PAM_DDS_DOMAIN=${TEST_DOMAIN:?each test sets TEST_DOMAIN}
 RIG="it_$NAME"
 # The live page of this test's monitor on a port of its own: lockstep tests run two at a time.
 export PAM_HTTP_PORT=${PAM_HTTP_PORT:-$((20000 + TEST_DOMAIN))}
+# And its Foxglove server (pam-foxglove, which pamctl up and run start) on one of its own too.
+export PAM_WS_PORT=${PAM_WS_PORT:-$((21000 + TEST_DOMAIN))}
 # DDS Security is on (security.enabled, the default): one keystore for the tests, made once (pamctl
 # keys init is atomic), before a test's own tools (subscribers, pam_inject) start.
 export PAM_KEYSTORE=${PAM_KEYSTORE:-$BUILD/keystore}

@@ -19,7 +19,7 @@ start_host rig up > "$WORK/up-rig.txt" 2>&1 || { cat "$WORK/up-rig.txt"; fail "p
 grep -q "role rig at 192.0.2.1" "$WORK/up-rig.txt" || { cat "$WORK/up-rig.txt"; fail "pamctl up did not say the role"; }
 start_host dashboard up > "$WORK/up-dashboard.txt" 2>&1 || { cat "$WORK/up-dashboard.txt"; fail "pamctl up --role dashboard"; }
 [ "$(cat "$WORK/rig/pamctl.services")" = plant ] || fail "the rig host runs $(cat "$WORK/rig/pamctl.services")"
-[ "$(cat "$WORK/dashboard/pamctl.services")" = monitor ] || fail "the dashboard host runs $(cat "$WORK/dashboard/pamctl.services")"
+[ "$(cat "$WORK/dashboard/pamctl.services")" = "monitor foxglove" ] || fail "the dashboard host runs $(cat "$WORK/dashboard/pamctl.services")"
 start_host control run > "$WORK/run-control.txt" 2>&1 &
 runpid=$!
 # While it runs: every host's sockets on its own address only.
