@@ -1,7 +1,7 @@
 # pam-foxglove (a Foxglove WebSocket server): the protocol in pam_foxglove_core (DDS-free, tested),
 # the WebSocket server on websocketpp + standalone Asio (Debian's libwebsocketpp-dev, libasio-dev;
 # no DDS, tested with a client), the DDS shell in foxglove_app.cpp.
-find_package(nlohmann_json REQUIRED)
+find_package(nlohmann_json REQUIRED GLOBAL)  # (GLOBAL: the tests link it too)
 find_path(WEBSOCKETPP_INCLUDE websocketpp/server.hpp REQUIRED)
 find_path(ASIO_INCLUDE asio.hpp REQUIRED)
 add_library(pam_foxglove_core foxglove_protocol.cpp foxglove_server.cpp)

@@ -41,8 +41,8 @@ std::vector<Channel> channels_for(const std::vector<std::string>& rigs) {
 }
 
 std::optional<std::string> choose_subprotocol(const std::vector<std::string>& offered) {
-  for (const auto& o : offered)
-    for (const auto& s : subprotocols())
+  for (const auto& s : subprotocols())
+    for (const auto& o : offered)
       if (o == s) return s;
   return std::nullopt;
 }

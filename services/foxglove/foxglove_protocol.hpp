@@ -1,4 +1,4 @@
-// The Foxglove WebSocket protocol (https://github.com/foxglove/ws-protocol, docs/spec.md) as
+// The Foxglove WebSocket protocol (its spec: the docs of github.com/foxglove/ws-protocol) as
 // pam-foxglove speaks it, apart from sockets and DDS: the channels it advertises, the JSON it sends,
 // the client requests it takes (subscribe, unsubscribe; nothing else: no clientPublish, parameters
 // or services), the binary message frames, and who may connect (Origin, subprotocol).
@@ -38,7 +38,7 @@ inline const std::vector<std::string>& subprotocols() {
   static const std::vector<std::string> s = {"foxglove.sdk.v1", "foxglove.websocket.v1"};
   return s;
 }
-// The first of the client's offered subprotocols that pam-foxglove speaks; nullopt: none.
+// The newest subprotocol pam-foxglove speaks among the client's offered ones; nullopt: none.
 std::optional<std::string> choose_subprotocol(const std::vector<std::string>& offered);
 
 // Whether a browser page from `origin` may connect: no Origin (a program, not a page), a page of

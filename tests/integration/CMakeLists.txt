@@ -33,7 +33,7 @@ endfunction()
 
 pam_service_tests(Distributed 400 TESTS
   equivalence full_trial controller_crash memory_crash monitor_restart bad_input live_page dynamic_types liveness chaos
-  store_faults stuck_reader security topic_tools cyclone_subscriber record_replay
+  store_faults stuck_reader security topic_tools cyclone_subscriber record_replay foxglove_live
   LONG chaos)
 pam_service_tests(Distributed 400 SERIAL TESTS realtime_short)
 # The hardware gateway against pam-rig-emulator (Modbus TCP on 127.0.0.1), realtime at 5 ms.
@@ -42,7 +42,7 @@ pam_service_tests(GatewayRig 600 SERIAL TESTS
   fault_survives_restart module_watchdog_refused
   LONG gateway_run gateway_sensor_faults)
 # Reads its recording with the node reference readers of tests/tools.
-set_tests_properties(Distributed.record_replay PROPERTIES FIXTURES_REQUIRED pam_npm)
+set_tests_properties(Distributed.record_replay Distributed.foxglove_live PROPERTIES FIXTURES_REQUIRED pam_npm)
 
 # Several hosts (issue 15): three network namespaces with veth pairs to a bridge, on TEST-NET-1
 # (tests/integration/netns_lib.sh), made and removed by each test; root needed (skipped with a

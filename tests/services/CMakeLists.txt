@@ -48,5 +48,11 @@ pam_test(pam_controller_session_test SOURCES controller/controller_session_test.
   ${PROJECT_SOURCE_DIR}/tests/support/counting_alloc.cpp LIBS pam_controller_core)
 target_compile_definitions(pam_controller_session_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
-pam_test(pam_topic_tool_test SOURCES topic/topic_tool_test.cpp topic/recording_test.cpp LIBS pam_topic_tool)
+pam_test(pam_topic_tool_test SOURCES topic/topic_tool_test.cpp topic/recording_test.cpp topic/idl_schema_test.cpp LIBS pam_topic_tool)
 target_compile_definitions(pam_topic_tool_test PRIVATE PAM_ACCESS_CONF="${PROJECT_SOURCE_DIR}/deploy/security/access.conf")
+
+# pam-foxglove: the protocol, and the WebSocket server with a websocketpp client on 127.0.0.1 (no DDS).
+pam_test(pam_foxglove_test SOURCES foxglove/foxglove_protocol_test.cpp foxglove/foxglove_server_test.cpp
+         LIBS pam_foxglove_core nlohmann_json::nlohmann_json)
+target_include_directories(pam_foxglove_test PRIVATE ${WEBSOCKETPP_INCLUDE} ${ASIO_INCLUDE})
+target_compile_definitions(pam_foxglove_test PRIVATE ASIO_STANDALONE)
