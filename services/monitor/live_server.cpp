@@ -120,15 +120,30 @@ void LiveServer::routes() {
     }
     return H::Unhandled;
   });
+  routes_at("", !o_.rigs_index);
+  if (!o_.rig.empty()) {
+    const std::string at = "/rig/" + o_.rig;
+    routes_at(at, true);
+    s.Get(at, [at](const httplib::Request&, httplib::Response& res) { res.set_redirect(at + "/", 301); });
+  }
+  if (o_.rigs_index)
+    s.Get("/", [this](const httplib::Request& req, httplib::Response& res) {
+      res.set_header("Cache-Control", "no-cache");
+      res.set_content(index_html(req.get_header_value("Host")), "text/html; charset=utf-8");
+    });
+}
+
+void LiveServer::routes_at(const std::string& prefix, bool page_at_root) {
+  httplib::Server& s = *server_;
   for (const WebAsset& a : web_assets()) {
     const auto serve = [a](const httplib::Request&, httplib::Response& res) {
       res.set_header("Cache-Control", "no-cache");
       res.set_content(a.body.data(), a.body.size(), std::string(a.content_type).c_str());
     };
-    s.Get(std::string(a.path), serve);
-    if (a.path == "/index.html") s.Get("/", serve);
+    s.Get(prefix + std::string(a.path), serve);
+    if (a.path == "/index.html" && page_at_root) s.Get(prefix + "/", serve);
   }
-  s.Get("/js/chart.js", [this](const httplib::Request&, httplib::Response& res) {
+  s.Get(prefix + "/js/chart.js", [this](const httplib::Request&, httplib::Response& res) {
     if (chartjs_.empty()) {
       res.status = 404;
       res.set_content("Chart.js not found at " + o_.chartjs_file + " (install libjs-chart.js)", "text/plain");
@@ -137,11 +152,11 @@ void LiveServer::routes() {
     res.set_header("Cache-Control", "max-age=3600");
     res.set_content(chartjs_.data(), chartjs_.size(), "text/javascript; charset=utf-8");
   });
-  s.Get("/api/state", [this](const httplib::Request&, httplib::Response& res) {
+  s.Get(prefix + "/api/state", [this](const httplib::Request&, httplib::Response& res) {
     res.set_header("Cache-Control", "no-cache");
     res.set_content(feed_.snapshot(seconds_now()), "application/json");
   });
-  s.Get("/events", [this](const httplib::Request&, httplib::Response& res) {
+  s.Get(prefix + "/events", [this](const httplib::Request&, httplib::Response& res) {
     if (!take_stream_place()) {
       res.status = 503;
       res.set_content("too many live clients (at most " + std::to_string(feed_.settings().max_clients) +
@@ -308,6 +323,31 @@ void LiveServer::stop() {
   }
   if (thread_.joinable()) thread_.join();
   server_.reset();
+}
+
+void LiveServer::set_rigs(std::vector<RigPage> rigs) {
+  const std::lock_guard<std::mutex> lock(rigs_m_);
+  rigs_ = std::move(rigs);
+}
+
+// The index of pam-monitor --rigs: a link per rig to its page at /rig/<name>/ of its own port, on the
+// host the browser asked for (127.0.0.1 or localhost: the Host check let nothing else through).
+std::string LiveServer::index_html(const std::string& host) const {
+  const std::string name = host.substr(0, host.rfind(':'));
+  std::string items;
+  {
+    const std::lock_guard<std::mutex> lock(rigs_m_);
+    for (const RigPage& r : rigs_) {
+      const std::string url = "http://" + name + ":" + std::to_string(r.port) + "/rig/" + r.rig + "/";
+      items += "<li><a href=\"" + url + "\">" + r.rig + "</a> <span class=\"hint\">" + url + "</span></li>\n";
+    }
+  }
+  if (items.empty()) items = "<li>no rig's page listens yet</li>\n";
+  return "<!doctype html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>pam-ilc: the rigs</title>\n"
+         "<link rel=\"stylesheet\" href=\"live.css\">\n</head>\n<body>\n<h1>pam-ilc: the rigs of this "
+         "monitor</h1>\n<ul "
+         "id=\"rigs\">\n" +
+         items + "</ul>\n</body>\n</html>\n";
 }
 
 }  // namespace pam::services

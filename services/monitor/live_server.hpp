@@ -3,6 +3,8 @@
 //   /js/chart.js      Chart.js, read from Debian's libjs-chart.js
 //   /events           Server-Sent Events: one JSON update per message, at most LiveSettings::rate per second
 //   /api/state        the whole state as one JSON document
+// With LiveServerOptions::rig set, the same also under /rig/<rig>/ (the page's paths are relative);
+// with `rigs_index` (the first rig of pam-monitor --rigs), / is an index linking every rig's page.
 // It runs on its own threads; a stream that cannot be written within the write timeout (a slow or
 // dead browser) is closed.
 //
@@ -31,6 +33,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "services/monitor/live_feed.hpp"
 
@@ -49,6 +52,14 @@ struct LiveServerOptions {
   std::size_t max_queued = 32;   // connections waiting for a thread; beyond: 503 at once
   std::size_t max_body = 4096;   // [bytes] of a request body (the page sends none): beyond, 413
   std::size_t max_head = 16384;  // [bytes] request line and headers: beyond, the connection is closed
+  std::string rig;               // non-empty: the page is also at /rig/<rig>/ (a name of [A-Za-z0-9_-])
+  bool rigs_index = false;       // / is the index of set_rigs() (the page stays at /rig/<rig>/)
+};
+
+// A rig's page in the index: its name and the port of its server.
+struct RigPage {
+  std::string rig;
+  int port = 0;
 };
 
 class LiveServer {
@@ -67,6 +78,8 @@ class LiveServer {
   // (tests/fuzz/http_request_fuzz.cpp). The Host header must name options.port. Closes fd.
   bool serve_connection(int fd);
   int port() const noexcept { return port_; }
+  // The rigs the index at / links (rigs_index), once their servers listen.
+  void set_rigs(std::vector<RigPage> rigs);
   // Event streams replaced by a newer browser, and connections refused because every thread and
   // queue place was taken (503), since start().
   std::uint64_t streams_replaced() const noexcept { return replaced_.load(); }
@@ -76,6 +89,8 @@ class LiveServer {
   struct Stream;     // one event stream (live_server.cpp)
   void configure();  // the server, its limits and routes, not bound
   void routes();
+  void routes_at(const std::string& prefix, bool page_at_root);  // the page's routes under prefix
+  std::string index_html(const std::string& host) const;
   bool host_ok(const std::string& host) const;
   bool take_stream_place();  // try_join, replacing the oldest stream if need be
   LiveFeed& feed_;
@@ -90,6 +105,8 @@ class LiveServer {
   bool stopping_ = false;
   std::list<std::shared_ptr<Stream>> streams_;  // open event streams, oldest first (under stop_m_)
   std::atomic<std::uint64_t> replaced_{0}, refused_{0};
+  mutable std::mutex rigs_m_;
+  std::vector<RigPage> rigs_;  // (under rigs_m_)
 };
 
 }  // namespace pam::services

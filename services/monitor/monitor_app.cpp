@@ -47,7 +47,9 @@ struct LivePage {
   std::unique_ptr<LiveServer> server;
 };
 
-LivePage start_live_page(const config::Experiment& e, int port) {
+// `several`: one of pam-monitor --rigs (its page also at /rig/<rig>/); `index`: the first of them,
+// whose / is the index of them all.
+LivePage start_live_page(const config::Experiment& e, int port, bool several, bool index) {
   LivePage p;
   if (port == 0) return p;
   LiveSettings s;
@@ -65,6 +67,8 @@ LivePage start_live_page(const config::Experiment& e, int port) {
   LiveServerOptions o;
   o.port = port;
   o.chartjs_file = g_chartjs;
+  if (several) o.rig = e.rig;
+  o.rigs_index = index;
   try {
     p.server = std::make_unique<LiveServer>(*p.feed, o);
     p.server->start();
@@ -117,10 +121,19 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
     w->status = ctx.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(r.rig), "latched");
     w->store = ctx.reader<msg::StoreStatusPubSubType>(bus::topic::memory_status(r.rig), "latched");
     w->health = ctx.reader<msg::HealthPubSubType>(bus::topic::health(r.rig), "request");
-    w->page = start_live_page(r, g_http_port == 0 ? 0 : g_http_port + static_cast<int>(i));
+    w->page = start_live_page(r, g_http_port == 0 ? 0 : g_http_port + static_cast<int>(i), rigs.size() > 1,
+                              rigs.size() > 1 && i == 0);
     spdlog::info("rig '{}': writing {}/summary.csv", r.rig, dir);
     w->service = std::make_unique<MonitorService>(r, dir, !g_no_traces, g_trace_period, w->page.feed.get(), stdout);
     watches.push_back(std::move(w));
+  }
+  if (rigs.size() > 1 && watches.front()->page.server) {  // the index at / of the first rig's port
+    std::vector<RigPage> pages;
+    for (const auto& w : watches)
+      if (w->page.server) pages.push_back({w->page.feed->settings().rig, w->page.server->port()});
+    watches.front()->page.server->set_rigs(pages);
+    spdlog::info("the rigs' index on http://127.0.0.1:{}/ (each rig's page at /rig/<rig>/ of its port)",
+                 watches.front()->page.server->port());
   }
   Liveness liveness(o.run_dir + "/monitor.alive");  // the monitor publishes no health: its heartbeat only
   liveness.ready();

@@ -4,7 +4,8 @@
 # (--rigs) and one pam-monitor (--rigs) for both, DDS Security on. Each rig's summary, the
 # controller's and the monitor's (RUN_DIR/<rig>/summary.csv), equals pam-sim's byte for byte; the
 # store holds one lineage per rig with every iteration once; the live page of each rig (port 8787,
-# 8788 on the dashboard host) shows that rig.
+# 8788 on the dashboard host) shows that rig, and / of port 8787 is an index linking each rig's page
+# at /rig/<rig>/ of its port.
 TEST_DOMAIN=103
 TEST_DURATION=0.5
 source "$(dirname "$0")/lib.sh"
@@ -18,6 +19,9 @@ multi_rig_run 2 $N "$WORK/rigs"
 for i in 1 2; do
   page=$(in_host dashboard curl -s --max-time 5 "http://127.0.0.1:$((8786 + i))/api/state") || fail "no live page on port $((8786 + i))"
   grep -q "\"rig\":\"${RIG_NAMES[$((i - 1))]}\"" <<< "$page" || fail "the live page on port $((8786 + i)) does not show ${RIG_NAMES[$((i - 1))]}: ${page:0:200}"
+  rig=${RIG_NAMES[$((i - 1))]} url="http://127.0.0.1:$((8786 + i))/rig/$rig/"
+  in_host dashboard curl -s --max-time 5 http://127.0.0.1:8787/ | grep -qF "href=\"$url\"" || fail "the index on port 8787 does not link $url"
+  in_host dashboard curl -s --max-time 5 "$url" | grep -qF "<title>pam-ilc live</title>" || fail "no live page at $url"
 done
 sleep 1
 stop_hosts
@@ -34,4 +38,4 @@ for l in 1 2; do
   "$MEMORY" list --database "$WORK/rigs/memory.sqlite" --lineage $l > "$WORK/list$l.txt" || fail "pam-memory list --lineage $l"
   [ "$(grep -c '^  iteration' "$WORK/list$l.txt")" = "$N" ] || { cat "$WORK/list$l.txt"; fail "lineage $l does not hold exactly $N iterations"; }
 done
-pass "2 rigs across three hosts, one memory and one monitor: each rig's summaries equal pam-sim's, one lineage per rig in the store, a live page per rig"
+pass "2 rigs across three hosts, one memory and one monitor: each rig's summaries equal pam-sim's, one lineage per rig in the store, a live page per rig, linked from the index at /"

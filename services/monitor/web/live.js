@@ -286,7 +286,7 @@ function apply(u) {
 
 // --- the stream
 const connection = $('connection');
-const source = new EventSource('/events');
+const source = new EventSource('events');
 source.onopen = () => { connection.textContent = 'live'; connection.className = 'badge on'; };
 source.onerror = () => { connection.textContent = 'reconnecting'; connection.className = 'badge off'; markStale(); };
 source.onmessage = (ev) => {

@@ -177,7 +177,8 @@ TEST_F(LiveServerTest, ServesThePageChartJsAndTheState) {
   EXPECT_NE(r->body.find("<title>pam-ilc live</title>"), std::string::npos);
   r = c.Get("/live.js");
   ASSERT_TRUE(r);
-  EXPECT_NE(r->body.find("new EventSource('/events')"), std::string::npos);
+  EXPECT_NE(r->body.find("new EventSource('events')"),
+            std::string::npos);  // relative: the page works under /rig/<rig>/ too
   r = c.Get("/js/chart.js");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->body, "window.Chart = function () {};\n");
@@ -186,6 +187,50 @@ TEST_F(LiveServerTest, ServesThePageChartJsAndTheState) {
   EXPECT_EQ(r->get_header_value("Content-Type"), "application/json");
   EXPECT_EQ(r->body, feed_->snapshot(0.0));  // no services yet, so no ages that differ
   EXPECT_EQ(c.Get("/nothing-here")->status, 404);
+}
+
+// pam-monitor --rigs a,b: every rig's page also at /rig/<rig>/ (a redirect without the last '/'), and
+// the first rig's / an index linking each rig's page at its own port, on the host the browser used.
+TEST_F(LiveServerTest, SeveralRigsHaveAnIndexAndEachPageUnderRigName) {
+  LiveServerOptions o;
+  o.rig = "bench_a";
+  o.rigs_index = true;
+  start(2, o);
+  auto c = client();
+  auto r = c.Get("/");
+  ASSERT_TRUE(r);
+  EXPECT_NE(r->body.find("no rig's page listens yet"), std::string::npos);
+  server_->set_rigs({{"bench_a", server_->port()}, {"bench_b", 9123}});
+  r = c.Get("/");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_EQ(r->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  EXPECT_NE(r->body.find("href=\"http://127.0.0.1:" + std::to_string(server_->port()) + "/rig/bench_a/\""),
+            std::string::npos)
+      << r->body;
+  EXPECT_NE(r->body.find("href=\"http://127.0.0.1:9123/rig/bench_b/\""), std::string::npos) << r->body;
+  EXPECT_EQ(r->body.find("<title>pam-ilc live</title>"), std::string::npos);  // the index, not a page
+  httplib::Client local("localhost", server_->port());
+  r = local.Get("/");
+  ASSERT_TRUE(r);
+  EXPECT_NE(r->body.find("href=\"http://localhost:9123/rig/bench_b/\""), std::string::npos) << r->body;
+  r = c.Get("/rig/bench_a/");
+  ASSERT_TRUE(r);
+  EXPECT_NE(r->body.find("<title>pam-ilc live</title>"), std::string::npos);
+  for (const char* path : {"/rig/bench_a/live.js", "/rig/bench_a/live.css", "/rig/bench_a/js/chart.js"}) {
+    r = c.Get(path);
+    ASSERT_TRUE(r) << path;
+    EXPECT_EQ(r->status, 200) << path;
+  }
+  r = c.Get("/rig/bench_a/api/state");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->body, feed_->snapshot(0.0));
+  EXPECT_EQ(c.Get("/api/state")->body, feed_->snapshot(0.0));  // the rig's state stays at / of its port
+  r = c.Get("/rig/bench_a");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 301);
+  EXPECT_EQ(r->get_header_value("Location"), "/rig/bench_a/");
+  EXPECT_EQ(c.Get("/rig/bench_b/")->status, 404);  // another rig's page is on its own port
 }
 
 // The fuzz harness's way in (tests/fuzz/http_request_fuzz.cpp): one connection on a socketpair,
