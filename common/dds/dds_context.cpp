@@ -176,6 +176,11 @@ DdsContext::~DdsContext() {
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
+void DdsContext::check_type(const TopicRow& row, const char* type) {
+  if (row.type != type)
+    throw DdsError("dds: " + row.what + " carries " + row.type + ", not " + type + " (common/dds/topic_table.cpp)");
+}
+
 void DdsContext::drop_reader(fdds::DataReader* reader) {
   if (!reader) return;
   waitset_.detach_condition(reader->get_statuscondition());

@@ -27,6 +27,7 @@
 
 #include "dds/network.hpp"
 #include "dds/security.hpp"
+#include "dds/topic_table.hpp"
 
 namespace pam::bus {
 
@@ -158,6 +159,22 @@ class DdsContext {
   DdsContext(const DdsContext&) = delete;
   DdsContext& operator=(const DdsContext&) = delete;
 
+  // A writer/reader of a row's topic for `rig` (common/dds/topic_table.hpp), with the row's profile:
+  // what every service uses. DdsError when PubSubType is not the row's type.
+  template <typename PubSubType>
+  Writer<typename PubSubType::type> writer(const TopicRow& row, const std::string& rig,
+                                           History history = History::Profile) {
+    check_type(row, PubSubType().getName());
+    return writer<PubSubType>(row.name(rig), row.profile, history);
+  }
+  template <typename PubSubType>
+  Reader<typename PubSubType::type> reader(const TopicRow& row, const std::string& rig,
+                                           Transport transport = Transport::Profile,
+                                           History history = History::Profile) {
+    check_type(row, PubSubType().getName());
+    return reader<PubSubType>(row.name(rig), row.profile, transport, history);
+  }
+
   // A writer/reader of topic `topic_name` with the data_writer/data_reader profile `profile`.
   template <typename PubSubType>
   Writer<typename PubSubType::type> writer(const std::string& topic_name, const std::string& profile,
@@ -214,6 +231,7 @@ class DdsContext {
   }
 
  private:
+  static void check_type(const TopicRow& row, const char* type);
   fdds::DataWriter* make_writer(fdds::Topic* topic, const std::string& profile, History history);
   fdds::DataReader* make_reader(fdds::Topic* topic, const std::string& profile, Transport transport, History history);
 

@@ -1,25 +1,37 @@
 // Topic names: pam/<rig>/<what>. The rig's name is in the topic name, not in a key: a topic per rig,
-// and the per-sample types stay plain and unkeyed.
+// and the per-sample types stay plain and unkeyed. Each topic's row of the table
+// (common/dds/topic_table.hpp) by a function of its own: topic::plant_state() the row, which
+// DdsContext's reader() and writer() take; topic::plant_state(rig) its name.
 #pragma once
 
 #include <string>
 
+#include "dds/topic_table.hpp"
+
 namespace pam::bus::topic {
 
-inline std::string plant_state(const std::string& rig) { return "pam/" + rig + "/plant/state"; }
-inline std::string valve_command(const std::string& rig) { return "pam/" + rig + "/valve/command"; }
-inline std::string trial_command(const std::string& rig) { return "pam/" + rig + "/trial/command"; }
-inline std::string trial_status(const std::string& rig) { return "pam/" + rig + "/trial/status"; }
-inline std::string telemetry(const std::string& rig) { return "pam/" + rig + "/controller/telemetry"; }
-// The same rows one sample per message, flat (pam::msg::TelemetrySample), for generic dashboards.
-inline std::string telemetry_sample(const std::string& rig) { return "pam/" + rig + "/controller/telemetry_sample"; }
-inline std::string metrics(const std::string& rig) { return "pam/" + rig + "/controller/metrics"; }
-inline std::string memory_request(const std::string& rig) { return "pam/" + rig + "/memory/request"; }
-inline std::string memory_reply(const std::string& rig) { return "pam/" + rig + "/memory/reply"; }
-inline std::string memory_upload(const std::string& rig) { return "pam/" + rig + "/memory/upload"; }
-inline std::string memory_download(const std::string& rig) { return "pam/" + rig + "/memory/download"; }
-inline std::string memory_status(const std::string& rig) { return "pam/" + rig + "/memory/status"; }
-inline std::string health(const std::string& rig) { return "pam/" + rig + "/health"; }
-inline std::string operator_command(const std::string& rig) { return "pam/" + rig + "/operator/command"; }
+#define PAM_TOPIC(fn, what)                       \
+  inline const TopicRow& fn() {                   \
+    static const TopicRow& row = topic_row(what); \
+    return row;                                   \
+  }                                               \
+  inline std::string fn(const std::string& rig) { return fn().name(rig); }
+
+PAM_TOPIC(plant_state, "plant/state")
+PAM_TOPIC(valve_command, "valve/command")
+PAM_TOPIC(trial_command, "trial/command")
+PAM_TOPIC(trial_status, "trial/status")
+PAM_TOPIC(telemetry, "controller/telemetry")
+PAM_TOPIC(telemetry_sample, "controller/telemetry_sample")  // the same rows one sample per message, flat
+PAM_TOPIC(metrics, "controller/metrics")
+PAM_TOPIC(memory_request, "memory/request")
+PAM_TOPIC(memory_reply, "memory/reply")
+PAM_TOPIC(memory_upload, "memory/upload")
+PAM_TOPIC(memory_download, "memory/download")
+PAM_TOPIC(memory_status, "memory/status")
+PAM_TOPIC(health, "health")
+PAM_TOPIC(operator_command, "operator/command")
+
+#undef PAM_TOPIC
 
 }  // namespace pam::bus::topic

@@ -22,7 +22,7 @@ class HealthPublisher final : public HealthSink {
  public:
   // `run_dir`: where the heartbeat file SERVICE.alive goes (empty: none).
   HealthPublisher(bus::DdsContext& ctx, const std::string& rig, std::string service, const std::string& run_dir = "")
-      : writer_(ctx.writer<msg::HealthPubSubType>(bus::topic::health(rig), "request")),
+      : writer_(ctx.writer<msg::HealthPubSubType>(bus::topic::health(), rig)),
         service_(std::move(service)),
         liveness_(run_dir.empty() ? std::string() : run_dir + "/" + service_ + ".alive") {}
 

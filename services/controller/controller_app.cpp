@@ -29,19 +29,18 @@ class DdsControllerPort final : public ControllerPort {
  public:
   DdsControllerPort(const config::Experiment& e, const ServiceOptions& o)
       : ctx_(o.dds, "pam-controller"),
-        state_r_(ctx_.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(e.rig), "per_sample",
-                                                        bus::Transport::OwnPort)),
-        status_r_(ctx_.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(e.rig), "latched")),
-        reply_r_(ctx_.reader<msg::MemoryReplyPubSubType>(bus::topic::memory_reply(e.rig), "request")),
-        download_r_(ctx_.reader<msg::ProfileChunkPubSubType>(bus::topic::memory_download(e.rig), "chunks",
-                                                             bus::Transport::OwnPort)),
-        command_w_(ctx_.writer<msg::ValveCommandPubSubType>(bus::topic::valve_command(e.rig), "per_sample")),
-        trial_w_(ctx_.writer<msg::TrialCommandPubSubType>(bus::topic::trial_command(e.rig), "request")),
-        telemetry_w_(ctx_.writer<msg::ControllerTelemetryPubSubType>(bus::topic::telemetry(e.rig), "telemetry")),
-        flat_w_(ctx_.writer<msg::TelemetrySamplePubSubType>(bus::topic::telemetry_sample(e.rig), "telemetry")),
-        metrics_w_(ctx_.writer<msg::IterationSummaryPubSubType>(bus::topic::metrics(e.rig), "latched")),
-        request_w_(ctx_.writer<msg::MemoryRequestPubSubType>(bus::topic::memory_request(e.rig), "request")),
-        upload_w_(ctx_.writer<msg::ProfileChunkPubSubType>(bus::topic::memory_upload(e.rig), "chunks")),
+        state_r_(ctx_.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(), e.rig, bus::Transport::OwnPort)),
+        status_r_(ctx_.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(), e.rig)),
+        reply_r_(ctx_.reader<msg::MemoryReplyPubSubType>(bus::topic::memory_reply(), e.rig)),
+        download_r_(
+            ctx_.reader<msg::ProfileChunkPubSubType>(bus::topic::memory_download(), e.rig, bus::Transport::OwnPort)),
+        command_w_(ctx_.writer<msg::ValveCommandPubSubType>(bus::topic::valve_command(), e.rig)),
+        trial_w_(ctx_.writer<msg::TrialCommandPubSubType>(bus::topic::trial_command(), e.rig)),
+        telemetry_w_(ctx_.writer<msg::ControllerTelemetryPubSubType>(bus::topic::telemetry(), e.rig)),
+        flat_w_(ctx_.writer<msg::TelemetrySamplePubSubType>(bus::topic::telemetry_sample(), e.rig)),
+        metrics_w_(ctx_.writer<msg::IterationSummaryPubSubType>(bus::topic::metrics(), e.rig)),
+        request_w_(ctx_.writer<msg::MemoryRequestPubSubType>(bus::topic::memory_request(), e.rig)),
+        upload_w_(ctx_.writer<msg::ProfileChunkPubSubType>(bus::topic::memory_upload(), e.rig)),
         health_(ctx_, e.rig, "controller", o.run_dir) {}
   ~DdsControllerPort() override { ctx_.listen(state_r_.get(), nullptr); }
 

@@ -30,12 +30,11 @@ std::string g_database = "runs/memory.sqlite";
 class DdsMemoryPort final : public MemoryPort {
  public:
   DdsMemoryPort(bus::DdsContext& ctx, const std::string& rig, const std::string& run_dir)
-      : request_r_(ctx.reader<msg::MemoryRequestPubSubType>(bus::topic::memory_request(rig), "request")),
-        reply_w_(ctx.writer<msg::MemoryReplyPubSubType>(bus::topic::memory_reply(rig), "request")),
-        upload_r_(
-            ctx.reader<msg::ProfileChunkPubSubType>(bus::topic::memory_upload(rig), "chunks", bus::Transport::OwnPort)),
-        download_w_(ctx.writer<msg::ProfileChunkPubSubType>(bus::topic::memory_download(rig), "chunks")),
-        status_w_(ctx.writer<msg::StoreStatusPubSubType>(bus::topic::memory_status(rig), "latched")),
+      : request_r_(ctx.reader<msg::MemoryRequestPubSubType>(bus::topic::memory_request(), rig)),
+        reply_w_(ctx.writer<msg::MemoryReplyPubSubType>(bus::topic::memory_reply(), rig)),
+        upload_r_(ctx.reader<msg::ProfileChunkPubSubType>(bus::topic::memory_upload(), rig, bus::Transport::OwnPort)),
+        download_w_(ctx.writer<msg::ProfileChunkPubSubType>(bus::topic::memory_download(), rig)),
+        status_w_(ctx.writer<msg::StoreStatusPubSubType>(bus::topic::memory_status(), rig)),
         health_(ctx, rig, "memory", run_dir) {}
   void send(const msg::MemoryReply& m) override { reply_w_.write(m); }
   void send(const msg::StoreStatus& m) override { status_w_.write(m); }

@@ -116,11 +116,11 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
       }
     }
     auto w = std::make_unique<RigWatch>();
-    w->telemetry = ctx.reader<msg::ControllerTelemetryPubSubType>(bus::topic::telemetry(r.rig), "telemetry");
-    w->metrics = ctx.reader<msg::IterationSummaryPubSubType>(bus::topic::metrics(r.rig), "latched");
-    w->status = ctx.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(r.rig), "latched");
-    w->store = ctx.reader<msg::StoreStatusPubSubType>(bus::topic::memory_status(r.rig), "latched");
-    w->health = ctx.reader<msg::HealthPubSubType>(bus::topic::health(r.rig), "request");
+    w->telemetry = ctx.reader<msg::ControllerTelemetryPubSubType>(bus::topic::telemetry(), r.rig);
+    w->metrics = ctx.reader<msg::IterationSummaryPubSubType>(bus::topic::metrics(), r.rig);
+    w->status = ctx.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(), r.rig);
+    w->store = ctx.reader<msg::StoreStatusPubSubType>(bus::topic::memory_status(), r.rig);
+    w->health = ctx.reader<msg::HealthPubSubType>(bus::topic::health(), r.rig);
     w->page = start_live_page(r, g_http_port == 0 ? 0 : g_http_port + static_cast<int>(i), rigs.size() > 1,
                               rigs.size() > 1 && i == 0);
     spdlog::info("rig '{}': writing {}/summary.csv", r.rig, dir);

@@ -24,8 +24,8 @@ int run_operator(const config::Experiment& e, const ServiceOptions& o) {
     return 2;
   }
   bus::DdsContext ctx(o.dds, "pam-operator");
-  auto cmd_w = ctx.writer<msg::OperatorCommandPubSubType>(bus::topic::operator_command(e.rig), "request");
-  auto status_r = ctx.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(e.rig), "latched");
+  auto cmd_w = ctx.writer<msg::OperatorCommandPubSubType>(bus::topic::operator_command(), e.rig);
+  auto status_r = ctx.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(), e.rig);
   msg::OperatorCommand c;
   c.request_id(static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count()));
   c.action(msg::OPERATOR_CLEAR_FAULT);

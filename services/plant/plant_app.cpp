@@ -32,8 +32,8 @@ double now_s() { return util::monotonic_seconds(); }
 class DdsPlantPort final : public PlantPort {
  public:
   DdsPlantPort(bus::DdsContext& ctx, const std::string& rig, const std::string& run_dir)
-      : state_(ctx.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(rig), "per_sample")),
-        status_(ctx.writer<msg::TrialStatusPubSubType>(bus::topic::trial_status(rig), "latched")),
+      : state_(ctx.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(), rig)),
+        status_(ctx.writer<msg::TrialStatusPubSubType>(bus::topic::trial_status(), rig)),
         health_(ctx, rig, "plant", run_dir) {}
   void send(const msg::PlantState& s) override { state_.write(s); }
   void send(const msg::TrialStatus& s) override { status_.write(s); }
@@ -61,10 +61,9 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   enter_realtime(e, "pam-plant");  // before any thread: Fast DDS's inherit it
   bus::DdsContext ctx(o.dds, "pam-plant");
   DdsPlantPort port(ctx, e.rig, o.run_dir);
-  auto command_r =
-      ctx.reader<msg::ValveCommandPubSubType>(bus::topic::valve_command(e.rig), "per_sample", bus::Transport::OwnPort);
-  auto trial_r = ctx.reader<msg::TrialCommandPubSubType>(bus::topic::trial_command(e.rig), "request");
-  auto operator_r = ctx.reader<msg::OperatorCommandPubSubType>(bus::topic::operator_command(e.rig), "request");
+  auto command_r = ctx.reader<msg::ValveCommandPubSubType>(bus::topic::valve_command(), e.rig, bus::Transport::OwnPort);
+  auto trial_r = ctx.reader<msg::TrialCommandPubSubType>(bus::topic::trial_command(), e.rig);
+  auto operator_r = ctx.reader<msg::OperatorCommandPubSubType>(bus::topic::operator_command(), e.rig);
 
   auto backend = make_backend(e);
   // Real valves: latched faults and "armed" outlive this process (services/plant/safety_record.hpp).

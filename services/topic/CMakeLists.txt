@@ -4,6 +4,6 @@
 # (readers, writers, discovery).
 add_library(pam_topic_tool topic_tool.cpp recording.cpp idl_schema.cpp)
 target_include_directories(pam_topic_tool PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pam_topic_tool PUBLIC pam_idl pam_io PRIVATE pam_warnings)
+target_link_libraries(pam_topic_tool PUBLIC pam_idl pam_io pam_topic_table PRIVATE pam_warnings)
 add_executable(pam-topic topic_app.cpp topic_live.cpp topic_files.cpp)
 target_link_libraries(pam-topic PRIVATE pam_topic_tool pam_dds pam_util pam_version CLI11::CLI11 pam_warnings)

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "dds/topic_table.hpp"
 #include "pam_idl_text.h"
 #include "services/topic/idl_schema.hpp"
 
@@ -18,18 +19,9 @@ std::vector<TopicInfo> recorded_topics(bool all) {
 }
 
 std::string idl_file_of(const std::string& type) {
-  static const std::map<std::string, std::string> files = {
-      {"pam::msg::PlantState", "pam_plant.idl"},          {"pam::msg::ValveCommand", "pam_plant.idl"},
-      {"pam::msg::TrialCommand", "pam_trial.idl"},        {"pam::msg::TrialStatus", "pam_trial.idl"},
-      {"pam::msg::OperatorCommand", "pam_trial.idl"},     {"pam::msg::ControllerTelemetry", "pam_telemetry.idl"},
-      {"pam::msg::TelemetrySample", "pam_telemetry.idl"}, {"pam::msg::IterationSummary", "pam_telemetry.idl"},
-      {"pam::msg::StoreStatus", "pam_memory.idl"},        {"pam::msg::Health", "pam_health.idl"},
-      {"pam::msg::MemoryRequest", "pam_memory.idl"},      {"pam::msg::MemoryReply", "pam_memory.idl"},
-      {"pam::msg::ProfileChunk", "pam_memory.idl"},
-  };
-  const auto it = files.find(type);
-  if (it == files.end()) throw std::invalid_argument("no idl/ file defines the type '" + type + "'");
-  return it->second;
+  for (const auto& r : bus::topic_table())
+    if (r.type == type) return r.idl_file;
+  throw std::invalid_argument("no idl/ file defines the type '" + type + "'");
 }
 
 std::string schema_of(const std::string& type) {

@@ -1,5 +1,7 @@
 #include "services/topic/topic_tool.hpp"
 
+#include "dds/topic_table.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -7,22 +9,11 @@
 namespace pam::services::topic {
 
 const std::vector<TopicInfo>& catalog() {
-  static const std::vector<TopicInfo> c = {
-      {"plant/state", "pam::msg::PlantState", "per_sample", true},
-      {"valve/command", "pam::msg::ValveCommand", "per_sample", true},
-      {"trial/command", "pam::msg::TrialCommand", "request", true},
-      {"trial/status", "pam::msg::TrialStatus", "latched", true},
-      {"operator/command", "pam::msg::OperatorCommand", "request", true},
-      {"controller/telemetry", "pam::msg::ControllerTelemetry", "telemetry", true},
-      {"controller/telemetry_sample", "pam::msg::TelemetrySample", "telemetry", true},
-      {"controller/metrics", "pam::msg::IterationSummary", "latched", true},
-      {"memory/status", "pam::msg::StoreStatus", "latched", true},
-      {"health", "pam::msg::Health", "request", true},
-      {"memory/request", "pam::msg::MemoryRequest", "request", false},
-      {"memory/reply", "pam::msg::MemoryReply", "request", false},
-      {"memory/upload", "pam::msg::ProfileChunk", "chunks", false},
-      {"memory/download", "pam::msg::ProfileChunk", "chunks", false},
-  };
+  static const std::vector<TopicInfo> c = [] {
+    std::vector<TopicInfo> out;
+    for (const auto& r : bus::topic_table()) out.push_back({r.what, r.type, r.profile, r.dashboard});
+    return out;
+  }();
   return c;
 }
 

@@ -62,7 +62,8 @@ int main(int argc, char** argv) {
     o.domain = pam::bus::default_domain();
     o.security = pam::bus::tool_security("dashboard");
     pam::bus::DdsContext ctx(o, "pam_typed_subscriber");
-    auto state = ctx.reader<pam::msg::PlantStatePubSubType>(pam::bus::topic::plant_state(rig), "per_sample");
+    auto state =
+        ctx.reader<pam::msg::PlantStatePubSubType>(pam::bus::topic::plant_state(), rig);  // the row: name, profile
     std::printf("iteration,sample,t,x1,x2,flags\n");
     pam::msg::PlantState s;
     long got = 0;

@@ -49,6 +49,7 @@ pam_test(pam_controller_session_test SOURCES controller/controller_session_test.
 target_compile_definitions(pam_controller_session_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
 pam_test(pam_topic_tool_test SOURCES topic/topic_tool_test.cpp topic/recording_test.cpp topic/idl_schema_test.cpp LIBS pam_topic_tool)
+pam_test(pam_topic_dispatch_test SOURCES topic/topic_dispatch_test.cpp LIBS pam_topic_tool pam_dds)
 target_compile_definitions(pam_topic_tool_test PRIVATE PAM_ACCESS_CONF="${PROJECT_SOURCE_DIR}/deploy/security/access.conf")
 
 # pam-foxglove: the protocol, and the WebSocket server with a websocketpp client on 127.0.0.1 (no DDS).

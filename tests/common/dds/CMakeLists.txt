@@ -8,3 +8,8 @@ target_compile_definitions(pam_dds_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRE
 add_test(NAME DdsTraffic.GoesToLoopbackOnly
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/loopback_only.sh $<TARGET_FILE:pam_dds_test>)
 set_tests_properties(DdsTraffic.GoesToLoopbackOnly PROPERTIES TIMEOUT 120 LABELS service RESOURCE_LOCK pam_dds_test)
+# The topic table against access.conf, pam-keys's governance, the profiles and idl/ (no DDS).
+pam_test(pam_topic_table_test SOURCES topic_table_test.cpp LIBS pam_topic_table)
+target_compile_definitions(pam_topic_table_test PRIVATE PAM_ACCESS_CONF="${PROJECT_SOURCE_DIR}/deploy/security/access.conf"
+  PAM_KEYS_SCRIPT="${PROJECT_SOURCE_DIR}/deploy/security/pam-keys" PAM_PROFILES_DIR="${PROJECT_SOURCE_DIR}/deploy/profiles"
+  PAM_IDL_DIR="${PROJECT_SOURCE_DIR}/idl")

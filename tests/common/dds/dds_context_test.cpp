@@ -48,8 +48,8 @@ std::set<std::string> socket_inodes() {
 TEST(DdsContext, TwoParticipantsExchangeASampleOverTheLoopbackProfile) {
   bus::DdsContext a(options(), "test-a");
   bus::DdsContext b(options(), "test-b");
-  auto w = a.writer<msg::PlantStatePubSubType>(bus::topic::plant_state("dds-test"), "per_sample");
-  auto r = b.reader<msg::PlantStatePubSubType>(bus::topic::plant_state("dds-test"), "per_sample");
+  auto w = a.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(), "dds-test");
+  auto r = b.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(), "dds-test");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   while (w.matched() == 0 && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -73,7 +73,7 @@ TEST(DdsContext, TwoParticipantsExchangeASampleOverTheLoopbackProfile) {
 
 TEST(DdsContext, BindsUdpOnLoopbackOnly) {
   bus::DdsContext a(options(), "test-sockets");
-  auto w = a.writer<msg::PlantStatePubSubType>(bus::topic::plant_state("dds-sockets"), "per_sample");
+  auto w = a.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(), "dds-sockets");
   ASSERT_NE(w.get(), nullptr);
   const auto mine = socket_inodes();
   std::ifstream udp("/proc/self/net/udp");

@@ -148,10 +148,9 @@ TEST(Network, TwoParticipantsOfTheLanProfilesTalk) {
   a.network.peers = b.network.peers = {"127.0.0.1"};
   bus::DdsContext pa(a, "lan-rig");
   bus::DdsContext pb(b, "lan-control");
-  auto w = pa.writer<msg::PlantStatePubSubType>(bus::topic::plant_state("lan-test"), "per_sample");
+  auto w = pa.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(), "lan-test");
   // A per-sample reader with a port of its own: one of the domain's known range (a firewall lets it through).
-  auto r =
-      pb.reader<msg::PlantStatePubSubType>(bus::topic::plant_state("lan-test"), "per_sample", bus::Transport::OwnPort);
+  auto r = pb.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(), "lan-test", bus::Transport::OwnPort);
   const auto& locs = r.get()->get_qos().endpoint().unicast_locator_list;
   ASSERT_EQ(locs.size(), 1u);
   EXPECT_EQ(rtps::IPLocator::ip_to_string(*locs.begin()), "127.0.0.1");

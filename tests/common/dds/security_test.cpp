@@ -169,17 +169,16 @@ TEST(Security, ThePlantsStateReachesTheControllerAndNobodyElseWritesIt) {
   // A dashboard may read it, never write a valve command.
   bus::DdsContext dashboard(options(secure("dashboard")), "test-dashboard");
   EXPECT_NO_THROW(dashboard.reader<msg::PlantStatePubSubType>(topic, "per_sample"));
-  EXPECT_THROW(dashboard.writer<msg::ValveCommandPubSubType>(bus::topic::valve_command("sec-test"), "per_sample"),
-               bus::DdsError);
+  EXPECT_THROW(dashboard.writer<msg::ValveCommandPubSubType>(bus::topic::valve_command(), "sec-test"), bus::DdsError);
 }
 
 TEST(Security, AParticipantWithoutACertificateGetsNothing) {
   bus::DdsContext plant(options(secure("plant")), "test-plant");
   bus::DdsContext intruder(options(bus::SecurityOptions{}), "test-intruder");
-  auto w = plant.writer<msg::PlantStatePubSubType>(bus::topic::plant_state("sec-test-2"), "per_sample");
-  auto commands = plant.reader<msg::ValveCommandPubSubType>(bus::topic::valve_command("sec-test-2"), "per_sample");
-  auto r = intruder.reader<msg::PlantStatePubSubType>(bus::topic::plant_state("sec-test-2"), "per_sample");
-  auto forged = intruder.writer<msg::ValveCommandPubSubType>(bus::topic::valve_command("sec-test-2"), "per_sample");
+  auto w = plant.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(), "sec-test-2");
+  auto commands = plant.reader<msg::ValveCommandPubSubType>(bus::topic::valve_command(), "sec-test-2");
+  auto r = intruder.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(), "sec-test-2");
+  auto forged = intruder.writer<msg::ValveCommandPubSubType>(bus::topic::valve_command(), "sec-test-2");
   msg::PlantState s, got;
   msg::ValveCommand c, got_c;
   c.u_l(10.0);

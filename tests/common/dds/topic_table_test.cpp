@@ -1,0 +1,106 @@
+// The topic table (common/dds/topic_table.hpp) against what it summarises and others read by hand:
+// deploy/security/access.conf (who may write and read), the governance pam-keys writes (each topic's
+// protection), deploy/profiles/pam_loopback.xml (each profile) and idl/ (each type's file).
+#include "dds/topic_table.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+
+namespace pam::bus {
+namespace {
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in) << path;
+  std::ostringstream all;
+  all << in.rdbuf();
+  return all.str();
+}
+
+// (identity, publish|subscribe, topic) -> partition, from access.conf.
+std::map<std::tuple<std::string, std::string, std::string>, std::string> grants() {
+  std::map<std::tuple<std::string, std::string, std::string>, std::string> out;
+  std::istringstream in(read(PAM_ACCESS_CONF));
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream w(line);
+    std::string id, action, partition, t;
+    if (!(w >> id >> action >> partition)) continue;
+    while (w >> t) out[{id, action, t}] = partition == "-" ? "" : partition;
+  }
+  return out;
+}
+
+TEST(TopicTable, AccessConfGrantsWhatTheTableSaysAndNothingElse) {
+  auto g = grants();
+  ASSERT_FALSE(g.empty());
+  for (const auto& r : topic_table()) {
+    SCOPED_TRACE(r.what);
+    for (const auto& w : r.writers) {
+      auto it = g.find({w, "publish", r.what});
+      ASSERT_NE(it, g.end()) << w << " may not publish it";
+      EXPECT_EQ(it->second, r.partition);
+      g.erase(it);
+    }
+    auto readers = r.readers;
+    readers.push_back("recorder");  // pamctl record reads every topic
+    for (const auto& id : readers) {
+      auto it = g.find({id, "subscribe", r.what});
+      ASSERT_NE(it, g.end()) << id << " may not read it";
+      EXPECT_EQ(it->second, r.partition);
+      g.erase(it);
+    }
+  }
+  for (const auto& [k, partition] : g)
+    ADD_FAILURE() << std::get<0>(k) << " " << std::get<1>(k) << " " << std::get<2>(k) << ": not in the table";
+}
+
+TEST(TopicTable, EachTopicsProtectionIsThatOfItsFirstGovernanceRule) {
+  // The governance.xml heredoc of pam-keys: its topic rules in order.
+  const std::string keys = read(PAM_KEYS_SCRIPT);
+  const std::regex rule(
+      "<topic_expression>([^<]*)</topic_expression>[\\s\\S]*?<metadata_protection_kind>([A-Z_]*)<"
+      "/metadata_protection_kind>\\s*<data_protection_kind>([A-Z_]*)</data_protection_kind>");
+  std::vector<std::tuple<std::string, std::string, std::string>> rules;
+  for (auto it = std::sregex_iterator(keys.begin(), keys.end(), rule); it != std::sregex_iterator(); ++it)
+    rules.emplace_back((*it)[1], (*it)[2], (*it)[3]);
+  ASSERT_GE(rules.size(), 2u);
+  // DDS Security's fnmatch: '*' any run of characters ('/' too); the rules hold letters, '/' and '*'.
+  const auto matches = [](const std::string& glob, const std::string& name) {
+    EXPECT_EQ(glob.find_first_not_of("abcdefghijklmnopqrstuvwxyz_/*"), std::string::npos) << glob;
+    return std::regex_match(name, std::regex(std::regex_replace(glob, std::regex("\\*"), ".*")));
+  };
+  for (const auto& r : topic_table()) {
+    SCOPED_TRACE(r.what);
+    const std::string name = r.name("a_rig");
+    const auto first =
+        std::find_if(rules.begin(), rules.end(), [&](const auto& x) { return matches(std::get<0>(x), name); });
+    ASSERT_NE(first, rules.end());
+    EXPECT_EQ(std::get<1>(*first), r.metadata_protection);
+    EXPECT_EQ(std::get<2>(*first), r.data_protection);
+  }
+}
+
+TEST(TopicTable, EveryProfileAndTypeIsThere) {
+  const std::string xml = read(PAM_PROFILES_DIR "/pam_loopback.xml");
+  std::set<std::string> whats;
+  for (const auto& r : topic_table()) {
+    SCOPED_TRACE(r.what);
+    EXPECT_TRUE(whats.insert(r.what).second) << "twice in the table";
+    EXPECT_NE(xml.find("<data_writer profile_name=\"" + r.profile + "\""), std::string::npos);
+    EXPECT_NE(xml.find("<data_reader profile_name=\"" + r.profile + "\""), std::string::npos);
+    const std::string idl = read(PAM_IDL_DIR "/" + r.idl_file);
+    EXPECT_NE(idl.find("struct " + r.type.substr(r.type.rfind(':') + 1) + " {"), std::string::npos) << r.idl_file;
+    EXPECT_EQ(r.name("bench1"), "pam/bench1/" + r.what);
+  }
+  EXPECT_EQ(topic_row("plant/state").profile, "per_sample");
+  EXPECT_THROW(topic_row("plant/nothing"), std::out_of_range);
+}
+
+}  // namespace
+}  // namespace pam::bus
