@@ -38,7 +38,7 @@ for s in "${services[@]}" "${tools[@]}"; do
 done
 # pamctl and what it runs, at the same places relative to it as in the source tree.
 install -m 0755 "$SRC/deploy/pamctl" "$DEST/opt/pam-ilc/deploy/pamctl"
-for d in security profiles report; do
+for d in pamctl.d security profiles report; do
   rm -rf "$DEST/opt/pam-ilc/deploy/$d"
   cp -R "$SRC/deploy/$d" "$DEST/opt/pam-ilc/deploy/$d"
 done

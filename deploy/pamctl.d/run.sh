@@ -1,0 +1,144 @@
+# pamctl's `run`: up, follow the experiment, the summary, down
+# Sourced by deploy/pamctl, which defines what it uses (ROOT, BIN, binary, die, usage_of, SERVICES,
+# RUNS, the options it parsed); not run on its own.
+
+print_summary() {
+  local csv=$1
+  awk -F, 'NR == 1 { printf "%5s %10s %6s %7s %10s %10s %10s %9s %9s %8s\n", "iter", "J", "J<b_s", "thm(29)", "max|e1|", "max|e1|t>2", "rms e1", "max|u|", "rms u", "clipped"; next }
+           { printf "%5d %10.4g %6s %7s %10.4g %10.4g %10.4g %9.4g %9.4g %8d\n", $1, $2, ($3 ? "yes" : "NO"), ($4 ? "yes" : "NO"), $5, $6, $7, $8, $9, $10 }' "$csv"
+}
+
+run() {
+  # What an earlier run left in the same folder (pamctl run --run-dir DIR again): its rows are not
+  # announced as committed now, and its log is not read as this run's.
+  local old_rows=0 old_log=0 s
+  local -A log_at=()
+  if [ -n "$run_dir" ]; then
+    [ -f "$run_dir/controller_summary.csv" ] && old_rows=$(($(wc -l < "$run_dir/controller_summary.csv") - 1))
+    [ "$old_rows" -ge 0 ] || old_rows=0
+    old_log=$(stat -c %s "$run_dir/controller.log" 2> /dev/null || echo 0)
+    for s in "${SERVICES[@]}"; do log_at[$s]=$(stat -c %s "$run_dir/$s.log" 2> /dev/null || echo 0); done
+  fi
+  up || exit $?
+  local dir; dir=$(readlink -f "${run_dir:-$RUNS/current}")
+  local t0=$SECONDS
+  trap 'run_dir=$dir; down; exit 130' INT TERM
+  echo "pamctl: running; the logs: pamctl logs controller -f (Ctrl-C stops)"
+  local last_rows=$old_rows tty=0 shown=0 prev="" prev_t="" last_line=-1000
+  [ -t 1 ] && tty=1
+  local -A restarts=()
+  local page_said=0 ws_said=0
+  while [ ! -f "$dir/controller.exit" ]; do
+    sleep 0.5
+    # The live page's address, as the monitor bound it (once it says so).
+    if [ $page_said -eq 0 ] && [ -f "$dir/monitor.log" ]; then
+      local url; url=$(grep -o "live page on http://[^ ]*/" "$dir/monitor.log" 2> /dev/null | head -n 1)
+      if [ -n "$url" ]; then
+        [ $shown -eq 1 ] && { printf '\r\033[K'; shown=0; }
+        echo "pamctl: live page: ${url#live page on }"
+        page_said=1
+      fi
+    fi
+    # The Foxglove server's address, as it bound it (or why there is none).
+    if [ $ws_said -eq 0 ] && [ -f "$dir/foxglove.log" ]; then
+      local ws; ws=$(grep -o "foxglove on ws://[^ ]*" "$dir/foxglove.log" 2> /dev/null | head -n 1)
+      [ -z "$ws" ] && grep -q "no Foxglove server" "$dir/foxglove.log" 2> /dev/null && ws="none (pamctl logs foxglove says why)"
+      if [ -n "$ws" ]; then
+        [ $shown -eq 1 ] && { printf '\r\033[K'; shown=0; }
+        echo "pamctl: foxglove: ${ws#foxglove on }"
+        ws_said=1
+      fi
+    fi
+    local rows=0
+    [ -f "$dir/controller_summary.csv" ] && rows=$(($(wc -l < "$dir/controller_summary.csv") - 1))
+    if [ "$rows" -gt "$last_rows" ]; then
+      [ $shown -eq 1 ] && printf '\r\033[K'
+      shown=0
+      tail -n +$((last_rows + 2)) "$dir/controller_summary.csv" | awk -F, -v t=$((SECONDS - t0)) '{ printf "iteration %3d committed  J=%-10.4g max|e1| t>2 s=%-10.4g (%d s)\n", $1, $2, $6, t }'
+      last_rows=$rows
+    fi
+    # Warnings, errors and restarts as they happen.
+    local s
+    for s in $(services_of "$dir"); do
+      local n; n=$(cat "$dir/$s.restarts" 2> /dev/null || echo 0)
+      if [ "$n" != "${restarts[$s]:-0}" ]; then
+        [ $shown -eq 1 ] && { printf '\r\033[K'; shown=0; }
+        echo "pamctl: $s restarted (restart $n; pamctl logs $s)"
+        restarts[$s]=$n
+      fi
+      local size; size=$(stat -c %s "$dir/$s.log" 2> /dev/null || echo 0)
+      if [ "$size" -gt "${log_at[$s]:-0}" ]; then
+        local news; news=$(tail -c +$((${log_at[$s]:-0} + 1)) "$dir/$s.log" | head -c 65536 | grep -E " (warning|error|critical): |pamctl: .* exited" | head -n 5)
+        if [ -n "$news" ]; then
+          [ $shown -eq 1 ] && { printf '\r\033[K'; shown=0; }
+          echo "$news" | sed "s/^/$s: /" | cut -c1-200
+        fi
+        log_at[$s]=$size
+      fi
+    done
+    # Within an iteration: the plant's progress (RUN_DIR/progress.txt, written by the monitor from
+    # trial/status), its rate and the iteration's ETA; on a terminal one line kept up to date,
+    # otherwise a line every PAMCTL_PROGRESS seconds (default 10).
+    local p=""; p=$(cat "$dir/progress.txt" 2> /dev/null)
+    if [ -n "$p" ] && [ "$p" != "$prev" ]; then
+      local line; line=$(awk -v p="$p" -v q="$prev" -v now="$(date +%s.%N)" -v then_="$prev_t" 'BEGIN {
+        split(p, a, " "); split(q, b, " "); if (a[3] == 0 || a[4] != "running") exit
+        rate = (b[1] == a[1] && then_ != "" && now > then_) ? (a[2] - b[2]) / (now - then_) : 0
+        printf "iteration %d: %3.0f%% (%d of %d samples", a[1], 100 * a[2] / a[3], a[2], a[3]
+        if (rate > 0) printf ", %.0f samples/s, ETA %.0f s", rate, (a[3] - a[2]) / rate
+        printf ")" }')
+      prev=$p prev_t=$(date +%s.%N)
+      if [ -n "$line" ]; then
+        if [ $tty -eq 1 ]; then printf '\r\033[K%s' "$line"; shown=1
+        elif [ $((SECONDS - last_line)) -ge "${PAMCTL_PROGRESS:-10}" ]; then echo "$line"; last_line=$SECONDS; fi
+      fi
+    fi
+    if [ -e "$dir/.stopping" ]; then
+      echo "pamctl: the services of $dir were stopped (pamctl down) after $last_rows committed iterations" >&2
+      exit 1
+    fi
+    for s in "${SERVICES[@]}"; do
+      [ "$s" = controller ] && continue
+      [ "$s" = foxglove ] && [ "$(cat "$dir/$s.exit" 2> /dev/null)" = 0 ] && continue  # optional (above)
+      if [ -f "$dir/$s.exit" ]; then echo "pamctl: $s stopped for good (exit $(cat "$dir/$s.exit")); see pamctl logs $s" >&2; run_dir=$dir; down; exit 1; fi
+    done
+  done
+  [ $shown -eq 1 ] && printf '\r\033[K'
+  local rc; rc=$(cat "$dir/controller.exit")
+  # Give the monitor a moment to write its last row (when it runs on this host).
+  local here_monitor=0
+  case " ${SERVICES[*]} " in *" monitor "*) here_monitor=1 ;; esac
+  for _ in $(seq 1 40); do
+    [ $here_monitor -eq 1 ] || break
+    [ -f "$dir/summary.csv" ] && [ -f "$dir/controller_summary.csv" ] && \
+      [ "$(wc -l < "$dir/summary.csv")" -ge "$(wc -l < "$dir/controller_summary.csv")" ] && break
+    sleep 0.25
+  done
+  run_dir=$dir
+  down
+  # A lineage that already held every iteration asked for: nothing ran (the controller, which cannot
+  # tell a new run from its own restart after the last commit, ended cleanly). Said, and exit 5.
+  if [ "$rc" = 0 ] && [ -f "$dir/controller.log" ]; then
+    local news asked had
+    news=$(tail -c +$((old_log + 1)) "$dir/controller.log")
+    asked=$(grep -o -m 1 "[0-9]* iterations of [0-9]* samples" <<< "$news" | cut -d' ' -f1)
+    had=$(grep -o -m 1 "latest committed iteration [0-9]*" <<< "$news" | awk '{ print $4 }')
+    if [ -n "$asked" ] && [ -n "$had" ] && [ "$had" -ge "$asked" ] && [ "$last_rows" = "$old_rows" ]; then
+      echo "pamctl: nothing to run: the lineage in $dir already holds all $asked iterations (iteration $had committed); raise trial.iterations to go on from it, or give a new --run-dir (or --database) to start afresh" >&2
+      exit 5
+    fi
+  fi
+  echo
+  if [ -f "$dir/summary.csv" ]; then
+    echo "Summary recomputed by pam-monitor from the wire ($dir/summary.csv), in $((SECONDS - t0)) s:"
+    print_summary "$dir/summary.csv"
+  elif [ $here_monitor -eq 0 ] && [ -f "$dir/controller_summary.csv" ]; then
+    echo "Summary of the controller ($dir/controller_summary.csv; the monitor's is on the dashboard host), in $((SECONDS - t0)) s:"
+    print_summary "$dir/controller_summary.csv"
+  fi
+  if [ -f "$dir/summary.csv" ] && [ -f "$dir/controller_summary.csv" ] && ! cmp -s "$dir/summary.csv" "$dir/controller_summary.csv"; then
+    echo "pamctl: WARNING: the monitor's summary differs from the controller's ($dir/controller_summary.csv)" >&2
+  fi
+  [ "$rc" = 0 ] || echo "pamctl: the controller ended with exit code $rc (2: configuration refused, 3: the law diverged, 4: memory cannot store, its disk is full); see pamctl logs controller" >&2
+  exit "$rc"
+}

@@ -1,0 +1,99 @@
+# pamctl's supervisor: run folders, pid files, the heartbeat watch and the restart loop
+# Sourced by deploy/pamctl, which defines what it uses (ROOT, BIN, binary, die, usage_of, SERVICES,
+# RUNS, the options it parsed); not run on its own.
+
+current_dir() {
+  if [ -n "$run_dir" ]; then
+    [ -d "$run_dir" ] || die "no run folder $run_dir"
+    readlink -f "$run_dir"
+    return
+  fi
+  [ -e "$RUNS/current" ] || die "no run folder: nothing was started (pamctl up)"
+  [ -d "$RUNS/current" ] || die "$RUNS/current points at $(readlink "$RUNS/current"), which is gone"
+  readlink -f "$RUNS/current"
+}
+
+
+# The services of a run folder: the emulator too if that run started one.
+services_of() {
+  local list=("${SERVICES[@]}")
+  [ -f "$1/pamctl.services" ] && read -r -a list < "$1/pamctl.services"
+  if [ -f "$1/emulator.super" ]; then echo emulator "${list[@]}"; else echo "${list[@]}"; fi
+}
+
+alive() { [ -n "${1:-}" ] && kill -0 "$1" 2>/dev/null; }
+# A process's start time (clock ticks since boot, /proc/PID/stat field 22): with its pid, it names
+# one process for good, where a pid alone may be reused after a reboot or a long time.
+proc_start() { sed 's/.*) //' "/proc/$1/stat" 2> /dev/null | awk '{ print $20 }'; }  # (empty once it is gone, even between the test and the read)
+# Writes PID to FILE, and its start time to FILE.start.
+record_pid() { echo "$2" > "$1"; proc_start "$2" > "$1.start" 2> /dev/null || true; }
+# The process FILE names is alive and is the one pamctl started (not another that got its pid
+# since: a stale pid file after a reboot must not make `pamctl down` signal a stranger).
+ours() {
+  local pid; pid=$(cat "$1" 2> /dev/null) || return 1
+  alive "$pid" || return 1
+  [ -f "$1.start" ] || return 0  # a run folder of an earlier release: the pid alone
+  [ "$(proc_start "$pid")" = "$(cat "$1.start" 2> /dev/null)" ]
+}
+
+# Kills a service whose main loop stopped beating: its heartbeat file NAME.alive (touched every
+# second by the loop, services/common/liveness.hpp) older than LIVENESS seconds. Before the first
+# beat (start-up) nothing is checked. Ends with the service.
+watch_liveness() {
+  local name=$1 dir=$2 child=$3 f="$2/$1.alive"
+  while kill -0 "$child" 2>/dev/null; do
+    sleep 1
+    [ -e "$dir/.stopping" ] && return 0
+    [ -f "$f" ] || continue
+    local age=$(( $(date +%s) - $(stat -c %Y "$f" 2>/dev/null || date +%s) ))
+    if [ "$age" -ge "$LIVENESS" ]; then
+      echo "pamctl: $name made no progress for $age s (its heartbeat $name.alive); killing it to restart it" >> "$dir/$name.log"
+      kill -KILL "$child" 2>/dev/null
+      return 0
+    fi
+  done
+}
+
+# Runs one service, restarting it after a crash or a hang (watch_liveness). Files: NAME.log,
+# NAME.pid (the service), NAME.restarts, NAME.exit (its last exit code, once it is over for good),
+# NAME.alive (its heartbeat).
+supervise() {
+  local name=$1 dir=$2; shift 2
+  local restarts=0 in_a_row=0 delay=0.5 child="" watcher=""
+  trap '[ -n "$child" ] && kill -TERM "$child" 2>/dev/null; [ -n "$watcher" ] && kill "$watcher" 2>/dev/null; wait "$child" 2>/dev/null; exit 0' TERM INT
+  echo 0 > "$dir/$name.restarts"
+  while true; do
+    rm -f "$dir/$name.alive"
+    "$@" >> "$dir/$name.log" 2>&1 &
+    child=$!
+    record_pid "$dir/$name.pid" "$child"
+    watch_liveness "$name" "$dir" "$child" &
+    watcher=$!
+    local started=$SECONDS
+    { wait "$child"; } 2> /dev/null  # (no "Killed" line from bash when the liveness watch killed it)
+    local rc=$?
+    kill "$watcher" 2>/dev/null
+    wait "$watcher" 2>/dev/null
+    [ -e "$dir/.stopping" ] && exit 0
+    if [ $rc -eq 0 ] || [ $rc -eq 2 ] || [ $rc -eq 3 ] || [ $rc -eq 4 ]; then
+      echo "$rc" > "$dir/$name.exit"
+      echo "pamctl: $name exited with $rc (not restarted)" >> "$dir/$name.log"
+      exit 0
+    fi
+    restarts=$((restarts + 1))
+    echo "$restarts" > "$dir/$name.restarts"  # all of them, for status and the tests
+    # A service that ran for a minute before it failed was healthy: the back-off and the count
+    # towards giving up start afresh (a rig that runs for days is not given up after 20 crashes
+    # spread over them, nor made to wait 8 s after each).
+    if [ $((SECONDS - started)) -ge 60 ]; then delay=0.5; in_a_row=0; fi
+    in_a_row=$((in_a_row + 1))
+    if [ $in_a_row -gt "$MAX_RESTARTS" ]; then
+      echo "$rc" > "$dir/$name.exit"
+      echo "pamctl: $name exited with $rc; gave up after $MAX_RESTARTS restarts in a row (each less than 60 s after the last)" >> "$dir/$name.log"
+      exit 0
+    fi
+    echo "pamctl: $name exited with $rc; restart $restarts in $delay s" >> "$dir/$name.log"
+    sleep "$delay"
+    delay=$(awk -v d="$delay" -v m="$MAX_BACKOFF" 'BEGIN { d *= 2; if (d > m) d = m; print d }')
+  done
+}
