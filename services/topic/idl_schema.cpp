@@ -214,11 +214,19 @@ std::string field_type_name(const std::string& full) {
   return full.substr(0, first) + "/" + full.substr(last + 2);
 }
 
+// A field name ROS 2 accepts (rosidl): a lower-case letter, then lower-case letters, digits and single
+// '_', not ending in '_'. (IterationSummary's J is not one: that type has no ros2msg form.)
+bool ros2_field_name(const std::string& n) {
+  if (n.empty() || n[0] < 'a' || n[0] > 'z' || n.back() == '_' || n.find("__") != std::string::npos) return false;
+  return n.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") == std::string::npos;
+}
+
 // The fields of `s`, one per line; the structs it holds appended to `deps` (each once, in order).
 std::optional<std::string> fields(const std::vector<IdlStruct>& all, const IdlStruct& s,
                                   std::vector<const IdlStruct*>& deps, std::set<std::string>& seen) {
   std::string out;
   for (const auto& m : s.members) {
+    if (!ros2_field_name(m.name)) return std::nullopt;
     std::string t;
     const auto p = primitives().find(m.type);
     if (p != primitives().end()) {

@@ -31,7 +31,8 @@ std::vector<IdlStruct> parse_idl(const std::string& text);
 
 // The ros2msg definition of `type` (pam::msg::PlantState) among `structs`: its fields, then the
 // definition of each struct it holds (rosbag2's layout: a line of 80 '=' and "MSG: pam/Name").
-// nullopt when the type is not there or a member has no ros2msg type.
+// nullopt when the type is not there, a member has no ros2msg type, or a member's name is not one
+// ROS 2 accepts (lower case, digits, single '_': IterationSummary's J is not).
 std::optional<std::string> ros2msg_of(const std::vector<IdlStruct>& structs, const std::string& type);
 
 // pam::msg::PlantState -> pam/msg/PlantState (a ros2msg schema name).

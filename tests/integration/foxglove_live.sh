@@ -44,6 +44,7 @@ const N = +n, got = JSON.parse(fs.readFileSync(file));
 let bad = 0;
 const no = (m) => { console.log(m); bad++; };
 if (!got.serverInfo || !/^\d+-\d+$/.test(got.serverInfo.sessionId)) no(`serverInfo ${JSON.stringify(got.serverInfo)}`);
+if (got.schemasParsed !== got.channels || got.channels !== 19) no(`${got.schemasParsed} of ${got.channels} schemas parse (19 channels: 10 topics in omgidl, 9 in ros2msg)`);
 const summary = fs.readFileSync(`${run}/summary.csv`, "utf8").trim().split("\n").slice(1).map((l) => l.split(","));
 const per = Math.round(0.5 / 1e-4);
 // The iterations the client saw from their first sample on: the first it saw may have begun before it subscribed.
@@ -67,7 +68,7 @@ for (const k of seen) {
 const frames = got.frames["plant/state"], states = Object.values(got.states).reduce((a, m) => a + Object.keys(m).length, 0);
 if (frames !== states) no(`${frames} plant/state frames for ${states} samples (one frame per sample)`);
 if (bad) { console.log(`${bad} mismatches`); process.exit(1); }
-console.log(`${got.channels} channels advertised; iterations ${seen.join(",")} whole: ${seen.length} x ${per} states (omgidl = ros2msg) and commands, ${values} trace rows and ${seen.length} J equal to the run's`);
+console.log(`${got.channels} channels advertised, every schema parsed by Foxglove's omgidl and ros2msg parsers; iterations ${seen.join(",")} whole: ${seen.length} x ${per} states (omgidl = ros2msg) and commands, ${values} trace rows and ${seen.length} J equal to the run's`);
 JS
 slow_frames=$(node -e 'const g = JSON.parse(require("fs").readFileSync(process.argv[1])); console.log(Object.values(g.frames).reduce((a, b) => a + b, 0))' "$WORK/slow.json" 2> /dev/null)
 pass "a Foxglove client during the run: $(cat "$WORK/verdict.out"); a client that stopped reading: $dropped frames dropped (${slow_frames:-?} read before it stopped), the other lost none"

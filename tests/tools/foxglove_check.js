@@ -44,6 +44,17 @@ function connect() {
   client.on("status", (s) => out.statuses.push(s));
   client.on("advertise", (channels) => {
     out.channels += channels.length;
+    out.schemasParsed = 0;
+    for (const ch of channels) {
+      // Every schema of every channel parses with Foxglove's own parsers (as the app and PlotJuggler's
+      // plugin would parse it), whether or not it is subscribed to below.
+      try {
+        if (ch.schemaEncoding === "omgidl") new MessageReader(ch.schemaName, parseIDL(ch.schema));
+        else if (ch.schemaEncoding === "ros2msg") new Ros2Reader(parseRosmsg(ch.schema, { ros2: true }));
+        else fail(`${ch.topic}: schema encoding ${ch.schemaEncoding}`);
+        out.schemasParsed++;
+      } catch (e) { fail(`${ch.topic}: its ${ch.schemaEncoding} schema ${ch.schemaName} does not parse: ${e.message}`); }
+    }
     for (const ch of channels) {
       const base = `pam/${rig}/`;
       let what, decode;

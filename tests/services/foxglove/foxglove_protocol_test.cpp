@@ -44,9 +44,11 @@ TEST(FoxgloveProtocol, TheNewerSubprotocolIsChosenWhenBothAreOffered) {
   EXPECT_FALSE(choose_subprotocol({"foxglove.websocket.v2"}));
 }
 
-TEST(FoxgloveProtocol, EveryDashboardTopicOfEveryRigIsAnOmgidlAndARos2msgChannel) {
+TEST(FoxgloveProtocol, EveryDashboardTopicOfEveryRigIsAnOmgidlAndWhereItMapsARos2msgChannel) {
   const auto c = channels_for({"a", "b"});
-  ASSERT_EQ(c.size(), 40u);  // 10 dashboard topics (deploy/security/access.conf), two languages, two rigs
+  // 10 dashboard topics (deploy/security/access.conf), in two languages but the summary (its field J
+  // is no ROS 2 name: omgidl only), two rigs.
+  ASSERT_EQ(c.size(), 38u);
   for (std::size_t i = 0; i < c.size(); ++i) EXPECT_EQ(c[i].id, i + 1);
   EXPECT_EQ(c[0].topic, "pam/a/plant/state");
   EXPECT_EQ(c[0].schema_encoding, "omgidl");
@@ -56,7 +58,12 @@ TEST(FoxgloveProtocol, EveryDashboardTopicOfEveryRigIsAnOmgidlAndARos2msgChannel
   EXPECT_EQ(c[1].schema_encoding, "ros2msg");
   EXPECT_EQ(c[1].schema_name, "pam/msg/PlantState");
   EXPECT_EQ(c[1].dds_topic(), "pam/a/plant/state");
-  EXPECT_EQ(c[20].topic, "pam/b/plant/state");
+  EXPECT_EQ(c[19].topic, "pam/b/plant/state");
+  for (const auto& ch : c) {
+    if (ch.what == "controller/metrics") {
+      EXPECT_EQ(ch.schema_encoding, "omgidl");
+    }
+  }
   for (const auto& ch : c) EXPECT_EQ(ch.topic.find("memory/request"), std::string::npos);  // not a dashboard's
   const json adv = json::parse(advertise_json({c[0]}));
   EXPECT_EQ(adv["op"], "advertise");

@@ -66,13 +66,22 @@ TEST(IdlSchema, WhatTheSubsetDoesNotHoldIsSaidWithItsLine) {
   EXPECT_FALSE(ros2msg_of(parse_idl("struct W { wstring w; };"), "W"));
 }
 
-TEST(IdlSchema, EveryCatalogueTypeParsesAndMaps) {
+TEST(IdlSchema, EveryCatalogueTypeParsesAndAllButTheSummaryMap) {
   for (const auto& t : catalog()) {
     SCOPED_TRACE(t.type);
     const auto structs = parse_idl(schema_of(t.type));
     EXPECT_FALSE(structs.empty());
-    EXPECT_TRUE(ros2msg_schema_of(t.type).has_value());
+    // IterationSummary's field J is not a ROS 2 field name (lower case only): no ros2msg form.
+    EXPECT_EQ(ros2msg_schema_of(t.type).has_value(), t.type != "pam::msg::IterationSummary");
   }
+}
+
+TEST(IdlSchema, OnlyFieldNamesRos2AcceptsMap) {
+  for (const char* bad : {"J", "xY", "_a", "a_", "a__b", "9a"}) {
+    SCOPED_TRACE(bad);
+    EXPECT_FALSE(ros2msg_of(parse_idl(std::string("struct S { double ") + bad + "; };"), "S"));
+  }
+  EXPECT_EQ(ros2msg_of(parse_idl("struct S { double a_b2; };"), "S").value(), "float64 a_b2\n");
 }
 
 }  // namespace
