@@ -26,7 +26,7 @@ find_package(CLI11 REQUIRED)
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_package(spdlog REQUIRED)
-find_package(OpenSSL REQUIRED)  # the expiry of a DDS Security identity (common/dds/security.cpp); Fast DDS uses it too
+find_package(OpenSSL REQUIRED)  # the expiry of a DDS Security identity (common/bus/security.cpp); Fast DDS uses it too
 
 # Warnings as errors on our own code only (generated DDS code gets the compiler defaults).
 add_library(pam_warnings INTERFACE)

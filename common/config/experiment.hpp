@@ -120,7 +120,7 @@ struct Experiment {
   GatewaySpec gateway;
   double settle_time = 2.0;  // metrics.settle_time [s]
   // security.enabled: DDS Security (authentication, access control, encryption) with the
-  // keystore's identities (common/dds/security.hpp). Not part of any lineage.
+  // keystore's identities (common/bus/security.hpp). Not part of any lineage.
   bool security_enabled = true;
   // memory.retention.*: what pam-memory keeps of each lineage (store::ProfileStore::Retention).
   // Not part of any lineage.

@@ -7,7 +7,7 @@
 
   What this file does not hold are the addresses: pam-ilc fills them in from this host's own
   address (PAM_DDS_ADDRESS, pamctl option address) and either its peers (PAM_DDS_PEERS, option peers) or
-  the discovery servers (PAM_DDS_SERVERS, option servers); common/dds/network.cpp. With them:
+  the discovery servers (PAM_DDS_SERVERS, option servers); common/bus/network.cpp. With them:
   - UDPv4 only, its sockets bound to PAM_DDS_ADDRESS (no shared memory, no other interface);
   - discovery and user traffic announced at PAM_DDS_ADDRESS only, never multicast (no multicast
     locator is given, so Fast DDS does not add 239.255.0.1);

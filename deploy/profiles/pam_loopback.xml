@@ -209,7 +209,7 @@
          sender tries again (wire::send_profile: 500 times per chunk, about 15 s at most) and the
          transfer fails and is retried, a bounded number of times: nothing blocks for long inside
          Fast DDS (a writer blocked for seconds deadlocked in 2.9.1 when a stuck reader went away).
-         The endpoints of this profile are in the partition "pam.transfer" (common/dds): a reader of
+         The endpoints of this profile are in the partition "pam.transfer" (common/bus): a reader of
          the default partition, such as a dashboard that subscribes to every topic and stops reading,
          does not match them and cannot hold an upload up (tests/integration/stuck_reader.sh).
          Data-sharing off and the readers on UDP loopback (in code), for the same reason as the

@@ -8,8 +8,8 @@
 #include <chrono>
 #include <string>
 
-#include "dds/dds_context.hpp"
-#include "dds/topics.hpp"
+#include "bus/dds_context.hpp"
+#include "bus/topics.hpp"
 #include "pam_healthPubSubTypes.h"
 #include "services/common/health_sink.hpp"
 #include "services/common/liveness.hpp"

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "bus/dds_context.hpp"
 #include "config/experiment.hpp"
-#include "dds/dds_context.hpp"
 
 namespace pam::services {
 

@@ -11,7 +11,7 @@
 #include <chrono>
 #include <thread>
 
-#include "dds/topics.hpp"
+#include "bus/topics.hpp"
 #include "pam_memoryPubSubTypes.h"
 #include "pam_plantPubSubTypes.h"
 #include "pam_telemetryPubSubTypes.h"

@@ -12,7 +12,7 @@
 #include <thread>
 #include <vector>
 
-#include "dds/topics.hpp"
+#include "bus/topics.hpp"
 #include "pam_memoryPubSubTypes.h"
 #include "services/common/health.hpp"
 #include "services/common/realtime.hpp"

@@ -13,7 +13,7 @@
 #include <memory>
 #include <vector>
 
-#include "dds/topics.hpp"
+#include "bus/topics.hpp"
 #include "pam_healthPubSubTypes.h"
 #include "pam_memoryPubSubTypes.h"
 #include "pam_telemetryPubSubTypes.h"

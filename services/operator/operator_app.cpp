@@ -7,7 +7,7 @@
 
 #include <chrono>
 
-#include "dds/topics.hpp"
+#include "bus/topics.hpp"
 #include "pam_trialPubSubTypes.h"
 #include "services/common/service_main.hpp"
 #include "services/common/wire_enums.hpp"

@@ -13,7 +13,7 @@
 #include <mutex>
 #include <thread>
 
-#include "dds/topics.hpp"
+#include "bus/topics.hpp"
 #include "pam_plantPubSubTypes.h"
 #include "pam_trialPubSubTypes.h"
 #include "services/common/health.hpp"

@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "dds/topic_table.hpp"
+#include "bus/topic_table.hpp"
 #include "pam_idl_text.h"
 #include "services/topic/idl_schema.hpp"
 

@@ -15,7 +15,7 @@
 #include <string>
 #include <utility>
 
-#include "dds/dds_context.hpp"
+#include "bus/dds_context.hpp"
 #include "pam_healthPubSubTypes.h"
 #include "pam_memoryPubSubTypes.h"
 #include "pam_plantPubSubTypes.h"

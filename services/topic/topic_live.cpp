@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "dds/dds_context.hpp"
+#include "bus/dds_context.hpp"
 #include "services/topic/topic_dds.hpp"
 #include "services/topic/topic_tool.hpp"
 #include "util/clock.hpp"

@@ -1,6 +1,6 @@
 #include "services/topic/topic_tool.hpp"
 
-#include "dds/topic_table.hpp"
+#include "bus/topic_table.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -25,7 +25,7 @@ struct TopicInfo {
   bool dashboard;       // readable by the dashboard identity (deploy/security/access.conf)
 };
 
-// Every topic of a rig, in a fixed order: the rows of common/dds/topic_table.hpp.
+// Every topic of a rig, in a fixed order: the rows of common/bus/topic_table.hpp.
 const std::vector<TopicInfo>& catalog();
 
 // A topic by its full name (pam/sim_rig/plant/state) or its short one (plant/state, with `rig`):

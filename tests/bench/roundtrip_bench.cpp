@@ -19,7 +19,7 @@
 
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 
-#include "dds/dds_context.hpp"
+#include "bus/dds_context.hpp"
 #include "pam_plantPubSubTypes.h"
 
 using namespace pam;

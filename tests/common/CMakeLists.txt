@@ -29,7 +29,7 @@ target_compile_definitions(pam_mcap_reader_test PRIVATE PAM_TEST_DATA_DIR="${CMA
 pam_test(pam_sim_core_test SOURCES sim/sim_runner_test.cpp sim/long_run_test.cpp LIBS pam_sim_core pam_config)
 target_compile_definitions(pam_sim_core_test PRIVATE PAM_EXPERIMENTS_DIR="${PROJECT_SOURCE_DIR}/deploy/experiments")
 add_subdirectory(store)
-add_subdirectory(dds)
+add_subdirectory(bus)
 
 pam_test(pam_rig_test
   SOURCES rig/register_codec_test.cpp rig/sensor_guard_test.cpp rig/emulator_test.cpp rig/gateway_test.cpp

@@ -14,8 +14,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "dds/dds_context.hpp"
-#include "dds/topics.hpp"
+#include "bus/dds_context.hpp"
+#include "bus/topics.hpp"
 #include "pam_plantPubSubTypes.h"
 
 int main(int argc, char** argv) {

@@ -14,8 +14,8 @@
 #include <cstdio>
 #include <thread>
 
-#include "dds/dds_context.hpp"
-#include "dds/topics.hpp"
+#include "bus/dds_context.hpp"
+#include "bus/topics.hpp"
 #include "pam_memoryPubSubTypes.h"
 #include "pam_plantPubSubTypes.h"
 #include "pam_trialPubSubTypes.h"

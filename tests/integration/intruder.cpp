@@ -26,8 +26,8 @@
 
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 
-#include "dds/dds_context.hpp"
-#include "dds/topics.hpp"
+#include "bus/dds_context.hpp"
+#include "bus/topics.hpp"
 #include "pam_healthPubSubTypes.h"
 #include "pam_memoryPubSubTypes.h"
 #include "pam_plantPubSubTypes.h"

@@ -3,7 +3,7 @@
 // when someone runs `pamctl echo` on it. No participant is made.
 #include <gtest/gtest.h>
 
-#include "dds/topic_table.hpp"
+#include "bus/topic_table.hpp"
 #include "services/topic/topic_dds.hpp"
 
 namespace pam::services::topic {

@@ -1,6 +1,6 @@
 // The project's DDS participant: loads the loopback profile, talks between two participants,
 // binds nothing but 127.0.0.1, and refuses to run without its profile file.
-#include "dds/dds_context.hpp"
+#include "bus/dds_context.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -12,7 +12,7 @@
 #include <sstream>
 #include <thread>
 
-#include "dds/topics.hpp"
+#include "bus/topics.hpp"
 #include "pam_plantPubSubTypes.h"
 
 using namespace pam;

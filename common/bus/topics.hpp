@@ -1,12 +1,12 @@
 // Topic names: pam/<rig>/<what>. The rig's name is in the topic name, not in a key: a topic per rig,
 // and the per-sample types stay plain and unkeyed. Each topic's row of the table
-// (common/dds/topic_table.hpp) by a function of its own: topic::plant_state() the row, which
+// (common/bus/topic_table.hpp) by a function of its own: topic::plant_state() the row, which
 // DdsContext's reader() and writer() take; topic::plant_state(rig) its name.
 #pragma once
 
 #include <string>
 
-#include "dds/topic_table.hpp"
+#include "bus/topic_table.hpp"
 
 namespace pam::bus::topic {
 

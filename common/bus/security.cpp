@@ -1,4 +1,4 @@
-#include "dds/security.hpp"
+#include "bus/security.hpp"
 
 #include <openssl/asn1.h>
 #include <openssl/pem.h>
@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <regex>
 
-#include "dds/dds_context.hpp"
+#include "bus/dds_context.hpp"
 
 namespace pam::bus {
 

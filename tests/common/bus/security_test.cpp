@@ -1,8 +1,8 @@
-// DDS Security of a participant (common/dds/security.hpp) with a keystore made by pamctl keys:
+// DDS Security of a participant (common/bus/security.hpp) with a keystore made by pamctl keys:
 // the checks and their messages, the properties, and what the access control does between real
 // participants: the owner of a topic reaches its reader, an identity without the right cannot
 // even make the writer, and a participant without a certificate gets nothing.
-#include "dds/security.hpp"
+#include "bus/security.hpp"
 
 #include <gtest/gtest.h>
 
@@ -13,8 +13,8 @@
 #include <string>
 #include <thread>
 
-#include "dds/dds_context.hpp"
-#include "dds/topics.hpp"
+#include "bus/dds_context.hpp"
+#include "bus/topics.hpp"
 #include "pam_plantPubSubTypes.h"
 
 using namespace pam;

@@ -25,9 +25,9 @@
 #include <utility>
 #include <vector>
 
-#include "dds/network.hpp"
-#include "dds/security.hpp"
-#include "dds/topic_table.hpp"
+#include "bus/network.hpp"
+#include "bus/security.hpp"
+#include "bus/topic_table.hpp"
 
 namespace pam::bus {
 
@@ -159,7 +159,7 @@ class DdsContext {
   DdsContext(const DdsContext&) = delete;
   DdsContext& operator=(const DdsContext&) = delete;
 
-  // A writer/reader of a row's topic for `rig` (common/dds/topic_table.hpp), with the row's profile:
+  // A writer/reader of a row's topic for `rig` (common/bus/topic_table.hpp), with the row's profile:
   // what every service uses. DdsError when PubSubType is not the row's type.
   template <typename PubSubType>
   Writer<typename PubSubType::type> writer(const TopicRow& row, const std::string& rig,

@@ -1,7 +1,7 @@
 // The LAN participant profiles (deploy/profiles/pam_lan_*.xml) and how pam-ilc fills in their
-// addresses (common/dds/network.cpp): checked values, the QoS they make, and two participants
+// addresses (common/bus/network.cpp): checked values, the QoS they make, and two participants
 // that talk through a LAN profile bound to 127.0.0.1 (loopback: this test sends nowhere else).
-#include "dds/network.hpp"
+#include "bus/network.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,8 +11,8 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <thread>
 
-#include "dds/dds_context.hpp"
-#include "dds/topics.hpp"
+#include "bus/dds_context.hpp"
+#include "bus/topics.hpp"
 #include "pam_plantPubSubTypes.h"
 
 using namespace pam;

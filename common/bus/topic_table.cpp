@@ -1,4 +1,4 @@
-#include "dds/topic_table.hpp"
+#include "bus/topic_table.hpp"
 
 #include <stdexcept>
 
@@ -101,7 +101,7 @@ const std::vector<TopicRow>& topic_table() {
 const TopicRow& topic_row(const std::string& what) {
   for (const auto& r : topic_table())
     if (r.what == what) return r;
-  throw std::out_of_range("no pam-ilc topic '" + what + "' (common/dds/topic_table.cpp)");
+  throw std::out_of_range("no pam-ilc topic '" + what + "' (common/bus/topic_table.cpp)");
 }
 
 }  // namespace pam::bus

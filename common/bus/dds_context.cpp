@@ -1,4 +1,4 @@
-#include "dds/dds_context.hpp"
+#include "bus/dds_context.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -22,7 +22,7 @@
 #include <sstream>
 #include <thread>
 
-#include "dds/network.hpp"
+#include "bus/network.hpp"
 #include "pam_register_types.h"
 
 #ifndef PAM_DEFAULT_DDS_PROFILES
@@ -178,7 +178,7 @@ DdsContext::~DdsContext() {
 
 void DdsContext::check_type(const TopicRow& row, const char* type) {
   if (row.type != type)
-    throw DdsError("dds: " + row.what + " carries " + row.type + ", not " + type + " (common/dds/topic_table.cpp)");
+    throw DdsError("dds: " + row.what + " carries " + row.type + ", not " + type + " (common/bus/topic_table.cpp)");
 }
 
 void DdsContext::drop_reader(fdds::DataReader* reader) {

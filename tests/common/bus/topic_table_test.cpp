@@ -1,7 +1,7 @@
-// The topic table (common/dds/topic_table.hpp) against what it summarises and others read by hand:
+// The topic table (common/bus/topic_table.hpp) against what it summarises and others read by hand:
 // deploy/security/access.conf (who may write and read), the governance pam-keys writes (each topic's
 // protection), deploy/profiles/pam_loopback.xml (each profile) and idl/ (each type's file).
-#include "dds/topic_table.hpp"
+#include "bus/topic_table.hpp"
 
 #include <gtest/gtest.h>
 

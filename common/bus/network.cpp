@@ -1,4 +1,4 @@
-#include "dds/network.hpp"
+#include "bus/network.hpp"
 
 #include <arpa/inet.h>
 #include <fastdds/rtps/attributes/ServerAttributes.h>
@@ -11,7 +11,7 @@
 #include <cstdlib>
 #include <memory>
 
-#include "dds/dds_context.hpp"
+#include "bus/dds_context.hpp"
 
 namespace pam::bus {
 
