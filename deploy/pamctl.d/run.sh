@@ -8,6 +8,30 @@ print_summary() {
            { printf "%5d %10.4g %6s %7s %10.4g %10.4g %10.4g %9.4g %9.4g %8d\n", $1, $2, ($3 ? "yes" : "NO"), ($4 ? "yes" : "NO"), $5, $6, $7, $8, $9, $10 }' "$csv"
 }
 
+# The warnings, errors, exits and restarts in the services' logs since the last look: run's locals dir,
+# log_at, restarts and shown (bash's dynamic scope); called in run's loop and once after it, so that
+# the last lines (the controller's exit) are shown even when it ended between two looks.
+show_news() {
+  local s
+  for s in $(services_of "$dir"); do
+    local n; n=$(cat "$dir/$s.restarts" 2> /dev/null || echo 0)
+    if [ "$n" != "${restarts[$s]:-0}" ]; then
+      [ $shown -eq 1 ] && { printf '\r\033[K'; shown=0; }
+      echo "pamctl: $s restarted (restart $n; pamctl logs $s)"
+      restarts[$s]=$n
+    fi
+    local size; size=$(stat -c %s "$dir/$s.log" 2> /dev/null || echo 0)
+    if [ "$size" -gt "${log_at[$s]:-0}" ]; then
+      local news; news=$(tail -c +$((${log_at[$s]:-0} + 1)) "$dir/$s.log" | head -c 65536 | grep -E " (warning|error|critical): |pamctl: .* exited" | head -n 5)
+      if [ -n "$news" ]; then
+        [ $shown -eq 1 ] && { printf '\r\033[K'; shown=0; }
+        echo "$news" | sed "s/^/$s: /" | cut -c1-200
+      fi
+      log_at[$s]=$size
+    fi
+  done
+}
+
 run() {
   # What an earlier run left in the same folder (pamctl run --run-dir DIR again): its rows are not
   # announced as committed now, and its log is not read as this run's.
@@ -57,25 +81,7 @@ run() {
       tail -n +$((last_rows + 2)) "$dir/controller_summary.csv" | awk -F, -v t=$((SECONDS - t0)) '{ printf "iteration %3d committed  J=%-10.4g max|e1| t>2 s=%-10.4g (%d s)\n", $1, $2, $6, t }'
       last_rows=$rows
     fi
-    # Warnings, errors and restarts as they happen.
-    local s
-    for s in $(services_of "$dir"); do
-      local n; n=$(cat "$dir/$s.restarts" 2> /dev/null || echo 0)
-      if [ "$n" != "${restarts[$s]:-0}" ]; then
-        [ $shown -eq 1 ] && { printf '\r\033[K'; shown=0; }
-        echo "pamctl: $s restarted (restart $n; pamctl logs $s)"
-        restarts[$s]=$n
-      fi
-      local size; size=$(stat -c %s "$dir/$s.log" 2> /dev/null || echo 0)
-      if [ "$size" -gt "${log_at[$s]:-0}" ]; then
-        local news; news=$(tail -c +$((${log_at[$s]:-0} + 1)) "$dir/$s.log" | head -c 65536 | grep -E " (warning|error|critical): |pamctl: .* exited" | head -n 5)
-        if [ -n "$news" ]; then
-          [ $shown -eq 1 ] && { printf '\r\033[K'; shown=0; }
-          echo "$news" | sed "s/^/$s: /" | cut -c1-200
-        fi
-        log_at[$s]=$size
-      fi
-    done
+    show_news  # warnings, errors and restarts as they happen
     # Within an iteration: the plant's progress (RUN_DIR/progress.txt, written by the monitor from
     # trial/status), its rate and the iteration's ETA; on a terminal one line kept up to date,
     # otherwise a line every PAMCTL_PROGRESS seconds (default 10).
@@ -104,6 +110,8 @@ run() {
     done
   done
   [ $shown -eq 1 ] && printf '\r\033[K'
+  shown=0
+  show_news
   local rc; rc=$(cat "$dir/controller.exit")
   # Give the monitor a moment to write its last row (when it runs on this host).
   local here_monitor=0
