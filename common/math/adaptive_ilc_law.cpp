@@ -9,13 +9,6 @@
 
 namespace pam::math {
 
-namespace {
-bool finite(const StepInput& in) {
-  return std::isfinite(in.t) && std::isfinite(in.x1) && std::isfinite(in.x2) && std::isfinite(in.ref.x1d) &&
-         std::isfinite(in.ref.x2d) && std::isfinite(in.ref.x1dd);
-}
-}  // namespace
-
 AdaptiveIlcLaw::AdaptiveIlcLaw(AdaptiveVariant variant, AdaptiveLawParams params)
     : variant_(variant), p_(std::move(params)), basis_(p_.fuzzy), rules_(basis_.rule_count()) {
   if (basis_.input_count() != 2)
@@ -35,13 +28,7 @@ const char* AdaptiveIlcLaw::name() const noexcept {
 StepOutput AdaptiveIlcLaw::step(const StepInput& in, const double* prev, double* next) noexcept {
   const int n = profile_width();
   StepOutput out;
-  if (!finite(in)) {
-    // A non-finite measurement or reference: command nothing and carry the learned
-    // parameters over unchanged, so one bad sample cannot poison the stored profile.
-    for (int i = 0; i < n; ++i) next[i] = prev[i];
-    out.fault = true;
-    return out;
-  }
+  if (non_finite_input(in, prev, next, n, out)) return out;  // the learned parameters carried over
 
   const TrackingError e = tracking_error(in.x1, in.x2, in.ref, p_.lambda);
   if (!have_s0_) {

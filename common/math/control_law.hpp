@@ -2,6 +2,7 @@
 // stored profile of iteration k-1 at this sample and writes the profile of iteration k.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 
 #include "math/filtering_error.hpp"
@@ -31,6 +32,20 @@ struct StepOutput {
   // k-1 was carried over unchanged at this sample.
   bool fault = false;
 };
+
+// Every law's one guard against a non-finite input (a NaN from a sensor, a broken reference): true
+// when the step must end here, with `next` = `prev` at this sample (width doubles: one bad sample
+// cannot poison the stored profile) and `out` = nothing commanded (u = 0), fault set.
+inline bool non_finite_input(const StepInput& in, const double* prev, double* next, int width,
+                             StepOutput& out) noexcept {
+  if (std::isfinite(in.t) && std::isfinite(in.x1) && std::isfinite(in.x2) && std::isfinite(in.ref.x1d) &&
+      std::isfinite(in.ref.x2d) && std::isfinite(in.ref.x1dd))
+    return false;
+  for (int i = 0; i < width; ++i) next[i] = prev[i];
+  out = StepOutput{};
+  out.fault = true;
+  return true;
+}
 
 class ControlLaw {
  public:

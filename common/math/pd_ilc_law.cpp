@@ -11,11 +11,7 @@ PdIlcLaw::PdIlcLaw(PdIlcParams params) : p_(params) {
 
 StepOutput PdIlcLaw::step(const StepInput& in, const double* prev, double* next) noexcept {
   StepOutput out;
-  if (!(std::isfinite(in.x1) && std::isfinite(in.x2) && std::isfinite(in.ref.x1d) && std::isfinite(in.ref.x2d))) {
-    next[0] = prev[0];
-    out.fault = true;
-    return out;
-  }
+  if (non_finite_input(in, prev, next, profile_width(), out)) return out;
   const TrackingError e = tracking_error(in.x1, in.x2, in.ref, p_.lambda);
   if (!have_s0_) {
     abs_s0_ = std::abs(e.s);

@@ -629,3 +629,39 @@ TEST(LawRegistry, AnUnknownNameIsAnErrorListingTheKnownOnes) {
 
 }  // namespace
 }  // namespace pam::math
+
+// Every law of the registry has the one guard (control_law.hpp): each of the six inputs not finite in
+// turn -> fault, nothing commanded, the profile of iteration k-1 carried over unchanged at the sample.
+namespace pam::math {
+namespace {
+
+TEST(LawRegistry, EveryLawCarriesItsProfileOverANonFiniteInput) {
+  for (const LawEntry& entry : kLawTable) {
+    SCOPED_TRACE(entry.name);
+    LawParams params;
+    params.kind = entry.kind;
+    auto law = make_law(params);
+    const int n = law->profile_width();
+    std::vector<double> prev(n), next(n, -7.0);
+    for (int i = 0; i < n; ++i) prev[i] = 0.01 * (i + 1);
+    for (int which = 0; which < 6; ++which) {
+      for (const double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+        StepInput in;
+        in.t = 0.1;
+        in.x1 = 0.2;
+        in.ref.x1d = 0.5;
+        double* fields[6] = {&in.t, &in.x1, &in.x2, &in.ref.x1d, &in.ref.x2d, &in.ref.x1dd};
+        *fields[which] = bad;
+        law->begin_iteration();
+        const StepOutput out = law->step(in, prev.data(), next.data());
+        EXPECT_TRUE(out.fault) << "input " << which;
+        EXPECT_EQ(out.u, 0.0) << "input " << which;
+        EXPECT_EQ(next, prev) << "input " << which;
+        std::fill(next.begin(), next.end(), -7.0);
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace pam::math
