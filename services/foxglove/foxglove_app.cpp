@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <memory>
+#include <set>
 #include <thread>
 
 #include "services/common/liveness.hpp"
@@ -84,6 +85,7 @@ int run_foxglove(const config::Experiment& e, const ServiceOptions& o) {
   Liveness liveness(o.run_dir + "/foxglove.alive");
   liveness.ready();
   double last_log = util::monotonic_seconds();
+  std::set<std::string> warned;  // clients whose drops were said as a warning
   while (!g_stop) {
     const auto wanted = server->wanted();
     if (!ctx && !wanted.empty()) {
@@ -116,9 +118,17 @@ int run_foxglove(const config::Experiment& e, const ServiceOptions& o) {
     }
     if (util::monotonic_seconds() - last_log >= 1.0) {
       last_log = util::monotonic_seconds();
-      for (const auto& d : server->take_drops())
-        spdlog::warn("client {} frames dropped in the last second (its queue was over {} KiB: a slow connection)", d,
-                     g_queue_kb);
+      // A warning the first time a client loses frames (pamctl run shows it), then a count a second in
+      // the log only: a slow dashboard does not flood the run's terminal.
+      for (const auto& [remote, n] : server->take_drops()) {
+        if (warned.insert(remote).second)
+          spdlog::warn(
+              "client {}: {} frames dropped in the last second: its connection is slower than the run "
+              "(queue over {} KiB); its drops are counted here from now on",
+              remote, n, g_queue_kb);
+        else
+          spdlog::info("client {}: {} frames dropped in the last second", remote, n);
+      }
     }
     liveness.beat();
   }

@@ -235,12 +235,12 @@ ServerStats Server::stats() const {
   return impl_->stats;
 }
 
-std::vector<std::string> Server::take_drops() {
+std::vector<std::pair<std::string, std::uint64_t>> Server::take_drops() {
   std::lock_guard<std::mutex> l(impl_->m);
-  std::vector<std::string> out;
+  std::vector<std::pair<std::string, std::uint64_t>> out;
   for (auto& [h, c] : impl_->clients) {
     if (c.dropped == c.dropped_said) continue;
-    out.push_back(c.remote + ": " + std::to_string(c.dropped - c.dropped_said));
+    out.emplace_back(c.remote, c.dropped - c.dropped_said);
     c.dropped_said = c.dropped;
   }
   return out;

@@ -10,6 +10,7 @@
 #include <memory>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "services/foxglove/foxglove_protocol.hpp"
@@ -54,8 +55,8 @@ class Server {
   // A new serverInfo (new sessionId) to every client: Foxglove's app starts its timeline afresh.
   void new_session(const std::string& session_id);
   ServerStats stats() const;
-  // Frames dropped per client since the last call, "<remote>: N" (for the log).
-  std::vector<std::string> take_drops();
+  // Frames dropped per client since the last call: (its remote address, how many), for the log.
+  std::vector<std::pair<std::string, std::uint64_t>> take_drops();
 
  private:
   struct Impl;

@@ -35,7 +35,8 @@ wait $slow_pid 2> /dev/null
 grep -q "stopped: [0-9]* frames sent, 0 dropped" "$RUN/foxglove.log" || { tail -5 "$RUN/foxglove.log"; fail "the reading client lost frames"; }
 dropped=$(grep -o "stopped: [0-9]* frames sent, [0-9]* dropped" "$WORK/slowfx.log" | awk '{ print $5 }')
 [ "${dropped:-0}" -gt 0 ] || { tail -5 "$WORK/slowfx.log"; fail "the client that stopped reading lost no frame (queue bound not applied?)"; }
-grep -q "frames dropped in the last second" "$WORK/slowfx.log" || fail "pam-foxglove did not log the slow client's drops"
+[ "$(grep -c "warning: client .* frames dropped in the last second" "$WORK/slowfx.log")" = 1 ] ||
+  { grep "dropped" "$WORK/slowfx.log" | head -5; fail "pam-foxglove did not warn once of the slow client's drops"; }
 
 node - "$WORK/fast.json" "$RUN" $N <<'JS' > "$WORK/verdict.out" || { cat "$WORK/verdict.out"; FAILED=1; fail "what the Foxglove client decoded is not the run"; }
 const fs = require("fs");

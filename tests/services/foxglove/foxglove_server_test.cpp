@@ -207,7 +207,8 @@ TEST(FoxgloveServer, AFrameThatWouldOverfillAClientsQueueIsDroppedNotQueued) {
   EXPECT_EQ(server.stats().dropped, 2u);
   const auto drops = server.take_drops();
   ASSERT_EQ(drops.size(), 1u);
-  EXPECT_NE(drops[0].find(": 2"), std::string::npos) << drops[0];
+  EXPECT_EQ(drops[0].second, 2u);
+  EXPECT_EQ(drops[0].first.rfind("127.0.0.1:", 0), 0u) << drops[0].first;
   EXPECT_TRUE(server.take_drops().empty());          // said once
   server.publish(1, 3, small.data(), small.size());  // 23 bytes fit
   ASSERT_TRUE(c.wait_messages(3));
