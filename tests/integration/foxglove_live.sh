@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Foxglove live: during a 3-iteration `pamctl run` (DDS Security on), a client made with Foxglove's
+# Foxglove live: during a 4-iteration `pamctl run` (DDS Security on), a client made with Foxglove's
 # own libraries (tests/tools/foxglove_check.js: @foxglove/ws-protocol over ws) connects to the
 # pam-foxglove that pamctl started, subscribes to plant state, valve commands and the metrics
 # (omgidl) and to plant state as ros2msg, and decodes them with Foxglove's readers. Every sample of
@@ -11,7 +11,7 @@ TEST_DOMAIN=108
 TEST_DURATION=0.5
 source "$(dirname "$0")/lib.sh"
 TOOLS=$ROOT/tests/tools
-N=3
+N=4
 SLOW_PORT=$((PAM_WS_PORT + 1000))
 "$TOOLS/npm_install.sh" > "$WORK/npm.log" 2>&1 || { cat "$WORK/npm.log"; fail "the node clients of tests/tools cannot be installed"; }
 
@@ -50,7 +50,7 @@ const summary = fs.readFileSync(`${run}/summary.csv`, "utf8").trim().split("\n")
 const per = Math.round(0.5 / 1e-4);
 // The iterations the client saw from their first sample on: the first it saw may have begun before it subscribed.
 const seen = Object.keys(got.states).map(Number).filter((k) => got.states[k][0] !== undefined);
-if (seen.length < N - 1) no(`the client saw ${seen.length} whole iterations of ${N} (${Object.keys(got.states)})`);
+if (seen.length < 2) no(`the client saw ${seen.length} whole iterations of ${N} (at least 2 wanted) (${Object.keys(got.states)})`);
 let values = 0;
 for (const k of seen) {
   for (const [what, m] of [["plant/state", got.states[k]], ["valve/command", got.commands[k] || {}], ["ros2 plant/state", got.ros2States[k] || {}]])
