@@ -47,8 +47,10 @@ set_tests_properties(Distributed.record_replay Distributed.foxglove_live PROPERT
 # Several hosts (issue 15): three network namespaces with veth pairs to a bridge, on TEST-NET-1
 # (tests/integration/netns_lib.sh), made and removed by each test; root needed (skipped with a
 # message, exit 77, where namespaces cannot be made). Traffic leaves loopback only on those veths.
-pam_service_tests("" 600 SERIAL TESTS
-  multi_host_simple multi_host_servers multi_host_faults multi_host_rigs multi_host_gateway)
+# Each test's namespaces are its own (named by its pid), with their own network stacks, addresses and
+# firewalls, and its own DDS domain: the lockstep ones run beside other tests; the real-time one alone.
+pam_service_tests("" 600 TESTS multi_host_simple multi_host_servers multi_host_faults multi_host_rigs)
+pam_service_tests("" 600 SERIAL TESTS multi_host_gateway)
 
 # What the longer lockstep tests cost (seconds, in-tree `ctest -j2` on the 2-core VM, 2026-12-21):
 # ctest starts the costliest first, which it otherwise does only from the records of an earlier run
@@ -58,7 +60,8 @@ foreach(cost IN ITEMS Distributed.controller_crash=87 Distributed.chaos=85 Distr
                       Distributed.bad_input=44 Distributed.topic_tools=40 Distributed.memory_crash=32
                       Distributed.full_trial=28 Distributed.record_replay=28 Distributed.store_faults=28
                       Distributed.security=26 Distributed.liveness=25 Distributed.monitor_restart=20
-                      Distributed.live_page=20 Distributed.dynamic_types=19)
+                      Distributed.live_page=20 Distributed.dynamic_types=19
+                      multi_host_faults=41 multi_host_servers=17 multi_host_simple=16)
   string(REPLACE "=" ";" kv ${cost})
   list(GET kv 0 name)
   list(GET kv 1 seconds)
