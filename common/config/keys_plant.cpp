@@ -203,6 +203,9 @@ void add_plant_keys(std::vector<Entry>& s) {
   s.push_back(
       real("gateway.homing.kd", PAM_G(homing_kd), 0, INFINITY, false, false, "s/rad", "homing PID: derivative gain"));
   s.push_back(positive("gateway.homing.u_max", PAM_G(homing_u_max), "", "bound of the homing input u of (1)"));
+  s.push_back(real("gateway.homing.speed", PAM_G(homing_speed), 0, INFINITY, false, false, "rad/s",
+                   "the PID's reference moves from where the joint is to plant.initial_state.x1 this fast (bounds "
+                   "the swing from an end stop); 0 = a step to it"));
   s.push_back(positive("gateway.homing.tolerance", PAM_G(homing_tolerance), "rad",
                        "|x1 - plant.initial_state.x1| counted as in the start region"));
   s.push_back(positive("gateway.homing.velocity_tolerance", PAM_G(homing_velocity_tolerance), "rad/s",

@@ -60,19 +60,25 @@ TEST_P(HomingFrom, BoundedPidBringsTheSimulatedJointToTheStartRegion) {
   plant.reset(1, 0);
   Homing h(e.gateway, 0.7);
   h.start(0.0);
-  double t = 0.0, max_u = 0.0;
+  double t = 0.0, max_u = 0.0, overshoot = 0.0;
+  const double side = GetParam() < 0.7 ? 1.0 : -1.0;  // the way to the start angle
   while (h.state() != HomingState::Ready && t < 20.0) {
     const double u = h.step(t, plant.state().x1, plant.state().x2, 0.005);
     max_u = std::max(max_u, std::abs(u));
     const auto v = math::valve_map(u, p.pam, p.valves);
     plant.step(v.u_l, v.u_r, 0.005, static_cast<std::uint64_t>(t / 0.005));
     t += 0.005;
+    overshoot = std::max(overshoot, side * (plant.state().x1 - 0.7));
   }
   EXPECT_EQ(h.state(), HomingState::Ready) << "x1 " << plant.state().x1;
   EXPECT_LE(max_u, e.gateway.homing_u_max + 1e-12);
   EXPECT_NEAR(plant.state().x1, 0.7, e.gateway.homing_tolerance);
   EXPECT_LT(t, e.gateway.homing_timeout);
-  std::printf("homing %g -> 0.7 rad: ready after %.2f s, max |u| %.2f\n", GetParam(), t, max_u);
+  // The reference at gateway.homing.speed (1 rad/s) bounds the swing past the start angle: 0.13-0.18 rad
+  // (a step to it: 1.97 rad from -2.5, into the other end stop; 0.36-0.42 from 0 and 2.5).
+  EXPECT_LT(overshoot, 0.2);
+  std::printf("homing %g -> 0.7 rad: ready after %.2f s, max |u| %.2f, past 0.7 by %.3f rad\n", GetParam(), t, max_u,
+              overshoot);
 }
 
 INSTANTIATE_TEST_SUITE_P(Starts, HomingFrom, ::testing::Values(0.0, -2.5, 2.5, 0.69),
@@ -96,6 +102,31 @@ TEST(Homing, TheJointAtTheSafeOutputRestsInsideTheValidRange) {
   EXPECT_LT(c.state().x1, e.gateway.angle_max);
 }
 
+TEST(Homing, ThePidFollowsAReferenceMovingAtTheHomingSpeed) {
+  // Worked by hand: kp 8, ki 8, kd 1.5, speed 1 rad/s, period 5 ms, the joint at rest at 0, target 0.7.
+  auto e = gateway_experiment();
+  Homing h(e.gateway, 0.7);
+  h.start(0.0);
+  // Step 1: reference 0.005, e = 0.005, integral 0.005 * 0.005; u = 8 * 0.005 + 8 * 2.5e-5 + 1.5 * (1 - 0).
+  EXPECT_NEAR(h.step(0.005, 0.0, 0.0, 0.005), 1.5402, 1e-12);
+  EXPECT_NEAR(h.reference(), 0.005, 1e-15);
+  // Step 2: reference 0.010, integral 2.5e-5 + 5e-5; u = 0.08 + 8 * 7.5e-5 + 1.5.
+  EXPECT_NEAR(h.step(0.010, 0.0, 0.0, 0.005), 1.5806, 1e-12);
+  // The reference gets to the target after 0.7 s and stays there.
+  for (int k = 3; k <= 200; ++k) h.step(0.005 * k, 0.0, 0.0, 0.005);
+  EXPECT_NEAR(h.reference(), 0.7, 1e-12);
+  // Speed 0: a step to the target, as before the reference existed: u = sat(8 * 0.7 + ...) = u_max.
+  e.gateway.homing_speed = 0.0;
+  Homing step(e.gateway, 0.7);
+  step.start(0.0);
+  EXPECT_DOUBLE_EQ(step.step(0.005, 0.0, 0.0, 0.005), e.gateway.homing_u_max);
+  EXPECT_DOUBLE_EQ(step.reference(), 0.7);
+  // A restart takes the reference from the joint again (here at 0.6).
+  h.start(2.0);
+  h.step(2.005, 0.6, 0.0, 0.005);
+  EXPECT_NEAR(h.reference(), 0.605, 1e-12);
+}
+
 TEST(Homing, FailsAfterItsTimeoutWhenTheJointDoesNotMove) {
   auto e = gateway_experiment();
   Homing h(e.gateway, 0.7);
@@ -107,6 +138,28 @@ TEST(Homing, FailsAfterItsTimeoutWhenTheJointDoesNotMove) {
   }
   EXPECT_EQ(h.state(), HomingState::Failed);
   EXPECT_NEAR(t, e.gateway.homing_timeout, 0.01);
+}
+
+TEST(Gateway, HomesFromAnEndStopThroughTheEmulatedSensorWithoutSwingingAcross) {
+  // Where a latched fault leaves the joint (the safe output, open-loop unstable): at an end stop.
+  for (const double stop : {-2.5, 2.5}) {
+    EmulatorOptions o;
+    o.x1_start = stop;
+    Rig r(gateway_experiment(), o);
+    r.gw->open(r.clock);
+    r.gw->start_homing(r.clock);
+    const double t0 = r.clock;
+    double past = 0.0;
+    HomingState s = HomingState::Moving;
+    for (int i = 0; i < 4000 && s == HomingState::Moving; ++i) {
+      r.tick();
+      s = r.gw->home(r.clock);
+      past = std::max(past, (stop < 0 ? 1.0 : -1.0) * (r.core->state().x1 - 0.7));
+    }
+    ASSERT_EQ(s, HomingState::Ready) << "from " << stop << ": " << r.gw->fault();
+    EXPECT_LT(past, 0.2) << "from " << stop;  // a step to 0.7 (gateway.homing.speed 0) swings into the other stop
+    std::printf("from the end stop at %+.1f rad: ready after %.2f s, past 0.7 by %.3f rad\n", stop, r.clock - t0, past);
+  }
 }
 
 TEST(Gateway, HomesThroughTheEmulatedSensorAndRunsWithClampedSetpoints) {
