@@ -89,9 +89,9 @@ const std::vector<TopicRow>& topic_table() {
     };
     for (auto& r : t) {
       if (r.dashboard) r.readers.push_back("dashboard");
-      // The learned profiles, the store's requests and its status: their data encrypted per topic as
-      // well (pam-keys's first rule, pam/*/memory/*).
-      if (r.what.rfind("memory/", 0) == 0) r.data_protection = "ENCRYPT";
+      // Every payload encrypted per writer as well (pam-keys's rules): Fast DDS 2.9.1 takes an
+      // unprotected RTPS message as a plain one, only an unprotected payload is refused.
+      r.data_protection = "ENCRYPT";
     }
     return t;
   }();

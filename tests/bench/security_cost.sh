@@ -54,12 +54,13 @@ awk -v a="$plain" -v b="$secure" -v n="$samples" 'BEGIN { printf "lockstep, per 
 # $2 and the metadata protection $3 on the per-sample topics, $4 on memory/* (data ENCRYPT, as
 # today) and $5 on every other topic, signed by the CA's key (the copy has none beside it: pamctl
 # keys init keeps it and says so).
-variant() {  # NAME RTPS PER_SAMPLE MEMORY OTHERS
+# $6 (NONE unless given) is the data (payload) protection of every topic but memory/*.
+variant() {  # NAME RTPS PER_SAMPLE MEMORY OTHERS [DATA]
   local d=$WORK/gov_$1
   rm -rf "$d" && cp -a "$WORK/keys" "$d" || exit 1
-  python3 - "$d/governance.xml" "$2" "$3" "$4" "$5" <<'PY' || exit 1
+  python3 - "$d/governance.xml" "$2" "$3" "$4" "$5" "${6:-NONE}" <<'PY' || exit 1
 import re, sys
-path, rtps, sample, memory, others = sys.argv[1:]
+path, rtps, sample, memory, others, data = sys.argv[1:]
 s = open(path).read()
 s = re.sub(r"<rtps_protection_kind>[A-Z_]*<", f"<rtps_protection_kind>{rtps}<", s)
 rule = lambda expr, meta, data: f"""        <topic_rule>
@@ -72,8 +73,8 @@ rule = lambda expr, meta, data: f"""        <topic_rule>
           <data_protection_kind>{data}</data_protection_kind>
         </topic_rule>
 """
-rules = (rule("pam/*/plant/state", sample, "NONE") + rule("pam/*/valve/command", sample, "NONE")
-         + rule("pam/*/memory/*", memory, "ENCRYPT") + rule("*", others, "NONE"))
+rules = (rule("pam/*/plant/state", sample, data) + rule("pam/*/valve/command", sample, data)
+         + rule("pam/*/memory/*", memory, "ENCRYPT") + rule("*", others, data))
 a, b = s.index("        <topic_rule>"), s.index("      </topic_access_rules>")
 open(path, "w").write(s[:a] + rules + s[b:])
 PY
@@ -84,12 +85,16 @@ declare -A gov=(
   [today]="$WORK/keys"
 )
 E=ENCRYPT_WITH_ORIGIN_AUTHENTICATION S=SIGN_WITH_ORIGIN_AUTHENTICATION
+# The governance before payloads were signed (issue 27: Fast DDS 2.9.1 takes an unprotected RTPS message
+# as plain whatever rtps_protection_kind says; only a protected payload is refused unprotected).
+variant rtps-only "$E" NONE NONE NONE NONE && gov[rtps-only]=$WORK/gov_rtps-only
+variant data-sign "$E" NONE NONE NONE SIGN && gov[data-sign]=$WORK/gov_data-sign
 variant rtps-sign SIGN_WITH_ORIGIN_AUTHENTICATION NONE NONE NONE && gov[rtps-sign]=$WORK/gov_rtps-sign
 variant proposed-table NONE "$S" "$E" "$E" && gov[proposed-table]=$WORK/gov_proposed-table
 variant per-sample-sign-origin NONE "$S" "$E" NONE && gov[per-sample-sign-origin]=$WORK/gov_per-sample-sign-origin
 variant per-sample-sign NONE SIGN "$E" NONE && gov[per-sample-sign]=$WORK/gov_per-sample-sign
 variant no-message-protection NONE NONE NONE NONE && gov[no-message-protection]=$WORK/gov_no-message-protection
-order=(today rtps-sign proposed-table per-sample-sign-origin per-sample-sign no-message-protection)
+order=(today rtps-only data-sign rtps-sign proposed-table per-sample-sign-origin per-sample-sign no-message-protection)
 echo
 echo "== lockstep under other governances, $REPEATS x (3 iterations of $DURATION s) each (s per iteration)"
 declare -A gtimes
@@ -104,7 +109,7 @@ for r in $(seq 1 "$REPEATS"); do
   done
 done
 echo
-echo "== governance / today's (rtps ENCRYPT_WITH_ORIGIN_AUTHENTICATION, topics NONE, memory/* data ENCRYPT)"
+echo "== governance / today's (rtps ENCRYPT_WITH_ORIGIN_AUTHENTICATION, every payload ENCRYPT)"
 base=$(echo "${gtimes[today]}" | tr ' ' '\n' | grep . | median)
 for g in "${order[@]}"; do
   m=$(echo "${gtimes[$g]}" | tr ' ' '\n' | grep . | median)

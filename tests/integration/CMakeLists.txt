@@ -4,6 +4,8 @@ add_executable(pam_inject inject.cpp)
 target_link_libraries(pam_inject PRIVATE pam_dds CLI11::CLI11 pam_warnings)
 add_executable(pam_intruder intruder.cpp)
 target_link_libraries(pam_intruder PRIVATE pam_dds CLI11::CLI11 pam_warnings)
+add_executable(pam_forge forge.cpp)
+target_link_libraries(pam_forge PRIVATE pam_dds CLI11::CLI11 pam_warnings)
 
 # One ctest per script. Each test has its own DDS domain, rig, run folder, emulator port and live-page
 # port (lib.sh), so the lockstep ones run two at a time under ctest -j2 (tests/README.md, "Tiers").

@@ -10,13 +10,20 @@
 #      every one of its writers is refused, and it may not even open a reader of memory/*.
 # The run's summary and traces equal pam-sim's, nobody restarted, and the plant counted no
 # dropped or late command (none of the intruders' commands reached it).
+# Then a forged valve command (tests/integration/forge.cpp): the controller's next command as raw
+# RTPS datagrams to the plant's ports, with its writer's GUID, the next sequence number and the
+# session and sample read by a reader of valve/command, while the controller is stopped. Security
+# off, the plant takes it (the control: the datagram is right); on, with the dashboard identity's
+# reader, the plant refuses it (its payload is not encrypted), goes safe and the run ends as pam-sim's.
 TEST_DOMAIN=99
 source "$(dirname "$0")/lib.sh"
 INTRUDER=$BUILD/tests/integration/pam_intruder
+FORGE=$BUILD/tests/integration/pam_forge
 [ -x "$INTRUDER" ] || fail "build pam_intruder first ($INTRUDER)"
+[ -x "$FORGE" ] || fail "build pam_forge first ($FORGE)"
 ITERATIONS=8
 pids=()
-trap 'for p in "${pids[@]}"; do kill "$p" 2> /dev/null; done; cleanup' EXIT
+trap 'for p in "${pids[@]}"; do kill "$p" 2> /dev/null; done; for d in off on; do "$PAMCTL" down --run-dir "$WORK/forge-$d" > /dev/null 2>&1; done; cleanup' EXIT
 
 # A keystore of another CA, with the same identity names.
 "$PAMCTL" keys init --keystore "$WORK/other-ca" --quiet || fail "cannot create the second keystore"
@@ -80,3 +87,31 @@ done
 grep -q "security $PAM_KEYSTORE" "$WORK/run.out" || { head -3 "$WORK/run.out"; fail "pamctl did not say the run was secured by $PAM_KEYSTORE"; }
 grep -hE " [1-9][0-9]* (late of|dropped commands)" "$RUN/plant.log" && fail "the plant saw commands it did not expect"
 pass "$ITERATIONS iterations under attack: summary and traces identical to pam-sim, no restart, no dropped command"
+
+# The forged command: security off (the control), then on.
+forge_run() {  # off|on IDENTITY: runs one iteration with pam_forge attacking it; its line in $WORK/forge-$1.out
+  local d=$WORK/forge-$1 enabled=false
+  [ "$1" = on ] && enabled=true
+  "$PAMCTL" run --run-dir "$d" "${COMMON[@]}" --set trial.iterations=1 --set security.enabled=$enabled \
+    > "$WORK/forge-run-$1.out" 2>&1 &
+  local run=$! t=0
+  pids+=($run)
+  until [ -s "$d/plant.pid" ] && [ -s "$d/controller.pid" ]; do
+    sleep 0.05; t=$((t + 1)); [ $t -gt 600 ] && fail "forge $1: no plant and controller within 30 s"
+  done
+  "$FORGE" --rig "$RIG" --stop-pid "$(cat "$d/controller.pid")" --plant-pid "$(cat "$d/plant.pid")" --identity "$2" \
+    > "$WORK/forge-$1.out" 2>&1 ||
+    { cat "$WORK/forge-$1.out"; fail "forge $1: pam_forge could not forge"; }
+  cat "$WORK/forge-$1.out"
+  wait "$run" || { tail -n 5 "$WORK/forge-run-$1.out"; fail "forge $1: the run failed"; }
+}
+forge_run off none
+grep -q "^accepted: " "$WORK/forge-off.out" || fail "security off: the plant did not take the forged command (the forger's datagram is wrong, the test proves nothing)"
+forge_run on dashboard
+grep -q "^not accepted: " "$WORK/forge-on.out" || fail "security on: the plant took a forged valve command"
+ports_of() { grep -o "sent to [0-9]* ports" "$WORK/forge-$1.out"; }
+[ "$(ports_of on)" = "$(ports_of off)" ] || fail "security on: the forgery went to other ports than with security off ($(ports_of on), $(ports_of off))"
+grep -q "no valid command for" "$WORK/forge-on/plant.log" || fail "security on: the plant did not go safe while the controller was stopped"
+"$SIM" "${COMMON[@]}" --iterations 1 --no-traces --out "$WORK/sim1" --quiet > /dev/null 2>&1 || fail "pam-sim failed"
+same_files "$WORK/sim1/summary.csv" "$WORK/forge-on/controller_summary.csv"
+pass "a forged valve command as raw RTPS (the controller's GUID, the next sequence, the waited-for sample): taken with security off, refused with security on (encrypted payloads), the plant safe, the run as pam-sim's"
