@@ -86,6 +86,16 @@ TEST(TopicTable, EachTopicsProtectionIsThatOfItsFirstGovernanceRule) {
   }
 }
 
+TEST(TopicTable, EveryPayloadIsEncryptedAgainstAForgedPlainMessage) {
+  // Fast DDS 2.9.1 takes an RTPS message without SRTPS protection as plain: only a protected payload
+  // is refused when it comes unprotected (deploy/security/README.md, Distributed.security's forgery).
+  for (const auto& r : topic_table()) EXPECT_EQ(r.data_protection, "ENCRYPT") << r.what;
+  const std::string keys = read(PAM_KEYS_SCRIPT);
+  EXPECT_EQ(keys.find("<data_protection_kind>NONE<"), std::string::npos) << "a governance rule without payload cipher";
+  EXPECT_EQ(keys.find("<data_protection_kind>SIGN<"), std::string::npos)
+      << "SIGN: twice as slow and slowing down on Fast DDS 2.9.1 (tests/README.md, Security cost)";
+}
+
 TEST(TopicTable, EveryProfileAndTypeIsThere) {
   const std::string xml = read(PAM_PROFILES_DIR "/pam_loopback.xml");
   std::set<std::string> whats;
