@@ -2,15 +2,20 @@
 
 #include <spdlog/spdlog.h>
 
+#include <semaphore.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <mutex>
+#include <thread>
+#include <vector>
 
 #include "config/experiment_config.hpp"
 #include "util/version.hpp"
@@ -20,7 +25,36 @@ namespace pam::services {
 std::atomic<bool> g_stop{false};
 
 namespace {
-void on_signal(int) { g_stop = true; }
+sem_t g_stop_posted;  // posted by the handler (sem_post is async-signal-safe)
+
+// The contexts to wake on a stop (WakeOnStop). Never destroyed: the watcher may run during exit.
+struct Wakers {
+  std::mutex m;
+  std::vector<bus::DdsContext*> contexts;
+};
+Wakers& wakers() {
+  static auto* w = new Wakers;
+  return *w;
+}
+
+void on_signal(int) {
+  g_stop = true;
+  sem_post(&g_stop_posted);
+}
+
+// A thread of normal priority, made before a service enters real time (so it stays off SCHED_FIFO),
+// that wakes the registered contexts after each signal.
+void start_stop_watcher() {
+  sem_init(&g_stop_posted, 0, 0);
+  std::thread([] {
+    for (;;) {
+      if (sem_wait(&g_stop_posted) != 0) continue;  // EINTR
+      auto& w = wakers();
+      std::lock_guard<std::mutex> lock(w.m);
+      for (auto* c : w.contexts) c->wake();
+    }
+  }).detach();
+}
 
 // --run-dir: a folder, or a path where one can be made; not a file. Throws ConfigError.
 void check_run_dir(const std::string& dir) {
@@ -119,9 +153,7 @@ int service_main(int argc, char** argv, const std::string& name, const std::stri
     spdlog::error("--run-dir '{}': the folder is not writable", o.run_dir);
     return 2;
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  std::signal(SIGPIPE, SIG_IGN);
+  install_stop_handling();
   try {
     return run(experiment, o);
   } catch (const config::ConfigError& e) {  // a service's own options (pam-memory --rigs): not restarted
@@ -131,6 +163,29 @@ int service_main(int argc, char** argv, const std::string& name, const std::stri
     spdlog::error("{}", e.what());
     return 1;
   }
+}
+
+void install_stop_handling() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    start_stop_watcher();
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    std::signal(SIGPIPE, SIG_IGN);
+  });
+}
+
+WakeOnStop::WakeOnStop(bus::DdsContext& ctx) : ctx_(&ctx) {
+  auto& w = wakers();
+  std::lock_guard<std::mutex> lock(w.m);
+  w.contexts.push_back(ctx_);
+  if (g_stop) ctx_->wake();  // a stop that came before
+}
+
+WakeOnStop::~WakeOnStop() {
+  auto& w = wakers();
+  std::lock_guard<std::mutex> lock(w.m);
+  w.contexts.erase(std::remove(w.contexts.begin(), w.contexts.end(), ctx_), w.contexts.end());
 }
 
 int env_port(const char* var, int fallback, const std::string& who, const std::string& zero_means) {

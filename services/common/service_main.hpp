@@ -24,6 +24,24 @@ struct ServiceOptions {
 // Set by SIGINT/SIGTERM; services poll it between waits.
 extern std::atomic<bool> g_stop;
 
+// The SIGINT/SIGTERM handlers (g_stop) and the thread that wakes the WakeOnStop contexts; once per
+// process (service_main calls it before run).
+void install_stop_handling();
+
+// While it lives, SIGINT/SIGTERM also wake `ctx`'s wait() at once (from a thread of service_main's:
+// a wait-set's trigger is not async-signal-safe, the handler only posts a semaphore), so that a stop
+// does not wait out a poll interval.
+class WakeOnStop {
+ public:
+  explicit WakeOnStop(bus::DdsContext& ctx);
+  ~WakeOnStop();
+  WakeOnStop(const WakeOnStop&) = delete;
+  WakeOnStop& operator=(const WakeOnStop&) = delete;
+
+ private:
+  bus::DdsContext* ctx_;
+};
+
 using ServiceRun = std::function<int(const config::Experiment&, const ServiceOptions&)>;
 
 // Parses the standard flags (plus `extra` ones a service adds), loads and validates the

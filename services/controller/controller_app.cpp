@@ -77,6 +77,7 @@ class DdsControllerPort final : public ControllerPort {
 
  private:
   bus::DdsContext ctx_;
+  WakeOnStop wake_on_stop_{ctx_};
   bus::Reader<msg::PlantState> state_r_;
   bus::Reader<msg::TrialStatus> status_r_;
   bus::Reader<msg::MemoryReply> reply_r_;

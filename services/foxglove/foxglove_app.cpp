@@ -82,6 +82,7 @@ int run_foxglove(const config::Experiment& e, const ServiceOptions& o) {
                server->channels().size(), options.session_id);
   std::vector<TopicRead> topics = topics_of(server->channels());
   std::unique_ptr<bus::DdsContext> ctx;
+  std::unique_ptr<WakeOnStop> wake_on_stop;  // (destroyed before ctx)
   Liveness liveness(o.run_dir + "/foxglove.alive");
   liveness.ready();
   double last_log = util::monotonic_seconds();
@@ -90,6 +91,7 @@ int run_foxglove(const config::Experiment& e, const ServiceOptions& o) {
     const auto wanted = server->wanted();
     if (!ctx && !wanted.empty()) {
       ctx = std::make_unique<bus::DdsContext>(o.dds, "pam-foxglove");
+      wake_on_stop = std::make_unique<WakeOnStop>(*ctx);
       spdlog::info("a client subscribed: reading DDS domain {} as '{}'", o.dds.domain,
                    o.dds.security.enabled ? o.dds.security.identity : "unsecured");
     }

@@ -70,6 +70,7 @@ int run_memory(const config::Experiment& e, const ServiceOptions& o) {
   }
   store.set_retention(retention_of(e));  // applied after each commit
   bus::DdsContext ctx(o.dds, "pam-memory");
+  WakeOnStop wake_on_stop(ctx);
   // One port and one service per rig, all on the one store: each rig's lineages are its own.
   std::vector<std::unique_ptr<DdsMemoryPort>> ports;
   std::vector<std::unique_ptr<MemoryService>> services;

@@ -98,6 +98,7 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
   const std::vector<config::Experiment> rigs = experiments_for_rigs(e, g_rigs);  // ConfigError: exit 2
   keep_off_realtime_cpus(e, "pam-monitor");  // before any thread: Fast DDS's inherit it
   bus::DdsContext ctx(o.dds, "pam-monitor");
+  WakeOnStop wake_on_stop(ctx);
   // (No shared memory: the profile is UDP-only, so killing the monitor cannot take the controller
   // down with a stale shared-memory lock; deploy/profiles/pam_loopback.xml.)
   // One rig: its files in RUN_DIR. Several (--rigs): each rig's in RUN_DIR/<rig>/, its live page on

@@ -60,6 +60,7 @@ void sleep_until_monotonic(double t) {
 int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   enter_realtime(e, "pam-plant");  // before any thread: Fast DDS's inherit it
   bus::DdsContext ctx(o.dds, "pam-plant");
+  WakeOnStop wake_on_stop(ctx);
   DdsPlantPort port(ctx, e.rig, o.run_dir);
   auto command_r = ctx.reader<msg::ValveCommandPubSubType>(bus::topic::valve_command(), e.rig, bus::Transport::OwnPort);
   auto trial_r = ctx.reader<msg::TrialCommandPubSubType>(bus::topic::trial_command(), e.rig);
