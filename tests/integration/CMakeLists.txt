@@ -6,6 +6,8 @@ add_executable(pam_intruder intruder.cpp)
 target_link_libraries(pam_intruder PRIVATE pam_dds CLI11::CLI11 pam_warnings)
 add_executable(pam_forge forge.cpp)
 target_link_libraries(pam_forge PRIVATE pam_dds CLI11::CLI11 pam_warnings)
+target_include_directories(pam_intruder PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_include_directories(pam_forge PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
 # One ctest per script. Each test has its own DDS domain, rig, run folder, emulator port and live-page
 # port (lib.sh), so the lockstep ones run two at a time under ctest -j2 (tests/README.md, "Tiers").

@@ -41,6 +41,7 @@
 #include "bus/dds_context.hpp"
 #include "bus/topics.hpp"
 #include "pam_plantPubSubTypes.h"
+#include "support/attacker_identity.hpp"
 
 using namespace pam;
 namespace rtps = eprosima::fastrtps::rtps;
@@ -116,7 +117,8 @@ std::vector<int> udp_ports_of(int pid) {
 
 int main(int argc, char** argv) {
   CLI::App app{"pam_forge: forges the controller's next valve command as raw RTPS (tests only)"};
-  std::string rig, identity = "none", keystore;
+  std::string rig;
+  test::AttackerIdentity who;
   int stop_pid = 0, plant_pid = 0;
   double seconds = 30.0;
   app.add_option("--rig", rig, "rig name")->required();
@@ -124,16 +126,9 @@ int main(int argc, char** argv) {
   app.add_option("--plant-pid", plant_pid, "the plant's pid (the forgery goes to each of its UDP ports on 127.0.0.1)")
       ->required();
   app.add_option("--seconds", seconds, "give up after this long")->check(CLI::Range(1.0, 120.0));
-  app.add_option("--identity", identity, "none (no certificate) or an identity of --keystore");
-  app.add_option("--keystore", keystore, "keystore (default $PAM_KEYSTORE)");
+  who.add_to(app);
   CLI11_PARSE(app, argc, argv);
-  bus::DdsOptions o;
-  o.domain = bus::default_domain();
-  if (identity != "none") {
-    o.security.enabled = true;
-    o.security.identity = identity;
-    o.security.keystore = keystore;
-  }
+  const bus::DdsOptions o = who.dds();
   bool stopped = false;
   try {
     bus::DdsContext ctx(o, "pam_forge");

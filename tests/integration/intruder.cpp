@@ -33,6 +33,7 @@
 #include "pam_plantPubSubTypes.h"
 #include "pam_telemetryPubSubTypes.h"
 #include "pam_trialPubSubTypes.h"
+#include "support/attacker_identity.hpp"
 
 using namespace pam;
 
@@ -126,20 +127,14 @@ struct MaybeReader {
 
 int main(int argc, char** argv) {
   CLI::App app{"pam_intruder: attacks a live run from a participant of its own (tests only)"};
-  std::string rig, identity = "none", keystore;
+  std::string rig;
+  test::AttackerIdentity who;
   double seconds = 4.0;
   app.add_option("--rig", rig, "rig name")->required();
   app.add_option("--seconds", seconds, "how long")->check(CLI::Range(0.5, 120.0));
-  app.add_option("--identity", identity, "none (no certificate) or an identity of --keystore");
-  app.add_option("--keystore", keystore, "keystore (default $PAM_KEYSTORE)");
+  who.add_to(app);
   CLI11_PARSE(app, argc, argv);
-  bus::DdsOptions o;
-  o.domain = bus::default_domain();
-  if (identity != "none") {
-    o.security.enabled = true;
-    o.security.identity = identity;
-    o.security.keystore = keystore;
-  }
+  const bus::DdsOptions o = who.dds();
   Counts c;
   try {
     bus::DdsContext ctx(o, "pam_intruder");
