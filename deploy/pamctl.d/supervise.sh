@@ -36,6 +36,38 @@ ours() {
   [ "$(proc_start "$pid")" = "$(cat "$1.start" 2> /dev/null)" ]
 }
 
+# What a hung service's threads are doing, for its log before it is killed: per thread its name,
+# state, scheduling (policy and real-time priority), last CPU, CPU used over one second, and where
+# it sleeps (wchan) or the system call it is in; as root, each running thread's kernel stack; and
+# with PAMCTL_HANG_GDB=1 and gdb installed, a backtrace of all threads (20 s at most: off by
+# default, so that the restart is not held up). Written to NAME.hang (the last hang) and summed up
+# in the log: a spinning thread shows about 100 % (95 % at most under SCHED_FIFO's throttling).
+hang_report() {
+  local pid=$1 out=$2 t
+  declare -A before=()
+  for t in /proc/"$pid"/task/*; do
+    before[${t##*/}]=$(sed 's/.*) //' "$t/stat" 2> /dev/null | awk '{ print $12 + $13 }')
+  done
+  sleep 1
+  local hz; hz=$(getconf CLK_TCK 2> /dev/null || echo 100)
+  {
+    echo "pid $pid at $(date '+%F %T'): thread, name, state, policy/priority, CPU, CPU % over 1 s, wchan"
+    for t in /proc/"$pid"/task/*; do
+      local tid=${t##*/} st
+      st=$(sed 's/.*) //' "$t/stat" 2> /dev/null) || continue
+      read -r state ticks cpu prio policy <<< "$(awk '{ print $1, $12 + $13, $37, $38, $39 }' <<< "$st")"
+      local pct=$(( (ticks - ${before[$tid]:-$ticks}) * 100 / hz ))
+      local pol=other; [ "$policy" = 1 ] && pol=FIFO; [ "$policy" = 2 ] && pol=RR
+      echo "  $tid $(cat "$t/comm" 2> /dev/null) $state $pol/$prio cpu$cpu ${pct}% wchan $(cat "$t/wchan" 2> /dev/null) syscall $(cut -d' ' -f1 "$t/syscall" 2> /dev/null)"
+      if [ "$state" = R ] && [ -r "$t/stack" ]; then sed 's/^/      /' "$t/stack" 2> /dev/null; fi
+    done
+    if [ "${PAMCTL_HANG_GDB:-0}" = 1 ] && command -v gdb > /dev/null; then
+      echo "gdb backtrace:"
+      timeout 20 gdb -p "$pid" -batch -ex 'thread apply all bt' 2>&1 | grep -E '^(Thread|#)' | head -400
+    fi
+  } > "$out" 2>&1
+}
+
 # Kills a service whose main loop stopped beating: its heartbeat file NAME.alive (touched every
 # second by the loop, services/common/liveness.hpp) older than LIVENESS seconds. Before the first
 # beat (start-up) nothing is checked. Ends with the service.
@@ -48,6 +80,9 @@ watch_liveness() {
     local age=$(( $(date +%s) - $(stat -c %Y "$f" 2>/dev/null || date +%s) ))
     if [ "$age" -ge "$LIVENESS" ]; then
       echo "pamctl: $name made no progress for $age s (its heartbeat $name.alive); killing it to restart it" >> "$dir/$name.log"
+      hang_report "$child" "$dir/$name.hang"
+      echo "pamctl: what $name's threads were doing ($name.hang):" >> "$dir/$name.log"
+      sed -n '1,/^gdb backtrace:/p' "$dir/$name.hang" | grep -v '^gdb backtrace:' | grep -v '^      ' >> "$dir/$name.log"
       kill -KILL "$child" 2>/dev/null
       return 0
     fi

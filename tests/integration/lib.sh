@@ -34,7 +34,12 @@ cleanup() {
 }
 trap cleanup EXIT
 
-fail() { echo "FAIL: $*"; FAILED=1; for f in "$RUN"/*.log; do [ -f "$f" ] && { echo "--- $f"; tail -n 15 "$f"; }; done; exit 1; }
+fail() {
+  echo "FAIL: $*"; FAILED=1
+  for f in "$RUN"/*.log; do [ -f "$f" ] && { echo "--- $f"; tail -n 15 "$f"; }; done
+  for f in "$RUN"/*.hang; do [ -f "$f" ] && { echo "--- $f"; head -n 200 "$f"; }; done  # pamctl killed a hung service
+  exit 1
+}
 pass() { echo "PASS: $*"; }
 
 pid_of() { cat "$RUN/$1.pid" 2> /dev/null; }

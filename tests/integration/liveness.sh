@@ -25,6 +25,12 @@ run_sim --iterations $N --no-traces
 same_files "$WORK/sim/summary.csv" "$RUN/controller_summary.csv"
 "$PAMCTL" down --run-dir "$RUN" > /dev/null
 age=$(grep -o "made no progress for [0-9]* s" "$RUN/memory.log" | head -n 1)
+# Before the kill, what its threads were doing: each of them stopped (state T), not scheduled in real time.
+grep -q "what memory's threads were doing (memory.hang)" "$RUN/memory.log" || fail "no thread report in memory.log"
+head -n 1 "$RUN/memory.hang" | grep -q "^pid $pid at " || fail "memory.hang: $(head -n 1 "$RUN/memory.hang")"
+threads=$(grep -c '^  [0-9]' "$RUN/memory.hang")
+stopped=$(grep -Ec '^  [0-9]+ \S+ T other/0 cpu[0-9]+ 0% ' "$RUN/memory.hang")
+[ "$threads" -ge 2 ] && [ "$stopped" = "$threads" ] || fail "memory.hang: $stopped of $threads threads stopped: $(cat "$RUN/memory.hang")"
 
 # A read-only run folder: refused at once (a read-only tmpfs as root, where permissions do not stop us).
 RO=$WORK/readonly
@@ -40,4 +46,4 @@ out=$("$PAMCTL" up --run-dir "$RO" "${COMMON[@]}" 2>&1); rc=$?
 [ "$rc" = 2 ] || fail "pamctl up on a read-only run folder: exit $rc, expected 2 ($out)"
 case "$out" in *"cannot write the run folder $RO"*) ;; *) fail "pamctl up said: $out" ;; esac
 [ $(( $(date +%s) - start )) -le 5 ] || fail "pamctl up took more than 5 s to refuse"
-pass "a stopped pam-memory was restarted (${age:-?}), the run ended equal to pam-sim; a read-only run folder is refused: $out"
+pass "a stopped pam-memory was restarted (${age:-?}; $threads threads reported stopped), the run ended equal to pam-sim; a read-only run folder is refused: $out"

@@ -9,6 +9,7 @@
 TEST_DOMAIN=88
 TEST_DURATION=1.0
 source "$(dirname "$0")/lib.sh"
+export PAMCTL_HANG_GDB=1  # a service killed as hung leaves its threads' backtraces in RUN/NAME.hang (printed by fail)
 "$PAMCTL" run --run-dir "$RUN" --config "$ROOT/deploy/experiments/robust-1khz.yaml" "${COMMON[@]}" \
   --set plant.clock=realtime --set trial.iterations=2 > "$WORK/pamctl.txt" 2>&1 || { cat "$WORK/pamctl.txt"; fail "pamctl run"; }
 [ "$(committed)" = 2 ] || fail "$(committed) iterations committed, expected 2"
