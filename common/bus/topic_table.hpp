@@ -21,7 +21,8 @@ struct TopicRow {
   std::string partition;   // "" or "transfer" (the profile transfers: deploy/profiles/pam_loopback.xml)
   bool dashboard = false;  // the dashboard identity may read it
   // Its governance topic rule (deploy/security/pam-keys): NONE, SIGN, ENCRYPT (metadata also
-  // *_WITH_ORIGIN_AUTHENTICATION); the whole RTPS message is protected for every topic besides.
+  // *_WITH_ORIGIN_AUTHENTICATION). Today every payload ENCRYPT, no metadata cipher, and none for the
+  // whole RTPS message (Fast DDS 2.9.1 takes unprotected messages as plain: deploy/security/README.md).
   std::string metadata_protection = "NONE", data_protection = "NONE";
 
   std::string name(const std::string& rig) const { return "pam/" + rig + "/" + what; }

@@ -94,7 +94,12 @@ variant proposed-table NONE "$S" "$E" "$E" && gov[proposed-table]=$WORK/gov_prop
 variant per-sample-sign-origin NONE "$S" "$E" NONE && gov[per-sample-sign-origin]=$WORK/gov_per-sample-sign-origin
 variant per-sample-sign NONE SIGN "$E" NONE && gov[per-sample-sign]=$WORK/gov_per-sample-sign
 variant no-message-protection NONE NONE NONE NONE && gov[no-message-protection]=$WORK/gov_no-message-protection
-order=(today rtps-only data-sign rtps-sign proposed-table per-sample-sign-origin per-sample-sign no-message-protection)
+# Every payload encrypted, nothing else per message (Fast DDS 2.9.1 takes an unprotected RTPS message
+# or submessage as plain anyway: the payload's protection is the one a forger meets).
+variant data-only NONE NONE NONE NONE ENCRYPT && gov[data-only]=$WORK/gov_data-only
+order=(today rtps-only data-sign rtps-sign proposed-table per-sample-sign-origin per-sample-sign no-message-protection data-only)
+# PAM_BENCH_ORDER="today data-only": only those rows.
+[ -n "${PAM_BENCH_ORDER:-}" ] && read -r -a order <<< "$PAM_BENCH_ORDER"
 echo
 echo "== lockstep under other governances, $REPEATS x (3 iterations of $DURATION s) each (s per iteration)"
 declare -A gtimes

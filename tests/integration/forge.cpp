@@ -13,9 +13,9 @@
 //   "not accepted: forged command for sample K (sequence S) sent to N ports; no plant state after sample K in 1 s"
 // Exit 0 for either; 2 when it could not forge (nothing read, no stall inside an iteration).
 // With security off the forgery is accepted (the test's control: the datagram is right). With DDS
-// Security on, rtps ENCRYPT_WITH_ORIGIN_AUTHENTICATION alone did not stop it: Fast DDS 2.9.1 takes an
-// RTPS message without SRTPS protection as plain; the payload cipher (pam-keys) does: the plant's
-// reader refuses a payload that is not encrypted ("Error decoding encoded payload").
+// Security on, neither rtps nor metadata ENCRYPT_WITH_ORIGIN_AUTHENTICATION stopped it (each tried alone):
+// Fast DDS 2.9.1 takes an RTPS message or submessage without protection as plain; the payload cipher
+// (pam-keys) does: the plant's reader refuses a payload that is not encrypted ("Error decoding encoded payload").
 #include <CLI/CLI.hpp>
 
 #include <arpa/inet.h>

@@ -94,6 +94,13 @@ TEST(TopicTable, EveryPayloadIsEncryptedAgainstAForgedPlainMessage) {
   EXPECT_EQ(keys.find("<data_protection_kind>NONE<"), std::string::npos) << "a governance rule without payload cipher";
   EXPECT_EQ(keys.find("<data_protection_kind>SIGN<"), std::string::npos)
       << "SIGN: twice as slow and slowing down on Fast DDS 2.9.1 (tests/README.md, Security cost)";
+  // The message and submessage ciphers stop no forgery there (plain ones are taken) and cost 28 % of
+  // a secured lockstep sample: off, for the domain and every topic.
+  EXPECT_NE(keys.find("<rtps_protection_kind>NONE</rtps_protection_kind>"), std::string::npos);
+  EXPECT_EQ(keys.find("<rtps_protection_kind>ENCRYPT"), std::string::npos);
+  for (const auto& r : topic_table()) EXPECT_EQ(r.metadata_protection, "NONE") << r.what;
+  EXPECT_EQ(keys.find("<metadata_protection_kind>ENCRYPT"), std::string::npos);
+  EXPECT_EQ(keys.find("<metadata_protection_kind>SIGN"), std::string::npos);
 }
 
 TEST(TopicTable, EveryProfileAndTypeIsThere) {
