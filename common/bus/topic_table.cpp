@@ -9,8 +9,24 @@ const std::vector<TopicRow>& topic_table() {
     const std::vector<std::string> dash = {"dashboard"};
     std::vector<TopicRow> t = {
         {"plant/state", "pam::msg::PlantState", "pam_plant.idl", "per_sample", {"plant"}, {"controller"}, "", true},
-        {"valve/command", "pam::msg::ValveCommand", "pam_plant.idl", "per_sample", {"controller"}, {"plant"}, "", true},
-        {"trial/command", "pam::msg::TrialCommand", "pam_trial.idl", "request", {"controller"}, {"plant"}, "", true},
+        {"valve/command",
+         "pam::msg::ValveCommand",
+         "pam_plant.idl",
+         "per_sample",
+         {"controller"},
+         {"plant"},
+         "",
+         false,
+         true},
+        {"trial/command",
+         "pam::msg::TrialCommand",
+         "pam_trial.idl",
+         "request",
+         {"controller"},
+         {"plant"},
+         "",
+         false,
+         true},
         {"trial/status",
          "pam::msg::TrialStatus",
          "pam_trial.idl",
@@ -26,6 +42,7 @@ const std::vector<TopicRow>& topic_table() {
          {"operator"},
          {"plant"},
          "",
+         false,
          true},
         {"controller/telemetry",
          "pam::msg::ControllerTelemetry",
@@ -89,6 +106,7 @@ const std::vector<TopicRow>& topic_table() {
     };
     for (auto& r : t) {
       if (r.dashboard) r.readers.push_back("dashboard");
+      if (r.dashboard) r.recorded = true;
       // Every payload encrypted per writer as well (pam-keys's rules): Fast DDS 2.9.1 takes an
       // unprotected RTPS message as a plain one, only an unprotected payload is refused.
       r.data_protection = "ENCRYPT";

@@ -18,8 +18,14 @@ struct TopicRow {
   std::string idl_file;                       // pam_plant.idl
   std::string profile;                        // per_sample: the data_writer / data_reader profile of its endpoints
   std::vector<std::string> writers, readers;  // identities (access.conf), besides the recorder, which reads all
-  std::string partition;   // "" or "transfer" (the profile transfers: deploy/profiles/pam_loopback.xml)
-  bool dashboard = false;  // the dashboard identity may read it
+  std::string partition;  // "" or "transfer" (the profile transfers: deploy/profiles/pam_loopback.xml)
+  // The dashboard identity may read it. Not the topics the plant acts on (valve/command,
+  // trial/command, operator/command): a reader holds its writer's payload key, and with it could make
+  // a payload the plant takes (deploy/security/README.md); a dashboard finds u in controller/telemetry.
+  bool dashboard = false;
+  // In a recording by default (pamctl record without --all, with the recorder identity): the
+  // dashboard's topics and the plant's commands.
+  bool recorded = false;
   // Its governance topic rule (deploy/security/pam-keys): NONE, SIGN, ENCRYPT (metadata also
   // *_WITH_ORIGIN_AUTHENTICATION). Today every payload ENCRYPT, no metadata cipher, and none for the
   // whole RTPS message (Fast DDS 2.9.1 takes unprotected messages as plain: deploy/security/README.md).

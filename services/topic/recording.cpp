@@ -14,7 +14,7 @@ std::vector<TopicInfo> recorded_topics(bool all) {
   // measurement: recorded with --all only.
   std::vector<TopicInfo> out;
   for (const auto& t : catalog())
-    if (all || (t.dashboard && t.what != "controller/telemetry_sample")) out.push_back(t);
+    if (all || (t.recorded && t.what != "controller/telemetry_sample")) out.push_back(t);
   return out;
 }
 

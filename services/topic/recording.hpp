@@ -16,8 +16,10 @@
 
 namespace pam::services::topic {
 
-// The topics of a recording: the monitoring ones (what a dashboard may read), or with `all` every
-// topic of the catalogue (the profile transfers too: ~31 MB per iteration each way at 0.1 ms).
+// The topics of a recording: the monitoring ones (what a dashboard may read) and the plant's
+// commands (valve/command, trial/command, operator/command: the recorder identity reads them, a
+// dashboard may not), or with `all` every topic of the catalogue (the profile transfers too: ~31 MB
+// per iteration each way at 0.1 ms).
 std::vector<TopicInfo> recorded_topics(bool all);
 
 // The idl/ file that defines `type` (pam::msg::PlantState -> pam_plant.idl); throws

@@ -1,6 +1,7 @@
 // pam-topic record, info and replay (topic_files.hpp): the DDS side of recording.hpp's MCAP files.
 #include "services/topic/topic_files.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -18,6 +19,13 @@
 #include "services/topic/topic_dds.hpp"
 
 namespace pam::services::topic {
+namespace {
+// The keystore (PAM_KEYSTORE or the default one) holds this identity's key.
+bool has_identity(const std::string& name) {
+  std::error_code ec;
+  return std::filesystem::exists(bus::default_keystore() + "/identities/" + name + "/key.pem", ec);
+}
+}  // namespace
 
 int record_main(const std::string& rig, const std::string& out_file, bool all, double seconds,
                 const std::vector<std::string>& until_files, const std::string& run_args, int domain, bool wait_for_run,
@@ -26,7 +34,9 @@ int record_main(const std::string& rig, const std::string& out_file, bool all, d
     Discovery discovery;
     bus::DdsOptions o;
     o.domain = domain >= 0 ? domain : bus::default_domain();
-    o.security = bus::tool_security(all ? "recorder" : "dashboard");
+    // The recorder identity (the plant's commands are no dashboard's to read); where the keystore
+    // has none (a dashboard host's export without --with-recorder), the dashboard's, without them.
+    o.security = bus::tool_security(all || has_identity("recorder") ? "recorder" : "dashboard");
     o.listener = &discovery;
     bus::DdsContext ctx(o, "pam-topic record");
     Recording rec(out_file, rig, run_args);
@@ -56,18 +66,32 @@ int record_main(const std::string& rig, const std::string& out_file, bool all, d
     // --wait-for-run (pamctl up --record): controller/telemetry last, once the per-sample writers of
     // plant and controller are matched; the controller waits for that reader (--wait-readers 2), so
     // the run starts with the recorder matched and the first iteration is recorded whole.
-    const auto topics = recorded_topics(all);
+    auto topics = recorded_topics(all);
+    if (o.security.enabled && o.security.identity == "dashboard") {
+      std::string left;
+      for (const auto& t : topics)
+        if (!t.dashboard) left += (left.empty() ? "" : ", ") + t.what;
+      topics.erase(std::remove_if(topics.begin(), topics.end(), [](const TopicInfo& t) { return !t.dashboard; }),
+                   topics.end());
+      if (!left.empty())
+        std::fprintf(stderr,
+                     "pam-topic: the dashboard identity may not read %s: not recorded (no recorder identity in %s)\n",
+                     left.c_str(), o.security.keystore.c_str());
+    }
     for (const auto& t : topics)
       if (!(wait_for_run && t.what == "controller/telemetry") && !subscribe(t)) return 2;
     std::fprintf(stderr, "pam-topic: recording %zu topics of pam/%s/ on domain %d into %s\n", topics.size(),
                  rig.c_str(), o.domain, out_file.c_str());
+    const bool reads_commands =
+        std::any_of(topics.begin(), topics.end(), [](const TopicInfo& t) { return t.what == "valve/command"; });
     if (wait_for_run) {
       const double t_wait = now_s();
       auto matched = [&](const char* what) {
         std::lock_guard<std::mutex> l(discovery.m);
         return Discovery::count(discovery.writers["pam/" + rig + "/" + what], ctx.participant()->guid().guidPrefix);
       };
-      while (!stop && now_s() - t_wait < 60 && (matched("plant/state") == 0 || matched("valve/command") == 0)) {
+      while (!stop && now_s() - t_wait < 60 &&
+             (matched("plant/state") == 0 || (reads_commands && matched("valve/command") == 0))) {
         ctx.wait(0.05);
         drain_all(wall_ns());
       }

@@ -11,7 +11,7 @@ namespace pam::services::topic {
 const std::vector<TopicInfo>& catalog() {
   static const std::vector<TopicInfo> c = [] {
     std::vector<TopicInfo> out;
-    for (const auto& r : bus::topic_table()) out.push_back({r.what, r.type, r.profile, r.dashboard});
+    for (const auto& r : bus::topic_table()) out.push_back({r.what, r.type, r.profile, r.dashboard, r.recorded});
     return out;
   }();
   return c;

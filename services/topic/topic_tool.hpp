@@ -23,6 +23,7 @@ struct TopicInfo {
   std::string type;     // pam::msg::PlantState
   std::string profile;  // the reader profile of deploy/profiles/pam_loopback.xml
   bool dashboard;       // readable by the dashboard identity (deploy/security/access.conf)
+  bool recorded;        // in a recording by default (the dashboard's topics and the plant's commands)
 };
 
 // Every topic of a rig, in a fixed order: the rows of common/bus/topic_table.hpp.

@@ -1,8 +1,9 @@
 // pam_forge: a test tool that forges the controller's next valve command and sends it to the plant
 // as raw RTPS datagrams on 127.0.0.1, with everything a reader of valve/command learns (the
-// dashboard identity may read it): the controller's writer GUID, the next sequence number, the
-// session, iteration and sample the plant waits for, and the command's layout. It is what an
-// attacker holding the dashboard's certificate, or none, can do without the controller's keys.
+// recorder identity may read it; a dashboard no longer may): the controller's writer GUID, the next
+// sequence number, the session, iteration and sample the plant waits for, and the command's layout.
+// It is what an attacker who has seen the commands, with no certificate at all, can do without the
+// controller's keys.
 //   pam_forge --rig RIG --stop-pid PID --plant-pid PID [--identity none|NAME] [--keystore DIR]
 // It reads valve/command and plant/state; once it has read 200 of each it stops the controller
 // (SIGSTOP PID: the plant is then left waiting for one command in the middle of an iteration), waits

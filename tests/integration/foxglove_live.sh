@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Foxglove live: during a 4-iteration `pamctl run` (DDS Security on), a client made with Foxglove's
 # own libraries (tests/tools/foxglove_check.js: @foxglove/ws-protocol over ws) connects to the
-# pam-foxglove that pamctl started, subscribes to plant state, valve commands and the metrics
+# pam-foxglove that pamctl started, subscribes to plant state, the controller's telemetry (its
+# commands: a dashboard may not read valve/command) and the metrics
 # (omgidl) and to plant state as ros2msg, and decodes them with Foxglove's readers. Every sample of
 # every iteration it saw start comes, one frame each (no decimation), with the values of the run's
 # trace (iteration_K.csv) and summary.csv; the ros2msg channel decodes to the same states. A client
@@ -45,7 +46,8 @@ const N = +n, got = JSON.parse(fs.readFileSync(file));
 let bad = 0;
 const no = (m) => { console.log(m); bad++; };
 if (!got.serverInfo || !/^\d+-\d+$/.test(got.serverInfo.sessionId)) no(`serverInfo ${JSON.stringify(got.serverInfo)}`);
-if (got.schemasParsed !== got.channels || got.channels !== 19) no(`${got.schemasParsed} of ${got.channels} schemas parse (19 channels: 10 topics in omgidl, 9 in ros2msg)`);
+// 7 dashboard topics in omgidl, 6 in ros2msg (not the metrics); not the plant's three command topics.
+if (got.schemasParsed !== got.channels || got.channels !== 13) no(`${got.schemasParsed} of ${got.channels} schemas parse (13 channels: 7 topics in omgidl, 6 in ros2msg)`);
 const summary = fs.readFileSync(`${run}/summary.csv`, "utf8").trim().split("\n").slice(1).map((l) => l.split(","));
 const per = Math.round(0.5 / 1e-4);
 // The iterations the client saw from their first sample on: the first it saw may have begun before it subscribed.
@@ -53,7 +55,7 @@ const seen = Object.keys(got.states).map(Number).filter((k) => got.states[k][0] 
 if (seen.length < 2) no(`the client saw ${seen.length} whole iterations of ${N} (at least 2 wanted) (${Object.keys(got.states)})`);
 let values = 0;
 for (const k of seen) {
-  for (const [what, m] of [["plant/state", got.states[k]], ["valve/command", got.commands[k] || {}], ["ros2 plant/state", got.ros2States[k] || {}]])
+  for (const [what, m] of [["plant/state", got.states[k]], ["telemetry u", got.commands[k] || {}], ["ros2 plant/state", got.ros2States[k] || {}]])
     for (let s = 0; s < per; s++) if (m[s] === undefined) { no(`${what}: iteration ${k} lacks sample ${s}`); break; }
   for (let s = 0; s < per; s++)
     if (got.ros2States[k] && got.ros2States[k][s] !== got.states[k][s]) { no(`iteration ${k} sample ${s}: ros2msg x1 ${got.ros2States[k][s]}, omgidl ${got.states[k][s]}`); break; }

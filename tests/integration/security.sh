@@ -13,8 +13,9 @@
 # Then a forged valve command (tests/integration/forge.cpp): the controller's next command as raw
 # RTPS datagrams to the plant's ports, with its writer's GUID, the next sequence number and the
 # session and sample read by a reader of valve/command, while the controller is stopped. Security
-# off, the plant takes it (the control: the datagram is right); on, with the dashboard identity's
-# reader, the plant refuses it (its payload is not encrypted), goes safe and the run ends as pam-sim's.
+# off, the plant takes it (the control: the datagram is right); on, with the recorder identity's
+# reader (a dashboard may not read valve/command), the plant refuses it (its payload is not
+# encrypted), goes safe and the run ends as pam-sim's.
 TEST_DOMAIN=99
 source "$(dirname "$0")/lib.sh"
 INTRUDER=$BUILD/tests/integration/pam_intruder
@@ -71,10 +72,12 @@ for t in plant/state controller/metrics trial/status controller/telemetry; do
 done
 [ "$(grep -c '^wrote ' "$f")" -eq 0 ] || { cat "$f"; fail "a writer of the dashboard identity was allowed"; }
 [ "$(grep -c '^refused pam/[^ ]*$' "$f")" -eq 10 ] || { cat "$f"; fail "expected all 10 writers of the dashboard refused"; }
-for t in memory/request memory/reply memory/upload memory/download; do
+# Nor of the topics the plant acts on: a reader would hold their writers' payload keys, with which
+# a payload the plant takes can be made (deploy/security/README.md).
+for t in memory/request memory/reply memory/upload memory/download valve/command trial/command operator/command; do
   grep -qx "refused pam/$RIG/$t (read)" "$f" || { cat "$f"; fail "the dashboard could open a reader of $t"; }
 done
-pass "the dashboard identity: read $(awk -v t="pam/$RIG/plant/state" '$2 == t { print $3 }' "$f") plant states and the summaries; 10 writers and the 4 readers of memory/* refused"
+pass "the dashboard identity: read $(awk -v t="pam/$RIG/plant/state" '$2 == t { print $3 }' "$f") plant states and the summaries; 10 writers and its readers of memory/* and of the plant's three command topics refused"
 
 # The run as if nobody had attacked.
 run_sim --iterations $ITERATIONS
@@ -107,7 +110,7 @@ forge_run() {  # off|on IDENTITY: runs one iteration with pam_forge attacking it
 }
 forge_run off none
 grep -q "^accepted: " "$WORK/forge-off.out" || fail "security off: the plant did not take the forged command (the forger's datagram is wrong, the test proves nothing)"
-forge_run on dashboard
+forge_run on recorder  # the one identity besides the plant that reads valve/command
 grep -q "^not accepted: " "$WORK/forge-on.out" || fail "security on: the plant took a forged valve command"
 ports_of() { grep -o "sent to [0-9]* ports" "$WORK/forge-$1.out"; }
 [ "$(ports_of on)" = "$(ports_of off)" ] || fail "security on: the forgery went to other ports than with security off ($(ports_of on), $(ports_of off))"

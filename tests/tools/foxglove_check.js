@@ -1,7 +1,8 @@
 #!/usr/bin/env node
 // A Foxglove WebSocket client as Foxglove's libraries make one (@foxglove/ws-protocol's
 // FoxgloveClient over `ws`), for pam-foxglove: connects (retrying until the server listens),
-// subscribes to a rig's plant/state, valve/command and controller/metrics (cdr, omgidl: decoded by
+// subscribes to a rig's plant/state, controller/telemetry (the commands' u: a dashboard may not read
+// valve/command) and controller/metrics (cdr, omgidl: decoded by
 // @foxglove/omgidl-serialization with the advertised schema only) and to /pam/RIG/plant/state (cdr,
 // ros2msg: decoded by @foxglove/rosmsg2-serialization, as PlotJuggler and ROS 2 tools read it), and
 // prints JSON once the server closes the connection: the serverInfo, every state's x1 and every
@@ -60,7 +61,7 @@ function connect() {
       let what, decode;
       if (ch.schemaEncoding === "omgidl" && ch.topic.startsWith(base)) {
         what = ch.topic.slice(base.length);
-        if (!slow && !["plant/state", "valve/command", "controller/metrics"].includes(what)) continue;
+        if (!slow && !["plant/state", "controller/telemetry", "controller/metrics"].includes(what)) continue;
         if (what === "controller/telemetry_sample") continue; // (a reader of it slows the run: not this test's)
         const r = new MessageReader(ch.schemaName, parseIDL(ch.schema));
         decode = (d) => r.readMessage(d);
@@ -84,7 +85,8 @@ function connect() {
     const k = m.iteration, n = Number(m.sample);
     if (s.what === "plant/state") (out.states[k] ??= {})[n] = m.x1;
     else if (s.what === "ros2:plant/state") (out.ros2States[k] ??= {})[n] = m.x1;
-    else if (s.what === "valve/command") (out.commands[k] ??= {})[n] = m.u;
+    else if (s.what === "controller/telemetry") // the commands, 100 rows a message (a dashboard may not read valve/command)
+      for (let i = 0; i < m.count; i++) (out.commands[k] ??= {})[Number(m.rows[i].sample)] = m.rows[i].u;
     else if (s.what === "controller/metrics") out.metrics.push({ iteration: k, J: m.J, samples: Number(m.samples) });
   });
 }

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <regex>
@@ -58,6 +59,31 @@ TEST(TopicTable, AccessConfGrantsWhatTheTableSaysAndNothingElse) {
   }
   for (const auto& [k, partition] : g)
     ADD_FAILURE() << std::get<0>(k) << " " << std::get<1>(k) << " " << std::get<2>(k) << ": not in the table";
+}
+
+TEST(TopicTable, NoDashboardHoldsTheKeyOfATopicThePlantActsOn) {
+  // A reader gets its writer's payload key, and with it could make a payload the plant takes
+  // (DDS Security has no origin authentication for payloads): a topic the plant reads is read by
+  // the plant and the recorder only, and still recorded by default.
+  int commands = 0;
+  for (const auto& r : topic_table()) {
+    SCOPED_TRACE(r.what);
+    const bool plant_reads = std::find(r.readers.begin(), r.readers.end(), "plant") != r.readers.end();
+    if (plant_reads) {
+      ++commands;
+      EXPECT_FALSE(r.dashboard);
+      EXPECT_EQ(r.readers, std::vector<std::string>{"plant"});
+      EXPECT_TRUE(r.recorded);
+    }
+    if (r.dashboard) {
+      EXPECT_TRUE(r.recorded);
+    }
+    EXPECT_EQ(std::find(r.readers.begin(), r.readers.end(), "dashboard") != r.readers.end(), r.dashboard);
+  }
+  EXPECT_EQ(commands, 3);  // valve/command, trial/command, operator/command
+  EXPECT_FALSE(topic_row("valve/command").dashboard);
+  EXPECT_TRUE(topic_row("plant/state").dashboard);
+  EXPECT_FALSE(topic_row("memory/upload").recorded);
 }
 
 TEST(TopicTable, EachTopicsProtectionIsThatOfItsFirstGovernanceRule) {

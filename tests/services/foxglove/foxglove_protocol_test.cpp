@@ -46,9 +46,9 @@ TEST(FoxgloveProtocol, TheNewerSubprotocolIsChosenWhenBothAreOffered) {
 
 TEST(FoxgloveProtocol, EveryDashboardTopicOfEveryRigIsAnOmgidlAndWhereItMapsARos2msgChannel) {
   const auto c = channels_for({"a", "b"});
-  // 10 dashboard topics (deploy/security/access.conf), in two languages but the summary (its field J
-  // is no ROS 2 name: omgidl only), two rigs.
-  ASSERT_EQ(c.size(), 38u);
+  // 7 dashboard topics (deploy/security/access.conf), in two languages but the summary (its field J
+  // is no ROS 2 name: omgidl only), two rigs; not the plant's three command topics.
+  ASSERT_EQ(c.size(), 26u);
   for (std::size_t i = 0; i < c.size(); ++i) EXPECT_EQ(c[i].id, i + 1);
   EXPECT_EQ(c[0].topic, "pam/a/plant/state");
   EXPECT_EQ(c[0].schema_encoding, "omgidl");
@@ -58,13 +58,15 @@ TEST(FoxgloveProtocol, EveryDashboardTopicOfEveryRigIsAnOmgidlAndWhereItMapsARos
   EXPECT_EQ(c[1].schema_encoding, "ros2msg");
   EXPECT_EQ(c[1].schema_name, "pam/msg/PlantState");
   EXPECT_EQ(c[1].dds_topic(), "pam/a/plant/state");
-  EXPECT_EQ(c[19].topic, "pam/b/plant/state");
+  EXPECT_EQ(c[13].topic, "pam/b/plant/state");
   for (const auto& ch : c) {
     if (ch.what == "controller/metrics") {
       EXPECT_EQ(ch.schema_encoding, "omgidl");
     }
   }
-  for (const auto& ch : c) EXPECT_EQ(ch.topic.find("memory/request"), std::string::npos);  // not a dashboard's
+  for (const auto& ch : c)
+    for (const char* no : {"memory/request", "valve/command", "trial/command", "operator/command"})
+      EXPECT_EQ(ch.topic.find(no), std::string::npos) << ch.topic;  // not a dashboard's
   const json adv = json::parse(advertise_json({c[0]}));
   EXPECT_EQ(adv["op"], "advertise");
   EXPECT_EQ(adv["channels"][0]["id"], 1);

@@ -20,6 +20,8 @@ TEST(Recording, MonitoringTopicsByDefaultEveryTopicWithAll) {
   for (const auto& t : recorded_topics(true)) all.insert(t.what);
   EXPECT_EQ(all.size(), catalog().size());
   EXPECT_TRUE(some.count("plant/state") && some.count("controller/telemetry") && some.count("controller/metrics"));
+  // The plant's commands too (read with the recorder identity: no dashboard may read them).
+  EXPECT_TRUE(some.count("valve/command") && some.count("trial/command") && some.count("operator/command"));
   EXPECT_FALSE(some.count("memory/upload") || some.count("memory/download") || some.count("memory/request"));
   EXPECT_TRUE(all.count("memory/upload") && all.count("memory/download"));
   EXPECT_FALSE(some.count("controller/telemetry_sample"));  // the batched telemetry holds its rows
