@@ -130,25 +130,6 @@ RealtimeState enter_realtime(const config::Experiment& e, const char* who, LoopR
   return st;
 }
 
-void raise_this_thread_above_process() {
-  int policy = 0;
-  sched_param p{};
-  if (pthread_getschedparam(pthread_self(), &policy, &p) != 0 || policy != SCHED_FIFO) return;
-  p.sched_priority = std::min(p.sched_priority + 1, sched_get_priority_max(SCHED_FIFO));
-  pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
-}
-
-void lower_main_thread(const char* who) {
-  int policy = 0;
-  sched_param p{};
-  if (pthread_getschedparam(pthread_self(), &policy, &p) != 0 || policy != SCHED_FIFO) return;
-  const int was = p.sched_priority;
-  p.sched_priority = std::max(was - 1, sched_get_priority_min(SCHED_FIFO));
-  if (p.sched_priority == was) return;
-  if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0)
-    spdlog::info("{}: main thread at SCHED_FIFO {}, below the receive threads' {}", who, p.sched_priority, was);
-}
-
 std::vector<int> loop_cpus(const config::Experiment& e, int online) {
   const auto& ps = e.plant_service;
   std::vector<int> rt = util::parse_cpu_list(ps.realtime_cpus, online);

@@ -12,9 +12,16 @@
 // experiment moves between machines, and the late counts in the final line show the cost.
 // pam-memory and pam-monitor call keep_off_realtime_cpus(): the CPUs of neither plant nor controller.
 // Fast DDS 2.9.1 has no thread settings (2.12 added them): its threads take the scheduling of the
-// thread that creates them, so the process enters its priority first and, once every endpoint
-// exists, lower_main_thread() puts the main thread (trial protocol, status, health, uploads) one
-// step below the receive threads that carry the per-sample hop.
+// thread that creates them, so the process enters its priority first.
+// Every thread of a loop process runs at that one priority: none above or below the others. With
+// DDS Security each of them takes OpenSSL's global locks (EVP_PKEY_new's, for every payload's
+// session key), and glibc's rwlock spins when a writer finds another thread in the middle of a
+// phase change. Under SCHED_FIFO on one CPU a thread above the holder then spins for good: the
+// plant's tick thread, one step above the receive threads and two above the main thread, spun
+// 100 % in CRYPTO_THREAD_write_lock (perf, 2026-12-24) while the holder never ran again, plant
+// and controller starved until pamctl killed them 30 s later (Distributed.realtime_short about
+// 1 run in 10 at 1 ms, every run at 0.2 ms). At one priority a thread is never preempted by
+// another of its process, so none can spin on a holder that cannot run.
 #pragma once
 
 #include <pthread.h>
@@ -38,13 +45,6 @@ enum class LoopRole { Plant, Controller };
 
 // For a realtime clock (plant.clock realtime) only; does nothing in lockstep.
 RealtimeState enter_realtime(const config::Experiment& e, const char* who, LoopRole role = LoopRole::Plant);
-// The calling (main) thread one step below the process's SCHED_FIFO priority (at least 1), when the
-// process runs SCHED_FIFO; threads it creates afterwards inherit that. Does nothing otherwise.
-void lower_main_thread(const char* who);
-// The calling thread one step above the process's SCHED_FIFO priority (at most 99), when the
-// process runs SCHED_FIFO: pam-plant's tick thread, so that it preempts Fast DDS's threads and the
-// controller on the same CPU when its period is due. Does nothing otherwise.
-void raise_this_thread_above_process();
 // pam-memory, pam-monitor: off the loop's CPUs (plant.realtime_cpus and controller.realtime_cpus,
 // when they leave any); realtime only.
 void keep_off_realtime_cpus(const config::Experiment& e, const char* who);

@@ -103,7 +103,6 @@ std::size_t g_wait_readers = 1;
 int run_controller(const config::Experiment& e, const ServiceOptions& o) {
   enter_realtime(e, "pam-controller", LoopRole::Controller);  // before any thread: Fast DDS's inherit it
   DdsControllerPort port(e, o);
-  lower_main_thread("pam-controller");  // every endpoint exists: the per-sample listener keeps the priority
   // Request ids unique across restarts: the start time in microseconds, then counting.
   const auto first_id = static_cast<std::uint64_t>(
       std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())

@@ -102,7 +102,8 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   std::thread ticker;
   if (!plant.lockstep()) {
     ticker = std::thread([&] {
-      raise_this_thread_above_process();  // a due tick preempts the receive threads on its CPU
+      // At the process's priority, as every thread of it (services/common/realtime.hpp: one above
+      // the receive threads, it spun for good on OpenSSL's lock held by one of them).
       while (!quit.load(std::memory_order_relaxed)) {
         double due = 0.0;
         {
@@ -127,7 +128,6 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
       if (t.joinable()) t.join();
     }
   } join{quit, ticker};
-  lower_main_thread("pam-plant");  // after the tick thread started: it stays above the receive threads
   port.ready();
 
   msg::TrialCommand t;
