@@ -11,7 +11,28 @@ TEST_DURATION=1.0
 source "$(dirname "$0")/lib.sh"
 export PAMCTL_HANG_GDB=1  # a service killed as hung leaves its threads' backtraces in RUN/NAME.hang (printed by fail)
 "$PAMCTL" run --run-dir "$RUN" --config "$ROOT/deploy/experiments/robust-1khz.yaml" "${COMMON[@]}" \
-  --set plant.clock=realtime --set trial.iterations=2 > "$WORK/pamctl.txt" 2>&1 || { cat "$WORK/pamctl.txt"; fail "pamctl run"; }
+  --set plant.clock=realtime --set trial.iterations=2 > "$WORK/pamctl.txt" 2>&1 &
+run_pid=$!
+# While iteration 1 runs, as root: every thread of plant and controller at one SCHED_FIFO priority
+# (services/common/realtime.hpp: a thread above another of its process spun for good on OpenSSL's
+# lock held by it, and starved the loop's CPU).
+threads_seen=""
+if [ "$(id -u)" = 0 ]; then
+  t=0
+  until grep -q "iteration 1 started" "$RUN/plant.log" 2> /dev/null; do
+    sleep 0.05; t=$((t + 1)); [ $t -gt 600 ] && fail "iteration 1 did not start within 30 s"
+  done
+  for s in plant controller; do
+    pid=$(pid_of $s)
+    # (policy 1 = SCHED_FIFO; a thread at SCHED_OTHER, the stop watcher, takes no lock on the loop's path)
+    prios=$(for task in /proc/"$pid"/task/*; do sed 's/.*) //' "$task/stat" | awk '$39 == 1 { print $39 "/" $38 }'; done | sort | uniq -c)
+    n=$(echo "$prios" | awk '{ s += $1 } END { print s + 0 }')
+    [ "$(echo "$prios" | wc -l)" = 1 ] && echo "$prios" | grep -q " 1/80$" && [ "$n" -ge 4 ] ||
+      fail "pam-$s: its SCHED_FIFO threads are not all at 80 (count policy/priority): $(echo $prios)"
+    threads_seen="$threads_seen $s $n"
+  done
+fi
+wait $run_pid || { cat "$WORK/pamctl.txt"; fail "pamctl run"; }
 [ "$(committed)" = 2 ] || fail "$(committed) iterations committed, expected 2"
 for s in plant controller; do
   line=$(grep -h "pam-$s real time:" "$RUN/$s.log" | tail -n 1)
@@ -44,4 +65,4 @@ for part in "command response" lateness "tick wake-up"; do
 done
 timed=$(echo "$timing" | sed -E 's/.*\(([0-9]+) commands\).*/\1/')
 [ "$timed" -gt 0 ] && [ "$timed" -le "$ticks" ] || fail "$timed commands timed for $ticks ticks"
-pass "realtime 1 ms: $stop; $(echo "$timing" | sed -E 's/.*(command response median [0-9]+ us, p99 [0-9]+ us).*/\1/')"
+pass "realtime 1 ms (SCHED_FIFO threads all at 80:${threads_seen:- not root}): $stop; $(echo "$timing" | sed -E 's/.*(command response median [0-9]+ us, p99 [0-9]+ us).*/\1/')"
