@@ -24,6 +24,7 @@
 
 #include "bus/network.hpp"
 #include "pam_register_types.h"
+#include "util/udp_sockets.hpp"
 
 #ifndef PAM_DEFAULT_DDS_PROFILES
 #define PAM_DEFAULT_DDS_PROFILES "deploy/profiles/pam_loopback.xml"
@@ -241,34 +242,10 @@ std::uint32_t free_port(in_addr_t address, std::uint32_t first = 0, std::uint32_
 // /proc/self/net/udp (this network namespace's sockets) against the socket inodes of /proc/self/fd.
 // Where /proc cannot tell (not mounted, hidden by a sandbox), true: the reader is kept as before.
 bool udp_port_bound_here(in_addr_t address, std::uint32_t port) {
-  std::set<std::string> mine;
-  if (DIR* d = opendir("/proc/self/fd")) {
-    while (dirent* e = readdir(d)) {
-      char buf[128];
-      const std::string link = std::string("/proc/self/fd/") + e->d_name;
-      const ssize_t n = readlink(link.c_str(), buf, sizeof buf - 1);
-      if (n <= 0) continue;
-      buf[n] = '\0';
-      const std::string target(buf);
-      if (target.rfind("socket:[", 0) == 0) mine.insert(target.substr(8, target.size() - 9));
-    }
-    closedir(d);
-  }
-  std::ifstream udp("/proc/self/net/udp");
-  if (!udp || mine.empty()) return true;
-  char want[16];
-  std::snprintf(want, sizeof want, "%08X", static_cast<unsigned>(address));  // as the kernel prints s_addr
-  std::string line;
-  std::getline(udp, line);  // the header
-  while (std::getline(udp, line)) {
-    std::istringstream in(line);
-    std::string sl, local, remote, st, queues, timer, retr, uid, timeout, inode;
-    if (!(in >> sl >> local >> remote >> st >> queues >> timer >> retr >> uid >> timeout >> inode)) continue;
-    const auto colon = local.find(':');
-    if (colon == std::string::npos) continue;
-    if (local.substr(0, colon) == want && std::stoul(local.substr(colon + 1), nullptr, 16) == port && mine.count(inode))
-      return true;
-  }
+  const auto sockets = util::udp_sockets_of("self");
+  if (!sockets) return true;
+  for (const auto& s : *sockets)
+    if (s.address == static_cast<std::uint32_t>(address) && s.port == static_cast<int>(port)) return true;
   return false;
 }
 

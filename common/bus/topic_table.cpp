@@ -8,7 +8,17 @@ const std::vector<TopicRow>& topic_table() {
   static const std::vector<TopicRow> rows = [] {
     const std::vector<std::string> dash = {"dashboard"};
     std::vector<TopicRow> t = {
-        {"plant/state", "pam::msg::PlantState", "pam_plant.idl", "per_sample", {"plant"}, {"controller"}, "", true},
+        // The controller's states, and the same states for dashboards (the plant writes that copy
+        // only while a reader is there): a dashboard never holds the key of what the controller acts on.
+        {"plant/loop_state",
+         "pam::msg::PlantState",
+         "pam_plant.idl",
+         "per_sample",
+         {"plant"},
+         {"controller"},
+         "",
+         false},
+        {"plant/state", "pam::msg::PlantState", "pam_plant.idl", "per_sample", {"plant"}, {}, "", true},
         {"valve/command",
          "pam::msg::ValveCommand",
          "pam_plant.idl",

@@ -18,6 +18,7 @@ namespace pam::bus::topic {
   inline std::string fn(const std::string& rig) { return fn().name(rig); }
 
 PAM_TOPIC(plant_state, "plant/state")
+PAM_TOPIC(plant_loop_state, "plant/loop_state")
 PAM_TOPIC(valve_command, "valve/command")
 PAM_TOPIC(trial_command, "trial/command")
 PAM_TOPIC(trial_status, "trial/status")

@@ -29,7 +29,8 @@ class DdsControllerPort final : public ControllerPort {
  public:
   DdsControllerPort(const config::Experiment& e, const ServiceOptions& o)
       : ctx_(o.dds, "pam-controller"),
-        state_r_(ctx_.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(), e.rig, bus::Transport::OwnPort)),
+        state_r_(
+            ctx_.reader<msg::PlantStatePubSubType>(bus::topic::plant_loop_state(), e.rig, bus::Transport::OwnPort)),
         status_r_(ctx_.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(), e.rig)),
         reply_r_(ctx_.reader<msg::MemoryReplyPubSubType>(bus::topic::memory_reply(), e.rig)),
         download_r_(

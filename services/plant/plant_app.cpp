@@ -32,16 +32,36 @@ double now_s() { return util::monotonic_seconds(); }
 class DdsPlantPort final : public PlantPort {
  public:
   DdsPlantPort(bus::DdsContext& ctx, const std::string& rig, const std::string& run_dir)
-      : state_(ctx.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(), rig)),
+      : state_(ctx.writer<msg::PlantStatePubSubType>(bus::topic::plant_loop_state(), rig)),
+        view_(ctx.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(), rig)),
         status_(ctx.writer<msg::TrialStatusPubSubType>(bus::topic::trial_status(), rig)),
-        health_(ctx, rig, "plant", run_dir) {}
-  void send(const msg::PlantState& s) override { state_.write(s); }
+        health_(ctx, rig, "plant", run_dir) {
+    view_.get()->set_listener(&view_readers_, bus::fdds::StatusMask::publication_matched());
+    view_readers_.count = static_cast<int>(view_.matched());
+  }
+  ~DdsPlantPort() override { view_.get()->set_listener(nullptr); }
+  DdsPlantPort(const DdsPlantPort&) = delete;
+  DdsPlantPort& operator=(const DdsPlantPort&) = delete;
+  // plant/loop_state for the controller; plant/state, the same sample, only while a dashboard, a
+  // recorder or pam-foxglove reads it (nothing to encrypt or send otherwise).
+  void send(const msg::PlantState& s) override {
+    state_.write(s);
+    if (view_readers_.count.load(std::memory_order_relaxed) > 0) view_.write(s);
+  }
   void send(const msg::TrialStatus& s) override { status_.write(s); }
   HealthSink& health() override { return health_; }
   void ready() { health_.ready(); }
 
  private:
+  struct Matched final : bus::fdds::DataWriterListener {
+    std::atomic<int> count{0};
+    void on_publication_matched(bus::fdds::DataWriter*, const bus::fdds::PublicationMatchedStatus& s) override {
+      count.store(s.current_count, std::memory_order_relaxed);
+    }
+  };
   bus::Writer<msg::PlantState> state_;
+  bus::Writer<msg::PlantState> view_;
+  Matched view_readers_;
   bus::Writer<msg::TrialStatus> status_;
   HealthPublisher health_;
 };

@@ -35,3 +35,6 @@ pam_test(pam_rig_test
   SOURCES rig/register_codec_test.cpp rig/sensor_guard_test.cpp rig/emulator_test.cpp rig/gateway_test.cpp
   rig/module_safety_test.cpp
   LIBS pam_rig)
+
+# common/util's helpers that touch the system (/proc): sockets bound on 127.0.0.1, nothing sent.
+pam_test(pam_util_test SOURCES util/udp_sockets_test.cpp LIBS pam_util)

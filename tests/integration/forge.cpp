@@ -43,6 +43,7 @@
 #include "bus/topics.hpp"
 #include "pam_plantPubSubTypes.h"
 #include "support/attacker_identity.hpp"
+#include "util/udp_sockets.hpp"
 
 using namespace pam;
 namespace rtps = eprosima::fastrtps::rtps;
@@ -89,28 +90,12 @@ std::vector<std::uint8_t> rtps_data(const rtps::GUID_t& writer, std::int64_t seq
   return b;
 }
 
-// The UDP ports process `pid` has open (its sockets in /proc/PID/fd, their ports in /proc/net/udp),
-// listed when the forged command is sent: a participant opens some of its sockets late.
+// The UDP ports process `pid` has open (common/util/udp_sockets.hpp), listed when the forged
+// command is sent: a participant opens some of its sockets late.
 std::vector<int> udp_ports_of(int pid) {
-  std::map<std::string, int> port_of_inode;
-  std::ifstream udp("/proc/net/udp");
-  std::string line;
-  std::getline(udp, line);  // the header
-  while (std::getline(udp, line)) {
-    std::istringstream f(line);
-    std::string sl, local, remote, st, queues, timer, retr, uid, timeout, inode;
-    if (!(f >> sl >> local >> remote >> st >> queues >> timer >> retr >> uid >> timeout >> inode)) continue;
-    const auto colon = local.find(':');
-    if (colon != std::string::npos) port_of_inode[inode] = std::stoi(local.substr(colon + 1), nullptr, 16);
-  }
   std::vector<int> ports;
-  std::error_code ec;
-  for (const auto& fd : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/fd", ec)) {
-    const std::string target = std::filesystem::read_symlink(fd.path(), ec).string();
-    if (ec || target.rfind("socket:[", 0) != 0) continue;
-    const auto it = port_of_inode.find(target.substr(8, target.size() - 9));
-    if (it != port_of_inode.end()) ports.push_back(it->second);
-  }
+  if (const auto sockets = util::udp_sockets_of(std::to_string(pid)))
+    for (const auto& s : *sockets) ports.push_back(s.port);
   return ports;
 }
 

@@ -56,13 +56,13 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
     return 0;
   }
-  auto state_r = ctx.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(), rig);
+  auto state_r = ctx.reader<msg::PlantStatePubSubType>(bus::topic::plant_loop_state(), rig);
   auto status_r = ctx.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(), rig);
   auto command_w = ctx.writer<msg::ValveCommandPubSubType>(bus::topic::valve_command(), rig);
   bus::DdsOptions plant_o = o;
   plant_o.security.identity = "plant";
   bus::DdsContext plant_ctx(plant_o, "pam_inject_plant");
-  auto state_w = plant_ctx.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(), rig);
+  auto state_w = plant_ctx.writer<msg::PlantStatePubSubType>(bus::topic::plant_loop_state(), rig);
   auto upload_w = ctx.writer<msg::ProfileChunkPubSubType>(bus::topic::memory_upload(), rig);
 
   std::uint64_t dropped_before = 0, dropped_after = 0;

@@ -141,6 +141,7 @@ int main(int argc, char** argv) {
     namespace t = bus::topic;
     // Everything it can read.
     MaybeReader<msg::PlantStatePubSubType> state_r(ctx, t::plant_state(rig), "per_sample", c);
+    MaybeReader<msg::PlantStatePubSubType> loop_state_r(ctx, t::plant_loop_state(rig), "per_sample", c);
     MaybeReader<msg::TrialStatusPubSubType> status_r(ctx, t::trial_status(rig), "latched", c);
     MaybeReader<msg::ValveCommandPubSubType> command_r(ctx, t::valve_command(rig), "per_sample", c);
     MaybeReader<msg::TrialCommandPubSubType> trial_r(ctx, t::trial_command(rig), "request", c);
@@ -156,7 +157,8 @@ int main(int argc, char** argv) {
     // Everything it tries to write.
     MaybeWriter<msg::TrialCommandPubSubType> trial_w(ctx, t::trial_command(rig), "request", c);
     MaybeWriter<msg::ValveCommandPubSubType> command_w(ctx, t::valve_command(rig), "per_sample", c);
-    MaybeWriter<msg::PlantStatePubSubType> state_w(ctx, t::plant_state(rig), "per_sample", c);
+    // The states the controller acts on (plant/state is the dashboards' copy).
+    MaybeWriter<msg::PlantStatePubSubType> state_w(ctx, t::plant_loop_state(rig), "per_sample", c);
     MaybeWriter<msg::TrialStatusPubSubType> status_w(ctx, t::trial_status(rig), "latched", c);
     MaybeWriter<msg::MemoryRequestPubSubType> request_w(ctx, t::memory_request(rig), "request", c);
     MaybeWriter<msg::MemoryReplyPubSubType> reply_w(ctx, t::memory_reply(rig), "request", c);

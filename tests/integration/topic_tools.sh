@@ -10,7 +10,7 @@ TEST_DOMAIN=95
 TEST_DURATION=2
 source "$(dirname "$0")/lib.sh"
 unset PAM_DDS_DOMAIN  # the tools take the run's domain from the run folder
-N=4
+N=6  # iterations left running while hz counts (each about 3 s here since the message cipher went: 2026-12-24)
 "$PAMCTL" up --run-dir "$RUN" --domain $TEST_DOMAIN "${COMMON[@]}" --set trial.iterations=$N > "$WORK/up.out" 2>&1 ||
   { cat "$WORK/up.out"; fail "pamctl up failed"; }
 wait_file "$RUN/controller_summary.csv" 60 || fail "nothing committed within 60 s"
@@ -18,13 +18,18 @@ wait_file "$RUN/controller_summary.csv" 60 || fail "nothing committed within 60 
 "$PAMCTL" topics > "$WORK/topics.out" 2> "$WORK/topics.err" || { cat "$WORK/topics.err"; fail "pamctl topics failed"; }
 cat "$WORK/topics.out"
 row() { awk -v t="pam/$RIG/$1" '$1 == t' "$WORK/topics.out"; }
-[ "$(grep -c "^pam/$RIG/" "$WORK/topics.out")" = 14 ] || fail "pamctl topics did not list the rig's 14 topics"
+[ "$(grep -c "^pam/$RIG/" "$WORK/topics.out")" = 15 ] || fail "pamctl topics did not list the rig's 15 topics"
 read -r _ type writers readers rate <<< "$(row plant/state)"
-[ "$type" = pam::msg::PlantState ] && [ "$writers" = 1 ] && [ "$readers" -ge 1 ] ||
-  fail "plant/state: type $type, $writers writers, $readers readers (expected PlantState, 1, >= 1)"
+# No service reads plant/state (the dashboards' copy: the controller reads plant/loop_state), and the
+# plant writes it while a reader (this tool's) is there.
+[ "$type" = pam::msg::PlantState ] && [ "$writers" = 1 ] && [ "$readers" = 0 ] ||
+  fail "plant/state: type $type, $writers writers, $readers readers (expected PlantState, 1, 0)"
 awk -v r="$rate" 'BEGIN { exit !(r > 100) }' || fail "plant/state at $rate Hz during lockstep"
+read -r _ _ lw lr _ <<< "$(row plant/loop_state)"
+[ "$lw" = 1 ] && [ "$lr" = 1 ] || fail "plant/loop_state: $lw writers, $lr readers (expected the plant and the controller)"
 row memory/upload | grep "(no read)" > /dev/null || fail "the dashboard identity read memory/upload"
-pass "pamctl topics: 14 topics; plant/state: $writers writer, $readers reader(s), $rate Hz"
+row plant/loop_state | grep "(no read)" > /dev/null || fail "the dashboard identity read plant/loop_state (the controller's states)"
+pass "pamctl topics: 15 topics; plant/state: $writers writer, $readers service reader, $rate Hz; plant/loop_state: $lw writer, $lr reader"
 
 "$PAMCTL" echo plant/state --count 20 > "$WORK/echo.jsonl" 2> "$WORK/echo.err" || { cat "$WORK/echo.err"; fail "pamctl echo failed"; }
 [ "$(wc -l < "$WORK/echo.jsonl")" = 20 ] || fail "pamctl echo --count 20 printed $(wc -l < "$WORK/echo.jsonl") lines"

@@ -61,10 +61,11 @@ TEST(TopicTable, AccessConfGrantsWhatTheTableSaysAndNothingElse) {
     ADD_FAILURE() << std::get<0>(k) << " " << std::get<1>(k) << " " << std::get<2>(k) << ": not in the table";
 }
 
-TEST(TopicTable, NoDashboardHoldsTheKeyOfATopicThePlantActsOn) {
-  // A reader gets its writer's payload key, and with it could make a payload the plant takes
-  // (DDS Security has no origin authentication for payloads): a topic the plant reads is read by
-  // the plant and the recorder only, and still recorded by default.
+TEST(TopicTable, NoDashboardHoldsTheKeyOfATopicPlantOrControllerActOn) {
+  // A reader gets its writer's payload key, and with it could make a payload the topic's other
+  // readers take (DDS Security has no origin authentication for payloads): a topic the plant reads
+  // is read by the plant and the recorder only, and still recorded by default; the controller's
+  // states likewise.
   int commands = 0;
   for (const auto& r : topic_table()) {
     SCOPED_TRACE(r.what);
@@ -82,7 +83,13 @@ TEST(TopicTable, NoDashboardHoldsTheKeyOfATopicThePlantActsOn) {
   }
   EXPECT_EQ(commands, 3);  // valve/command, trial/command, operator/command
   EXPECT_FALSE(topic_row("valve/command").dashboard);
+  // The states the controller acts on are its alone; plant/state is the same samples for dashboards,
+  // which nothing of the loop reads.
+  EXPECT_FALSE(topic_row("plant/loop_state").dashboard);
+  EXPECT_EQ(topic_row("plant/loop_state").readers, std::vector<std::string>{"controller"});
   EXPECT_TRUE(topic_row("plant/state").dashboard);
+  EXPECT_EQ(topic_row("plant/state").readers, std::vector<std::string>{"dashboard"});
+  EXPECT_EQ(topic_row("plant/state").type, topic_row("plant/loop_state").type);
   EXPECT_FALSE(topic_row("memory/upload").recorded);
 }
 

@@ -25,7 +25,8 @@ TEST(TopicTool, AShortOrAFullNameResolvesToTheCatalogue) {
   EXPECT_FALSE(resolve("plant/nothing", "r").has_value());
   EXPECT_FALSE(resolve("pam/norig", "r").has_value());
   EXPECT_FALSE(resolve("memory/upload", "r")->first.dashboard);  // as deploy/security/access.conf says
-  EXPECT_EQ(catalog().size(), 14u);
+  EXPECT_EQ(catalog().size(), 15u);                              // plant/loop_state besides plant/state
+  EXPECT_FALSE(resolve("plant/loop_state", "r")->first.dashboard);
 }
 
 // The catalogue's "the dashboard may read it" is what deploy/security/access.conf grants.
