@@ -147,7 +147,7 @@ TEST(Security, ToolsTakeTheDashboardUnlessTold) {
 TEST(Security, ThePlantsStateReachesTheControllerAndNobodyElseWritesIt) {
   bus::DdsContext plant(options(secure("plant")), "test-plant");
   bus::DdsContext controller(options(secure("controller")), "test-controller");
-  const std::string topic = bus::topic::plant_state("sec-test");
+  const std::string topic = bus::topic::plant_loop_state("sec-test");
   auto w = plant.writer<msg::PlantStatePubSubType>(topic, "per_sample");
   auto r = controller.reader<msg::PlantStatePubSubType>(topic, "per_sample");
   ASSERT_TRUE(wait_matched(w, 15)) << "two authenticated participants did not match";
@@ -166,9 +166,11 @@ TEST(Security, ThePlantsStateReachesTheControllerAndNobodyElseWritesIt) {
   EXPECT_EQ(got.x1(), 0.25);
   // The controller may not write the plant's state: the writer is refused where it is made.
   EXPECT_THROW(controller.writer<msg::PlantStatePubSubType>(topic, "per_sample"), bus::DdsError);
-  // A dashboard may read it, never write a valve command.
+  // A dashboard may read the same states on plant/state, not the controller's (it would hold their
+  // writer's key), and never write a valve command.
   bus::DdsContext dashboard(options(secure("dashboard")), "test-dashboard");
-  EXPECT_NO_THROW(dashboard.reader<msg::PlantStatePubSubType>(topic, "per_sample"));
+  EXPECT_THROW(dashboard.reader<msg::PlantStatePubSubType>(topic, "per_sample"), bus::DdsError);
+  EXPECT_NO_THROW(dashboard.reader<msg::PlantStatePubSubType>(bus::topic::plant_state("sec-test"), "per_sample"));
   EXPECT_THROW(dashboard.writer<msg::ValveCommandPubSubType>(bus::topic::valve_command(), "sec-test"), bus::DdsError);
 }
 
@@ -229,16 +231,18 @@ TEST(Security, ARevokedIdentityIsRefused) {
   bus::DdsContext plant(options(secure_in(ks, "plant")), "test-plant");
   bus::DdsContext controller(options(secure_in(ks, "controller")), "test-controller");
   bus::DdsContext thief(options(secure_in(stolen, "dashboard")), "test-thief");
-  const std::string topic = bus::topic::plant_state("sec-revoke");
-  auto w = plant.writer<msg::PlantStatePubSubType>(topic, "per_sample");
-  auto good = controller.reader<msg::PlantStatePubSubType>(topic, "per_sample");
-  auto bad = thief.reader<msg::PlantStatePubSubType>(topic, "per_sample");
+  // The controller's states and the dashboards' copy of them, which the stolen identity may read.
+  auto w = plant.writer<msg::PlantStatePubSubType>(bus::topic::plant_loop_state("sec-revoke"), "per_sample");
+  auto view = plant.writer<msg::PlantStatePubSubType>(bus::topic::plant_state("sec-revoke"), "per_sample");
+  auto good = controller.reader<msg::PlantStatePubSubType>(bus::topic::plant_loop_state("sec-revoke"), "per_sample");
+  auto bad = thief.reader<msg::PlantStatePubSubType>(bus::topic::plant_state("sec-revoke"), "per_sample");
   ASSERT_TRUE(wait_matched(w, 15)) << "the controller did not match";
   msg::PlantState st, got;
   std::size_t to_controller = 0, to_thief = 0;
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(4);
   while (std::chrono::steady_clock::now() < end) {
     w.write(st);
+    view.write(st);
     plant.wait(0.02);
     while (good.take(got)) ++to_controller;
     while (bad.take(got)) ++to_thief;
@@ -246,6 +250,7 @@ TEST(Security, ARevokedIdentityIsRefused) {
   EXPECT_GT(to_controller, 0u);
   EXPECT_EQ(to_thief, 0u) << "a revoked identity read the plant's state";
   EXPECT_EQ(w.matched(), 1u) << "the writer matched the revoked reader";
+  EXPECT_EQ(view.matched(), 0u) << "the dashboards' copy matched the revoked reader";
 }
 
 // Issue 26: an identity whose certificate expires within 30 days is warned about at start, with
@@ -294,7 +299,7 @@ TEST(Security, TheUnitsCredentialsFolderIsUsedWhenItHoldsAnIdentity) {
     bus::DdsContext plant(options(secure("plant")), "test-plant-creds");
     ::unsetenv("CREDENTIALS_DIRECTORY");
     bus::DdsContext controller(options(secure("controller")), "test-controller");
-    const std::string topic = bus::topic::plant_state("sec-creds");
+    const std::string topic = bus::topic::plant_loop_state("sec-creds");
     auto w = plant.writer<msg::PlantStatePubSubType>(topic, "per_sample");
     auto r = controller.reader<msg::PlantStatePubSubType>(topic, "per_sample");
     EXPECT_TRUE(wait_matched(w, 15)) << "the plant from its credentials did not match the controller";
