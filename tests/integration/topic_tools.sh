@@ -10,7 +10,7 @@ TEST_DOMAIN=95
 TEST_DURATION=2
 source "$(dirname "$0")/lib.sh"
 unset PAM_DDS_DOMAIN  # the tools take the run's domain from the run folder
-N=6  # iterations left running while hz counts (each about 3 s here since the message cipher went: 2026-12-24)
+N=8  # iterations left running while hz counts (each 2-3 s here since the message cipher went: 2026-12-24)
 "$PAMCTL" up --run-dir "$RUN" --domain $TEST_DOMAIN "${COMMON[@]}" --set trial.iterations=$N > "$WORK/up.out" 2>&1 ||
   { cat "$WORK/up.out"; fail "pamctl up failed"; }
 wait_file "$RUN/controller_summary.csv" 60 || fail "nothing committed within 60 s"
@@ -98,6 +98,13 @@ grep -qx "pamctl topics: nothing on domain 229" "$WORK/empty.out" || { cat "$WOR
 "$PAMCTL" echo memory/request --count 1 > /dev/null 2> "$WORK/refused.err"; rc=$?
 [ $rc = 2 ] && grep -q "cannot read pam/$RIG/memory/request with the identity 'dashboard'" "$WORK/refused.err" ||
   { cat "$WORK/refused.err"; fail "pamctl echo memory/request: exit $rc, expected 2 and the reason"; }
+# pamctl record with the dashboard identity (a keystore without the recorder): the plant's command
+# topics left out, said, the rest recorded.
+PAM_DDS_IDENTITY=dashboard "$PAMCTL" record --seconds 1 --out "$WORK/dashboard.mcap" > /dev/null 2> "$WORK/dashrec.err"; rc=$?
+[ $rc = 0 ] && [ -s "$WORK/dashboard.mcap" ] &&
+  grep -q "the dashboard identity may not read valve/command, trial/command, operator/command: not recorded" "$WORK/dashrec.err" ||
+  { cat "$WORK/dashrec.err"; fail "pamctl record as the dashboard: exit $rc, or no word of the topics left out"; }
+grep -q "cannot read" "$WORK/dashrec.err" && { cat "$WORK/dashrec.err"; fail "pamctl record as the dashboard tried a topic it may not read"; }
 wait_controller_exit 180
 [ "$(cat "$RUN/controller.exit")" = 0 ] || fail "the controller ended with $(cat "$RUN/controller.exit")"
 
@@ -121,4 +128,4 @@ node -e '
   process.exit(bad ? 1 : 0);' "$WORK/echo.jsonl" "$WORK/sim" "$WORK/metrics.jsonl" "$WORK/sim/summary.csv" ||
   fail "pamctl echo's values differ from pam-sim's"
 pass "pamctl hz: $hz_rate Hz over $hz_n lines inside iterations, $(awk -v w="$hz_worst" 'BEGIN { printf "%.1f", 100 * w }') % from the plant's own $hz_own Hz; echo --timeout on a silent topic: exit 1 with what it waited for"
-pass "pamctl echo: 20 plant states equal to pam-sim's trace, iteration $(node -p 'JSON.parse(require("fs").readFileSync(process.argv[1],"utf8").split("\n")[0]).iteration' "$WORK/metrics.jsonl")'s J equal to the summary; hz: $last; memory/request refused to the dashboard"
+pass "pamctl echo: 20 plant states equal to pam-sim's trace, iteration $(node -p 'JSON.parse(require("fs").readFileSync(process.argv[1],"utf8").split("\n")[0]).iteration' "$WORK/metrics.jsonl")'s J equal to the summary; hz: $last; memory/request refused to the dashboard; its recording leaves the plant's commands out, saying so"
