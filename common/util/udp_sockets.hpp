@@ -23,9 +23,9 @@ struct UdpSocket {
   int port = 0;
 };
 
-// `pid`: a process id, or "self". std::nullopt when /proc cannot tell (not mounted, hidden by a
-// sandbox, the process gone, no socket file descriptor readable).
-inline std::optional<std::vector<UdpSocket>> udp_sockets_of(const std::string& pid) {
+// The inodes of the sockets among the file descriptors of `pid` (a process id, or "self"), as
+// /proc/PID/fd names them ("socket:[INODE]"); empty when /proc cannot tell.
+inline std::set<std::string> socket_inodes(const std::string& pid) {
   const std::string proc = "/proc/" + pid;
   std::set<std::string> inodes;
   if (DIR* d = opendir((proc + "/fd").c_str())) {
@@ -40,7 +40,14 @@ inline std::optional<std::vector<UdpSocket>> udp_sockets_of(const std::string& p
     }
     closedir(d);
   }
-  std::ifstream udp(proc + "/net/udp");
+  return inodes;
+}
+
+// `pid`: a process id, or "self". std::nullopt when /proc cannot tell (not mounted, hidden by a
+// sandbox, the process gone, no socket file descriptor readable).
+inline std::optional<std::vector<UdpSocket>> udp_sockets_of(const std::string& pid) {
+  const std::set<std::string> inodes = socket_inodes(pid);
+  std::ifstream udp("/proc/" + pid + "/net/udp");
   if (!udp || inodes.empty()) return std::nullopt;
   std::vector<UdpSocket> out;
   std::string line;

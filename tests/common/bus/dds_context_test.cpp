@@ -1,6 +1,7 @@
 // The project's DDS participant: loads the loopback profile, talks between two participants,
 // binds nothing but 127.0.0.1, and refuses to run without its profile file.
 #include "bus/dds_context.hpp"
+#include "util/udp_sockets.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -26,22 +27,7 @@ bus::DdsOptions options() {
 }
 
 // Socket inodes of this process.
-std::set<std::string> socket_inodes() {
-  std::set<std::string> out;
-  DIR* d = opendir("/proc/self/fd");
-  if (!d) return out;
-  while (dirent* e = readdir(d)) {
-    char buf[256];
-    const std::string p = std::string("/proc/self/fd/") + e->d_name;
-    const ssize_t n = readlink(p.c_str(), buf, sizeof buf - 1);
-    if (n <= 0) continue;
-    buf[n] = '\0';
-    const std::string link(buf);
-    if (link.rfind("socket:[", 0) == 0) out.insert(link.substr(8, link.size() - 9));
-  }
-  closedir(d);
-  return out;
-}
+std::set<std::string> socket_inodes() { return util::socket_inodes("self"); }
 
 }  // namespace
 
