@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "math/law_factory.hpp"
+#include "math/law_params.hpp"
 #include "math/metrics.hpp"
 #include "math/pam_plant.hpp"
 #include "sim/sim_runner.hpp"

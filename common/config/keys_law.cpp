@@ -83,7 +83,7 @@ void add_law_keys(std::vector<Entry>& s) {
     e.key = "law.name";
     e.kind = Kind::Text;
     e.choices = math::law_names();
-    for (const math::LawEntry& l : math::kLawTable)  // "blf (22)-(28), unconstrained (59)-(65), ..."
+    for (const math::LawEntry& l : math::law_table())  // "blf (22)-(28), unconstrained (59)-(65), ..."
       e.description += (e.description.empty() ? "" : ", ") + std::string(l.name) + " " + l.summary;
     e.set_text = [](Experiment& x, const std::string& v) { x.law.kind = math::law_entry(v).kind; };
     e.get = [](const Experiment& x) { return std::string(math::law_name(x.law.kind)); };
@@ -227,7 +227,7 @@ void add_law_keys(std::vector<Entry>& s) {
 
 }  // namespace pam::config::schema_detail
 
-// --- the config side of the law registry (law_config.hpp): one row per law of math::kLawTable
+// --- the config side of the law registry (law_config.hpp): one row per law of math::law_table()
 namespace pam::config {
 
 namespace {

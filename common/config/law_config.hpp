@@ -1,5 +1,5 @@
 // The config side of the law registry (internal to common/config): one row per law of
-// math::kLawTable, in common/config/keys_law.cpp beside the law's keys. A row says which of the
+// math::law_table(), in common/config/keys_law.cpp beside the law's keys. A row says which of the
 // law's keys define its lineage (lineage.cpp), which ones made up the former hash, the values the
 // law shares with the trial, the plant and the other laws' keys, and the law's cross-key checks
 // (validate.cpp). Every law of the math registry has exactly one row (tests/common/config).

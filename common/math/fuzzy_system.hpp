@@ -8,16 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "math/fuzzy_sets.hpp"
+
 namespace pam::math {
-
-// Fuzzy sets of one input: Gaussian mu_j(x) = exp(-0.5 ((x - c_j) / width)^2).
-struct FuzzyInputSets {
-  std::vector<double> centres;
-  double width = 0.7;
-};
-
-// Section V: 7 sets per input, centres -1.5..1.5 step 0.5, width 0.7.
-FuzzyInputSets section5_fuzzy_sets();
 
 class FuzzyBasis {
  public:

@@ -1,34 +1,26 @@
-// The law registry: every control law of the library, one row each in kLawTable below (its kind,
+// The law registry: every control law of the library, one row each in law_table() (its kind,
 // name, where it is in the paper, whether it is one of the paper's three, how it is made from its
 // parameters, the layout of its stored profile), and the look-ups built on it (law_names(),
 // make_law, layout_for). An explicit table, not self-registering objects: pam_math is a static
 // library, and the linker drops registration objects nothing references.
 //
-// Adding a law, on the math side, is this file only (the law's own class goes in its own files,
-// and their .cpp in CMakeLists.txt): a LawKind, its parameters in LawParams if it has its own, and
-// its row in kLawTable. Its keys, what of them defines its lineage and the values it shares go in
-// its row of config's law table (common/config/keys_law.cpp). services/README.md "Extending pam-ilc".
+// Adding a law, on the math side (the law's own class goes in its own files, and their .cpp in
+// CMakeLists.txt): a LawKind and its parameters in LawParams if it has its own (law_params.hpp),
+// and its row in law_table() (law_factory.cpp). Its keys, what of them defines its lineage and the values it shares go
+// in its row of config's law table (common/config/keys_law.cpp). services/README.md "Extending pam-ilc".
 #pragma once
 
+#include <cstddef>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "math/adaptive_ilc_law.hpp"
-#include "math/pd_ilc_law.hpp"
+#include "math/control_law.hpp"
+#include "math/law_params.hpp"
 #include "math/profile_layout.hpp"
 
 namespace pam::math {
-
-enum class LawKind { Blf, Unconstrained, FixedLayer, PdIlc };
-
-// The parameters of every law (each law reads its own member; the config fills all of them).
-struct LawParams {
-  LawKind kind = LawKind::Blf;
-  AdaptiveLawParams adaptive;  // blf, unconstrained, fixed-layer
-  PdIlcParams pd;              // pd-ilc
-};
 
 struct LawEntry {
   LawKind kind;
@@ -43,27 +35,17 @@ struct LawEntry {
   std::optional<ProfileLayout> (*layout)(int width);
 };
 
-// Every law, in the order of law_names().
-inline constexpr LawEntry kLawTable[] = {
-    {LawKind::Blf, "blf", "(22)-(28)", true,
-     [](const LawParams& p) -> std::unique_ptr<ControlLaw> {
-       return std::make_unique<AdaptiveIlcLaw>(AdaptiveVariant::Barrier, p.adaptive);
-     },
-     adaptive_layout_of_width},
-    {LawKind::Unconstrained, "unconstrained", "(59)-(65)", true,
-     [](const LawParams& p) -> std::unique_ptr<ControlLaw> {
-       return std::make_unique<AdaptiveIlcLaw>(AdaptiveVariant::Unconstrained, p.adaptive);
-     },
-     adaptive_layout_of_width},
-    {LawKind::FixedLayer, "fixed-layer", "(66)-(72)", true,
-     [](const LawParams& p) -> std::unique_ptr<ControlLaw> {
-       return std::make_unique<AdaptiveIlcLaw>(AdaptiveVariant::FixedLayer, p.adaptive);
-     },
-     adaptive_layout_of_width},
-    {LawKind::PdIlc, "pd-ilc", "baseline", false,
-     [](const LawParams& p) -> std::unique_ptr<ControlLaw> { return std::make_unique<PdIlcLaw>(p.pd); },
-     pd_ilc_layout_of_width},
+// Every law, one row each, in the order of law_names() (the table is in law_factory.cpp, so that
+// what includes this header does not compile the laws and Eigen with it).
+struct LawTable {  // a view of the rows (C++17 has no std::span)
+  const LawEntry* rows;
+  std::size_t count;
+  const LawEntry* begin() const noexcept { return rows; }
+  const LawEntry* end() const noexcept { return rows + count; }
+  std::size_t size() const noexcept { return count; }
+  const LawEntry& operator[](std::size_t i) const noexcept { return rows[i]; }
 };
+LawTable law_table() noexcept;
 
 // The row of a law, or nullptr when no law has that name.
 const LawEntry* find_law(const std::string& name) noexcept;

@@ -9,19 +9,9 @@
 #pragma once
 
 #include "math/control_law.hpp"
+#include "math/law_params.hpp"
 
 namespace pam::math {
-
-struct PdIlcParams {
-  double kp = 1.0;           // learning gain on e1 [V/rad]
-  double kd = 0.2;           // learning gain on e2 [V s/rad]
-  double kp_fb = 10.0;       // feedback gain on e1 [V/rad]
-  double kd_fb = 2.0;        // feedback gain on e2 [V s/rad]
-  double q_cutoff_hz = 1.0;  // Q filter cut-off [Hz]; 0 = no filter
-  double period = 1e-4;      // control period [s] (for the Q filter)
-  double lambda = 2.0;       // for the diagnostic s and s_phi only
-  double mu = 5.0;           // for the diagnostic s_phi only
-};
 
 class PdIlcLaw final : public ControlLaw {
  public:

@@ -1,19 +1,12 @@
-// Saturation functions of Section III: sat_{a,b}(x) for scalars and vectors, and the
-// paper's sat_{-1,1}(s/phi) with the phi = 0 limit handled. Pure, header-only.
+// Saturation functions of Section III: sat_{a,b}(x) for scalars, and the
+// paper's sat_{-1,1}(s/phi) with the phi = 0 limit handled. Pure, header-only, no Eigen
+// (the vector form: saturation_vector.hpp).
 #pragma once
-
-#include <Eigen/Core>
 
 namespace pam::math {
 
 // sat_{lo,hi}(x): x clamped to [lo, hi]. Requires lo <= hi.
 inline double sat(double x, double lo, double hi) noexcept { return x > hi ? hi : (x < lo ? lo : x); }
-
-// Element-wise sat_{lo,hi} of a vector, written into out (same size; no allocation).
-inline void sat(const Eigen::Ref<const Eigen::VectorXd>& x, double lo, double hi,
-                Eigen::Ref<Eigen::VectorXd> out) noexcept {
-  out = x.cwiseMax(lo).cwiseMin(hi);
-}
 
 inline double sign(double x) noexcept { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
 

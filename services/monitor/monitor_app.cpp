@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "bus/topics.hpp"
+#include "math/law_factory.hpp"
 #include "pam_healthPubSubTypes.h"
 #include "pam_memoryPubSubTypes.h"
 #include "pam_telemetryPubSubTypes.h"

@@ -544,11 +544,11 @@ TEST(LawConfigHash, PinnedPerLawWithChangedKeysAsBeforeTheRegistry) {
 
 TEST(LawConfigTable, EveryLawOfTheMathRegistryHasOneRowInItsOrder) {
   const std::vector<LawConfig>& rows = law_configs();
-  ASSERT_EQ(rows.size(), std::size(math::kLawTable));
+  ASSERT_EQ(rows.size(), math::law_table().size());
   for (std::size_t i = 0; i < rows.size(); ++i) {
-    EXPECT_EQ(rows[i].kind, math::kLawTable[i].kind) << math::kLawTable[i].name;
-    EXPECT_EQ(&law_config(math::kLawTable[i].kind), &rows[i]) << math::kLawTable[i].name;
-    EXPECT_NE(rows[i].defines_lineage, nullptr) << math::kLawTable[i].name;
+    EXPECT_EQ(rows[i].kind, math::law_table()[i].kind) << math::law_table()[i].name;
+    EXPECT_EQ(&law_config(math::law_table()[i].kind), &rows[i]) << math::law_table()[i].name;
+    EXPECT_NE(rows[i].defines_lineage, nullptr) << math::law_table()[i].name;
   }
   EXPECT_THROW(law_config(static_cast<math::LawKind>(99)), std::logic_error);
 }
@@ -560,11 +560,11 @@ TEST(LawConfigTable, LawNameAcceptsTheRegistrysNamesAndDescribesEachLaw) {
     EXPECT_EQ(p.description.rfind("blf (22)-(28), unconstrained (59)-(65), fixed-layer (66)-(72), pd-ilc baseline", 0),
               0u)
         << p.description;
-    for (const math::LawEntry& row : math::kLawTable)
+    for (const math::LawEntry& row : math::law_table())
       EXPECT_NE(p.description.find(std::string(row.name) + " " + row.summary), std::string::npos) << row.name;
     for (const auto& name : math::law_names()) EXPECT_NE(p.range.find(name), std::string::npos) << p.range;
   }
-  for (const math::LawEntry& row : math::kLawTable) {
+  for (const math::LawEntry& row : math::law_table()) {
     Experiment e;
     set_value(e, "law.name", row.name);
     EXPECT_EQ(e.law.kind, row.kind) << row.name;
@@ -587,7 +587,7 @@ TEST(LawConfigTable, OnlyTheRowsKeysAndTheCommonOnesChangeALawsIdentity) {
                                                          {"law.pd_ilc.kp", "2"},
                                                          {"law.pd_ilc.q_cutoff_hz", "2"},
                                                          {"law.robust.leakage", "0.001"}};
-  for (const math::LawEntry& row : math::kLawTable) {
+  for (const math::LawEntry& row : math::law_table()) {
     const std::string name = std::string("law.name=") + row.name;
     const std::string base = lineage_identity(load_experiment("", {name}));
     for (const auto& [key, value] : changed) {

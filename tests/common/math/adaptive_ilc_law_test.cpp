@@ -545,14 +545,14 @@ TEST(ProfileLayout, FromTheStoredLawNameAndWidth) {
 }  // namespace
 }  // namespace pam::math
 
-// The law registry (kLawTable in law_factory.hpp): each row makes the law it names, with the layout
+// The law registry (law_table() in law_factory.hpp): each row makes the law it names, with the layout
 // it gives; the look-ups follow the table; an unknown name says which names there are.
 namespace pam::math {
 namespace {
 
 TEST(LawRegistry, EveryRowMakesALawWhoseNameAndLayoutMatchTheRow) {
-  ASSERT_GT(std::size(kLawTable), 0u);
-  for (const LawEntry& row : kLawTable) {
+  ASSERT_GT(law_table().size(), 0u);
+  for (const LawEntry& row : law_table()) {
     LawParams params;
     params.kind = row.kind;
     for (const auto& law : {row.make(params), make_law(params)}) {
@@ -585,7 +585,7 @@ TEST(LawRegistry, KindsAndNamesAreEachOnceAndTheListsFollowTheTable) {
   std::set<LawKind> kinds;
   std::set<std::string> names;
   std::vector<std::string> in_order, paper;
-  for (const LawEntry& row : kLawTable) {
+  for (const LawEntry& row : law_table()) {
     EXPECT_TRUE(kinds.insert(row.kind).second) << row.name;
     EXPECT_TRUE(names.insert(row.name).second) << row.name;
     EXPECT_FALSE(std::string(row.summary).empty()) << row.name;
@@ -636,7 +636,7 @@ namespace pam::math {
 namespace {
 
 TEST(LawRegistry, EveryLawCarriesItsProfileOverANonFiniteInput) {
-  for (const LawEntry& entry : kLawTable) {
+  for (const LawEntry& entry : law_table()) {
     SCOPED_TRACE(entry.name);
     LawParams params;
     params.kind = entry.kind;

@@ -1,5 +1,5 @@
 // Saturation functions of Section III.
-#include "math/saturation.hpp"
+#include "math/saturation_vector.hpp"
 
 #include <gtest/gtest.h>
 
