@@ -219,14 +219,14 @@ void add_plant_keys(std::vector<Entry>& s) {
       "max_abs_e1_after_2s counts samples from this time on"));
   // What pam-memory keeps (store::ProfileStore::Retention; tests/README.md, "The store").
   s.push_back(integer(
-      "memory.retention.keep_latest", [](Experiment& x) -> int& { return x.retention_keep_latest; }, 2, 1000000, "",
+      "memory.retention.keep_latest", [](Experiment& x) -> int& { return x.retention.keep_latest; }, 2, 1000000, "",
       "the latest good iterations of every lineage, always kept (at least 2: a damaged "
       "latest one falls back to the one before)"));
   s.push_back(integer(
-      "memory.retention.keep_every", [](Experiment& x) -> int& { return x.retention_keep_every; }, 0, 1000000, "",
+      "memory.retention.keep_every", [](Experiment& x) -> int& { return x.retention.keep_every; }, 0, 1000000, "",
       "also keep every iteration that is a multiple of this, whatever the size (0: none)"));
   s.push_back(integer(
-      "memory.retention.max_mb", [](Experiment& x) -> int& { return x.retention_max_mb; }, 0, 1000000, "MB",
+      "memory.retention.max_mb", [](Experiment& x) -> int& { return x.retention.max_mb; }, 0, 1000000, "MB",
       "the other iterations are kept, newest first, while all stored ones fit in this many MB "
       "(10^6 bytes); older ones are deleted after each commit (0: keep them all)"));
   s.push_back(boolean(

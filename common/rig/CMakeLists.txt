@@ -9,6 +9,7 @@ add_library(pam_rig
   gateway.cpp
   module_safety.cpp
   modbus_driver.cpp
-  emulator.cpp)
+  emulator.cpp
+  setup.cpp)
 target_include_directories(pam_rig PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(pam_rig PUBLIC pam_math pam_config PkgConfig::MODBUS PRIVATE pam_warnings)

@@ -35,11 +35,11 @@ EmuFault emu_fault_from_name(const std::string& name) {
                               "' (none, stuck, dropout, delay, disconnect, jump, out-of-range, nan, stale)");
 }
 
-EmulatorCore::EmulatorCore(const config::Experiment& e, EmulatorOptions o) : e_(e), o_(o) {
+EmulatorCore::EmulatorCore(const EmulatorSetup& s, EmulatorOptions o) : s_(s), o_(o) {
   if (!(o_.step > 0.0) || !(o_.sensor_period >= o_.step) || !(o_.watchdog >= 0.0) || o_.noise < 0.0 ||
       o_.valve_lag < 0.0)
     throw std::invalid_argument("emulator: step > 0, sensor period >= step, watchdog >= 0, noise >= 0, valve lag >= 0");
-  const auto& g = e_.gateway;
+  const auto& g = s_.gateway;
   const int n = angle_register_count(angle_encoding(g));
   const int holding = std::max({g.valve_l_register, g.valve_r_register, o_.control_register + 1,
                                 g.module_watchdog_register, g.safe_l_register, g.safe_r_register}) +
@@ -62,28 +62,28 @@ EmulatorCore::EmulatorCore(const config::Experiment& e, EmulatorOptions o) : e_(
 
 std::uint16_t EmulatorCore::safe_counts(int reg) const noexcept {
   if (reg >= 0) return holding_[static_cast<std::size_t>(reg)];
-  const double v = e_.gateway.safe_output == "vent" ? 0.0 : e_.plant.pam.u_o;  // set with the module's own tool
-  return volts_to_counts(v, e_.gateway);
+  const double v = s_.gateway.safe_output == "vent" ? 0.0 : s_.plant.pam.u_o;  // set with the module's own tool
+  return volts_to_counts(v, s_.gateway);
 }
 
 double EmulatorCore::watchdog_time() const noexcept {
-  const auto& g = e_.gateway;
+  const auto& g = s_.gateway;
   if (g.module_watchdog_register < 0) return o_.watchdog;
   return holding_[static_cast<std::size_t>(g.module_watchdog_register)] * g.module_watchdog_unit;
 }
 
 bool EmulatorCore::safety_register(int a) const noexcept {
-  const auto& g = e_.gateway;
+  const auto& g = s_.gateway;
   return a >= 0 && (a == g.module_watchdog_register || a == g.safe_l_register || a == g.safe_r_register);
 }
 
 void EmulatorCore::sample_sensor(std::uint64_t k) {
   if (fault_ == EmuFault::Stale) return;  // nothing updates, the counter neither
   ++sequence_;
-  const auto& g = e_.gateway;
+  const auto& g = s_.gateway;
   if (g.sequence_register >= 0) input_[static_cast<std::size_t>(g.sequence_register)] = sequence_;
   if (fault_ == EmuFault::Stuck) return;
-  double angle = x_.x1 + o_.noise * (2.0 * math::uniform01(e_.trial.seed, 0, kSensorStream, k) - 1.0);
+  double angle = x_.x1 + o_.noise * (2.0 * math::uniform01(s_.seed, 0, kSensorStream, k) - 1.0);
   if (fault_ == EmuFault::Jump) angle += fault_arg_ > 0.0 ? fault_arg_ * 1e-3 : 0.5;
   if (fault_ == EmuFault::OutOfRange) angle = g.angle_max + 0.5;
   if (fault_ == EmuFault::Nan) angle = std::nan("");
@@ -91,7 +91,7 @@ void EmulatorCore::sample_sensor(std::uint64_t k) {
 }
 
 void EmulatorCore::advance(double now) {
-  const auto& p = e_.plant;
+  const auto& p = s_.plant;
   const double h = o_.step;
   while (t_ + h <= now + 1e-12) {
     // The valves: a first-order lag (exact discretisation) towards the setpoints.
@@ -105,8 +105,8 @@ void EmulatorCore::advance(double now) {
     }
     // The disturbance's rand1 is drawn anew every control period, as in pam-sim.
     const auto period_index =
-        static_cast<std::uint64_t>((t_ + 0.5 * h) / e_.trial.period);  // mid-step: no rounding at the boundary
-    const double r1 = math::uniform01(e_.trial.seed, 0, math::RandomStream::Disturbance, period_index);
+        static_cast<std::uint64_t>((t_ + 0.5 * h) / s_.period);  // mid-step: no rounding at the boundary
+    const double r1 = math::uniform01(s_.seed, 0, math::RandomStream::Disturbance, period_index);
     auto f = [&](const math::PlantState& s) { return math::pam_derivative(p.pam, p.disturbance, s, p_l_, p_r_, r1); };
     const math::PlantState k1 = f(x_);
     const math::PlantState k2 = f({x_.x1 + 0.5 * h * k1.x1, x_.x2 + 0.5 * h * k1.x2});
@@ -128,7 +128,7 @@ void EmulatorCore::advance(double now) {
   }
   const double wd = watchdog_time();
   if (!safe_ && wd > 0.0 && now - last_write_ > wd) {
-    const auto& g = e_.gateway;
+    const auto& g = s_.gateway;
     holding_[static_cast<std::size_t>(g.valve_l_register)] = safe_counts(g.safe_l_register);
     holding_[static_cast<std::size_t>(g.valve_r_register)] = safe_counts(g.safe_r_register);
     cmd_l_ = counts_to_volts(holding_[static_cast<std::size_t>(g.valve_l_register)], g);
@@ -142,7 +142,7 @@ void EmulatorCore::advance(double now) {
 }
 
 void EmulatorCore::apply_outputs(double now, bool by_watchdog) {
-  const auto& g = e_.gateway;
+  const auto& g = s_.gateway;
   ValveRecord r;
   r.t = o_.wall_offset + now;
   r.left = holding_[static_cast<std::size_t>(g.valve_l_register)];
@@ -150,7 +150,7 @@ void EmulatorCore::apply_outputs(double now, bool by_watchdog) {
   r.u_l = counts_to_volts(r.left, g);
   r.u_r = counts_to_volts(r.right, g);
   const double tol = 0.5 / g.valve_counts_per_volt;  // half a count
-  auto inside = [&](double v) { return v >= e_.plant.valves.v_min - tol && v <= e_.plant.valves.v_max + tol; };
+  auto inside = [&](double v) { return v >= s_.plant.valves.v_min - tol && v <= s_.plant.valves.v_max + tol; };
   r.in_range = inside(r.u_l) && inside(r.u_r);
   r.by_watchdog = by_watchdog;
   if (!r.in_range) ++out_of_range_;
@@ -167,7 +167,7 @@ bool EmulatorCore::write_holding(int addr, const std::uint16_t* v, int n, double
     for (int i = 0; i < n; ++i)
       if (safety_register(addr + i)) return false;  // a module that has no such register
   advance(now);
-  const auto& g = e_.gateway;
+  const auto& g = s_.gateway;
   bool valves = false, control = false;
   for (int i = 0; i < n; ++i) {
     const int a = addr + i;

@@ -9,8 +9,12 @@
 #include <string>
 #include <vector>
 
-#include "config/experiment.hpp"
+#include "config/specs.hpp"
 #include "math/pam_plant.hpp"
+
+namespace pam::config {
+struct Experiment;
+}
 
 namespace pam::rig {
 
@@ -54,9 +58,20 @@ struct ValveRecord {
   bool in_range = true;         // both within [valves.v_min, valves.v_max]
 };
 
+// What the emulated rig takes of an experiment: the module's register map (gateway.*), the joint's
+// model (plant.*, valves.*), the period and the seed of the disturbance and sensor noise.
+// emulator_setup() picks them from a validated experiment.
+struct EmulatorSetup {
+  config::GatewaySpec gateway;
+  math::PlantParams plant;
+  double period = 0.005;   // trial.period [s]: the disturbance's period index
+  std::uint64_t seed = 1;  // trial.seed
+};
+EmulatorSetup emulator_setup(const config::Experiment& e);
+
 class EmulatorCore {
  public:
-  EmulatorCore(const config::Experiment& e, EmulatorOptions o);
+  EmulatorCore(const EmulatorSetup& s, EmulatorOptions o);
 
   int holding_count() const noexcept { return static_cast<int>(holding_.size()); }
   int input_count() const noexcept { return static_cast<int>(input_.size()); }
@@ -93,7 +108,7 @@ class EmulatorCore {
   void apply_outputs(double now, bool by_watchdog);
   std::uint16_t safe_counts(int reg) const noexcept;
   bool safety_register(int addr) const noexcept;
-  config::Experiment e_;
+  EmulatorSetup s_;
   EmulatorOptions o_;
   math::PlantState x_;
   double t_ = 0.0;  // model time

@@ -8,15 +8,15 @@
 
 namespace pam::rig {
 
-Gateway::Gateway(const config::Experiment& e, std::unique_ptr<IoDriver> io, std::function<double()> clock)
-    : e_(e),
+Gateway::Gateway(const GatewaySetup& s, std::unique_ptr<IoDriver> io, std::function<double()> clock)
+    : s_(s),
       io_(std::move(io)),
       clock_(std::move(clock)),
-      est_(e.gateway.velocity_omega, e.trial.period),
-      guard_(e.gateway),
-      homing_(e.gateway, e.plant.initial.x1_0),
-      safety_(module_safety(e)),
-      safe_(rig::safe_volts(e)) {}
+      est_(s.gateway.velocity_omega, s.period),
+      guard_(s.gateway),
+      homing_(s.gateway, s.x1_0),
+      safety_(module_safety(s.gateway, s.pam.u_o)),
+      safe_(rig::safe_volts(s.gateway, s.pam.u_o)) {}
 
 Gateway::~Gateway() {
   if (opened_) {
@@ -32,7 +32,7 @@ void Gateway::open(double now) {
   const Reading r = io_->read_sensor();
   if (!r.ok)
     throw RigError("gateway: " + io_->describe() + ": the first angle reading failed: " + io_->health().last_error);
-  const auto& g = e_.gateway;
+  const auto& g = s_.gateway;
   if (!std::isfinite(r.angle) || r.angle < g.angle_min || r.angle > g.angle_max) {
     char b[512];
     std::snprintf(b, sizeof b,
@@ -76,9 +76,9 @@ bool Gateway::read(double now, bool running) {
   // the gateway's: a reply that waited in a queue is not a sample taken late (seen: |s_phi| 0.51
   // from such a reading on a loaded machine).
   bool by_counter = false;
-  if (r.ok && r.sequence >= 0 && e_.gateway.sequence_period > 0.0) {
+  if (r.ok && r.sequence >= 0 && s_.gateway.sequence_period > 0.0) {
     if (last_seq_ >= 0) {
-      dt = static_cast<double>((r.sequence - last_seq_ + 65536) % 65536) * e_.gateway.sequence_period;
+      dt = static_cast<double>((r.sequence - last_seq_ + 65536) % 65536) * s_.gateway.sequence_period;
       by_counter = true;
     }
     last_seq_ = r.sequence;
@@ -100,15 +100,15 @@ bool Gateway::read(double now, bool running) {
 }
 
 bool Gateway::write(double u_l, double u_r, double now) {
-  const math::ValveVoltages v = math::clamp_valves(u_l, u_r, e_.plant.valves, safe_);
+  const math::ValveVoltages v = math::clamp_valves(u_l, u_r, s_.valves, safe_);
   if (v.clipped) ++counters_.clamped;
   const double ls = v.u_l, rs = v.u_r;
   ++counters_.writes;
-  if (io_->write_valves(volts_to_counts(ls, e_.gateway), volts_to_counts(rs, e_.gateway))) {
+  if (io_->write_valves(volts_to_counts(ls, s_.gateway), volts_to_counts(rs, s_.gateway))) {
     last_write_ok_ = now;
     return true;
   }
-  if (now - last_write_ok_ > e_.gateway.stale_time) {
+  if (now - last_write_ok_ > s_.gateway.stale_time) {
     trip("output fault: the valve setpoints could not be written for " + std::to_string(now - last_write_ok_) + " s (" +
          io_->health().last_error + ")");
     return false;
@@ -128,16 +128,16 @@ HomingState Gateway::home(double now) {
   if (fault_) return HomingState::Failed;
   if (!read(now, false)) return HomingState::Failed;
   const math::PlantState x = state();
-  const double u = homing_.step(now, x.x1, x.x2, e_.trial.period);
+  const double u = homing_.step(now, x.x1, x.x2, s_.period);
   if (homing_.state() == HomingState::Failed) {
     char b[160];
     std::snprintf(b, sizeof b, "homing failed: not within %g rad of %g rad at rest after %g s (angle %.4g rad)",
-                  e_.gateway.homing_tolerance, homing_.target(), e_.gateway.homing_timeout, x.x1);
+                  s_.gateway.homing_tolerance, homing_.target(), s_.gateway.homing_timeout, x.x1);
     trip(b);
     return HomingState::Failed;
   }
   // (1): u_l = u_o + alpha_u u, u_r = u_o - alpha_u u.
-  const math::ValveVoltages vv = math::valve_map(u, e_.plant.pam, e_.plant.valves);
+  const math::ValveVoltages vv = math::valve_map(u, s_.pam, s_.valves);
   if (!write(vv.u_l, vv.u_r, now)) return HomingState::Failed;
   return homing_.state();
 }
@@ -157,7 +157,7 @@ void Gateway::keep_alive(double now) {
 
 bool Gateway::safe_output() noexcept {
   ++counters_.safe_writes;
-  const std::uint16_t c = volts_to_counts(safe_, e_.gateway);
+  const std::uint16_t c = volts_to_counts(safe_, s_.gateway);
   return io_->write_valves(c, c);
 }
 

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "config/experiment.hpp"
+#include "config/specs.hpp"
 #include "math/pam_plant.hpp"
 #include "math/velocity_estimator.hpp"
 #include "rig/homing.hpp"
@@ -20,7 +20,22 @@
 #include "rig/module_safety.hpp"
 #include "rig/sensor_guard.hpp"
 
+namespace pam::config {
+struct Experiment;
+}
+
 namespace pam::rig {
+
+// What the gateway takes of an experiment: its own settings (gateway.*), the period, the homing's
+// target and the valve map (1) with its limits. gateway_setup() picks them from a validated experiment.
+struct GatewaySetup {
+  config::GatewaySpec gateway;
+  double period = 0.005;     // trial.period [s]: the velocity estimator's and the homing PID's step
+  double x1_0 = 0.0;         // plant.initial_state.x1 [rad]: where homing brings the joint
+  math::PamParams pam;       // valves.u_o and the muscles' map of u to the two valves (1)
+  math::ValveLimits valves;  // valves.v_min, valves.v_max
+};
+GatewaySetup gateway_setup(const config::Experiment& e);
 
 struct GatewayCounters {
   std::uint64_t writes = 0;
@@ -33,7 +48,7 @@ class Gateway {
  public:
   // clock (optional): seconds, the same clock as the `now` arguments; a reading is then stamped
   // with the time its reply came, not the time it was asked for (a late reply is a late sample).
-  Gateway(const config::Experiment& e, std::unique_ptr<IoDriver> io, std::function<double()> clock = {});
+  Gateway(const GatewaySetup& s, std::unique_ptr<IoDriver> io, std::function<double()> clock = {});
   ~Gateway();  // the safe output, best effort
 
   // Connects, checks the register map, sets the module's watchdog and safe values and reads them back
@@ -72,7 +87,7 @@ class Gateway {
   bool read(double now, bool running);
   bool write(double u_l, double u_r, double now);
   void trip(const std::string& why);
-  config::Experiment e_;
+  GatewaySetup s_;
   std::unique_ptr<IoDriver> io_;
   std::function<double()> clock_;
   math::AlphaBetaEstimator est_;

@@ -7,7 +7,7 @@
 // layer (13) is made for. Pure: the caller gives time.
 #pragma once
 
-#include "config/experiment.hpp"
+#include "config/specs.hpp"
 
 namespace pam::rig {
 

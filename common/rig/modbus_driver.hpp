@@ -7,7 +7,7 @@
 
 #include <memory>
 
-#include "config/experiment.hpp"
+#include "config/specs.hpp"
 #include "rig/io_driver.hpp"
 #include "rig/register_codec.hpp"
 

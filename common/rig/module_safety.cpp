@@ -7,12 +7,9 @@
 
 namespace pam::rig {
 
-double safe_volts(const config::Experiment& e) noexcept {
-  return e.gateway.safe_output == "vent" ? 0.0 : e.plant.pam.u_o;
-}
+double safe_volts(const config::GatewaySpec& g, double u_o) noexcept { return g.safe_output == "vent" ? 0.0 : u_o; }
 
-ModuleSafety module_safety(const config::Experiment& e) {
-  const auto& g = e.gateway;
+ModuleSafety module_safety(const config::GatewaySpec& g, double u_o) {
   ModuleSafety s;
   char b[200];
   if (g.module_watchdog > 0.0 && g.module_watchdog_register < 0) {  // refused by validation; tests without a map
@@ -28,8 +25,8 @@ ModuleSafety module_safety(const config::Experiment& e) {
         "(kill -9, out of memory, a power cut of its host) the valves keep their last setpoints; "
         "common/rig/README.md, \"The module's own watchdog\"");
   }
-  const std::uint16_t safe = volts_to_counts(safe_volts(e), g);
-  std::snprintf(b, sizeof b, "the safe value %u counts (%g V, gateway.safe_output %s)", safe, safe_volts(e),
+  const std::uint16_t safe = volts_to_counts(safe_volts(g, u_o), g);
+  std::snprintf(b, sizeof b, "the safe value %u counts (%g V, gateway.safe_output %s)", safe, safe_volts(g, u_o),
                 g.safe_output.c_str());
   if (g.safe_l_register >= 0)
     s.writes.push_back({g.safe_l_register, safe, "gateway.safe_l_register", std::string("left output: ") + b});

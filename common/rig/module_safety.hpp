@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "config/experiment.hpp"
+#include "config/specs.hpp"
 
 namespace pam::rig {
 
@@ -26,11 +26,11 @@ struct ModuleSafety {
   std::vector<std::string> warnings;   // what the configuration leaves unchecked (a module without a watchdog, ...)
 };
 
-// The gateway's one safe output in volts: vent 0 V, preload u_o.
-double safe_volts(const config::Experiment& e) noexcept;
-// From the experiment (validated): the watchdog time register (if gateway.module_watchdog > 0) and
-// the safe-value registers that are not -1.
-ModuleSafety module_safety(const config::Experiment& e);
+// The gateway's one safe output in volts: vent 0 V, preload u_o (valves.u_o).
+double safe_volts(const config::GatewaySpec& g, double u_o) noexcept;
+// From the gateway's settings (validated) and valves.u_o: the watchdog time register (if
+// gateway.module_watchdog > 0) and the safe-value registers that are not -1.
+ModuleSafety module_safety(const config::GatewaySpec& g, double u_o);
 
 // One register access: true on success, else `error` says why (the driver's or Modbus's words).
 using WriteRegister = std::function<bool(int address, std::uint16_t value, std::string& error)>;

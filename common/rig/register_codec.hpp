@@ -5,7 +5,7 @@
 
 #include <cstdint>
 
-#include "config/experiment.hpp"
+#include "config/specs.hpp"
 
 namespace pam::rig {
 

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string>
 
-#include "config/experiment.hpp"
+#include "config/specs.hpp"
 
 namespace pam::rig {
 

@@ -9,16 +9,9 @@
 #include "math/metrics.hpp"
 #include "math/pam_plant.hpp"
 #include "math/reference.hpp"
+#include "sim/trial.hpp"
 
 namespace pam::sim {
-
-struct TrialParams {
-  double duration = 7.0;  // T [s]
-  double period = 1e-4;   // control period Ts [s]; common/math/PAPER.md: Period sweep
-  std::uint32_t iterations = 15;
-  std::uint64_t seed = 1;
-  std::uint64_t samples() const noexcept;  // round(T / Ts)
-};
 
 // One row of a trace (iteration_K.csv).
 struct TraceSample {

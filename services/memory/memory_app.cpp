@@ -82,9 +82,9 @@ int run_memory(const config::Experiment& e, const ServiceOptions& o) {
   for (const auto& r : rigs) names += (names.empty() ? "'" : ", '") + r.rig + "'";
   spdlog::info(
       "rig{} {}, database {} ({} lineages); keeps the {} latest iterations{}{}", rigs.size() > 1 ? "s" : "", names,
-      g_database, store.lineages().size(), e.retention_keep_latest,
-      e.retention_keep_every ? fmt::format(", every {}th", e.retention_keep_every) : std::string(),
-      e.retention_max_mb ? fmt::format(", others up to {} MB", e.retention_max_mb) : std::string(", all others"));
+      g_database, store.lineages().size(), e.retention.keep_latest,
+      e.retention.keep_every ? fmt::format(", every {}th", e.retention.keep_every) : std::string(),
+      e.retention.max_mb ? fmt::format(", others up to {} MB", e.retention.max_mb) : std::string(", all others"));
   for (auto& s : services) s->start(util::monotonic_seconds());
   for (auto& p : ports) p->ready();
   while (!g_stop) {

@@ -18,7 +18,7 @@ GatewayBackend::GatewayBackend(const config::Experiment& e)
 
 GatewayBackend::GatewayBackend(const config::Experiment& e, std::unique_ptr<rig::IoDriver> io,
                                std::function<double()> clock)
-    : gw_(e, std::move(io), clock), clock_(std::move(clock)) {}
+    : gw_(rig::gateway_setup(e), std::move(io), clock), clock_(std::move(clock)) {}
 
 void GatewayBackend::open(double now) {
   gw_.open(now);

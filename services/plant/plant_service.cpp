@@ -27,8 +27,8 @@ PlantService::PlantService(PlantBackend& backend, const config::Experiment& e, P
       store_(store) {
   char b[160];
   if (e.plant_backend == "gateway")
-    std::snprintf(b, sizeof b, "both valves at %g V (gateway.safe_output %s)", rig::safe_volts(e),
-                  e.gateway.safe_output.c_str());
+    std::snprintf(b, sizeof b, "both valves at %g V (gateway.safe_output %s)",
+                  rig::safe_volts(e.gateway, e.plant.pam.u_o), e.gateway.safe_output.c_str());
   else
     std::snprintf(b, sizeof b, "both valves at the preload u_o = %g V", e.plant.pam.u_o);
   safe_text_ = b;

@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
     std::signal(SIGTERM, on_signal);
     services::enter_realtime(e, "pam-rig-emulator");
     so.control_register = eo.control_register;
-    rig::EmulatorCore core(e, eo);
+    rig::EmulatorCore core(rig::emulator_setup(e), eo);
     spdlog::info(
         "rig emulator: step {} s, sensor every {} s, noise {} rad, valve lag {} s, factory watchdog {} s{}, "
         "watchdog register {}, safe-value registers {} and {}{}",

@@ -48,9 +48,9 @@ int main(int argc, char** argv) {
   rig::EmulatorOptions eo;
   eo.noise = noise;
   eo.watchdog = 1e9;
-  rig::EmulatorCore core(e, eo);
+  rig::EmulatorCore core(rig::emulator_setup(e), eo);
   double clock = 0.0;
-  rig::Gateway gw(e, std::make_unique<test::EmulatorDriver>(core, e.gateway, clock));
+  rig::Gateway gw(rig::gateway_setup(e), std::make_unique<test::EmulatorDriver>(core, e.gateway, clock));
   gw.open(clock);
   auto law = math::make_law(e.law);
   auto ref = config::make_reference(e);

@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   const config::Experiment e = config::load_experiment(config_file, sets);
   rig::ModbusTcpDriver io(e.gateway);
   try {
-    io.open(rig::module_safety(e));
+    io.open(rig::module_safety(e.gateway, e.plant.pam.u_o));
   } catch (const std::exception& err) {
     std::fprintf(stderr, "%s\n", err.what());
     return 1;

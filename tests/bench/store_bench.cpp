@@ -302,7 +302,7 @@ int main(int argc, char** argv) {
     std::printf(
         "\ndefault run (retention keep_latest %d, keep_every %d, max_mb %d): %u commits: upload (chunks "
         "into MemoryServer) median %.0f ms, commit median %.0f ms (max %.0f), upload + commit median %.0f ms\n",
-        e.retention_keep_latest, e.retention_keep_every, e.retention_max_mb, iterations, median(up), median(commit),
+        e.retention.keep_latest, e.retention.keep_every, e.retention.max_mb, iterations, median(up), median(commit),
         *std::max_element(commit.begin(), commit.end()), median(total));
     std::printf(
         "database after %u iterations: %.1f MB (memory.sqlite + -wal; largest seen after a commit %.1f MB), "

@@ -133,14 +133,14 @@ TEST(ExperimentConfig, FractionalIterationCountIsNotAWholeNumber) {
 // tests/README.md, "The store"), and values pam-memory must refuse, each error naming the key and what it accepts.
 TEST(ExperimentConfig, RetentionHasBoundedDefaultsAndRefusesBadValuesByName) {
   const Experiment d = load_experiment_string("{}");
-  EXPECT_EQ(d.retention_keep_latest, 2);
-  EXPECT_EQ(d.retention_keep_every, 0);
-  EXPECT_EQ(d.retention_max_mb, 48);
+  EXPECT_EQ(d.retention.keep_latest, 2);
+  EXPECT_EQ(d.retention.keep_every, 0);
+  EXPECT_EQ(d.retention.max_mb, 48);
   const Experiment y =
       load_experiment_string("memory:\n  retention:\n    keep_latest: 3\n    keep_every: 5\n    max_mb: 100\n");
-  EXPECT_EQ(y.retention_keep_latest, 3);
-  EXPECT_EQ(y.retention_keep_every, 5);
-  EXPECT_EQ(y.retention_max_mb, 100);
+  EXPECT_EQ(y.retention.keep_latest, 3);
+  EXPECT_EQ(y.retention.keep_every, 5);
+  EXPECT_EQ(y.retention.max_mb, 100);
   Experiment e;
   std::string m = config_error_of([&] { set_value(e, "memory.retention.keep_latest", "1"); });
   EXPECT_NE(m.find("memory.retention.keep_latest"), std::string::npos) << m;
@@ -155,7 +155,7 @@ TEST(ExperimentConfig, RetentionHasBoundedDefaultsAndRefusesBadValuesByName) {
   EXPECT_NE(m.find("whole number"), std::string::npos) << m;
   m = config_error_of([] { load_experiment_string("memory:\n  retention:\n    keep_last: 3\n"); });
   EXPECT_NE(m.find("unknown key 'memory.retention.keep_last'"), std::string::npos) << m;
-  EXPECT_EQ(e.retention_keep_latest, 2) << "a refused value changes nothing";
+  EXPECT_EQ(e.retention.keep_latest, 2) << "a refused value changes nothing";
 }
 
 TEST(ExperimentConfig, UnknownLawNameListsTheAcceptedNames) {

@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "config/experiment.hpp"
 #include "rig/module_safety.hpp"
 #include "rig/register_codec.hpp"
 
@@ -35,7 +36,7 @@ TEST(EmulatorCore, ModelMatchesPamPlantAtTheSameStep) {
   EmulatorOptions o;
   o.noise = 0.0;
   o.x1_start = 0.7;
-  EmulatorCore c(e, o);
+  EmulatorCore c(emulator_setup(e), o);
   math::PlantParams p = e.plant;
   p.substeps = 50;  // 5 ms / 0.1 ms
   p.initial.x1_0 = 0.7;
@@ -62,7 +63,7 @@ TEST(EmulatorCore, SensorIsQuantisedAndNoisyWithinItsBounds) {
   auto e = emulator_experiment();
   EmulatorOptions o;
   o.noise = 0.002;
-  EmulatorCore c(e, o);
+  EmulatorCore c(emulator_setup(e), o);
   const auto& g = e.gateway;
   double worst = 0.0, sum = 0.0;
   int n = 0;
@@ -91,7 +92,7 @@ TEST(EmulatorCore, RecordsWritesFlagsOutOfRangeAndWatchdogGoesSafe) {
   auto e = emulator_experiment();
   EmulatorOptions o;
   o.watchdog = 0.1;
-  EmulatorCore c(e, o);
+  EmulatorCore c(emulator_setup(e), o);
   const auto& g = e.gateway;
   EXPECT_TRUE(c.outputs_safe());
   write_volts(c, g, 4.0, 1.0, 0.0);
@@ -105,8 +106,9 @@ TEST(EmulatorCore, RecordsWritesFlagsOutOfRangeAndWatchdogGoesSafe) {
   c.advance(0.151);
   EXPECT_TRUE(c.outputs_safe());
   EXPECT_EQ(c.watchdog_trips(), 1u);
-  EXPECT_NEAR(c.u_l(), safe_volts(e), 1e-3);  // no safe-value registers: gateway.safe_output's (vent: 0 V)
-  EXPECT_NEAR(c.u_r(), safe_volts(e), 1e-3);
+  EXPECT_NEAR(c.u_l(), safe_volts(e.gateway, e.plant.pam.u_o),
+              1e-3);  // no safe-value registers: gateway.safe_output's (vent: 0 V)
+  EXPECT_NEAR(c.u_r(), safe_volts(e.gateway, e.plant.pam.u_o), 1e-3);
   const auto rec = c.record();
   ASSERT_EQ(rec.size(), 3u);
   EXPECT_TRUE(rec[0].in_range);
@@ -118,7 +120,7 @@ TEST(EmulatorCore, RecordsWritesFlagsOutOfRangeAndWatchdogGoesSafe) {
 
 TEST(EmulatorCore, IllegalAddressesAreRefused) {
   auto e = emulator_experiment();
-  EmulatorCore c(e, {});
+  EmulatorCore c(emulator_setup(e), {});
   std::uint16_t r[4];
   EXPECT_FALSE(c.read_input(50, r, 1));
   EXPECT_FALSE(c.read_holding(c.holding_count(), r, 1));
@@ -131,7 +133,7 @@ TEST(EmulatorCore, FaultsShowInTheInputImage) {
   EmulatorOptions o;
   o.noise = 0.0;
   o.x1_start = 0.5;
-  EmulatorCore c(e, o);
+  EmulatorCore c(emulator_setup(e), o);
   const auto& g = e.gateway;
   write_volts(c, g, 2.5, 2.5, 0.0);
   c.advance(0.01);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <memory>
 
+#include "config/experiment.hpp"
 #include "rig/emulator.hpp"
 #include "rig/homing.hpp"
 #include "support/emulator_driver.hpp"
@@ -21,8 +22,8 @@ struct Rig {
   std::unique_ptr<EmulatorCore> core;
   std::unique_ptr<Gateway> gw;
   explicit Rig(config::Experiment ex, EmulatorOptions o = {}) : e(std::move(ex)) {
-    core = std::make_unique<EmulatorCore>(e, o);
-    gw = std::make_unique<Gateway>(e, std::make_unique<test::EmulatorDriver>(*core, e.gateway, clock));
+    core = std::make_unique<EmulatorCore>(emulator_setup(e), o);
+    gw = std::make_unique<Gateway>(gateway_setup(e), std::make_unique<test::EmulatorDriver>(*core, e.gateway, clock));
   }
   void tick() { clock += e.trial.period; }
   // Homes, returning the time it took (or a negative number on failure).
@@ -94,7 +95,7 @@ TEST(Homing, TheJointAtTheSafeOutputRestsInsideTheValidRange) {
   const auto e = gateway_experiment();
   EmulatorOptions o;
   o.x1_start = 0.7;
-  EmulatorCore c(e, o);
+  EmulatorCore c(emulator_setup(e), o);
   c.advance(20.0);
   std::printf("at the preload for 20 s: x1 = %.3f rad (end stops +-%.1f)\n", c.state().x1, o.end_stop);
   EXPECT_NEAR(std::abs(c.state().x1), o.end_stop, 1e-9);
@@ -280,8 +281,8 @@ TEST_P(SensorFaults, GoSafeLatchAndNeedAClear) {
   EXPECT_LE(took, limit + 2 * e.trial.period);
   // The safe output is the last thing written (unless the link itself is down), and it holds.
   if (GetParam() != EmuFault::Dropout) {
-    EXPECT_NEAR(r.core->u_l(), safe_volts(e), 1e-3);  // gateway.safe_output: vent, 0 V
-    EXPECT_NEAR(r.core->u_r(), safe_volts(e), 1e-3);
+    EXPECT_NEAR(r.core->u_l(), safe_volts(e.gateway, e.plant.pam.u_o), 1e-3);  // gateway.safe_output: vent, 0 V
+    EXPECT_NEAR(r.core->u_r(), safe_volts(e.gateway, e.plant.pam.u_o), 1e-3);
   }
   EXPECT_FALSE(r.gw->apply(5.0, 0.0, r.clock));  // latched
   r.core->set_fault(EmuFault::None, 0, r.clock);
@@ -304,11 +305,11 @@ INSTANTIATE_TEST_SUITE_P(Each, SensorFaults,
 
 TEST(Gateway, WrongRegisterMapOrScalingIsAClearStartUpError) {
   auto e = gateway_experiment();
-  EmulatorCore core(e, {});
+  EmulatorCore core(emulator_setup(e), {});
   double clock = 0.0;
   auto wrong = e;
   wrong.gateway.angle_register = 40;
-  Gateway a(wrong, std::make_unique<test::EmulatorDriver>(core, wrong.gateway, clock));
+  Gateway a(gateway_setup(wrong), std::make_unique<test::EmulatorDriver>(core, wrong.gateway, clock));
   try {
     a.open(0.0);
     FAIL() << "opened with a wrong map";
@@ -317,7 +318,7 @@ TEST(Gateway, WrongRegisterMapOrScalingIsAClearStartUpError) {
   }
   auto scaled = e;
   scaled.gateway.angle_offset = 5.0;  // the angle reads 5 rad: outside the valid range
-  Gateway b(scaled, std::make_unique<test::EmulatorDriver>(core, scaled.gateway, clock));
+  Gateway b(gateway_setup(scaled), std::make_unique<test::EmulatorDriver>(core, scaled.gateway, clock));
   try {
     b.open(0.0);
     FAIL() << "opened with a wrong scaling";

@@ -30,9 +30,14 @@ config::Experiment experiment(std::vector<std::string> extra = {}) {
   o.insert(o.end(), extra.begin(), extra.end());
   return config::load_experiment("", o);
 }
+// The module's plan for that experiment (its gateway.* and valves.u_o).
+ModuleSafety plan(std::vector<std::string> extra = {}) {
+  const config::Experiment e = experiment(std::move(extra));
+  return module_safety(e.gateway, e.plant.pam.u_o);
+}
 
 TEST(ModuleSafety, ThePlanIsTheWatchdogInCountsAndTheOneSafeOutputOnBothOutputs) {
-  const ModuleSafety s = module_safety(experiment({"gateway.safe_output=preload"}));
+  const ModuleSafety s = plan({"gateway.safe_output=preload"});
   ASSERT_EQ(s.writes.size(), 3u);
   EXPECT_EQ(s.writes[0].address, 4096);
   EXPECT_EQ(s.writes[0].value, 2u);
@@ -43,18 +48,18 @@ TEST(ModuleSafety, ThePlanIsTheWatchdogInCountsAndTheOneSafeOutputOnBothOutputs)
   EXPECT_EQ(s.writes[2].value, 8192u);
   EXPECT_TRUE(s.warnings.empty());
   // vent, the default: 0 V is 0 counts.
-  const ModuleSafety v = module_safety(experiment());
+  const ModuleSafety v = plan();
   EXPECT_EQ(v.writes[1].value, 0u);
-  EXPECT_EQ(safe_volts(experiment()), 0.0);
+  EXPECT_EQ(safe_volts(experiment().gateway, experiment().plant.pam.u_o), 0.0);
 }
 
 TEST(ModuleSafety, NoWatchdogOrSafeValuesSetElsewhereAreWarnings) {
-  const ModuleSafety s = module_safety(experiment({"gateway.module_watchdog=0"}));
+  const ModuleSafety s = plan({"gateway.module_watchdog=0"});
   EXPECT_EQ(s.writes.size(), 2u);
   ASSERT_EQ(s.warnings.size(), 1u);
   EXPECT_NE(s.warnings[0].find("gateway.module_watchdog is 0: the I/O module has no watchdog of its own"),
             std::string::npos);
-  const ModuleSafety t = module_safety(experiment({"gateway.safe_l_register=-1"}));
+  const ModuleSafety t = plan({"gateway.safe_l_register=-1"});
   ASSERT_EQ(t.writes.size(), 2u);
   ASSERT_EQ(t.warnings.size(), 1u);
   EXPECT_NE(t.warnings[0].find("gateway.safe_l_register is -1: the safe values the module's watchdog applies were set "
@@ -64,7 +69,7 @@ TEST(ModuleSafety, NoWatchdogOrSafeValuesSetElsewhereAreWarnings) {
 }
 
 TEST(ModuleSafety, AReadBackThatDiffersIsAnErrorNamingTheRegisterAndTheKey) {
-  const ModuleSafety s = module_safety(experiment());
+  const ModuleSafety s = plan();
   std::map<int, std::uint16_t> regs;
   const std::string err = apply_module_safety(
       s,
@@ -88,7 +93,9 @@ struct Module {
   EmulatorCore core;
   Gateway gw;
   Module(config::Experiment ex, EmulatorOptions o)
-      : e(std::move(ex)), core(e, o), gw(e, std::make_unique<test::EmulatorDriver>(core, e.gateway, clock)) {}
+      : e(std::move(ex)),
+        core(emulator_setup(e), o),
+        gw(gateway_setup(e), std::make_unique<test::EmulatorDriver>(core, e.gateway, clock)) {}
 };
 
 TEST(ModuleSafety, TheGatewaySetsTheModulesWatchdogWhichAppliesTheSafeValuesWithTheProcessGone) {

@@ -618,7 +618,7 @@ TEST(MemoryFootprint, ManyCommitsStayWithinTheRetentionsSizeWithFlatMemory) {
   const Reply open = server.open(law->name(), config::lineage_identity(e), width, samples);
   ASSERT_TRUE(open.ok) << open.error;
   const std::uint64_t raw = samples * width * 8;
-  const std::uint64_t cap = static_cast<std::uint64_t>(e.retention_max_mb) * 1000000u;
+  const std::uint64_t cap = static_cast<std::uint64_t>(e.retention.max_mb) * 1000000u;
   double rss_early = 0;
   std::uint64_t largest = 0;
   const std::uint32_t n = 120;

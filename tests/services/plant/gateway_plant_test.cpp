@@ -21,7 +21,7 @@ struct GatewayRig {
            "gateway.module_watchdog_register=4096", "gateway.module_watchdog_unit=0.1", "gateway.safe_l_register=4098",
            "gateway.safe_r_register=4099"});
   double clock = 0.0;
-  rig::EmulatorCore core{e, {}};
+  rig::EmulatorCore core{rig::emulator_setup(e), {}};
   GatewayBackend backend{e, std::make_unique<test::EmulatorDriver>(core, e.gateway, clock), [this] { return clock; }};
   PlantCore plant{backend, e};
   GatewayRig() { backend.open(clock); }
@@ -86,8 +86,8 @@ TEST(GatewayPlant, SensorFaultGoesSafeAndStaysLatchedUntilCleared) {
   EXPECT_EQ(r.plant.mode(), PlantMode::Safe);
   EXPECT_EQ(r.plant.safe_reason(), SafeReason::RigFault);
   EXPECT_NE(r.plant.reason().find("not finite"), std::string::npos) << r.plant.reason();
-  EXPECT_NEAR(r.core.u_l(), rig::safe_volts(r.e), 1e-3);
-  EXPECT_NEAR(r.core.u_r(), rig::safe_volts(r.e), 1e-3);
+  EXPECT_NEAR(r.core.u_l(), rig::safe_volts(r.e.gateway, r.e.plant.pam.u_o), 1e-3);
+  EXPECT_NEAR(r.core.u_r(), rig::safe_volts(r.e.gateway, r.e.plant.pam.u_o), 1e-3);
   r.core.set_fault(rig::EmuFault::None, 0, r.clock);
   r.plant.start(1, 1, r.clock, 8);  // the controller asks again: refused while latched
   EXPECT_EQ(r.plant.mode(), PlantMode::Safe);
@@ -114,7 +114,7 @@ TEST(GatewayPlant, WatchdogStillAppliesWhileRunning) {
   EXPECT_EQ(r.plant.mode(), PlantMode::Safe);
   EXPECT_EQ(r.plant.safe_reason(), SafeReason::Watchdog);
   EXPECT_FALSE(r.plant.latched());  // a missing controller is not a rig fault: the next start runs
-  EXPECT_NEAR(r.core.u_l(), rig::safe_volts(r.e), 1e-3);
+  EXPECT_NEAR(r.core.u_l(), rig::safe_volts(r.e.gateway, r.e.plant.pam.u_o), 1e-3);
 }
 
 TEST(GatewayPlant, WatchdogCountsFromTheStateThatWentOutNotFromAStallOfThePlantItself) {
