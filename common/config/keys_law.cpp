@@ -232,6 +232,9 @@ namespace pam::config {
 
 namespace {
 
+using schema_detail::fail;
+using schema_detail::fmt;
+
 bool starts(const std::string& key, const char* prefix) { return key.rfind(prefix, 0) == 0; }
 
 // The adaptive laws learn w, theta, rho and varrho of the filtering error s = lambda e1 + e2 in the
@@ -248,6 +251,28 @@ bool adaptive_former(const std::string& k) {
   for (const char* key : keys)
     if (k == key) return true;
   return starts(k, "law.bounds.") || starts(k, "law.fuzzy.") || starts(k, "law.safeguard.") || starts(k, "law.robust.");
+}
+// The fuzzy sets (before the law is made: validate() then makes it for its width), the bounds of
+// w and theta, and the robust variant's filter and start against the trial.
+void adaptive_check(const Experiment& e) {
+  const auto& a = e.law.adaptive;
+  for (int i = 0; i < 2; ++i) {
+    const auto& c = a.fuzzy[static_cast<std::size_t>(i)].centres;
+    const std::string key = std::string("law.fuzzy.") + (i == 0 ? "x1" : "x2") + ".centres";
+    if (c.empty() || c.size() > 64) fail(key, std::to_string(c.size()) + " centres", "needs 1 to 64 centres");
+    for (std::size_t j = 1; j < c.size(); ++j)
+      if (!(c[j] > c[j - 1])) fail(key, fmt(c[j]), "centres must be strictly increasing");
+  }
+  if (!(a.w_min < a.w_max)) fail("law.bounds.w_min", fmt(a.w_min), "must be below law.bounds.w_max = " + fmt(a.w_max));
+  if (!(a.theta_min < a.theta_max))
+    fail("law.bounds.theta_min", fmt(a.theta_min), "must be below law.bounds.theta_max = " + fmt(a.theta_max));
+  const auto& r = a.robust;
+  if (r.q_cutoff_hz > 0.0 && r.q_cutoff_hz >= 0.5 / e.trial.period)
+    fail("law.robust.q_cutoff_hz", fmt(r.q_cutoff_hz),
+         "must be below the Nyquist frequency 1/(2 trial.period) = " + fmt(0.5 / e.trial.period) + " Hz");
+  if (r.learn_after >= e.trial.duration)
+    fail("law.robust.learn_after", fmt(r.learn_after),
+         "must be below trial.duration = " + fmt(e.trial.duration) + " s, or nothing is ever learned");
 }
 void adaptive_share(Experiment& e) {
   e.law.adaptive.period = e.trial.period;
@@ -269,9 +294,9 @@ void pd_share(Experiment& e) {
 const std::vector<LawConfig>& law_configs() {
   // kind, defines_lineage, in_former_hash, share, check
   static const std::vector<LawConfig> rows = {
-      {math::LawKind::Blf, adaptive_lineage, adaptive_former, adaptive_share, nullptr},
-      {math::LawKind::Unconstrained, adaptive_lineage, adaptive_former, adaptive_share, nullptr},
-      {math::LawKind::FixedLayer, adaptive_lineage, adaptive_former, adaptive_share, nullptr},
+      {math::LawKind::Blf, adaptive_lineage, adaptive_former, adaptive_share, adaptive_check},
+      {math::LawKind::Unconstrained, adaptive_lineage, adaptive_former, adaptive_share, adaptive_check},
+      {math::LawKind::FixedLayer, adaptive_lineage, adaptive_former, adaptive_share, adaptive_check},
       {math::LawKind::PdIlc, pd_lineage, pd_former, pd_share, nullptr},
   };
   return rows;

@@ -2,6 +2,7 @@
 // and the metrics, each with its default (the value in Experiment{}), unit, range and description.
 #include <cmath>
 
+#include "config/backend_config.hpp"
 #include "config/schema.hpp"
 #include "math/law_factory.hpp"
 
@@ -9,8 +10,10 @@ namespace pam::config::schema_detail {
 
 void add_plant_keys(std::vector<Entry>& s) {
   // --- plant
+  std::vector<std::string> backends;
+  for (const BackendConfig& b : backend_configs()) backends.emplace_back(b.name);
   s.push_back(text(
-      "plant.backend", [](Experiment& x) -> std::string& { return x.plant_backend; }, {"sim", "gateway", "sim_lag"},
+      "plant.backend", [](Experiment& x) -> std::string& { return x.plant_backend; }, backends,
       "sim: the model (6) of Section V; gateway: real valves and angle sensor over Modbus TCP (gateway.*, needs "
       "plant.clock realtime); "
       "sim_lag: the model with a first-order lag plant.valve_lag on each valve (the names of "
@@ -236,3 +239,25 @@ void add_plant_keys(std::vector<Entry>& s) {
 }
 
 }  // namespace pam::config::schema_detail
+
+// --- the config side of the plant backend registry (backend_config.hpp): one row per backend of
+// services/plant/backend_registry.cpp
+namespace pam::config {
+
+const std::vector<BackendConfig>& backend_configs() {
+  // name, check
+  static const std::vector<BackendConfig> rows = {
+      {"sim", nullptr},
+      {"gateway", check_gateway},
+      {"sim_lag", nullptr},
+  };
+  return rows;
+}
+
+const BackendConfig* find_backend_config(const std::string& name) noexcept {
+  for (const BackendConfig& b : backend_configs())
+    if (name == b.name) return &b;
+  return nullptr;
+}
+
+}  // namespace pam::config

@@ -25,8 +25,8 @@ struct LawConfig {
   // Copies the values the law shares with the trial, the valves and other keys into its parameters
   // (validate(), after the checks). nullptr = none.
   void (*share)(Experiment& e);
-  // The law's cross-key checks (validate(); throws ConfigError through schema_detail::fail).
-  // nullptr = none. The adaptive laws' bounds, fuzzy-set and robust checks are validate.cpp's own.
+  // The law's cross-key checks (validate(), before the law is made for its width; throws ConfigError
+  // through schema_detail::fail). nullptr = none. Every law's run, as every law's keys are set.
   void (*check)(const Experiment& e);
 };
 

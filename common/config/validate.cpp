@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "config/backend_config.hpp"
 #include "config/experiment_config.hpp"
 #include "config/law_config.hpp"
 #include "config/schema.hpp"
@@ -86,56 +87,6 @@ void check_size(const Experiment& e) {
          "too big: " + need + "; shorten trial.duration, lengthen trial.period or use fewer fuzzy sets");
 }
 
-// plant.backend gateway (issue 24): the module's own watchdog and safe values, the plant's watchdog
-// bound and DDS Security, which real valves need.
-void check_gateway_safety(const Experiment& e) {
-  const auto& g = e.gateway;
-  const double bound = PlantServiceSpec::gateway_bound(e.trial.period);
-  const double deadline = e.plant_service.watchdog_deadline(e.trial.period);
-  if (deadline > bound + 1e-12)
-    fail("plant.watchdog", fmt(deadline),
-         "real valves (plant.backend gateway) may run at most " + fmt(bound) +
-             " s without a valid command (0.1 s, or 5 periods of trial.period when longer)");
-  if (g.module_watchdog > 0.0) {
-    if (g.module_watchdog_register < 0)
-      fail(
-          "gateway.module_watchdog_register", "-1",
-          "must name the I/O module's watchdog-time register while gateway.module_watchdog = " +
-              fmt(g.module_watchdog) +
-              " s (WAGO 750-352: 4096 with gateway.module_watchdog_unit 0.1; Beckhoff BK9000: 4384 with 0.001; see the "
-              "module's manual), or set gateway.module_watchdog: 0 if the module has none (common/rig/README.md, "
-              "\"The module's own watchdog\")");
-    const double min = std::max(0.05, 4.0 * e.trial.period);
-    if (g.module_watchdog < min - 1e-12)
-      fail("gateway.module_watchdog", fmt(g.module_watchdog),
-           "must be at least " + fmt(min) +
-               " s (0.05 s and 4 periods of trial.period: pam-plant writes every period "
-               "while moving and every 20 ms between iterations), or 0 if the module has none");
-    const double counts = g.module_watchdog / g.module_watchdog_unit;
-    if (std::abs(counts - std::round(counts)) > 1e-6 * std::max(1.0, counts) || std::round(counts) < 1 ||
-        std::round(counts) > 65535)
-      fail("gateway.module_watchdog", fmt(g.module_watchdog),
-           "must be a whole number (1 to 65535) of gateway.module_watchdog_unit = " + fmt(g.module_watchdog_unit) +
-               " s (" + fmt(counts) + " counts)");
-  }
-  // No two of the module's registers the gateway writes may be the same one.
-  const std::pair<const char*, int> regs[] = {
-      {"gateway.valve_l_register", g.valve_l_register},
-      {"gateway.valve_r_register", g.valve_r_register},
-      {"gateway.module_watchdog_register", g.module_watchdog > 0.0 ? g.module_watchdog_register : -1},
-      {"gateway.safe_l_register", g.safe_l_register},
-      {"gateway.safe_r_register", g.safe_r_register}};
-  for (std::size_t i = 0; i < std::size(regs); ++i)
-    for (std::size_t j = 0; j < i; ++j)
-      if (regs[i].second >= 0 && regs[i].second == regs[j].second)
-        fail(regs[i].first, std::to_string(regs[i].second), std::string("is also ") + regs[j].first);
-  if (!e.security_enabled && !g.allow_unsecured)
-    fail("security.enabled", "false",
-         "plant.backend gateway drives real valves: without DDS Security any host that reaches the DDS ports can "
-         "command them; set security.enabled: true, or gateway.allow_unsecured: true on a closed network (or for "
-         "discovery servers, which need security off on Fast DDS 2.9.1)");
-}
-
 }  // namespace
 
 std::string format_bytes(double b) {
@@ -160,23 +111,16 @@ MemoryEstimate memory_estimate(const Experiment& e) {
 }
 
 void validate(Experiment& e) {
-  auto& a = e.law.adaptive;
-  for (int i = 0; i < 2; ++i) {
-    const auto& c = a.fuzzy[static_cast<std::size_t>(i)].centres;
-    const std::string key = std::string("law.fuzzy.") + (i == 0 ? "x1" : "x2") + ".centres";
-    if (c.empty() || c.size() > 64) fail(key, std::to_string(c.size()) + " centres", "needs 1 to 64 centres");
-    for (std::size_t j = 1; j < c.size(); ++j)
-      if (!(c[j] > c[j - 1])) fail(key, fmt(c[j]), "centres must be strictly increasing");
-  }
+  // Each law's own cross-key checks first (its row in keys_law.cpp's law table), every law's, as every
+  // law's keys are set: the law's width below needs its parameters checked.
+  for (const LawConfig& law : law_configs())
+    if (law.check) law.check(e);
   // The sample count, before samples() computes it (the law's width needs the centres checked).
   if (!(e.trial.duration / e.trial.period <= static_cast<double>(kMaxSamples))) check_size(e);
   const std::uint64_t n = e.trial.samples();
   if (n < 2 || std::abs(static_cast<double>(n) * e.trial.period - e.trial.duration) > 1e-9 * e.trial.duration)
     fail("trial.duration", fmt(e.trial.duration),
          "must be a whole multiple (at least 2) of trial.period = " + fmt(e.trial.period) + " s");
-  if (!(a.w_min < a.w_max)) fail("law.bounds.w_min", fmt(a.w_min), "must be below law.bounds.w_max = " + fmt(a.w_max));
-  if (!(a.theta_min < a.theta_max))
-    fail("law.bounds.theta_min", fmt(a.theta_min), "must be below law.bounds.theta_max = " + fmt(a.theta_max));
   if (!(e.plant.valves.v_min < e.plant.valves.v_max))
     fail("valves.v_min", fmt(e.plant.valves.v_min), "must be below valves.v_max = " + fmt(e.plant.valves.v_max));
   if (e.plant.pam.u_o < e.plant.valves.v_min || e.plant.pam.u_o > e.plant.valves.v_max)
@@ -214,40 +158,9 @@ void validate(Experiment& e) {
   }
   if (e.reference.kind == "csv" && e.reference.file.empty())
     fail("reference.file", "", "reference.kind is csv, so a trajectory file is required");
-  if (e.plant_backend == "gateway") {
-    const auto& g = e.gateway;
-    if (!e.plant_service.realtime())
-      fail("plant.clock", e.plant_service.clock,
-           "plant.backend gateway drives a real rig: it needs plant.clock realtime");
-    if (g.angle_direction == 0) fail("gateway.angle_direction", "0", "must be +1 or -1");
-    if (!(g.angle_min < g.angle_max))
-      fail("gateway.angle_min", fmt(g.angle_min), "must be below gateway.angle_max = " + fmt(g.angle_max));
-    if (g.valve_l_register == g.valve_r_register)
-      fail("gateway.valve_r_register", std::to_string(g.valve_r_register), "must differ from gateway.valve_l_register");
-    for (double v : {e.plant.valves.v_min, e.plant.valves.v_max}) {
-      const double counts = g.valve_offset_counts + v * g.valve_counts_per_volt;
-      if (counts < 0.0 || counts > 65535.0)
-        fail("gateway.valve_counts_per_volt", fmt(g.valve_counts_per_volt),
-             "maps " + fmt(v) + " V (valves.v_min/v_max) to " + fmt(counts) + " counts, outside a register's 0..65535");
-    }
-    if (g.safe_output == "vent" && e.plant.valves.v_min > 0.0)
-      fail("gateway.safe_output", "vent", "vents at 0 V, below valves.v_min = " + fmt(e.plant.valves.v_min) + " V");
-    check_gateway_safety(e);
-    if (g.response_timeout >= g.stale_time)
-      fail("gateway.response_timeout", fmt(g.response_timeout),
-           "must be below gateway.stale_time = " + fmt(g.stale_time) + " s, or a slow reply is never noticed in time");
-  }
-  const auto& r = a.robust;
-  if (r.q_cutoff_hz > 0.0 && r.q_cutoff_hz >= 0.5 / e.trial.period)
-    fail("law.robust.q_cutoff_hz", fmt(r.q_cutoff_hz),
-         "must be below the Nyquist frequency 1/(2 trial.period) = " + fmt(0.5 / e.trial.period) + " Hz");
-  if (r.learn_after >= e.trial.duration)
-    fail("law.robust.learn_after", fmt(r.learn_after),
-         "must be below trial.duration = " + fmt(e.trial.duration) + " s, or nothing is ever learned");
-  // Each law's own cross-key checks, then the values it shares with the trial, the valves and the
-  // other laws' keys (its row in keys_law.cpp's law table): every law's, as every law's keys are set.
-  for (const LawConfig& law : law_configs())
-    if (law.check) law.check(e);
+  // The plant backend's own cross-key checks (its row in keys_plant.cpp's backend table).
+  if (const BackendConfig* b = find_backend_config(e.plant_backend); b && b->check) b->check(e);
+  // The values each law shares with the trial, the valves and the other laws' keys (its row).
   for (const LawConfig& law : law_configs())
     if (law.share) law.share(e);
   // Last, when every key is known good: refuse what cannot fit in memory before anything allocates.
