@@ -183,19 +183,19 @@ void add_law_keys(std::vector<Entry>& s) {
       "law.safeguard.g1_max", [](Experiment& x) -> double& { return x.law.adaptive.g1_max; }, "",
       "upper bound of the input gain g1 (Section V: g1 = 3.6)"));
   s.push_back(real(
-      "law.pd_ilc.kp", [](Experiment& x) -> double& { return x.law.pd.kp; }, 0, INFINITY, false, false, "V/rad",
+      "law.pd_ilc.kp", [](Experiment& x) -> double& { return x.law.pd_ilc.kp; }, 0, INFINITY, false, false, "V/rad",
       "pd-ilc learning gain on e1"));
   s.push_back(real(
-      "law.pd_ilc.kd", [](Experiment& x) -> double& { return x.law.pd.kd; }, 0, INFINITY, false, false, "V s/rad",
+      "law.pd_ilc.kd", [](Experiment& x) -> double& { return x.law.pd_ilc.kd; }, 0, INFINITY, false, false, "V s/rad",
       "pd-ilc learning gain on e2"));
   s.push_back(real(
-      "law.pd_ilc.kp_fb", [](Experiment& x) -> double& { return x.law.pd.kp_fb; }, 0, INFINITY, false, false, "V/rad",
-      "pd-ilc current-iteration feedback gain on e1"));
+      "law.pd_ilc.kp_fb", [](Experiment& x) -> double& { return x.law.pd_ilc.kp_fb; }, 0, INFINITY, false, false,
+      "V/rad", "pd-ilc current-iteration feedback gain on e1"));
   s.push_back(real(
-      "law.pd_ilc.kd_fb", [](Experiment& x) -> double& { return x.law.pd.kd_fb; }, 0, INFINITY, false, false, "V s/rad",
-      "pd-ilc current-iteration feedback gain on e2"));
+      "law.pd_ilc.kd_fb", [](Experiment& x) -> double& { return x.law.pd_ilc.kd_fb; }, 0, INFINITY, false, false,
+      "V s/rad", "pd-ilc current-iteration feedback gain on e2"));
   s.push_back(real(
-      "law.pd_ilc.q_cutoff_hz", [](Experiment& x) -> double& { return x.law.pd.q_cutoff_hz; }, 0, INFINITY, false,
+      "law.pd_ilc.q_cutoff_hz", [](Experiment& x) -> double& { return x.law.pd_ilc.q_cutoff_hz; }, 0, INFINITY, false,
       false, "Hz", "zero-phase Q filter cut-off between iterations; 0 = off"));
   // --- the robust variant of the adaptive laws (issue 9; common/math/ROBUST_LEARNING.md): all off
   // by default, so Section V runs as printed; hashed into the lineage only when changed.
@@ -284,9 +284,9 @@ void adaptive_share(Experiment& e) {
 bool pd_lineage(const std::string&) { return false; }
 bool pd_former(const std::string& k) { return starts(k, "law.pd_ilc.") || k == "law.lambda" || k == "law.mu"; }
 void pd_share(Experiment& e) {
-  e.law.pd.period = e.trial.period;
-  e.law.pd.lambda = e.law.adaptive.lambda;
-  e.law.pd.mu = e.law.adaptive.mu;
+  e.law.pd_ilc.period = e.trial.period;
+  e.law.pd_ilc.lambda = e.law.adaptive.lambda;
+  e.law.pd_ilc.mu = e.law.adaptive.mu;
 }
 
 }  // namespace

@@ -101,17 +101,17 @@ void add_plant_keys(std::vector<Entry>& s) {
       "plant.disturbance.c4", [](Experiment& x) -> double& { return x.plant.disturbance.c4; }, "",
       "noise amplitude, rand1 uniform on [0, 1) each period (Section V: 0.2)"));
   s.push_back(any(
-      "plant.initial_state.x1", [](Experiment& x) -> double& { return x.plant.initial.x1_0; }, "rad",
+      "plant.initial_state.x1", [](Experiment& x) -> double& { return x.plant.initial_state.x1; }, "rad",
       "x1(0) = x1 + x1_spread rand2 (Section V: 0.7)"));
   s.push_back(real(
-      "plant.initial_state.x1_spread", [](Experiment& x) -> double& { return x.plant.initial.x1_spread; }, 0, INFINITY,
-      false, false, "rad", "(Section V: 0.1)"));
+      "plant.initial_state.x1_spread", [](Experiment& x) -> double& { return x.plant.initial_state.x1_spread; }, 0,
+      INFINITY, false, false, "rad", "(Section V: 0.1)"));
   s.push_back(any(
-      "plant.initial_state.x2", [](Experiment& x) -> double& { return x.plant.initial.x2_0; }, "rad/s",
+      "plant.initial_state.x2", [](Experiment& x) -> double& { return x.plant.initial_state.x2; }, "rad/s",
       "x2(0) = x2 + x2_spread rand3 (Section V: -0.05)"));
   s.push_back(real(
-      "plant.initial_state.x2_spread", [](Experiment& x) -> double& { return x.plant.initial.x2_spread; }, 0, INFINITY,
-      false, false, "rad/s", "(Section V: 0.05)"));
+      "plant.initial_state.x2_spread", [](Experiment& x) -> double& { return x.plant.initial_state.x2_spread; }, 0,
+      INFINITY, false, false, "rad/s", "(Section V: 0.05)"));
   // --- valves (shared by the plant and the law)
   s.push_back(integer(
       "controller.realtime_priority", [](Experiment& x) -> int& { return x.controller_service.realtime_priority; }, -1,

@@ -91,7 +91,7 @@ struct GatewaySpec {
   double max_jump = 0.2;    // [rad] largest credible change between two samples
   double stuck_time = 0.5;  // [s] raw reading unchanged this long while running = stuck; 0 = off
   double stale_time = 0.1;  // [s] no fresh reading (sequence counter or failed reads) = stale
-  // Homing: PID on the measured angle to plant.x1_0, bounded, then hold.
+  // Homing: PID on the measured angle to plant.initial_state.x1, bounded, then hold.
   double homing_kp = 8.0;                   // [1/rad]
   double homing_ki = 8.0;                   // [1/(rad s)]
   double homing_kd = 1.5;                   // [s/rad]

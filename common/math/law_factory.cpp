@@ -34,7 +34,7 @@ const LawEntry kLaws[] = {
      },
      adaptive_layout_of_width},
     {LawKind::PdIlc, "pd-ilc", "baseline", false,
-     [](const LawParams& p) -> std::unique_ptr<ControlLaw> { return std::make_unique<PdIlcLaw>(p.pd); },
+     [](const LawParams& p) -> std::unique_ptr<ControlLaw> { return std::make_unique<PdIlcLaw>(p.pd_ilc); },
      pd_ilc_layout_of_width},
 };
 

@@ -84,7 +84,7 @@ enum class LawKind { Blf, Unconstrained, FixedLayer, PdIlc };
 struct LawParams {
   LawKind kind = LawKind::Blf;
   AdaptiveLawParams adaptive;  // blf, unconstrained, fixed-layer
-  PdIlcParams pd;              // pd-ilc
+  PdIlcParams pd_ilc;          // pd-ilc (law.pd_ilc.*)
 };
 
 }  // namespace pam::math

@@ -61,8 +61,8 @@ void PamPlant::reset(std::uint64_t seed, std::uint64_t iteration) noexcept {
   iteration_ = iteration;
   const double rand2 = uniform01(seed, iteration, RandomStream::InitialState, 0);
   const double rand3 = uniform01(seed, iteration, RandomStream::InitialState, 1);
-  x_.x1 = p_.initial.x1_0 + p_.initial.x1_spread * rand2;
-  x_.x2 = p_.initial.x2_0 + p_.initial.x2_spread * rand3;
+  x_.x1 = p_.initial_state.x1 + p_.initial_state.x1_spread * rand2;
+  x_.x2 = p_.initial_state.x2 + p_.initial_state.x2_spread * rand3;
 }
 
 void PamPlant::step(double u_l, double u_r, double period, std::uint64_t sample) noexcept {

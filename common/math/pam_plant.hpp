@@ -60,11 +60,11 @@ struct DisturbanceParams {
   double c4 = 0.2;
 };
 
-// Initial state of iteration k: [x1_0 + x1_spread rand2, x2_0 + x2_spread rand3].
+// Initial state of iteration k (plant.initial_state.*): [x1 + x1_spread rand2, x2 + x2_spread rand3].
 struct InitialStateParams {
-  double x1_0 = 0.7;
+  double x1 = 0.7;  // x1_0 of the paper [rad]
   double x1_spread = 0.1;
-  double x2_0 = -0.05;
+  double x2 = -0.05;  // x2_0 [rad/s]
   double x2_spread = 0.05;
 };
 
@@ -72,7 +72,7 @@ struct PlantParams {
   PamParams pam;
   ValveLimits valves;
   DisturbanceParams disturbance;
-  InitialStateParams initial;
+  InitialStateParams initial_state;
   int substeps = 1;         // RK4 steps per control period
   double x1_limit = 10.0;   // |x1| beyond this [rad] means the run diverged
   double x2_limit = 100.0;  // |x2| beyond this [rad/s] means the run diverged

@@ -8,7 +8,7 @@
 namespace pam::rig {
 
 GatewaySetup gateway_setup(const config::Experiment& e) {
-  return {e.gateway, e.trial.period, e.plant.initial.x1_0, e.plant.pam, e.plant.valves};
+  return {e.gateway, e.trial.period, e.plant.initial_state.x1, e.plant.pam, e.plant.valves};
 }
 
 EmulatorSetup emulator_setup(const config::Experiment& e) { return {e.gateway, e.plant, e.trial.period, e.trial.seed}; }

@@ -348,10 +348,10 @@ TEST(ExperimentConfig, ValidatePropagatesThePeriodIntoTheLaws) {
   set_value(e, "law.mu", "4");
   validate(e);
   EXPECT_DOUBLE_EQ(e.law.adaptive.period, 0.001);
-  EXPECT_DOUBLE_EQ(e.law.pd.period, 0.001);
+  EXPECT_DOUBLE_EQ(e.law.pd_ilc.period, 0.001);
   EXPECT_DOUBLE_EQ(e.law.adaptive.u_o, 3.0);
-  EXPECT_DOUBLE_EQ(e.law.pd.lambda, 1.5);
-  EXPECT_DOUBLE_EQ(e.law.pd.mu, 4.0);
+  EXPECT_DOUBLE_EQ(e.law.pd_ilc.lambda, 1.5);
+  EXPECT_DOUBLE_EQ(e.law.pd_ilc.mu, 4.0);
 }
 
 TEST(ExperimentConfig, MetricsFollowTheLawBarrierAndDecay) {

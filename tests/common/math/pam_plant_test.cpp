@@ -161,10 +161,10 @@ TEST(PamPlant, DifferentSeedsGiveDifferentInitialStates) {
 PlantParams free_decay(double x1_0, double x2_0, int substeps) {
   PlantParams p;
   p.disturbance = no_disturbance();
-  p.initial.x1_0 = x1_0;
-  p.initial.x1_spread = 0.0;
-  p.initial.x2_0 = x2_0;
-  p.initial.x2_spread = 0.0;
+  p.initial_state.x1 = x1_0;
+  p.initial_state.x1_spread = 0.0;
+  p.initial_state.x2 = x2_0;
+  p.initial_state.x2_spread = 0.0;
   p.substeps = substeps;
   return p;
 }

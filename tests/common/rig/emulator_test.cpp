@@ -39,10 +39,10 @@ TEST(EmulatorCore, ModelMatchesPamPlantAtTheSameStep) {
   EmulatorCore c(emulator_setup(e), o);
   math::PlantParams p = e.plant;
   p.substeps = 50;  // 5 ms / 0.1 ms
-  p.initial.x1_0 = 0.7;
-  p.initial.x1_spread = 0.0;
-  p.initial.x2_0 = 0.0;
-  p.initial.x2_spread = 0.0;
+  p.initial_state.x1 = 0.7;
+  p.initial_state.x1_spread = 0.0;
+  p.initial_state.x2 = 0.0;
+  p.initial_state.x2_spread = 0.0;
   math::PamPlant plant(p);
   plant.reset(e.trial.seed, 0);
   // The valve setpoints as written, to the count, so both see the same voltages.

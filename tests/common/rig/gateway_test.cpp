@@ -55,7 +55,7 @@ TEST_P(HomingFrom, BoundedPidBringsTheSimulatedJointToTheStartRegion) {
   // 2.5 are the emulator's end stops, where the joint lies after a long time at the safe output.
   const auto e = gateway_experiment();
   math::PlantParams p = e.plant;
-  p.initial = {GetParam(), 0.0, 0.0, 0.0};
+  p.initial_state = {GetParam(), 0.0, 0.0, 0.0};
   p.substeps = 5;
   math::PamPlant plant(p);
   plant.reset(1, 0);

@@ -40,7 +40,7 @@ TEST(GatewayPlant, HomesThenRunsWithSetpointsOutOnArrival) {
   EXPECT_EQ(r.plant.mode(), PlantMode::Homing);
   r.home();
   ASSERT_EQ(r.plant.mode(), PlantMode::Running);
-  EXPECT_NEAR(r.plant.state().x1, r.e.plant.initial.x1_0, r.e.gateway.homing_tolerance + 0.005);
+  EXPECT_NEAR(r.plant.state().x1, r.e.plant.initial_state.x1, r.e.gateway.homing_tolerance + 0.005);
   EXPECT_EQ(r.plant.sample(), 0u);
   const auto writes = r.core.record().size();
   ASSERT_TRUE(r.plant.offer({1, 0, 4.0, 1.0, 7}, r.clock));
