@@ -19,6 +19,13 @@ static_assert(to_wire(SafeReason::None) == msg::SAFE_NONE && to_wire(SafeReason:
               latched_reason(msg::SAFE_PROCESS_LOST));
 static_assert(to_wire(HealthKind::Alive) == msg::HEALTH_ALIVE && to_wire(HealthKind::Event) == msg::HEALTH_EVENT &&
               to_wire(HealthKind::Fault) == msg::HEALTH_FAULT);
+static_assert(to_wire(TrialAction::Start) == msg::TRIAL_START && to_wire(TrialAction::Abort) == msg::TRIAL_ABORT &&
+              to_wire(TrialAction::Finish) == msg::TRIAL_FINISH);
+static_assert(to_wire(OperatorAction::ClearFault) == msg::OPERATOR_CLEAR_FAULT);
+static_assert(to_wire(MemoryRequestKind::Open) == msg::MEM_OPEN &&
+              to_wire(MemoryRequestKind::LoadLatest) == msg::MEM_LOAD_LATEST &&
+              to_wire(MemoryRequestKind::Load) == msg::MEM_LOAD &&
+              to_wire(MemoryRequestKind::Commit) == msg::MEM_COMMIT);
 
 }  // namespace pam::services
 

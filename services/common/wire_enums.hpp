@@ -25,8 +25,17 @@ constexpr bool latches(SafeReason r) noexcept { return r == SafeReason::RigFault
 constexpr bool latched_reason(std::uint32_t wire) noexcept { return wire == 4 || wire == 5; }
 // HEALTH_* of pam_health.idl.
 enum class HealthKind : std::uint32_t { Alive = 0, Event = 1, Fault = 2 };
+// TRIAL_* of pam_trial.idl: what the controller asks of the plant.
+enum class TrialAction : std::uint32_t { Start = 1, Abort = 2, Finish = 3 };
+// OPERATOR_* of pam_trial.idl.
+enum class OperatorAction : std::uint32_t { ClearFault = 1 };
+// MEM_* of pam_memory.idl: what a controller asks of pam-memory.
+enum class MemoryRequestKind : std::uint32_t { Open = 1, LoadLatest = 2, Load = 3, Commit = 4 };
 
 constexpr std::uint32_t to_wire(PlantMode m) noexcept { return static_cast<std::uint32_t>(m); }
+constexpr std::uint32_t to_wire(TrialAction a) noexcept { return static_cast<std::uint32_t>(a); }
+constexpr std::uint32_t to_wire(OperatorAction a) noexcept { return static_cast<std::uint32_t>(a); }
+constexpr std::uint32_t to_wire(MemoryRequestKind k) noexcept { return static_cast<std::uint32_t>(k); }
 constexpr std::uint32_t to_wire(SafeReason r) noexcept { return static_cast<std::uint32_t>(r); }
 constexpr std::uint32_t to_wire(HealthKind k) noexcept { return static_cast<std::uint32_t>(k); }
 // Nothing for a number this release does not know (a newer peer): the caller says so.

@@ -65,7 +65,7 @@ int ControllerSession::run() {
   if (port_.stop_requested()) return 0;
   msg::TrialCommand finish;
   finish.request_id(ids_.next());
-  finish.action(msg::TRIAL_FINISH);
+  finish.action(to_wire(TrialAction::Finish));
   port_.send(finish);
   health_.event(e_.trial.iterations, "experiment done: " + std::to_string(e_.trial.iterations) + " iterations");
   port_.sleep(0.2);  // let the last messages go out
@@ -132,7 +132,7 @@ bool ControllerSession::wait_for_clear(std::uint32_t k) {
   while (!port_.stop_requested()) {
     port_.wait(0.2);
     while (port_.take(st))
-      if (st.state() != msg::PLANT_SAFE && st.safe_reason() == msg::SAFE_NONE) {
+      if (st.state() != to_wire(PlantMode::Safe) && st.safe_reason() == to_wire(SafeReason::None)) {
         health_.event(k, "the rig fault was cleared; rerunning iteration " + std::to_string(k));
         return true;
       }
@@ -145,7 +145,7 @@ bool ControllerSession::wait_for_clear(std::uint32_t k) {
 std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::uint32_t k) {
   msg::TrialCommand start;
   start.request_id(ids_.next());
-  start.action(msg::TRIAL_START);
+  start.action(to_wire(TrialAction::Start));
   start.iteration(k);
   start.seed(e_.trial.seed);
   {
@@ -198,30 +198,30 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
     port_.wait(running ? 0.05 : 0.1);
     while (port_.take(st)) {
       if (st.request_id() != start.request_id()) continue;
-      if (st.state() == msg::PLANT_HOMING) last_heard = port_.now();
-      if (st.state() == msg::PLANT_RUNNING) {
+      if (st.state() == to_wire(PlantMode::Homing)) last_heard = port_.now();
+      if (st.state() == to_wire(PlantMode::Running)) {
         std::lock_guard<std::mutex> lock(mutex_);
         // The silence check counts from the start of running, not from the start request:
         // homing from an end stop takes 5.4 s, which read as "no state for 5 s" (seen in a test).
         if (!loop_.running) loop_.last_state = port_.now();
         loop_.running = true;
       }
-      if (st.state() == msg::PLANT_DONE && st.iteration() == k) {
+      if (st.state() == to_wire(PlantMode::Done) && st.iteration() == k) {
         std::lock_guard<std::mutex> lock(mutex_);
         if (core_.next_sample() == core_.samples()) return finish_iteration(k, t0);
         // Realtime: the plant ran every period, but the last states may have been skipped (it slept
         // through them) or still be on their way: 0.1 s for them, then the rest counts as skipped.
         if (realtime_ && done_seen < 0.0) done_seen = port_.now();
       }
-      if (st.state() == msg::PLANT_SAFE && latched_reason(st.safe_reason())) {
+      if (st.state() == to_wire(PlantMode::Safe) && latched_reason(st.safe_reason())) {
         health_.fault(k, "iteration " + std::to_string(k) + ": the rig reports a latched fault (" +
                              safe_reason_name(st.safe_reason()) +
                              "; pam-plant's log says which); waiting for an operator to inspect the rig and run "
                              "pamctl clear-fault");
         return wait_for_clear(k) ? Outcome::Rerun : std::optional<Outcome>{};
       }
-      if (st.state() == msg::PLANT_SAFE) {
-        if (st.safe_reason() == msg::SAFE_STATE_FAULT) {
+      if (st.state() == to_wire(PlantMode::Safe)) {
+        if (st.safe_reason() == to_wire(SafeReason::StateFault)) {
           health_.fault(k, "iteration " + std::to_string(k) + ": the plant state left its limits (diverged)");
           return Outcome::Diverged;
         }

@@ -6,6 +6,7 @@
 
 #include "services/common/profile_assembly.hpp"
 #include "services/common/wire.hpp"
+#include "services/common/wire_enums.hpp"
 #include "util/fnv1a.hpp"
 
 namespace pam::services {
@@ -42,7 +43,7 @@ std::optional<msg::MemoryReply> MemoryClient::request(msg::MemoryRequest req, co
 std::optional<Lineage> MemoryClient::open(const std::string& law, const std::string& config_hash,
                                           const std::string& former_hash, std::uint32_t width, std::uint64_t samples) {
   msg::MemoryRequest open;
-  open.kind(msg::MEM_OPEN);
+  open.kind(to_wire(MemoryRequestKind::Open));
   open.law(law);
   open.config_hash(config_hash);
   open.former_config_hash(former_hash);  // finds a lineage stored before the identity changed
@@ -61,7 +62,7 @@ std::optional<Lineage> MemoryClient::open(const std::string& law, const std::str
 std::optional<LoadedProfile> MemoryClient::load_latest(std::size_t size, std::uint32_t committed) {
   for (int attempt = 1; !port_.stop_requested(); ++attempt) {
     msg::MemoryRequest req;
-    req.kind(msg::MEM_LOAD_LATEST);
+    req.kind(to_wire(MemoryRequestKind::LoadLatest));
     auto r = request(req, "load the latest profile");
     if (!r) return std::nullopt;
     if (!r->ok()) {
@@ -115,7 +116,7 @@ bool MemoryClient::commit(std::uint32_t k, const std::vector<double>& profile) {
       continue;
     }
     msg::MemoryRequest req;
-    req.kind(msg::MEM_COMMIT);
+    req.kind(to_wire(MemoryRequestKind::Commit));
     req.iteration(k);
     req.transfer_id(transfer);
     req.checksum(checksum);

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "services/common/wire.hpp"
+#include "services/common/wire_enums.hpp"
 
 namespace pam::services {
 
@@ -51,7 +52,7 @@ void MemoryService::handle(const msg::MemoryRequest& req, std::uint64_t source) 
 
 Reply MemoryService::answer(const msg::MemoryRequest& req) {
   switch (req.kind()) {
-    case msg::MEM_OPEN: {
+    case to_wire(MemoryRequestKind::Open): {
       const Reply r = server_.open(req.law().to_string(), req.config_hash().to_string(), req.width(), req.samples(),
                                    req.former_config_hash().to_string());
       if (r.ok && server_.last_open_migrated()) {
@@ -69,9 +70,10 @@ Reply MemoryService::answer(const msg::MemoryRequest& req) {
       publish_status();
       return r;
     }
-    case msg::MEM_LOAD:
-    case msg::MEM_LOAD_LATEST: {
-      Reply r = server_.load(req.lineage_id(), req.kind() == msg::MEM_LOAD ? req.iteration() : 0, profile_);
+    case to_wire(MemoryRequestKind::Load):
+    case to_wire(MemoryRequestKind::LoadLatest): {
+      Reply r = server_.load(req.lineage_id(), req.kind() == to_wire(MemoryRequestKind::Load) ? req.iteration() : 0,
+                             profile_);
       r.transfer_id = ++download_id_;
       reply(req.request_id(), r);
       if (r.ok &&
@@ -80,7 +82,7 @@ Reply MemoryService::answer(const msg::MemoryRequest& req) {
         spdlog::warn("download {} of iteration {} did not go out whole", r.transfer_id, r.iteration);
       return r;
     }
-    case msg::MEM_COMMIT: {
+    case to_wire(MemoryRequestKind::Commit): {
       const Reply r = server_.commit(req.lineage_id(), req.iteration(), req.transfer_id(), req.checksum());
       if (r.ok)
         port_.health().event(r.iteration, "committed iteration " + std::to_string(r.iteration) + " of lineage " +

@@ -9,6 +9,7 @@
 
 #include "rig/module_safety.hpp"
 #include "services/common/wire.hpp"
+#include "services/common/wire_enums.hpp"
 
 namespace pam::services {
 
@@ -102,7 +103,7 @@ void PlantService::publish_state(double now) {
 void PlantService::on_trial(const msg::TrialCommand& t, double now) {
   if (t.request_id() == request_id_) return;  // a repeat of the command in force
   request_id_ = t.request_id();
-  if (t.action() == msg::TRIAL_START) {
+  if (t.action() == to_wire(TrialAction::Start)) {
     homing_since_ = now;
     core_.start(t.iteration(), t.seed(), now, t.request_id());
     if (core_.mode() == PlantMode::Safe)
@@ -114,11 +115,11 @@ void PlantService::on_trial(const msg::TrialCommand& t, double now) {
     sent_[0] = sent_[1] = Sent{};
     if (core_.mode() == PlantMode::Running) publish_state(now);
     last_progress_ = now;
-  } else if (t.action() == msg::TRIAL_ABORT) {
+  } else if (t.action() == to_wire(TrialAction::Abort)) {
     if (core_.mode() == PlantMode::Running || core_.mode() == PlantMode::Homing)
       core_.abort(SafeReason::Aborted, "aborted by the controller");
     publish_status();
-  } else if (t.action() == msg::TRIAL_FINISH) {
+  } else if (t.action() == to_wire(TrialAction::Finish)) {
     core_.finish();
     port_.health().event(core_.iteration(), "the experiment is finished");
     publish_status();
@@ -126,7 +127,7 @@ void PlantService::on_trial(const msg::TrialCommand& t, double now) {
 }
 
 void PlantService::on_operator(const msg::OperatorCommand& op, double now) {
-  if (op.request_id() == operator_id_ || op.action() != msg::OPERATOR_CLEAR_FAULT) return;
+  if (op.request_id() == operator_id_ || op.action() != to_wire(OperatorAction::ClearFault)) return;
   operator_id_ = op.request_id();
   if (core_.clear_fault(now)) {
     spdlog::warn("the operator cleared the latched rig fault");
