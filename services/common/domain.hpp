@@ -50,6 +50,20 @@ struct HealthView {
   std::string message;
 };
 
+// pam/<rig>/memory/request: what a controller asks of pam-memory.
+struct MemoryRequestView {
+  std::uint64_t request_id = 0;
+  std::uint32_t kind = 0;  // MEM_* of pam_memory.idl (MemoryRequestKind); another number is answered with an error
+  std::string law, config_hash;    // Open
+  std::uint32_t width = 0;         // Open: the profile's doubles per sample
+  std::uint64_t samples = 0;       // Open
+  std::uint64_t lineage_id = 0;    // Load, LoadLatest, Commit
+  std::uint32_t iteration = 0;     // Load, Commit
+  std::uint64_t transfer_id = 0;   // Commit: the upload
+  std::uint64_t checksum = 0;      // Commit: of the whole profile
+  std::string former_config_hash;  // Open: the same experiment's hash by the former formula (empty: none)
+};
+
 // pam-memory's answer to a request (pam/<rig>/memory/reply without its request id).
 struct Reply {
   bool ok = false;

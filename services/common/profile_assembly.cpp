@@ -6,6 +6,44 @@
 
 namespace pam::services {
 
+std::size_t chunk_count(std::size_t size) noexcept {
+  return std::max<std::size_t>(1, (size + kChunkDoubles - 1) / kChunkDoubles);
+}
+
+Chunk chunk_of(std::uint64_t lineage_id, std::uint32_t iteration, std::uint64_t transfer_id,
+               const std::vector<double>& data, std::size_t i) noexcept {
+  const std::size_t offset = i * kChunkDoubles;
+  const std::size_t count = offset < data.size() ? std::min(kChunkDoubles, data.size() - offset) : 0;
+  Chunk c;
+  c.lineage_id = lineage_id;
+  c.iteration = iteration;
+  c.transfer_id = transfer_id;
+  c.chunk = static_cast<std::uint32_t>(i);
+  c.chunks = static_cast<std::uint32_t>(chunk_count(data.size()));
+  c.count = static_cast<std::uint32_t>(count);
+  c.offset = offset;
+  c.checksum = util::profile_checksum(data.data() + (count ? offset : 0), count);
+  c.data = data.data() + (count ? offset : 0);
+  c.capacity = static_cast<std::uint32_t>(count);
+  return c;
+}
+
+bool send_profile(const std::function<bool(const Chunk&)>& write, const std::function<void()>& pause,
+                  std::uint64_t lineage_id, std::uint32_t iteration, std::uint64_t transfer_id,
+                  const std::vector<double>& data) {
+  const std::size_t chunks = chunk_count(data.size());
+  for (std::size_t i = 0; i < chunks; ++i) {
+    const Chunk c = chunk_of(lineage_id, iteration, transfer_id, data, i);
+    bool written = false;
+    for (int attempt = 0; attempt < 500 && !written; ++attempt) {
+      written = write(c);
+      if (!written) pause();
+    }
+    if (!written) return false;
+  }
+  return true;
+}
+
 void ProfileAssembler::expect(std::uint64_t transfer_id, std::size_t size, std::uint64_t lineage_id,
                               std::uint32_t iteration) {
   transfer_id_ = transfer_id;

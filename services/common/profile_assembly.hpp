@@ -3,7 +3,9 @@
 // message's array (wire::view() makes one of a msg::ProfileChunk).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,6 +25,20 @@ struct Chunk {
   const double* data = nullptr;
   std::uint32_t capacity = UINT32_MAX;  // doubles available at data (the message's array size)
 };
+
+// Doubles per chunk: CHUNK_DOUBLES of pam_memory.idl (checked in services/common/wire.cpp).
+constexpr std::size_t kChunkDoubles = 4096;
+// How many chunks a profile of `size` doubles takes (at least one).
+std::size_t chunk_count(std::size_t size) noexcept;
+// Chunk i of a profile: its slice of `data` (a view into it), its place and its checksum.
+Chunk chunk_of(std::uint64_t lineage_id, std::uint32_t iteration, std::uint64_t transfer_id,
+               const std::vector<double>& data, std::size_t i) noexcept;
+// Cuts a whole profile into chunks and hands each to `write`. A write that fails (a full history:
+// the reader has not acknowledged enough yet) is tried again after `pause()`, up to 500 times per
+// chunk (5 s with a 10 ms pause). False when a chunk could not be written (the reader is gone or stuck).
+bool send_profile(const std::function<bool(const Chunk&)>& write, const std::function<void()>& pause,
+                  std::uint64_t lineage_id, std::uint32_t iteration, std::uint64_t transfer_id,
+                  const std::vector<double>& data);
 
 enum class ChunkResult { Ignored, Accepted, Rejected };
 

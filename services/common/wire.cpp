@@ -22,6 +22,7 @@ static_assert(to_wire(HealthKind::Alive) == msg::HEALTH_ALIVE && to_wire(HealthK
 static_assert(to_wire(TrialAction::Start) == msg::TRIAL_START && to_wire(TrialAction::Abort) == msg::TRIAL_ABORT &&
               to_wire(TrialAction::Finish) == msg::TRIAL_FINISH);
 static_assert(to_wire(OperatorAction::ClearFault) == msg::OPERATOR_CLEAR_FAULT);
+static_assert(kChunkDoubles == msg::CHUNK_DOUBLES);
 static_assert(to_wire(MemoryRequestKind::Open) == msg::MEM_OPEN &&
               to_wire(MemoryRequestKind::LoadLatest) == msg::MEM_LOAD_LATEST &&
               to_wire(MemoryRequestKind::Load) == msg::MEM_LOAD &&
@@ -204,47 +205,85 @@ msg::MemoryReply to_wire(std::uint64_t request_id, const Reply& r) {
   return m;
 }
 
+Reply from_wire(const msg::MemoryReply& m) {
+  Reply r;
+  r.ok = m.ok();
+  r.error = m.error().to_string();
+  r.lineage_id = m.lineage_id();
+  r.iteration = m.iteration();
+  r.transfer_id = m.transfer_id();
+  r.checksum = m.checksum();
+  r.fatal = m.fatal();
+  return r;
+}
+
+msg::MemoryRequest to_wire(const MemoryRequestView& r) {
+  msg::MemoryRequest m;
+  m.request_id(r.request_id);
+  m.kind(r.kind);
+  m.law(r.law.substr(0, 64));
+  m.config_hash(r.config_hash.substr(0, 32));
+  m.width(r.width);
+  m.samples(r.samples);
+  m.lineage_id(r.lineage_id);
+  m.iteration(r.iteration);
+  m.transfer_id(r.transfer_id);
+  m.checksum(r.checksum);
+  m.former_config_hash(r.former_config_hash.substr(0, 32));
+  return m;
+}
+
+MemoryRequestView from_wire(const msg::MemoryRequest& m) {
+  MemoryRequestView r;
+  r.request_id = m.request_id();
+  r.kind = m.kind();
+  r.law = m.law().to_string();
+  r.config_hash = m.config_hash().to_string();
+  r.width = m.width();
+  r.samples = m.samples();
+  r.lineage_id = m.lineage_id();
+  r.iteration = m.iteration();
+  r.transfer_id = m.transfer_id();
+  r.checksum = m.checksum();
+  r.former_config_hash = m.former_config_hash().to_string();
+  return r;
+}
+
 Chunk view(const msg::ProfileChunk& c) noexcept {
   return {c.lineage_id(), c.iteration(), c.transfer_id(), c.chunk(),       c.chunks(),
           c.count(),      c.offset(),    c.checksum(),    c.data().data(), msg::CHUNK_DOUBLES};
 }
 
-std::size_t chunk_count(std::size_t size) noexcept {
-  return std::max<std::size_t>(1, (size + msg::CHUNK_DOUBLES - 1) / msg::CHUNK_DOUBLES);
+void to_wire(const Chunk& c, msg::ProfileChunk& out) noexcept {
+  out.lineage_id(c.lineage_id);
+  out.iteration(c.iteration);
+  out.transfer_id(c.transfer_id);
+  out.chunk(c.chunk);
+  out.chunks(c.chunks);
+  const std::uint32_t count = std::min<std::uint32_t>(c.count, msg::CHUNK_DOUBLES);
+  out.count(count);
+  out.offset(c.offset);
+  out.checksum(c.checksum);
+  if (count > 0) std::copy(c.data, c.data + count, out.data().begin());
 }
+
+std::size_t chunk_count(std::size_t size) noexcept { return services::chunk_count(size); }
 
 void fill_chunk(msg::ProfileChunk& c, std::uint64_t lineage_id, std::uint32_t iteration, std::uint64_t transfer_id,
                 const std::vector<double>& data, std::size_t i) {
-  const std::size_t per = msg::CHUNK_DOUBLES;
-  const std::size_t offset = i * per;
-  const std::size_t count = std::min(per, data.size() - offset);
-  c.lineage_id(lineage_id);
-  c.iteration(iteration);
-  c.transfer_id(transfer_id);
-  c.chunk(static_cast<std::uint32_t>(i));
-  c.chunks(static_cast<std::uint32_t>(chunk_count(data.size())));
-  c.count(static_cast<std::uint32_t>(count));
-  c.offset(offset);
-  c.checksum(util::profile_checksum(data.data() + offset, count));
-  std::copy(data.begin() + static_cast<std::ptrdiff_t>(offset),
-            data.begin() + static_cast<std::ptrdiff_t>(offset + count), c.data().begin());
+  to_wire(chunk_of(lineage_id, iteration, transfer_id, data, i), c);
 }
 
 bool send_profile(const std::function<bool(const msg::ProfileChunk&)>& write, const std::function<void()>& pause,
                   std::uint64_t lineage_id, std::uint32_t iteration, std::uint64_t transfer_id,
                   const std::vector<double>& data) {
-  const std::size_t chunks = chunk_count(data.size());
-  msg::ProfileChunk c;
-  for (std::size_t i = 0; i < chunks; ++i) {
-    fill_chunk(c, lineage_id, iteration, transfer_id, data, i);
-    bool written = false;
-    for (int attempt = 0; attempt < 500 && !written; ++attempt) {
-      written = write(c);
-      if (!written) pause();
-    }
-    if (!written) return false;
-  }
-  return true;
+  msg::ProfileChunk m;
+  return services::send_profile(
+      [&](const Chunk& c) {
+        to_wire(c, m);
+        return write(m);
+      },
+      pause, lineage_id, iteration, transfer_id, data);
 }
 
 }  // namespace pam::services::wire

@@ -45,17 +45,22 @@ HealthView from_wire(const msg::Health& h);
 
 // pam/<rig>/memory/reply (the error is cut to 255 characters).
 msg::MemoryReply to_wire(std::uint64_t request_id, const Reply& r);
+Reply from_wire(const msg::MemoryReply& m);  // (its request id: m.request_id())
+
+// pam/<rig>/memory/request (the strings are cut to the IDL's bounds: law 64, the hashes 32).
+msg::MemoryRequest to_wire(const MemoryRequestView& r);
+MemoryRequestView from_wire(const msg::MemoryRequest& m);
 
 // pam/<rig>/memory/upload and download: a view into the message (valid while it lives).
 Chunk view(const msg::ProfileChunk& c) noexcept;
-// How many chunks a profile of `size` doubles takes (at least one).
+// A chunk into a message the caller keeps (its `count` doubles copied; at most CHUNK_DOUBLES).
+void to_wire(const Chunk& c, msg::ProfileChunk& out) noexcept;
+// How many chunks a profile of `size` doubles takes (at least one): services::chunk_count.
 std::size_t chunk_count(std::size_t size) noexcept;
-// Chunk i of a profile: its slice of the data, its place and its checksum.
+// Chunk i of a profile (services::chunk_of) into a message.
 void fill_chunk(msg::ProfileChunk& c, std::uint64_t lineage_id, std::uint32_t iteration, std::uint64_t transfer_id,
                 const std::vector<double>& data, std::size_t i);
-// Cuts a whole profile into chunks and hands each to `write`. A write that fails (a full history:
-// the reader has not acknowledged enough yet) is tried again after `pause()`, up to 500 times per
-// chunk (5 s with a 10 ms pause). False when a chunk could not be written (the reader is gone or stuck).
+// services::send_profile with each chunk in a message (for a writer of msg::ProfileChunk).
 bool send_profile(const std::function<bool(const msg::ProfileChunk&)>& write, const std::function<void()>& pause,
                   std::uint64_t lineage_id, std::uint32_t iteration, std::uint64_t transfer_id,
                   const std::vector<double>& data);

@@ -18,6 +18,7 @@
 #include "services/common/realtime.hpp"
 #include "services/common/rigs.hpp"
 #include "services/common/service_main.hpp"
+#include "services/common/wire.hpp"
 #include "services/memory/memory_service.hpp"
 #include "services/memory/store_tool.hpp"
 #include "util/clock.hpp"
@@ -36,12 +37,23 @@ class DdsMemoryPort final : public MemoryPort {
         download_w_(ctx.writer<msg::ProfileChunkPubSubType>(bus::topic::memory_download(), rig)),
         status_w_(ctx.writer<msg::StoreStatusPubSubType>(bus::topic::memory_status(), rig)),
         health_(ctx, rig, "memory", run_dir) {}
-  void send(const msg::MemoryReply& m) override { reply_w_.write(m); }
-  void send(const msg::StoreStatus& m) override { status_w_.write(m); }
-  bool send(const msg::ProfileChunk& m) override { return download_w_.write(m); }
-  bool take(msg::MemoryRequest& m) override { return request_r_.take(m, &source_); }
+  void send(std::uint64_t request_id, const Reply& r) override { reply_w_.write(wire::to_wire(request_id, r)); }
+  void send(const StoreView& s) override { status_w_.write(wire::to_wire(s)); }
+  bool send(const Chunk& c) override {
+    wire::to_wire(c, download_);
+    return download_w_.write(download_);
+  }
+  bool take(MemoryRequestView& r) override {
+    if (!request_r_.take(request_, &source_)) return false;
+    r = wire::from_wire(request_);
+    return true;
+  }
   std::uint64_t request_source() const override { return source_; }
-  bool take(msg::ProfileChunk& m) override { return upload_r_.take(m); }
+  bool take(Chunk& c) override {
+    if (!upload_r_.take(upload_)) return false;
+    c = wire::view(upload_);
+    return true;
+  }
   void sleep(double seconds) override { std::this_thread::sleep_for(std::chrono::duration<double>(seconds)); }
   HealthSink& health() override { return health_; }
   void ready() { health_.ready(); }
@@ -54,6 +66,10 @@ class DdsMemoryPort final : public MemoryPort {
   bus::Writer<msg::StoreStatus> status_w_;
   HealthPublisher health_;
   std::uint64_t source_ = 0;  // the writer of the last request taken
+  // Kept messages (a ProfileChunk holds 32 KiB): the upload taken last (its chunk's data points
+  // into it until the next take), the download being written, the request taken last.
+  msg::ProfileChunk upload_, download_;
+  msg::MemoryRequest request_;
 };
 
 std::string g_rigs;  // --rigs a,b,c: one store for several rigs

@@ -2,7 +2,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include "services/common/wire.hpp"
 #include "services/common/wire_enums.hpp"
 
 namespace pam::services {
@@ -16,11 +15,10 @@ void MemoryService::start(double now) {
 }
 
 void MemoryService::poll(double now) {
-  msg::ProfileChunk chunk;
+  Chunk chunk;
   while (port_.take(chunk))
-    if (!server_.chunk(wire::view(chunk)))
-      spdlog::warn("rejected chunk {} of transfer {}", chunk.chunk(), chunk.transfer_id());
-  msg::MemoryRequest req;
+    if (!server_.chunk(chunk)) spdlog::warn("rejected chunk {} of transfer {}", chunk.chunk, chunk.transfer_id);
+  MemoryRequestView req;
   while (port_.take(req)) handle(req, port_.request_source());
   if (now - last_status_ > 1.0) {
     publish_status();
@@ -29,11 +27,11 @@ void MemoryService::poll(double now) {
   port_.health().tick(last_iteration_);
 }
 
-void MemoryService::handle(const msg::MemoryRequest& req, std::uint64_t source) {
-  const RequestKey key{source, req.request_id()};
+void MemoryService::handle(const MemoryRequestView& req, std::uint64_t source) {
+  const RequestKey key{source, req.request_id};
   if (const auto seen = answered_.find(key); seen != answered_.end()) {
     ++repeated_;
-    reply(req.request_id(), seen->second);  // the same answer; a download is not sent again
+    reply(req.request_id, seen->second);  // the same answer; a download is not sent again
     return;
   }
   const Reply r = answer(req);
@@ -50,58 +48,56 @@ void MemoryService::handle(const msg::MemoryRequest& req, std::uint64_t source) 
   }
 }
 
-Reply MemoryService::answer(const msg::MemoryRequest& req) {
-  switch (req.kind()) {
+Reply MemoryService::answer(const MemoryRequestView& req) {
+  switch (req.kind) {
     case to_wire(MemoryRequestKind::Open): {
-      const Reply r = server_.open(req.law().to_string(), req.config_hash().to_string(), req.width(), req.samples(),
-                                   req.former_config_hash().to_string());
+      const Reply r = server_.open(req.law, req.config_hash, req.width, req.samples, req.former_config_hash);
       if (r.ok && server_.last_open_migrated()) {
         if (!server_.last_open_former_rig().empty())
           spdlog::info("lineage {}: found under the rig's former name '{}', continued as '{}'", r.lineage_id,
                        server_.last_open_former_rig(), rig_);
         else
           spdlog::info("lineage {}: found under its former config hash {}, continued as {}", r.lineage_id,
-                       req.former_config_hash().to_string(), req.config_hash().to_string());
+                       req.former_config_hash, req.config_hash);
       }
       if (r.ok)
-        spdlog::info("lineage {} ({}/{}/{}): latest committed iteration {}", r.lineage_id, rig_, req.law().to_string(),
-                     req.config_hash().to_string(), r.iteration);
-      reply(req.request_id(), r);
+        spdlog::info("lineage {} ({}/{}/{}): latest committed iteration {}", r.lineage_id, rig_, req.law,
+                     req.config_hash, r.iteration);
+      reply(req.request_id, r);
       publish_status();
       return r;
     }
     case to_wire(MemoryRequestKind::Load):
     case to_wire(MemoryRequestKind::LoadLatest): {
-      Reply r = server_.load(req.lineage_id(), req.kind() == to_wire(MemoryRequestKind::Load) ? req.iteration() : 0,
-                             profile_);
+      Reply r =
+          server_.load(req.lineage_id, req.kind == to_wire(MemoryRequestKind::Load) ? req.iteration : 0, profile_);
       r.transfer_id = ++download_id_;
-      reply(req.request_id(), r);
-      if (r.ok &&
-          !wire::send_profile([this](const msg::ProfileChunk& c) { return port_.send(c); },
-                              [this] { port_.sleep(0.01); }, r.lineage_id, r.iteration, r.transfer_id, profile_))
+      reply(req.request_id, r);
+      if (r.ok && !send_profile([this](const Chunk& c) { return port_.send(c); }, [this] { port_.sleep(0.01); },
+                                r.lineage_id, r.iteration, r.transfer_id, profile_))
         spdlog::warn("download {} of iteration {} did not go out whole", r.transfer_id, r.iteration);
       return r;
     }
     case to_wire(MemoryRequestKind::Commit): {
-      const Reply r = server_.commit(req.lineage_id(), req.iteration(), req.transfer_id(), req.checksum());
+      const Reply r = server_.commit(req.lineage_id, req.iteration, req.transfer_id, req.checksum);
       if (r.ok)
         port_.health().event(r.iteration, "committed iteration " + std::to_string(r.iteration) + " of lineage " +
                                               std::to_string(r.lineage_id));
-      reply(req.request_id(), r);
+      reply(req.request_id, r);
       publish_status();
       return r;
     }
     default: {
       Reply r;
-      r.error = "memory: unknown request kind " + std::to_string(req.kind());
-      reply(req.request_id(), r);
+      r.error = "memory: unknown request kind " + std::to_string(req.kind);
+      reply(req.request_id, r);
       return r;
     }
   }
 }
 
 void MemoryService::reply(std::uint64_t request_id, const Reply& r) {
-  port_.send(wire::to_wire(request_id, r));
+  port_.send(request_id, r);
   if (!r.ok) spdlog::warn("request {}: {}", request_id, r.error);
 }
 
@@ -124,7 +120,7 @@ void MemoryService::publish_status() {
   s.commits = server_.commits();
   s.rejected_chunks = server_.rejected_chunks();
   s.quarantined = static_cast<std::uint32_t>(store_.quarantined().size());
-  port_.send(wire::to_wire(s));
+  port_.send(s);
 }
 
 }  // namespace pam::services

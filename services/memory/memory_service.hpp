@@ -3,7 +3,8 @@
 // publishes the store's status after every change and once a second. Requests are idempotent: a
 // request seen again (the controller sends it again every second until its reply comes) gets the
 // reply it got the first time, and a download is not served twice. Driven through a MemoryPort
-// and the time given to poll(); pam-memory's app puts DDS behind the port.
+// and the time given to poll(); pam-memory's app puts DDS behind the port (the domain's types here,
+// services/common/wire.hpp maps them to the IDL's there).
 #pragma once
 
 #include <cstdint>
@@ -12,8 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "pam_memory.h"
+#include "services/common/domain.hpp"
 #include "services/common/health_sink.hpp"
+#include "services/common/profile_assembly.hpp"
 #include "services/memory/memory_server.hpp"
 
 namespace pam::services {
@@ -21,16 +23,17 @@ namespace pam::services {
 class MemoryPort {
  public:
   virtual ~MemoryPort() = default;
-  virtual void send(const msg::MemoryReply& m) = 0;  // pam/<rig>/memory/reply
-  virtual void send(const msg::StoreStatus& m) = 0;  // pam/<rig>/memory/status
+  virtual void send(std::uint64_t request_id, const Reply& r) = 0;  // pam/<rig>/memory/reply
+  virtual void send(const StoreView& s) = 0;                        // pam/<rig>/memory/status
   // pam/<rig>/memory/download. False when the writer cannot take it now (its history is full).
-  virtual bool send(const msg::ProfileChunk& m) = 0;
-  virtual bool take(msg::MemoryRequest& m) = 0;
+  virtual bool send(const Chunk& c) = 0;
+  virtual bool take(MemoryRequestView& r) = 0;
   // Who sent the request take() gave last (the writer's identity on the bus): a controller's
   // session. Its repeated requests get the first answer again; another session's request with the
   // same id (ids start from the wall clock) is answered on its own (issue 26). 0: one session.
   virtual std::uint64_t request_source() const { return 0; }
-  virtual bool take(msg::ProfileChunk& m) = 0;  // pam/<rig>/memory/upload
+  // pam/<rig>/memory/upload: the chunk's data stays valid until the next take.
+  virtual bool take(Chunk& c) = 0;
   virtual void sleep(double seconds) = 0;
   virtual HealthSink& health() = 0;
 };
@@ -45,8 +48,8 @@ class MemoryService {
   const MemoryServer& server() const noexcept { return server_; }
 
  private:
-  void handle(const msg::MemoryRequest& req, std::uint64_t source);
-  Reply answer(const msg::MemoryRequest& req);
+  void handle(const MemoryRequestView& req, std::uint64_t source);
+  Reply answer(const MemoryRequestView& req);
   void reply(std::uint64_t request_id, const Reply& r);
   void publish_status();
 

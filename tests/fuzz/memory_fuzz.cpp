@@ -56,34 +56,41 @@ class Port final : public services::MemoryPort, public services::HealthSink {
   std::vector<Download> downloads;        // one per reply, the chunks sent after it
   std::uint64_t refuse_downloads = 0;
 
-  void send(const msg::MemoryReply& m) override {
+  // The port speaks the domain; the fake keeps the wire's messages (through services/common/wire,
+  // as pam-memory's app does).
+  void send(std::uint64_t request_id, const Reply& r) override {
+    const msg::MemoryReply m = services::wire::to_wire(request_id, r);
     replies.push_back(m);
     downloads.push_back({m, {}, 0});
   }
-  void send(const msg::StoreStatus&) override {}
-  bool send(const msg::ProfileChunk& m) override {
+  void send(const services::StoreView&) override {}
+  bool send(const services::Chunk& c) override {
     PAM_FUZZ_CHECK(!downloads.empty());  // a download follows its reply
     if (refuse_downloads > 0) {
       --refuse_downloads;
       ++downloads.back().refusals;
       return false;
     }
-    downloads.back().chunks.push_back(m);
+    downloads.back().chunks.emplace_back();
+    services::wire::to_wire(c, downloads.back().chunks.back());
     return true;
   }
-  bool take(msg::MemoryRequest& m) override {
+  bool take(services::MemoryRequestView& r) override {
     if (requests.empty()) return false;
-    m = requests.front();
+    const msg::MemoryRequest m = requests.front();
     requests.pop_front();
     taken.push_back(m);
+    r = services::wire::from_wire(m);
     return true;
   }
-  bool take(msg::ProfileChunk& m) override {
+  bool take(services::Chunk& c) override {
     if (uploads.empty()) return false;
-    m = uploads.front();
+    upload = uploads.front();
     uploads.pop_front();
+    c = services::wire::view(upload);  // valid until the next take
     return true;
   }
+  msg::ProfileChunk upload;  // the upload taken last
   void sleep(double) override {}
   HealthSink& health() override { return *this; }
   void tick(std::uint32_t) override {}

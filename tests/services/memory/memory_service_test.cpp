@@ -35,15 +35,20 @@ class FakeMemoryPort final : public MemoryPort, public HealthSink {
   std::vector<std::string> events;
   int refuse_downloads = 0;
 
-  void send(const msg::MemoryReply& m) override { replies.push_back(m); }
-  void send(const msg::StoreStatus& m) override { statuses.push_back(m); }
-  bool send(const msg::ProfileChunk& m) override {
+  // The port speaks the domain; the fake keeps what it carries as the wire's messages (through
+  // services/common/wire, as pam-memory's app does), so the checks below read what a peer reads.
+  void send(std::uint64_t request_id, const Reply& r) override { replies.push_back(wire::to_wire(request_id, r)); }
+  void send(const StoreView& s) override { statuses.push_back(wire::to_wire(s)); }
+  bool send(const Chunk& c) override {
     if (refuse_downloads > 0) return --refuse_downloads, false;
-    downloads.push_back(m);
+    downloads.emplace_back();
+    wire::to_wire(c, downloads.back());
     return true;
   }
-  bool take(msg::MemoryRequest& m) override {
+  bool take(MemoryRequestView& r) override {
+    msg::MemoryRequest m;
     if (!testing_support::take_front(requests, m)) return false;
+    r = wire::from_wire(m);
     source = sources.empty() ? 0 : sources.front();
     if (!sources.empty()) sources.pop_front();
     return true;
@@ -51,7 +56,12 @@ class FakeMemoryPort final : public MemoryPort, public HealthSink {
   std::uint64_t request_source() const override { return source; }
   std::deque<std::uint64_t> sources;  // the sender of each request, in order (none: one session)
   std::uint64_t source = 0;
-  bool take(msg::ProfileChunk& m) override { return testing_support::take_front(uploads, m); }
+  bool take(Chunk& c) override {
+    if (!testing_support::take_front(uploads, upload)) return false;
+    c = wire::view(upload);  // valid until the next take, as the app's
+    return true;
+  }
+  msg::ProfileChunk upload;  // the upload taken last
   void sleep(double) override {}
   HealthSink& health() override { return *this; }
   void tick(std::uint32_t) override {}
