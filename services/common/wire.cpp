@@ -249,6 +249,10 @@ MemoryRequestView from_wire(const msg::MemoryRequest& m) {
   return r;
 }
 
+void for_each_sample(const msg::ControllerTelemetry& t, const std::function<void(const TelemetrySample&)>& fn) {
+  for (std::uint32_t i = 0; i < t.count() && i < msg::TELEMETRY_ROWS; ++i) fn(from_wire(t.iteration(), t.rows()[i]));
+}
+
 Chunk view(const msg::ProfileChunk& c) noexcept {
   return {c.lineage_id(), c.iteration(), c.transfer_id(), c.chunk(),       c.chunks(),
           c.count(),      c.offset(),    c.checksum(),    c.data().data(), msg::CHUNK_DOUBLES};

@@ -23,6 +23,7 @@
 #include "services/common/realtime.hpp"
 #include "services/common/rigs.hpp"
 #include "services/common/service_main.hpp"
+#include "services/common/wire.hpp"
 #include "services/monitor/live_server.hpp"
 #include "services/monitor/monitor_service.hpp"
 #include "util/clock.hpp"
@@ -147,11 +148,12 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
   while (!g_stop) {
     ctx.wait(0.2);
     for (auto& w : watches) {
-      while (w->telemetry.take(t)) w->service->on_telemetry(t);
-      while (w->metrics.take(m)) w->service->on_summary(m);
-      while (w->status.take(st)) w->service->on_status(st);
-      while (w->store.take(ss)) w->service->on_store(ss);
-      while (w->health.take(h)) w->service->on_health(h, seconds_now());
+      while (w->telemetry.take(t))
+        wire::for_each_sample(t, [&](const TelemetrySample& s) { w->service->on_telemetry(s); });
+      while (w->metrics.take(m)) w->service->on_summary(wire::from_wire(m));
+      while (w->status.take(st)) w->service->on_status(wire::from_wire(st));
+      while (w->store.take(ss)) w->service->on_store(wire::from_wire(ss));
+      while (w->health.take(h)) w->service->on_health(wire::from_wire(h), seconds_now());
       w->service->check_silence(seconds_now());
     }
     liveness.beat();

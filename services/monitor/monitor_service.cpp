@@ -4,7 +4,6 @@
 
 #include <cstdio>
 
-#include "services/common/wire.hpp"
 #include "services/common/wire_enums.hpp"
 
 namespace pam::services {
@@ -17,23 +16,19 @@ MonitorService::MonitorService(const config::Experiment& e, const std::string& r
   std::fflush(table_);
 }
 
-void MonitorService::on_telemetry(const msg::ControllerTelemetry& t) {
-  for (std::uint32_t i = 0; i < t.count() && i < msg::TELEMETRY_ROWS; ++i) {
-    const TelemetrySample s = wire::from_wire(t.iteration(), t.rows()[i]);
-    if (live_) live_->add(s);
-    if (const auto done = core_.add(s)) {
-      if (live_) live_->summary(*done);
-      std::fprintf(table_, "%5u %10.4g %6s %7s %10.4g %10.4g %9.4g %8llu\n", done->iteration, done->J,
-                   done->constraint_ok ? "yes" : "NO", done->theorem_bound_ok ? "yes" : "NO", done->max_abs_e1,
-                   done->max_abs_e1_after_settle, done->max_abs_u,
-                   static_cast<unsigned long long>(done->valve_clipped_samples));
-      std::fflush(table_);
-    }
+void MonitorService::on_telemetry(const TelemetrySample& s) {
+  if (live_) live_->add(s);
+  if (const auto done = core_.add(s)) {
+    if (live_) live_->summary(*done);
+    std::fprintf(table_, "%5u %10.4g %6s %7s %10.4g %10.4g %9.4g %8llu\n", done->iteration, done->J,
+                 done->constraint_ok ? "yes" : "NO", done->theorem_bound_ok ? "yes" : "NO", done->max_abs_e1,
+                 done->max_abs_e1_after_settle, done->max_abs_u,
+                 static_cast<unsigned long long>(done->valve_clipped_samples));
+    std::fflush(table_);
   }
 }
 
-void MonitorService::on_summary(const msg::IterationSummary& m) {
-  const math::IterationMetrics r = wire::from_wire(m);
+void MonitorService::on_summary(const math::IterationMetrics& r) {
   if (const auto diff = core_.reported(r)) {
     spdlog::warn("MISMATCH {}", *diff);
     ++mismatches_;
@@ -46,33 +41,31 @@ void MonitorService::on_summary(const msg::IterationSummary& m) {
   if (live_) live_->summary(r, core_.recomputed(r.iteration));
 }
 
-void MonitorService::on_status(const msg::TrialStatus& st) {
-  const PlantView view = wire::from_wire(st);
-  if (live_) live_->plant(view);
+void MonitorService::on_status(const PlantView& st) {
+  if (live_) live_->plant(st);
   const std::string tmp = run_dir_ + "/.progress.txt", file = run_dir_ + "/progress.txt";
   if (std::FILE* f = std::fopen(tmp.c_str(), "w")) {
-    std::fprintf(f, "%u %llu %llu %s\n", st.iteration(), static_cast<unsigned long long>(st.samples_done()),
-                 static_cast<unsigned long long>(st.samples_total()), plant_state_name(view.state));
+    std::fprintf(f, "%u %llu %llu %s\n", st.iteration, static_cast<unsigned long long>(st.samples_done),
+                 static_cast<unsigned long long>(st.samples_total), plant_state_name(st.state));
     if (std::fclose(f) == 0) std::rename(tmp.c_str(), file.c_str());
   }
-  if (st.safe_events() > last_safe_) {
-    spdlog::warn("plant went safe in iteration {} (reason {}; {} safe events so far)", st.iteration(), st.safe_reason(),
-                 st.safe_events());
-    last_safe_ = st.safe_events();
+  if (st.safe_events > last_safe_) {
+    spdlog::warn("plant went safe in iteration {} (reason {}; {} safe events so far)", st.iteration, st.safe_reason,
+                 st.safe_events);
+    last_safe_ = st.safe_events;
   }
 }
 
-void MonitorService::on_store(const msg::StoreStatus& ss) {
-  if (live_) live_->store(wire::from_wire(ss));
-  if (ss.latest_iteration() != last_store_iteration_) {
-    spdlog::info("memory holds iteration {} of lineage {} ({} bytes, checksum {:016x})", ss.latest_iteration(),
-                 ss.lineage_id(), ss.latest_bytes(), ss.latest_checksum());
-    last_store_iteration_ = ss.latest_iteration();
+void MonitorService::on_store(const StoreView& ss) {
+  if (live_) live_->store(ss);
+  if (ss.latest_iteration != last_store_iteration_) {
+    spdlog::info("memory holds iteration {} of lineage {} ({} bytes, checksum {:016x})", ss.latest_iteration,
+                 ss.lineage_id, ss.latest_bytes, ss.latest_checksum);
+    last_store_iteration_ = ss.latest_iteration;
   }
 }
 
-void MonitorService::on_health(const msg::Health& m, double now) {
-  const HealthView h = wire::from_wire(m);
+void MonitorService::on_health(const HealthView& h, double now) {
   if (live_) live_->health(h, now);
   last_seen_[h.service] = now;
   if (silent_[h.service]) {

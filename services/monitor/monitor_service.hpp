@@ -1,7 +1,8 @@
 // pam-monitor's loop, apart from DDS: each message taken from its topics goes to one of the on_*
 // methods; it recomputes the metrics (MonitorCore), prints the live table, feeds the live page,
 // compares with what the controller reported, and notices services that went silent (a clock
-// given to on_health() and check_silence()). Writes nothing on DDS.
+// given to on_health() and check_silence()). Writes nothing on DDS; takes the domain's types
+// (pam-monitor's app maps the messages with services/common/wire).
 #pragma once
 
 #include <cstdint>
@@ -9,10 +10,8 @@
 #include <map>
 #include <string>
 
-#include "pam_health.h"
-#include "pam_memory.h"
-#include "pam_telemetry.h"
-#include "pam_trial.h"
+#include "math/metrics.hpp"
+#include "services/common/domain.hpp"
 #include "services/monitor/live_feed.hpp"
 #include "services/monitor/monitor_core.hpp"
 
@@ -24,13 +23,14 @@ class MonitorService {
   MonitorService(const config::Experiment& e, const std::string& run_dir, bool traces, double trace_period,
                  LiveFeed* live, std::FILE* table);
 
-  void on_telemetry(const msg::ControllerTelemetry& t);
-  void on_summary(const msg::IterationSummary& m);
+  // One sample of controller/telemetry (a batch's rows: wire::for_each_sample).
+  void on_telemetry(const TelemetrySample& s);
+  void on_summary(const math::IterationMetrics& r);
   // Also writes RUN_DIR/progress.txt (what pamctl run shows within an iteration): one line
   // "ITERATION SAMPLES_DONE SAMPLES_TOTAL STATE", replaced whole (written aside, then renamed).
-  void on_status(const msg::TrialStatus& s);
-  void on_store(const msg::StoreStatus& s);
-  void on_health(const msg::Health& h, double now);
+  void on_status(const PlantView& s);
+  void on_store(const StoreView& s);
+  void on_health(const HealthView& h, double now);
   // Services not heard for 3 s are reported once (and again when they are back); the page gets
   // the monitor's counters.
   void check_silence(double now);

@@ -230,7 +230,7 @@ class Harness {
     }
     t.count(in_.pick(16) == 15 ? in_.integral<std::uint32_t>() : rows);
     if (in_.pick(16) == 15) t.iteration(in_.near<std::uint32_t>(k_));
-    service_.on_telemetry(t);
+    services::wire::for_each_sample(t, [&](const TelemetrySample& s) { service_.on_telemetry(s); });
     if (next_ >= e_.trial.samples() && in_.pick(2)) new_iteration();
   }
   // A whole iteration, batch by batch, as a controller that keeps up sends it.
@@ -243,7 +243,7 @@ class Harness {
       for (; i < msg::TELEMETRY_ROWS && next_ < e_.trial.samples(); ++i)
         services::wire::to_wire(sample(k_, next_++), t.rows()[i]);
       t.count(i);
-      service_.on_telemetry(t);
+      services::wire::for_each_sample(t, [&](const TelemetrySample& s) { service_.on_telemetry(s); });
     }
   }
   void new_iteration() {
@@ -263,7 +263,7 @@ class Harness {
     m.rms_u(in_.real(1.0));
     m.valve_clipped_samples(in_.integral<std::uint64_t>());
     m.samples(in_.near<std::uint64_t>(e_.trial.samples()));
-    service_.on_summary(m);
+    service_.on_summary(services::wire::from_wire(m));
   }
   void status() {
     msg::TrialStatus s;
@@ -277,7 +277,7 @@ class Harness {
     s.safe_events(in_.near<std::uint64_t>(safe_events_++));
     s.valve_clipped(in_.integral<std::uint64_t>());
     s.safe_reason(in_.near<std::uint32_t>(in_.in<std::uint32_t>(0, msg::SAFE_RIG_FAULT)));
-    service_.on_status(s);
+    service_.on_status(services::wire::from_wire(s));
   }
   void store() {
     msg::StoreStatus s;
@@ -290,7 +290,7 @@ class Harness {
     s.commits(in_.integral<std::uint64_t>());
     s.rejected_chunks(in_.integral<std::uint64_t>());
     s.quarantined(in_.integral<std::uint32_t>());
-    service_.on_store(s);
+    service_.on_store(services::wire::from_wire(s));
   }
   void health() {
     static const char* const services[] = {"plant", "controller", "memory", "monitor"};
@@ -301,7 +301,7 @@ class Harness {
     h.iteration(in_.near<std::uint32_t>(k_));
     h.message(in_.text(300));
     now_ += static_cast<double>(in_.in<int>(0, 2000)) / 1000.0;
-    service_.on_health(h, now_);
+    service_.on_health(services::wire::from_wire(h), now_);
   }
   // A browser's next update, sometimes a new browser.
   void browse() {

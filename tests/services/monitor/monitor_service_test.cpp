@@ -78,7 +78,7 @@ TEST_F(MonitorServiceTest, TelemetryBatchesOfAnIterationPrintItsRowWithPamSimsJ)
     wire::to_wire(s, batch.rows()[batch.count()]);
     batch.count(batch.count() + 1);
     if (batch.count() == msg::TELEMETRY_ROWS) {
-      m.on_telemetry(batch);
+      wire::for_each_sample(batch, [&](const TelemetrySample& t) { m.on_telemetry(t); });
       batch.count(0);
     }
   }
@@ -93,22 +93,22 @@ TEST_F(MonitorServiceTest, TelemetryBatchesOfAnIterationPrintItsRowWithPamSimsJ)
 
   // The controller's report of the same iteration agrees; a different J is a mismatch.
   math::IterationMetrics reported = results[0].metrics;
-  m.on_summary(wire::to_wire(reported));
+  m.on_summary(wire::from_wire(wire::to_wire(reported)));
   EXPECT_EQ(m.mismatches(), 0u);
   reported.J *= 1.5;
-  m.on_summary(wire::to_wire(reported));
+  m.on_summary(wire::from_wire(wire::to_wire(reported)));
   EXPECT_EQ(m.mismatches(), 1u);
 }
 
 TEST_F(MonitorServiceTest, AServiceNotHeardForThreeSecondsIsSilentUntilItSpeaks) {
   MonitorService m(short_experiment(), dir_.string(), false, 0.0, nullptr, table_);
   msg::Health h = wire::to_wire(HealthView{"memory", 42, to_wire(HealthKind::Alive), 0, "alive"});
-  m.on_health(h, 10.0);
+  m.on_health(wire::from_wire(h), 10.0);
   m.check_silence(12.9);
   EXPECT_FALSE(m.silent("memory"));
   m.check_silence(13.1);
   EXPECT_TRUE(m.silent("memory"));
-  m.on_health(h, 14.0);
+  m.on_health(wire::from_wire(h), 14.0);
   EXPECT_FALSE(m.silent("memory"));
   EXPECT_FALSE(m.silent("plant"));  // never heard: not reported
 }
@@ -126,11 +126,11 @@ TEST_F(MonitorServiceTest, EachPlantStatusReplacesTheProgressFileThatPamctlRunSh
   p.iteration = 2;
   p.samples_done = 150;
   p.samples_total = 200;
-  m.on_status(wire::to_wire(p));
+  m.on_status(wire::from_wire(wire::to_wire(p)));
   EXPECT_EQ(progress(), "2 150 200 running");
   p.state = to_wire(PlantMode::Done);
   p.samples_done = 200;
-  m.on_status(wire::to_wire(p));
+  m.on_status(wire::from_wire(wire::to_wire(p)));
   EXPECT_EQ(progress(), "2 200 200 done");
   EXPECT_FALSE(fs::exists(dir_ / ".progress.txt"));  // written aside, then renamed
 }
@@ -146,16 +146,16 @@ TEST_F(MonitorServiceTest, TheLivePageGetsThePlantStoreAndHealthAsTheWireSaysThe
   p.safe_reason = to_wire(SafeReason::Watchdog);
   p.safe_events = 1;
   p.iteration = 3;
-  m.on_status(wire::to_wire(p));
+  m.on_status(wire::from_wire(wire::to_wire(p)));
   StoreView st;
   st.database = "runs/memory.sqlite";
   st.latest_iteration = 2;
-  m.on_store(wire::to_wire(st));
-  m.on_health(wire::to_wire(HealthView{"plant", 7, to_wire(HealthKind::Fault), 3, "went safe"}), 1.0);
+  m.on_store(wire::from_wire(wire::to_wire(st)));
+  m.on_health(wire::from_wire(wire::to_wire(HealthView{"plant", 7, to_wire(HealthKind::Fault), 3, "went safe"})), 1.0);
   math::IterationMetrics unseen;  // a row the monitor never saw on the wire: marked on the page and in a file
   unseen.iteration = 1;
   unseen.J = 0.01;
-  m.on_summary(wire::to_wire(unseen));
+  m.on_summary(wire::from_wire(wire::to_wire(unseen)));
   EXPECT_TRUE(fs::exists(dir_ / "summary_unverified.txt"));
   FeedCursor cursor;
   const std::optional<std::string> update = feed.update(cursor, 1.5);
