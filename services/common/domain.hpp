@@ -20,6 +20,38 @@ struct TelemetrySample {
   bool clipped = false;  // a valve was clamped
 };
 
+// pam/<rig>/plant/loop_state and plant/state: one sample of the joint.
+struct PlantSample {
+  std::uint32_t iteration = 0;
+  std::uint64_t sample = 0;
+  double t = 0.0;           // [s] the sample's time in its iteration
+  double x1 = 0.0;          // [rad]
+  double x2 = 0.0;          // [rad/s]
+  std::uint32_t flags = 0;  // StateFlag bits (wire_enums.hpp)
+};
+
+// pam/<rig>/valve/command: the controller's answer to one sample.
+struct ValveCommandView {
+  std::uint64_t session = 0;  // the request id of the start of this iteration
+  std::uint32_t iteration = 0;
+  std::uint64_t sample = 0;
+  double u = 0.0, u_l = 0.0, u_r = 0.0;  // the law's input (1) and the two valves [V]
+};
+
+// pam/<rig>/trial/command.
+struct TrialRequest {
+  std::uint64_t request_id = 0;
+  std::uint32_t action = 0;  // TRIAL_* (TrialAction)
+  std::uint32_t iteration = 0;
+  std::uint64_t seed = 0;
+};
+
+// pam/<rig>/operator/command.
+struct OperatorRequest {
+  std::uint64_t request_id = 0;
+  std::uint32_t action = 0;  // OPERATOR_* (OperatorAction)
+};
+
 // pam/<rig>/trial/status.
 struct PlantView {
   std::uint32_t state = 0;  // PLANT_* of pam_trial.idl (PlantMode)

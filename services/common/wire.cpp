@@ -23,6 +23,9 @@ static_assert(to_wire(TrialAction::Start) == msg::TRIAL_START && to_wire(TrialAc
               to_wire(TrialAction::Finish) == msg::TRIAL_FINISH);
 static_assert(to_wire(OperatorAction::ClearFault) == msg::OPERATOR_CLEAR_FAULT);
 static_assert(kChunkDoubles == msg::CHUNK_DOUBLES);
+static_assert(to_wire(StateFlag::SafeOutput) == msg::STATE_SAFE_OUTPUT &&
+              to_wire(StateFlag::SensorFault) == msg::STATE_SENSOR_FAULT &&
+              to_wire(StateFlag::X2Estimated) == msg::STATE_X2_ESTIMATED);
 static_assert(to_wire(MemoryRequestKind::Open) == msg::MEM_OPEN &&
               to_wire(MemoryRequestKind::LoadLatest) == msg::MEM_LOAD_LATEST &&
               to_wire(MemoryRequestKind::Load) == msg::MEM_LOAD &&
@@ -252,6 +255,54 @@ MemoryRequestView from_wire(const msg::MemoryRequest& m) {
 void for_each_sample(const msg::ControllerTelemetry& t, const std::function<void(const TelemetrySample&)>& fn) {
   for (std::uint32_t i = 0; i < t.count() && i < msg::TELEMETRY_ROWS; ++i) fn(from_wire(t.iteration(), t.rows()[i]));
 }
+
+void to_wire(const PlantSample& s, msg::PlantState& out) noexcept {
+  out.iteration(s.iteration);
+  out.sample(s.sample);
+  out.t(s.t);
+  out.x1(s.x1);
+  out.x2(s.x2);
+  out.flags(s.flags);
+}
+
+PlantSample from_wire(const msg::PlantState& m) noexcept {
+  return {m.iteration(), m.sample(), m.t(), m.x1(), m.x2(), m.flags()};
+}
+
+void to_wire(const ValveCommandView& c, msg::ValveCommand& out) noexcept {
+  out.session(c.session);
+  out.iteration(c.iteration);
+  out.sample(c.sample);
+  out.u(c.u);
+  out.u_l(c.u_l);
+  out.u_r(c.u_r);
+}
+
+ValveCommandView from_wire(const msg::ValveCommand& m) noexcept {
+  return {m.session(), m.iteration(), m.sample(), m.u(), m.u_l(), m.u_r()};
+}
+
+msg::TrialCommand to_wire(const TrialRequest& r) noexcept {
+  msg::TrialCommand m;
+  m.request_id(r.request_id);
+  m.action(r.action);
+  m.iteration(r.iteration);
+  m.seed(r.seed);
+  return m;
+}
+
+TrialRequest from_wire(const msg::TrialCommand& m) noexcept {
+  return {m.request_id(), m.action(), m.iteration(), m.seed()};
+}
+
+msg::OperatorCommand to_wire(const OperatorRequest& r) noexcept {
+  msg::OperatorCommand m;
+  m.request_id(r.request_id);
+  m.action(r.action);
+  return m;
+}
+
+OperatorRequest from_wire(const msg::OperatorCommand& m) noexcept { return {m.request_id(), m.action()}; }
 
 Chunk view(const msg::ProfileChunk& c) noexcept {
   return {c.lineage_id(), c.iteration(), c.transfer_id(), c.chunk(),       c.chunks(),

@@ -33,6 +33,19 @@ TelemetrySample from_flat(const msg::TelemetrySample& f) noexcept;
 msg::IterationSummary to_wire(const math::IterationMetrics& m) noexcept;
 math::IterationMetrics from_wire(const msg::IterationSummary& m) noexcept;
 
+// pam/<rig>/plant/loop_state and plant/state; pam/<rig>/valve/command. Into messages the caller
+// keeps (the per-sample paths: see to_flat), and back.
+void to_wire(const PlantSample& s, msg::PlantState& out) noexcept;
+PlantSample from_wire(const msg::PlantState& m) noexcept;
+void to_wire(const ValveCommandView& c, msg::ValveCommand& out) noexcept;
+ValveCommandView from_wire(const msg::ValveCommand& m) noexcept;
+
+// pam/<rig>/trial/command and operator/command.
+msg::TrialCommand to_wire(const TrialRequest& r) noexcept;
+TrialRequest from_wire(const msg::TrialCommand& m) noexcept;
+msg::OperatorCommand to_wire(const OperatorRequest& r) noexcept;
+OperatorRequest from_wire(const msg::OperatorCommand& m) noexcept;
+
 // pam/<rig>/trial/status.
 msg::TrialStatus to_wire(const PlantView& v) noexcept;
 PlantView from_wire(const msg::TrialStatus& s) noexcept;

@@ -25,6 +25,9 @@ constexpr bool latches(SafeReason r) noexcept { return r == SafeReason::RigFault
 constexpr bool latched_reason(std::uint32_t wire) noexcept { return wire == 4 || wire == 5; }
 // HEALTH_* of pam_health.idl.
 enum class HealthKind : std::uint32_t { Alive = 0, Event = 1, Fault = 2 };
+// STATE_* bits of pam_plant.idl (PlantSample::flags).
+enum class StateFlag : std::uint32_t { SafeOutput = 1, SensorFault = 2, X2Estimated = 4 };
+constexpr std::uint32_t to_wire(StateFlag f) noexcept { return static_cast<std::uint32_t>(f); }
 // TRIAL_* of pam_trial.idl: what the controller asks of the plant.
 enum class TrialAction : std::uint32_t { Start = 1, Abort = 2, Finish = 3 };
 // OPERATOR_* of pam_trial.idl.

@@ -19,6 +19,7 @@
 #include "services/common/health.hpp"
 #include "services/common/realtime.hpp"
 #include "services/common/service_main.hpp"
+#include "services/common/wire.hpp"
 #include "services/plant/backend_registry.hpp"
 #include "services/plant/plant_service.hpp"
 #include "services/plant/safety_record.hpp"
@@ -44,11 +45,12 @@ class DdsPlantPort final : public PlantPort {
   DdsPlantPort& operator=(const DdsPlantPort&) = delete;
   // plant/loop_state for the controller; plant/state, the same sample, only while a dashboard, a
   // recorder or pam-foxglove reads it (nothing to encrypt or send otherwise).
-  void send(const msg::PlantState& s) override {
-    state_.write(s);
-    if (view_readers_.count.load(std::memory_order_relaxed) > 0) view_.write(s);
+  void send(const PlantSample& s) override {
+    wire::to_wire(s, state_msg_);
+    state_.write(state_msg_);
+    if (view_readers_.count.load(std::memory_order_relaxed) > 0) view_.write(state_msg_);
   }
-  void send(const msg::TrialStatus& s) override { status_.write(s); }
+  void send(const PlantView& s) override { status_.write(wire::to_wire(s)); }
   HealthSink& health() override { return health_; }
   void ready() { health_.ready(); }
 
@@ -63,6 +65,9 @@ class DdsPlantPort final : public PlantPort {
   bus::Writer<msg::PlantState> view_;
   Matched view_readers_;
   bus::Writer<msg::TrialStatus> status_;
+  // The state message, made once: fastddsgen 2.x's constructors register the file's TypeObjects
+  // each time (strings allocated, a global mutex taken), which the tick thread must not do.
+  msg::PlantState state_msg_;
   HealthPublisher health_;
 };
 
@@ -108,7 +113,7 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   listener.on_data = [&] {
     std::lock_guard<PiMutex> lock(mutex);
     if (stopping) return;
-    while (command_r.take(c)) plant.on_command(c, now_s());
+    while (command_r.take(c)) plant.on_command(wire::from_wire(c), now_s());
     plant.report(now_s());
   };
   struct Detach {
@@ -163,8 +168,8 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
     std::lock_guard<PiMutex> lock(mutex);
     // Only the listener takes valve commands: taking them here too, under the mutex, would
     // deadlock with a listener that holds the reader's lock and waits for the mutex.
-    while (trial_r.take(t)) plant.on_trial(t, now_s());
-    while (operator_r.take(op)) plant.on_operator(op, now_s());
+    while (trial_r.take(t)) plant.on_trial(wire::from_wire(t), now_s());
+    while (operator_r.take(op)) plant.on_operator(wire::from_wire(op), now_s());
     plant.poll(now_s());
     failed = plant.failed();
   }

@@ -8,7 +8,6 @@
 #include <exception>
 
 #include "rig/module_safety.hpp"
-#include "services/common/wire.hpp"
 #include "services/common/wire_enums.hpp"
 
 namespace pam::services {
@@ -78,20 +77,19 @@ void PlantService::publish_status() {
   v.clipped = n.clipped;
   v.safe_reason = to_wire(core_.safe_reason());
   v.request_id = request_id_;
-  port_.send(wire::to_wire(v));
+  port_.send(v);
 }
 
 void PlantService::publish_state(double now) {
   const math::PlantState x = core_.state();
-  msg::PlantState& s = state_msg_;  // not a new one: see plant_service.hpp
-  s.iteration(core_.iteration());
-  s.sample(core_.sample());
-  s.t(core_.time());
-  s.x1(x.x1);
-  s.x2(x.x2);
-  s.flags((core_.mode() == PlantMode::Safe ? msg::STATE_SAFE_OUTPUT : 0u) |
-          (backend_.estimates_velocity() ? msg::STATE_X2_ESTIMATED : 0u) |
-          (core_.latched() ? msg::STATE_SENSOR_FAULT : 0u));
+  const PlantSample s{core_.iteration(),
+                      core_.sample(),
+                      core_.time(),
+                      x.x1,
+                      x.x2,
+                      (core_.mode() == PlantMode::Safe ? to_wire(StateFlag::SafeOutput) : 0u) |
+                          (backend_.estimates_velocity() ? to_wire(StateFlag::X2Estimated) : 0u) |
+                          (core_.latched() ? to_wire(StateFlag::SensorFault) : 0u)};
   port_.send(s);
   core_.published(now);
   if (realtime_ && sent_[0].sample != core_.sample()) {
@@ -100,35 +98,35 @@ void PlantService::publish_state(double now) {
   }
 }
 
-void PlantService::on_trial(const msg::TrialCommand& t, double now) {
-  if (t.request_id() == request_id_) return;  // a repeat of the command in force
-  request_id_ = t.request_id();
-  if (t.action() == to_wire(TrialAction::Start)) {
+void PlantService::on_trial(const TrialRequest& t, double now) {
+  if (t.request_id == request_id_) return;  // a repeat of the command in force
+  request_id_ = t.request_id;
+  if (t.action == to_wire(TrialAction::Start)) {
     homing_since_ = now;
-    core_.start(t.iteration(), t.seed(), now, t.request_id());
+    core_.start(t.iteration, t.seed, now, t.request_id);
     if (core_.mode() == PlantMode::Safe)
-      spdlog::warn("iteration {} not started (request {}): {}", t.iteration(), t.request_id(), core_.reason());
+      spdlog::warn("iteration {} not started (request {}): {}", t.iteration, t.request_id, core_.reason());
     else
-      spdlog::info("iteration {} started (request {})", t.iteration(), t.request_id());
+      spdlog::info("iteration {} started (request {})", t.iteration, t.request_id);
     publish_status();
     next_tick_ = now + period_;
     sent_[0] = sent_[1] = Sent{};
     if (core_.mode() == PlantMode::Running) publish_state(now);
     last_progress_ = now;
-  } else if (t.action() == to_wire(TrialAction::Abort)) {
+  } else if (t.action == to_wire(TrialAction::Abort)) {
     if (core_.mode() == PlantMode::Running || core_.mode() == PlantMode::Homing)
       core_.abort(SafeReason::Aborted, "aborted by the controller");
     publish_status();
-  } else if (t.action() == to_wire(TrialAction::Finish)) {
+  } else if (t.action == to_wire(TrialAction::Finish)) {
     core_.finish();
     port_.health().event(core_.iteration(), "the experiment is finished");
     publish_status();
   }
 }
 
-void PlantService::on_operator(const msg::OperatorCommand& op, double now) {
-  if (op.request_id() == operator_id_ || op.action() != to_wire(OperatorAction::ClearFault)) return;
-  operator_id_ = op.request_id();
+void PlantService::on_operator(const OperatorRequest& op, double now) {
+  if (op.request_id == operator_id_ || op.action != to_wire(OperatorAction::ClearFault)) return;
+  operator_id_ = op.request_id;
   if (core_.clear_fault(now)) {
     spdlog::warn("the operator cleared the latched rig fault");
     port_.health().event(core_.iteration(), "the operator cleared the latched rig fault");
@@ -142,12 +140,12 @@ void PlantService::on_operator(const msg::OperatorCommand& op, double now) {
   publish_status();
 }
 
-void PlantService::on_command(const msg::ValveCommand& c, double now) {
-  const Command cmd{c.iteration(), c.sample(), c.u_l(), c.u_r(), c.session()};
+void PlantService::on_command(const ValveCommandView& c, double now) {
+  const Command cmd{c.iteration, c.sample, c.u_l, c.u_r, c.session};
   if (realtime_) {
     if (!core_.offer(cmd, now)) return;
     for (Sent& st : sent_)
-      if (st.sample == c.sample() && !st.answered) {  // the first answer to that state: its timing
+      if (st.sample == c.sample && !st.answered) {  // the first answer to that state: its timing
         st.answered = true;
         response_.record(now - st.at);
         lateness_.record(now - st.due);

@@ -3,7 +3,8 @@
 // out; realtime: held for the next tick), the realtime ticks, idling between iterations, the
 // watchdog, a lost state sent again, the status on every change and once a second, and health.
 // Driven by messages and a clock (seconds, monotonic); what it says goes through a PlantPort. The
-// messages are the IDL's plain types (pam_plant.h, pam_trial.h): no DDS entities here.
+// messages are the domain's (services/common/domain.hpp): no DDS, no generated type here (pam-plant's
+// app maps them with services/common/wire).
 //
 // Not thread-safe: pam-plant calls it under one mutex from its main thread and, in lockstep, from
 // the command reader's listener.
@@ -13,8 +14,7 @@
 #include <string>
 
 #include "config/experiment.hpp"
-#include "pam_plant.h"
-#include "pam_trial.h"
+#include "services/common/domain.hpp"
 #include "services/common/health_sink.hpp"
 #include "services/plant/plant_backend.hpp"
 #include "services/plant/plant_core.hpp"
@@ -26,8 +26,10 @@ namespace pam::services {
 class PlantPort {
  public:
   virtual ~PlantPort() = default;
-  virtual void send(const msg::PlantState& s) = 0;   // pam/<rig>/plant/state
-  virtual void send(const msg::TrialStatus& s) = 0;  // pam/<rig>/trial/status
+  // pam/<rig>/plant/loop_state (and plant/state): every sample; the tick thread's path, so the
+  // port writes it into a message it keeps (no allocation).
+  virtual void send(const PlantSample& s) = 0;
+  virtual void send(const PlantView& s) = 0;  // pam/<rig>/trial/status
   // pam/<rig>/health: ticked on every poll (an alive message at most once a second), events, faults.
   virtual HealthSink& health() = 0;
 };
@@ -44,13 +46,13 @@ class PlantService {
   // operator fixes the wiring or the configuration).
   bool open(double now);
   // pam/<rig>/trial/command. A repeat of the request in force is ignored.
-  void on_trial(const msg::TrialCommand& t, double now);
+  void on_trial(const TrialRequest& t, double now);
   // pam/<rig>/operator/command: clear-fault, each request id once.
-  void on_operator(const msg::OperatorCommand& op, double now);
+  void on_operator(const OperatorRequest& op, double now);
   // pam/<rig>/valve/command. Lockstep: applied if it answers the current sample, and the next state
   // goes out at once (from the reader's listener: one thread wake-up per hop). Realtime: held for
   // the next tick (the gateway's setpoints go out at once).
-  void on_command(const msg::ValveCommand& c, double now);
+  void on_command(const ValveCommandView& c, double now);
   // After a batch of messages: a change of mode since the last report is logged and published (a
   // safe output also as a health fault). poll() ends with it; the listener calls it after its batch.
   void report(double now);
@@ -110,9 +112,6 @@ class PlantService {
     bool answered = false;
   };
   Sent sent_[2];
-  // The state message, made once: fastddsgen 2.x's constructors register the file's TypeObjects
-  // each time (strings allocated, a global mutex taken), which the hot path must not do.
-  msg::PlantState state_msg_;
   util::LatencyHistogram response_;
   util::LatencyHistogram lateness_;
   util::LatencyHistogram wakeup_;

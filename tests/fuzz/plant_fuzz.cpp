@@ -17,6 +17,7 @@
 #include "config/experiment_config.hpp"
 #include "fuzz/fuzz_support.hpp"
 #include "fuzz/plant_service_fuzz_backend.hpp"
+#include "services/common/wire.hpp"
 #include "services/plant/plant_service.hpp"
 #include "services/plant/sim_backend.hpp"
 #include "services/plant/sim_lag_backend.hpp"
@@ -45,7 +46,11 @@ class Port final : public services::PlantPort, public services::HealthSink {
   std::uint64_t total = 0;
   const services::PlantService* service = nullptr;
 
-  void send(const msg::PlantState& s) override {
+  // The port speaks the domain; the harness checks the wire's messages (through services/common/wire,
+  // as pam-plant's app does).
+  void send(const services::PlantSample& p) override {
+    msg::PlantState s;
+    services::wire::to_wire(p, s);
     PAM_FUZZ_CHECK(service != nullptr);
     PAM_FUZZ_CHECK(s.iteration() == service->core().iteration());
     PAM_FUZZ_CHECK(std::isfinite(s.t()) && s.t() >= 0);
@@ -53,7 +58,8 @@ class Port final : public services::PlantPort, public services::HealthSink {
     if (states.size() > 64) states.erase(states.begin());
     states.push_back(s);
   }
-  void send(const msg::TrialStatus& s) override {
+  void send(const services::PlantView& v) override {
+    const msg::TrialStatus s = services::wire::to_wire(v);
     ++statuses;
     PAM_FUZZ_CHECK(s.samples_done() <= s.samples_total());
     PAM_FUZZ_CHECK(s.state() <= msg::PLANT_HOMING);
@@ -93,7 +99,7 @@ class Harness {
         msg::OperatorCommand op;
         op.request_id(in_.near<std::uint64_t>(++operator_id_));
         op.action(in_.near<std::uint32_t>(msg::OPERATOR_CLEAR_FAULT));
-        guarded([&] { service_.on_operator(op, now_); });
+        guarded([&] { service_.on_operator(services::wire::from_wire(op), now_); });
         break;
       }
       case 6: backend_.bad_start = in_.boolean(); break;
@@ -134,7 +140,8 @@ class Harness {
       session_ = t.request_id();
     }
     request_ = t.request_id();
-    service_.on_trial(t, now_);  // a start applies nothing, but homing may (CheckedBackend checks the rest)
+    service_.on_trial(services::wire::from_wire(t),
+                      now_);  // a start applies nothing, but homing may (CheckedBackend checks the rest)
   }
 
   // The command that answers the latest state, as a controller would (with one field off at times).
@@ -151,7 +158,7 @@ class Harness {
   }
   void answer() {
     const msg::ValveCommand c = answer_to_latest();
-    guarded([&] { service_.on_command(c, now_); });
+    guarded([&] { service_.on_command(services::wire::from_wire(c), now_); });
   }
   // Answers the next n states at once, with a little time between (a controller that keeps up).
   void run() {
@@ -163,7 +170,7 @@ class Harness {
       c.sample(s ? s->sample() : 0);
       c.u_l(2.5 + 0.05 * static_cast<double>(n));
       c.u_r(2.5);
-      guarded([&] { service_.on_command(c, now_); });
+      guarded([&] { service_.on_command(services::wire::from_wire(c), now_); });
       now_ += e_.trial.period;
       guarded([&] { service_.poll(now_); });
     }
@@ -176,7 +183,7 @@ class Harness {
     c.u(in_.real(1e3));
     c.u_l(in_.real(1e3));
     c.u_r(in_.real(1e3));
-    guarded([&] { service_.on_command(c, now_); });
+    guarded([&] { service_.on_command(services::wire::from_wire(c), now_); });
   }
 
   fuzz::Input& in_;

@@ -131,7 +131,7 @@ TEST(PlantRealtime, NextTickIsTheAbsoluteTimeOfTheNextPeriodWhileTicking) {
   SimRig r(ten_samples({"plant.clock=realtime"}));
   ASSERT_TRUE(r.service.open(0.0));
   EXPECT_LT(r.service.next_tick(), 0.0);  // idle: not ticking
-  r.service.on_trial(trial(1, msg::TRIAL_START), at(0));
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), at(0));
   EXPECT_DOUBLE_EQ(r.service.next_tick(), at(1));
   r.service.tick_due(at(0.5));  // not due: nothing
   EXPECT_EQ(r.service.core().counters().ticks, 0u);
@@ -147,13 +147,13 @@ TEST(PlantRealtime, NextTickIsTheAbsoluteTimeOfTheNextPeriodWhileTicking) {
 TEST(PlantRealtime, ResponseAndLatenessOfEachCommandAreTimedOnceFromItsState) {
   SimRig r(ten_samples({"plant.clock=realtime"}));
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), at(0));  // state 0 out at at(0), due at(1)
-  r.service.on_command(command(1, 1, 0), at(0.3));        // response 0.3 T, lateness -0.7 T
-  r.service.on_command(command(1, 1, 0), at(0.4));        // a repeat: not timed again
-  r.service.tick_due(at(1.0));                            // state 1 out at at(1), due at(2)
-  r.service.tick_due(at(2.0));                            // nothing for sample 1: late
-  r.service.on_command(command(1, 1, 1), at(2.5));        // sample 1's, after its tick: lateness +0.5 T
-  r.service.on_command(command(9, 1, 2), at(2.6));        // another session: dropped, not timed
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), at(0));  // state 0 out at at(0), due at(1)
+  r.service.on_command(wire::from_wire(command(1, 1, 0)), at(0.3));        // response 0.3 T, lateness -0.7 T
+  r.service.on_command(wire::from_wire(command(1, 1, 0)), at(0.4));        // a repeat: not timed again
+  r.service.tick_due(at(1.0));                                             // state 1 out at at(1), due at(2)
+  r.service.tick_due(at(2.0));                                             // nothing for sample 1: late
+  r.service.on_command(wire::from_wire(command(1, 1, 1)), at(2.5));  // sample 1's, after its tick: lateness +0.5 T
+  r.service.on_command(wire::from_wire(command(9, 1, 2)), at(2.6));  // another session: dropped, not timed
   EXPECT_EQ(r.service.core().counters().late, 1u);
   const auto& resp = r.service.response();
   const auto& late = r.service.lateness();
@@ -170,8 +170,8 @@ TEST(PlantRealtime, APlantStalledWithItsHostDoesNotTripTheWatchdog) {
   // thread sleeps 20 periods (a VM's pause): the next tick finds an answered state and goes on.
   SimRig r(ten_samples({"plant.clock=realtime", "trial.duration=0.01"}));  // 100 samples
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), at(0));
-  r.service.on_command(command(1, 1, 0), at(0.1));
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), at(0));
+  r.service.on_command(wire::from_wire(command(1, 1, 0)), at(0.1));
   r.service.tick_due(at(20));
   EXPECT_EQ(r.service.core().mode(), PlantMode::Running);
   EXPECT_EQ(r.service.core().counters().safe_events, 0u);
@@ -193,8 +193,8 @@ TEST(PlantRealtime, ASkippedPeriodIsIntegratedWithTheHeldCommandLikeATick) {
   SimRig awake(ten_samples({"plant.clock=realtime", "plant.watchdog=1"}));
   for (SimRig* r : {&slept, &awake}) {
     ASSERT_TRUE(r->service.open(0.0));
-    r->service.on_trial(trial(1, msg::TRIAL_START), at(0));
-    r->service.on_command(command(1, 1, 0, 4.0, 1.0), at(0.1));
+    r->service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), at(0));
+    r->service.on_command(wire::from_wire(command(1, 1, 0, 4.0, 1.0)), at(0.1));
   }
   slept.service.tick_due(at(2.5));  // ticks 1 (run) and 2 (slept through)
   awake.service.tick_due(at(1));
@@ -207,8 +207,8 @@ TEST(PlantRealtime, ASkippedPeriodIsIntegratedWithTheHeldCommandLikeATick) {
 TEST(PlantRealtime, TheLastPeriodsSleptThroughEndTheIteration) {
   SimRig r(ten_samples({"plant.clock=realtime", "plant.watchdog=1"}));
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), at(0));
-  r.service.on_command(command(1, 1, 0), at(0.1));
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), at(0));
+  r.service.on_command(wire::from_wire(command(1, 1, 0)), at(0.1));
   r.service.tick_due(at(30));  // far past the iteration's 10 samples
   EXPECT_EQ(r.service.core().mode(), PlantMode::Done);
   EXPECT_EQ(r.service.core().sample(), 10u);
@@ -217,8 +217,8 @@ TEST(PlantRealtime, TheLastPeriodsSleptThroughEndTheIteration) {
 TEST(PlantRealtime, AControllerSilentForTheDeadlineInTicksTripsIt) {
   SimRig r(ten_samples({"plant.clock=realtime", "trial.duration=0.01"}));  // 100 samples
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), at(0));
-  r.service.on_command(command(1, 1, 0), at(0.1));
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), at(0));
+  r.service.on_command(wire::from_wire(command(1, 1, 0)), at(0.1));
   // State 1 goes out at the first tick and is never answered: the deadline counts from there, so
   // the sixth tick (5 periods later, 6 ticks since the last command) trips.
   for (int k = 1; k <= 6; ++k) {
@@ -233,18 +233,18 @@ TEST(PlantRealtime, AControllerSilentForTheDeadlineInTicksTripsIt) {
 TEST(PlantRealtime, EachDroppedCommandIsCountedUnderItsReason) {
   SimRig r(ten_samples({"plant.clock=realtime"}));
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_command(command(1, 1, 0), at(0));  // before any start: idle
-  r.service.on_trial(trial(1, msg::TRIAL_START), at(0));
-  r.service.on_command(command(1, 1, 0), at(0.2));  // taken
+  r.service.on_command(wire::from_wire(command(1, 1, 0)), at(0));  // before any start: idle
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), at(0));
+  r.service.on_command(wire::from_wire(command(1, 1, 0)), at(0.2));  // taken
   r.service.tick_due(at(1));
   r.service.tick_due(at(2));
-  r.service.tick_due(at(3));                                           // at sample 3
-  r.service.on_command(command(1, 1, 1), at(3.1));                     // two behind: stale
-  r.service.on_command(command(1, 1, 2), at(3.2));                     // one behind: held, not dropped
-  r.service.on_command(command(1, 1, 7), at(3.3));                     // ahead: future
-  r.service.on_command(command(8, 1, 3), at(3.4));                     // another start: session
-  r.service.on_command(command(1, 2, 3), at(3.5));                     // another iteration: session
-  r.service.on_command(command(1, 1, 3, std::nan(""), 2.5), at(3.6));  // not finite
+  r.service.tick_due(at(3));                                                            // at sample 3
+  r.service.on_command(wire::from_wire(command(1, 1, 1)), at(3.1));                     // two behind: stale
+  r.service.on_command(wire::from_wire(command(1, 1, 2)), at(3.2));                     // one behind: held, not dropped
+  r.service.on_command(wire::from_wire(command(1, 1, 7)), at(3.3));                     // ahead: future
+  r.service.on_command(wire::from_wire(command(8, 1, 3)), at(3.4));                     // another start: session
+  r.service.on_command(wire::from_wire(command(1, 2, 3)), at(3.5));                     // another iteration: session
+  r.service.on_command(wire::from_wire(command(1, 1, 3, std::nan(""), 2.5)), at(3.6));  // not finite
   const PlantCounters& n = r.service.core().counters();
   EXPECT_EQ(n.dropped_idle, 1u);
   EXPECT_EQ(n.dropped_stale, 1u);
@@ -266,12 +266,12 @@ TEST(PlantRealtime, ACommandAfterTheStopIsDroppedNotWrittenAfterTheSafeOutput) {
   // the stop) must not reach the valves after it (GatewayRig.gateway_sigterm saw one once).
   FakeRig r(ten_samples({"plant.clock=realtime", "plant.watchdog=1"}));
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), at(0));
-  r.service.on_command(command(1, 1, 0), at(0.2));
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), at(0));
+  r.service.on_command(wire::from_wire(command(1, 1, 0)), at(0.2));
   const int safe_before = r.backend.safe_outputs;
   r.service.stop();
   EXPECT_EQ(r.backend.safe_outputs, safe_before + 1);
-  r.service.on_command(command(1, 1, 0), at(0.3));
+  r.service.on_command(wire::from_wire(command(1, 1, 0)), at(0.3));
   EXPECT_EQ(r.service.core().counters().dropped_idle, 1u);
   r.service.tick_due(at(1));  // and no tick moves anything either
   EXPECT_EQ(r.backend.periods, 0u);
@@ -280,8 +280,8 @@ TEST(PlantRealtime, ACommandAfterTheStopIsDroppedNotWrittenAfterTheSafeOutput) {
 TEST(PlantRealtime, StopLogsTheTimingLineBeforeTheFinalLine) {
   FakeRig r(ten_samples({"plant.clock=realtime", "plant.watchdog=1"}));
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), at(0));
-  r.service.on_command(command(1, 1, 0), at(0.25));  // response 25 us at 0.1 ms; lateness -75 us
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), at(0));
+  r.service.on_command(wire::from_wire(command(1, 1, 0)), at(0.25));  // response 25 us at 0.1 ms; lateness -75 us
   r.service.tick_due(at(1));
   LogCapture log;
   r.service.stop();

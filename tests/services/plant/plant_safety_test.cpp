@@ -60,11 +60,11 @@ TEST(PlantSafety, TheRecordIsArmedWhileMovingAndGoneOnceTheIterationIsDone) {
   SafetyFile f(path);
   FakeRig r(ten_samples(), &f);
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START, 4), 0.0);
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START, 4)), 0.0);
   EXPECT_EQ(SafetyFile(path).load().kind, SafetyState::Kind::Armed);
   EXPECT_EQ(SafetyFile(path).load().iteration, 4u);
   const int safe_before = r.backend.safe_outputs;
-  for (std::uint64_t n = 0; n < 10; ++n) r.service.on_command(command(1, 4, n), 0.0);
+  for (std::uint64_t n = 0; n < 10; ++n) r.service.on_command(wire::from_wire(command(1, 4, n)), 0.0);
   EXPECT_EQ(r.service.core().mode(), PlantMode::Done);
   EXPECT_EQ(r.backend.safe_outputs, safe_before + 1);  // the end of the run: the safe output
   EXPECT_FALSE(std::filesystem::exists(path));
@@ -75,7 +75,7 @@ TEST(PlantSafety, SigtermWritesTheSafeOutputSaysSoAndRemovesTheRecord) {
   SafetyFile f(path);
   FakeRig r(realtime(), &f);
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), 0.0);
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), 0.0);
   ASSERT_TRUE(std::filesystem::exists(path));
   const int safe_before = r.backend.safe_outputs;
   LogCapture log;
@@ -92,17 +92,17 @@ TEST(PlantSafety, AbortWhileHomingGoesSafeAndIsNotLatched) {
   FakeRig r(realtime(), &f);
   r.backend.homing_ticks = 100;
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), 0.0);
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), 0.0);
   r.service.poll(kPeriod);
   ASSERT_EQ(r.service.core().mode(), PlantMode::Homing);
   const int safe_before = r.backend.safe_outputs;
-  r.service.on_trial(trial(2, msg::TRIAL_ABORT), 2 * kPeriod);
+  r.service.on_trial(wire::from_wire(trial(2, msg::TRIAL_ABORT)), 2 * kPeriod);
   EXPECT_EQ(r.backend.safe_outputs, safe_before + 1);
   EXPECT_EQ(r.port.status().state(), msg::PLANT_SAFE);
   EXPECT_EQ(r.port.status().safe_reason(), msg::SAFE_ABORTED);
   EXPECT_FALSE(r.service.core().latched());
   EXPECT_FALSE(std::filesystem::exists(path));
-  r.service.on_trial(trial(3, msg::TRIAL_START), 3 * kPeriod);  // the next start homes again
+  r.service.on_trial(wire::from_wire(trial(3, msg::TRIAL_START)), 3 * kPeriod);  // the next start homes again
   EXPECT_EQ(r.port.status().state(), msg::PLANT_HOMING);
 }
 
@@ -110,7 +110,7 @@ TEST(PlantSafety, FinishWritesTheSafeOutput) {
   FakeRig r(ten_samples());
   ASSERT_TRUE(r.service.open(0.0));
   const int safe_before = r.backend.safe_outputs;
-  r.service.on_trial(trial(1, msg::TRIAL_FINISH), 0.0);
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_FINISH)), 0.0);
   EXPECT_EQ(r.backend.safe_outputs, safe_before + 1);
 }
 
@@ -121,7 +121,7 @@ TEST(PlantSafety, AnExceptionOnTheTickThreadEndsInTheSafeOutputAndALatchedFault)
   r.backend.homing_ticks = 5;
   LogCapture log;
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), 0.0);
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), 0.0);
   r.backend.throw_in_home = true;
   const int safe_before = r.backend.safe_outputs;
   r.service.tick_due(kPeriod);  // what pam-plant's tick thread calls
@@ -146,9 +146,9 @@ TEST(PlantSafety, ALatchedRigFaultIsOnDiskBeforeItsStatusGoesOut) {
     if (s.state() == msg::PLANT_SAFE) on_disk.push_back(SafetyFile(path).load().kind);
   };
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), 0.0);
-  r.service.on_command(command(1, 1, 0), 0.0);
-  r.service.on_command(command(1, 1, 1), 0.0);
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), 0.0);
+  r.service.on_command(wire::from_wire(command(1, 1, 0)), 0.0);
+  r.service.on_command(wire::from_wire(command(1, 1, 1)), 0.0);
   r.service.report(0.0);
   ASSERT_FALSE(on_disk.empty());
   EXPECT_EQ(on_disk.front(), SafetyState::Kind::Fault);
@@ -177,7 +177,7 @@ TEST(PlantSafety, ARestartThatFindsArmedLatchesProcessLostUntilClearFault) {
   EXPECT_EQ(SafetyFile(path).load().reason, msg::SAFE_PROCESS_LOST);  // the record now holds the fault
   // A start is refused: no homing, the safe output again.
   const int safe_before = r.backend.safe_outputs;
-  r.service.on_trial(trial(5, msg::TRIAL_START, 3), 0.1);
+  r.service.on_trial(wire::from_wire(trial(5, msg::TRIAL_START, 3)), 0.1);
   EXPECT_EQ(r.backend.resets, 0);
   EXPECT_EQ(r.backend.safe_outputs, safe_before + 1);
   EXPECT_EQ(r.port.status().state(), msg::PLANT_SAFE);
@@ -189,11 +189,11 @@ TEST(PlantSafety, ARestartThatFindsArmedLatchesProcessLostUntilClearFault) {
   ASSERT_TRUE(again.service.open(0.0));
   EXPECT_EQ(again.port.status().safe_reason(), msg::SAFE_PROCESS_LOST);
   // The operator's clear: SAFE_NONE, the record gone, the next start homes.
-  again.service.on_operator(clear_fault(1), 0.2);
+  again.service.on_operator(wire::from_wire(clear_fault(1)), 0.2);
   EXPECT_EQ(again.port.status().state(), msg::PLANT_IDLE);
   EXPECT_EQ(again.port.status().safe_reason(), msg::SAFE_NONE);
   EXPECT_FALSE(std::filesystem::exists(path));
-  again.service.on_trial(trial(6, msg::TRIAL_START, 3), 0.3);
+  again.service.on_trial(wire::from_wire(trial(6, msg::TRIAL_START, 3)), 0.3);
   EXPECT_EQ(again.backend.resets, 1);
   EXPECT_EQ(again.port.status().state(), msg::PLANT_RUNNING);
 }
@@ -210,7 +210,7 @@ TEST(PlantSafety, ARecordedRigFaultIsLatchedAgainByTheNextProcess) {
   EXPECT_EQ(r.port.status().state(), msg::PLANT_SAFE);
   EXPECT_EQ(r.port.status().safe_reason(), msg::SAFE_RIG_FAULT);
   EXPECT_EQ(r.port.record.faults.at(0), "latched: sample 9: the angle jumped by 0.5 rad");
-  r.service.on_trial(trial(2, msg::TRIAL_START), 0.1);
+  r.service.on_trial(wire::from_wire(trial(2, msg::TRIAL_START)), 0.1);
   EXPECT_EQ(r.backend.resets, 0);
 }
 
@@ -219,12 +219,12 @@ TEST(PlantSafety, TheWatchdogOfAControllerThatStoppedIsNotLatched) {
   SafetyFile f(path);
   FakeRig r(ten_samples(), &f);
   ASSERT_TRUE(r.service.open(10.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), 10.0);
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), 10.0);
   r.service.poll(10.6);  // the deadline is 0.5 s
   EXPECT_EQ(r.port.status().safe_reason(), msg::SAFE_WATCHDOG);
   EXPECT_FALSE(r.service.core().latched());
-  EXPECT_FALSE(std::filesystem::exists(path));           // safe output written: nothing to latch
-  r.service.on_trial(trial(2, msg::TRIAL_START), 10.7);  // the controller's rerun, at once
+  EXPECT_FALSE(std::filesystem::exists(path));                            // safe output written: nothing to latch
+  r.service.on_trial(wire::from_wire(trial(2, msg::TRIAL_START)), 10.7);  // the controller's rerun, at once
   EXPECT_EQ(r.port.status().state(), msg::PLANT_RUNNING);
 }
 
@@ -232,7 +232,7 @@ TEST(PlantSafety, ARecordThatCannotBeWrittenStopsTheStartAsALatchedFaultAnOperat
   SafetyFile nowhere("/nonexistent-folder-of-pam/plant.safety");
   FakeRig r(realtime(), &nowhere);
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), 0.0);
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), 0.0);
   EXPECT_EQ(r.backend.resets, 0);  // nothing moved
   EXPECT_EQ(r.port.status().state(), msg::PLANT_SAFE);
   EXPECT_EQ(r.port.status().safe_reason(), msg::SAFE_RIG_FAULT);
@@ -242,7 +242,7 @@ TEST(PlantSafety, ARecordThatCannotBeWrittenStopsTheStartAsALatchedFaultAnOperat
       0u)
       << r.service.core().reason();
   // clear-fault cannot remove a record in a folder that is not there either: it says so, stays latched.
-  r.service.on_operator(clear_fault(1), 0.1);
+  r.service.on_operator(wire::from_wire(clear_fault(1)), 0.1);
   EXPECT_TRUE(r.service.core().latched());
   ASSERT_FALSE(r.port.record.faults.empty());
   EXPECT_NE(

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "config/experiment_config.hpp"
+#include "services/common/wire.hpp"
 #include "services/plant/plant_service.hpp"
 #include "services/plant/sim_backend.hpp"
 
@@ -39,10 +40,15 @@ struct RecordingPort final : PlantPort {
   std::vector<msg::PlantState> states;
   std::vector<msg::TrialStatus> statuses;
   RecordingHealth record;
-  void send(const msg::PlantState& s) override { states.push_back(s); }
-  void send(const msg::TrialStatus& s) override {
-    statuses.push_back(s);
-    if (on_status) on_status(s);
+  // The port speaks the domain; the record keeps the wire's messages (through services/common/wire,
+  // as pam-plant's app does), so the checks read what a peer reads.
+  void send(const PlantSample& s) override {
+    states.emplace_back();
+    wire::to_wire(s, states.back());
+  }
+  void send(const PlantView& v) override {
+    statuses.push_back(wire::to_wire(v));
+    if (on_status) on_status(statuses.back());
   }
   HealthSink& health() override { return record; }
   const msg::TrialStatus& status() const { return statuses.back(); }

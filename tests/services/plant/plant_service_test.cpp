@@ -40,7 +40,7 @@ TEST(PlantService, LockstepStartThenEachCommandAnsweredByTheNextStateUntilDone) 
   SimRig r(ten_samples());
   LogCapture log;
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START, 3, 7), 0.0);
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START, 3, 7)), 0.0);
   ASSERT_EQ(r.port.statuses.size(), 2u);
   EXPECT_EQ(r.port.status().state(), msg::PLANT_RUNNING);
   EXPECT_EQ(r.port.status().request_id(), 1u);
@@ -61,7 +61,7 @@ TEST(PlantService, LockstepStartThenEachCommandAnsweredByTheNextStateUntilDone) 
     EXPECT_EQ(s.x2(), ref.state().x2) << "sample " << n;
     EXPECT_EQ(s.flags(), 0u);
     const double u_l = 2.5 + 0.1 * static_cast<double>(n);
-    r.service.on_command(command(1, 3, n, u_l, 2.0), 0.001 * static_cast<double>(n));
+    r.service.on_command(wire::from_wire(command(1, 3, n, u_l, 2.0)), 0.001 * static_cast<double>(n));
     ref.step(u_l, 2.0, kPeriod, n);
     r.service.report(0.001 * static_cast<double>(n));
   }
@@ -78,16 +78,16 @@ TEST(PlantService, LockstepStartThenEachCommandAnsweredByTheNextStateUntilDone) 
 TEST(PlantService, ACommandOfAnotherSessionOrSampleIsDroppedAndNoStateGoesOut) {
   SimRig r(ten_samples());
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(5, msg::TRIAL_START), 0.0);
-  r.service.on_command(command(4, 1, 0), 0.0);  // a stale controller
-  r.service.on_command(command(5, 1, 1), 0.0);  // from the future
+  r.service.on_trial(wire::from_wire(trial(5, msg::TRIAL_START)), 0.0);
+  r.service.on_command(wire::from_wire(command(4, 1, 0)), 0.0);  // a stale controller
+  r.service.on_command(wire::from_wire(command(5, 1, 1)), 0.0);  // from the future
   EXPECT_EQ(r.port.states.size(), 1u);
   EXPECT_EQ(r.service.core().counters().dropped, 2u);
   EXPECT_EQ(r.service.core().counters().dropped_session, 1u);
   EXPECT_EQ(r.service.core().counters().dropped_future, 1u);
-  r.service.on_command(command(5, 1, 0), 0.0);
+  r.service.on_command(wire::from_wire(command(5, 1, 0)), 0.0);
   EXPECT_EQ(r.port.states.size(), 2u);
-  r.service.on_command(command(5, 1, 0), 0.0);  // answered already: a duplicate
+  r.service.on_command(wire::from_wire(command(5, 1, 0)), 0.0);  // answered already: a duplicate
   EXPECT_EQ(r.port.states.size(), 2u);
   EXPECT_EQ(r.service.core().counters().dropped_duplicate, 1u);
   EXPECT_EQ(r.service.core().counters().dropped, 3u);
@@ -96,17 +96,17 @@ TEST(PlantService, ACommandOfAnotherSessionOrSampleIsDroppedAndNoStateGoesOut) {
 TEST(PlantService, ARepeatedTrialCommandIsIgnored) {
   SimRig r(ten_samples());
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), 0.0);
-  for (std::uint64_t n = 0; n < 3; ++n) r.service.on_command(command(1, 1, n), 0.0);
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), 0.0);
+  for (std::uint64_t n = 0; n < 3; ++n) r.service.on_command(wire::from_wire(command(1, 1, n)), 0.0);
   r.service.report(0.0);
   const std::size_t statuses = r.port.statuses.size(), states = r.port.states.size();
-  r.service.on_trial(trial(1, msg::TRIAL_START), 0.01);  // the same request again (a latched sample)
-  r.service.on_trial(trial(1, msg::TRIAL_ABORT), 0.01);  // same id: not a new request either
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), 0.01);  // the same request again (a latched sample)
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_ABORT)), 0.01);  // same id: not a new request either
   EXPECT_EQ(r.service.core().sample(), 3u);
   EXPECT_EQ(r.service.core().mode(), PlantMode::Running);
   EXPECT_EQ(r.port.statuses.size(), statuses);
   EXPECT_EQ(r.port.states.size(), states);
-  r.service.on_trial(trial(2, msg::TRIAL_START), 0.02);  // a new request restarts
+  r.service.on_trial(wire::from_wire(trial(2, msg::TRIAL_START)), 0.02);  // a new request restarts
   EXPECT_EQ(r.service.core().sample(), 0u);
   EXPECT_EQ(r.port.status().request_id(), 2u);
   EXPECT_EQ(r.port.states.back().sample(), 0u);
@@ -116,10 +116,10 @@ TEST(PlantService, AbortGoesSafeWithReasonAbortedAndAHealthFault) {
   SimRig r(ten_samples());
   LogCapture log;
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START, 2), 0.0);
-  r.service.on_command(command(1, 2, 0), 0.0);
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START, 2)), 0.0);
+  r.service.on_command(wire::from_wire(command(1, 2, 0)), 0.0);
   r.service.report(0.0);
-  r.service.on_trial(trial(2, msg::TRIAL_ABORT, 2), 0.0);
+  r.service.on_trial(wire::from_wire(trial(2, msg::TRIAL_ABORT, 2)), 0.0);
   EXPECT_EQ(r.port.status().state(), msg::PLANT_SAFE);
   EXPECT_EQ(r.port.status().safe_reason(), msg::SAFE_ABORTED);
   EXPECT_EQ(r.port.status().request_id(), 2u);
@@ -130,7 +130,7 @@ TEST(PlantService, AbortGoesSafeWithReasonAbortedAndAHealthFault) {
   EXPECT_NE(log.text().find("warning: iteration 2: safe output: aborted by the controller\n"), std::string::npos)
       << log.text();
   // An abort when nothing runs only answers with the status.
-  r.service.on_trial(trial(3, msg::TRIAL_ABORT, 2), 0.0);
+  r.service.on_trial(wire::from_wire(trial(3, msg::TRIAL_ABORT, 2)), 0.0);
   EXPECT_EQ(r.port.status().request_id(), 3u);
   EXPECT_EQ(r.port.status().safe_events(), 1u);
 }
@@ -138,7 +138,7 @@ TEST(PlantService, AbortGoesSafeWithReasonAbortedAndAHealthFault) {
 TEST(PlantService, FinishSaysSoAndTheStatusIsFinished) {
   SimRig r(ten_samples());
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_FINISH), 0.0);
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_FINISH)), 0.0);
   EXPECT_EQ(r.port.status().state(), msg::PLANT_FINISHED);
   ASSERT_EQ(r.port.record.events.size(), 1u);
   EXPECT_EQ(r.port.record.events[0], "the experiment is finished");
@@ -151,8 +151,8 @@ TEST(PlantService, FinishSaysSoAndTheStatusIsFinished) {
 TEST(PlantService, WatchdogGoesSafeAndTheStatusGivesTheReason) {
   SimRig r(ten_samples());
   ASSERT_TRUE(r.service.open(10.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), 10.0);
-  r.service.on_command(command(1, 1, 0), 10.0);
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), 10.0);
+  r.service.on_command(wire::from_wire(command(1, 1, 0)), 10.0);
   r.service.poll(10.45);  // 0.45 s after the command: the deadline is 0.5 s
   EXPECT_EQ(r.port.status().state(), msg::PLANT_RUNNING);
   EXPECT_TRUE(r.port.record.faults.empty());
@@ -174,19 +174,19 @@ TEST(PlantService, TheOperatorClearsALatchedRigFaultOncePerRequest) {
   r.backend.fault_after = 2;
   LogCapture log;
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), 0.0);
-  r.service.on_command(command(1, 1, 0), 0.0);
-  r.service.on_command(command(1, 1, 1), 0.0);  // the rig faults in this period
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), 0.0);
+  r.service.on_command(wire::from_wire(command(1, 1, 0)), 0.0);
+  r.service.on_command(wire::from_wire(command(1, 1, 1)), 0.0);  // the rig faults in this period
   r.service.report(0.0);
   EXPECT_EQ(r.port.status().state(), msg::PLANT_SAFE);
   EXPECT_EQ(r.port.status().safe_reason(), msg::SAFE_RIG_FAULT);
   ASSERT_EQ(r.port.record.faults.size(), 1u);
   EXPECT_EQ(r.port.record.faults[0], "iteration 1: sample 2: sensor stuck");
   // Latched: a new start is refused until the operator has looked.
-  r.service.on_trial(trial(2, msg::TRIAL_START), 0.1);
+  r.service.on_trial(wire::from_wire(trial(2, msg::TRIAL_START)), 0.1);
   EXPECT_EQ(r.port.status().state(), msg::PLANT_SAFE);
   EXPECT_EQ(r.port.status().safe_reason(), msg::SAFE_RIG_FAULT);
-  r.service.on_operator(clear_fault(9), 0.2);
+  r.service.on_operator(wire::from_wire(clear_fault(9)), 0.2);
   EXPECT_EQ(r.backend.clears, 1);
   EXPECT_EQ(r.port.status().state(), msg::PLANT_IDLE);
   EXPECT_EQ(r.port.status().safe_reason(), msg::SAFE_NONE);
@@ -194,24 +194,24 @@ TEST(PlantService, TheOperatorClearsALatchedRigFaultOncePerRequest) {
   EXPECT_EQ(r.port.record.events[0], "the operator cleared the latched rig fault");
   EXPECT_NE(log.text().find("warning: the operator cleared the latched rig fault\n"), std::string::npos) << log.text();
   const std::size_t statuses = r.port.statuses.size();
-  r.service.on_operator(clear_fault(9), 0.3);  // the same request again: acted on once
+  r.service.on_operator(wire::from_wire(clear_fault(9)), 0.3);  // the same request again: acted on once
   EXPECT_EQ(r.port.statuses.size(), statuses);
   msg::OperatorCommand other = clear_fault(10);
   other.action(99);  // an action this release does not know
-  r.service.on_operator(other, 0.3);
+  r.service.on_operator(wire::from_wire(other), 0.3);
   EXPECT_EQ(r.port.statuses.size(), statuses);
-  r.service.on_operator(clear_fault(11), 0.4);  // nothing latched now
+  r.service.on_operator(wire::from_wire(clear_fault(11)), 0.4);  // nothing latched now
   ASSERT_EQ(r.port.record.events.size(), 2u);
   EXPECT_EQ(r.port.record.events[1], "clear-fault: no latched fault");
   EXPECT_EQ(r.backend.clears, 1);
-  r.service.on_trial(trial(3, msg::TRIAL_START), 0.5);
+  r.service.on_trial(wire::from_wire(trial(3, msg::TRIAL_START)), 0.5);
   EXPECT_EQ(r.port.status().state(), msg::PLANT_RUNNING);
 }
 
 TEST(PlantService, ALostLockstepStateIsSentAgainAfterATenthOfASecond) {
   SimRig r(ten_samples());
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), 0.0);
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), 0.0);
   ASSERT_EQ(r.port.states.size(), 1u);
   r.service.poll(0.09);
   EXPECT_EQ(r.port.states.size(), 1u);
@@ -221,7 +221,7 @@ TEST(PlantService, ALostLockstepStateIsSentAgainAfterATenthOfASecond) {
   EXPECT_EQ(r.port.states[1].x1(), r.port.states[0].x1());
   r.service.poll(0.20);  // 0.09 s after the resend
   EXPECT_EQ(r.port.states.size(), 2u);
-  r.service.on_command(command(1, 1, 0), 0.25);
+  r.service.on_command(wire::from_wire(command(1, 1, 0)), 0.25);
   ASSERT_EQ(r.port.states.size(), 3u);
   EXPECT_EQ(r.port.states[2].sample(), 1u);
   r.service.poll(0.34);  // 0.09 s after the answer
@@ -254,7 +254,7 @@ TEST(PlantService, IdlesTheBackendOnlyWhileNoIterationRuns) {
   ASSERT_TRUE(r.service.open(0.0));
   r.service.poll(0.01);
   EXPECT_EQ(r.backend.idles, 1);
-  r.service.on_trial(trial(1, msg::TRIAL_START), 0.02);
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), 0.02);
   r.service.poll(0.03);
   EXPECT_EQ(r.backend.idles, 1);
 }
@@ -264,7 +264,7 @@ TEST(PlantService, LockstepWaitsFiftyMillisecondsAtMost) {
   ASSERT_TRUE(r.service.open(0.0));
   EXPECT_TRUE(r.service.lockstep());
   EXPECT_EQ(r.service.next_wait(0.0), 0.05);
-  r.service.on_trial(trial(1, msg::TRIAL_START), 0.0);
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), 0.0);
   EXPECT_EQ(r.service.next_wait(0.0), 0.05);  // lockstep: the commands pace it, not the clock
 }
 
@@ -274,10 +274,10 @@ TEST(PlantService, RealtimeTicksWhenDueAndCountsTheLateOnes) {
   EXPECT_FALSE(r.service.lockstep());
   EXPECT_EQ(r.service.next_wait(0.0), 0.05);                               // not ticking yet
   const auto at = [](double periods) { return 1.0 + periods * kPeriod; };  // time since the start
-  r.service.on_trial(trial(1, msg::TRIAL_START), at(0));
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), at(0));
   ASSERT_EQ(r.port.states.size(), 1u);  // sample 0
   EXPECT_NEAR(r.service.next_wait(at(0.4)), 0.6 * kPeriod, 1e-12);
-  r.service.on_command(command(1, 1, 0, 3.0, 2.0), at(0.5));  // held, not applied
+  r.service.on_command(wire::from_wire(command(1, 1, 0, 3.0, 2.0)), at(0.5));  // held, not applied
   EXPECT_EQ(r.port.states.size(), 1u);
   r.service.poll(at(0.5));  // not due
   EXPECT_EQ(r.service.core().counters().ticks, 0u);
@@ -300,8 +300,8 @@ TEST(PlantService, RealtimeTicksWhenDueAndCountsTheLateOnes) {
 TEST(PlantService, RealtimeAfterAStallSkipsTheMissedPeriodsAndDoesNotBurst) {
   SimRig r(ten_samples({"plant.clock=realtime", "plant.watchdog=1", "trial.duration=0.1"}));
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), 0.0);  // the first tick due at 1 T
-  r.service.poll(100.3 * kPeriod);                      // woke 99.3 periods late
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), 0.0);  // the first tick due at 1 T
+  r.service.poll(100.3 * kPeriod);                                       // woke 99.3 periods late
   // One tick ran (sample 1); the periods 2 T .. 100 T were skipped, each a late tick and a sample of
   // its own (the index stays the time): 100 periods went by, 100 ticks counted, all late (no
   // command came at all), and one state went out after them (sample 0's at the start, then 100's).
@@ -323,7 +323,7 @@ TEST(PlantService, RealtimeHomesThenRunsAndLogsIt) {
   r.backend.homing_ticks = 3;
   LogCapture log;
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), 0.0);  // the start is the first homing tick
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), 0.0);  // the start is the first homing tick
   EXPECT_EQ(r.port.status().state(), msg::PLANT_HOMING);
   EXPECT_TRUE(r.port.states.empty());
   double t = 0.0;
@@ -341,8 +341,8 @@ TEST(PlantService, RealtimeHomesThenRunsAndLogsIt) {
 TEST(PlantService, StopAppliesTheSafeOutputAndLogsTheFinalLine) {
   FakeRig r(ten_samples({"plant.clock=realtime", "plant.watchdog=1"}));
   ASSERT_TRUE(r.service.open(0.0));
-  r.service.on_trial(trial(1, msg::TRIAL_START), 0.0);
-  r.service.on_command(command(1, 1, 5), 0.0);  // from the future: dropped
+  r.service.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), 0.0);
+  r.service.on_command(wire::from_wire(command(1, 1, 5)), 0.0);  // from the future: dropped
   r.service.poll(kPeriod);
   r.service.poll(2 * kPeriod);
   const int safe_before = r.backend.safe_outputs;

@@ -27,11 +27,11 @@ struct CountingPort final : PlantPort {
   long states = 0, statuses = 0;
   std::uint64_t last_sample = 0;
   CountingHealth health_;
-  void send(const msg::PlantState& s) override {
+  void send(const PlantSample& s) override {
     ++states;
-    last_sample = s.sample();
+    last_sample = s.sample;
   }
-  void send(const msg::TrialStatus&) override { ++statuses; }
+  void send(const PlantView&) override { ++statuses; }
   HealthSink& health() override { return health_; }
 };
 
@@ -42,7 +42,7 @@ TEST(RealtimeAllocation, AWholeIterationOfCommandsAndTicksAllocatesNothing) {
   PlantService plant(backend, e, port);
   ASSERT_TRUE(plant.open(0.0));
   const double t0 = 1.0;
-  plant.on_trial(trial(1, msg::TRIAL_START), t0);  // logs the start: before the counted part
+  plant.on_trial(wire::from_wire(trial(1, msg::TRIAL_START)), t0);  // logs the start: before the counted part
   plant.poll(t0);  // as pam-plant's main thread does after it: Running reported (a status message)
   ASSERT_EQ(plant.core().mode(), PlantMode::Running);
   // The commands are made before: fastddsgen 2.x's message constructors allocate (they register
@@ -53,7 +53,7 @@ TEST(RealtimeAllocation, AWholeIterationOfCommandsAndTicksAllocatesNothing) {
   const test::AllocationCounts before = test::allocation_counts();
   for (std::uint64_t n = 0; n + 1 < plant.core().samples_total(); ++n) {
     const double t = t0 + static_cast<double>(n) * kPeriod;
-    plant.on_command(commands[n], t + 0.3 * kPeriod);
+    plant.on_command(wire::from_wire(commands[n]), t + 0.3 * kPeriod);
     plant.tick_due(t + 1.0 * kPeriod + 1e-7);
   }
   const test::AllocationCounts after = test::allocation_counts();

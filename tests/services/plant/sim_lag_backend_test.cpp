@@ -12,6 +12,7 @@
 
 #include "config/experiment_config.hpp"
 #include "math/pam_plant.hpp"
+#include "services/common/wire.hpp"
 #include "services/controller/controller_core.hpp"
 #include "services/plant/backend_registry.hpp"
 #include "services/plant/plant_service.hpp"
@@ -121,8 +122,11 @@ struct LoopPort final : PlantPort, HealthSink {
   std::vector<msg::PlantState> states;
   msg::TrialStatus last;
   std::vector<std::string> faults;
-  void send(const msg::PlantState& s) override { states.push_back(s); }
-  void send(const msg::TrialStatus& s) override { last = s; }
+  void send(const PlantSample& s) override {
+    states.emplace_back();
+    wire::to_wire(s, states.back());
+  }
+  void send(const PlantView& v) override { last = wire::to_wire(v); }
   HealthSink& health() override { return *this; }
   void tick(std::uint32_t) override {}
   void event(std::uint32_t, const std::string&) override {}
@@ -139,7 +143,7 @@ math::IterationMetrics run_one_iteration(const config::Experiment& e, LoopPort& 
   start.action(msg::TRIAL_START);
   start.iteration(1);
   start.seed(e.trial.seed);
-  plant.on_trial(start, 0.0);
+  plant.on_trial(wire::from_wire(start), 0.0);
   controller.begin(1);
   for (std::uint64_t n = 0; n < controller.samples(); ++n) {
     const msg::PlantState& s = port.states.back();
@@ -151,7 +155,7 @@ math::IterationMetrics run_one_iteration(const config::Experiment& e, LoopPort& 
     cmd.sample(n);
     cmd.u_l(c.valves.u_l);
     cmd.u_r(c.valves.u_r);
-    plant.on_command(cmd, 0.0);
+    plant.on_command(wire::from_wire(cmd), 0.0);
   }
   plant.poll(0.0);
   return controller.finish();
