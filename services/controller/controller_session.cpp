@@ -41,13 +41,13 @@ int ControllerSession::run() {
   if (!lineage) return 1;
   std::uint32_t committed = lineage->committed;
   spdlog::info("lineage {}: latest committed iteration {}", lineage->id, committed);
-  read_summary();
   if (committed > 0) {
     auto profile = memory_.load_latest(core_.samples() * core_.width(), committed);
     if (!profile) return 1;
     committed = profile->iteration;  // the latest good one
     core_.set_previous(std::move(profile->data));
   }
+  read_summary(committed);
   wait_for_listeners();
 
   for (std::uint32_t k = committed + 1; k <= e_.trial.iterations && !port_.stop_requested(); ++k) {
@@ -58,7 +58,15 @@ int ControllerSession::run() {
       --k;
       continue;
     }
-    if (!memory_.commit(k, core_.current())) return port_.stop_requested() ? 0 : memory_.fatal() ? kStoreFull : 1;
+    // The row goes to controller_summary.csv before the commit: a controller killed after memory
+    // committed but before its own row was written (seen in Distributed.chaos) never wrote it, as its
+    // restart goes on after the committed iteration. A row whose commit did not happen is dropped
+    // here, or at the next start (read_summary), or replaced when the iteration runs again.
+    write_summary_row(k);
+    if (!memory_.commit(k, core_.current())) {
+      drop_summary_row(k);
+      return port_.stop_requested() ? 0 : memory_.fatal() ? kStoreFull : 1;
+    }
     publish_summary(k);
     core_.advance();
   }
@@ -291,24 +299,45 @@ void ControllerSession::publish_telemetry(std::uint32_t k, std::uint64_t n, cons
   }
 }
 
-void ControllerSession::publish_summary(std::uint32_t k) {
+// The controller's own summary: rows of committed iterations only (and, while its commit is under
+// way, the iteration being committed), rewritten whole.
+void ControllerSession::write_summary_row(std::uint32_t k) {
   metrics_.iteration = k;
-  port_.send(wire::to_wire(metrics_));
-  // The controller's own summary: rows of committed iterations only, rewritten whole.
   while (!rows_.empty() && rows_.back().iteration >= k) rows_.pop_back();
   rows_.push_back(metrics_);
   io::write_summary_csv(summary_path(), rows_);
+}
+
+void ControllerSession::drop_summary_row(std::uint32_t k) {
+  if (rows_.empty() || rows_.back().iteration != k) return;
+  rows_.pop_back();
+  io::write_summary_csv(summary_path(), rows_);
+}
+
+void ControllerSession::publish_summary(std::uint32_t k) {
+  metrics_.iteration = k;
+  port_.send(wire::to_wire(metrics_));
   health_.event(k, "committed iteration " + std::to_string(k));
 }
 
-// After a restart, the rows written before it.
-void ControllerSession::read_summary() {
+// After a restart, the rows written before it, up to the latest committed (good) iteration: a row
+// written before a commit that did not happen is dropped.
+void ControllerSession::read_summary(std::uint32_t committed) {
+  rows_.clear();
   if (!std::filesystem::exists(summary_path())) return;
   try {
     rows_ = io::read_summary_csv(summary_path());
   } catch (const std::exception& ex) {
     spdlog::warn("ignoring {}: {}", summary_path(), ex.what());
     rows_.clear();
+    return;
+  }
+  const std::size_t before = rows_.size();
+  while (!rows_.empty() && rows_.back().iteration > committed) rows_.pop_back();
+  if (rows_.size() != before) {
+    spdlog::info("{}: {} row(s) after the latest committed iteration {} dropped", summary_path(), before - rows_.size(),
+                 committed);
+    io::write_summary_csv(summary_path(), rows_);
   }
 }
 

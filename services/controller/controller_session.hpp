@@ -65,10 +65,13 @@ class ControllerSession {
   bool wait_for_clear(std::uint32_t k);
   void wait_for_listeners();
   void publish_telemetry(std::uint32_t k, std::uint64_t n, const sim::ControlSample& c);
+  // Iteration k's row into controller_summary.csv (before its commit: see run()), or out of it.
+  void write_summary_row(std::uint32_t k);
+  void drop_summary_row(std::uint32_t k);
   void publish_summary(std::uint32_t k);
   std::string first_answer_text() const;
   Outcome finish_iteration(std::uint32_t k, double t0);
-  void read_summary();
+  void read_summary(std::uint32_t committed);
   std::string summary_path() const { return run_dir_ + "/controller_summary.csv"; }
 
   config::Experiment e_;

@@ -65,6 +65,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
   bool disk_full = false;           // every commit is refused for good
   int stuck_upload_readers = 0;     // readers of memory/upload that never acknowledge
   std::map<std::uint32_t, std::vector<double>> stored;  // pam-memory's lineage: iteration -> profile
+  std::function<void(std::uint32_t)> on_commit;         // called as memory takes a commit of iteration k
 
   // --- what a test reads
   std::vector<msg::TrialCommand> trial;
@@ -175,6 +176,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
       }
       serve_latest(r);
     } else if (m.kind() == msg::MEM_COMMIT) {
+      if (on_commit) on_commit(m.iteration());
       ProfileAssembler a;
       a.expect(m.transfer_id(), session_->core().samples() * session_->core().width());
       for (const auto& c : uploads_) a.offer(wire::view(c));
@@ -642,6 +644,54 @@ TEST(ControllerSession, ARefusedCommitIsSentAgain) {
   EXPECT_EQ(rig.commits_refused, 2);
   EXPECT_EQ(rig.stored.size(), 1u);
   EXPECT_EQ(rig.summaries.size(), 1u);  // published once, after the commit that took
+}
+
+// controller_summary.csv holds iteration k's row before k's commit reaches memory, so a controller
+// killed between memory's commit and its own write (Distributed.chaos, once in a fresh clone:
+// iteration 1's row was missing for good, the restart going on from iteration 2) cannot lose it.
+TEST(ControllerSession, AnIterationsSummaryRowIsOnDiskBeforeItsCommit) {
+  const config::Experiment e = experiment();
+  FakeRig rig(e);
+  const std::string dir = run_dir("row_before_commit");
+  std::vector<std::uint32_t> last_row_at_commit;
+  rig.on_commit = [&](std::uint32_t) {
+    last_row_at_commit.push_back(io::read_summary_csv(dir + "/controller_summary.csv").back().iteration);
+  };
+  ControllerSession s(e, rig, dir, 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 0);
+  EXPECT_EQ(last_row_at_commit, (std::vector<std::uint32_t>{1, 2, 3}));
+}
+
+// A row written before a commit that did not happen: a refused commit drops it again, and a restart
+// keeps only the rows up to the latest committed iteration.
+TEST(ControllerSession, ARowWhoseCommitDidNotHappenIsDroppedAtTheNextStart) {
+  const config::Experiment e = experiment();  // 3 iterations
+  const SimRun expected = sim_run(e);
+  const std::string dir = run_dir("row_not_committed");
+  {
+    FakeRig rig(e);
+    rig.disk_full = true;  // every commit refused for good: the run ends after iteration 1
+    ControllerSession s(e, rig, dir, 0);
+    rig.attach(s);
+    EXPECT_EQ(s.run(), ControllerSession::kStoreFull);
+    EXPECT_TRUE(io::read_summary_csv(dir + "/controller_summary.csv").empty());
+  }
+  // As if killed after writing row 3 with memory holding 1 and 2 only.
+  std::vector<math::IterationMetrics> rows(3);
+  for (std::uint32_t k = 1; k <= 3; ++k) rows[k - 1].iteration = k, rows[k - 1].J = 99.0;
+  io::write_summary_csv(dir + "/controller_summary.csv", rows);
+  config::Experiment two = e;
+  two.trial.iterations = 2;  // nothing left to run: only the start's own work
+  FakeRig rig(two);
+  rig.stored[1] = expected.profiles[0];
+  rig.stored[2] = expected.profiles[1];
+  ControllerSession s(two, rig, dir, 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 0);
+  const auto kept = io::read_summary_csv(dir + "/controller_summary.csv");
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_EQ(kept.back().iteration, 2u);
 }
 
 TEST(ControllerSession, ARefusedLineageExitsWithTwo) {
