@@ -209,15 +209,7 @@ msg::MemoryReply to_wire(std::uint64_t request_id, const Reply& r) {
 }
 
 Reply from_wire(const msg::MemoryReply& m) {
-  Reply r;
-  r.ok = m.ok();
-  r.error = m.error().to_string();
-  r.lineage_id = m.lineage_id();
-  r.iteration = m.iteration();
-  r.transfer_id = m.transfer_id();
-  r.checksum = m.checksum();
-  r.fatal = m.fatal();
-  return r;
+  return {m.ok(), m.error().to_string(), m.lineage_id(), m.iteration(), m.transfer_id(), m.checksum(), m.fatal()};
 }
 
 msg::MemoryRequest to_wire(const MemoryRequestView& r) {
@@ -237,19 +229,17 @@ msg::MemoryRequest to_wire(const MemoryRequestView& r) {
 }
 
 MemoryRequestView from_wire(const msg::MemoryRequest& m) {
-  MemoryRequestView r;
-  r.request_id = m.request_id();
-  r.kind = m.kind();
-  r.law = m.law().to_string();
-  r.config_hash = m.config_hash().to_string();
-  r.width = m.width();
-  r.samples = m.samples();
-  r.lineage_id = m.lineage_id();
-  r.iteration = m.iteration();
-  r.transfer_id = m.transfer_id();
-  r.checksum = m.checksum();
-  r.former_config_hash = m.former_config_hash().to_string();
-  return r;
+  return {m.request_id(),
+          m.kind(),
+          m.law().to_string(),
+          m.config_hash().to_string(),
+          m.width(),
+          m.samples(),
+          m.lineage_id(),
+          m.iteration(),
+          m.transfer_id(),
+          m.checksum(),
+          m.former_config_hash().to_string()};
 }
 
 void for_each_sample(const msg::ControllerTelemetry& t, const std::function<void(const TelemetrySample&)>& fn) {
