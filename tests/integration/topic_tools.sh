@@ -4,8 +4,8 @@
 # rates; `pamctl echo plant/state` prints JSON lines whose values are pam-sim's for that iteration
 # and sample; `pamctl echo controller/metrics` the summary's J; `pamctl hz` a rate; and a topic the
 # dashboard may not read is refused with the reason. hz counts every sample the plant published (from
-# the writer's sequence numbers): within 5 % of the plant's own rate over the same windows (from its
-# trial/status samples_done); echo of a topic nobody writes says what it waits for, and --timeout ends it.
+# the writer's sequence numbers): within 5 % of the plant's own count over the same span (from its
+# trial/status samples_done), each rate it prints within 5 % of its own counts; echo of a topic nobody writes says what it waits for, and --timeout ends it.
 TEST_DOMAIN=95
 TEST_DURATION=2
 source "$(dirname "$0")/lib.sh"
@@ -48,44 +48,51 @@ sleep 1
 wait $status_pid || { cat "$WORK/status.err"; fail "pamctl echo trial/status failed"; }
 last=$(tail -n 1 "$WORK/hz.out" | cut -d' ' -f2-)
 grep -qE "^pam/$RIG/plant/state: [0-9.]+ Hz \([0-9]+ samples\)$" <<< "$last" || fail "pamctl hz printed '$last'"
-# The rate hz printed against the plant's own over the same 2 s window: samples_done at the line's
-# time minus samples_done 2 s before (each interpolated between the two status messages around it),
-# for the lines whose window lies inside one running iteration. The plant's rate drifts (another
-# test shares the cores: 1,900 -> 3,700 Hz within one iteration was seen), so an iteration's mean
-# is not a reference for a window of it.
+# The samples hz counted against the plant's own count over the same span: the plant's count is
+# (iteration - first iteration) * samples_total + samples_done, continuous across iterations (the
+# gap between two holds it still), interpolated between the two status messages around a time; hz's
+# is the "(N samples)" of its lines. The span runs from the first to the last hz line that lies between
+# two RUNNING statuses of one iteration (the interpolation holds there), at least 3 s. The statuses
+# come once a second and the plant's rate drifts within an iteration (another test shares the cores:
+# 1,900 -> 3,700 Hz was seen), so two 2 s windows were compared with an error of up to 5.6 % (a
+# fresh clone's CI, 2026-12-24); over the whole span an interpolation's error is a small part.
 hz_check=$(python3 - "$WORK/hz.out" "$WORK/status.out" <<'PY'
 import json, re, sys
 hz = []
 for line in open(sys.argv[1]):
-    m = re.match(r"([0-9.]+) \S+: ([0-9.]+) Hz", line)
-    if m: hz.append((float(m.group(1)), float(m.group(2))))
+    m = re.match(r"([0-9.]+) \S+: ([0-9.]+) Hz \(([0-9]+) samples\)", line)
+    if m: hz.append((float(m.group(1)), int(m.group(3)), float(m.group(2))))
 st = []
 for line in open(sys.argv[2]):
     t, _, j = line.partition(" ")
     try: m = json.loads(j)
     except ValueError: continue
-    st.append((float(t), m["iteration"], m["state"], m["samples_done"]))
+    st.append((float(t), m["iteration"], m["state"], m["samples_done"], m["samples_total"]))
 st = [x for x in st if x[0] >= st[0][0] + 1.0] if st else st
-def done_at(t):
-    # samples_done at wall time t, and its iteration, if t lies between two RUNNING statuses of one iteration
-    for (t0, i0, s0, d0), (t1, i1, s1, d1) in zip(st, st[1:]):
+first = min((x[1] for x in st), default=0)
+def count_at(t):
+    # the plant's count at wall time t, if t lies between two RUNNING statuses of one iteration
+    for (t0, i0, s0, d0, n0), (t1, i1, s1, d1, _) in zip(st, st[1:]):
         if t0 <= t <= t1 and i0 == i1 and s0 == s1 == 1 and t1 > t0:
-            return i0, d0 + (d1 - d0) * (t - t0) / (t1 - t0)
+            return (i0 - first) * n0 + d0 + (d1 - d0) * (t - t0) / (t1 - t0)
     return None
-pairs = []
-for t, r in hz:
-    a, b = done_at(t - 2.0), done_at(t)
-    if a and b and a[0] == b[0]: pairs.append((r, (b[1] - a[1]) / 2.0))
-if not pairs: print("none %d %d" % (len(hz), len(st))); sys.exit(0)
-rate = sum(r for r, _ in pairs) / len(pairs)
-own = sum(o for _, o in pairs) / len(pairs)
-print("%d %.4f %.1f %.1f" % (len(pairs), abs(rate - own) / own, rate, own))
+# Each rate printed from the second line on against hz's own counts over the 2 s before it.
+worst = 0.0
+for (t0, n0, _), (t1, n1, r1) in zip(hz, hz[2:]):
+    if n1 > n0 and t1 > t0: worst = max(worst, abs(r1 - (n1 - n0) / (t1 - t0)) / ((n1 - n0) / (t1 - t0)))
+inside = [(t, n, count_at(t)) for t, n, _ in hz if count_at(t) is not None]
+if len(inside) < 2 or inside[-1][0] - inside[0][0] < 3.0:
+    print("none %d %d" % (len(hz), len(st))); sys.exit(0)
+(ta, na, ca), (tb, nb, cb) = inside[0], inside[-1]
+print("%.1f %.4f %d %d %.4f" % (tb - ta, abs((nb - na) - (cb - ca)) / (cb - ca), nb - na, round(cb - ca), worst))
 PY
 )
-read -r hz_n hz_worst hz_rate hz_own <<< "$hz_check"
-[ "$hz_n" != none ] && [ -n "$hz_worst" ] || { cat "$WORK/hz.out" "$WORK/status.out"; fail "no hz line's window fell inside a running iteration ($hz_check)"; }
+read -r hz_span hz_diff hz_counted hz_own hz_worst <<< "$hz_check"
+[ "$hz_span" != none ] && [ -n "$hz_diff" ] || { cat "$WORK/hz.out" "$WORK/status.out"; fail "no 3 s span of hz lines inside running iterations ($hz_check)"; }
+awk -v w="$hz_diff" 'BEGIN { exit !(w <= 0.05) }' ||
+  { cat "$WORK/hz.out" "$WORK/status.out"; fail "pamctl hz counted $hz_counted samples in $hz_span s, the plant $hz_own: more than 5 % apart"; }
 awk -v w="$hz_worst" 'BEGIN { exit !(w <= 0.05) }' ||
-  { cat "$WORK/hz.out"; fail "pamctl hz ($hz_rate Hz) differs from the plant's own rate ($hz_own Hz) by more than 5 %"; }
+  { cat "$WORK/hz.out"; fail "a rate pamctl hz printed is more than 5 % from its own count over the 2 s before ($hz_worst)"; }
 # A domain without a pam-ilc participant: topics says so, and that is not an error.
 "$PAMCTL" topics --domain 229 --seconds 1 > "$WORK/empty.out" 2> "$WORK/empty.err" ||
   { cat "$WORK/empty.err"; fail "pamctl topics on an empty domain failed"; }
@@ -127,5 +134,5 @@ node -e '
   if (!row || Math.abs(+row.split(",")[1] - m.J) > 1e-9 * Math.abs(m.J)) { console.log(`J ${m.J} vs ${row}`); bad++; }
   process.exit(bad ? 1 : 0);' "$WORK/echo.jsonl" "$WORK/sim" "$WORK/metrics.jsonl" "$WORK/sim/summary.csv" ||
   fail "pamctl echo's values differ from pam-sim's"
-pass "pamctl hz: $hz_rate Hz over $hz_n lines inside iterations, $(awk -v w="$hz_worst" 'BEGIN { printf "%.1f", 100 * w }') % from the plant's own $hz_own Hz; echo --timeout on a silent topic: exit 1 with what it waited for"
+pass "pamctl hz: $hz_counted samples in $hz_span s against the plant's $hz_own ($(awk -v w="$hz_diff" 'BEGIN { printf "%.1f", 100 * w }') %), each rate within $(awk -v w="$hz_worst" 'BEGIN { printf "%.1f", 100 * w }') % of its counts; echo --timeout on a silent topic: exit 1 with what it waited for"
 pass "pamctl echo: 20 plant states equal to pam-sim's trace, iteration $(node -p 'JSON.parse(require("fs").readFileSync(process.argv[1],"utf8").split("\n")[0]).iteration' "$WORK/metrics.jsonl")'s J equal to the summary; hz: $last; memory/request refused to the dashboard; its recording leaves the plant's commands out, saying so"
