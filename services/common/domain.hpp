@@ -2,6 +2,8 @@
 // types). services/common/wire.{hpp,cpp} is the one place that maps these to and from the IDL.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -18,6 +20,15 @@ struct TelemetrySample {
   double varrho = 0.0;   // varrho_k(t) (28); 0 when the law has none
   bool fault = false;    // the input was not finite
   bool clipped = false;  // a valve was clamped
+};
+
+// pam/<rig>/controller/telemetry: up to kTelemetryRows consecutive samples of one iteration
+// (TELEMETRY_ROWS of pam_telemetry.idl; wire.cpp checks that they agree).
+constexpr std::size_t kTelemetryRows = 100;
+struct TelemetryBatch {
+  std::uint32_t iteration = 0;
+  std::size_t count = 0;  // rows[0, count) hold samples
+  std::array<TelemetrySample, kTelemetryRows> rows{};
 };
 
 // pam/<rig>/plant/loop_state and plant/state: one sample of the joint.

@@ -23,6 +23,7 @@ static_assert(to_wire(TrialAction::Start) == msg::TRIAL_START && to_wire(TrialAc
               to_wire(TrialAction::Finish) == msg::TRIAL_FINISH);
 static_assert(to_wire(OperatorAction::ClearFault) == msg::OPERATOR_CLEAR_FAULT);
 static_assert(kChunkDoubles == msg::CHUNK_DOUBLES);
+static_assert(kTelemetryRows == msg::TELEMETRY_ROWS);
 static_assert(to_wire(StateFlag::SafeOutput) == msg::STATE_SAFE_OUTPUT &&
               to_wire(StateFlag::SensorFault) == msg::STATE_SENSOR_FAULT &&
               to_wire(StateFlag::X2Estimated) == msg::STATE_X2_ESTIMATED);
@@ -240,6 +241,13 @@ MemoryRequestView from_wire(const msg::MemoryRequest& m) {
           m.transfer_id(),
           m.checksum(),
           m.former_config_hash().to_string()};
+}
+
+void to_wire(const TelemetryBatch& b, msg::ControllerTelemetry& out) noexcept {
+  const std::size_t n = std::min<std::size_t>(b.count, msg::TELEMETRY_ROWS);
+  out.iteration(b.iteration);
+  out.count(static_cast<std::uint32_t>(n));
+  for (std::size_t i = 0; i < n; ++i) fill_row(b.rows[i], out.rows()[i]);
 }
 
 void for_each_sample(const msg::ControllerTelemetry& t, const std::function<void(const TelemetrySample&)>& fn) {

@@ -21,6 +21,8 @@ namespace pam::services::wire {
 // pam/<rig>/controller/telemetry: one row.
 void to_wire(const TelemetrySample& s, msg::TelemetryRow& out) noexcept;
 TelemetrySample from_wire(std::uint32_t iteration, const msg::TelemetryRow& r) noexcept;
+// A whole batch into a message the caller keeps (its count rows; at most TELEMETRY_ROWS).
+void to_wire(const TelemetryBatch& b, msg::ControllerTelemetry& out) noexcept;
 // Each row of a batch, in order: at most TELEMETRY_ROWS, whatever its count says.
 void for_each_sample(const msg::ControllerTelemetry& t, const std::function<void(const TelemetrySample&)>& fn);
 // pam/<rig>/controller/telemetry_sample: the same sample, flat.

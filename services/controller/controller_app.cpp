@@ -19,6 +19,7 @@
 #include "services/common/health.hpp"
 #include "services/common/realtime.hpp"
 #include "services/common/service_main.hpp"
+#include "services/common/wire.hpp"
 #include "services/controller/controller_session.hpp"
 #include "util/clock.hpp"
 
@@ -50,22 +51,49 @@ class DdsControllerPort final : public ControllerPort {
   // deadlock with a listener holding the reader).
   void attach(ControllerSession& session) {
     listener_.on_data = [this, &session] {
-      while (state_r_.take(state_)) session.on_state(state_);
+      while (state_r_.take(state_)) session.on_state(wire::from_wire(state_));
     };
     ctx_.listen(state_r_.get(), &listener_);
   }
 
-  void send(const msg::TrialCommand& m) override { trial_w_.write(m); }
-  void send(const msg::ValveCommand& m) override { command_w_.write(m); }
-  void send(const msg::ControllerTelemetry& m) override { telemetry_w_.write(m); }
-  void send(const msg::TelemetrySample& m) override { flat_w_.write(m); }
-  void send(const msg::IterationSummary& m) override { metrics_w_.write(m); }
-  void send(const msg::MemoryRequest& m) override { request_w_.write(m); }
-  bool send(const msg::ProfileChunk& m) override { return upload_w_.write(m); }
+  // The per-sample sends (command, telemetry, flat) come from on_state, under the session's lock:
+  // each fills its kept message.
+  void send(const TrialRequest& r) override { trial_w_.write(wire::to_wire(r)); }
+  void send(const ValveCommandView& c) override {
+    wire::to_wire(c, command_);
+    command_w_.write(command_);
+  }
+  void send(const TelemetryBatch& b) override {
+    wire::to_wire(b, batch_);
+    telemetry_w_.write(batch_);
+  }
+  void send(const TelemetrySample& s) override {
+    wire::to_flat(s, flat_);
+    flat_w_.write(flat_);
+  }
+  void send(const math::IterationMetrics& m) override { metrics_w_.write(wire::to_wire(m)); }
+  void send(const MemoryRequestView& r) override { request_w_.write(wire::to_wire(r)); }
+  bool send(const Chunk& c) override {
+    wire::to_wire(c, upload_);
+    return upload_w_.write(upload_);
+  }
   bool upload_acknowledged(double timeout) override { return upload_w_.wait_acknowledged(timeout); }
-  bool take(msg::TrialStatus& m) override { return status_r_.take(m); }
-  bool take(msg::MemoryReply& m) override { return reply_r_.take(m); }
-  bool take(msg::ProfileChunk& m) override { return download_r_.take(m); }
+  bool take(PlantView& v) override {
+    if (!status_r_.take(status_)) return false;
+    v = wire::from_wire(status_);
+    return true;
+  }
+  bool take(std::uint64_t& request_id, Reply& r) override {
+    if (!reply_r_.take(reply_)) return false;
+    request_id = reply_.request_id();
+    r = wire::from_wire(reply_);
+    return true;
+  }
+  bool take(Chunk& c) override {
+    if (!download_r_.take(download_)) return false;
+    c = wire::view(download_);
+    return true;
+  }
   void wait(double seconds) override { ctx_.wait(seconds); }
   void sleep(double seconds) override { std::this_thread::sleep_for(std::chrono::duration<double>(seconds)); }
   double now() override { return util::monotonic_seconds(); }
@@ -93,6 +121,12 @@ class DdsControllerPort final : public ControllerPort {
   HealthPublisher health_;
   // Made once: fastddsgen 2.x's message constructors allocate (they register the TypeObjects).
   msg::PlantState state_;
+  msg::ValveCommand command_;
+  msg::ControllerTelemetry batch_;
+  msg::TelemetrySample flat_;
+  msg::TrialStatus status_;
+  msg::MemoryReply reply_;
+  msg::ProfileChunk upload_, download_;
   struct StateListener final : bus::fdds::DataReaderListener {
     std::function<void()> on_data;
     void on_data_available(bus::fdds::DataReader*) override { on_data(); }

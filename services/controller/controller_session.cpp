@@ -8,7 +8,6 @@
 
 #include "config/experiment_config.hpp"
 #include "io/run_files.hpp"
-#include "services/common/wire.hpp"
 #include "services/common/wire_enums.hpp"
 
 namespace pam::services {
@@ -71,9 +70,9 @@ int ControllerSession::run() {
     core_.advance();
   }
   if (port_.stop_requested()) return 0;
-  msg::TrialCommand finish;
-  finish.request_id(ids_.next());
-  finish.action(to_wire(TrialAction::Finish));
+  TrialRequest finish;
+  finish.request_id = ids_.next();
+  finish.action = to_wire(TrialAction::Finish);
   port_.send(finish);
   health_.event(e_.trial.iterations, "experiment done: " + std::to_string(e_.trial.iterations) + " iterations");
   port_.sleep(0.2);  // let the last messages go out
@@ -92,16 +91,16 @@ void ControllerSession::wait_for_listeners() {
                          std::to_string(static_cast<int>(kListenerWait)) + " s");
 }
 
-void ControllerSession::on_state(const msg::PlantState& s) {
+void ControllerSession::on_state(const PlantSample& s) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!loop_.active || s.iteration() != loop_.k) return;
-  // A measurement the plant flags as not valid (STATE_SENSOR_FAULT) is dropped like one that is not finite.
-  if ((s.flags() & msg::STATE_SENSOR_FAULT) != 0) {
+  if (!loop_.active || s.iteration != loop_.k) return;
+  // A measurement the plant flags as not valid (StateFlag::SensorFault) is dropped like one that is not finite.
+  if ((s.flags & to_wire(StateFlag::SensorFault)) != 0) {
     if (dropped_states_++ == 0) health_.fault(loop_.k, "dropped a plant state flagged as a sensor fault");
     return;
   }
-  if (!std::isfinite(s.x1()) || !std::isfinite(s.x2()) || std::abs(s.x1()) > e_.plant.x1_limit ||
-      std::abs(s.x2()) > e_.plant.x2_limit) {
+  if (!std::isfinite(s.x1) || !std::isfinite(s.x2) || std::abs(s.x1) > e_.plant.x1_limit ||
+      std::abs(s.x2) > e_.plant.x2_limit) {
     if (dropped_states_++ == 0) health_.fault(loop_.k, "dropped a plant state that is not finite or out of range");
     return;
   }
@@ -111,23 +110,18 @@ void ControllerSession::on_state(const msg::PlantState& s) {
   // skipped periods (it slept through them) or their states were overwritten unread: the law answers
   // this one at its own index, and the samples between keep what was learned before. Only once this
   // start has answered a state: a state of the start before (same iteration) may still be on its way.
-  if (realtime_ && loop_.answered > 0 && s.sample() > core_.next_sample() && s.sample() < core_.samples())
-    core_.skip_to(s.sample());
-  if (s.sample() == core_.next_sample() && s.sample() < core_.samples()) {
+  if (realtime_ && loop_.answered > 0 && s.sample > core_.next_sample() && s.sample < core_.samples())
+    core_.skip_to(s.sample);
+  if (s.sample == core_.next_sample() && s.sample < core_.samples()) {
     const double arrived = loop_.last_state;
-    const sim::ControlSample c = core_.step(s.sample(), {s.x1(), s.x2()});
-    loop_.last.session(loop_.session);
-    loop_.last.iteration(loop_.k);
-    loop_.last.sample(s.sample());
-    loop_.last.u(c.out.u);
-    loop_.last.u_l(c.valves.u_l);
-    loop_.last.u_r(c.valves.u_r);
+    const sim::ControlSample c = core_.step(s.sample, {s.x1, s.x2});
+    loop_.last = {loop_.session, loop_.k, s.sample, c.out.u, c.valves.u_l, c.valves.u_r};
     loop_.have_last = true;
     port_.send(loop_.last);
     ++loop_.answered;
-    if (s.sample() == 0) loop_.first_delay = port_.now() - arrived;
-    publish_telemetry(loop_.k, s.sample(), c);
-  } else if (loop_.have_last && s.sample() == loop_.last.sample()) {
+    if (s.sample == 0) loop_.first_delay = port_.now() - arrived;
+    publish_telemetry(loop_.k, s.sample, c);
+  } else if (loop_.have_last && s.sample == loop_.last.sample) {
     port_.send(loop_.last);  // the plant did not get it: the same answer again
   }
 }
@@ -136,11 +130,11 @@ void ControllerSession::on_state(const msg::PlantState& s) {
 // reports it cleared by an operator, i.e. a status that is not SAFE and says SAFE_NONE; a status
 // that is merely not SAFE (a plant that came back, a late one) is not a clear. False if stopped.
 bool ControllerSession::wait_for_clear(std::uint32_t k) {
-  msg::TrialStatus st;
+  PlantView st;
   while (!port_.stop_requested()) {
     port_.wait(0.2);
     while (port_.take(st))
-      if (st.state() != to_wire(PlantMode::Safe) && st.safe_reason() == to_wire(SafeReason::None)) {
+      if (st.state != to_wire(PlantMode::Safe) && st.safe_reason == to_wire(SafeReason::None)) {
         health_.event(k, "the rig fault was cleared; rerunning iteration " + std::to_string(k));
         return true;
       }
@@ -151,18 +145,18 @@ bool ControllerSession::wait_for_clear(std::uint32_t k) {
 
 // Runs iteration k on the plant. Nothing on success means stopped or a fatal error.
 std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::uint32_t k) {
-  msg::TrialCommand start;
-  start.request_id(ids_.next());
-  start.action(to_wire(TrialAction::Start));
-  start.iteration(k);
-  start.seed(e_.trial.seed);
+  TrialRequest start;
+  start.request_id = ids_.next();
+  start.action = to_wire(TrialAction::Start);
+  start.iteration = k;
+  start.seed = e_.trial.seed;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     core_.begin(k);
     loop_ = Loop{};
     loop_.active = true;
     loop_.k = k;
-    loop_.session = start.request_id();
+    loop_.session = start.request_id;
     loop_.last_state = port_.now();
   }
   struct Deactivate {
@@ -177,7 +171,7 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
   double last_heard = t0;  // the plant's last status for this start (homing counts as progress)
   bool warned = false;
   double done_seen = -1.0;  // realtime: when the plant said DONE before every sample was answered
-  msg::TrialStatus st;
+  PlantView st;
   while (!port_.stop_requested()) {
     bool running = false;
     double quiet = 0.0;
@@ -205,31 +199,31 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
     }
     port_.wait(running ? 0.05 : 0.1);
     while (port_.take(st)) {
-      if (st.request_id() != start.request_id()) continue;
-      if (st.state() == to_wire(PlantMode::Homing)) last_heard = port_.now();
-      if (st.state() == to_wire(PlantMode::Running)) {
+      if (st.request_id != start.request_id) continue;
+      if (st.state == to_wire(PlantMode::Homing)) last_heard = port_.now();
+      if (st.state == to_wire(PlantMode::Running)) {
         std::lock_guard<std::mutex> lock(mutex_);
         // The silence check counts from the start of running, not from the start request:
         // homing from an end stop takes 5.4 s, which read as "no state for 5 s" (seen in a test).
         if (!loop_.running) loop_.last_state = port_.now();
         loop_.running = true;
       }
-      if (st.state() == to_wire(PlantMode::Done) && st.iteration() == k) {
+      if (st.state == to_wire(PlantMode::Done) && st.iteration == k) {
         std::lock_guard<std::mutex> lock(mutex_);
         if (core_.next_sample() == core_.samples()) return finish_iteration(k, t0);
         // Realtime: the plant ran every period, but the last states may have been skipped (it slept
         // through them) or still be on their way: 0.1 s for them, then the rest counts as skipped.
         if (realtime_ && done_seen < 0.0) done_seen = port_.now();
       }
-      if (st.state() == to_wire(PlantMode::Safe) && latched_reason(st.safe_reason())) {
+      if (st.state == to_wire(PlantMode::Safe) && latched_reason(st.safe_reason)) {
         health_.fault(k, "iteration " + std::to_string(k) + ": the rig reports a latched fault (" +
-                             safe_reason_name(st.safe_reason()) +
+                             safe_reason_name(st.safe_reason) +
                              "; pam-plant's log says which); waiting for an operator to inspect the rig and run "
                              "pamctl clear-fault");
         return wait_for_clear(k) ? Outcome::Rerun : std::optional<Outcome>{};
       }
-      if (st.state() == to_wire(PlantMode::Safe)) {
-        if (st.safe_reason() == to_wire(SafeReason::StateFault)) {
+      if (st.state == to_wire(PlantMode::Safe)) {
+        if (st.safe_reason == to_wire(SafeReason::StateFault)) {
           health_.fault(k, "iteration " + std::to_string(k) + ": the plant state left its limits (diverged)");
           return Outcome::Diverged;
         }
@@ -239,7 +233,7 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
           answers = std::to_string(loop_.answered) + " states answered, " + first_answer_text();
         }
         health_.fault(k, "iteration " + std::to_string(k) + ": the plant went safe (reason " +
-                             std::to_string(st.safe_reason()) + "); rerunning it (" + answers + ")");
+                             std::to_string(st.safe_reason) + "); rerunning it (" + answers + ")");
         return Outcome::Rerun;
       }
     }
@@ -274,9 +268,10 @@ std::string ControllerSession::first_answer_text() const {
 // Adds sample n to the telemetry batch; sends the batch when full or at the iteration's end. The
 // flat copy goes out on its own topic while someone reads it (looked up once per batch).
 void ControllerSession::publish_telemetry(std::uint32_t k, std::uint64_t n, const sim::ControlSample& c) {
-  if (batch_.count() > 0 && batch_.iteration() != k) batch_.count(0);
-  batch_.iteration(k);
-  TelemetrySample t;
+  if (batch_.count > 0 && batch_.iteration != k) batch_.count = 0;
+  batch_.iteration = k;
+  TelemetrySample& t = batch_.rows[batch_.count];
+  t = TelemetrySample{};
   t.iteration = k;
   t.sample = n;
   t.row = c.row;
@@ -285,16 +280,12 @@ void ControllerSession::publish_telemetry(std::uint32_t k, std::uint64_t n, cons
   if (varrho_col_ >= 0) t.varrho = core_.current()[n * w + static_cast<std::size_t>(varrho_col_)];
   t.fault = c.out.fault;
   t.clipped = c.valves.clipped;
-  wire::to_wire(t, batch_.rows()[batch_.count()]);
   if (n == 0) flat_wanted_ = port_.telemetry_sample_readers() > 0;
-  if (flat_wanted_) {
-    wire::to_flat(t, flat_);
-    port_.send(flat_);
-  }
-  batch_.count(batch_.count() + 1);
-  if (batch_.count() == msg::TELEMETRY_ROWS || n + 1 == core_.samples()) {
+  if (flat_wanted_) port_.send(t);
+  ++batch_.count;
+  if (batch_.count == kTelemetryRows || n + 1 == core_.samples()) {
     port_.send(batch_);
-    batch_.count(0);
+    batch_.count = 0;
     flat_wanted_ = port_.telemetry_sample_readers() > 0;
   }
 }
@@ -316,7 +307,7 @@ void ControllerSession::drop_summary_row(std::uint32_t k) {
 
 void ControllerSession::publish_summary(std::uint32_t k) {
   metrics_.iteration = k;
-  port_.send(wire::to_wire(metrics_));
+  port_.send(metrics_);
   health_.event(k, "committed iteration " + std::to_string(k));
 }
 

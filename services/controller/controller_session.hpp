@@ -36,9 +36,9 @@ class ControllerSession {
   static constexpr int kStoreFull = 4;
   int run();
 
-  // One state sample of pam/<rig>/plant/state, from any thread (Fast DDS's receive thread in the
-  // app): answered at once with the valve command, and the telemetry row.
-  void on_state(const msg::PlantState& s);
+  // One state sample of pam/<rig>/plant/loop_state, from any thread (Fast DDS's receive thread in
+  // the app): answered at once with the valve command, and the telemetry row.
+  void on_state(const PlantSample& s);
 
   // Readers of controller/telemetry to wait for (at most kListenerWait s) before the first
   // iteration: 1, the monitor; pamctl up --record adds its recorder.
@@ -56,7 +56,7 @@ class ControllerSession {
     std::uint64_t session = 0;
     bool running = false;
     double last_state = 0.0;
-    msg::ValveCommand last;
+    ValveCommandView last;
     bool have_last = false;
     double first_delay = -1.0;   // [s] from the arrival of the state of sample 0 to its answer; < 0: none yet
     std::uint64_t answered = 0;  // states answered in this start of the iteration
@@ -86,8 +86,7 @@ class ControllerSession {
   int rho_col_, varrho_col_;
   math::IterationMetrics metrics_;
   std::vector<math::IterationMetrics> rows_;
-  msg::ControllerTelemetry batch_;
-  msg::TelemetrySample flat_;  // made once (see wire::to_flat)
+  TelemetryBatch batch_;
   bool flat_wanted_ = false;
   std::size_t wait_readers_ = 1;  // a reader of telemetry_sample is matched (asked at sample 0 and once per batch)
   std::uint64_t dropped_states_ = 0;

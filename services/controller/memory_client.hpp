@@ -58,7 +58,7 @@ class MemoryClient {
   bool fatal() const noexcept { return fatal_; }
 
   // A request, sent every second until its reply comes; nothing after kReplyDeadline (logged) or a stop.
-  std::optional<msg::MemoryReply> request(msg::MemoryRequest req, const std::string& what);
+  std::optional<Reply> request(MemoryRequestView req, const std::string& what);
 
  private:
   ControllerPort& port_;

@@ -60,7 +60,51 @@ class Rig final : public services::ControllerPort, public services::HealthSink {
   bool odd_profile = false;  // memory holds values far from what a law learns
 
   // --- ControllerPort: the plant
-  void send(const msg::TrialCommand& m) override {
+  // --- ControllerPort: the domain's types, through wire to the messages this fake works on
+  void send(const services::TrialRequest& r) override { sent(services::wire::to_wire(r)); }
+  void send(const services::ValveCommandView& c) override {
+    msg::ValveCommand m;
+    services::wire::to_wire(c, m);
+    sent(m);
+  }
+  void send(const services::TelemetryBatch& b) override {
+    PAM_FUZZ_CHECK(b.count <= services::kTelemetryRows);
+    PAM_FUZZ_CHECK(b.iteration >= 1 && b.iteration <= kIterations);
+    for (std::size_t i = 0; i < b.count; ++i) PAM_FUZZ_CHECK(b.rows[i].iteration == b.iteration);
+  }
+  void send(const services::TelemetrySample& s) override {
+    PAM_FUZZ_CHECK(s.iteration >= 1 && s.iteration <= kIterations);
+  }
+  void send(const math::IterationMetrics& m) override {
+    PAM_FUZZ_CHECK(stored.count(m.iteration) == 1);  // committed before it is reported
+  }
+  void send(const services::MemoryRequestView& r) override { sent(services::wire::to_wire(r)); }
+  bool send(const services::Chunk& c) override {
+    msg::ProfileChunk m;
+    services::wire::to_wire(c, m);
+    uploads_.push_back(m);
+    return in_.pick(32) != 31;  // a full history now and then
+  }
+  bool take(services::PlantView& v) override {
+    msg::TrialStatus m;
+    if (!pop(statuses_, m)) return false;
+    v = services::wire::from_wire(m);
+    return true;
+  }
+  bool take(std::uint64_t& request_id, services::Reply& r) override {
+    msg::MemoryReply m;
+    if (!pop(replies_, m)) return false;
+    request_id = m.request_id();
+    r = services::wire::from_wire(m);
+    return true;
+  }
+  bool take(services::Chunk& c) override {
+    if (!pop(downloads_, taken_)) return false;
+    c = services::wire::view(taken_);
+    return true;
+  }
+
+  void sent(const msg::TrialCommand& m) {
     if (m.action() != msg::TRIAL_START || m.request_id() == running_) return;
     switch (in_.pick(8)) {
       case 5: return;                                                             // the plant does not hear it
@@ -74,7 +118,7 @@ class Rig final : public services::ControllerPort, public services::HealthSink {
     status(msg::PLANT_RUNNING);
     pending_.push_back(state_for(k_, 0));
   }
-  void send(const msg::ValveCommand& m) override {
+  void sent(const msg::ValveCommand& m) {
     if (!odd_profile) PAM_FUZZ_CHECK(std::isfinite(m.u()) && std::isfinite(m.u_l()) && std::isfinite(m.u_r()));
     if (m.session() != running_ || m.iteration() != k_ || m.sample() != n_) return;
     plant_.step(m.u_l(), m.u_r(), e_.trial.period, n_);
@@ -84,19 +128,8 @@ class Rig final : public services::ControllerPort, public services::HealthSink {
     }
     pending_.push_back(state_for(k_, n_));
   }
-  void send(const msg::ControllerTelemetry& m) override {
-    PAM_FUZZ_CHECK(m.count() <= msg::TELEMETRY_ROWS);
-    PAM_FUZZ_CHECK(m.iteration() >= 1 && m.iteration() <= kIterations);
-  }
-  void send(const msg::TelemetrySample& m) override {
-    PAM_FUZZ_CHECK(m.iteration() >= 1 && m.iteration() <= kIterations);
-  }
-  void send(const msg::IterationSummary& m) override {
-    PAM_FUZZ_CHECK(stored.count(m.iteration()) == 1);  // committed before it is reported
-  }
-
-  // --- ControllerPort: pam-memory
-  void send(const msg::MemoryRequest& m) override {
+  // pam-memory
+  void sent(const msg::MemoryRequest& m) {
     msg::MemoryReply r = answer(m);
     switch (in_.pick(16)) {
       case 9: return;  // lost
@@ -124,32 +157,25 @@ class Rig final : public services::ControllerPort, public services::HealthSink {
     if (m.kind() == msg::MEM_COMMIT && r.ok() && r.request_id() == m.request_id()) stored[m.iteration()] = last_upload_;
     replies_.push_back(r);
   }
-  bool send(const msg::ProfileChunk& m) override {
-    uploads_.push_back(m);
-    return in_.pick(32) != 31;  // a full history now and then
-  }
   bool upload_acknowledged(double timeout) override {
     if (in_.pick(16) != 15) return true;
     clock_ += timeout;
     return false;
   }
 
-  bool take(msg::TrialStatus& m) override { return pop(statuses_, m); }
-  bool take(msg::MemoryReply& m) override { return pop(replies_, m); }
-  bool take(msg::ProfileChunk& m) override { return pop(downloads_, m); }
   void wait(double seconds) override {
     while (!pending_.empty()) {
       msg::PlantState s = pending_.front();
       pending_.pop_front();
       switch (in_.pick(32)) {
         case 26: mutate(s); break;
-        case 27: continue;                      // lost
-        case 28: session_->on_state(s); break;  // twice
+        case 27: continue;                                                 // lost
+        case 28: session_->on_state(services::wire::from_wire(s)); break;  // twice
         case 29: forged_status(); break;
         case 30: stray_chunk(); break;
         default: break;
       }
-      session_->on_state(s);
+      session_->on_state(services::wire::from_wire(s));
     }
     if (in_.pick(64) == 63) forged_status();
     clock_ += seconds;
@@ -300,6 +326,7 @@ class Rig final : public services::ControllerPort, public services::HealthSink {
   std::deque<msg::MemoryReply> replies_;
   std::deque<msg::ProfileChunk> downloads_;
   std::vector<msg::ProfileChunk> uploads_;
+  msg::ProfileChunk taken_;  // the download chunk a view was given of
   std::vector<double> last_upload_;
   double clock_ = 0.0;
   std::uint64_t waits_ = 0;

@@ -81,8 +81,54 @@ class FakeRig final : public ControllerPort, public HealthSink {
   double clock = 0.0;
   long own_allocations_ = 0;
 
-  // --- ControllerPort
-  void send(const msg::TrialCommand& m) override {
+  // --- ControllerPort: the domain's types, through wire to the messages this fake keeps
+  void send(const TrialRequest& r) override { sent(wire::to_wire(r)); }
+  void send(const ValveCommandView& c) override {
+    OwnAllocations own{*this};
+    msg::ValveCommand m;
+    wire::to_wire(c, m);
+    sent(m);
+  }
+  void send(const TelemetryBatch& b) override {
+    OwnAllocations own{*this};
+    msg::ControllerTelemetry m;
+    wire::to_wire(b, m);
+    telemetry.push_back(m);
+  }
+  void send(const TelemetrySample& s) override {
+    OwnAllocations own{*this};
+    msg::TelemetrySample m;
+    wire::to_flat(s, m);
+    flat.push_back(m);
+  }
+  void send(const math::IterationMetrics& m) override { summaries.push_back(wire::to_wire(m)); }
+  void send(const MemoryRequestView& r) override { sent(wire::to_wire(r)); }
+  bool send(const Chunk& c) override {
+    msg::ProfileChunk m;
+    wire::to_wire(c, m);
+    uploads_.push_back(m);
+    return true;
+  }
+  bool take(PlantView& v) override {
+    msg::TrialStatus m;
+    if (!testing_support::take_front(statuses_, m)) return false;
+    v = wire::from_wire(m);
+    return true;
+  }
+  bool take(std::uint64_t& request_id, Reply& r) override {
+    msg::MemoryReply m;
+    if (!testing_support::take_front(replies_, m)) return false;
+    request_id = m.request_id();
+    r = wire::from_wire(m);
+    return true;
+  }
+  bool take(Chunk& c) override {
+    if (!testing_support::take_front(download_, taken_)) return false;
+    c = wire::view(taken_);
+    return true;
+  }
+
+  void sent(const msg::TrialCommand& m) {
     trial.push_back(m);
     if (m.action() != msg::TRIAL_START || m.request_id() == running_request_) return;
     if (safe_sent_ && after_safe_left_at_rerun == 99) after_safe_left_at_rerun = after_safe.size();
@@ -124,8 +170,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
   long on_state_allocations = 0;  // in the session's on_state, all samples of all iterations
   long on_state_calls = 0;
 
-  void send(const msg::ValveCommand& m) override {
-    OwnAllocations own{*this};
+  void sent(const msg::ValveCommand& m) {
     commands.push_back(m);
     if (m.session() != running_request_ || m.iteration() != k_ || m.sample() != n_) return;
     plant_.step(m.u_l(), m.u_r(), e_.trial.period, n_);
@@ -148,16 +193,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
     }
     pending_.push_back(state_for(k_, n_));
   }
-  void send(const msg::ControllerTelemetry& m) override {
-    OwnAllocations own{*this};
-    telemetry.push_back(m);
-  }
-  void send(const msg::TelemetrySample& m) override {
-    OwnAllocations own{*this};
-    flat.push_back(m);
-  }
-  void send(const msg::IterationSummary& m) override { summaries.push_back(m); }
-  void send(const msg::MemoryRequest& m) override {
+  void sent(const msg::MemoryRequest& m) {
     ++memory_requests;
     if (memory_silent) return;
     msg::MemoryReply r;
@@ -201,18 +237,11 @@ class FakeRig final : public ControllerPort, public HealthSink {
     }
     replies_.push_back(r);
   }
-  bool send(const msg::ProfileChunk& m) override {
-    uploads_.push_back(m);
-    return true;
-  }
   bool upload_acknowledged(double timeout) override {
     if (stuck_upload_readers == 0) return true;
     clock += timeout;  // a reader that never acknowledges: the wait runs out
     return false;
   }
-  bool take(msg::TrialStatus& m) override { return testing_support::take_front(statuses_, m); }
-  bool take(msg::MemoryReply& m) override { return testing_support::take_front(replies_, m); }
-  bool take(msg::ProfileChunk& m) override { return testing_support::take_front(download_, m); }
   void wait(double seconds) override {
     // The plant answers every command at once: a whole iteration runs inside one wait.
     while (!pending_.empty()) {
@@ -220,7 +249,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
       pending_.pop_front();
       own_allocations_ = 0;
       const test::AllocationCounts before = test::allocation_counts();
-      session_->on_state(s);
+      session_->on_state(wire::from_wire(s));
       const test::AllocationCounts after = test::allocation_counts();
       on_state_allocations += (after.news - before.news) + (after.mallocs - before.mallocs) - own_allocations_;
       ++on_state_calls;
@@ -308,6 +337,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
   std::deque<msg::MemoryReply> replies_;
   std::deque<msg::ProfileChunk> download_;
   std::vector<msg::ProfileChunk> uploads_;
+  msg::ProfileChunk taken_;  // the download chunk a view was given of
 };
 
 std::string run_dir(const std::string& name) {
