@@ -25,7 +25,7 @@ target_compile_definitions(pam_memory_server_test PRIVATE PAM_TEST_DATA_DIR="${C
 pam_test(pam_memory_service_test SOURCES memory/memory_service_test.cpp LIBS pam_memory_server)
 target_compile_definitions(pam_memory_service_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
-pam_test(pam_profile_assembler_test SOURCES common/profile_assembler_test.cpp LIBS pam_wire)
+pam_test(pam_profile_assembler_test SOURCES common/profile_assembler_test.cpp common/wire_test.cpp LIBS pam_wire)
 pam_test(pam_liveness_test SOURCES common/liveness_test.cpp LIBS pam_liveness)
 pam_test(pam_rigs_test SOURCES common/rigs_test.cpp LIBS pam_service)
 pam_test(pam_stop_test TIER service SOURCES common/stop_test.cpp LIBS pam_service)  # a DDS participant
