@@ -350,4 +350,21 @@ std::string LiveServer::index_html(const std::string& host) const {
          items + "</ul>\n</body>\n</html>\n";
 }
 
+LivePage start_live_page(const LiveSettings& s, const LiveServerOptions& o) {
+  LivePage p;
+  p.feed = std::make_unique<LiveFeed>(s);
+  try {
+    p.server = std::make_unique<LiveServer>(*p.feed, o);
+    p.server->start();
+    spdlog::info(
+        "rig '{}': live page on http://127.0.0.1:{}/ (every {}th sample, at most {} points per chart, {} updates/s)",
+        s.rig, p.server->port(), p.feed->decimator().stride(), s.points, s.rate);
+  } catch (const std::exception& x) {
+    spdlog::warn("{}; going on without the live page", x.what());
+    p.server.reset();
+    p.feed.reset();
+  }
+  return p;
+}
+
 }  // namespace pam::services

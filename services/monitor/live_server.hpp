@@ -109,4 +109,12 @@ class LiveServer {
   std::vector<RigPage> rigs_;  // (under rigs_m_)
 };
 
+// One rig's live page: its feed and its server, started. Both empty when the port cannot be had:
+// logged as a warning, as the monitor's files matter more than its page.
+struct LivePage {
+  std::unique_ptr<LiveFeed> feed;
+  std::unique_ptr<LiveServer> server;
+};
+LivePage start_live_page(const LiveSettings& s, const LiveServerOptions& o);
+
 }  // namespace pam::services

@@ -42,18 +42,11 @@ std::string g_chartjs = PAM_CHARTJS_FILE;
 
 double seconds_now() { return util::monotonic_seconds(); }
 
-// The live page, or nothing when --http-port 0 or the port cannot be had (the monitor's files
-// matter more than its page, so that is a warning, not an exit).
-struct LivePage {
-  std::unique_ptr<LiveFeed> feed;
-  std::unique_ptr<LiveServer> server;
-};
-
+// The live page, or nothing when --http-port 0 or the port cannot be had (start_live_page).
 // `several`: one of pam-monitor --rigs (its page also at /rig/<rig>/); `index`: the first of them,
 // whose / is the index of them all.
-LivePage start_live_page(const config::Experiment& e, int port, bool several, bool index) {
-  LivePage p;
-  if (port == 0) return p;
+LivePage live_page(const config::Experiment& e, int port, bool several, bool index) {
+  if (port == 0) return {};
   LiveSettings s;
   s.rig = e.rig;
   s.law = math::law_name(e.law.kind);
@@ -65,24 +58,12 @@ LivePage start_live_page(const config::Experiment& e, int port, bool several, bo
   s.points = g_http_points;
   s.rate = g_http_rate;
   s.max_clients = g_http_clients;
-  p.feed = std::make_unique<LiveFeed>(s);
   LiveServerOptions o;
   o.port = port;
   o.chartjs_file = g_chartjs;
   if (several) o.rig = e.rig;
   o.rigs_index = index;
-  try {
-    p.server = std::make_unique<LiveServer>(*p.feed, o);
-    p.server->start();
-    spdlog::info(
-        "rig '{}': live page on http://127.0.0.1:{}/ (every {}th sample, at most {} points per chart, {} updates/s)",
-        e.rig, p.server->port(), p.feed->decimator().stride(), s.points, s.rate);
-  } catch (const std::exception& x) {
-    spdlog::warn("{}; going on without the live page", x.what());
-    p.server.reset();
-    p.feed.reset();
-  }
-  return p;
+  return start_live_page(s, o);
 }
 
 // What the monitor reads of one rig, and what it makes of it.
@@ -124,8 +105,8 @@ int run_monitor(const config::Experiment& e, const ServiceOptions& o) {
     w->status = ctx.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(), r.rig);
     w->store = ctx.reader<msg::StoreStatusPubSubType>(bus::topic::memory_status(), r.rig);
     w->health = ctx.reader<msg::HealthPubSubType>(bus::topic::health(), r.rig);
-    w->page = start_live_page(r, g_http_port == 0 ? 0 : g_http_port + static_cast<int>(i), rigs.size() > 1,
-                              rigs.size() > 1 && i == 0);
+    w->page = live_page(r, g_http_port == 0 ? 0 : g_http_port + static_cast<int>(i), rigs.size() > 1,
+                        rigs.size() > 1 && i == 0);
     spdlog::info("rig '{}': writing {}/summary.csv", r.rig, dir);
     w->service = std::make_unique<MonitorService>(r, dir, !g_no_traces, g_trace_period, w->page.feed.get(), stdout);
     watches.push_back(std::move(w));
