@@ -49,7 +49,8 @@ pam_test(pam_controller_session_test SOURCES controller/controller_session_test.
   ${PROJECT_SOURCE_DIR}/tests/support/counting_alloc.cpp LIBS pam_controller_core)
 target_compile_definitions(pam_controller_session_test PRIVATE PAM_TEST_DATA_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
-pam_test(pam_topic_tool_test SOURCES topic/topic_tool_test.cpp topic/recording_test.cpp topic/idl_schema_test.cpp LIBS pam_topic_tool)
+pam_test(pam_topic_tool_test SOURCES topic/topic_tool_test.cpp topic/recording_test.cpp topic/idl_schema_test.cpp
+         topic/cdr_json_test.cpp LIBS pam_topic_tool)
 pam_test(pam_topic_dispatch_test SOURCES topic/topic_dispatch_test.cpp LIBS pam_topic_tool pam_dds)
 target_compile_definitions(pam_topic_tool_test PRIVATE PAM_ACCESS_CONF="${PROJECT_SOURCE_DIR}/deploy/security/access.conf")
 
