@@ -21,6 +21,7 @@
 #include "pam_plantPubSubTypes.h"
 #include "pam_telemetryPubSubTypes.h"
 #include "pam_trialPubSubTypes.h"
+#include "services/topic/cdr_json.hpp"
 #include "services/topic/topic_tool.hpp"
 #include "util/clock.hpp"
 
@@ -97,14 +98,21 @@ template <typename PubSub>
 AnyReader make_reader(bus::DdsContext& ctx, const std::string& topic, const std::string& profile) {
   auto r = ctx.reader<PubSub>(topic, profile);
   auto seen = std::make_shared<Published>();
-  return {[r, seen](const std::function<void(const std::string&)>& sink) mutable {
+  // The JSON from the sample's CDR bytes and its idl/ description (cdr_json.hpp).
+  auto print = std::make_shared<CdrJson>(json_printer(PubSub().getName()));
+  return {[r, seen, print](const std::function<void(const std::string&)>& sink) mutable {
             typename PubSub::type s;
+            PubSub type;
+            eprosima::fastrtps::rtps::SerializedPayload_t payload;
             std::size_t n = 0;
             std::uint64_t source = 0, sequence = 0;
             while (r.take(s, &source, &sequence)) {
               ++n;
               seen->saw(source, sequence);
-              if (sink) sink(to_json(s));
+              if (!sink) continue;
+              payload.reserve(type.getSerializedSizeProvider(&s)());
+              if (!type.serialize(&s, &payload)) throw std::runtime_error("cannot serialize a " + print->type());
+              sink((*print)(payload.data, payload.length));
             }
             return n;
           },

@@ -10,12 +10,6 @@
 #include <utility>
 #include <vector>
 
-#include "pam_health.h"
-#include "pam_memory.h"
-#include "pam_plant.h"
-#include "pam_telemetry.h"
-#include "pam_trial.h"
-
 namespace pam::services::topic {
 
 struct TopicInfo {
@@ -33,20 +27,7 @@ const std::vector<TopicInfo>& catalog();
 // the catalogue's entry and the full name. nullopt for a name that is not a pam-ilc topic.
 std::optional<std::pair<TopicInfo, std::string>> resolve(const std::string& name, const std::string& rig);
 
-// One sample as a JSON object on one line (numbers with 17 significant digits, so they read back
-// exactly; non-finite ones as null).
-std::string to_json(const msg::PlantState& s);
-std::string to_json(const msg::ValveCommand& s);
-std::string to_json(const msg::TrialCommand& s);
-std::string to_json(const msg::TrialStatus& s);
-std::string to_json(const msg::OperatorCommand& s);
-std::string to_json(const msg::ControllerTelemetry& s);
-std::string to_json(const msg::TelemetrySample& s);
-std::string to_json(const msg::IterationSummary& s);
-std::string to_json(const msg::StoreStatus& s);
-std::string to_json(const msg::Health& s);
-std::string to_json(const msg::MemoryRequest& s);
-std::string to_json(const msg::MemoryReply& s);
+// One sample as JSON: CdrJson (cdr_json.hpp), from its CDR bytes and its idl/ description.
 
 // Samples per second over the last `window` seconds of arrival times.
 class RateMeter {

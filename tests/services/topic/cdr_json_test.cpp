@@ -18,7 +18,7 @@
 #include "pam_plantPubSubTypes.h"
 #include "pam_telemetryPubSubTypes.h"
 #include "pam_trialPubSubTypes.h"
-#include "services/topic/topic_tool.hpp"
+#include "services/topic/recording.hpp"
 
 namespace pam::services::topic {
 namespace {
@@ -138,96 +138,108 @@ TEST(CdrJson, BytesThatEndEarlyOrLieAboutASizeAreRefusedNeverReadPast) {
   }
 }
 
-// --- the same JSON as the hand-written printers (topic_tool.hpp's to_json), over random samples of
-// every type: each field a random value, strings with quotes, backslashes and control characters.
-class RandomCdr {
- public:
-  RandomCdr(const std::vector<IdlStruct>& structs, std::uint64_t seed) : structs_(structs), rng_(seed) {}
-  std::vector<std::uint8_t> of(const std::string& type) {
-    b_ = {0, 1, 0, 0};
-    structure(find(type));
-    return b_;
-  }
-
- private:
-  const IdlStruct& find(const std::string& type) {
-    for (const auto& s : structs_)
-      if (s.name == type || s.name == "pam::msg::" + type) return s;
-    throw std::invalid_argument(type);
-  }
-  void structure(const IdlStruct& s) {
-    for (const auto& m : s.members) {
-      std::uint64_t n = m.array > 0 ? m.array : 1;
-      if (m.sequence) {
-        n = rng_() % 4;
-        put(n, 4);
-      }
-      for (std::uint64_t k = 0; k < n; ++k) value(m);
-    }
-  }
-  void value(const IdlMember& m) {
-    const std::string& t = m.type;
-    if (t == "boolean") return put(rng_() % 2, 1);
-    if (t == "unsigned long" || t == "long") return put(m.name == "count" ? rng_() % 150 : rng_() & 0xffffffff, 4);
-    if (t == "unsigned long long" || t == "long long") return put(rng_(), 8);
-    if (t == "double") {
-      double d = std::uniform_real_distribution<double>(-1e3, 1e3)(rng_);
-      if (rng_() % 10 == 0) d = std::nan("");
-      std::uint64_t u;
-      std::memcpy(&u, &d, sizeof u);
-      return put(u, 8);
-    }
-    if (t == "string") {
-      const std::string chars = "abc \"\\\n\x01z";
-      const std::size_t len = rng_() % (m.bound > 0 ? std::min<std::uint32_t>(m.bound, 40) : 40);
-      put(len + 1, 4);
-      for (std::size_t i = 0; i < len; ++i) b_.push_back(static_cast<std::uint8_t>(chars[rng_() % chars.size()]));
-      b_.push_back(0);
-      return;
-    }
-    structure(find(t));
-  }
-  void put(std::uint64_t v, std::size_t n) {
-    while ((b_.size() - 4) % n != 0) b_.push_back(0);
-    for (std::size_t i = 0; i < n; ++i) b_.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
-  }
-  const std::vector<IdlStruct>& structs_;
-  std::mt19937_64 rng_;
-  std::vector<std::uint8_t> b_;
-};
-
-template <typename PubSub>
-void same_as_hand_written(std::uint64_t seed) {
-  PubSub t;
-  const std::string type = t.getName();
-  const CdrJson print = json_printer(type);
-  const std::vector<IdlStruct> structs = parse_idl(schema_of(type));
-  RandomCdr gen(structs, seed);
-  for (int i = 0; i < 50; ++i) {
-    std::vector<std::uint8_t> bytes = gen.of(type);
-    eprosima::fastrtps::rtps::SerializedPayload_t p(static_cast<std::uint32_t>(bytes.size()));
-    std::memcpy(p.data, bytes.data(), bytes.size());
-    p.length = static_cast<std::uint32_t>(bytes.size());
-    typename PubSub::type m;
-    ASSERT_TRUE(t.deserialize(&p, &m)) << type;
-    const std::vector<std::uint8_t> again = cdr_of<PubSub>(m);
-    EXPECT_EQ(print(again.data(), again.size()), to_json(m)) << type << " sample " << i;
-  }
+TEST(CdrJson, StatusesAndRequestsAsEchoPrintsThem) {
+  msg::TrialStatus st;
+  st.request_id(9);
+  st.state(3);
+  st.iteration(2);
+  st.samples_done(100);
+  st.samples_total(200);
+  st.late_commands(1);
+  st.dropped_commands(2);
+  st.safe_events(3);
+  st.valve_clipped(4);
+  st.safe_reason(5);
+  EXPECT_EQ(json_of<msg::TrialStatusPubSubType>(st),
+            R"({"request_id":9,"state":3,"iteration":2,"samples_done":100,"samples_total":200,"late_commands":1,)"
+            R"("dropped_commands":2,"safe_events":3,"valve_clipped":4,"safe_reason":5})");
+  msg::MemoryRequest r;
+  r.request_id(1);
+  r.kind(4);
+  r.law("blf");
+  r.config_hash("39266f47a6093e59");
+  r.width(7);
+  r.samples(20000);
+  r.lineage_id(3);
+  r.iteration(2);
+  r.transfer_id(11);
+  r.checksum(12);
+  EXPECT_EQ(json_of<msg::MemoryRequestPubSubType>(r),
+            R"({"request_id":1,"kind":4,"law":"blf","config_hash":"39266f47a6093e59","width":7,"samples":20000,)"
+            R"("lineage_id":3,"iteration":2,"transfer_id":11,"checksum":12,"former_config_hash":""})");
+  msg::IterationSummary m;
+  m.iteration(15);
+  m.J(0.5);
+  m.constraint_ok(true);
+  m.theorem_bound_ok(false);
+  m.samples(20000);
+  EXPECT_EQ(json_of<msg::IterationSummaryPubSubType>(m),
+            R"({"iteration":15,"J":0.5,"constraint_ok":true,"theorem_bound_ok":false,"max_abs_e1":0,)"
+            R"("max_abs_e1_after_2s":0,"rms_e1":0,"max_abs_u":0,"rms_u":0,"valve_clipped_samples":0,"samples":20000})");
 }
 
-TEST(CdrJson, EveryTypeOfTheTopicTablePrintsAsItsHandWrittenPrinterDid) {
-  same_as_hand_written<msg::PlantStatePubSubType>(1);
-  same_as_hand_written<msg::ValveCommandPubSubType>(2);
-  same_as_hand_written<msg::TrialCommandPubSubType>(3);
-  same_as_hand_written<msg::TrialStatusPubSubType>(4);
-  same_as_hand_written<msg::OperatorCommandPubSubType>(5);
-  same_as_hand_written<msg::ControllerTelemetryPubSubType>(6);
-  same_as_hand_written<msg::TelemetrySamplePubSubType>(7);
-  same_as_hand_written<msg::IterationSummaryPubSubType>(8);
-  same_as_hand_written<msg::StoreStatusPubSubType>(9);
-  same_as_hand_written<msg::HealthPubSubType>(10);
-  same_as_hand_written<msg::MemoryRequestPubSubType>(11);
-  same_as_hand_written<msg::MemoryReplyPubSubType>(12);
+// The top-level keys of a JSON object, in order (objects and arrays inside skipped).
+std::vector<std::string> keys_of(const std::string& j) {
+  std::vector<std::string> keys;
+  int depth = 0;
+  bool in_string = false;
+  std::string current;
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    const char c = j[i];
+    if (in_string) {
+      if (c == '\\') {
+        current += j[++i];
+        continue;
+      }
+      if (c == '"') {
+        in_string = false;
+        if (depth == 1 && i + 1 < j.size() && j[i + 1] == ':') keys.push_back(current);
+        continue;
+      }
+      current += c;
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+      current.clear();
+    } else if (c == '{' || c == '[') {
+      ++depth;
+    } else if (c == '}' || c == ']') {
+      --depth;
+    }
+  }
+  return keys;
+}
+
+// Every type of the topic table (but the chunks, which echo counts): a sample made by Fast DDS's
+// own serializer prints as one JSON object whose keys are the IDL's members in order.
+template <typename PubSub>
+void keys_are_the_idl_members() {
+  PubSub t;
+  const std::string type = t.getName();
+  typename PubSub::type m;
+  const std::string j = json_of<PubSub>(m);
+  std::vector<std::string> members;
+  for (const auto& s : parse_idl(schema_of(type)))
+    if (s.name == type)
+      for (const auto& x : s.members) members.push_back(x.name);
+  ASSERT_FALSE(members.empty()) << type;
+  EXPECT_EQ(keys_of(j), members) << type << ": " << j;
+}
+
+TEST(CdrJson, EveryTypeOfTheTopicTablePrintsItsIdlMembersInOrder) {
+  keys_are_the_idl_members<msg::PlantStatePubSubType>();
+  keys_are_the_idl_members<msg::ValveCommandPubSubType>();
+  keys_are_the_idl_members<msg::TrialCommandPubSubType>();
+  keys_are_the_idl_members<msg::TrialStatusPubSubType>();
+  keys_are_the_idl_members<msg::OperatorCommandPubSubType>();
+  keys_are_the_idl_members<msg::ControllerTelemetryPubSubType>();
+  keys_are_the_idl_members<msg::TelemetrySamplePubSubType>();
+  keys_are_the_idl_members<msg::IterationSummaryPubSubType>();
+  keys_are_the_idl_members<msg::StoreStatusPubSubType>();
+  keys_are_the_idl_members<msg::HealthPubSubType>();
+  keys_are_the_idl_members<msg::MemoryRequestPubSubType>();
+  keys_are_the_idl_members<msg::MemoryReplyPubSubType>();
 }
 
 }  // namespace

@@ -47,35 +47,7 @@ TEST(TopicTool, TheDashboardReadsWhatTheAccessTableGrantsIt) {
   EXPECT_EQ(readable, granted);
 }
 
-TEST(TopicTool, ASampleIsOneJsonLineThatReadsBackExactly) {
-  msg::PlantState s;
-  s.iteration(3);
-  s.sample(42);
-  s.t(0.0042);
-  s.x1(0.1);
-  s.x2(std::nan(""));
-  s.flags(4);
-  EXPECT_EQ(to_json(s),
-            R"({"iteration":3,"sample":42,"t":0.0041999999999999997,"x1":0.10000000000000001,"x2":null,"flags":4})");
-  EXPECT_EQ(std::strtod("0.0041999999999999997", nullptr), 0.0042);  // 17 digits: the same double
-  msg::Health h;
-  h.service("plant");
-  h.message("a \"quoted\"\\ line\n");
-  EXPECT_EQ(to_json(h), R"({"service":"plant","pid":0,"kind":0,"iteration":0,"message":"a \"quoted\"\\ line\u000a"})");
-}
-
-TEST(TopicTool, TelemetryCarriesItsValidRowsOnly) {
-  msg::ControllerTelemetry t;
-  t.iteration(2);
-  t.count(2);
-  t.rows()[0].sample(10);
-  t.rows()[1].sample(11);
-  t.rows()[1].clipped(true);
-  const std::string j = to_json(t);
-  EXPECT_NE(j.find(R"("count":2,"rows":[{"sample":10,)"), std::string::npos) << j;
-  EXPECT_NE(j.find(R"("clipped":true}])"), std::string::npos) << j;
-  EXPECT_EQ(j.find(R"("sample":0,)"), std::string::npos) << j;  // row 3 on is not sent
-}
+// Each sample as JSON: tests/services/topic/cdr_json_test.cpp.
 
 TEST(TopicTool, TheRateIsSamplesPerSecondOverTheWindow) {
   RateMeter m(2.0);
