@@ -1,7 +1,8 @@
 # libFuzzer harnesses (issue 11, item 5): the YAML config loader, the chunk assembler, and the
 # message handlers of the four service cores, each behind a fake port; the profile codec and the
 # MCAP reader (issue 26: the decoders of bytes read from files), and the live page's request handling
-# (through a socketpair: no socket is bound). No DDS participant is
+# (through a socketpair: no socket is bound), and the JSON printer of pamctl echo (CDR bytes walked
+# as their IDL says). No DDS participant is
 # created: the harnesses link the DDS-free cores only (pam_idl's plain types, no pam_dds).
 #
 #   PAM_FUZZ=OFF (the default build, gcc): only the smoke test, tests/fuzz/smoke.sh, which builds
@@ -13,7 +14,8 @@
 #   cmake --build build-fuzz --target pam_fuzz
 #   build-fuzz/tests/fuzz/fuzz_config tests/fuzz/corpus/config -max_total_time=60
 #   tests/bench/fuzz_long.sh: 10 minutes of each, with their figures.
-set(PAM_FUZZ_TARGETS config assembler memory plant controller monitor profile_codec mcap_reader http_request)
+set(PAM_FUZZ_TARGETS config assembler memory plant controller monitor profile_codec mcap_reader http_request
+    cdr_json)
 
 if(NOT PAM_FUZZ)
   add_test(NAME fuzz_smoke
@@ -81,3 +83,4 @@ pam_fuzzer(monitor LIBS pam_monitor_service pam_live_feed pam_wire pam_config)
 pam_fuzzer(profile_codec LIBS pam_store)
 pam_fuzzer(mcap_reader LIBS pam_io)
 pam_fuzzer(http_request LIBS pam_live_server pam_live_feed)
+pam_fuzzer(cdr_json LIBS pam_topic_tool)

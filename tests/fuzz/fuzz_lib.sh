@@ -3,7 +3,7 @@
 # folder of its own, e.g. under the build tree). Nothing here opens a socket: the harnesses link
 # the DDS-free cores only and create no participant.
 
-PAM_FUZZ_TARGETS=(config assembler memory plant controller monitor profile_codec mcap_reader http_request)
+PAM_FUZZ_TARGETS=(config assembler memory plant controller monitor profile_codec mcap_reader http_request cdr_json)
 
 # fuzz_build JOBS OPT: a clang build of the harnesses in $OUT/build: every library of the tree
 # with -fsanitize=fuzzer-no-link,address,undefined (tests/fuzz/CMakeLists.txt), OPT (-O1: -O0
