@@ -12,24 +12,18 @@
 // TOPIC: pam/<rig>/<what> or <what> (plant/state) with --rig. Exit 0, 1 (nothing came), 2 (usage).
 #include <CLI/CLI.hpp>
 
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <string>
 #include <vector>
 
+#include "services/common/service_main.hpp"
 #include "services/topic/topic_files.hpp"
 #include "services/topic/topic_live.hpp"
 #include "util/version.hpp"
 
 using namespace pam::services::topic;
-
-namespace {
-
-std::atomic<bool> g_stop{false};
-
-}  // namespace
+using pam::services::g_stop;
 
 int main(int argc, char** argv) {
   CLI::App app{"pam-topic: a rig's DDS topics from outside (pamctl topics | echo | hz | record | replay)"};
@@ -101,9 +95,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  std::signal(SIGINT, [](int) { g_stop = true; });
-  std::signal(SIGTERM, [](int) { g_stop = true; });
-  std::signal(SIGPIPE, [](int) { g_stop = true; });
+  // The services' stop: SIGINT/SIGTERM set g_stop and wake the commands' wait-sets (WakeOnStop);
+  // SIGPIPE is ignored, and echo and hz end when their output is gone.
+  pam::services::install_stop_handling();
   if (info->parsed()) return info_main(in_file, args_only);
   if (recover->parsed()) {
     if (recovered.empty())

@@ -15,6 +15,7 @@
 
 #include "io/mcap_reader.hpp"
 #include "io/mcap_writer.hpp"
+#include "services/common/service_main.hpp"
 #include "services/topic/recording.hpp"
 #include "services/topic/topic_dds.hpp"
 
@@ -39,6 +40,7 @@ int record_main(const std::string& rig, const std::string& out_file, bool all, d
     o.security = bus::tool_security(all || has_identity("recorder") ? "recorder" : "dashboard");
     o.listener = &discovery;
     bus::DdsContext ctx(o, "pam-topic record");
+    WakeOnStop wake_on_stop(ctx);  // a stop wakes ctx.wait() at once
     Recording rec(out_file, rig, run_args);
     struct Sub {
       uint16_t channel;
@@ -224,6 +226,7 @@ int replay_main(const std::string& file, int domain, double rate, int live_domai
     o.security.enabled = false;
     o.listener = &discovery;
     bus::DdsContext ctx(o, "pam-topic replay");
+    WakeOnStop wake_on_stop(ctx);
     const double t_disc = now_s();
     while (!stop && now_s() - t_disc < 1.5) ctx.wait(0.1);  // discovery: is a rig there?
     std::size_t foreign = 0;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "bus/dds_context.hpp"
+#include "services/common/service_main.hpp"
 #include "services/topic/topic_dds.hpp"
 #include "services/topic/topic_tool.hpp"
 #include "util/clock.hpp"
@@ -33,6 +34,7 @@ struct Session {
   Discovery discovery;
   bus::DdsOptions opts;
   bus::DdsContext ctx;
+  WakeOnStop wake_on_stop{ctx};  // a stop wakes ctx.wait() at once
   const int domain = opts.domain;
   const bool secured = opts.security.enabled;
   const double t0 = util::monotonic_seconds();
@@ -92,7 +94,7 @@ int list_main(const LiveOptions& o, const std::atomic<bool>& stop) {
   const double span = s.elapsed();
   for (std::size_t i = 0; i < readers.size(); ++i)  // every sample published, not only those kept
     if (readers[i].second.published) counts[i] = std::max<std::size_t>(counts[i], readers[i].second.published());
-  // What discovery found (others' endpoints: this tool's own readers do not count): the o.rig's
+  // What discovery found (others' endpoints: this tool's own readers do not count): the rig's
   // topics that have a writer or a reader, and the other rigs on the domain.
   std::lock_guard<std::mutex> l(s.discovery.m);
   const auto own = s.ctx.participant()->guid().guidPrefix;
@@ -125,10 +127,10 @@ int list_main(const LiveOptions& o, const std::atomic<bool>& stop) {
   if (shown == 0 && others.empty())
     std::printf("pamctl topics: nothing on domain %d\n", s.domain);
   else if (shown == 0)
-    std::printf("pamctl topics: nothing of o.rig %s on domain %d; rigs there: %s (--o.rig)\n", o.rig.c_str(), s.domain,
+    std::printf("pamctl topics: nothing of rig %s on domain %d; rigs there: %s (--rig)\n", o.rig.c_str(), s.domain,
                 others.c_str());
   else if (!others.empty())
-    std::printf("other rigs on domain %d: %s (--o.rig)\n", s.domain, others.c_str());
+    std::printf("other rigs on domain %d: %s (--rig)\n", s.domain, others.c_str());
   return 0;
 }
 
@@ -159,7 +161,7 @@ int echo_main(const LiveOptions& o, const std::string& topic, long count, double
       std::printf("%s\n", json.c_str());
       ++got;
     });
-    std::fflush(stdout);
+    if (std::fflush(stdout) != 0) break;  // the output is gone (a closed pipe: SIGPIPE is ignored)
   }
   return got > 0 ? 0 : 1;
 }
@@ -188,10 +190,10 @@ int hz_main(const LiveOptions& o, const std::string& topic, const std::atomic<bo
       std::printf("%s: %.1f Hz (%llu samples)%s\n", opened->full.c_str(), meter.rate(now),
                   static_cast<unsigned long long>(meter.total()),
                   writers == 0 ? (" - no writer of it on domain " + std::to_string(s.domain) +
-                                  " (is the o.rig running? pamctl topics lists what is there)")
+                                  " (is the rig running? pamctl topics lists what is there)")
                                      .c_str()
                                : "");
-      std::fflush(stdout);
+      if (std::fflush(stdout) != 0) break;  // the output is gone
       next += 1.0;
     }
   }

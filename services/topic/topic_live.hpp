@@ -2,7 +2,8 @@
 // pam-topic's commands on a live rig (topic_app.cpp parses their options): every topic of a rig, the
 // samples of one as JSON lines, and its rate. Each has a participant of its own, with the dashboard
 // identity when DDS Security is on (PAM_SECURITY, PAM_KEYSTORE, PAM_DDS_IDENTITY). `stop` ends them
-// (SIGINT, SIGTERM, SIGPIPE). Exit codes as pam-topic's: 0, 1 (nothing came, a failure), 2 (usage).
+// (SIGINT, SIGTERM: service_main's stop handling, which also wakes their waits); echo and hz end when
+// their output is gone. Exit codes as pam-topic's: 0, 1 (nothing came, a failure), 2 (usage).
 #include <atomic>
 #include <string>
 

@@ -97,6 +97,18 @@ awk -v w="$hz_worst" 'BEGIN { exit !(w <= 0.05) }' ||
 "$PAMCTL" topics --domain 229 --seconds 1 > "$WORK/empty.out" 2> "$WORK/empty.err" ||
   { cat "$WORK/empty.err"; fail "pamctl topics on an empty domain failed"; }
 grep -qx "pamctl topics: nothing on domain 229" "$WORK/empty.out" || { cat "$WORK/empty.out"; fail "pamctl topics on an empty domain printed that"; }
+# Another rig's name: topics says which rigs are there.
+"$PAMCTL" topics --rig no_such_rig --seconds 1 > "$WORK/other.out" 2> "$WORK/other.err" ||
+  { cat "$WORK/other.err"; fail "pamctl topics --rig no_such_rig failed"; }
+grep -qx "pamctl topics: nothing of rig no_such_rig on domain $TEST_DOMAIN; rigs there: $RIG (--rig)" "$WORK/other.out" ||
+  { cat "$WORK/other.out"; fail "pamctl topics --rig no_such_rig did not name the rig that is there"; }
+# echo into a pipe that closes (head): it ends at once, without waiting for --count (SIGPIPE is
+# ignored, as in the services: echo sees its output gone).
+t_pipe=$(date +%s.%N)
+"$PAMCTL" echo plant/state --count 100000000 2> "$WORK/pipe.err" | head -n 3 > "$WORK/pipe.out"
+pipe_s=$(awk -v a="$t_pipe" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
+[ "$(wc -l < "$WORK/pipe.out")" = 3 ] && awk -v s="$pipe_s" 'BEGIN { exit !(s < 20) }' ||
+  { cat "$WORK/pipe.err"; fail "pamctl echo | head -n 3: $(wc -l < "$WORK/pipe.out") lines, $pipe_s s"; }
 # A topic nobody writes (another rig): echo says what it waits for, and --timeout ends it.
 "$PAMCTL" echo plant/state --rig no_such_rig --timeout 2 > /dev/null 2> "$WORK/timeout.err"; rc=$?
 [ $rc = 1 ] && grep -q "waiting for a writer of pam/no_such_rig/plant/state on domain $TEST_DOMAIN (rig no_such_rig)" "$WORK/timeout.err" &&
@@ -135,4 +147,4 @@ node -e '
   process.exit(bad ? 1 : 0);' "$WORK/echo.jsonl" "$WORK/sim" "$WORK/metrics.jsonl" "$WORK/sim/summary.csv" ||
   fail "pamctl echo's values differ from pam-sim's"
 pass "pamctl hz: $hz_counted samples in $hz_span s against the plant's $hz_own ($(awk -v w="$hz_diff" 'BEGIN { printf "%.1f", 100 * w }') %), each rate within $(awk -v w="$hz_worst" 'BEGIN { printf "%.1f", 100 * w }') % of its counts; echo --timeout on a silent topic: exit 1 with what it waited for"
-pass "pamctl echo: 20 plant states equal to pam-sim's trace, iteration $(node -p 'JSON.parse(require("fs").readFileSync(process.argv[1],"utf8").split("\n")[0]).iteration' "$WORK/metrics.jsonl")'s J equal to the summary; hz: $last; memory/request refused to the dashboard; its recording leaves the plant's commands out, saying so"
+pass "pamctl echo: 20 plant states equal to pam-sim's trace, iteration $(node -p 'JSON.parse(require("fs").readFileSync(process.argv[1],"utf8").split("\n")[0]).iteration' "$WORK/metrics.jsonl")'s J equal to the summary; hz: $last; echo | head ends in $pipe_s s; topics --rig of another names the rig there; memory/request refused to the dashboard; its recording leaves the plant's commands out, saying so"
