@@ -115,143 +115,143 @@ void LiveFeed::write_meta(JsonWriter& w) const {
   w.end_object();
 }
 
-std::optional<std::string> LiveFeed::update(FeedCursor& c, double now) const {
-  // Copied under the lock, written out after it.
-  bool reset = false, rows_new = false, progress_new = false, summaries_new = false, status_new = false;
-  std::uint64_t generation = 0, latest_sample = 0;
-  std::uint32_t iteration = 0;
-  double latest_t = 0, j_so_far = 0;
-  std::vector<LiveRow> rows;
-  std::vector<std::pair<std::uint32_t, Summary>> summaries;
-  std::map<std::string, Service> services;
-  std::optional<PlantView> plant;
-  std::optional<StoreView> store;
-  std::uint64_t gaps = 0, mismatches = 0;
-  {
-    const std::lock_guard<std::mutex> lock(m_);
-    generation = generation_;
-    iteration = gen_iteration_;
-    reset = c.generation != generation_ || !c.meta;
-    const std::size_t from = reset ? 0 : std::min<std::size_t>(c.rows, rows_.size());
-    rows_new = reset || from < rows_.size();
-    if (rows_new) rows.assign(rows_.begin() + static_cast<std::ptrdiff_t>(from), rows_.end());
-    c.generation = generation_;
-    c.rows = rows_.size();
-    progress_new = reset || c.progress != latest_sample_;
-    latest_sample = latest_sample_;
-    latest_t = latest_t_;
-    j_so_far = iteration_max_abs_s_phi_;
-    c.progress = latest_sample_;
-    summaries_new = c.summaries != summaries_version_ || !c.meta;
-    if (summaries_new) summaries.assign(summaries_.begin(), summaries_.end());
-    c.summaries = summaries_version_;
-    status_new = c.status != status_version_ || now - c.status_at >= kStatusEvery || !c.meta;
-    if (status_new) {
-      services = services_;
-      plant = plant_;
-      store = store_;
-      gaps = gaps_;
-      mismatches = mismatches_;
-      c.status = status_version_;
-      c.status_at = now;
-    }
+LiveFeed::Delta LiveFeed::take_delta(FeedCursor& c, double now) const {
+  Delta d;
+  const std::lock_guard<std::mutex> lock(m_);
+  d.generation = generation_;
+  d.iteration = gen_iteration_;
+  d.reset = c.generation != generation_ || !c.meta;
+  const std::size_t from = d.reset ? 0 : std::min<std::size_t>(c.rows, rows_.size());
+  d.rows_new = d.reset || from < rows_.size();
+  if (d.rows_new) d.rows.assign(rows_.begin() + static_cast<std::ptrdiff_t>(from), rows_.end());
+  c.generation = generation_;
+  c.rows = rows_.size();
+  d.progress_new = d.reset || c.progress != latest_sample_;
+  d.latest_sample = latest_sample_;
+  d.latest_t = latest_t_;
+  d.j_so_far = iteration_max_abs_s_phi_;
+  c.progress = latest_sample_;
+  d.summaries_new = c.summaries != summaries_version_ || !c.meta;
+  if (d.summaries_new) d.summaries.assign(summaries_.begin(), summaries_.end());
+  c.summaries = summaries_version_;
+  d.status_new = c.status != status_version_ || now - c.status_at >= kStatusEvery || !c.meta;
+  if (d.status_new) {
+    d.services = services_;
+    d.plant = plant_;
+    d.store = store_;
+    d.gaps = gaps_;
+    d.mismatches = mismatches_;
+    c.status = status_version_;
+    c.status_at = now;
   }
-  const bool meta = !c.meta;
+  d.meta = !c.meta;
   c.meta = true;
-  if (!meta && !rows_new && !progress_new && !summaries_new && !status_new) return std::nullopt;
+  return d;
+}
 
+std::optional<std::string> LiveFeed::update(FeedCursor& c, double now) const {
+  const Delta d = take_delta(c, now);
+  if (!d.any()) return std::nullopt;
   JsonWriter w;
   w.begin_object();
-  if (meta) write_meta(w);
-  w.field("generation", generation).field("iteration", iteration);
-  if (rows_new) {
-    w.field("reset", reset);
-    w.key("rows").begin_object();
-    const auto column = [&](const char* name, auto get) {
-      w.key(name).begin_array();
-      for (const LiveRow& r : rows) w.value(get(r));
-      w.end_array();
-    };
-    column("sample", [](const LiveRow& r) { return r.sample; });
-    column("t", [](const LiveRow& r) { return r.t; });
-    column("x1", [](const LiveRow& r) { return r.x1; });
-    column("x1d", [](const LiveRow& r) { return r.x1d; });
-    column("x2", [](const LiveRow& r) { return r.x2; });
-    column("x2d", [](const LiveRow& r) { return r.x2d; });
-    column("e1", [](const LiveRow& r) { return r.e1; });
-    column("e2", [](const LiveRow& r) { return r.e2; });
-    column("u", [](const LiveRow& r) { return r.u; });
-    column("u_l", [](const LiveRow& r) { return r.u_l; });
-    column("u_r", [](const LiveRow& r) { return r.u_r; });
-    column("s_phi", [](const LiveRow& r) { return r.s_phi; });
-    w.end_object();
-  }
-  if (progress_new) {
+  if (d.meta) write_meta(w);
+  w.field("generation", d.generation).field("iteration", d.iteration);
+  if (d.rows_new) write_rows(w, d);
+  if (d.progress_new) {
     w.key("progress").begin_object();
-    w.field("sample", latest_sample).field("t", latest_t).field("J_so_far", j_so_far);
+    w.field("sample", d.latest_sample).field("t", d.latest_t).field("J_so_far", d.j_so_far);
     w.end_object();
   }
-  if (summaries_new) {
-    w.key("summary").begin_object();
-    const auto column = [&](const char* name, auto get) {
-      w.key(name).begin_array();
-      for (const auto& [k, s] : summaries) w.value(get(k, s));
-      w.end_array();
-    };
-    column("iteration", [](std::uint32_t k, const Summary&) { return k; });
-    column("J", [](std::uint32_t, const Summary& s) { return s.J; });
-    column("max_abs_e1", [](std::uint32_t, const Summary& s) { return s.max_abs_e1; });
-    column("e1_after_settle", [](std::uint32_t, const Summary& s) { return s.e1_after_settle; });
-    column("rms_e1", [](std::uint32_t, const Summary& s) { return s.rms_e1; });
-    column("max_abs_u", [](std::uint32_t, const Summary& s) { return s.max_abs_u; });
-    column("rms_u", [](std::uint32_t, const Summary& s) { return s.rms_u; });
-    column("constraint_ok", [](std::uint32_t, const Summary& s) { return s.constraint_ok; });
-    column("theorem_ok", [](std::uint32_t, const Summary& s) { return s.theorem_ok; });
-    column("clipped", [](std::uint32_t, const Summary& s) { return s.clipped; });
-    column("recomputed", [](std::uint32_t, const Summary& s) { return s.recomputed; });
-    w.end_object();
-  }
-  if (status_new) {
-    w.key("status").begin_object();
-    w.key("services").begin_array();
-    for (const auto& [name, s] : services) {
-      const double age = now - s.last_seen;
-      w.begin_object();
-      w.field("name", name).field("pid", s.pid).field("alive", age < settings_.silent_after).field("age", age);
-      w.field("iteration", s.iteration).field("events", s.events).field("faults", s.faults);
-      w.field("last_event", s.last_event).field("last_fault", s.last_fault);
-      w.end_object();
-    }
-    w.end_array();
-    w.key("plant");
-    if (plant) {
-      w.begin_object();
-      w.field("state", plant_state_name(plant->state)).field("iteration", plant->iteration);
-      w.field("samples_done", plant->samples_done).field("samples_total", plant->samples_total);
-      w.field("late", plant->late).field("dropped", plant->dropped).field("safe_events", plant->safe_events);
-      w.field("safe_reason", safe_reason_name(plant->safe_reason)).field("clipped", plant->clipped);
-      w.end_object();
-    } else {
-      w.null();
-    }
-    w.key("store");
-    if (store) {
-      w.begin_object();
-      w.field("database", store->database).field("lineages", store->lineages).field("lineage", store->lineage_id);
-      w.field("latest_iteration", store->latest_iteration).field("latest_bytes", store->latest_bytes);
-      w.field("commits", store->commits).field("rejected_chunks", store->rejected_chunks);
-      w.field("quarantined", store->quarantined);
-      w.end_object();
-    } else {
-      w.null();
-    }
-    w.key("monitor").begin_object();
-    w.field("gaps", gaps).field("mismatches", mismatches).field("clients", static_cast<std::uint64_t>(clients_.load()));
-    w.end_object();
-    w.end_object();
-  }
+  if (d.summaries_new) write_summaries(w, d);
+  if (d.status_new) write_status(w, d, now);
   w.end_object();
   return w.take();
+}
+
+void LiveFeed::write_rows(JsonWriter& w, const Delta& d) {
+  w.field("reset", d.reset);
+  w.key("rows").begin_object();
+  const auto column = [&](const char* name, auto get) {
+    w.key(name).begin_array();
+    for (const LiveRow& r : d.rows) w.value(get(r));
+    w.end_array();
+  };
+  column("sample", [](const LiveRow& r) { return r.sample; });
+  column("t", [](const LiveRow& r) { return r.t; });
+  column("x1", [](const LiveRow& r) { return r.x1; });
+  column("x1d", [](const LiveRow& r) { return r.x1d; });
+  column("x2", [](const LiveRow& r) { return r.x2; });
+  column("x2d", [](const LiveRow& r) { return r.x2d; });
+  column("e1", [](const LiveRow& r) { return r.e1; });
+  column("e2", [](const LiveRow& r) { return r.e2; });
+  column("u", [](const LiveRow& r) { return r.u; });
+  column("u_l", [](const LiveRow& r) { return r.u_l; });
+  column("u_r", [](const LiveRow& r) { return r.u_r; });
+  column("s_phi", [](const LiveRow& r) { return r.s_phi; });
+  w.end_object();
+}
+
+void LiveFeed::write_summaries(JsonWriter& w, const Delta& d) {
+  w.key("summary").begin_object();
+  const auto column = [&](const char* name, auto get) {
+    w.key(name).begin_array();
+    for (const auto& [k, s] : d.summaries) w.value(get(k, s));
+    w.end_array();
+  };
+  column("iteration", [](std::uint32_t k, const Summary&) { return k; });
+  column("J", [](std::uint32_t, const Summary& s) { return s.J; });
+  column("max_abs_e1", [](std::uint32_t, const Summary& s) { return s.max_abs_e1; });
+  column("e1_after_settle", [](std::uint32_t, const Summary& s) { return s.e1_after_settle; });
+  column("rms_e1", [](std::uint32_t, const Summary& s) { return s.rms_e1; });
+  column("max_abs_u", [](std::uint32_t, const Summary& s) { return s.max_abs_u; });
+  column("rms_u", [](std::uint32_t, const Summary& s) { return s.rms_u; });
+  column("constraint_ok", [](std::uint32_t, const Summary& s) { return s.constraint_ok; });
+  column("theorem_ok", [](std::uint32_t, const Summary& s) { return s.theorem_ok; });
+  column("clipped", [](std::uint32_t, const Summary& s) { return s.clipped; });
+  column("recomputed", [](std::uint32_t, const Summary& s) { return s.recomputed; });
+  w.end_object();
+}
+
+void LiveFeed::write_status(JsonWriter& w, const Delta& d, double now) const {
+  w.key("status").begin_object();
+  w.key("services").begin_array();
+  for (const auto& [name, s] : d.services) {
+    const double age = now - s.last_seen;
+    w.begin_object();
+    w.field("name", name).field("pid", s.pid).field("alive", age < settings_.silent_after).field("age", age);
+    w.field("iteration", s.iteration).field("events", s.events).field("faults", s.faults);
+    w.field("last_event", s.last_event).field("last_fault", s.last_fault);
+    w.end_object();
+  }
+  w.end_array();
+  w.key("plant");
+  if (d.plant) {
+    w.begin_object();
+    w.field("state", plant_state_name(d.plant->state)).field("iteration", d.plant->iteration);
+    w.field("samples_done", d.plant->samples_done).field("samples_total", d.plant->samples_total);
+    w.field("late", d.plant->late).field("dropped", d.plant->dropped).field("safe_events", d.plant->safe_events);
+    w.field("safe_reason", safe_reason_name(d.plant->safe_reason)).field("clipped", d.plant->clipped);
+    w.end_object();
+  } else {
+    w.null();
+  }
+  w.key("store");
+  if (d.store) {
+    w.begin_object();
+    w.field("database", d.store->database).field("lineages", d.store->lineages).field("lineage", d.store->lineage_id);
+    w.field("latest_iteration", d.store->latest_iteration).field("latest_bytes", d.store->latest_bytes);
+    w.field("commits", d.store->commits).field("rejected_chunks", d.store->rejected_chunks);
+    w.field("quarantined", d.store->quarantined);
+    w.end_object();
+  } else {
+    w.null();
+  }
+  w.key("monitor").begin_object();
+  w.field("gaps", d.gaps)
+      .field("mismatches", d.mismatches)
+      .field("clients", static_cast<std::uint64_t>(clients_.load()));
+  w.end_object();
+  w.end_object();
 }
 
 std::string LiveFeed::snapshot(double now) const {

@@ -102,7 +102,25 @@ class LiveFeed {
     std::uint64_t events = 0, faults = 0;
     std::string last_event, last_fault;
   };
+  // What a cursor has not seen, copied under the lock (take_delta) and written out after it.
+  struct Delta {
+    bool meta = false, reset = false, rows_new = false, progress_new = false, summaries_new = false, status_new = false;
+    std::uint64_t generation = 0, latest_sample = 0;
+    std::uint32_t iteration = 0;
+    double latest_t = 0, j_so_far = 0;
+    std::vector<LiveRow> rows;
+    std::vector<std::pair<std::uint32_t, Summary>> summaries;
+    std::map<std::string, Service> services;
+    std::optional<PlantView> plant;
+    std::optional<StoreView> store;
+    std::uint64_t gaps = 0, mismatches = 0;
+    bool any() const { return meta || rows_new || progress_new || summaries_new || status_new; }
+  };
+  Delta take_delta(FeedCursor& c, double now) const;
   void write_meta(JsonWriter& w) const;
+  static void write_rows(JsonWriter& w, const Delta& d);
+  static void write_summaries(JsonWriter& w, const Delta& d);
+  void write_status(JsonWriter& w, const Delta& d, double now) const;
 
   const LiveSettings settings_;
   const Decimator decimator_;
