@@ -220,7 +220,7 @@ void add_plant_keys(std::vector<Entry>& s) {
   s.push_back(real(
       "metrics.settle_time", [](Experiment& x) -> double& { return x.settle_time; }, 0, INFINITY, false, false, "s",
       "max_abs_e1_after_2s counts samples from this time on"));
-  // What pam-memory keeps (store::ProfileStore::Retention; tests/README.md, "The store").
+  // What pam-memory keeps (store::Retention; tests/README.md, "The store").
   s.push_back(integer(
       "memory.retention.keep_latest", [](Experiment& x) -> int& { return x.retention.keep_latest; }, 2, 1000000, "",
       "the latest good iterations of every lineage, always kept (at least 2: a damaged "

@@ -103,7 +103,7 @@ struct GatewaySpec {
   double homing_timeout = 10.0;             // [s] not ready by then -> fault
 };
 
-// memory.retention.*: what pam-memory keeps of each lineage (store::ProfileStore::Retention,
+// memory.retention.*: what pam-memory keeps of each lineage (store::Retention,
 // services/memory/memory_server.hpp's retention_of). Defaults: a 15-iteration run of blf at 0.1 ms
 // (about 21 MB an iteration) keeps its 2 latest iterations, one at 1 ms (about 2 MB) keeps all 15.
 struct RetentionSpec {

@@ -17,6 +17,7 @@
 struct sqlite3;
 
 #include "store/profile_codec.hpp"
+#include "store/retention_policy.hpp"
 #include "util/fnv1a.hpp"
 
 namespace pam::store {
@@ -170,30 +171,19 @@ class ProfileStore {
   // as on a full disk. For a user's cap, and the tests of a full disk.
   void limit_size(std::uint64_t bytes);
 
-  // What the store keeps (memory.retention.*), applied after each commit, in the commit's
-  // transaction: of every lineage its `keep_latest` latest iterations (at least 2, so that a
-  // damaged latest one falls back to the one before; quarantined ones are not counted: they are no
-  // longer in the lineage) and every iteration that is a multiple of `keep_every` (0: none); the
-  // other iterations, newest first, while all stored iterations (of every lineage) fit in
-  // `max_bytes` (0: no limit, every iteration kept). The oldest of the others are deleted and
-  // their pages given back to the file system (incremental vacuum), and after each commit the WAL
-  // is checkpointed and truncated by a thread of the store's own, on a second connection (the
-  // commit returns once the WAL is on disk: durable; the copy into the file does not delay the
-  // reply), so the file and its -wal stay bounded. Without a call, everything is kept (the tools).
-  // Throws StoreError for keep_latest < 2.
-  struct Retention {
-    std::uint32_t keep_latest = 2;
-    std::uint32_t keep_every = 0;
-    std::uint64_t max_bytes = 0;
-  };
+  // What the store keeps (memory.retention.*: Retention, retention_policy.hpp), applied after each
+  // commit, in the commit's transaction (quarantined iterations are not counted: they are no longer
+  // in their lineage). The oldest iterations the policy gives up are deleted and their pages given
+  // back to the file system (incremental vacuum), and after each commit the WAL is checkpointed and
+  // truncated by a thread of the store's own, on a second connection (the commit returns once the
+  // WAL is on disk: durable; the copy into the file does not delay the reply), so the file and its
+  // -wal stay bounded. Without a call, everything is kept (the tools). Throws StoreError for
+  // keep_latest < 2.
+  using Retention = store::Retention;
   void set_retention(Retention r);
   // Returns once the checkpoint after the last commit is done (the benchmark and tests measure the
   // files then).
   void wait_for_checkpoint();
-  // Whether iteration k, the rank-th newest of its lineage (0: the latest), is kept whatever the size.
-  static bool always_kept(const Retention& r, std::uint32_t k, std::size_t rank) noexcept {
-    return rank < r.keep_latest || (r.keep_every > 0 && k % r.keep_every == 0);
-  }
 
  private:
   std::optional<Retention> retention_;

@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "store/profile_store.hpp"
+#include "store/retention_policy.hpp"
 #include "store/sqlite_statement.hpp"
 
 namespace pam::store {
@@ -67,47 +69,54 @@ void ProfileStore::set_retention(Retention r) {
   checkpointer_ = std::thread([this] { checkpoint_loop(); });
 }
 
-std::size_t ProfileStore::prune(std::int64_t lineage_id, std::uint64_t incoming) {
-  struct Row {
-    std::int64_t lineage;
-    std::uint32_t iteration;
-    std::uint64_t bytes;
-    std::string committed_at;
-  };
-  std::vector<Row> others;  // not kept whatever the size
+std::vector<std::pair<std::int64_t, std::uint32_t>> retention_deletes(const std::vector<StoredRow>& rows,
+                                                                      const Retention& r, std::int64_t committing,
+                                                                      std::uint64_t incoming) {
+  std::vector<const StoredRow*> others;  // not kept whatever the size
   std::uint64_t total = incoming;
+  std::int64_t lineage = 0;
+  std::size_t rank = 0;
+  bool first = true;
+  for (const StoredRow& row : rows) {
+    if (first || row.lineage != lineage) {
+      lineage = row.lineage;
+      rank = row.lineage == committing ? 1 : 0;  // the incoming iteration is the committing lineage's latest
+      first = false;
+    }
+    total += row.bytes;
+    if (!always_kept(r, row.iteration, rank++)) others.push_back(&row);
+  }
+  std::vector<std::pair<std::int64_t, std::uint32_t>> out;
+  if (r.max_bytes == 0) return out;
+  // Oldest first.
+  std::sort(others.begin(), others.end(), [](const StoredRow* a, const StoredRow* b) {
+    return std::tie(a->committed_at, a->lineage, a->iteration) < std::tie(b->committed_at, b->lineage, b->iteration);
+  });
+  for (const StoredRow* row : others) {
+    if (total <= r.max_bytes) break;
+    out.emplace_back(row->lineage, row->iteration);
+    total -= row->bytes;
+  }
+  return out;
+}
+
+std::size_t ProfileStore::prune(std::int64_t lineage_id, std::uint64_t incoming) {
+  std::vector<StoredRow> rows;
   {
     Statement q(db_,
                 "SELECT lineage_id, iteration, length(data), committed_at FROM iteration"
                 " ORDER BY lineage_id, iteration DESC");
-    std::int64_t lineage = 0;
-    std::size_t rank = 0;
-    while (q.step()) {
-      Row r{q.integer(0), static_cast<std::uint32_t>(q.integer(1)), static_cast<std::uint64_t>(q.integer(2)),
-            q.text(3)};
-      if (r.lineage != lineage) {
-        lineage = r.lineage;
-        rank = r.lineage == lineage_id ? 1 : 0;  // the incoming iteration is the committing lineage's latest
-      }
-      total += r.bytes;
-      if (!always_kept(*retention_, r.iteration, rank++)) others.push_back(std::move(r));
-    }
+    while (q.step())
+      rows.push_back({q.integer(0), static_cast<std::uint32_t>(q.integer(1)), static_cast<std::uint64_t>(q.integer(2)),
+                      q.text(3)});
   }
-  if (retention_->max_bytes == 0) return 0;
-  // Oldest first.
-  std::sort(others.begin(), others.end(), [](const Row& a, const Row& b) {
-    return std::tie(a.committed_at, a.lineage, a.iteration) < std::tie(b.committed_at, b.lineage, b.iteration);
-  });
-  std::size_t deleted = 0;
-  for (const Row& r : others) {
-    if (total <= retention_->max_bytes) break;
+  const auto deletes = retention_deletes(rows, *retention_, lineage_id, incoming);
+  for (const auto& [lineage, iteration] : deletes) {
     Statement del(db_, "DELETE FROM iteration WHERE lineage_id = ? AND iteration = ?");
-    del.bind(1, r.lineage).bind(2, r.iteration);
+    del.bind(1, lineage).bind(2, iteration);
     del.step();
-    total -= r.bytes;
-    ++deleted;
   }
-  return deleted;
+  return deletes.size();
 }
 
 void ProfileStore::limit_size(std::uint64_t bytes) {

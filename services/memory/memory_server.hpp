@@ -17,7 +17,7 @@
 namespace pam::services {
 
 // The store's retention from the experiment's memory.retention.* keys (validated by the schema).
-inline store::ProfileStore::Retention retention_of(const config::Experiment& e) {
+inline store::Retention retention_of(const config::Experiment& e) {
   return {static_cast<std::uint32_t>(e.retention.keep_latest), static_cast<std::uint32_t>(e.retention.keep_every),
           static_cast<std::uint64_t>(e.retention.max_mb) * 1000000u};
 }

@@ -556,9 +556,6 @@ TEST_F(ProfileStoreTest, RetentionKeepsTheLatestEveryMthAndOthersUpToTheSizeAndG
   EXPECT_EQ(fs::file_size(path_ + "-wal"), 0u);
   const std::string m = message_of([&] { s.set_retention({1, 0, 0}); });
   EXPECT_NE(m.find("at least the 2 latest"), std::string::npos) << m;
-  EXPECT_TRUE(ProfileStore::always_kept({2, 0, 0}, 9, 1));
-  EXPECT_FALSE(ProfileStore::always_kept({2, 0, 0}, 8, 2));
-  EXPECT_TRUE(ProfileStore::always_kept({2, 4, 0}, 8, 7));
 }
 
 // The 2 latest GOOD iterations are kept: a quarantined latest one is not counted, so the one
