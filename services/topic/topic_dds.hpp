@@ -1,5 +1,5 @@
 #pragma once
-// pam-topic's DDS shell (topic_app.cpp, topic_files.cpp): discovery counts, readers of any pam type
+// pam-topic's DDS shell (topic_app.cpp and the verbs' topic_*.cpp): discovery counts, readers of any pam type
 // as JSON, and readers and writers of raw CDR bytes (record and replay). The catalogue, JSON and
 // pacing it uses are in topic_tool.hpp and recording.hpp (DDS-free, tested).
 #include <chrono>

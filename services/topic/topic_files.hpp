@@ -1,5 +1,6 @@
 #pragma once
-// pam-topic's commands on files (topic_app.cpp parses their options): record the rig's topics into
+// pam-topic's commands on files (topic_app.cpp parses their options; topic_record.cpp,
+// topic_info.cpp, topic_replay.cpp): record the rig's topics into
 // MCAP, a recording's contents, a whole copy of one cut short, and its replay on a domain of its own. `stop` ends
 // record and replay (SIGINT, SIGTERM). Exit codes as pam-topic's: 0, 1 (nothing came, a failure), 2 (usage), 130 (a
 // replay stopped).

@@ -1,5 +1,6 @@
 #pragma once
-// pam-topic's commands on a live rig (topic_app.cpp parses their options): every topic of a rig, the
+// pam-topic's commands on a live rig (topic_app.cpp parses their options; one file each:
+// topic_list.cpp, topic_echo.cpp, topic_hz.cpp): every topic of a rig, the
 // samples of one as JSON lines, and its rate. Each has a participant of its own, with the dashboard
 // identity when DDS Security is on (PAM_SECURITY, PAM_KEYSTORE, PAM_DDS_IDENTITY). `stop` ends them
 // (SIGINT, SIGTERM: service_main's stop handling, which also wakes their waits); echo and hz end when
