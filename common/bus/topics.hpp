@@ -22,6 +22,7 @@ PAM_TOPIC(plant_loop_state, "plant/loop_state")
 PAM_TOPIC(valve_command, "valve/command")
 PAM_TOPIC(trial_command, "trial/command")
 PAM_TOPIC(trial_status, "trial/status")
+PAM_TOPIC(trial_loop_status, "trial/loop_status")  // the same statuses, for the controller alone
 PAM_TOPIC(telemetry, "controller/telemetry")
 PAM_TOPIC(telemetry_sample, "controller/telemetry_sample")  // the same rows one sample per message, flat
 PAM_TOPIC(metrics, "controller/metrics")

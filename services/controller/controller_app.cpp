@@ -1,5 +1,5 @@
 // pam-controller: the control law and the orchestration of iterations.
-// Reads pam/<rig>/plant/state, pam/<rig>/trial/status, pam/<rig>/memory/reply and
+// Reads pam/<rig>/plant/loop_state, pam/<rig>/trial/loop_status, pam/<rig>/memory/reply and
 // pam/<rig>/memory/download; writes pam/<rig>/valve/command, pam/<rig>/trial/command,
 // pam/<rig>/controller/telemetry (every sample), pam/<rig>/controller/telemetry_sample (the
 // same, flat, while someone reads it), pam/<rig>/controller/metrics (every iteration),
@@ -32,7 +32,7 @@ class DdsControllerPort final : public ControllerPort {
       : ctx_(o.dds, "pam-controller"),
         state_r_(
             ctx_.reader<msg::PlantStatePubSubType>(bus::topic::plant_loop_state(), e.rig, bus::Transport::OwnPort)),
-        status_r_(ctx_.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(), e.rig)),
+        status_r_(ctx_.reader<msg::TrialStatusPubSubType>(bus::topic::trial_loop_status(), e.rig)),
         reply_r_(ctx_.reader<msg::MemoryReplyPubSubType>(bus::topic::memory_reply(), e.rig)),
         download_r_(
             ctx_.reader<msg::ProfileChunkPubSubType>(bus::topic::memory_download(), e.rig, bus::Transport::OwnPort)),

@@ -30,7 +30,7 @@ class ControllerPort {
   virtual bool send(const Chunk& c) = 0;
   // True once memory acknowledged every chunk sent, false after `timeout` seconds.
   virtual bool upload_acknowledged(double timeout) = 0;
-  virtual bool take(PlantView& status) = 0;                        // pam/<rig>/trial/status
+  virtual bool take(PlantView& status) = 0;                        // pam/<rig>/trial/loop_status
   virtual bool take(std::uint64_t& request_id, Reply& reply) = 0;  // pam/<rig>/memory/reply
   // pam/<rig>/memory/download: a view valid until the next take of a chunk.
   virtual bool take(Chunk& c) = 0;

@@ -1,6 +1,6 @@
 // pam-plant: owns the rig. Reads pam/<rig>/trial/command, pam/<rig>/operator/command and
-// pam/<rig>/valve/command; writes pam/<rig>/plant/state (every sample), pam/<rig>/trial/status (on
-// change and every second) and pam/<rig>/health. This file only wires DDS to PlantService
+// pam/<rig>/valve/command; writes pam/<rig>/plant/loop_state and plant/state (every sample), trial/loop_status and
+// trial/status (on change and every second) and pam/<rig>/health. This file only wires DDS to PlantService
 // (plant_service.hpp), which holds the loop: lockstep, realtime, the watchdog, the status.
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 
@@ -36,6 +36,7 @@ class DdsPlantPort final : public PlantPort {
       : state_(ctx.writer<msg::PlantStatePubSubType>(bus::topic::plant_loop_state(), rig)),
         view_(ctx.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(), rig)),
         status_(ctx.writer<msg::TrialStatusPubSubType>(bus::topic::trial_status(), rig)),
+        loop_status_(ctx.writer<msg::TrialStatusPubSubType>(bus::topic::trial_loop_status(), rig)),
         health_(ctx, rig, "plant", run_dir) {
     view_.get()->set_listener(&view_readers_, bus::fdds::StatusMask::publication_matched());
     view_readers_.count = static_cast<int>(view_.matched());
@@ -50,7 +51,13 @@ class DdsPlantPort final : public PlantPort {
     state_.write(state_msg_);
     if (view_readers_.count.load(std::memory_order_relaxed) > 0) view_.write(state_msg_);
   }
-  void send(const PlantView& s) override { status_.write(wire::to_wire(s)); }
+  // trial/loop_status for the controller, trial/status the same for the monitor, the operator and
+  // dashboards (whose keys must not make a status the controller takes).
+  void send(const PlantView& s) override {
+    const msg::TrialStatus m = wire::to_wire(s);
+    loop_status_.write(m);
+    status_.write(m);
+  }
   HealthSink& health() override { return health_; }
   void ready() { health_.ready(); }
 
@@ -64,23 +71,12 @@ class DdsPlantPort final : public PlantPort {
   bus::Writer<msg::PlantState> state_;
   bus::Writer<msg::PlantState> view_;
   Matched view_readers_;
-  bus::Writer<msg::TrialStatus> status_;
+  bus::Writer<msg::TrialStatus> status_, loop_status_;
   // The state message, made once: fastddsgen 2.x's constructors register the file's TypeObjects
   // each time (strings allocated, a global mutex taken), which the tick thread must not do.
   msg::PlantState state_msg_;
   HealthPublisher health_;
 };
-
-// Sleeps until `t` on the monotonic clock (steady_clock's, CLOCK_MONOTONIC), not a relative time:
-// the tick thread's period does not drift with its own work.
-void sleep_until_monotonic(double t) {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(t);
-  ts.tv_nsec = static_cast<long>((t - static_cast<double>(ts.tv_sec)) * 1e9);
-  if (ts.tv_nsec >= 1000000000L) ts.tv_sec += 1, ts.tv_nsec -= 1000000000L;
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR && !g_stop) {
-  }
-}
 
 int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   enter_realtime(e, "pam-plant");  // before any thread: Fast DDS's inherit it
@@ -136,10 +132,10 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
           due = plant.next_tick();
         }
         if (due < 0.0) {  // not ticking (idle, done, safe): look again in a millisecond
-          sleep_until_monotonic(now_s() + 0.001);
+          util::sleep_until_monotonic(now_s() + 0.001, &g_stop);
           continue;
         }
-        sleep_until_monotonic(due);
+        util::sleep_until_monotonic(due, &g_stop);
         std::lock_guard<PiMutex> lock(mutex);
         plant.tick_due(now_s());  // catches what the loop throws: safe output, latched, failed()
       }

@@ -143,6 +143,7 @@ int main(int argc, char** argv) {
     MaybeReader<msg::PlantStatePubSubType> state_r(ctx, t::plant_state(rig), "per_sample", c);
     MaybeReader<msg::PlantStatePubSubType> loop_state_r(ctx, t::plant_loop_state(rig), "per_sample", c);
     MaybeReader<msg::TrialStatusPubSubType> status_r(ctx, t::trial_status(rig), "latched", c);
+    MaybeReader<msg::TrialStatusPubSubType> loop_status_r(ctx, t::trial_loop_status(rig), "latched", c);
     MaybeReader<msg::ValveCommandPubSubType> command_r(ctx, t::valve_command(rig), "per_sample", c);
     MaybeReader<msg::TrialCommandPubSubType> trial_r(ctx, t::trial_command(rig), "request", c);
     MaybeReader<msg::ControllerTelemetryPubSubType> telemetry_r(ctx, t::telemetry(rig), "telemetry", c);
@@ -159,7 +160,8 @@ int main(int argc, char** argv) {
     MaybeWriter<msg::ValveCommandPubSubType> command_w(ctx, t::valve_command(rig), "per_sample", c);
     // The states the controller acts on (plant/state is the dashboards' copy).
     MaybeWriter<msg::PlantStatePubSubType> state_w(ctx, t::plant_loop_state(rig), "per_sample", c);
-    MaybeWriter<msg::TrialStatusPubSubType> status_w(ctx, t::trial_status(rig), "latched", c);
+    // The statuses the controller acts on (trial/status is everyone else's copy).
+    MaybeWriter<msg::TrialStatusPubSubType> status_w(ctx, t::trial_loop_status(rig), "latched", c);
     MaybeWriter<msg::MemoryRequestPubSubType> request_w(ctx, t::memory_request(rig), "request", c);
     MaybeWriter<msg::MemoryReplyPubSubType> reply_w(ctx, t::memory_reply(rig), "request", c);
     MaybeWriter<msg::ProfileChunkPubSubType> upload_w(ctx, t::memory_upload(rig), "chunks", c);
@@ -198,6 +200,7 @@ int main(int argc, char** argv) {
       download_r.drain(c, [](const msg::ProfileChunk&) {});
       health_r.drain(c, [](const msg::Health&) {});
       operator_r.drain(c, [](const msg::OperatorCommand&) {});
+      loop_status_r.drain(c, [](const msg::TrialStatus&) {});
       if (std::chrono::steady_clock::now() - last_burst < std::chrono::milliseconds(100)) continue;
       last_burst = std::chrono::steady_clock::now();
       // Every 100 ms, one of each forgery.

@@ -59,10 +59,10 @@ check_outsider() {  # WHO WRITERS READERS
   awk '$1 == "read" && $3 != 0 { print; bad = 1 } $1 == "wrote" && $5 != 0 { print; bad = 1 } END { exit bad }' "$f" ||
     { cat "$f"; fail "$1: an intruder without a valid certificate read something or matched a reader"; }
 }
-check_outsider none 10 14
+check_outsider none 10 15
 check_outsider other 6 4
 grep -qx "wrote pam/$RIG/valve/command [0-9]* matched 0" "$WORK/other.out" || fail "other: no valve commands were tried"
-pass "a participant without a certificate (14 readers, 10 forged writers) and the controller of another CA (4, 6): 0 samples read, 0 readers matched"
+pass "a participant without a certificate (15 readers, 10 forged writers) and the controller of another CA (4, 6): 0 samples read, 0 readers matched"
 
 # 3: the dashboard reads, writes nothing, and has no reader of memory/* but memory/status.
 f=$WORK/dashboard.out
@@ -74,10 +74,10 @@ done
 [ "$(grep -c '^refused pam/[^ ]*$' "$f")" -eq 10 ] || { cat "$f"; fail "expected all 10 writers of the dashboard refused"; }
 # Nor of the topics plant and controller act on: a reader would hold their writers' payload keys,
 # with which a payload they take can be made (deploy/security/README.md).
-for t in memory/request memory/reply memory/upload memory/download valve/command trial/command operator/command plant/loop_state; do
+for t in memory/request memory/reply memory/upload memory/download valve/command trial/command operator/command plant/loop_state trial/loop_status; do
   grep -qx "refused pam/$RIG/$t (read)" "$f" || { cat "$f"; fail "the dashboard could open a reader of $t"; }
 done
-pass "the dashboard identity: read $(awk -v t="pam/$RIG/plant/state" '$2 == t { print $3 }' "$f") plant states and the summaries; 10 writers and its readers of memory/* and of the plant's three command topics refused"
+pass "the dashboard identity: read $(awk -v t="pam/$RIG/plant/state" '$2 == t { print $3 }' "$f") plant states and the summaries; 10 writers and its readers of memory/* of the plant's three command topics and of the controller's states and statuses refused"
 
 # The run as if nobody had attacked.
 run_sim --iterations $ITERATIONS

@@ -18,7 +18,7 @@ wait_file "$RUN/controller_summary.csv" 60 || fail "nothing committed within 60 
 "$PAMCTL" topics > "$WORK/topics.out" 2> "$WORK/topics.err" || { cat "$WORK/topics.err"; fail "pamctl topics failed"; }
 cat "$WORK/topics.out"
 row() { awk -v t="pam/$RIG/$1" '$1 == t' "$WORK/topics.out"; }
-[ "$(grep -c "^pam/$RIG/" "$WORK/topics.out")" = 15 ] || fail "pamctl topics did not list the rig's 15 topics"
+[ "$(grep -c "^pam/$RIG/" "$WORK/topics.out")" = 16 ] || fail "pamctl topics did not list the rig's 16 topics"
 read -r _ type writers readers rate <<< "$(row plant/state)"
 # No service reads plant/state (the dashboards' copy: the controller reads plant/loop_state), and the
 # plant writes it while a reader (this tool's) is there.
@@ -29,7 +29,10 @@ read -r _ _ lw lr _ <<< "$(row plant/loop_state)"
 [ "$lw" = 1 ] && [ "$lr" = 1 ] || fail "plant/loop_state: $lw writers, $lr readers (expected the plant and the controller)"
 row memory/upload | grep "(no read)" > /dev/null || fail "the dashboard identity read memory/upload"
 row plant/loop_state | grep "(no read)" > /dev/null || fail "the dashboard identity read plant/loop_state (the controller's states)"
-pass "pamctl topics: 15 topics; plant/state: $writers writer, $readers service reader, $rate Hz; plant/loop_state: $lw writer, $lr reader"
+read -r _ _ sw sr _ <<< "$(row trial/loop_status)"
+[ "$sw" = 1 ] && [ "$sr" = 1 ] || fail "trial/loop_status: $sw writers, $sr readers (expected the plant and the controller)"
+row trial/loop_status | grep "(no read)" > /dev/null || fail "the dashboard identity read trial/loop_status (the controller's statuses)"
+pass "pamctl topics: 16 topics; plant/state: $writers writer, $readers service reader, $rate Hz; plant/loop_state: $lw writer, $lr reader"
 
 "$PAMCTL" echo plant/state --count 20 > "$WORK/echo.jsonl" 2> "$WORK/echo.err" || { cat "$WORK/echo.err"; fail "pamctl echo failed"; }
 [ "$(wc -l < "$WORK/echo.jsonl")" = 20 ] || fail "pamctl echo --count 20 printed $(wc -l < "$WORK/echo.jsonl") lines"

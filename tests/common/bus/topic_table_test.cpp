@@ -82,6 +82,22 @@ TEST(TopicTable, NoDashboardHoldsTheKeyOfATopicPlantOrControllerActOn) {
     EXPECT_EQ(std::find(r.readers.begin(), r.readers.end(), "dashboard") != r.readers.end(), r.dashboard);
   }
   EXPECT_EQ(commands, 3);  // valve/command, trial/command, operator/command
+  // What the controller acts on (its states, the plant's statuses, memory's replies and chunks) is
+  // read by the controller alone: no monitor, operator or dashboard key makes a message it takes.
+  std::vector<std::string> controller_reads;
+  for (const auto& r : topic_table()) {
+    if (std::find(r.readers.begin(), r.readers.end(), "controller") == r.readers.end()) continue;
+    SCOPED_TRACE(r.what);
+    controller_reads.push_back(r.what);
+    EXPECT_FALSE(r.dashboard);
+    EXPECT_EQ(r.readers, std::vector<std::string>{"controller"});
+  }
+  EXPECT_EQ(controller_reads,
+            (std::vector<std::string>{"plant/loop_state", "trial/loop_status", "memory/reply", "memory/download"}));
+  // trial/status is the same statuses for the monitor, the operator (pamctl clear-fault) and dashboards.
+  EXPECT_EQ(topic_row("trial/status").type, topic_row("trial/loop_status").type);
+  EXPECT_EQ(topic_row("trial/status").profile, topic_row("trial/loop_status").profile);
+  EXPECT_EQ(topic_row("trial/status").readers, (std::vector<std::string>{"monitor", "operator", "dashboard"}));
   EXPECT_FALSE(topic_row("valve/command").dashboard);
   // The states the controller acts on are its alone; plant/state is the same samples for dashboards,
   // which nothing of the loop reads.

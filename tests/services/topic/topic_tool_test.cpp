@@ -25,7 +25,7 @@ TEST(TopicTool, AShortOrAFullNameResolvesToTheCatalogue) {
   EXPECT_FALSE(resolve("plant/nothing", "r").has_value());
   EXPECT_FALSE(resolve("pam/norig", "r").has_value());
   EXPECT_FALSE(resolve("memory/upload", "r")->first.dashboard);  // as deploy/security/access.conf says
-  EXPECT_EQ(catalog().size(), 15u);                              // plant/loop_state besides plant/state
+  EXPECT_EQ(catalog().size(), 16u);  // plant/loop_state besides plant/state, trial/loop_status besides trial/status
   EXPECT_FALSE(resolve("plant/loop_state", "r")->first.dashboard);
 }
 
