@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   auto state_r = ctx.reader<msg::PlantStatePubSubType>(bus::topic::plant_loop_state(), rig);
-  auto status_r = ctx.reader<msg::TrialStatusPubSubType>(bus::topic::trial_status(), rig);
+  auto status_r = ctx.reader<msg::TrialStatusPubSubType>(bus::topic::trial_loop_status(), rig);  // the controller's
   auto command_w = ctx.writer<msg::ValveCommandPubSubType>(bus::topic::valve_command(), rig);
   bus::DdsOptions plant_o = o;
   plant_o.security.identity = "plant";
