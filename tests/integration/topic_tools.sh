@@ -105,12 +105,13 @@ grep -qx "pamctl topics: nothing on domain 229" "$WORK/empty.out" || { cat "$WOR
   { cat "$WORK/other.err"; fail "pamctl topics --rig no_such_rig failed"; }
 grep -qx "pamctl topics: nothing of rig no_such_rig on domain $TEST_DOMAIN; rigs there: $RIG (--rig)" "$WORK/other.out" ||
   { cat "$WORK/other.out"; fail "pamctl topics --rig no_such_rig did not name the rig that is there"; }
-# echo into a pipe that closes (head): it ends at once, without waiting for --count (SIGPIPE is
-# ignored, as in the services: echo sees its output gone).
+# echo into a pipe that closes (head): it ends at once, without waiting for --count or --seconds
+# (SIGPIPE is ignored, as in the services: echo sees its output gone). health: every service writes
+# it once a second as long as it runs, also between iterations and after the last one.
 t_pipe=$(date +%s.%N)
-"$PAMCTL" echo plant/state --count 100000000 2> "$WORK/pipe.err" | head -n 3 > "$WORK/pipe.out"
+"$PAMCTL" echo health --count 100000000 --seconds 60 2> "$WORK/pipe.err" | head -n 3 > "$WORK/pipe.out"
 pipe_s=$(awk -v a="$t_pipe" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
-[ "$(wc -l < "$WORK/pipe.out")" = 3 ] && awk -v s="$pipe_s" 'BEGIN { exit !(s < 20) }' ||
+[ "$(wc -l < "$WORK/pipe.out")" = 3 ] && awk -v s="$pipe_s" 'BEGIN { exit !(s < 30) }' ||
   { cat "$WORK/pipe.err"; fail "pamctl echo | head -n 3: $(wc -l < "$WORK/pipe.out") lines, $pipe_s s"; }
 # A topic nobody writes (another rig): echo says what it waits for, and --timeout ends it.
 "$PAMCTL" echo plant/state --rig no_such_rig --timeout 2 > /dev/null 2> "$WORK/timeout.err"; rc=$?
