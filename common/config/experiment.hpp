@@ -26,13 +26,14 @@ struct Experiment {
   std::string plant_backend = "sim";  // sim | gateway | sim_lag (services/plant/backend_registry.cpp)
   double plant_valve_lag = 0.02;      // [s] plant.valve_lag: sim_lag's valve time constant
   GatewaySpec gateway;
-  double settle_time = 2.0;  // metrics.settle_time [s]
+  MetricsSpec metrics;  // metrics.*
   // security.enabled: DDS Security (authentication, access control, encryption) with the
   // keystore's identities (common/bus/security.hpp). Not part of any lineage.
   bool security_enabled = true;
   RetentionSpec retention;  // memory.retention.*; not part of any lineage
 
-  math::MetricsParams metrics() const { return {law.adaptive.b_s, law.adaptive.mu, settle_time}; }
+  // What the metrics of an iteration need: metrics.* with the law's b_s and mu.
+  math::MetricsParams metrics_params() const { return {law.adaptive.b_s, law.adaptive.mu, metrics.settle_time}; }
 };
 
 // A bad configuration value: what() names the key, the value and what is accepted.

@@ -218,8 +218,8 @@ void add_plant_keys(std::vector<Entry>& s) {
   s.push_back(positive("gateway.homing.timeout", PAM_G(homing_timeout), "s", "not ready by then -> fault"));
 #undef PAM_G
   s.push_back(real(
-      "metrics.settle_time", [](Experiment& x) -> double& { return x.settle_time; }, 0, INFINITY, false, false, "s",
-      "max_abs_e1_after_2s counts samples from this time on"));
+      "metrics.settle_time", [](Experiment& x) -> double& { return x.metrics.settle_time; }, 0, INFINITY, false, false,
+      "s", "max_abs_e1_after_2s counts samples from this time on"));
   // What pam-memory keeps (store::Retention; tests/README.md, "The store").
   s.push_back(integer(
       "memory.retention.keep_latest", [](Experiment& x) -> int& { return x.retention.keep_latest; }, 2, 1000000, "",

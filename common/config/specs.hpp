@@ -103,6 +103,11 @@ struct GatewaySpec {
   double homing_timeout = 10.0;             // [s] not ready by then -> fault
 };
 
+// metrics.*: how an iteration is summed up (with the law's b_s and mu: Experiment::metrics_params()).
+struct MetricsSpec {
+  double settle_time = 2.0;  // metrics.settle_time [s]: max |e1| is also reported for t >= this
+};
+
 // memory.retention.*: what pam-memory keeps of each lineage (store::Retention,
 // services/memory/memory_server.hpp's retention_of). Defaults: a 15-iteration run of blf at 0.1 ms
 // (about 21 MB an iteration) keeps its 2 latest iterations, one at 1 ms (about 2 MB) keeps all 15.

@@ -13,7 +13,7 @@ ControllerCore::ControllerCore(const config::Experiment& e)
     : e_(e),
       law_(math::make_law(e.law)),
       reference_(config::make_reference(e)),
-      metrics_(e.metrics()),
+      metrics_(e.metrics_params()),
       samples_(e.trial.samples()) {
   prev_.assign(samples_ * width(), 0.0);
   next_.assign(samples_ * width(), 0.0);

@@ -54,7 +54,7 @@ LivePage live_page(const config::Experiment& e, int port, bool several, bool ind
   s.samples = e.trial.samples();
   s.iterations = e.trial.iterations;
   s.b_s = e.law.adaptive.b_s;
-  s.settle_time = e.settle_time;
+  s.settle_time = e.metrics.settle_time;
   s.points = g_http_points;
   s.rate = g_http_rate;
   s.max_clients = g_http_clients;

@@ -11,7 +11,7 @@ MonitorCore::MonitorCore(const config::Experiment& e, std::string dir, bool trac
       traces_(traces),
       stride_(io::trace_stride(trace_period, e.trial.period)),
       samples_(e.trial.samples()),
-      acc_(e.metrics()) {}
+      acc_(e.metrics_params()) {}
 
 std::optional<math::IterationMetrics> MonitorCore::add(const TelemetrySample& s) {
   if (s.sample == 0) {  // a new iteration, or a rerun of one

@@ -184,7 +184,7 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
       fs::create_directories(dir);
       const auto reference = config::make_reference(e);
       const auto law = math::make_law(e.law);
-      sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics());
+      sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics_params());
       FileSink sink(dir, o.traces, o.trace_period, o.quiet, e, out);
       const auto t0 = std::chrono::steady_clock::now();
       const auto results = runner.run(&sink);
@@ -208,7 +208,7 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
   }
   if (done.size() > 1) {
     out << "\nSide by side: J = max_t |s_phi| (fixed-layer: |s_eta|), b_s = " << experiments[0].law.adaptive.b_s
-        << "; and max|e1| for t >= " << experiments[0].settle_time << " s\n";
+        << "; and max|e1| for t >= " << experiments[0].metrics.settle_time << " s\n";
     char buf[128];
     out << " iter";
     for (const auto& d : done) {

@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
   gw.open(clock);
   auto law = math::make_law(e.law);
   auto ref = config::make_reference(e);
-  math::MetricsAccumulator metrics(e.metrics());
+  math::MetricsAccumulator metrics(e.metrics_params());
   const std::uint64_t n = e.trial.samples();
   const auto width = static_cast<std::size_t>(law->profile_width());
   std::vector<double> prev(n * width, 0.0), next(n * width, 0.0);

@@ -119,7 +119,7 @@ int main(int argc, char** argv) {
   const auto& adaptive = static_cast<const math::AdaptiveIlcLaw&>(*law);
   const math::DerivedConstants c = math::derive_constants(e.plant.pam);
   Probe probe(adaptive, c, k1, k2, window);
-  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics());
+  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics_params());
   const auto results = runner.run(&probe);
   if (results.size() < k2) {
     std::fprintf(stderr, "learning_mechanism: the run stopped at iteration %zu (diverged)\n", results.size());

@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
     }
     const auto reference = config::make_reference(e);
     const auto law = math::make_law(e.law);
-    sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics());
+    sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics_params());
     Collect sink;
     const auto t0 = std::chrono::steady_clock::now();
     const auto results = runner.run(&sink);

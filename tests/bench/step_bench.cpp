@@ -66,7 +66,7 @@ void BM_Section5Run(benchmark::State& state) {
   const auto ref = config::make_reference(e);
   for (auto _ : state) {
     const auto law = math::make_law(e.law);
-    sim::SimRunner runner(e.plant, *law, *ref, e.trial, e.metrics());
+    sim::SimRunner runner(e.plant, *law, *ref, e.trial, e.metrics_params());
     benchmark::DoNotOptimize(runner.run(nullptr));
   }
   state.counters["samples/s"] = benchmark::Counter(static_cast<double>(e.trial.samples() * e.trial.iterations),

@@ -144,7 +144,7 @@ int main(int argc, char** argv) {
   const auto reference = config::make_reference(e);
   const auto width = static_cast<std::size_t>(law->profile_width());
   const std::size_t samples = e.trial.samples();
-  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics());
+  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics_params());
   std::vector<std::vector<double>> profiles;
   std::vector<double> prev(samples * width, 0.0);
   auto t0 = std::chrono::steady_clock::now();

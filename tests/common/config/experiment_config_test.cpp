@@ -359,7 +359,7 @@ TEST(ExperimentConfig, MetricsFollowTheLawBarrierAndDecay) {
   set_value(e, "law.b_s", "0.3");
   set_value(e, "law.mu", "4");
   set_value(e, "metrics.settle_time", "1.5");
-  const math::MetricsParams m = e.metrics();
+  const math::MetricsParams m = e.metrics_params();
   EXPECT_DOUBLE_EQ(m.b_s, 0.3);
   EXPECT_DOUBLE_EQ(m.mu, 4.0);
   EXPECT_DOUBLE_EQ(m.settle_time, 1.5);

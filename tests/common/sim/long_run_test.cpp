@@ -20,7 +20,7 @@ std::vector<math::IterationMetrics> run(const std::string& file, std::vector<std
   const config::Experiment e = config::load_experiment(std::string(PAM_EXPERIMENTS_DIR) + "/" + file, sets);
   const auto reference = config::make_reference(e);
   const auto law = math::make_law(e.law);
-  SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics());
+  SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics_params());
   std::vector<math::IterationMetrics> rows;
   for (const auto& r : runner.run(nullptr)) rows.push_back(r.metrics);
   return rows;

@@ -31,7 +31,7 @@ struct Rig {
       : e(experiment),
         reference(config::make_reference(e)),
         law(math::make_law(e.law)),
-        runner(e.plant, *law, *reference, e.trial, e.metrics()) {}
+        runner(e.plant, *law, *reference, e.trial, e.metrics_params()) {}
   config::Experiment e;
   std::unique_ptr<math::Reference> reference;
   std::unique_ptr<math::ControlLaw> law;

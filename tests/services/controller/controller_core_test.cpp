@@ -143,7 +143,7 @@ TEST_P(ControllerMatchesSim, OneIterationOnAPamPlantGivesTheMetricsRowsAndProfil
   const config::Experiment e = experiment(GetParam(), "0.02");
   const auto reference = config::make_reference(e);
   const auto law = math::make_law(e.law);
-  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics());
+  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics_params());
   const std::size_t size = e.trial.samples() * static_cast<std::size_t>(law->profile_width());
   const std::vector<double> zeros(size, 0.0);
   std::vector<double> next(size, 0.0);
@@ -170,7 +170,7 @@ TEST_P(ControllerMatchesSim, AnIterationFromALoadedProfileMatchesSimRunner) {
   const config::Experiment e = experiment(GetParam(), "0.02");
   const auto reference = config::make_reference(e);
   const auto law = math::make_law(e.law);
-  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics());
+  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics_params());
   const std::size_t size = e.trial.samples() * static_cast<std::size_t>(law->profile_width());
   const std::vector<double> zeros(size, 0.0);
   std::vector<double> first(size, 0.0), second(size, 0.0);

@@ -355,7 +355,7 @@ struct SimRun {
 SimRun sim_run(const config::Experiment& e) {
   const auto law = math::make_law(e.law);
   const auto reference = config::make_reference(e);
-  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics());
+  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics_params());
   const std::size_t size = e.trial.samples() * static_cast<std::size_t>(law->profile_width());
   std::vector<double> prev(size, 0.0), next(size, 0.0);
   SimRun out;

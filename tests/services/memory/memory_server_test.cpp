@@ -546,12 +546,12 @@ TEST(LineageFixture, TodaysCodeFindsAndContinuesTheLineageOfTheReleaseOf20261216
 
   // Iteration 3 from the stored iteration 2, as the controller would run it ...
   const auto reference = config::make_reference(e);
-  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics());
+  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics_params());
   std::vector<double> next(latest.size(), 0.0);
   runner.run_iteration(3, latest.data(), next.data(), nullptr);
   // ... equals iteration 3 of an uninterrupted run of today's code: the stored profile is the same.
   const auto fresh_law = math::make_law(e.law);
-  sim::SimRunner fresh(e.plant, *fresh_law, *reference, e.trial, e.metrics());
+  sim::SimRunner fresh(e.plant, *fresh_law, *reference, e.trial, e.metrics_params());
   fresh.run(nullptr);
   EXPECT_EQ(next, fresh.profile());
 
@@ -603,7 +603,7 @@ TEST(MemoryFootprint, ManyCommitsStayWithinTheRetentionsSizeWithFlatMemory) {
   const auto width = static_cast<std::uint32_t>(law->profile_width());
   const std::uint64_t samples = e.trial.samples();
   const auto reference = config::make_reference(e);
-  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics());
+  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics_params());
   std::vector<std::vector<double>> profiles;
   std::vector<double> prev(samples * width, 0.0);
   for (std::uint32_t k = 1; k <= 3; ++k) {

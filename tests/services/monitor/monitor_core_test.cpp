@@ -42,7 +42,7 @@ struct SimRun {
   explicit SimRun(const config::Experiment& e) {
     const auto reference = config::make_reference(e);
     const auto law = math::make_law(e.law);
-    sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics());
+    sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics_params());
     results = runner.run(&sink);
   }
   RowSink sink;

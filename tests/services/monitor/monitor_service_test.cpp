@@ -62,7 +62,7 @@ TEST_F(MonitorServiceTest, TelemetryBatchesOfAnIterationPrintItsRowWithPamSimsJ)
   const config::Experiment e = short_experiment();
   const auto reference = config::make_reference(e);
   const auto law = math::make_law(e.law);
-  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics());
+  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics_params());
   RowSink sink;
   const auto results = runner.run(&sink);
   ASSERT_EQ(sink.rows.size(), 200u);

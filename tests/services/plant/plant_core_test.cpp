@@ -392,7 +392,7 @@ TEST_P(LockstepEquivalence, PlantDrivenByTheControllerGivesTheMetricsOfSimRunner
 
   const auto reference = config::make_reference(e);
   const auto law = math::make_law(e.law);
-  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics());
+  sim::SimRunner runner(e.plant, *law, *reference, e.trial, e.metrics_params());
   const std::vector<sim::IterationResult> expected = runner.run(nullptr);
   ASSERT_EQ(expected.size(), 2u);
   ASSERT_FALSE(expected[0].diverged);
