@@ -58,7 +58,7 @@ void check_gateway_safety(const Experiment& e) {
     for (std::size_t j = 0; j < i; ++j)
       if (regs[i].second >= 0 && regs[i].second == regs[j].second)
         fail(regs[i].first, std::to_string(regs[i].second), std::string("is also ") + regs[j].first);
-  if (!e.security_enabled && !g.allow_unsecured)
+  if (!e.security.enabled && !g.allow_unsecured)
     fail("security.enabled", "false",
          "plant.backend gateway drives real valves: without DDS Security any host that reaches the DDS ports can "
          "command them; set security.enabled: true, or gateway.allow_unsecured: true on a closed network (or for "

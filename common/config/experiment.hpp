@@ -26,10 +26,8 @@ struct Experiment {
   std::string plant_backend = "sim";  // sim | gateway | sim_lag (services/plant/backend_registry.cpp)
   double plant_valve_lag = 0.02;      // [s] plant.valve_lag: sim_lag's valve time constant
   GatewaySpec gateway;
-  MetricsSpec metrics;  // metrics.*
-  // security.enabled: DDS Security (authentication, access control, encryption) with the
-  // keystore's identities (common/bus/security.hpp). Not part of any lineage.
-  bool security_enabled = true;
+  MetricsSpec metrics;      // metrics.*
+  SecuritySpec security;    // security.*; not part of any lineage
   RetentionSpec retention;  // memory.retention.*; not part of any lineage
 
   // What the metrics of an iteration need: metrics.* with the law's b_s and mu.

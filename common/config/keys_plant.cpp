@@ -233,7 +233,7 @@ void add_plant_keys(std::vector<Entry>& s) {
       "the other iterations are kept, newest first, while all stored ones fit in this many MB "
       "(10^6 bytes); older ones are deleted after each commit (0: keep them all)"));
   s.push_back(boolean(
-      "security.enabled", [](Experiment& x) -> bool& { return x.security_enabled; },
+      "security.enabled", [](Experiment& x) -> bool& { return x.security.enabled; },
       "DDS Security: only the keystore's identities join, each writes and reads only its topics "
       "(deploy/security/access.conf); false: plain DDS, for a dashboard without a certificate"));
 }

@@ -103,6 +103,12 @@ struct GatewaySpec {
   double homing_timeout = 10.0;             // [s] not ready by then -> fault
 };
 
+// security.*: DDS Security (authentication, access control, encryption) with the keystore's
+// identities (common/bus/security.hpp).
+struct SecuritySpec {
+  bool enabled = true;  // security.enabled
+};
+
 // metrics.*: how an iteration is summed up (with the law's b_s and mu: Experiment::metrics_params()).
 struct MetricsSpec {
   double settle_time = 2.0;  // metrics.settle_time [s]: max |e1| is also reported for t >= this

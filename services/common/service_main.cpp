@@ -116,7 +116,7 @@ int service_main(int argc, char** argv, const std::string& name, const std::stri
     estimate = config::memory_estimate(experiment).text();
     // The identity is the service's own name (pam-plant: plant), a key pair of the keystore, unless
     // it reads as a dashboard does (pam-foxglove: dashboard).
-    o.dds.security.enabled = experiment.security_enabled;
+    o.dds.security.enabled = experiment.security.enabled;
     o.dds.security.identity = !identity.empty() ? identity : name.rfind("pam-", 0) == 0 ? name.substr(4) : name;
     bus::check_security(o.dds.security);
     o.dds.domain = domain >= 0 ? domain : bus::default_domain();

@@ -32,7 +32,7 @@ PlantService::PlantService(PlantBackend& backend, const config::Experiment& e, P
   else
     std::snprintf(b, sizeof b, "both valves at the preload u_o = %g V", e.plant.pam.u_o);
   safe_text_ = b;
-  unsecured_ = e.plant_backend == "gateway" && !e.security_enabled;
+  unsecured_ = e.plant_backend == "gateway" && !e.security.enabled;
 }
 
 bool PlantService::open(double now) {

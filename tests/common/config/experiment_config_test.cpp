@@ -60,18 +60,18 @@ TEST(ExperimentConfig, DefaultsAreSection5) {
 
 TEST(ExperimentConfig, SecurityIsOnByDefaultAndOutsideTheLineage) {
   Experiment e;
-  EXPECT_TRUE(e.security_enabled);
+  EXPECT_TRUE(e.security.enabled);
   EXPECT_EQ(get_value(e, "security.enabled"), "true");
   const std::string before = lineage_identity(e);
   set_value(e, "security.enabled", "false");
-  EXPECT_FALSE(e.security_enabled);
+  EXPECT_FALSE(e.security.enabled);
   EXPECT_EQ(get_value(e, "security.enabled"), "false");
   EXPECT_EQ(lineage_identity(e), before);  // turning security off does not start a new lineage
   EXPECT_THROW(set_value(e, "security.enabled", "yes"), ConfigError);
   EXPECT_THROW(get_value(e, "security.nope"), ConfigError);
   const std::string f = temp_path("security.yaml");
   write_file(f, "security:\n  enabled: false\n");
-  EXPECT_FALSE(load_experiment(f, {}).security_enabled);
+  EXPECT_FALSE(load_experiment(f, {}).security.enabled);
 }
 
 TEST(ExperimentConfig, SetValueParsesANumber) {
