@@ -23,8 +23,6 @@ struct Experiment {
   math::PlantParams plant;
   PlantServiceSpec plant_service;
   ControllerServiceSpec controller_service;
-  std::string plant_backend = "sim";  // sim | gateway | sim_lag (services/plant/backend_registry.cpp)
-  double plant_valve_lag = 0.02;      // [s] plant.valve_lag: sim_lag's valve time constant
   GatewaySpec gateway;
   MetricsSpec metrics;      // metrics.*
   SecuritySpec security;    // security.*; not part of any lineage

@@ -13,13 +13,13 @@ void add_plant_keys(std::vector<Entry>& s) {
   std::vector<std::string> backends;
   for (const BackendConfig& b : backend_configs()) backends.emplace_back(b.name);
   s.push_back(text(
-      "plant.backend", [](Experiment& x) -> std::string& { return x.plant_backend; }, backends,
+      "plant.backend", [](Experiment& x) -> std::string& { return x.plant_service.backend; }, backends,
       "sim: the model (6) of Section V; gateway: real valves and angle sensor over Modbus TCP (gateway.*, needs "
       "plant.clock realtime); "
       "sim_lag: the model with a first-order lag plant.valve_lag on each valve (the names of "
       "services/plant/backend_registry.cpp)"));
   s.push_back(real(
-      "plant.valve_lag", [](Experiment& x) -> double& { return x.plant_valve_lag; }, 0, 1, false, false, "s",
+      "plant.valve_lag", [](Experiment& x) -> double& { return x.plant_service.valve_lag; }, 0, 1, false, false, "s",
       "plant.backend sim_lag: time constant of each valve's first-order lag, v' = (u - v) / valve_lag; 0 = none"));
   {
     Entry e;

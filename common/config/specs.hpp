@@ -17,6 +17,8 @@ struct ReferenceSpec {
 
 // How the plant service runs (pam-plant; pam-sim ignores it).
 struct PlantServiceSpec {
+  std::string backend = "sim";     // plant.backend: sim | gateway | sim_lag (services/plant/backend_registry.cpp)
+  double valve_lag = 0.02;         // [s] plant.valve_lag: sim_lag's valve time constant
   std::string clock = "lockstep";  // lockstep | realtime
   double watchdog = 0.0;           // [s] no valid command for this long -> safe output; 0 = auto
   int realtime_priority = 0;       // SCHED_FIFO priority in realtime mode; 0 = normal scheduling

@@ -159,7 +159,7 @@ void validate(Experiment& e) {
   if (e.reference.kind == "csv" && e.reference.file.empty())
     fail("reference.file", "", "reference.kind is csv, so a trajectory file is required");
   // The plant backend's own cross-key checks (its row in keys_plant.cpp's backend table).
-  if (const BackendConfig* b = find_backend_config(e.plant_backend); b && b->check) b->check(e);
+  if (const BackendConfig* b = find_backend_config(e.plant_service.backend); b && b->check) b->check(e);
   // The values each law shares with the trial, the valves and the other laws' keys (its row).
   for (const LawConfig& law : law_configs())
     if (law.share) law.share(e);

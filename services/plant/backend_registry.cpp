@@ -32,8 +32,9 @@ std::vector<std::string> plant_backend_names() {
 
 std::unique_ptr<PlantBackend> make_backend(const config::Experiment& e) {
   for (const BackendEntry& b : plant_backends())
-    if (e.plant_backend == b.name) return b.make(e);
-  throw config::ConfigError("plant.backend", "config: plant.backend = '" + e.plant_backend + "': no such backend");
+    if (e.plant_service.backend == b.name) return b.make(e);
+  throw config::ConfigError("plant.backend",
+                            "config: plant.backend = '" + e.plant_service.backend + "': no such backend");
 }
 
 }  // namespace pam::services

@@ -26,13 +26,13 @@ PlantService::PlantService(PlantBackend& backend, const config::Experiment& e, P
       wakeup_(0.0, 0.05),
       store_(store) {
   char b[160];
-  if (e.plant_backend == "gateway")
+  if (e.plant_service.backend == "gateway")
     std::snprintf(b, sizeof b, "both valves at %g V (gateway.safe_output %s)",
                   rig::safe_volts(e.gateway, e.plant.pam.u_o), e.gateway.safe_output.c_str());
   else
     std::snprintf(b, sizeof b, "both valves at the preload u_o = %g V", e.plant.pam.u_o);
   safe_text_ = b;
-  unsecured_ = e.plant_backend == "gateway" && !e.security.enabled;
+  unsecured_ = e.plant_service.backend == "gateway" && !e.security.enabled;
 }
 
 bool PlantService::open(double now) {

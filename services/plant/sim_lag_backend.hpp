@@ -16,7 +16,7 @@ namespace pam::services {
 class SimLagBackend final : public PlantBackend {
  public:
   explicit SimLagBackend(const config::Experiment& e)
-      : plant_(e.plant), tau_(e.plant_valve_lag), u_o_(e.plant.pam.u_o), v_l_(u_o_), v_r_(u_o_) {}
+      : plant_(e.plant), tau_(e.plant_service.valve_lag), u_o_(e.plant.pam.u_o), v_l_(u_o_), v_r_(u_o_) {}
   const char* name() const noexcept override { return "sim_lag"; }
   void reset(std::uint64_t seed, std::uint32_t iteration) override {
     plant_.reset(seed, iteration);

@@ -75,8 +75,9 @@ class Harness {
   Harness(fuzz::Input& in, const config::Experiment& e)
       : in_(in),
         e_(e),
-        backend_(e.plant_backend == "sim_lag" ? std::unique_ptr<services::PlantBackend>(new services::SimLagBackend(e))
-                                              : std::unique_ptr<services::PlantBackend>(new services::SimBackend(e)),
+        backend_(e.plant_service.backend == "sim_lag"
+                     ? std::unique_ptr<services::PlantBackend>(new services::SimLagBackend(e))
+                     : std::unique_ptr<services::PlantBackend>(new services::SimBackend(e)),
                  e.plant.valves),
         service_(backend_, e_, port_) {
     port_.service = &service_;

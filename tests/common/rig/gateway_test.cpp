@@ -42,7 +42,7 @@ struct Rig {
 
 config::Experiment gateway_experiment() {
   config::Experiment e;
-  e.plant_backend = "gateway";
+  e.plant_service.backend = "gateway";
   e.plant_service.clock = "realtime";
   e.trial.period = 0.005;
   return e;

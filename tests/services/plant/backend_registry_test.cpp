@@ -44,7 +44,7 @@ TEST(PlantBackendRegistry, TheNamesAreTheSchemaChoicesOfPlantBackend) {
 
 TEST(PlantBackendRegistry, AnUnknownNameIsAConfigErrorNamingTheKey) {
   config::Experiment e = config::load_experiment("", {});
-  e.plant_backend = "ethercat";  // past the schema, which would refuse it
+  e.plant_service.backend = "ethercat";  // past the schema, which would refuse it
   try {
     (void)make_backend(e);
     FAIL() << "no error";

@@ -30,7 +30,7 @@ config::Experiment lagged(std::vector<std::string> extra = {}) {
 }
 
 TEST(PlantBackendSimLag, TheValveLagIsTwentyMillisecondsByDefault) {
-  EXPECT_EQ(config::load_experiment("", {}).plant_valve_lag, 0.02);
+  EXPECT_EQ(config::load_experiment("", {}).plant_service.valve_lag, 0.02);
 }
 
 TEST(PlantBackendSimLag, AValveLagOutOfRangeIsAConfigErrorNamingTheKey) {
@@ -176,7 +176,7 @@ TEST(PlantBackendSimLag, RunsAnIterationUnderTheControllerThroughThePlantService
   EXPECT_EQ(lag.fault_samples, 0u);
   // The same iteration on plant.backend sim tracks differently: the lag is in the loop.
   config::Experiment sim = e;
-  sim.plant_backend = "sim";
+  sim.plant_service.backend = "sim";
   LoopPort sim_port;
   const math::IterationMetrics instant = run_one_iteration(sim, sim_port);
   EXPECT_EQ(sim_port.last.state(), msg::PLANT_DONE);
