@@ -98,21 +98,26 @@ template <typename PubSub>
 AnyReader make_reader(bus::DdsContext& ctx, const std::string& topic, const std::string& profile) {
   auto r = ctx.reader<PubSub>(topic, profile);
   auto seen = std::make_shared<Published>();
-  // The JSON from the sample's CDR bytes and its idl/ description (cdr_json.hpp).
-  auto print = std::make_shared<CdrJson>(json_printer(PubSub().getName()));
-  return {[r, seen, print](const std::function<void(const std::string&)>& sink) mutable {
+  // The JSON from the sample's CDR bytes and its idl/ description (cdr_json.hpp); the type support
+  // and the payload made once per reader, not per drain.
+  struct Printer {
+    CdrJson print;
+    PubSub type;
+    eprosima::fastrtps::rtps::SerializedPayload_t payload;
+  };
+  auto p = std::make_shared<Printer>(Printer{json_printer(PubSub().getName()), {}, {}});
+  return {[r, seen, p](const std::function<void(const std::string&)>& sink) mutable {
             typename PubSub::type s;
-            PubSub type;
-            eprosima::fastrtps::rtps::SerializedPayload_t payload;
             std::size_t n = 0;
             std::uint64_t source = 0, sequence = 0;
             while (r.take(s, &source, &sequence)) {
               ++n;
               seen->saw(source, sequence);
               if (!sink) continue;
-              payload.reserve(type.getSerializedSizeProvider(&s)());
-              if (!type.serialize(&s, &payload)) throw std::runtime_error("cannot serialize a " + print->type());
-              sink((*print)(payload.data, payload.length));
+              p->payload.reserve(p->type.getSerializedSizeProvider(&s)());
+              if (!p->type.serialize(&s, &p->payload))
+                throw std::runtime_error("cannot serialize a " + p->print.type());
+              sink(p->print(p->payload.data, p->payload.length));
             }
             return n;
           },
