@@ -100,12 +100,16 @@ AnyReader make_reader(bus::DdsContext& ctx, const std::string& topic, const std:
   auto seen = std::make_shared<Published>();
   // The JSON from the sample's CDR bytes and its idl/ description (cdr_json.hpp); the type support
   // and the payload made once per reader, not per drain.
+  // (Made in place: a fastddsgen PubSubType owns a buffer it frees, so it must not be copied.)
   struct Printer {
-    CdrJson print;
+    Printer() : print(json_printer(type.getName())) {}
+    Printer(const Printer&) = delete;
+    Printer& operator=(const Printer&) = delete;
     PubSub type;
+    CdrJson print;
     eprosima::fastrtps::rtps::SerializedPayload_t payload;
   };
-  auto p = std::make_shared<Printer>(Printer{json_printer(PubSub().getName()), {}, {}});
+  auto p = std::make_shared<Printer>();
   return {[r, seen, p](const std::function<void(const std::string&)>& sink) mutable {
             typename PubSub::type s;
             std::size_t n = 0;
