@@ -22,7 +22,8 @@
 #   PAM_BENCH_ROWS="ctl=0:0.0005 ctl=0:0.0002" tests/bench/realtime_bench.sh 15 0.001 0.0005 0.0002
 # The kernel's DAMON memory monitor, where it is on, stalls the CPUs at each of its samplings (every
 # 500 ms on the VMs measured; tests/README.md, "Real time"): the header says whether it is on;
-# PAM_BENCH_DAMON=off turns it off for the bench and back on at the end (root).
+# PAM_BENCH_DAMON=off turns it off for the bench and back on at the end (root). PAM_BENCH_KEEP=1 keeps
+# the run folders (their logs) and prints where.
 # Needs root (or CAP_SYS_NICE and a memory-lock limit) for SCHED_FIFO and mlockall, as the services do.
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
@@ -37,7 +38,7 @@ DAMON_DIR=/sys/kernel/mm/damon/admin/kdamonds
 damon_on() { for f in "$DAMON_DIR"/*/state; do [ -f "$f" ] && [ "$(cat "$f")" = on ] && echo "$f"; done; }
 DAMON_TURNED_OFF=()
 restore_damon() { for f in "${DAMON_TURNED_OFF[@]}"; do echo on > "$f" 2> /dev/null; done; }
-trap 'restore_damon; pkill -KILL -f -- "--user-data-dir=$WORK/" 2> /dev/null; for d in "$WORK"/run-*; do [ -d "$d" ] && "$ROOT/deploy/pamctl" down --run-dir "$d" > /dev/null 2>&1; done; rm -rf "$WORK"' EXIT
+trap 'restore_damon; pkill -KILL -f -- "--user-data-dir=$WORK/" 2> /dev/null; for d in "$WORK"/run-*; do [ -d "$d" ] && "$ROOT/deploy/pamctl" down --run-dir "$d" > /dev/null 2>&1; done; if [ "${PAM_BENCH_KEEP:-}" = 1 ]; then echo "# kept $WORK"; else rm -rf "$WORK"; fi' EXIT
 command -v cyclictest > /dev/null || { echo "realtime_bench: cyclictest is missing (deploy/setup.sh installs rt-tests)" >&2; exit 1; }
 
 # The loop's CPU and priority as the experiment sets them (pam-sim resolves the file and defaults).

@@ -20,6 +20,7 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 
 #include "bus/dds_context.hpp"
+#include "bus/session_key_cache.hpp"
 #include "pam_plantPubSubTypes.h"
 
 using namespace pam;
@@ -73,7 +74,7 @@ std::vector<double> pipe_pingpong(int n) {
 }
 
 std::vector<double> dds_pingpong(int n, bus::Transport transport, int domain) {
-  const std::string ping = "pam/bench/plant/state", pong = "pam/bench/valve/command";
+  const std::string ping = "pam/bench/plant/loop_state", pong = "pam/bench/valve/command";
   const pid_t child = fork();
   if (child == 0) {  // the controller side: answers every state with a command
     bus::DdsContext ctx(options(domain, "controller"), "bench-echo");
@@ -164,7 +165,7 @@ struct Ping : fdds_listener {
 };
 
 std::vector<double> dds_listener_pingpong(int n, int domain) {
-  const std::string ping = "pam/bench/plant/state", pong = "pam/bench/valve/command";
+  const std::string ping = "pam/bench/plant/loop_state", pong = "pam/bench/valve/command";
   const pid_t child = fork();
   if (child == 0) {
     bus::DdsContext ctx(options(domain, "controller"), "bench-echo");
@@ -217,6 +218,13 @@ int main(int argc, char** argv) {
     if (mode == "udp-secure")
       report("DDS Security, UDP on 127.0.0.1", dds_pingpong(n, bus::Transport::OwnPort, domain));
     if (mode == "listener-secure") report("DDS Security, UDP, in the listener", dds_listener_pingpong(n, domain));
+    if (mode == "udp-secure" || mode == "listener-secure") {  // this side's (the plant's) session key derivations
+                                                              // (common/bus/session_key_cache.hpp)
+      const bus::SessionKeyMemoStats k = bus::session_key_memo_stats();
+      std::printf("%-34s %llu derived, %llu remembered (PAM_DDS_SESSION_KEY_MEMO=%s)\n", "  session keys, this side",
+                  static_cast<unsigned long long>(k.misses), static_cast<unsigned long long>(k.hits),
+                  std::getenv("PAM_DDS_SESSION_KEY_MEMO") ? std::getenv("PAM_DDS_SESSION_KEY_MEMO") : "1");
+    }
     return 0;
   }
   std::printf("round trips between two processes, %d each, after 100 warm-up\n", n);

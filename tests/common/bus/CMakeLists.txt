@@ -13,3 +13,5 @@ pam_test(pam_topic_table_test SOURCES topic_table_test.cpp LIBS pam_topic_table)
 target_compile_definitions(pam_topic_table_test PRIVATE PAM_ACCESS_CONF="${PROJECT_SOURCE_DIR}/deploy/security/access.conf"
   PAM_KEYS_SCRIPT="${PROJECT_SOURCE_DIR}/deploy/security/pam-keys" PAM_PROFILES_DIR="${PROJECT_SOURCE_DIR}/deploy/profiles"
   PAM_IDL_DIR="${PROJECT_SOURCE_DIR}/idl")
+# The session key memo against libfastrtps's own derivation (no participant).
+pam_test(pam_session_key_memo_test SOURCES session_key_cache_test.cpp LIBS pam_dds)
