@@ -5,7 +5,7 @@ target_link_libraries(pam_monitor_core PUBLIC pam_io pam_config pam_domain PRIVA
 # The live page apart from DDS and HTTP: decimation, the per-iteration rows, the service state, JSON.
 add_library(pam_live_feed json_writer.cpp live_feed.cpp)
 target_include_directories(pam_live_feed PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pam_live_feed PUBLIC pam_monitor_core pam_domain PRIVATE pam_warnings)
+target_link_libraries(pam_live_feed PUBLIC pam_monitor_core pam_domain pam_util PRIVATE pam_warnings)
 
 # The page's own files, compiled in (web/embed.cmake); Chart.js comes from Debian's libjs-chart.js.
 set(PAM_WEB_FILES index.html live.js live.css)

@@ -88,29 +88,4 @@ JsonWriter& JsonWriter::null() {
   return *this;
 }
 
-std::string json_quote(std::string_view s) {
-  std::string q;
-  q.reserve(s.size() + 2);
-  q += '"';
-  for (const char c : s) {
-    switch (c) {
-      case '"': q += "\\\""; break;
-      case '\\': q += "\\\\"; break;
-      case '\n': q += "\\n"; break;
-      case '\r': q += "\\r"; break;
-      case '\t': q += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-          q += buf;
-        } else {
-          q += c;
-        }
-    }
-  }
-  q += '"';
-  return q;
-}
-
 }  // namespace pam::services

@@ -8,6 +8,8 @@
 #include <string_view>
 #include <vector>
 
+#include "util/json_quote.hpp"
+
 namespace pam::services {
 
 class JsonWriter {
@@ -47,7 +49,7 @@ class JsonWriter {
   bool after_key_ = false;
 };
 
-// The JSON text of a string, quotes included: ", \ and control characters escaped.
-std::string json_quote(std::string_view s);
+// The JSON text of a string, quotes included (common/util/json_quote.hpp).
+using util::json_quote;
 
 }  // namespace pam::services

@@ -6,75 +6,37 @@
 #include <stdexcept>
 
 #include "services/topic/recording.hpp"
+#include "util/json_quote.hpp"
 
 namespace pam::services::topic {
 
 namespace {
 
-enum class Kind { Bool, Signed, Unsigned, Float, Double, String, Struct };
+using Resolved = CdrJson::Resolved;
 
-struct Primitive {
-  const char* name;
-  Kind kind;
-  std::size_t size;
-};
-
-constexpr Primitive kPrimitives[] = {
-    {"boolean", Kind::Bool, 1},    {"octet", Kind::Unsigned, 1},
-    {"char", Kind::Signed, 1},     {"int8", Kind::Signed, 1},
-    {"uint8", Kind::Unsigned, 1},  {"short", Kind::Signed, 2},
-    {"int16", Kind::Signed, 2},    {"unsigned short", Kind::Unsigned, 2},
-    {"uint16", Kind::Unsigned, 2}, {"long", Kind::Signed, 4},
-    {"int32", Kind::Signed, 4},    {"unsigned long", Kind::Unsigned, 4},
-    {"uint32", Kind::Unsigned, 4}, {"long long", Kind::Signed, 8},
-    {"int64", Kind::Signed, 8},    {"unsigned long long", Kind::Unsigned, 8},
-    {"uint64", Kind::Unsigned, 8}, {"float", Kind::Float, 4},
-    {"double", Kind::Double, 8},   {"string", Kind::String, 4},
-};
-
-const Primitive* primitive(const std::string& type) {
-  for (const auto& p : kPrimitives)
-    if (type == p.name) return &p;
-  return nullptr;
-}
-
-// The struct a member names (TelemetryRow or pam::msg::TelemetryRow), or nullptr.
-const IdlStruct* find_struct(const std::vector<IdlStruct>& structs, const std::string& type) {
+// The index of the struct a member names (TelemetryRow or pam::msg::TelemetryRow), or -1.
+long find_struct(const std::vector<IdlStruct>& structs, const std::string& type) {
   const std::string scoped = "::" + type;
-  for (const auto& s : structs)
-    if (s.name == type ||
-        (s.name.size() > scoped.size() && s.name.compare(s.name.size() - scoped.size(), scoped.size(), scoped) == 0))
-      return &s;
-  return nullptr;
-}
-
-void escape(std::string& out, const char* s, std::size_t n) {
-  out += '"';
-  for (std::size_t i = 0; i < n; ++i) {
-    const char c = s[i];
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", c);
-      out += b;
-    } else {
-      out += c;
-    }
+  for (std::size_t i = 0; i < structs.size(); ++i) {
+    const std::string& n = structs[i].name;
+    if (n == type || (n.size() > scoped.size() && n.compare(n.size() - scoped.size(), scoped.size(), scoped) == 0))
+      return static_cast<long>(i);
   }
-  out += '"';
+  return -1;
 }
 
 // A walk over the bytes after the encapsulation header: every read checked against the end.
 class Walker {
  public:
-  Walker(const std::vector<IdlStruct>& structs, const std::uint8_t* data, std::size_t size, bool little)
-      : structs_(structs), data_(data), size_(size), little_(little) {}
+  Walker(const std::vector<IdlStruct>& structs, const std::vector<std::vector<Resolved>>& resolved,
+         const std::uint8_t* data, std::size_t size, bool little)
+      : structs_(structs), resolved_(resolved), data_(data), size_(size), little_(little) {}
 
-  // One struct; into `out` when `print`, else only skipped over.
-  void walk_struct(const IdlStruct& s, std::string* out, int depth) {
+  // Struct `index`; into `out` when `print`, else only skipped over.
+  void walk_struct(std::size_t index, std::string* out, int depth) {
     if (depth > 16) throw std::invalid_argument("structs nested deeper than 16");
+    const IdlStruct& s = structs_[index];
+    const std::vector<Resolved>& types = resolved_[index];
     if (out) *out += '{';
     std::uint64_t count = 0;
     bool have_count = false;
@@ -82,7 +44,7 @@ class Walker {
       const IdlMember& m = s.members[i];
       if (out) {
         if (i) *out += ',';
-        escape(*out, m.name.data(), m.name.size());
+        util::append_json_quoted(*out, m.name);
         *out += ':';
       }
       if (m.sequence || m.array > 0) {
@@ -101,11 +63,11 @@ class Walker {
         for (std::uint64_t k = 0; k < n; ++k) {
           std::string* o = out && k < shown ? out : nullptr;
           if (o && k) *o += ',';
-          value(m, o, depth);
+          value(m, types[i], o, depth);
         }
         if (out) *out += ']';
       } else {
-        const std::uint64_t v = value(m, out, depth);
+        const std::uint64_t v = value(m, types[i], out, depth);
         if (m.name == "count") {
           count = v;
           have_count = true;
@@ -117,25 +79,25 @@ class Walker {
 
  private:
   // One value of member m's type; an unsigned one is returned too (for `count`).
-  std::uint64_t value(const IdlMember& m, std::string* out, int depth) {
-    const Primitive* p = primitive(m.type);
+  std::uint64_t value(const IdlMember& m, const Resolved& type, std::string* out, int depth) {
+    const IdlPrimitive* p = type.primitive;
     if (!p) {
-      walk_struct(*find_struct(structs_, m.type), out, depth + 1);  // checked by CdrJson's constructor
+      walk_struct(type.inner, out, depth + 1);
       return 0;
     }
     char b[40];
     switch (p->kind) {
-      case Kind::Bool: {
+      case IdlKind::Bool: {
         const std::uint64_t v = read_uint(1);
         if (out) *out += v ? "true" : "false";
         return v;
       }
-      case Kind::Unsigned: {
+      case IdlKind::Unsigned: {
         const std::uint64_t v = read_uint(p->size);
         if (out) *out += std::to_string(v);
         return v;
       }
-      case Kind::Signed: {
+      case IdlKind::Signed: {
         const std::uint64_t u = read_uint(p->size);
         const unsigned bits = static_cast<unsigned>(8 * p->size);
         const std::int64_t v =
@@ -143,11 +105,10 @@ class Walker {
         if (out) *out += std::to_string(v);
         return u;
       }
-      case Kind::Float:
-      case Kind::Double: {
+      case IdlKind::Float: {
         const std::uint64_t u = read_uint(p->size);
         double v;
-        if (p->kind == Kind::Float) {
+        if (p->size == 4) {
           float f;
           const auto u32 = static_cast<std::uint32_t>(u);
           std::memcpy(&f, &u32, sizeof f);
@@ -165,7 +126,7 @@ class Walker {
         }
         return 0;
       }
-      case Kind::String: {
+      case IdlKind::String: {
         const std::uint64_t n = read_uint(4);  // with its terminating NUL
         if (n == 0) throw std::invalid_argument(m.name + ": a string of length 0 (no terminating NUL)");
         if (m.bound > 0 && n - 1 > m.bound)
@@ -177,11 +138,10 @@ class Walker {
         const char* s = reinterpret_cast<const char*>(data_ + pos_);
         std::size_t len = static_cast<std::size_t>(n - 1);
         if (const void* nul = std::memchr(s, 0, len)) len = static_cast<const char*>(nul) - s;
-        if (out) escape(*out, s, len);
+        if (out) util::append_json_quoted(*out, std::string_view(s, len));
         pos_ += static_cast<std::size_t>(n);
         return 0;
       }
-      case Kind::Struct: break;
     }
     return 0;
   }
@@ -202,28 +162,38 @@ class Walker {
   }
 
   const std::vector<IdlStruct>& structs_;
+  const std::vector<std::vector<Resolved>>& resolved_;
   const std::uint8_t* data_;
   std::size_t size_;
   std::size_t pos_ = 0;
   bool little_;
 };
 
-void check_members(const std::vector<IdlStruct>& structs, const IdlStruct& s, int depth) {
+// Every member type of struct `index` and of the structs it holds, checked and resolved into `out`.
+void resolve(const std::vector<IdlStruct>& structs, std::size_t index, std::vector<std::vector<Resolved>>& out,
+             int depth) {
+  const IdlStruct& s = structs[index];
   if (depth > 16) throw std::invalid_argument(s.name + ": structs nested deeper than 16");
-  for (const auto& m : s.members) {
-    if (primitive(m.type)) continue;
-    const IdlStruct* inner = find_struct(structs, m.type);
-    if (!inner) throw std::invalid_argument(s.name + "::" + m.name + ": the type '" + m.type + "' is not known");
-    check_members(structs, *inner, depth + 1);
+  std::vector<Resolved> types(s.members.size());
+  for (std::size_t i = 0; i < s.members.size(); ++i) {
+    const IdlMember& m = s.members[i];
+    if ((types[i].primitive = idl_primitive(m.type))) continue;
+    const long inner = find_struct(structs, m.type);
+    if (inner < 0) throw std::invalid_argument(s.name + "::" + m.name + ": the type '" + m.type + "' is not known");
+    types[i].inner = static_cast<std::size_t>(inner);
+    resolve(structs, types[i].inner, out, depth + 1);
   }
+  out[index] = std::move(types);
 }
 
 }  // namespace
 
 CdrJson::CdrJson(std::vector<IdlStruct> structs, const std::string& type) : structs_(std::move(structs)), type_(type) {
-  const IdlStruct* s = find_struct(structs_, type_);
-  if (!s) throw std::invalid_argument("no struct '" + type_ + "' in its IDL");
-  check_members(structs_, *s, 0);
+  const long root = find_struct(structs_, type_);
+  if (root < 0) throw std::invalid_argument("no struct '" + type_ + "' in its IDL");
+  root_ = static_cast<std::size_t>(root);
+  resolved_.resize(structs_.size());
+  resolve(structs_, root_, resolved_, 0);
 }
 
 std::string CdrJson::operator()(const std::uint8_t* data, std::size_t size) const {
@@ -231,9 +201,9 @@ std::string CdrJson::operator()(const std::uint8_t* data, std::size_t size) cons
   if (size < 4 || data[0] != 0 || data[1] > 1)
     throw std::invalid_argument("not a CDR sample (encapsulation " +
                                 (size < 2 ? std::string("missing") : std::to_string(data[0] * 256 + data[1])) + ")");
-  Walker w(structs_, data + 4, size - 4, data[1] == 1);
+  Walker w(structs_, resolved_, data + 4, size - 4, data[1] == 1);
   std::string out;
-  w.walk_struct(*find_struct(structs_, type_), &out, 0);
+  w.walk_struct(root_, &out, 0);
   return out;
 }
 

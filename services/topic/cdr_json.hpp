@@ -31,8 +31,16 @@ class CdrJson {
 
   const std::string& type() const noexcept { return type_; }
 
+  // A member's type, resolved once by the constructor: a primitive, or the index of its struct.
+  struct Resolved {
+    const IdlPrimitive* primitive = nullptr;
+    std::size_t inner = 0;  // into the structs, when not a primitive
+  };
+
  private:
   std::vector<IdlStruct> structs_;
+  std::vector<std::vector<Resolved>> resolved_;  // per struct, per member (empty: not reachable from type)
+  std::size_t root_ = 0;
   std::string type_;
 };
 

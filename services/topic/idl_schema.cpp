@@ -1,7 +1,6 @@
 #include "services/topic/idl_schema.hpp"
 
 #include <cctype>
-#include <map>
 #include <set>
 #include <stdexcept>
 
@@ -183,17 +182,6 @@ class Parser {
   std::vector<IdlStruct> out_;
 };
 
-const std::map<std::string, std::string>& primitives() {
-  static const std::map<std::string, std::string> m = {
-      {"boolean", "bool"},  {"octet", "byte"},      {"char", "char"},      {"int8", "int8"},
-      {"uint8", "uint8"},   {"short", "int16"},     {"int16", "int16"},    {"unsigned short", "uint16"},
-      {"uint16", "uint16"}, {"long", "int32"},      {"int32", "int32"},    {"unsigned long", "uint32"},
-      {"uint32", "uint32"}, {"long long", "int64"}, {"int64", "int64"},    {"unsigned long long", "uint64"},
-      {"uint64", "uint64"}, {"float", "float32"},   {"double", "float64"}, {"string", "string"},
-  };
-  return m;
-}
-
 // The struct of `type` (a full name, or a name of `scope`'s module), or nullptr.
 const IdlStruct* find(const std::vector<IdlStruct>& all, const std::string& type, const std::string& scope) {
   for (const auto& s : all)
@@ -228,9 +216,8 @@ std::optional<std::string> fields(const std::vector<IdlStruct>& all, const IdlSt
   for (const auto& m : s.members) {
     if (!ros2_field_name(m.name)) return std::nullopt;
     std::string t;
-    const auto p = primitives().find(m.type);
-    if (p != primitives().end()) {
-      t = p->second;
+    if (const IdlPrimitive* p = idl_primitive(m.type)) {
+      t = p->ros2;
       if (m.type == "string" && m.bound > 0) t += "<=" + std::to_string(m.bound);
     } else if (const IdlStruct* nested = find(all, m.type, scope_of(s.name))) {
       t = field_type_name(nested->name);
@@ -251,6 +238,25 @@ std::optional<std::string> fields(const std::vector<IdlStruct>& all, const IdlSt
 }
 
 }  // namespace
+
+const IdlPrimitive* idl_primitive(const std::string& type) {
+  // name, kind, size in CDR (a string: its length), ros2msg type
+  static constexpr IdlPrimitive kPrimitives[] = {
+      {"boolean", IdlKind::Bool, 1, "bool"},      {"octet", IdlKind::Unsigned, 1, "byte"},
+      {"char", IdlKind::Signed, 1, "char"},       {"int8", IdlKind::Signed, 1, "int8"},
+      {"uint8", IdlKind::Unsigned, 1, "uint8"},   {"short", IdlKind::Signed, 2, "int16"},
+      {"int16", IdlKind::Signed, 2, "int16"},     {"unsigned short", IdlKind::Unsigned, 2, "uint16"},
+      {"uint16", IdlKind::Unsigned, 2, "uint16"}, {"long", IdlKind::Signed, 4, "int32"},
+      {"int32", IdlKind::Signed, 4, "int32"},     {"unsigned long", IdlKind::Unsigned, 4, "uint32"},
+      {"uint32", IdlKind::Unsigned, 4, "uint32"}, {"long long", IdlKind::Signed, 8, "int64"},
+      {"int64", IdlKind::Signed, 8, "int64"},     {"unsigned long long", IdlKind::Unsigned, 8, "uint64"},
+      {"uint64", IdlKind::Unsigned, 8, "uint64"}, {"float", IdlKind::Float, 4, "float32"},
+      {"double", IdlKind::Float, 8, "float64"},   {"string", IdlKind::String, 4, "string"},
+  };
+  for (const auto& p : kPrimitives)
+    if (type == p.name) return &p;
+  return nullptr;
+}
 
 std::vector<IdlStruct> parse_idl(const std::string& text) { return Parser(tokenize(text)).all(); }
 

@@ -5,6 +5,7 @@
 // the same alignment), so a ros2msg channel passes the samples on unchanged.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -24,6 +25,18 @@ struct IdlStruct {
   std::string name;  // pam::msg::PlantState
   std::vector<IdlMember> members;
 };
+
+// A primitive type of the subset, as the IDL writes it: what the CDR walk (cdr_json.cpp) reads and
+// what ros2msg calls it. The one table of them.
+enum class IdlKind { Bool, Signed, Unsigned, Float, String };
+struct IdlPrimitive {
+  const char* name;  // unsigned long
+  IdlKind kind;
+  std::size_t size;  // bytes in CDR (and its alignment); a string: its 4-byte length
+  const char* ros2;  // uint32
+};
+// The primitive `type` names, or nullptr (a struct's name, or a type outside the subset).
+const IdlPrimitive* idl_primitive(const std::string& type);
 
 // Every struct of an IDL text, in order. std::invalid_argument naming the line for what the subset
 // does not hold (an enum, a union, an unbalanced brace).

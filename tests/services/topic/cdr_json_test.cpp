@@ -52,7 +52,7 @@ TEST(CdrJson, ASampleIsOneJsonLineThatReadsBackExactly) {
   h.service("plant");
   h.message("a \"quoted\"\\ line\n");
   EXPECT_EQ(json_of<msg::HealthPubSubType>(h),
-            R"({"service":"plant","pid":0,"kind":0,"iteration":0,"message":"a \"quoted\"\\ line\u000a"})");
+            R"({"service":"plant","pid":0,"kind":0,"iteration":0,"message":"a \"quoted\"\\ line\n"})");
 }
 
 TEST(CdrJson, TelemetryCarriesItsValidRowsOnly) {
