@@ -15,6 +15,17 @@
 
 namespace pam::config {
 
+// Where a key lands: in a field named as the key's last part (tests/style/key_fields.py checks it),
+// in the struct of its section (trial.* in trial, gateway.* in gateway, metrics.*, security.*),
+// except where a key belongs to a struct the paper's equations take whole:
+//   law.* (but law.pd_ilc.*)            -> law.adaptive.*: the three adaptive laws' parameters, with
+//                                          law.bounds.* and law.safeguard.* (mode -> safeguard) flat
+//   plant.<Table 1 constant>            -> plant.pam.* (alpha0..3, eps0, b_v, r, l0, J), which (6) takes
+//   valves.u_o, valves.alpha_u          -> plant.pam.*: Table 1's u_p and k_u, in the map (1) and in (6)
+//   valves.v_min, valves.v_max          -> plant.valves.*
+//   plant.<service key>, controller.*   -> plant_service.*, controller_service.* (clock, watchdog, CPUs)
+//   memory.retention.*                  -> retention.*
+// (Naming those fields as the keys would split the model's structs or merge the services into them.)
 struct Experiment {
   std::string rig = "sim_rig";
   sim::TrialParams trial;
