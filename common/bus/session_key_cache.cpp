@@ -102,15 +102,8 @@ _ZN8eprosima8fastrtps4rtps8security20AESGCMGMAC_Transform18compute_sessionkeyERS
   derive(self, session_key, receiver_specific, master_key, master_salt, session_id, key_len);
   g_misses.fetch_add(1, std::memory_order_relaxed);
   if (!on) return;
-  Entry& x = m.e[m.next];
+  m.e[m.next] = Entry{true, receiver_specific, key_len, session_id, master_key, master_salt, session_key};
   m.next = (m.next + 1) % kEntries;
-  x.used = true;
-  x.receiver_specific = receiver_specific;
-  x.key_len = key_len;
-  x.session_id = session_id;
-  x.master_key = master_key;
-  x.master_salt = master_salt;
-  x.session_key = session_key;
 }
 
 }  // namespace pam::bus::session_key_memo

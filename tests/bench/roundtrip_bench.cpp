@@ -21,6 +21,7 @@
 
 #include "bus/dds_context.hpp"
 #include "bus/session_key_cache.hpp"
+#include "bus/topics.hpp"
 #include "pam_plantPubSubTypes.h"
 
 using namespace pam;
@@ -74,7 +75,8 @@ std::vector<double> pipe_pingpong(int n) {
 }
 
 std::vector<double> dds_pingpong(int n, bus::Transport transport, int domain) {
-  const std::string ping = "pam/bench/plant/loop_state", pong = "pam/bench/valve/command";
+  // the topics the controller reads and writes (bus/topics.hpp), of the rig "bench"
+  const std::string ping = bus::topic::plant_loop_state("bench"), pong = bus::topic::valve_command("bench");
   const pid_t child = fork();
   if (child == 0) {  // the controller side: answers every state with a command
     bus::DdsContext ctx(options(domain, "controller"), "bench-echo");
@@ -165,7 +167,8 @@ struct Ping : fdds_listener {
 };
 
 std::vector<double> dds_listener_pingpong(int n, int domain) {
-  const std::string ping = "pam/bench/plant/loop_state", pong = "pam/bench/valve/command";
+  // the topics the controller reads and writes (bus/topics.hpp), of the rig "bench"
+  const std::string ping = bus::topic::plant_loop_state("bench"), pong = bus::topic::valve_command("bench");
   const pid_t child = fork();
   if (child == 0) {
     bus::DdsContext ctx(options(domain, "controller"), "bench-echo");
