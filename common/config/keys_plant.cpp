@@ -209,6 +209,12 @@ void add_plant_keys(std::vector<Entry>& s) {
   s.push_back(real("gateway.homing.speed", PAM_G(homing_speed), 0, INFINITY, false, false, "rad/s",
                    "the PID's reference moves from where the joint is to plant.initial_state.x1 this fast (bounds "
                    "the swing from an end stop); 0 = a step to it"));
+  s.push_back(real("gateway.homing.acceleration", PAM_G(homing_acceleration), 0, INFINITY, false, false, "rad/s^2",
+                   "the reference speeds up to gateway.homing.speed and slows down to arrive at rest this fast; "
+                   "0 = at once (it stops dead at the start angle and the joint swings past)"));
+  s.push_back(boolean("gateway.homing.feedforward", PAM_G(homing_feedforward),
+                      "add to the PID the input that model (6) with plant.pam.* needs for the reference's motion "
+                      "(no disturbance), so that the PID only corrects the model's error; false = the PID alone"));
   s.push_back(positive("gateway.homing.tolerance", PAM_G(homing_tolerance), "rad",
                        "|x1 - plant.initial_state.x1| counted as in the start region"));
   s.push_back(positive("gateway.homing.velocity_tolerance", PAM_G(homing_velocity_tolerance), "rad/s",

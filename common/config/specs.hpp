@@ -99,6 +99,8 @@ struct GatewaySpec {
   double homing_kd = 1.5;                   // [s/rad]
   double homing_u_max = 2.0;                // bound of the homing input u of (1)
   double homing_speed = 1.0;                // [rad/s] the PID's reference moves to x1_0 this fast; 0 = a step
+  double homing_acceleration = 2.0;         // [rad/s^2] the reference speeds up and slows down this fast; 0 = at once
+  bool homing_feedforward = true;           // add the model's input (6) for the reference's motion (plant.pam.*)
   double homing_tolerance = 0.02;           // [rad] |x1 - x1_0| to count as in the start region
   double homing_velocity_tolerance = 0.05;  // [rad/s]
   double homing_hold = 0.3;                 // [s] in the region this long -> ready

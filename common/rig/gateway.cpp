@@ -14,7 +14,7 @@ Gateway::Gateway(const GatewaySetup& s, std::unique_ptr<IoDriver> io, std::funct
       clock_(std::move(clock)),
       est_(s.gateway.velocity_omega, s.period),
       guard_(s.gateway),
-      homing_(s.gateway, s.x1_0),
+      homing_(s.gateway, s.x1_0, s.pam),
       safety_(module_safety(s.gateway, s.pam.u_o)),
       safe_(rig::safe_volts(s.gateway, s.pam.u_o)) {}
 

@@ -59,7 +59,7 @@ TEST_P(HomingFrom, BoundedPidBringsTheSimulatedJointToTheStartRegion) {
   p.substeps = 5;
   math::PamPlant plant(p);
   plant.reset(1, 0);
-  Homing h(e.gateway, 0.7);
+  Homing h(e.gateway, 0.7, p.pam);
   h.start(0.0);
   double t = 0.0, max_u = 0.0, overshoot = 0.0;
   const double side = GetParam() < 0.7 ? 1.0 : -1.0;  // the way to the start angle
@@ -75,9 +75,10 @@ TEST_P(HomingFrom, BoundedPidBringsTheSimulatedJointToTheStartRegion) {
   EXPECT_LE(max_u, e.gateway.homing_u_max + 1e-12);
   EXPECT_NEAR(plant.state().x1, 0.7, e.gateway.homing_tolerance);
   EXPECT_LT(t, e.gateway.homing_timeout);
-  // The reference at gateway.homing.speed (1 rad/s) bounds the swing past the start angle: 0.13-0.18 rad
-  // (a step to it: 1.97 rad from -2.5, into the other end stop; 0.36-0.42 from 0 and 2.5).
-  EXPECT_LT(overshoot, 0.2);
+  // The reference at gateway.homing.speed (1 rad/s), arriving at rest, with the model's input fed forward:
+  // 0.003-0.008 rad past the start angle (the PID alone behind a reference that stops dead: 0.13-0.18 rad;
+  // a step to it: 1.97 rad from -2.5, into the other end stop; 0.36-0.42 from 0 and 2.5).
+  EXPECT_LT(overshoot, 0.02);
   std::printf("homing %g -> 0.7 rad: ready after %.2f s, max |u| %.2f, past 0.7 by %.3f rad\n", GetParam(), t, max_u,
               overshoot);
 }
@@ -87,6 +88,48 @@ INSTANTIATE_TEST_SUITE_P(Starts, HomingFrom, ::testing::Values(0.0, -2.5, 2.5, 0
                            return std::string(p.param < 0 ? "minus_" : "plus_") +
                                   std::to_string(static_cast<int>(std::abs(p.param) * 100)) + "crad";
                          });
+
+TEST(Homing, TheReferenceSpeedsUpAndSlowsDownAtTheAccelerationWithTheModelsInputFedForward) {
+  // Worked by hand with the defaults (acceleration 2 rad/s^2, feedforward on) and Table 1's model (6):
+  // h1 = 0.36, h2 = -0.2, g1 = 3.6, g2 = 0.0288, u_o = 2.5; the joint at rest at 0, target 0.7, 5 ms.
+  const auto e = gateway_experiment();
+  ASSERT_EQ(e.gateway.homing_acceleration, 2.0);
+  ASSERT_TRUE(e.gateway.homing_feedforward);
+  Homing h(e.gateway, 0.7, e.plant.pam);
+  h.start(0.0);
+  // Step 1: speed min(1, 0 + 2 * 0.005, sqrt(2 * 2 * 0.7)) = 0.01, reference 5e-5, its acceleration 2;
+  // feedforward (2 - 2.5 * 0.36 * 5e-5 + 0.2 * 0.01) / (3.6 + 0.0288 * 2.5e-9) = 0.556098611;
+  // u = 0.556098611 + 8 * 5e-5 + 8 * 2.5e-7 + 1.5 * 0.01.
+  EXPECT_NEAR(h.step(0.005, 0.0, 0.0, 0.005), 0.571500611, 1e-9);
+  EXPECT_NEAR(h.reference(), 5e-5, 1e-15);
+  EXPECT_NEAR(h.reference_velocity(), 0.01, 1e-15);
+  EXPECT_NEAR(h.feedforward(), 0.556098611, 1e-9);
+  // Step 2: speed 0.02, reference 1.5e-4, integral 2.5e-7 + 7.5e-7.
+  EXPECT_NEAR(h.step(0.010, 0.0, 0.0, 0.005), 0.587837167, 1e-9);
+  // Up to 1 rad/s in 0.5 s (0.25 rad), on at 1 rad/s to 0.45 rad, down to rest at 0.7 in 0.5 s: there
+  // after 1.2 s (1.195 s: it starts slowing down half a step early, v^2 / (2 a) + v T / 2 <= d), at rest.
+  double v_max = 0.0, dv_max = 0.0, last_v = h.reference_velocity(), arrived = -1.0;
+  for (int k = 3; k <= 400; ++k) {
+    h.step(0.005 * k, 0.0, 0.0, 0.005);
+    v_max = std::max(v_max, h.reference_velocity());
+    dv_max = std::max(dv_max, std::abs(h.reference_velocity() - last_v));
+    last_v = h.reference_velocity();
+    if (arrived < 0.0 && h.reference() == 0.7) arrived = 0.005 * k;
+  }
+  EXPECT_DOUBLE_EQ(v_max, 1.0);
+  EXPECT_LE(dv_max, 2.0 * 0.005 + 1e-12);
+  EXPECT_NEAR(arrived, 1.195, 1e-9);
+  EXPECT_DOUBLE_EQ(h.reference_velocity(), 0.0);
+  // At rest at the target: the static input of (6), -u_o h1 x1 / (g1 + g2 x1^2) = -0.174316679.
+  EXPECT_NEAR(h.feedforward(), -0.174316679, 1e-9);
+  // Feedforward off: none.
+  auto off = e;
+  off.gateway.homing_feedforward = false;
+  Homing pid(off.gateway, 0.7, off.plant.pam);
+  pid.start(0.0);
+  pid.step(0.005, 0.0, 0.0, 0.005);
+  EXPECT_EQ(pid.feedforward(), 0.0);
+}
 
 TEST(Homing, TheJointAtTheSafeOutputRestsInsideTheValidRange) {
   // The model is open-loop unstable at the preload: left at the safe output (the module's
@@ -104,8 +147,11 @@ TEST(Homing, TheJointAtTheSafeOutputRestsInsideTheValidRange) {
 }
 
 TEST(Homing, ThePidFollowsAReferenceMovingAtTheHomingSpeed) {
-  // Worked by hand: kp 8, ki 8, kd 1.5, speed 1 rad/s, period 5 ms, the joint at rest at 0, target 0.7.
+  // Worked by hand: kp 8, ki 8, kd 1.5, speed 1 rad/s, period 5 ms, the joint at rest at 0, target 0.7;
+  // the PID alone (no feedforward) and a reference whose speed jumps (acceleration 0).
   auto e = gateway_experiment();
+  e.gateway.homing_acceleration = 0.0;
+  e.gateway.homing_feedforward = false;
   Homing h(e.gateway, 0.7);
   h.start(0.0);
   // Step 1: reference 0.005, e = 0.005, integral 0.005 * 0.005; u = 8 * 0.005 + 8 * 2.5e-5 + 1.5 * (1 - 0).
@@ -158,7 +204,9 @@ TEST(Gateway, HomesFromAnEndStopThroughTheEmulatedSensorWithoutSwingingAcross) {
       past = std::max(past, (stop < 0 ? 1.0 : -1.0) * (r.core->state().x1 - 0.7));
     }
     ASSERT_EQ(s, HomingState::Ready) << "from " << stop << ": " << r.gw->fault();
-    EXPECT_LT(past, 0.2) << "from " << stop;  // a step to 0.7 (gateway.homing.speed 0) swings into the other stop
+    // a step to 0.7 (gateway.homing.speed 0) swings into the other stop; the PID alone behind a reference that
+    // stops dead, 0.12-0.13 rad past it; with the feedforward and the reference arriving at rest, 0.001
+    EXPECT_LT(past, 0.02) << "from " << stop;
     std::printf("from the end stop at %+.1f rad: ready after %.2f s, past 0.7 by %.3f rad\n", stop, r.clock - t0, past);
   }
 }
