@@ -21,7 +21,17 @@ services_of() {
   if [ -f "$1/emulator.super" ]; then echo emulator "${list[@]}"; else echo "${list[@]}"; fi
 }
 
-alive() { [ -n "${1:-}" ] && kill -0 "$1" 2>/dev/null; }
+# Alive: there and not a zombie. A supervisor outlives the `pamctl up` that started it, so its parent
+# is then PID 1, which may reap late: a supervisor that had exited stayed a zombie for 1-2 s in a
+# Firecracker VM (its PID 1 a process API, not an init), and `kill -0` alone made every `pamctl down`
+# wait those seconds out (2.4 s instead of 0.6). (Pure bash: no process started per check.)
+alive() {
+  [ -n "${1:-}" ] && kill -0 "$1" 2>/dev/null || return 1
+  local stat
+  read -r stat < "/proc/$1/stat" 2>/dev/null || return 1
+  stat=${stat##*) }
+  [ "${stat%% *}" != Z ]
+}
 # A process's start time (clock ticks since boot, /proc/PID/stat field 22): with its pid, it names
 # one process for good, where a pid alone may be reused after a reboot or a long time.
 proc_start() { sed 's/.*) //' "/proc/$1/stat" 2> /dev/null | awk '{ print $20 }'; }  # (empty once it is gone, even between the test and the read)
