@@ -1,5 +1,5 @@
 # pam_util: header-only helpers every layer may use (no dependencies): FNV-1a and the profile
-# checksum, the monotonic clock, the JSON string escaper.
+# checksum, the monotonic clock, the JSON string escaper, the resend interval of a request.
 add_library(pam_util INTERFACE)
 target_include_directories(pam_util INTERFACE ${PROJECT_SOURCE_DIR}/common)
 

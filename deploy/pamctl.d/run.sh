@@ -53,7 +53,8 @@ run() {
   local -A restarts=()
   local page_said=0 ws_said=0
   while [ ! -f "$dir/controller.exit" ]; do
-    sleep 0.5
+    # The news below every 0.5 s, the controller's end looked for every 0.1 s (a run ends that much sooner).
+    for _ in 1 2 3 4 5; do [ -f "$dir/controller.exit" ] && break; sleep 0.1; done
     # The live page's address, as the monitor bound it (once it says so).
     if [ $page_said -eq 0 ] && [ -f "$dir/monitor.log" ]; then
       local url; url=$(grep -o "live page on http://[^ ]*/" "$dir/monitor.log" 2> /dev/null | head -n 1)
@@ -116,11 +117,11 @@ run() {
   # Give the monitor a moment to write its last row (when it runs on this host).
   local here_monitor=0
   case " ${SERVICES[*]} " in *" monitor "*) here_monitor=1 ;; esac
-  for _ in $(seq 1 40); do
+  for _ in $(seq 1 100); do
     [ $here_monitor -eq 1 ] || break
     [ -f "$dir/summary.csv" ] && [ -f "$dir/controller_summary.csv" ] && \
       [ "$(wc -l < "$dir/summary.csv")" -ge "$(wc -l < "$dir/controller_summary.csv")" ] && break
-    sleep 0.25
+    sleep 0.1
   done
   run_dir=$dir
   down

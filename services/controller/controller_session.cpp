@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
@@ -9,6 +10,7 @@
 #include "config/experiment_config.hpp"
 #include "io/run_files.hpp"
 #include "services/common/wire_enums.hpp"
+#include "util/resend.hpp"
 
 namespace pam::services {
 
@@ -167,8 +169,8 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
     }
   } deactivate{*this};
   const double t0 = port_.now();
-  double sent = t0 - 10.0;
-  double last_heard = t0;  // the plant's last status for this start (homing counts as progress)
+  util::Resend resend(0.05, 0.5);  // the start request: 0, 0.05, 0.15, 0.35 s, then every 0.5 s
+  double last_heard = t0;          // the plant's last status for this start (homing counts as progress)
   bool warned = false;
   double done_seen = -1.0;  // realtime: when the plant said DONE before every sample was answered
   PlantView st;
@@ -184,9 +186,8 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
         return finish_iteration(k, t0);
       }
     }
-    if (!running && port_.now() - sent > 0.5) {
+    if (!running && resend.due(port_.now())) {
       port_.send(start);
-      sent = port_.now();
       if (!warned && port_.now() - t0 > 3.0) {
         health_.fault(k, "waiting for pam-plant to start iteration " + std::to_string(k) + " (homing, or not there)");
         warned = true;
@@ -197,7 +198,7 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
         return std::nullopt;
       }
     }
-    port_.wait(running ? 0.05 : 0.1);
+    port_.wait(running ? 0.05 : std::min(0.1, std::max(0.01, resend.until_due(port_.now()))));
     while (port_.take(st)) {
       if (st.request_id != start.request_id) continue;
       if (st.state == to_wire(PlantMode::Homing)) last_heard = port_.now();

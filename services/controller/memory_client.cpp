@@ -2,27 +2,26 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "services/common/profile_assembly.hpp"
 #include "services/common/wire_enums.hpp"
 #include "util/fnv1a.hpp"
+#include "util/resend.hpp"
 
 namespace pam::services {
 
 std::optional<Reply> MemoryClient::request(MemoryRequestView req, const std::string& what) {
   req.request_id = ids_.next();
   req.lineage_id = lineage_;
-  double sent = port_.now() - 10.0;
+  util::Resend resend(0.05, 1.0);  // 0, 0.05, 0.15, 0.35, 0.75 s, then every second (util/resend.hpp)
   const double waiting_since = port_.now();
   bool warned = false;
   std::uint64_t id = 0;
   Reply r;
   while (!port_.stop_requested()) {
-    if (port_.now() - sent > 1.0) {
-      port_.send(req);
-      sent = port_.now();
-    }
+    if (resend.due(port_.now())) port_.send(req);
     if (!warned && port_.now() - waiting_since > 3.0) {
       port_.health().fault(0, "waiting for pam-memory to " + what);
       warned = true;
@@ -32,7 +31,7 @@ std::optional<Reply> MemoryClient::request(MemoryRequestView req, const std::str
                                   " s (" + what + "); giving up");
       return std::nullopt;
     }
-    port_.wait(0.1);
+    port_.wait(std::min(0.1, std::max(0.01, resend.until_due(port_.now()))));
     while (port_.take(id, r))
       if (id == req.request_id) return r;
     port_.health().tick(0);

@@ -37,4 +37,4 @@ pam_test(pam_rig_test
   LIBS pam_rig)
 
 # common/util's helpers that touch the system (/proc): sockets bound on 127.0.0.1, nothing sent.
-pam_test(pam_util_test SOURCES util/udp_sockets_test.cpp util/clock_test.cpp LIBS pam_util)
+pam_test(pam_util_test SOURCES util/udp_sockets_test.cpp util/clock_test.cpp util/resend_test.cpp LIBS pam_util)

@@ -61,6 +61,9 @@ class FakeRig final : public ControllerPort, public HealthSink {
   int corrupt_downloads = 0;
   int plant_silent_iterations = 0;  // the plant never starts these many iterations
   bool memory_silent = false;       // pam-memory never answers
+  int memory_lost = 0;              // the first these many memory requests are lost (not matched yet)
+  std::vector<double> memory_request_times;
+  std::vector<double> start_times;  // of the start requests
   bool latest_damaged = false;      // memory quarantines the latest at load and serves the one before
   bool disk_full = false;           // every commit is refused for good
   int stuck_upload_readers = 0;     // readers of memory/upload that never acknowledge
@@ -130,6 +133,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
 
   void sent(const msg::TrialCommand& m) {
     trial.push_back(m);
+    if (m.action() == msg::TRIAL_START) start_times.push_back(clock);
     if (m.action() != msg::TRIAL_START || m.request_id() == running_request_) return;
     if (safe_sent_ && after_safe_left_at_rerun == 99) after_safe_left_at_rerun = after_safe.size();
     if (plant_silent_iterations > 0) {
@@ -195,7 +199,12 @@ class FakeRig final : public ControllerPort, public HealthSink {
   }
   void sent(const msg::MemoryRequest& m) {
     ++memory_requests;
+    memory_request_times.push_back(clock);
     if (memory_silent) return;
+    if (memory_lost > 0) {
+      --memory_lost;
+      return;
+    }
     msg::MemoryReply r;
     r.request_id(m.request_id());
     r.lineage_id(7);
@@ -743,7 +752,27 @@ TEST(ControllerSession, APlantThatDoesNotAnswerIsAskedAgainAndReported) {
   EXPECT_EQ(s.run(), 0);
   std::size_t starts = 0;
   for (const auto& t : rig.trial) starts += t.action() == msg::TRIAL_START;
-  EXPECT_GE(starts, 2u);  // sent again every 0.5 s until the plant answers
+  EXPECT_GE(starts, 2u);  // sent again until the plant answers
+  EXPECT_EQ(rig.stored.size(), 1u);
+  // The copy goes out soon: 0.05 s after the first, not 0.5 s (util/resend.hpp; the loop looks every 0.05-0.1 s).
+  ASSERT_GE(rig.start_times.size(), 2u);
+  EXPECT_NEAR(rig.start_times[1] - rig.start_times[0], 0.05, 0.011);
+}
+
+TEST(ControllerSession, AMemoryRequestLostBeforeDiscoveryIsSentAgainWithinAFewHundredMilliseconds) {
+  // The first three copies of the first request go out before pam-memory's reader is matched (start-up):
+  // the fourth, 0.35 s after the first, is answered (a fixed interval of 1 s took 3 s).
+  const config::Experiment e = experiment("pd-ilc", 1);
+  FakeRig rig(e);
+  rig.memory_lost = 3;
+  ControllerSession s(e, rig, run_dir("memory_lost"), 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 0);
+  ASSERT_GE(rig.memory_request_times.size(), 4u);
+  const auto& t = rig.memory_request_times;
+  EXPECT_NEAR(t[1] - t[0], 0.05, 0.011);
+  EXPECT_NEAR(t[2] - t[0], 0.15, 0.011);
+  EXPECT_NEAR(t[3] - t[0], 0.35, 0.011);
   EXPECT_EQ(rig.stored.size(), 1u);
 }
 
@@ -786,7 +815,9 @@ TEST(ControllerSession, AMemoryThatNeverAnswersIsAFinalErrorAfterItsDeadline) {
   rig.attach(s);
   EXPECT_EQ(s.run(), 1);
   EXPECT_NEAR(rig.clock, MemoryClient::kReplyDeadline, 1.0);
-  EXPECT_GE(rig.memory_requests, 55);  // sent again every second
+  // 0, 0.05, 0.15, 0.35, 0.75 s, then every second to the 60 s deadline: 64 or 65 copies.
+  EXPECT_GE(rig.memory_requests, 63);
+  EXPECT_LE(rig.memory_requests, 66);
   ASSERT_FALSE(rig.faults.empty());
   EXPECT_NE(rig.faults.back().find("pam-memory did not answer for 60 s (open the lineage); giving up"),
             std::string::npos)
