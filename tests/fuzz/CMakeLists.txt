@@ -18,10 +18,18 @@ set(PAM_FUZZ_TARGETS config assembler memory plant controller monitor profile_co
     cdr_json)
 
 if(NOT PAM_FUZZ)
-  add_test(NAME fuzz_smoke
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/smoke)
-  # The clang build (about 2 minutes on 2 cores from nothing) and 15 s of each harness, two at a time.
-  set_tests_properties(fuzz_smoke PROPERTIES TIMEOUT 600 PROCESSORS 2 LABELS "fuzz;long" COST 160)  # (seconds in a fresh clone: ctest starts it early)
+  # fuzz_smoke.build: the clang build (about a minute on 2 cores from nothing), the fixture of one
+  # test per harness, fuzz_smoke.TARGET: 15 s of it on one CPU, beside other tests (tests/fuzz/smoke.sh).
+  set(smoke ${CMAKE_CURRENT_BINARY_DIR}/smoke)
+  add_test(NAME fuzz_smoke.build COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke.sh ${PROJECT_SOURCE_DIR} ${smoke} build)
+  # (COST: ctest starts it first, so that the runs can fill the gaps of the service tests)
+  set_tests_properties(fuzz_smoke.build PROPERTIES TIMEOUT 600 PROCESSORS 2 LABELS "fuzz;long" COST 1000
+                                                   FIXTURES_SETUP pam_fuzz_build)
+  foreach(t ${PAM_FUZZ_TARGETS})
+    add_test(NAME fuzz_smoke.${t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke.sh ${PROJECT_SOURCE_DIR} ${smoke} run ${t})
+    set_tests_properties(fuzz_smoke.${t} PROPERTIES TIMEOUT 120 LABELS "fuzz;service" COST 15
+                                                    FIXTURES_REQUIRED pam_fuzz_build)
+  endforeach()
   return()
 endif()
 
