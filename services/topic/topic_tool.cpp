@@ -29,20 +29,28 @@ std::optional<std::pair<TopicInfo, std::string>> resolve(const std::string& name
 
 void RateMeter::add(double t, std::uint64_t n) {
   if (n == 0) return;
+  if (total_ == 0) {
+    first_ = t;
+    first_n_ = n;
+  }
   seen_.emplace_back(t, n);
   in_window_ += n;
   total_ += n;
 }
 
 double RateMeter::rate(double now) {
-  while (!seen_.empty() && seen_.front().first < now - window_) {
+  while (!seen_.empty() && seen_.front().first <= now - window_) {
     in_window_ -= seen_.front().second;
     seen_.pop_front();
   }
   if (seen_.empty()) return 0.0;
-  // The samples after the first time in the window, over the time from it to the last.
-  const double span = seen_.back().first - seen_.front().first;
-  const std::uint64_t after_first = in_window_ - seen_.front().second;
+  // A meter as old as its window: the samples of the last `window` seconds over the window, so that a
+  // writer that stopped shows a falling rate (the span from the first arrival to the last kept showing
+  // the rate it had, up to 2 s after its last sample). Younger: the samples after the first look over
+  // the time since it (the first look also counts what was published before this reader matched).
+  if (now - first_ >= window_) return static_cast<double>(in_window_) / window_;
+  const double span = now - first_;
+  const std::uint64_t after_first = total_ - first_n_;
   return span > 0 && after_first > 0 ? static_cast<double>(after_first) / span : 0.0;
 }
 

@@ -29,7 +29,7 @@ std::optional<std::pair<TopicInfo, std::string>> resolve(const std::string& name
 
 // One sample as JSON: CdrJson (cdr_json.hpp), from its CDR bytes and its idl/ description.
 
-// Samples per second over the last `window` seconds of arrival times.
+// Samples per second over the last `window` seconds (since the first sample while the meter is younger).
 class RateMeter {
  public:
   explicit RateMeter(double window = 2.0) : window_(window) {}
@@ -46,6 +46,8 @@ class RateMeter {
   std::deque<std::pair<double, std::uint64_t>> seen_;  // (time, samples then)
   std::uint64_t in_window_ = 0;
   std::uint64_t total_ = 0;
+  double first_ = 0.0;         // the first sample's time
+  std::uint64_t first_n_ = 0;  // how many the first look counted
 };
 
 }  // namespace pam::services::topic

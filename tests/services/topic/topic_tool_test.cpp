@@ -55,8 +55,20 @@ TEST(TopicTool, TheRateIsSamplesPerSecondOverTheWindow) {
   for (int i = 0; i <= 10; ++i) m.add(0.1 * i);  // 10 Hz for 1 s
   EXPECT_NEAR(m.rate(1.0), 10.0, 1e-9);
   EXPECT_EQ(m.total(), 11u);
-  EXPECT_NEAR(m.rate(2.5), 10.0, 1e-9);  // samples at 0.5 .. 1.0 left: 5 intervals over 0.5 s
-  EXPECT_EQ(m.rate(5.0), 0.0);           // all older than the window
+  // The writer stopped at 1.0: at 2.5 the window (0.5, 2.5] holds the samples at 0.6 .. 1.0, 5 in 2 s.
+  EXPECT_NEAR(m.rate(2.5), 2.5, 1e-9);
+  EXPECT_EQ(m.rate(5.0), 0.0);  // all older than the window
+}
+
+TEST(TopicTool, TheRateOfAWriterThatStopsFallsWithTheWindow) {
+  // 10 Hz for 10 s, then nothing (the plant between two iterations): 10 Hz at 10 s, 5 Hz at 11 s
+  // (the window (9, 11] holds the 10 samples of (9, 10]), 0 at 12 s. (The span from the first arrival
+  // to the last said 10 Hz until 12 s: a check of hz against its own counts failed on it, 7.9 % off.)
+  RateMeter m(2.0);
+  for (int i = 0; i <= 100; ++i) m.add(0.1 * i);
+  EXPECT_NEAR(m.rate(10.0), 10.0, 1e-9);
+  EXPECT_NEAR(m.rate(11.0), 5.0, 1e-9);
+  EXPECT_EQ(m.rate(12.0), 0.0);
 }
 
 TEST(TopicTool, TheRateCountsEverySamplePublishedNotOnlyThoseKept) {
