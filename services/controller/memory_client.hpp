@@ -1,6 +1,7 @@
 // pam-controller's side of pam-memory's protocol, apart from DDS: open the lineage, load the
 // latest committed profile (downloaded in chunks, re-assembled and checked), upload and commit an
-// iteration. Requests are sent again every second until their reply comes.
+// iteration. Requests are sent again until their reply comes: after 0.05, 0.1, 0.2, 0.4 s, then every second
+// (util/resend.hpp).
 #pragma once
 
 #include <cstdint>
@@ -34,7 +35,7 @@ struct LoadedProfile {
 
 class MemoryClient {
  public:
-  // A request unanswered this long (sent again every second) is a final error: the caller exits
+  // A request unanswered this long (sent again, then every second) is a final error: the caller exits
   // and its supervisor restarts it.
   static constexpr double kReplyDeadline = 60.0;
   // An upload that does not go out whole this many times running is a final error.

@@ -1,7 +1,7 @@
 // pam-memory's service loop, apart from DDS: takes the upload chunks and the requests that
 // arrived, answers them with MemoryServer (open, load, commit), sends downloads in chunks, and
 // publishes the store's status after every change and once a second. Requests are idempotent: a
-// request seen again (the controller sends it again every second until its reply comes) gets the
+// request seen again (the controller sends it again, soon and then every second, until its reply comes) gets the
 // reply it got the first time, and a download is not served twice. Driven through a MemoryPort
 // and the time given to poll(); pam-memory's app puts DDS behind the port (the domain's types here,
 // services/common/wire.hpp maps them to the IDL's there).
