@@ -27,6 +27,11 @@ class Resend {
     if (!sent_) return 0.0;
     return std::max(0.0, last_ + interval_ - now);
   }
+  // How long a loop that also polls for the answer may wait at `now`: until the next copy is due, at
+  // least 10 ms (no busy loop), at most `longest`.
+  double wait_for(double now, double longest) const noexcept {
+    return std::min(longest, std::max(0.01, until_due(now)));
+  }
   // Starts over (a new request).
   void reset() noexcept {
     sent_ = false;

@@ -2,7 +2,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
@@ -198,7 +197,7 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
         return std::nullopt;
       }
     }
-    port_.wait(running ? 0.05 : std::min(0.1, std::max(0.01, resend.until_due(port_.now()))));
+    port_.wait(running ? 0.05 : resend.wait_for(port_.now(), 0.1));
     while (port_.take(st)) {
       if (st.request_id != start.request_id) continue;
       if (st.state == to_wire(PlantMode::Homing)) last_heard = port_.now();

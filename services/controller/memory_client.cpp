@@ -2,7 +2,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include <algorithm>
 #include <stdexcept>
 
 #include "services/common/profile_assembly.hpp"
@@ -31,7 +30,7 @@ std::optional<Reply> MemoryClient::request(MemoryRequestView req, const std::str
                                   " s (" + what + "); giving up");
       return std::nullopt;
     }
-    port_.wait(std::min(0.1, std::max(0.01, resend.until_due(port_.now()))));
+    port_.wait(resend.wait_for(port_.now(), 0.1));
     while (port_.take(id, r))
       if (id == req.request_id) return r;
     port_.health().tick(0);

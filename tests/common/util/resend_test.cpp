@@ -36,6 +36,9 @@ TEST(Resend, TellsHowLongUntilTheNextCopyAndStartsOverForANewRequest) {
   EXPECT_TRUE(r.due(3.7));                    // 0.4
   EXPECT_NEAR(r.until_due(3.7), 0.5, 1e-12);  // capped at 0.5, not 0.8
   EXPECT_EQ(r.until_due(9.0), 0.0);
+  EXPECT_NEAR(r.wait_for(3.75, 0.1), 0.1, 1e-12);   // 0.45 s until due: the loop's own limit
+  EXPECT_NEAR(r.wait_for(4.15, 0.1), 0.05, 1e-12);  // 0.05 s until due
+  EXPECT_NEAR(r.wait_for(4.3, 0.1), 0.01, 1e-12);   // overdue: 10 ms, not 0
   r.reset();
   EXPECT_TRUE(r.due(10.0));
   EXPECT_NEAR(r.until_due(10.0), 0.1, 1e-12);  // from `first` again
