@@ -20,8 +20,14 @@ for i in 1 2; do
   page=$(in_host dashboard curl -s --max-time 5 "http://127.0.0.1:$((8786 + i))/api/state") || fail "no live page on port $((8786 + i))"
   grep -q "\"rig\":\"${RIG_NAMES[$((i - 1))]}\"" <<< "$page" || fail "the live page on port $((8786 + i)) does not show ${RIG_NAMES[$((i - 1))]}: ${page:0:200}"
   rig=${RIG_NAMES[$((i - 1))]} url="http://127.0.0.1:$((8786 + i))/rig/$rig/"
-  in_host dashboard curl -s --max-time 5 http://127.0.0.1:8787/ | grep -qF "href=\"$url\"" || fail "the index on port 8787 does not link $url"
-  in_host dashboard curl -s --max-time 5 "$url" | grep -qF "<title>pam-ilc live</title>" || fail "no live page at $url"
+  # Each answer read whole before it is searched: `curl URL | grep -q` under pipefail fails when grep
+  # has its match and leaves before curl has written the rest of a large page (curl: exit 23 on
+  # SIGPIPE), which is how this test failed once in a ctest run (2026-12-24).
+  index=$(in_host dashboard curl -s -S --max-time 5 http://127.0.0.1:8787/ 2>&1) || fail "no index on port 8787: $index"
+  grep -qF "href=\"$url\"" <<< "$index" || fail "the index on port 8787 does not link $url"
+  out=$(in_host dashboard curl -s -S -w '\nHTTP %{http_code}, %{size_download} bytes' --max-time 5 "$url" 2>&1) ||
+    fail "no live page at $url: $(tail -n 2 <<< "$out")"
+  grep -qF "<title>pam-ilc live</title>" <<< "$out" || fail "no live page at $url: $(tail -n 1 <<< "$out"); first bytes: $(head -c 160 <<< "$out" | tr '\n' ' ')"
 done
 sleep 1
 stop_hosts
