@@ -3,14 +3,14 @@
 # realtime mode at 5 ms. The proposed law keeps J < b_s on every iteration; its tracking error after
 # 2 s is close to pam-sim's at the same period and duration (tolerance below); the valves never got
 # a setpoint outside their range; the emulator's model ran at its fine internal step.
-# Iterations $GATEWAY_RUN_ITERATIONS of $GATEWAY_RUN_DURATION s: by default 8 of 4 s (issue 25: the
-# assertions need 5 iterations to average and more than the first 2 s; 52 s instead of 160 s);
+# Iterations $GATEWAY_RUN_ITERATIONS of $GATEWAY_RUN_DURATION s: by default 6 of 4 s (issue 25: the
+# assertions need 5 learning iterations to average, 2-6, and more than the first 2 s; 38 s instead of 160 s);
 # GATEWAY_RUN_ITERATIONS=15 GATEWAY_RUN_DURATION=7 is the full Section V run.
 TEST_DOMAIN=89
 TEST_DURATION=${GATEWAY_RUN_DURATION:-4.0}
 source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/gateway_lib.sh"
-N=${GATEWAY_RUN_ITERATIONS:-8}
+N=${GATEWAY_RUN_ITERATIONS:-6}
 t0=$SECONDS
 "$PAMCTL" run --emulator --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > "$WORK/pamctl.txt" 2>&1 &
 run_pid=$!

@@ -6,7 +6,9 @@
 # gateway.response_timeout) and a disconnect (400 ms) too. No setpoint outside the valve
 # range is ever written (the emulator's record of every write).
 TEST_DOMAIN=92
-TEST_DURATION=3.0
+# Iterations of 2 s: a fault is injected 0.3 s after the joint homed and is seen within 0.6 s (stuck:
+# 0.5 s), inside the iteration (issue 25: 3 s before).
+TEST_DURATION=2.0
 source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/gateway_lib.sh"
 N=2
@@ -47,7 +49,7 @@ for spec in "${FAULTS[@]}"; do
     clear_own_fault "while homing before $fault"
     [ "$extra_clears" -le 3 ] || fail "more than 3 faults of the machine's own (the last injected fault still acting?)"
   done
-  sleep 0.5
+  sleep 0.3
   faults_before=$(grep -c "safe output: sample" "$RUN/plant.log")
   at=$(now_wall)
   inject "$fault" "$([ "$fault" = disconnect ] && echo 400 || echo 0)"

@@ -7,7 +7,8 @@
 # controller reruns the iteration; a latched rig fault in iteration 3 is cleared from the rig host
 # (pamctl clear-fault); every iteration is committed once, and every J < b_s.
 TEST_DOMAIN=105
-TEST_DURATION=3.0
+# Iterations of 2 s (issue 25: 3 s before): the partition starts 0.1-0.9 s into iteration 2.
+TEST_DURATION=2.0
 source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/netns_lib.sh"
 netns_up
@@ -19,7 +20,7 @@ start_host dashboard up > "$WORK/up-dashboard.txt" 2>&1 || { cat "$WORK/up-dashb
 start_host control run > "$WORK/run-control.txt" 2>&1 &
 runpid=$!
 wait_log "$WORK/rig/plant.log" "iteration 2: homed" 120 "iteration 2 never started"
-sleep "1.$((RANDOM % 9))"
+sleep "0.$((RANDOM % 9 + 1))"
 partition_rig_control 3
 # A latched rig fault in iteration 3 (a jump of the angle, injected into the emulator on the rig
 # host), cleared from the rig host by pamctl clear-fault, whose operator reaches the plant over the
