@@ -198,8 +198,17 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
       }
     }
     port_.wait(running ? 0.05 : resend.wait_for(port_.now(), 0.1));
+    bool ours_running = running;  // this start's RUNNING heard, before this pass or in it
     while (port_.take(st)) {
-      if (st.request_id != start.request_id) continue;
+      // A status of another start is an earlier one's, except a latched fault once this start runs: a
+      // pam-plant that came back (a new process knows nothing of this start, its statuses carry request
+      // id 0) and latched "plant process lost" from its record. This iteration cannot go on: the
+      // operator is told now, not after 5 s of silence. (An earlier start's statuses all came before
+      // this start's RUNNING: they are the same plant's, in the order it wrote them, or a dead one's.)
+      const bool came_back_latched =
+          ours_running && st.state == to_wire(PlantMode::Safe) && latched_reason(st.safe_reason);
+      if (st.request_id != start.request_id && !came_back_latched) continue;
+      if (st.state == to_wire(PlantMode::Running)) ours_running = true;
       if (st.state == to_wire(PlantMode::Homing)) last_heard = port_.now();
       if (st.state == to_wire(PlantMode::Running)) {
         std::lock_guard<std::mutex> lock(mutex_);

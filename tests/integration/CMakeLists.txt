@@ -43,8 +43,7 @@ pam_service_tests(Distributed 400 SERIAL TESTS realtime_short)
 # The hardware gateway against pam-rig-emulator (Modbus TCP on 127.0.0.1), realtime at 5 ms.
 pam_service_tests(GatewayRig 600 SERIAL TESTS
   gateway_run gateway_controller_crash plant_killed gateway_sensor_faults gateway_startup_errors gateway_sigterm
-  fault_survives_restart module_watchdog_refused
-  LONG gateway_run gateway_sensor_faults)
+  fault_survives_restart module_watchdog_refused)
 # Reads its recording with the node reference readers of tests/tools.
 set_tests_properties(Distributed.record_replay Distributed.foxglove_live PROPERTIES FIXTURES_REQUIRED pam_npm)
 

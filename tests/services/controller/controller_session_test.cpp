@@ -49,6 +49,9 @@ class FakeRig final : public ControllerPort, public HealthSink {
   std::uint64_t skip_periods = 0;
   std::function<void(std::uint32_t)> on_start;  // called as the plant starts iteration k
   std::uint32_t safe_reason = msg::SAFE_WATCHDOG;
+  // > 0: the plant process dies there and a new one comes back latched ("plant process lost"): it
+  // knows nothing of the start, so its status carries request id 0; then after_safe as above.
+  std::uint32_t plant_restarts_latched_at_sample = 0;
   // After that safe status, one of these (state, safe_reason) per wait; the rerun's start notes
   // how many were left then.
   std::deque<std::pair<std::uint32_t, std::uint32_t>> after_safe;
@@ -80,6 +83,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
   std::size_t telemetry_reader_count = 1;
   std::vector<msg::ValveCommand> commands;
   std::vector<std::string> faults, events;
+  std::vector<double> fault_times;  // the fake clock at each fault
   int downloads = 0, commits_refused = 0, memory_requests = 0;
   double clock = 0.0;
   long own_allocations_ = 0;
@@ -184,6 +188,13 @@ class FakeRig final : public ControllerPort, public HealthSink {
       for (std::uint64_t i = 0; i < skip_periods && n_ < e_.trial.samples(); ++i, ++n_)
         plant_.step(m.u_l(), m.u_r(), e_.trial.period, n_);
     }
+    if (plant_restarts_latched_at_sample > 0 && n_ == plant_restarts_latched_at_sample) {
+      plant_restarts_latched_at_sample = 0;
+      running_request_ = 0;
+      status(msg::PLANT_SAFE, msg::SAFE_PROCESS_LOST);
+      safe_sent_ = true;
+      return;
+    }
     if (safe_once_at_sample > 0 && n_ == safe_once_at_sample) {
       safe_once_at_sample = 0;
       status(msg::PLANT_SAFE, safe_reason);
@@ -280,7 +291,10 @@ class FakeRig final : public ControllerPort, public HealthSink {
   // --- HealthSink
   void tick(std::uint32_t) override {}
   void event(std::uint32_t, const std::string& text) override { events.push_back(text); }
-  void fault(std::uint32_t, const std::string& text) override { faults.push_back(text); }
+  void fault(std::uint32_t, const std::string& text) override {
+    faults.push_back(text);
+    fault_times.push_back(clock);
+  }
 
   std::vector<std::uint32_t> started() const {
     std::vector<std::uint32_t> k;
@@ -628,6 +642,29 @@ TEST(ControllerSession, ALatchedFaultWaitsForTheOperatorsClearNotForAnyStatusTha
     EXPECT_NE(rig.faults[0].find("the rig reports a latched fault"), std::string::npos) << rig.faults[0];
     EXPECT_EQ(rig.stored.at(2), expected.profiles[1]);
   }
+}
+
+TEST(ControllerSession, APlantThatCameBackLatchedIsSeenAtOnceNotAfterFiveSecondsOfSilence) {
+  // kill -9 of pam-plant in an iteration: the supervisor starts a new one, which latches "plant process
+  // lost" from its record and says so with request id 0 (it knows nothing of the start). The controller
+  // waits for the operator from that status on (it waited 5 s of silence before: seen in plant_killed).
+  const config::Experiment e = experiment("blf", 2);
+  const SimRun expected = sim_run(e);
+  FakeRig rig(e);
+  rig.plant_restarts_latched_at_sample = 150;
+  rig.after_safe = {{msg::PLANT_SAFE, msg::SAFE_PROCESS_LOST}, {msg::PLANT_IDLE, msg::SAFE_NONE}};
+  ControllerSession s(e, rig, run_dir("came_back_latched"), 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 0);
+  ASSERT_FALSE(rig.faults.empty());
+  EXPECT_NE(rig.faults[0].find("the rig reports a latched fault (plant process lost"), std::string::npos)
+      << rig.faults[0];
+  for (const std::string& f : rig.faults) EXPECT_EQ(f.find("no state from pam-plant"), std::string::npos) << f;
+  EXPECT_LT(rig.fault_times[0], 1.0) << "the latched status was not heard at once";
+  EXPECT_EQ(rig.started(), (std::vector<std::uint32_t>{1, 1, 2}));
+  EXPECT_EQ(rig.after_safe_left_at_rerun, 0u) << "the rerun started before the operator's clear";
+  EXPECT_EQ(rig.stored.at(1), expected.profiles[0]);
+  EXPECT_EQ(rig.stored.at(2), expected.profiles[1]);
 }
 
 TEST(ControllerSession, AStateFaultEndsTheRunAsDivergedWithNothingCommitted) {
