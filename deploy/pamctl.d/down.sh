@@ -6,9 +6,10 @@
 # STOP_WAIT s, or is killed, and said so.
 stop_group() {
   local dir=$1; shift
+  local pid
   for s in "$@"; do
-    ours "$dir/$s.super" && kill -TERM "$(cat "$dir/$s.super")" 2>/dev/null
-    ours "$dir/$s.pid" && kill -TERM "$(cat "$dir/$s.pid")" 2>/dev/null
+    ours "$dir/$s.super" && read_first pid "$dir/$s.super" && kill -TERM "$pid" 2>/dev/null
+    ours "$dir/$s.pid" && read_first pid "$dir/$s.pid" && kill -TERM "$pid" 2>/dev/null
   done
   local deadline=$((SECONDS + STOP_WAIT))
   while [ $SECONDS -lt $deadline ]; do
@@ -17,13 +18,14 @@ stop_group() {
       for f in "$dir/$s.super" "$dir/$s.pid"; do [ -f "$f" ] && ours "$f" && left=1; done
     done
     [ $left -eq 0 ] && break
-    sleep 0.1
+    nap 0.1
   done
   for s in "$@"; do
     for f in "$dir/$s.super" "$dir/$s.pid"; do
       if [ -f "$f" ] && ours "$f"; then
         echo "pamctl: $s did not stop within $STOP_WAIT s of SIGTERM: killed" >&2
-        kill -KILL "$(cat "$f")" 2>/dev/null
+        read_first pid "$f"
+        kill -KILL "$pid" 2>/dev/null
       fi
     done
   done

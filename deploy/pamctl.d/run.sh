@@ -2,6 +2,17 @@
 # Sourced by deploy/pamctl, which defines what it uses (ROOT, BIN, binary, die, usage_of, SERVICES,
 # RUNS, the options it parsed); not run on its own.
 
+# The lines of FILE into the variable named VAR: its newlines, as wc -l counts them, without starting
+# it (0 when FILE is missing).
+line_count() {
+  local -n _lc_out=$1
+  local -a lines=()
+  mapfile lines 2> /dev/null < "$2" || true
+  _lc_out=${#lines[@]}
+  [ "$_lc_out" -gt 0 ] && [[ ${lines[-1]} != *$'\n' ]] && _lc_out=$((_lc_out - 1))
+  return 0
+}
+
 print_summary() {
   local csv=$1
   awk -F, 'NR == 1 { printf "%5s %10s %6s %7s %10s %10s %10s %9s %9s %8s\n", "iter", "J", "J<b_s", "thm(29)", "max|e1|", "max|e1|t>2", "rms e1", "max|u|", "rms u", "clipped"; next }
@@ -9,17 +20,21 @@ print_summary() {
 }
 
 # The warnings, errors, exits and restarts in the services' logs since the last look: run's locals dir,
-# log_at, restarts and shown (bash's dynamic scope); called in run's loop and once after it, so that
-# the last lines (the controller's exit) are shown even when it ended between two looks.
+# watched, look, log_at, restarts and shown (bash's dynamic scope); called in run's loop and once after
+# it with `all`, so that the last lines (the controller's exit) are shown even when it ended between
+# two looks. Each look writes a mark file first (.pamctl-look-0 or -1, in turn); a log older than the
+# other one, the previous look's, has nothing new, and is not measured (no process started for it).
 show_news() {
-  local s
-  for s in $(services_of "$dir"); do
-    local n; n=$(cat "$dir/$s.restarts" 2> /dev/null || echo 0)
+  local s since="$dir/.pamctl-look-$((1 - look))"
+  for s in "${watched[@]}"; do
+    local n; read_first n "$dir/$s.restarts"
+    n=${n:-0}
     if [ "$n" != "${restarts[$s]:-0}" ]; then
       [ $shown -eq 1 ] && { printf '\r\033[K'; shown=0; }
       echo "pamctl: $s restarted (restart $n; pamctl logs $s)"
       restarts[$s]=$n
     fi
+    [ "${1:-}" != all ] && [ -e "$since" ] && [ "$dir/$s.log" -ot "$since" ] && continue
     local size; size=$(stat -c %s "$dir/$s.log" 2> /dev/null || echo 0)
     if [ "$size" -gt "${log_at[$s]:-0}" ]; then
       local news; news=$(tail -c +$((${log_at[$s]:-0} + 1)) "$dir/$s.log" | head -c 65536 | grep -E " (warning|error|critical): |pamctl: .* exited" | head -n 5)
@@ -51,10 +66,13 @@ run() {
   local last_rows=$old_rows tty=0 shown=0 prev="" prev_t="" last_line=-1000
   [ -t 1 ] && tty=1
   local -A restarts=()
-  local page_said=0 ws_said=0
+  local page_said=0 ws_said=0 look=0 watched
+  read -r -a watched <<< "$(services_of "$dir")"
   while [ ! -f "$dir/controller.exit" ]; do
     # The news below every 0.5 s, the controller's end looked for every 0.1 s (a run ends that much sooner).
-    for _ in 1 2 3 4 5; do [ -f "$dir/controller.exit" ] && break; sleep 0.1; done
+    for _ in 1 2 3 4 5; do [ -f "$dir/controller.exit" ] && break; nap 0.1; done
+    look=$((1 - look))
+    echo > "$dir/.pamctl-look-$look"
     # The live page's address, as the monitor bound it (once it says so).
     if [ $page_said -eq 0 ] && [ -f "$dir/monitor.log" ]; then
       local url; url=$(grep -o "live page on http://[^ ]*/" "$dir/monitor.log" 2> /dev/null | head -n 1)
@@ -75,7 +93,7 @@ run() {
       fi
     fi
     local rows=0
-    [ -f "$dir/controller_summary.csv" ] && rows=$(($(wc -l < "$dir/controller_summary.csv") - 1))
+    [ -f "$dir/controller_summary.csv" ] && line_count rows "$dir/controller_summary.csv" && rows=$((rows - 1))
     if [ "$rows" -gt "$last_rows" ]; then
       [ $shown -eq 1 ] && printf '\r\033[K'
       shown=0
@@ -86,15 +104,16 @@ run() {
     # Within an iteration: the plant's progress (RUN_DIR/progress.txt, written by the monitor from
     # trial/status), its rate and the iteration's ETA; on a terminal one line kept up to date,
     # otherwise a line every PAMCTL_PROGRESS seconds (default 10).
-    local p=""; p=$(cat "$dir/progress.txt" 2> /dev/null)
-    if [ -n "$p" ] && [ "$p" != "$prev" ]; then
-      local line; line=$(awk -v p="$p" -v q="$prev" -v now="$(date +%s.%N)" -v then_="$prev_t" 'BEGIN {
+    # (Worked out only when it is to be shown: on a terminal each look, otherwise each PAMCTL_PROGRESS s.)
+    local p=""; read_first p "$dir/progress.txt"
+    if [ -n "$p" ] && [ "$p" != "$prev" ] && { [ $tty -eq 1 ] || [ $((SECONDS - last_line)) -ge "${PAMCTL_PROGRESS:-10}" ]; }; then
+      local line; line=$(awk -v p="$p" -v q="$prev" -v now="$EPOCHREALTIME" -v then_="$prev_t" 'BEGIN {
         split(p, a, " "); split(q, b, " "); if (a[3] == 0 || a[4] != "running") exit
         rate = (b[1] == a[1] && then_ != "" && now > then_) ? (a[2] - b[2]) / (now - then_) : 0
         printf "iteration %d: %3.0f%% (%d of %d samples", a[1], 100 * a[2] / a[3], a[2], a[3]
         if (rate > 0) printf ", %.0f samples/s, ETA %.0f s", rate, (a[3] - a[2]) / rate
         printf ")" }')
-      prev=$p prev_t=$(date +%s.%N)
+      prev=$p prev_t=$EPOCHREALTIME
       if [ -n "$line" ]; then
         if [ $tty -eq 1 ]; then printf '\r\033[K%s' "$line"; shown=1
         elif [ $((SECONDS - last_line)) -ge "${PAMCTL_PROGRESS:-10}" ]; then echo "$line"; last_line=$SECONDS; fi
@@ -106,22 +125,26 @@ run() {
     fi
     for s in "${SERVICES[@]}"; do
       [ "$s" = controller ] && continue
-      [ "$s" = foxglove ] && [ "$(cat "$dir/$s.exit" 2> /dev/null)" = 0 ] && continue  # optional (above)
+      local code; read_first code "$dir/$s.exit"
+      [ "$s" = foxglove ] && [ "$code" = 0 ] && continue  # optional (above)
       if [ -f "$dir/$s.exit" ]; then echo "pamctl: $s stopped for good (exit $(cat "$dir/$s.exit")); see pamctl logs $s" >&2; run_dir=$dir; down; exit 1; fi
     done
   done
   [ $shown -eq 1 ] && printf '\r\033[K'
   shown=0
-  show_news
-  local rc; rc=$(cat "$dir/controller.exit")
+  show_news all
+  rm -f "$dir/.pamctl-look-0" "$dir/.pamctl-look-1"
+  local rc; read_first rc "$dir/controller.exit"
   # Give the monitor a moment to write its last row (when it runs on this host).
   local here_monitor=0
   case " ${SERVICES[*]} " in *" monitor "*) here_monitor=1 ;; esac
-  for _ in $(seq 1 100); do
+  local tries monitor_rows controller_rows
+  for ((tries = 0; tries < 100; tries++)); do
     [ $here_monitor -eq 1 ] || break
-    [ -f "$dir/summary.csv" ] && [ -f "$dir/controller_summary.csv" ] && \
-      [ "$(wc -l < "$dir/summary.csv")" -ge "$(wc -l < "$dir/controller_summary.csv")" ] && break
-    sleep 0.1
+    line_count monitor_rows "$dir/summary.csv"
+    line_count controller_rows "$dir/controller_summary.csv"
+    [ -f "$dir/summary.csv" ] && [ -f "$dir/controller_summary.csv" ] && [ "$monitor_rows" -ge "$controller_rows" ] && break
+    nap 0.1
   done
   run_dir=$dir
   down

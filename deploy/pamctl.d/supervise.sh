@@ -32,18 +32,48 @@ alive() {
   stat=${stat##*) }
   [ "${stat%% *}" != Z ]
 }
-# A process's start time (clock ticks since boot, /proc/PID/stat field 22): with its pid, it names
-# one process for good, where a pid alone may be reused after a reboot or a long time.
-proc_start() { sed 's/.*) //' "/proc/$1/stat" 2> /dev/null | awk '{ print $20 }'; }  # (empty once it is gone, even between the test and the read)
+# The supervisors, their watches and `pamctl run`'s loop start no process to look at a file, a pid or
+# the clock, nor to sleep: each `cat`, `sed`, `stat`, `date` or `sleep` is a fork and an exec (about 4 ms
+# of CPU here), and they added up to 68 ms of CPU a second for the watches of one idle run and about
+# 2 s of CPU for a short `pamctl run`, on the machine that runs the rig's loop (2026-12-24).
+# The first line of FILE into the variable named VAR (empty when FILE is missing or empty).
+read_first() {
+  local -n _rf_out=$1
+  _rf_out=""
+  IFS= read -r _rf_out 2> /dev/null < "$2" || true
+}
+# Sleeps SECONDS (fractions too): read's timeout on a pipe that nobody writes (opened once per shell,
+# inherited by its subshells).
+nap() {
+  [ -n "${PAMCTL_NAP_FD:-}" ] || exec {PAMCTL_NAP_FD}<> <(:)
+  read -r -t "$1" -u "$PAMCTL_NAP_FD" _ || true
+}
+# A process's start time (clock ticks since boot, /proc/PID/stat field 22) into the variable named
+# VAR: with its pid, it names one process for good, where a pid alone may be reused after a reboot or
+# a long time. Empty once it is gone (even between the test and the read).
+start_time_of() {
+  local -n _st_out=$1
+  _st_out=""
+  local line
+  IFS= read -r line 2> /dev/null < "/proc/$2/stat" || return 0
+  line=${line##*) }  # (the name in parentheses may hold spaces; the fields after it do not)
+  local -a field
+  read -r -a field <<< "$line"
+  _st_out=${field[19]:-}
+}
+proc_start() { local t; start_time_of t "$1"; echo "$t"; }
 # Writes PID to FILE, and its start time to FILE.start.
 record_pid() { echo "$2" > "$1"; proc_start "$2" > "$1.start" 2> /dev/null || true; }
 # The process FILE names is alive and is the one pamctl started (not another that got its pid
 # since: a stale pid file after a reboot must not make `pamctl down` signal a stranger).
 ours() {
-  local pid; pid=$(cat "$1" 2> /dev/null) || return 1
+  local pid want now
+  read_first pid "$1"
   alive "$pid" || return 1
   [ -f "$1.start" ] || return 0  # a run folder of an earlier release: the pid alone
-  [ "$(proc_start "$pid")" = "$(cat "$1.start" 2> /dev/null)" ]
+  read_first want "$1.start"
+  start_time_of now "$pid"
+  [ "$now" = "$want" ]
 }
 
 # What a hung service's threads are doing, for its log before it is killed: per thread its name,
@@ -81,13 +111,19 @@ hang_report() {
 # Kills a service whose main loop stopped beating: its heartbeat file NAME.alive (touched every
 # second by the loop, services/common/liveness.hpp) older than LIVENESS seconds. Before the first
 # beat (start-up) nothing is checked. Ends with the service.
+# (The heartbeat's age without `stat`: each second the watch writes its mark, .NAME.alive-seen, and a
+# heartbeat newer than the mark of the second before is a beat seen now; the age counts from the last
+# beat seen, at most a second later than the file's mtime.)
 watch_liveness() {
-  local name=$1 dir=$2 child=$3 f="$2/$1.alive"
+  local name=$1 dir=$2 child=$3 f="$2/$1.alive" mark="$2/.$1.alive-seen" now seen=-1
   while kill -0 "$child" 2>/dev/null; do
-    sleep 1
+    nap 1
     [ -e "$dir/.stopping" ] && return 0
     [ -f "$f" ] || continue
-    local age=$(( $(date +%s) - $(stat -c %Y "$f" 2>/dev/null || date +%s) ))
+    printf -v now '%(%s)T' -1
+    if [ "$seen" -lt 0 ] || [ "$f" -nt "$mark" ]; then seen=$now; fi
+    echo > "$mark"
+    local age=$((now - seen))
     if [ "$age" -ge "$LIVENESS" ]; then
       echo "pamctl: $name made no progress for $age s (its heartbeat $name.alive); killing it to restart it" >> "$dir/$name.log"
       hang_report "$child" "$dir/$name.hang"
@@ -105,11 +141,15 @@ watch_liveness() {
 supervise() {
   local name=$1 dir=$2; shift 2
   local restarts=0 in_a_row=0 delay=0.5 child="" watcher=""
-  trap '[ -n "$child" ] && kill -TERM "$child" 2>/dev/null; [ -n "$watcher" ] && kill "$watcher" 2>/dev/null; wait "$child" 2>/dev/null; exit 0' TERM INT
+  trap '[ -n "$child" ] && kill -TERM "$child" 2>/dev/null; [ -n "$watcher" ] && kill "$watcher" 2>/dev/null; wait "$child" 2>/dev/null; rm -f "$dir/.$name.alive-seen"; exit 0' TERM INT
   echo 0 > "$dir/$name.restarts"
   while true; do
-    rm -f "$dir/$name.alive"
-    "$@" >> "$dir/$name.log" 2>&1 &
+    rm -f "$dir/$name.alive" "$dir/.$name.alive-seen"
+    if [ -n "${PAMCTL_NAP_FD:-}" ]; then  # (nap's pipe is pamctl's, not the service's)
+      "$@" {PAMCTL_NAP_FD}>&- >> "$dir/$name.log" 2>&1 &
+    else
+      "$@" >> "$dir/$name.log" 2>&1 &
+    fi
     child=$!
     record_pid "$dir/$name.pid" "$child"
     watch_liveness "$name" "$dir" "$child" &
@@ -119,6 +159,7 @@ supervise() {
     local rc=$?
     kill "$watcher" 2>/dev/null
     wait "$watcher" 2>/dev/null
+    rm -f "$dir/.$name.alive-seen"
     [ -e "$dir/.stopping" ] && exit 0
     if [ $rc -eq 0 ] || [ $rc -eq 2 ] || [ $rc -eq 3 ] || [ $rc -eq 4 ]; then
       echo "$rc" > "$dir/$name.exit"

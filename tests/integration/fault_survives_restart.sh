@@ -4,7 +4,7 @@
 # belongs to the rig): each new process latches it again from the safety record, nothing homes, the
 # controller waits. pamctl clear-fault clears it, and the run ends with every iteration committed once.
 TEST_DOMAIN=106
-TEST_DURATION=2.0
+TEST_DURATION=1.0  # the jump is latched 0.3 s into iteration 1; 2 s before (issue 25)
 source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/gateway_lib.sh"
 N=2
