@@ -89,7 +89,7 @@ pass "a bad value stops pamctl up and run before anything starts, with no run fo
 
 "$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=8 > /dev/null || fail "pamctl up"
 t=0
-while [ "$(committed)" -lt 1 ] && [ $t -lt 600 ]; do sleep 0.1; t=$((t + 1)); done
+while [ "$(committed)" -lt 1 ] && [ $t -lt 600 ]; do nap 0.1; t=$((t + 1)); done
 "$BUILD/tests/integration/pam_inject" --rig "$RIG" --seconds 2 > "$WORK/inject.txt" 2>&1 || { cat "$WORK/inject.txt"; fail "pam_inject"; }
 cat "$WORK/inject.txt"
 wait_controller_exit 240

@@ -20,7 +20,7 @@ for target in 2 4 6; do
   # (an iteration of 1.5 s, 15,000 samples, takes about 3 s here, secured: issue 25).
   t=0
   until grep -q "iteration $target started" "$RUN/plant.log" 2> /dev/null; do
-    sleep 0.05; t=$((t + 1)); [ $t -gt 2400 ] && fail "iteration $target never started"
+    nap 0.05; t=$((t + 1)); [ $t -gt 2400 ] && fail "iteration $target never started"
   done
   sleep "0.$((RANDOM % 9 + 1))"
   pid=$(pid_of controller)

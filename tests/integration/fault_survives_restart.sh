@@ -19,27 +19,27 @@ homed=$(grep -c ": homed in" "$RUN/plant.log")
 latched() { grep -c "latched from before this process: .*jump" "$RUN/plant.log"; }
 # 1. kill -9: the supervisor restarts pam-plant, which latches the fault again.
 kill -KILL "$(pid_of plant)"
-for _ in $(seq 1 300); do [ "$(latched)" -ge 1 ] && break; sleep 0.1; done
+for _ in $(seq 1 300); do [ "$(latched)" -ge 1 ] && break; nap 0.1; done
 [ "$(latched)" = 1 ] || fail "the restarted plant did not latch the fault again"
 # 2. pamctl down and up of the same run folder.
 "$PAMCTL" down --run-dir "$RUN" > /dev/null
 grep -q "safe output written" "$RUN/plant.log" || fail "pam-plant did not say it wrote the safe output on pamctl down"
 "$PAMCTL" up --emulator --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up (again)"
-for _ in $(seq 1 300); do [ "$(latched)" -ge 2 ] && break; sleep 0.1; done
+for _ in $(seq 1 300); do [ "$(latched)" -ge 2 ] && break; nap 0.1; done
 [ "$(latched)" = 2 ] || fail "the plant of the second up did not latch the fault again"
 # 3. A new run folder: pamctl carries the rig's record over, its pam-plant latches it too.
 "$PAMCTL" down --run-dir "$RUN" > /dev/null
 RUN2=$WORK/run2
 "$PAMCTL" up --emulator --run-dir "$RUN2" "${COMMON[@]}" --set trial.iterations=$N > "$WORK/up2.txt" 2>&1 || { cat "$WORK/up2.txt"; fail "pamctl up (a new folder)"; }
 grep -q "carried over" "$WORK/up2.txt" || { cat "$WORK/up2.txt"; fail "pamctl did not say it carried the latch over"; }
-for _ in $(seq 1 300); do grep -q "latched from before this process: .*jump" "$RUN2/plant.log" 2> /dev/null && break; sleep 0.1; done
+for _ in $(seq 1 300); do grep -q "latched from before this process: .*jump" "$RUN2/plant.log" 2> /dev/null && break; nap 0.1; done
 grep -q "latched from before this process: .*jump" "$RUN2/plant.log" || fail "the plant of a new run folder did not latch the fault"
 grep -q ": homed in" "$RUN2/plant.log" && fail "the joint homed in the new run folder"
 "$PAMCTL" down --run-dir "$RUN2" > /dev/null
 "$PAMCTL" up --emulator --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up (the first folder again)"
-for _ in $(seq 1 300); do [ "$(latched)" -ge 3 ] && break; sleep 0.1; done
+for _ in $(seq 1 300); do [ "$(latched)" -ge 3 ] && break; nap 0.1; done
 [ "$(latched)" = 3 ] || fail "the plant of the third up did not latch the fault again"
-for _ in $(seq 1 150); do [ "$(grep -c "waiting for an operator" "$RUN/controller.log")" -ge 2 ] && break; sleep 0.1; done
+for _ in $(seq 1 150); do [ "$(grep -c "waiting for an operator" "$RUN/controller.log")" -ge 2 ] && break; nap 0.1; done
 [ "$(grep -c "waiting for an operator" "$RUN/controller.log")" -ge 2 ] || fail "the restarted controller did not wait for an operator"
 sleep 1
 [ "$(grep -c ": homed in" "$RUN/plant.log")" = "$homed" ] || fail "the joint homed while the fault was latched"

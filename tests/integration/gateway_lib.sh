@@ -28,7 +28,7 @@ valve_writes() { awk -F, 'NR > 1 && $6 == 0' "$RECORD" | wc -l; }
 # Waits (at most $2 s) until $1 appears in the plant's log.
 wait_plant_log() {
   local t=0
-  until grep -q -- "$1" "$RUN/plant.log" 2> /dev/null; do sleep 0.05; t=$((t + 1)); [ $t -gt $(($2 * 20)) ] && return 1; done
+  until grep -q -- "$1" "$RUN/plant.log" 2> /dev/null; do nap 0.05; t=$((t + 1)); [ $t -gt $(($2 * 20)) ] && return 1; done
   return 0
 }
 # Kills SERVICE (kill -9) at a random moment of iteration K once it has homed; sets killed_at

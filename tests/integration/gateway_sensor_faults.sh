@@ -44,7 +44,7 @@ for spec in "${FAULTS[@]}"; do
   homed=$(grep -c ": homed in" "$RUN/plant.log" 2> /dev/null)
   t=0
   until [ "$(grep -c ": homed in" "$RUN/plant.log")" -gt "$homed" ] || { [ "$homed" -gt 0 ] && [ "$(grep -c 'sensor fault' "$RUN/plant.log")" -eq 0 ] && [ "$fault" = stuck ]; }; do
-    sleep 0.05; t=$((t + 1)); [ $t -gt 1200 ] && fail "no iteration started before injecting $fault"
+    nap 0.05; t=$((t + 1)); [ $t -gt 1200 ] && fail "no iteration started before injecting $fault"
     # (seen once on a loaded machine: a reading 0.106 s late after the dropout); then wait again
     clear_own_fault "while homing before $fault"
     [ "$extra_clears" -le 3 ] || fail "more than 3 faults of the machine's own (the last injected fault still acting?)"
@@ -55,7 +55,7 @@ for spec in "${FAULTS[@]}"; do
   inject "$fault" "$([ "$fault" = disconnect ] && echo 400 || echo 0)"
   t=0
   until [ "$(grep -c "safe output: sample" "$RUN/plant.log")" -gt "$faults_before" ]; do
-    sleep 0.05; t=$((t + 1)); [ $t -gt 200 ] && fail "no fault after injecting $fault"
+    nap 0.05; t=$((t + 1)); [ $t -gt 200 ] && fail "no fault after injecting $fault"
   done
   line=$(grep "safe output: sample" "$RUN/plant.log" | tail -n 1)
   echo "$fault -> $line" | cut -c1-220
@@ -68,7 +68,7 @@ for spec in "${FAULTS[@]}"; do
   report+="$fault ${took}s; "
   # (a disconnect refuses connections for its 400 ms, so the clear may need a few tries)
   cleared_fault=0
-  for _ in $(seq 1 30); do "$EMU" inject --port "$GW_PORT" --fault none > /dev/null 2>&1 && { cleared_fault=1; break; }; sleep 0.1; done
+  for _ in $(seq 1 30); do "$EMU" inject --port "$GW_PORT" --fault none > /dev/null 2>&1 && { cleared_fault=1; break; }; nap 0.1; done
   [ "$cleared_fault" = 1 ] || fail "$fault: the emulator did not take --fault none in 30 tries"
   # Latched: the controller's restart request is refused until an operator clears the fault.
   grep -q "latched" "$RUN/controller.log" || grep -q "waiting for an operator" "$RUN/controller.log" || sleep 1
@@ -83,7 +83,7 @@ done
 # counted before the last clear).
 t=0
 while [ ! -f "$RUN/controller.exit" ]; do
-  sleep 0.1; t=$((t + 1)); [ $t -gt 2400 ] && fail "the controller did not finish within 240 s"
+  nap 0.1; t=$((t + 1)); [ $t -gt 2400 ] && fail "the controller did not finish within 240 s"
   clear_own_fault "after the last one"
   [ "$extra_clears" -le 3 ] || fail "more than 3 faults of the machine's own"
 done

@@ -11,7 +11,7 @@ sleep 0.5
 pid=$(pid_of plant)
 at=$(now_wall)
 kill -TERM "$pid"
-for _ in $(seq 1 50); do kill -0 "$pid" 2> /dev/null || break; sleep 0.1; done
+for _ in $(seq 1 50); do kill -0 "$pid" 2> /dev/null || break; nap 0.1; done
 kill -0 "$pid" 2> /dev/null && fail "pam-plant did not exit on SIGTERM"
 sleep 0.3
 "$PAMCTL" down --run-dir "$RUN" > /dev/null

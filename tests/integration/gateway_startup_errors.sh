@@ -21,7 +21,7 @@ expect_error "check gateway.host, gateway.port" 5
 expect_error "check gateway.host, gateway.port" 5 --set gateway.host=127.0.0.9
 "$EMU" "${COMMON[@]}" --duration 60 > "$WORK/emu.log" 2>&1 &
 emu=$!
-for _ in $(seq 1 50); do grep -q listening "$WORK/emu.log" && break; sleep 0.1; done
+for _ in $(seq 1 50); do grep -q listening "$WORK/emu.log" && break; nap 0.1; done
 expect_error "check gateway.angle_register" 5 --set gateway.angle_register=40
 expect_error "check gateway.valve_l_register" 5 --set gateway.valve_l_register=7 --set gateway.valve_r_register=5000
 expect_error "gateway.angle_offset" 5 --set gateway.angle_offset=5
@@ -34,7 +34,7 @@ kill "$emu"
 # A device that accepts the connection but never answers: a time-out, not a hang.
 "$EMU" "${COMMON[@]}" --duration 60 > "$WORK/emu2.log" 2>&1 &
 emu=$!
-for _ in $(seq 1 50); do grep -q listening "$WORK/emu2.log" && break; sleep 0.1; done
+for _ in $(seq 1 50); do grep -q listening "$WORK/emu2.log" && break; nap 0.1; done
 inject dropout
 expect_error "no answer within gateway.response_timeout" 5
 kill "$emu"

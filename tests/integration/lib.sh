@@ -2,6 +2,13 @@
 # starts the real services with deploy/pamctl, and stops every process it started on exit,
 # whatever happened. Everything stays on loopback (deploy/profiles/pam_loopback.xml).
 set -uo pipefail
+# A short sleep without starting a process (read's timeout on a pipe nobody writes, as pamctl's nap):
+# the polling loops below and in the tests wait this way, 20 times a second, two tests at a time, and
+# each `sleep` was a fork and an exec (about 4 ms of CPU) taken from the services under test.
+nap() {
+  [ -n "${TEST_NAP_FD:-}" ] || exec {TEST_NAP_FD}<> <(:)
+  read -r -t "$1" -u "$TEST_NAP_FD" _ || true
+}
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 BUILD=${PAM_BUILD_DIR:-$ROOT/build}
 export PAM_BIN=$BUILD/services
@@ -44,7 +51,7 @@ pass() { echo "PASS: $*"; }
 
 pid_of() { cat "$RUN/$1.pid" 2> /dev/null; }
 # Waits (at most $2 s) until file $1 exists.
-wait_file() { local t=0; while [ ! -e "$1" ]; do sleep 0.1; t=$((t + 1)); [ $t -gt $(($2 * 10)) ] && return 1; done; return 0; }
+wait_file() { local t=0; while [ ! -e "$1" ]; do nap 0.1; t=$((t + 1)); [ $t -gt $(($2 * 10)) ] && return 1; done; return 0; }
 committed() { [ -f "$RUN/controller_summary.csv" ] && echo $(($(wc -l < "$RUN/controller_summary.csv") - 1)) || echo 0; }
 # The sample the controller is at, from the plant's status (approximate: the plant log tells iterations).
 wait_controller_exit() { wait_file "$RUN/controller.exit" "$1" || fail "the controller did not finish within $1 s"; }

@@ -35,7 +35,7 @@ PAM_HTTP_PORT=$PORT "$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set trial.ite
   { cat "$WORK/up.out"; fail "pamctl up failed"; }
 t=0
 until get "$URL/api/state" "$WORK/state.json"; do
-  sleep 0.1; t=$((t + 1)); [ $t -gt 200 ] && fail "the live page did not answer on $URL within 20 s"
+  nap 0.1; t=$((t + 1)); [ $t -gt 200 ] && fail "the live page did not answer on $URL within 20 s"
 done
 grep -q "live page on $URL/" "$RUN/monitor.log" || fail "the monitor did not log the page's address"
 node -e 'const s = JSON.parse(require("fs").readFileSync(process.argv[1])); if (s.meta.rig !== process.argv[2] || s.meta.points !== 500 || s.meta.stride !== 20) { console.log(JSON.stringify(s.meta)); process.exit(1); }' \
@@ -43,7 +43,7 @@ node -e 'const s = JSON.parse(require("fs").readFileSync(process.argv[1])); if (
 
 # Once the page passed, the monitor is frozen (SIGSTOP: its stream stays open and says nothing);
 # 5 s later the page must no longer claim that anything is alive.
-( for _ in $(seq 1 1000); do [ -e "$WORK/sync.ready" ] && break; sleep 0.1; done
+( for _ in $(seq 1 1000); do [ -e "$WORK/sync.ready" ] && break; nap 0.1; done
   [ -e "$WORK/sync.ready" ] && kill -STOP "$(pid_of monitor)" && touch "$WORK/sync.stopped" ) &
 node "$PROBE" "$URL/" "$WORK/live_page.png" 90 "$WORK/sync" > "$WORK/probe.json" 2> "$WORK/probe.err"
 rc=$?
@@ -78,7 +78,7 @@ node -e 'const s = JSON.parse(require("fs").readFileSync(process.argv[1])).stale
 
 grep -h "went safe" "$RUN/controller.log" && fail "the plant went safe while the page was open"
 # The page saw a second iteration run; its commit may still be on the way.
-for _ in $(seq 1 300); do [ "$(committed)" -ge 2 ] && break; sleep 0.1; done
+for _ in $(seq 1 300); do [ "$(committed)" -ge 2 ] && break; nap 0.1; done
 "$PAMCTL" down --run-dir "$RUN" > /dev/null
 committed=$(committed)
 [ "$committed" -ge 2 ] || fail "only $committed iterations committed"

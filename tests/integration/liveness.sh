@@ -10,7 +10,7 @@ export PAMCTL_LIVENESS=4
 N=5
 "$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
 t=0
-until [ "$(committed)" -ge 1 ]; do sleep 0.1; t=$((t + 1)); [ $t -gt 600 ] && fail "no iteration committed in 60 s"; done
+until [ "$(committed)" -ge 1 ]; do nap 0.1; t=$((t + 1)); [ $t -gt 600 ] && fail "no iteration committed in 60 s"; done
 pid=$(pid_of memory)
 kill -STOP "$pid" || fail "no memory to stop"
 echo "stopped pam-memory (pid $pid) after $(committed) committed iterations"

@@ -15,7 +15,7 @@ kill -KILL "$(pid_of memory)" || fail "no memory process"
 echo "killed pam-memory around the commit of iteration 2"
 # 2. While idle: in the middle of iteration 4.
 t=0
-until grep -q "iteration 4 started" "$RUN/plant.log" 2> /dev/null; do sleep 0.05; t=$((t + 1)); [ $t -gt 2400 ] && fail "iteration 4 never started"; done
+until grep -q "iteration 4 started" "$RUN/plant.log" 2> /dev/null; do nap 0.05; t=$((t + 1)); [ $t -gt 2400 ] && fail "iteration 4 never started"; done
 sleep 0.5
 kill -KILL "$(pid_of memory)" || fail "no memory process"
 echo "killed pam-memory while idle in iteration 4"

@@ -8,7 +8,7 @@ source "$(dirname "$0")/gateway_lib.sh"
 mkdir -p "$RUN"
 "$EMU" "${COMMON[@]}" --refuse-watchdog --duration 30 > "$WORK/emu.log" 2>&1 &
 emu=$!
-for _ in $(seq 1 50); do grep -q listening "$WORK/emu.log" && break; sleep 0.1; done
+for _ in $(seq 1 50); do grep -q listening "$WORK/emu.log" && break; nap 0.1; done
 t0=$(now_wall)
 timeout 30 "$PLANT" --run-dir "$RUN" "${COMMON[@]}" > "$WORK/out.txt" 2>&1
 rc=$?

@@ -6,7 +6,7 @@ source "$(dirname "$0")/lib.sh"
 N=5
 "$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
 t=0
-while [ "$(committed)" -lt 2 ] && [ $t -lt 600 ]; do sleep 0.1; t=$((t + 1)); done
+while [ "$(committed)" -lt 2 ] && [ $t -lt 600 ]; do nap 0.1; t=$((t + 1)); done
 kill -KILL "$(pid_of monitor)" || fail "no monitor"
 echo "killed the monitor after $(committed) iterations"
 wait_controller_exit 240

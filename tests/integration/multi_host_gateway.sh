@@ -32,12 +32,12 @@ in_host rig "$BUILD/services/rig_emulator/pam-rig-emulator" inject --port 1502 -
   fail "cannot inject a fault into the emulator"
 t=0
 until [ "$(grep -c "safe output: sample" "$WORK/rig/plant.log")" -gt "$faults_before" ]; do
-  sleep 0.05; t=$((t + 1)); [ $t -gt 200 ] && fail "no fault after injecting a jump"
+  nap 0.05; t=$((t + 1)); [ $t -gt 200 ] && fail "no fault after injecting a jump"
 done
 in_host rig "$BUILD/services/rig_emulator/pam-rig-emulator" inject --port 1502 --fault none > /dev/null || fail "cannot end the fault"
 t=0
 until grep -q "waiting for an operator" "$WORK/control/controller.log"; do
-  sleep 0.1; t=$((t + 1)); [ $t -gt 100 ] && fail "the controller on the control host did not report the latched fault"
+  nap 0.1; t=$((t + 1)); [ $t -gt 100 ] && fail "the controller on the control host did not report the latched fault"
 done
 host_pamctl rig clear-fault --run-dir "$WORK/rig" > "$WORK/clear.txt" 2>&1 || { cat "$WORK/clear.txt"; fail "pamctl clear-fault on the rig host"; }
 grep -q "is cleared" "$WORK/clear.txt" || { cat "$WORK/clear.txt"; fail "pamctl clear-fault on the rig host did not clear it"; }

@@ -47,7 +47,7 @@ netns_up() {
   # The bridge forwards once its ports are up (no STP): wait until each host has its link.
   local t=0
   for h in "${HOSTS[@]}"; do
-    until ip -n "$NS-$h" link show eth0 | grep "state UP" > /dev/null; do sleep 0.1; t=$((t + 1)); [ $t -gt 100 ] && fail "the veth of $h did not come up"; done
+    until ip -n "$NS-$h" link show eth0 | grep "state UP" > /dev/null; do nap 0.1; t=$((t + 1)); [ $t -gt 100 ] && fail "the veth of $h did not come up"; done
   done
 }
 
@@ -59,7 +59,7 @@ stop_hosts() {
     local left=0
     for h in "${HOSTS[@]}"; do [ -n "$(ip netns pids "$NS-$h" 2> /dev/null)" ] && left=1; done
     [ $left = 0 ] && return 0
-    sleep 0.1
+    nap 0.1
   done
   for h in "${HOSTS[@]}"; do for p in $(ip netns pids "$NS-$h" 2> /dev/null); do kill -KILL "$p" 2> /dev/null; done; done
 }
@@ -108,7 +108,7 @@ EOF2
 wait_log() {
   local t=0
   until grep -Eq -- "$2" "$1" 2> /dev/null; do
-    sleep 0.05; t=$((t + 1)); [ $t -gt $(($3 * 20)) ] && fail "$4"
+    nap 0.05; t=$((t + 1)); [ $t -gt $(($3 * 20)) ] && fail "$4"
   done
 }
 

@@ -20,7 +20,7 @@ wait_plant_log "latched from before this process: plant process lost" 60 || fail
 homed=$(grep -c ": homed in" "$RUN/plant.log")
 head -n 1 "$RUN/plant.safety" | grep "^fault 5$" > /dev/null || fail "the safety record does not hold SAFE_PROCESS_LOST: $(head -n 1 "$RUN/plant.safety")"
 # It stays so: the controller's reruns are refused and it waits for an operator.
-for _ in $(seq 1 100); do grep -q "waiting for an operator" "$RUN/controller.log" && break; sleep 0.1; done
+for _ in $(seq 1 100); do grep -q "waiting for an operator" "$RUN/controller.log" && break; nap 0.1; done
 grep -q "waiting for an operator" "$RUN/controller.log" || fail "the controller did not wait for an operator"
 sleep 2
 [ "$(grep -c ": homed in" "$RUN/plant.log")" = "$homed" ] || fail "the joint homed again before clear-fault"

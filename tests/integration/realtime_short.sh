@@ -20,7 +20,7 @@ threads_seen=""
 if [ "$(id -u)" = 0 ]; then
   t=0
   until grep -q "iteration 1 started" "$RUN/plant.log" 2> /dev/null; do
-    sleep 0.05; t=$((t + 1)); [ $t -gt 600 ] && fail "iteration 1 did not start within 30 s"
+    nap 0.05; t=$((t + 1)); [ $t -gt 600 ] && fail "iteration 1 did not start within 30 s"
   done
   for s in plant controller; do
     pid=$(pid_of $s)

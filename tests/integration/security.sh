@@ -100,7 +100,7 @@ forge_run() {  # off|on IDENTITY: runs one iteration with pam_forge attacking it
   local run=$! t=0
   pids+=($run)
   until [ -s "$d/plant.pid" ] && [ -s "$d/controller.pid" ]; do
-    sleep 0.05; t=$((t + 1)); [ $t -gt 600 ] && fail "forge $1: no plant and controller within 30 s"
+    nap 0.05; t=$((t + 1)); [ $t -gt 600 ] && fail "forge $1: no plant and controller within 30 s"
   done
   "$FORGE" --rig "$RIG" --stop-pid "$(cat "$d/controller.pid")" --plant-pid "$(cat "$d/plant.pid")" --identity "$2" \
     > "$WORK/forge-$1.out" 2>&1 ||

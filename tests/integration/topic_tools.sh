@@ -44,7 +44,7 @@ stamp() { while IFS= read -r l; do echo "$(date +%s.%N) $l"; done; }
 # second are not used, and hz starts a second after the first one came.
 "$PAMCTL" echo trial/status --seconds 11 2> "$WORK/status.err" | stamp > "$WORK/status.out" &
 status_pid=$!
-for _ in $(seq 50); do [ -s "$WORK/status.out" ] && break; sleep 0.1; done
+for _ in $(seq 50); do [ -s "$WORK/status.out" ] && break; nap 0.1; done
 sleep 1
 "$PAMCTL" hz plant/state --seconds 8 2>&1 | stamp > "$WORK/hz.out" ||
   { cat "$WORK/hz.out"; fail "pamctl hz failed"; }
