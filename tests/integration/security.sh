@@ -22,7 +22,10 @@ INTRUDER=$BUILD/tests/integration/pam_intruder
 FORGE=$BUILD/tests/integration/pam_forge
 [ -x "$INTRUDER" ] || fail "build pam_intruder first ($INTRUDER)"
 [ -x "$FORGE" ] || fail "build pam_forge first ($FORGE)"
-ITERATIONS=8
+# Iterations enough to outlast the attacks (about 7 s after the first commit): 8 did not once the
+# services ran faster (0.6-0.9 s an iteration beside another test, 2026-12-24: "the run ended before
+# the last intruder did"); 14 give about 10 s.
+ITERATIONS=14
 pids=()
 trap 'for p in "${pids[@]}"; do kill "$p" 2> /dev/null; done; for d in off on; do "$PAMCTL" down --run-dir "$WORK/forge-$d" > /dev/null 2>&1; done; cleanup' EXIT
 
