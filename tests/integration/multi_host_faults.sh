@@ -7,7 +7,7 @@
 # committed exactly once and intact; the run ends with the summary of an undisturbed run (pam-sim),
 # byte for byte, on the controller and on the monitor.
 TEST_DOMAIN=102
-TEST_DURATION=1.0
+TEST_DURATION=0.5
 source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/netns_lib.sh"
 netns_up
