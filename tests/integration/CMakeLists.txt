@@ -8,6 +8,13 @@ add_executable(pam_forge forge.cpp)
 target_link_libraries(pam_forge PRIVATE pam_dds CLI11::CLI11 pam_warnings)
 target_include_directories(pam_intruder PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_include_directories(pam_forge PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+# Test tools, at -O1 in an optimised build as the test programs are (tests/CMakeLists.txt, pam_test):
+# 10-11 s each to compile at -O3 (2026-12-24), none of them timed.
+if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
+  foreach(tool pam_inject pam_intruder pam_forge)
+    target_compile_options(${tool} PRIVATE -O1)
+  endforeach()
+endif()
 
 # One ctest per script. Each test has its own DDS domain, rig, run folder, emulator port and live-page
 # port (lib.sh), so the lockstep ones run two at a time under ctest -j2 (tests/README.md, "Tiers").
