@@ -94,11 +94,15 @@ grep -q "security $PAM_KEYSTORE" "$WORK/run.out" || { head -3 "$WORK/run.out"; f
 grep -hE " [1-9][0-9]* (late of|dropped commands)" "$RUN/plant.log" && fail "the plant saw commands it did not expect"
 pass "$ITERATIONS iterations under attack: summary and traces identical to pam-sim, no restart, no dropped command"
 
-# The forged command: security off (the control), then on.
+# The forged command: security off (the control), then on. One iteration of 2 s: pam_forge joins once
+# the plant and the controller are there, and its reader of valve/command must match the controller's
+# writer (discovery and, secured, the handshake: up to 2.3 s seen) while the iteration still runs; with
+# 0.5 s iterations (under a second of run) it once read 0 commands (a fresh clone, 2026-12-24).
+FORGE_SET=(--set trial.duration=2)
 forge_run() {  # off|on IDENTITY: runs one iteration with pam_forge attacking it; its line in $WORK/forge-$1.out
   local d=$WORK/forge-$1 enabled=false
   [ "$1" = on ] && enabled=true
-  "$PAMCTL" run --run-dir "$d" "${COMMON[@]}" --set trial.iterations=1 --set security.enabled=$enabled \
+  "$PAMCTL" run --run-dir "$d" "${COMMON[@]}" "${FORGE_SET[@]}" --set trial.iterations=1 --set security.enabled=$enabled \
     > "$WORK/forge-run-$1.out" 2>&1 &
   local run=$! t=0
   pids+=($run)
@@ -118,6 +122,6 @@ grep -q "^not accepted: " "$WORK/forge-on.out" || fail "security on: the plant t
 ports_of() { grep -o "sent to [0-9]* ports" "$WORK/forge-$1.out"; }
 [ "$(ports_of on)" = "$(ports_of off)" ] || fail "security on: the forgery went to other ports than with security off ($(ports_of on), $(ports_of off))"
 grep -q "no valid command for" "$WORK/forge-on/plant.log" || fail "security on: the plant did not go safe while the controller was stopped"
-"$SIM" "${COMMON[@]}" --iterations 1 --no-traces --out "$WORK/sim1" --quiet > /dev/null 2>&1 || fail "pam-sim failed"
+"$SIM" "${COMMON[@]}" "${FORGE_SET[@]}" --iterations 1 --no-traces --out "$WORK/sim1" --quiet > /dev/null 2>&1 || fail "pam-sim failed"
 same_files "$WORK/sim1/summary.csv" "$WORK/forge-on/controller_summary.csv"
 pass "a forged valve command as raw RTPS (the controller's GUID, the next sequence, the waited-for sample): taken with security off, refused with security on (encrypted payloads), the plant safe, the run as pam-sim's"
