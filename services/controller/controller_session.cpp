@@ -168,8 +168,10 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
     }
   } deactivate{*this};
   const double t0 = port_.now();
-  util::Resend resend(0.05, 0.5);  // the start request: 0, 0.05, 0.15, 0.35 s, then every 0.5 s
-  double last_heard = t0;          // the plant's last status for this start (homing counts as progress)
+  // The start request: 0, 0.05, 0.15 s, then every 0.1 s until the plant runs it (while it homes too: a
+  // plant dedupes copies by request id): a copy lost before the match is followed within 0.1 s of it.
+  util::Resend resend(0.05, 0.1);
+  double last_heard = t0;  // the plant's last status for this start (homing counts as progress)
   bool warned = false;
   double done_seen = -1.0;  // realtime: when the plant said DONE before every sample was answered
   PlantView st;

@@ -796,6 +796,22 @@ TEST(ControllerSession, APlantThatDoesNotAnswerIsAskedAgainAndReported) {
   EXPECT_NEAR(rig.start_times[1] - rig.start_times[0], 0.05, 0.011);
 }
 
+TEST(ControllerSession, AStartRequestIsSentAgainEveryTenthOfASecondUntilThePlantAnswers) {
+  // Copies lost while pam-plant's reader is not matched yet (discovery, the security handshake: up to
+  // 2.3 s seen at start-up): the copy after the match goes out within 0.1 s of it (it waited up to
+  // 0.5 s, every pamctl run that met a slow match paid it; 2026-12-24).
+  const config::Experiment e = experiment("pd-ilc", 1);
+  FakeRig rig(e);
+  rig.plant_silent_iterations = 8;  // the first 8 copies are lost
+  ControllerSession s(e, rig, run_dir("start_cap"), 0);
+  rig.attach(s);
+  EXPECT_EQ(s.run(), 0);
+  ASSERT_GE(rig.start_times.size(), 9u);
+  for (std::size_t i = 1; i < 9; ++i) EXPECT_LE(rig.start_times[i] - rig.start_times[i - 1], 0.1 + 0.011) << i;
+  EXPECT_LE(rig.start_times[8] - rig.start_times[0], 0.8);
+  EXPECT_EQ(rig.stored.size(), 1u);
+}
+
 TEST(ControllerSession, AMemoryRequestLostBeforeDiscoveryIsSentAgainWithinAFewHundredMilliseconds) {
   // The first three copies of the first request go out before pam-memory's reader is matched (start-up):
   // the fourth, 0.35 s after the first, is answered (a fixed interval of 1 s took 3 s).
