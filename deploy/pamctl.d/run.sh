@@ -125,8 +125,10 @@ run() {
     fi
     for s in "${SERVICES[@]}"; do
       [ "$s" = controller ] && continue
-      local code; read_first code "$dir/$s.exit"
-      [ "$s" = foxglove ] && [ "$code" = 0 ] && continue  # optional (above)
+      if [ "$s" = foxglove ]; then  # optional (above)
+        local code; read_first code "$dir/$s.exit"
+        [ "$code" = 0 ] && continue
+      fi
       if [ -f "$dir/$s.exit" ]; then echo "pamctl: $s stopped for good (exit $(cat "$dir/$s.exit")); see pamctl logs $s" >&2; run_dir=$dir; down; exit 1; fi
     done
   done

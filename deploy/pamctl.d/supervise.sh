@@ -1,6 +1,6 @@
 # pamctl's supervisor: run folders, pid files, the heartbeat watch and the restart loop
 # Sourced by deploy/pamctl, which defines what it uses (ROOT, BIN, binary, die, usage_of, SERVICES,
-# RUNS, the options it parsed); not run on its own.
+# RUNS, the options it parsed, shell.sh's helpers); not run on its own.
 
 current_dir() {
   if [ -n "$run_dir" ]; then
@@ -24,42 +24,11 @@ services_of() {
 # Alive: there and not a zombie. A supervisor outlives the `pamctl up` that started it, so its parent
 # is then PID 1, which may reap late: a supervisor that had exited stayed a zombie for 1-2 s in a
 # Firecracker VM (its PID 1 a process API, not an init), and `kill -0` alone made every `pamctl down`
-# wait those seconds out (2.4 s instead of 0.6). (Pure bash: no process started per check.)
+# wait those seconds out (2.4 s instead of 0.6). (No process started per check: shell.sh.)
 alive() {
   [ -n "${1:-}" ] && kill -0 "$1" 2>/dev/null || return 1
-  local stat
-  read -r stat < "/proc/$1/stat" 2>/dev/null || return 1
-  stat=${stat##*) }
-  [ "${stat%% *}" != Z ]
-}
-# The supervisors, their watches and `pamctl run`'s loop start no process to look at a file, a pid or
-# the clock, nor to sleep: each `cat`, `sed`, `stat`, `date` or `sleep` is a fork and an exec (about 4 ms
-# of CPU here), and they added up to 68 ms of CPU a second for the watches of one idle run and about
-# 2 s of CPU for a short `pamctl run`, on the machine that runs the rig's loop (2026-12-24).
-# The first line of FILE into the variable named VAR (empty when FILE is missing or empty).
-read_first() {
-  local -n _rf_out=$1
-  _rf_out=""
-  IFS= read -r _rf_out 2> /dev/null < "$2" || true
-}
-# Sleeps SECONDS (fractions too): read's timeout on a pipe that nobody writes (opened once per shell,
-# inherited by its subshells).
-nap() {
-  [ -n "${PAMCTL_NAP_FD:-}" ] || exec {PAMCTL_NAP_FD}<> <(:)
-  read -r -t "$1" -u "$PAMCTL_NAP_FD" _ || true
-}
-# A process's start time (clock ticks since boot, /proc/PID/stat field 22) into the variable named
-# VAR: with its pid, it names one process for good, where a pid alone may be reused after a reboot or
-# a long time. Empty once it is gone (even between the test and the read).
-start_time_of() {
-  local -n _st_out=$1
-  _st_out=""
-  local line
-  IFS= read -r line 2> /dev/null < "/proc/$2/stat" || return 0
-  line=${line##*) }  # (the name in parentheses may hold spaces; the fields after it do not)
-  local -a field
-  read -r -a field <<< "$line"
-  _st_out=${field[19]:-}
+  local -a f
+  proc_fields f "$1" && [ "${f[0]}" != Z ]
 }
 proc_start() { local t; start_time_of t "$1"; echo "$t"; }
 # Writes PID to FILE, and its start time to FILE.start.
@@ -67,13 +36,14 @@ record_pid() { echo "$2" > "$1"; proc_start "$2" > "$1.start" 2> /dev/null || tr
 # The process FILE names is alive and is the one pamctl started (not another that got its pid
 # since: a stale pid file after a reboot must not make `pamctl down` signal a stranger).
 ours() {
-  local pid want now
+  local pid want
+  local -a f
   read_first pid "$1"
-  alive "$pid" || return 1
+  # alive, and its start time, from one read of /proc/PID/stat
+  [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null && proc_fields f "$pid" && [ "${f[0]}" != Z ] || return 1
   [ -f "$1.start" ] || return 0  # a run folder of an earlier release: the pid alone
   read_first want "$1.start"
-  start_time_of now "$pid"
-  [ "$now" = "$want" ]
+  [ "${f[19]:-}" = "$want" ]
 }
 
 # What a hung service's threads are doing, for its log before it is killed: per thread its name,

@@ -210,9 +210,9 @@ std::optional<ControllerSession::Outcome> ControllerSession::run_iteration(std::
       const bool came_back_latched =
           ours_running && st.state == to_wire(PlantMode::Safe) && latched_reason(st.safe_reason);
       if (st.request_id != start.request_id && !came_back_latched) continue;
-      if (st.state == to_wire(PlantMode::Running)) ours_running = true;
       if (st.state == to_wire(PlantMode::Homing)) last_heard = port_.now();
       if (st.state == to_wire(PlantMode::Running)) {
+        ours_running = true;
         std::lock_guard<std::mutex> lock(mutex_);
         // The silence check counts from the start of running, not from the start request:
         // homing from an end stop takes 5.4 s, which read as "no state for 5 s" (seen in a test).

@@ -2,14 +2,12 @@
 # starts the real services with deploy/pamctl, and stops every process it started on exit,
 # whatever happened. Everything stays on loopback (deploy/profiles/pam_loopback.xml).
 set -uo pipefail
-# A short sleep without starting a process (read's timeout on a pipe nobody writes, as pamctl's nap):
-# the polling loops below and in the tests wait this way, 20 times a second, two tests at a time, and
-# each `sleep` was a fork and an exec (about 4 ms of CPU) taken from the services under test.
-nap() {
-  [ -n "${TEST_NAP_FD:-}" ] || exec {TEST_NAP_FD}<> <(:)
-  read -r -t "$1" -u "$TEST_NAP_FD" _ || true
-}
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+# pamctl's nap (a sleep without starting a process, deploy/pamctl.d/shell.sh): the polling loops below
+# and in the tests wait this way, 20 times a second, two tests at a time, and each `sleep` was a fork and
+# an exec (about 4 ms of CPU) taken from the services under test.
+# shellcheck source=../../deploy/pamctl.d/shell.sh
+source "$ROOT/deploy/pamctl.d/shell.sh"
 BUILD=${PAM_BUILD_DIR:-$ROOT/build}
 export PAM_BIN=$BUILD/services
 PAMCTL=$ROOT/deploy/pamctl
