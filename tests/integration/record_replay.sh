@@ -53,11 +53,20 @@ const summary = fs.readFileSync(`${run}/summary.csv`, "utf8").trim().split("\n")
 if (summary.length !== N) no(`the run's summary has ${summary.length} rows`);
 const per = dec.metrics.length ? dec.metrics[0].samples : 0;
 const want = { "plant/state": per, "valve/command": per, "controller/telemetry": Math.ceil(per / 100), "controller/metrics": 1 };
-for (const [what, w] of Object.entries(want))
+// (plant/state and valve/command: distinct samples; a lockstep resend is a second, equal message on
+// the wire, which the recording keeps, and is counted apart; a repeat that differs is a mismatch)
+let repeats = 0;
+for (const [what, w] of Object.entries(want)) {
+  const c = dec.channels[`pam/${rig}/${what}`];
   for (let k = 1; k <= N; k++) {
-    const got = dec.channels[`pam/${rig}/${what}`].iterations[k] || 0;
-    if (got !== w) no(`${what}: ${got} messages of iteration ${k}, the run had ${w}`);
+    const got = (c.samples ? c.samples[k] : c.iterations[k]) || 0;
+    if (got !== w) no(`${what}: ${got} ${c.samples ? "distinct samples" : "messages"} of iteration ${k}, the run had ${w}`);
   }
+  if (c.samples) {
+    repeats += c.repeats;
+    for (const x of c.conflicts.slice(0, 5)) no(`${what}: a repeat differs from its first copy: ${x}`);
+  }
+}
 for (const r of summary) {
   const m = dec.metrics.find((x) => x.iteration === +r[0]);
   if (!m || Math.abs(m.J - +r[1]) > 1e-8 * Math.abs(+r[1])) no(`iteration ${r[0]}: J ${m && m.J}, summary ${r[1]}`);
@@ -71,7 +80,7 @@ for (let k = 1; k <= N; k++)
   }
 if (bad) { console.log(`${bad} mismatches`); process.exit(1); }
 const total = Object.values(dec.channels).reduce((a, c) => a + c.messages, 0);
-console.log(`${check.channels.length} channels, ${check.schemas.length} schemas (omgidl = idl/), ${total} messages decoded; ${N} x ${per} plant states, commands and flat telemetry, ${N} x ${want["controller/telemetry"]} batches, ${N} summaries as the run; ${traced} trace rows equal`);
+console.log(`${check.channels.length} channels, ${check.schemas.length} schemas (omgidl = idl/), ${total} messages decoded; ${N} x ${per} plant states, commands and flat telemetry (${repeats} lockstep resends, equal to their first copies), ${N} x ${want["controller/telemetry"]} batches, ${N} summaries as the run; ${traced} trace rows equal`);
 JS
 pass "the recording, read by @mcap/core and decoded by Foxglove's omgidl reader: $(cat "$WORK/verdict.out")"
 
