@@ -19,11 +19,18 @@ print_summary() {
            { printf "%5d %10.4g %6s %7s %10.4g %10.4g %10.4g %9.4g %9.4g %8d\n", $1, $2, ($3 ? "yes" : "NO"), ($4 ? "yes" : "NO"), $5, $6, $7, $8, $9, $10 }' "$csv"
 }
 
-# The warnings, errors, exits and restarts in the services' logs since the last look: run's locals dir,
-# watched, look, log_at, restarts and shown (bash's dynamic scope); called in run's loop and once after
-# it with `all`, so that the last lines (the controller's exit) are shown even when it ended between
-# two looks. Each look writes a mark file first (.pamctl-look-0 or -1, in turn); a log older than the
-# other one, the previous look's, has nothing new, and is not measured (no process started for it).
+# The warnings, errors, exits and restarts in the services' logs since the last look, and the live
+# page's and Foxglove's addresses once they are there: run's locals dir, watched, look, log_at, log_fd,
+# log_part, restarts, shown, page_said and ws_said (bash's dynamic scope); called in run's
+# loop and once after it with `all`, so that the last lines (the controller's exit) are shown even when it
+# ended between two looks. Each log is read through a descriptor opened on it once (log_fd: no process
+# started per look; log_at: the bytes an earlier run left in the folder, skipped at the open), complete
+# lines only (a line still being written waits in log_part), at most 64 KiB a look and 5 lines shown per
+# service and look. Each look writes a mark file first (.pamctl-look-0 or -1, in turn); a log older than
+# the other one, the previous look's, has nothing new, and is not read.
+news_re=' (warning|error|critical): |pamctl: .* exited'
+page_re='live page on (http://[^ ]*/)'
+ws_re='foxglove on (ws://[^ ]*)|no Foxglove server'
 show_news() {
   local s since="$dir/.pamctl-look-$((1 - look))"
   for s in "${watched[@]}"; do
@@ -35,15 +42,36 @@ show_news() {
       restarts[$s]=$n
     fi
     [ "${1:-}" != all ] && [ -e "$since" ] && [ "$dir/$s.log" -ot "$since" ] && continue
-    local size; size=$(stat -c %s "$dir/$s.log" 2> /dev/null || echo 0)
-    if [ "$size" -gt "${log_at[$s]:-0}" ]; then
-      local news; news=$(tail -c +$((${log_at[$s]:-0} + 1)) "$dir/$s.log" | head -c 65536 | grep -E " (warning|error|critical): |pamctl: .* exited" | head -n 5)
-      if [ -n "$news" ]; then
-        [ $shown -eq 1 ] && { printf '\r\033[K'; shown=0; }
-        echo "$news" | sed "s/^/$s: /" | cut -c1-200
-      fi
-      log_at[$s]=$size
+    if [ -z "${log_fd[$s]:-}" ]; then
+      [ -f "$dir/$s.log" ] || continue
+      local fd
+      exec {fd}< "$dir/$s.log" || continue
+      log_fd[$s]=$fd
+      # (bytes, not characters: read -N counts characters of the locale)
+      [ "${log_at[$s]:-0}" -gt 0 ] && { LC_ALL=C read -r -N "${log_at[$s]}" -u "$fd" _ || true; }
     fi
+    local line part=${log_part[$s]:-} bytes=0 shown_lines=0
+    while [ $bytes -lt 65536 ] && IFS= read -r -u "${log_fd[$s]}" line; do
+      line=$part$line part=""
+      bytes=$((bytes + ${#line} + 1))
+      # The live page's and the Foxglove server's addresses, as they bound them (or why there is none).
+      if [ "$s" = monitor ] && [ $page_said -eq 0 ] && [[ $line =~ $page_re ]]; then
+        [ $shown -eq 1 ] && { printf '\r\033[K'; shown=0; }
+        echo "pamctl: live page: ${BASH_REMATCH[1]}"
+        page_said=1
+      elif [ "$s" = foxglove ] && [ $ws_said -eq 0 ] && [[ $line =~ $ws_re ]]; then
+        [ $shown -eq 1 ] && { printf '\r\033[K'; shown=0; }
+        if [ -n "${BASH_REMATCH[1]}" ]; then echo "pamctl: foxglove: ${BASH_REMATCH[1]}"; else echo "pamctl: foxglove: none (pamctl logs foxglove says why)"; fi
+        ws_said=1
+      fi
+      if [ $shown_lines -lt 5 ] && [[ $line =~ $news_re ]]; then
+        [ $shown -eq 1 ] && { printf '\r\033[K'; shown=0; }
+        echo "$s: ${line:0:$((198 - ${#s}))}"
+        shown_lines=$((shown_lines + 1))
+      fi
+      line=""
+    done
+    log_part[$s]=$part$line
   done
 }
 
@@ -51,12 +79,14 @@ run() {
   # What an earlier run left in the same folder (pamctl run --run-dir DIR again): its rows are not
   # announced as committed now, and its log is not read as this run's.
   local old_rows=0 old_log=0 s
-  local -A log_at=()
+  local -A log_at=() log_fd=() log_part=()
   if [ -n "$run_dir" ]; then
     [ -f "$run_dir/controller_summary.csv" ] && old_rows=$(($(wc -l < "$run_dir/controller_summary.csv") - 1))
     [ "$old_rows" -ge 0 ] || old_rows=0
-    old_log=$(stat -c %s "$run_dir/controller.log" 2> /dev/null || echo 0)
-    for s in "${SERVICES[@]}"; do log_at[$s]=$(stat -c %s "$run_dir/$s.log" 2> /dev/null || echo 0); done
+    [ -f "$run_dir/controller.log" ] && old_log=$(stat -c %s "$run_dir/controller.log" 2> /dev/null || echo 0)
+    for s in "${SERVICES[@]}"; do
+      [ -f "$run_dir/$s.log" ] && log_at[$s]=$(stat -c %s "$run_dir/$s.log" 2> /dev/null || echo 0)
+    done
   fi
   up || exit $?
   local dir; dir=$(readlink -f "${run_dir:-$RUNS/current}")
@@ -73,31 +103,18 @@ run() {
     for _ in 1 2 3 4 5; do [ -f "$dir/controller.exit" ] && break; nap 0.1; done
     look=$((1 - look))
     echo > "$dir/.pamctl-look-$look"
-    # The live page's address, as the monitor bound it (once it says so).
-    if [ $page_said -eq 0 ] && [ -f "$dir/monitor.log" ]; then
-      local url; url=$(grep -o "live page on http://[^ ]*/" "$dir/monitor.log" 2> /dev/null | head -n 1)
-      if [ -n "$url" ]; then
-        [ $shown -eq 1 ] && { printf '\r\033[K'; shown=0; }
-        echo "pamctl: live page: ${url#live page on }"
-        page_said=1
-      fi
-    fi
-    # The Foxglove server's address, as it bound it (or why there is none).
-    if [ $ws_said -eq 0 ] && [ -f "$dir/foxglove.log" ]; then
-      local ws; ws=$(grep -o "foxglove on ws://[^ ]*" "$dir/foxglove.log" 2> /dev/null | head -n 1)
-      [ -z "$ws" ] && grep -q "no Foxglove server" "$dir/foxglove.log" 2> /dev/null && ws="none (pamctl logs foxglove says why)"
-      if [ -n "$ws" ]; then
-        [ $shown -eq 1 ] && { printf '\r\033[K'; shown=0; }
-        echo "pamctl: foxglove: ${ws#foxglove on }"
-        ws_said=1
-      fi
-    fi
     local rows=0
     [ -f "$dir/controller_summary.csv" ] && line_count rows "$dir/controller_summary.csv" && rows=$((rows - 1))
     if [ "$rows" -gt "$last_rows" ]; then
       [ $shown -eq 1 ] && printf '\r\033[K'
       shown=0
-      tail -n +$((last_rows + 2)) "$dir/controller_summary.csv" | awk -F, -v t=$((SECONDS - t0)) '{ printf "iteration %3d committed  J=%-10.4g max|e1| t>2 s=%-10.4g (%d s)\n", $1, $2, $6, t }'
+      local -a csv=() f
+      local row
+      mapfile -t -s $((last_rows + 1)) -n $((rows - last_rows)) csv < "$dir/controller_summary.csv"
+      for row in "${csv[@]}"; do
+        IFS=, read -r -a f <<< "$row"
+        printf 'iteration %3d committed  J=%-10.4g max|e1| t>2 s=%-10.4g (%d s)\n' "${f[0]}" "${f[1]}" "${f[5]}" $((SECONDS - t0))
+      done
       last_rows=$rows
     fi
     show_news  # warnings, errors and restarts as they happen

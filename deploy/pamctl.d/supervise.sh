@@ -30,9 +30,8 @@ alive() {
   local -a f
   proc_fields f "$1" && [ "${f[0]}" != Z ]
 }
-proc_start() { local t; start_time_of t "$1"; echo "$t"; }
 # Writes PID to FILE, and its start time to FILE.start.
-record_pid() { echo "$2" > "$1"; proc_start "$2" > "$1.start" 2> /dev/null || true; }
+record_pid() { local t; echo "$2" > "$1"; start_time_of t "$2"; echo "$t" > "$1.start" 2> /dev/null || true; }
 # The process FILE names is alive and is the one pamctl started (not another that got its pid
 # since: a stale pid file after a reboot must not make `pamctl down` signal a stranger).
 ours() {
@@ -114,7 +113,7 @@ supervise() {
   trap '[ -n "$child" ] && kill -TERM "$child" 2>/dev/null; [ -n "$watcher" ] && kill "$watcher" 2>/dev/null; wait "$child" 2>/dev/null; rm -f "$dir/.$name.alive-seen"; exit 0' TERM INT
   echo 0 > "$dir/$name.restarts"
   while true; do
-    rm -f "$dir/$name.alive" "$dir/.$name.alive-seen"
+    [ -e "$dir/$name.alive" ] || [ -e "$dir/.$name.alive-seen" ] && rm -f "$dir/$name.alive" "$dir/.$name.alive-seen"
     if [ -n "${PAMCTL_NAP_FD:-}" ]; then  # (nap's pipe is pamctl's, not the service's)
       "$@" {PAMCTL_NAP_FD}>&- >> "$dir/$name.log" 2>&1 &
     else
@@ -129,7 +128,7 @@ supervise() {
     local rc=$?
     kill "$watcher" 2>/dev/null
     wait "$watcher" 2>/dev/null
-    rm -f "$dir/.$name.alive-seen"
+    [ -e "$dir/.$name.alive-seen" ] && rm -f "$dir/.$name.alive-seen"
     [ -e "$dir/.stopping" ] && exit 0
     if [ $rc -eq 0 ] || [ $rc -eq 2 ] || [ $rc -eq 3 ] || [ $rc -eq 4 ]; then
       echo "$rc" > "$dir/$name.exit"
