@@ -55,10 +55,13 @@ int run_operator(const config::Experiment& e, const ServiceOptions& o) {
     std::printf("pam-operator: rig '%s': no latched fault (plant state %u)\n", e.rig.c_str(), st.state());
     return 0;
   }
-  // 2. Clear it: send until the plant publishes a status that is not the latched fault.
+  // 2. Clear it: send until the plant publishes a status that is not the latched fault. The first copy
+  //    once the plant's reader has matched this writer (one written before is lost, and the next went
+  //    out 0.5 s later), or after 0.5 s whatever the match says; then every 0.5 s.
   double sent = -1.0;
+  const double asking = elapsed();
   while (!g_stop && elapsed() < 8.0) {
-    if (sent < 0.0 || elapsed() - sent > 0.5) {
+    if (sent < 0.0 ? cmd_w.matched() > 0 || elapsed() - asking > 0.5 : elapsed() - sent > 0.5) {
       cmd_w.write(c);
       sent = elapsed();
     }
