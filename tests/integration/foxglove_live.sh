@@ -39,9 +39,14 @@ dropped=$(grep -o "stopped: [0-9]* frames sent, [0-9]* dropped" "$WORK/slowfx.lo
 [ "$(grep -c "warning: client .* frames dropped in the last second" "$WORK/slowfx.log")" = 1 ] ||
   { grep "dropped" "$WORK/slowfx.log" | head -5; fail "pam-foxglove did not warn once of the slow client's drops"; }
 
-node - "$WORK/fast.json" "$RUN" $N <<'JS' > "$WORK/verdict.out" || { cat "$WORK/verdict.out"; FAILED=1; fail "what the Foxglove client decoded is not the run"; }
+# An iteration the monitor did not trace (it missed some of its telemetry: summary_unverified.txt; a
+# client's reader in pam-foxglove can match before the monitor's, and the controller starts on the first
+# telemetry reader) is compared with pam-sim's trace of it, which equals the monitor's
+# (Distributed.equivalence).
+run_sim --iterations $N
+node - "$WORK/fast.json" "$RUN" $N "$WORK/sim" <<'JS' > "$WORK/verdict.out" || { cat "$WORK/verdict.out"; FAILED=1; fail "what the Foxglove client decoded is not the run"; }
 const fs = require("fs");
-const [file, run, n] = process.argv.slice(2);
+const [file, run, n, sim] = process.argv.slice(2);
 const N = +n, got = JSON.parse(fs.readFileSync(file));
 let bad = 0;
 const no = (m) => { console.log(m); bad++; };
@@ -54,12 +59,15 @@ const per = Math.round(0.5 / 1e-4);
 const seen = Object.keys(got.states).map(Number).filter((k) => got.states[k][0] !== undefined);
 if (seen.length < 2) no(`the client saw ${seen.length} whole iterations of ${N} (at least 2 wanted) (${Object.keys(got.states)})`);
 let values = 0;
+const simTraced = [];
 for (const k of seen) {
   for (const [what, m] of [["plant/state", got.states[k]], ["telemetry u", got.commands[k] || {}], ["ros2 plant/state", got.ros2States[k] || {}]])
     for (let s = 0; s < per; s++) if (m[s] === undefined) { no(`${what}: iteration ${k} lacks sample ${s}`); break; }
   for (let s = 0; s < per; s++)
     if (got.ros2States[k] && got.ros2States[k][s] !== got.states[k][s]) { no(`iteration ${k} sample ${s}: ros2msg x1 ${got.ros2States[k][s]}, omgidl ${got.states[k][s]}`); break; }
-  for (const l of fs.readFileSync(`${run}/iteration_${k}.csv`, "utf8").trim().split("\n").slice(1)) {
+  const traced = fs.existsSync(`${run}/iteration_${k}.csv`);
+  if (!traced) { simTraced.push(k); if (!fs.readFileSync(`${run}/summary_unverified.txt`, "utf8").includes(`iteration ${k}:`)) no(`no trace of iteration ${k}, and the monitor did not say why`); }
+  for (const l of fs.readFileSync(traced ? `${run}/iteration_${k}.csv` : `${sim}/iteration_${k}.csv`, "utf8").trim().split("\n").slice(1)) {
     const c = l.split(","), s = Math.round(+c[0] / 1e-4);
     const x = got.states[k][s], u = (got.commands[k] || {})[s];
     const close = (a, b) => a !== undefined && Math.abs(a - b) <= 1e-8 * Math.max(1, Math.abs(b));
@@ -69,9 +77,11 @@ for (const k of seen) {
   if (!m || !r || Math.abs(m.J - +r[1]) > 1e-8 * Math.abs(+r[1])) no(`iteration ${k}: J ${m && m.J}, summary ${r && r[1]}`);
 }
 const frames = got.frames["plant/state"], states = Object.values(got.states).reduce((a, m) => a + Object.keys(m).length, 0);
-if (frames !== states) no(`${frames} plant/state frames for ${states} samples (one frame per sample)`);
+// One frame per sample, and a lockstep resend one more (the same value again: foxglove_check.js)
+if (frames !== states + got.repeats) no(`${frames} plant/state frames for ${states} samples and ${got.repeats} resends (one frame per sample)`);
+for (const x of got.repeatConflicts.slice(0, 5)) no(`plant/state: a resend differs from its first frame: ${x}`);
 if (bad) { console.log(`${bad} mismatches`); process.exit(1); }
-console.log(`${got.channels} channels advertised, every schema parsed by Foxglove's omgidl and ros2msg parsers; iterations ${seen.join(",")} whole: ${seen.length} x ${per} states (omgidl = ros2msg) and commands, ${values} trace rows and ${seen.length} J equal to the run's`);
+console.log(`${got.channels} channels advertised, every schema parsed by Foxglove's omgidl and ros2msg parsers; iterations ${seen.join(",")} whole: ${seen.length} x ${per} states (omgidl = ros2msg; ${got.repeats} lockstep resends) and commands, ${values} trace rows and ${seen.length} J equal to the run's${simTraced.length ? ` (iteration ${simTraced.join(",")}: not traced by the monitor, pam-sim's trace)` : ""}`);
 JS
 slow_frames=$(node -e 'const g = JSON.parse(require("fs").readFileSync(process.argv[1])); console.log(Object.values(g.frames).reduce((a, b) => a + b, 0))' "$WORK/slow.json" 2> /dev/null)
 pass "a Foxglove client during the run: $(cat "$WORK/verdict.out"); a client that stopped reading: $dropped frames dropped (${slow_frames:-?} read before it stopped), the other lost none"

@@ -23,7 +23,7 @@ const fail = (m) => { process.stderr.write(`foxglove_check: ${m}\n`); process.ex
 if (!url || !rig || !seconds) fail("usage: foxglove_check.js URL RIG SECONDS [--slow]");
 const slow = mode === "--slow";
 const deadline = Date.now() + 1000 * +seconds;
-const out = { serverInfo: null, channels: 0, states: {}, ros2States: {}, commands: {}, metrics: [], frames: {}, statuses: [] };
+const out = { serverInfo: null, channels: 0, states: {}, repeats: 0, repeatConflicts: [], ros2States: {}, commands: {}, metrics: [], frames: {}, statuses: [] };
 const done = () => { process.stdout.write(JSON.stringify(out) + "\n"); process.exit(0); };
 setTimeout(() => (slow ? done() : fail(`the server did not close the connection within ${seconds} s`)), deadline - Date.now());
 process.on("SIGTERM", () => (slow ? done() : fail("stopped (SIGTERM) before the server closed the connection")));
@@ -83,7 +83,16 @@ function connect() {
     let m;
     try { m = s.decode(data); } catch (e) { fail(`a message of ${s.what} does not decode: ${e.message}`); }
     const k = m.iteration, n = Number(m.sample);
-    if (s.what === "plant/state") (out.states[k] ??= {})[n] = m.x1;
+    if (s.what === "plant/state") {
+      // A lockstep resend (the plant sends a state again when no command came within 0.1 s) is a second
+      // frame of the same sample: counted apart, and it must carry the same value.
+      const st = (out.states[k] ??= {});
+      if (st[n] !== undefined) {
+        out.repeats++;
+        if (st[n] !== m.x1) out.repeatConflicts.push(`${k}/${n}: ${m.x1} after ${st[n]}`);
+      }
+      st[n] = st[n] ?? m.x1;
+    }
     else if (s.what === "ros2:plant/state") (out.ros2States[k] ??= {})[n] = m.x1;
     else if (s.what === "controller/telemetry") // the commands, 100 rows a message (a dashboard may not read valve/command)
       for (let i = 0; i < m.count; i++) (out.commands[k] ??= {})[Number(m.rows[i].sample)] = m.rows[i].u;
