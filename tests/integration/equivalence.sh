@@ -3,6 +3,10 @@
 # variant (robust-1khz.yaml): the monitor's summary.csv and traces and the controller's summary are
 # identical to pam-sim's.
 TEST_DOMAIN=81
+# Trials of 0.2 s (2,000 samples at 0.1 ms; the robust variant 200 at 1 ms), 3 iterations each: what is
+# compared is every sample of every iteration, learned from the one before, which a longer trial only
+# repeats (issue 25: 0.5 s before; the full 7 s trial is Distributed.full_trial's).
+TEST_DURATION=0.2
 source "$(dirname "$0")/lib.sh"
 for law in blf unconstrained fixed-layer pd-ilc; do
   rm -rf "$RUN" "$WORK/sim"
