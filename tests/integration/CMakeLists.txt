@@ -58,11 +58,11 @@ set_tests_properties(Distributed.record_replay Distributed.foxglove_live PROPERT
 # (tests/integration/netns_lib.sh), made and removed by each test; root needed (skipped with a
 # message, exit 77, where namespaces cannot be made). Traffic leaves loopback only on those veths.
 # Each test's namespaces are its own (named by its pid), with their own network stacks, addresses and
-# firewalls, and its own DDS domain: the lockstep ones run beside other tests; the real-time one alone,
-# and multi_host_rigs too (6 s: in a fresh clone beside two others one of its live pages did not
-# answer within 5 s once; alone it never failed).
-pam_service_tests("" 600 TESTS multi_host_simple multi_host_servers multi_host_faults)
-pam_service_tests("" 600 SERIAL TESTS multi_host_rigs multi_host_gateway)
+# firewalls, and its own DDS domain: the lockstep ones run beside other tests, the real-time one alone.
+# (multi_host_rigs ran alone after "no live page" beside other tests: that was its `curl | grep -q`
+# under pipefail, dd4981f, not the load.)
+pam_service_tests("" 600 TESTS multi_host_simple multi_host_servers multi_host_faults multi_host_rigs)
+pam_service_tests("" 600 SERIAL TESTS multi_host_gateway)
 
 # What the longer lockstep tests cost (seconds, in-tree `ctest -j2` on the 2-core VM, 2026-12-21):
 # ctest starts the costliest first, which it otherwise does only from the records of an earlier run
