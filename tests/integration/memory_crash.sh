@@ -8,14 +8,12 @@ source "$(dirname "$0")/lib.sh"
 N=5
 "$PAMCTL" up --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
 # 1. During a commit: the moment the controller finishes iteration 2, it uploads and commits.
-t=0
-until grep -q "iteration 2 done" "$RUN/controller.log" 2> /dev/null; do sleep 0.005; t=$((t + 1)); [ $t -gt 20000 ] && fail "iteration 2 never finished"; done
+wait_line "$RUN/controller.log" "iteration 2 done" 100 0.005 || fail "iteration 2 never finished"
 sleep 0.0$((RANDOM % 5))
 kill -KILL "$(pid_of memory)" || fail "no memory process"
 echo "killed pam-memory around the commit of iteration 2"
 # 2. While idle: in the middle of iteration 4.
-t=0
-until grep -q "iteration 4 started" "$RUN/plant.log" 2> /dev/null; do nap 0.05; t=$((t + 1)); [ $t -gt 2400 ] && fail "iteration 4 never started"; done
+wait_line "$RUN/plant.log" "iteration 4 started" 120 || fail "iteration 4 never started"
 sleep 0.5
 kill -KILL "$(pid_of memory)" || fail "no memory process"
 echo "killed pam-memory while idle in iteration 4"
