@@ -18,10 +18,7 @@ kills=0
 for target in 2 4 6; do
   # Wait until the plant runs iteration `target`, then kill at a random moment inside it
   # (an iteration of 1.5 s, 15,000 samples, takes about 3 s here, secured: issue 25).
-  t=0
-  until grep -q "iteration $target started" "$RUN/plant.log" 2> /dev/null; do
-    nap 0.05; t=$((t + 1)); [ $t -gt 2400 ] && fail "iteration $target never started"
-  done
+  wait_line "$RUN/plant.log" "iteration $target started" 120 || fail "iteration $target never started"
   sleep "0.$((RANDOM % 9 + 1))"
   pid=$(pid_of controller)
   alive=$(kill -0 "$pid" 2> /dev/null && echo yes)

@@ -51,10 +51,11 @@ pid_of() { cat "$RUN/$1.pid" 2> /dev/null; }
 # Waits (at most $2 s) until file $1 exists.
 wait_file() { local t=0; while [ ! -e "$1" ]; do nap 0.1; t=$((t + 1)); [ $t -gt $(($2 * 10)) ] && return 1; done; return 0; }
 # Waits (at most $3 whole seconds, looking every $4 s, default 0.05) until a line of file $1 holds the
-# text $2, reading the file through one descriptor (only what is new at each look, no process started:
+# text $2 (^TEXT: begins with it), reading the file through one descriptor (only what is new at each look, no process started:
 # a grep and a sleep per look, 200 looks a second, took 0.8 s of CPU a second from the services under test).
 wait_line() {
-  local file=$1 text=$2 every=${4:-0.05} fd line part=""
+  local file=$1 text=$2 every=${4:-0.05} fd line part="" head=""
+  [[ $text == ^* ]] && { head=${text#^}; text=""; }
   local deadline=$((${EPOCHREALTIME/./} + $3 * 1000000))
   until [ -e "$file" ]; do
     nap "$every"
@@ -64,7 +65,7 @@ wait_line() {
   while true; do
     while IFS= read -r -u "$fd" line; do
       line=$part$line part=""
-      [[ $line == *"$text"* ]] && { exec {fd}<&-; return 0; }
+      if [ -n "$head" ]; then [[ $line == "$head"* ]]; else [[ $line == *"$text"* ]]; fi && { exec {fd}<&-; return 0; }
       line=""
     done
     part+=$line  # (a line still being written: its rest comes with a later read)

@@ -49,7 +49,9 @@ grep -q "iteration 2: no valid command for" "$WORK/rig/plant.log" || fail "the p
 worst=$(grep -o "no valid command for [0-9.]* s" "$WORK/rig/plant.log" | awk '{ if ($5 > m) m = $5 } END { print m }')
 awk -v w="$worst" 'BEGIN { exit !(w < 0.7) }' || fail "the watchdog took $worst s (deadline 0.5 s)"
 # The controller reran it.
-grep -Eq "iteration 2: .*(rerunning it|restarting it)" "$WORK/control/controller.log" || fail "the controller did not rerun iteration 2"
+# (It hears the plant's safe status, "iteration 2: ... rerunning it", or, when the partition held that
+# back too, 5 s of silence: "no state from pam-plant for 5 s in iteration 2; restarting it".)
+grep -Eq "iteration 2: .*rerunning it|in iteration 2; restarting it" "$WORK/control/controller.log" || fail "the controller did not rerun iteration 2"
 # Every iteration committed once, intact.
 "$MEMORY" list --database "$WORK/control/memory.sqlite" --lineage 1 > "$WORK/list.txt" || fail "pam-memory list"
 [ "$(grep -c '^  iteration' "$WORK/list.txt")" = "$N" ] || { cat "$WORK/list.txt"; fail "not exactly $N iterations in the store"; }

@@ -67,7 +67,7 @@ for h in rig dashboard; do host_pamctl "$h" down --run-dir "$WORK/$h" > /dev/nul
 grep -q "iteration 2: no valid command for" "$WORK/rig/plant.log" || fail "the plant did not go safe in iteration 2"
 worst=$(grep "iteration 2: no valid command for" "$WORK/rig/plant.log" | grep -o "for [0-9.]* s" | awk '{ if ($2 > m) m = $2 } END { print m }')
 awk -v w="$worst" 'BEGIN { exit !(w < 0.035) }' || fail "the watchdog took $worst s (deadline 25 ms)"
-grep -Eq "iteration 2: .*(rerunning it|restarting it)" "$WORK/control/controller.log" || fail "the controller did not rerun iteration 2"
+grep -Eq "iteration 2: .*rerunning it|in iteration 2; restarting it" "$WORK/control/controller.log" || fail "the controller did not rerun iteration 2"
 "$MEMORY" list --database "$WORK/control/memory.sqlite" --lineage 1 > "$WORK/list.txt" || fail "pam-memory list"
 [ "$(grep -c '^  iteration' "$WORK/list.txt")" = "$N" ] || { cat "$WORK/list.txt"; fail "not exactly $N iterations in the store"; }
 [ "$(($(wc -l < "$WORK/control/controller_summary.csv") - 1))" = "$N" ] || fail "the controller's summary does not have $N rows"

@@ -104,13 +104,9 @@ EOF2
   echo "partition rig | control for $1 s"
 }
 
-# Waits until file $1 has a line matching $2 (grep -E), at most $3 s; fails with $4 otherwise.
-wait_log() {
-  local t=0
-  until grep -Eq -- "$2" "$1" 2> /dev/null; do
-    nap 0.05; t=$((t + 1)); [ $t -gt $(($3 * 20)) ] && fail "$4"
-  done
-}
+# Waits until file $1 has a line holding $2 (a text; ^ at its start: a line that begins with it), at
+# most $3 s; fails with $4 otherwise. (wait_line of lib.sh: no process started per look.)
+wait_log() { wait_line "$1" "$2" "$3" || fail "$4"; }
 
 # Waits for the background pamctl run $1 (at most $2 s, then it is stopped and the test fails);
 # its exit code in RUN_RC.
