@@ -41,9 +41,12 @@ fuzz_run() {
   # -timeout: an input that takes 10 s is a hang; -malloc_limit_mb: one allocation of 256 MiB is a
   # bug in any of these harnesses (their shapes are small); -len_control=0: longer inputs at once
   # (most harnesses read a script of steps, and a 15 s run would otherwise stay at a few bytes).
+  # -max_total_time=SECONDS-1: libFuzzer stops once the whole seconds since its start exceed it
+  # (seconds are truncated), so SECONDS itself ran a second more: "Done N runs in 16 second(s)" for
+  # 15, and 15 s with 14 (2026-12-25).
   (cd "$dir" && TMPDIR="$dir/tmp" ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=0 \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    "${FUZZ_BIN:-$OUT/build/tests/fuzz}/fuzz_$t" "$corpus" "$seeds" -max_total_time="$seconds" -timeout=10 -len_control=0 "${dict[@]}" \
+    "${FUZZ_BIN:-$OUT/build/tests/fuzz}/fuzz_$t" "$corpus" "$seeds" -max_total_time="$((seconds > 1 ? seconds - 1 : seconds))" -timeout=10 -len_control=0 "${dict[@]}" \
     -malloc_limit_mb=256 -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$dir/" >"$dir/log" 2>&1)
   echo $? >"$dir/rc"
 }
