@@ -50,9 +50,8 @@ show_news() {
       # (bytes, not characters: read -N counts characters of the locale)
       [ "${log_at[$s]:-0}" -gt 0 ] && { LC_ALL=C read -r -N "${log_at[$s]}" -u "$fd" _ || true; }
     fi
-    local line part=${log_part[$s]:-} bytes=0 shown_lines=0
-    while [ $bytes -lt 65536 ] && IFS= read -r -u "${log_fd[$s]}" line; do
-      line=$part$line part=""
+    local line bytes=0 shown_lines=0
+    while [ $bytes -lt 65536 ] && next_line "${log_fd[$s]}" line "log_part[$s]"; do
       bytes=$((bytes + ${#line} + 1))
       # The live page's and the Foxglove server's addresses, as they bound them (or why there is none).
       if [ "$s" = monitor ] && [ $page_said -eq 0 ] && [[ $line =~ $page_re ]]; then
@@ -69,9 +68,7 @@ show_news() {
         echo "$s: ${line:0:$((198 - ${#s}))}"
         shown_lines=$((shown_lines + 1))
       fi
-      line=""
     done
-    log_part[$s]=$part$line
   done
 }
 

@@ -37,3 +37,17 @@ start_time_of() {
   proc_fields f "$2" && _st_out=${f[19]:-}
   return 0
 }
+# The next whole line from descriptor FD (a file opened once and read on as it grows) into the variable
+# named VAR; false at the end of what is written so far, a line still being written kept in the variable
+# named PART (a line, or an element such as 'parts[monitor]') until its end comes.
+next_line() {
+  local -n _nl_out=$2 _nl_part=$3
+  local _nl_line
+  if IFS= read -r -u "$1" _nl_line; then
+    _nl_out=$_nl_part$_nl_line
+    _nl_part=""
+    return 0
+  fi
+  _nl_part+=$_nl_line
+  return 1
+}

@@ -51,26 +51,24 @@ pid_of() { cat "$RUN/$1.pid" 2> /dev/null; }
 # Waits (at most $2 s) until file $1 exists.
 wait_file() { local t=0; while [ ! -e "$1" ]; do nap 0.1; t=$((t + 1)); [ $t -gt $(($2 * 10)) ] && return 1; done; return 0; }
 # Waits (at most $3 whole seconds, looking every $4 s, default 0.05) until a line of file $1 holds the
-# text $2 (^TEXT: begins with it), reading the file through one descriptor (only what is new at each look, no process started:
-# a grep and a sleep per look, 200 looks a second, took 0.8 s of CPU a second from the services under test).
+# text $2 (^TEXT: begins with it), reading the file through one descriptor, only what is new at each look
+# (shell.sh's next_line): no process started, where a grep and a sleep per look, 200 looks a second, took
+# 0.8 s of CPU a second from the services under test.
 wait_line() {
   local file=$1 text=$2 every=${4:-0.05} fd line part="" head=""
   [[ $text == ^* ]] && { head=${text#^}; text=""; }
-  local deadline=$((${EPOCHREALTIME/./} + $3 * 1000000))
+  local deadline=$((${EPOCHREALTIME/[.,]/} + $3 * 1000000))  # (microseconds; the locale's decimal mark)
   until [ -e "$file" ]; do
     nap "$every"
-    [ "${EPOCHREALTIME/./}" -lt "$deadline" ] || return 1
+    [ "${EPOCHREALTIME/[.,]/}" -lt "$deadline" ] || return 1
   done
   exec {fd}< "$file"
   while true; do
-    while IFS= read -r -u "$fd" line; do
-      line=$part$line part=""
+    while next_line "$fd" line part; do
       if [ -n "$head" ]; then [[ $line == "$head"* ]]; else [[ $line == *"$text"* ]]; fi && { exec {fd}<&-; return 0; }
-      line=""
     done
-    part+=$line  # (a line still being written: its rest comes with a later read)
     nap "$every"
-    [ "${EPOCHREALTIME/./}" -lt "$deadline" ] || { exec {fd}<&-; return 1; }
+    [ "${EPOCHREALTIME/[.,]/}" -lt "$deadline" ] || { exec {fd}<&-; return 1; }
   done
 }
 committed() { [ -f "$RUN/controller_summary.csv" ] && echo $(($(wc -l < "$RUN/controller_summary.csv") - 1)) || echo 0; }
