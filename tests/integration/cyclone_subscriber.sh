@@ -35,12 +35,17 @@ for (let k = 1; k <= N; k++)
 const per = trace[1].length;
 function check(file, fields, what) {
   const c = cols(`${dir}/${file}`), rows = csv(`${dir}/${file}`);
-  const seen = {};
+  // Distinct samples per iteration: a lockstep resend (the plant sends a state again after 0.1 s without a
+  // command, the controller answers it again) is a second message of its sample on the wire, counted
+  // apart; like every row, it must carry pam-sim's values for that sample.
+  const seen = {}, got = new Set();
+  let repeats = 0;
   for (const r of rows) {
     const v = Object.fromEntries(c.map((name, i) => [name, +r[i]]));
     const k = v.iteration, s = v.sample;
     if (!(k >= 1 && k <= N && s >= 0 && s < per)) { report(`${what}: iteration ${k} sample ${s} out of range`); continue; }
-    seen[k] = (seen[k] || 0) + 1;
+    if (got.has(`${k}/${s}`)) repeats++;
+    else { got.add(`${k}/${s}`); seen[k] = (seen[k] || 0) + 1; }
     if ("t" in v && !near(v.t, s * Ts, 1e-9)) report(`${what} ${k}/${s}: t ${v.t}`);
     for (const f of fields) if (!near(v[f], trace[k][s][f])) report(`${what} ${k}/${s}: ${f} ${v[f]}, pam-sim ${trace[k][s][f]}`);
   }
@@ -52,7 +57,7 @@ function check(file, fields, what) {
   if (!(first <= 2)) report(`${what}: first sample in iteration ${first}, expected by iteration 2`);
   for (let k = first + 1; k <= N; k++) if (seen[k] !== per) report(`${what}: ${seen[k] || 0} of ${per} samples of iteration ${k}`);
   firsts[what] = first;
-  return `${what} ${rows.length} (whole from iteration ${first + 1})`;
+  return `${what} ${rows.length} (whole from iteration ${first + 1}${repeats ? `, ${repeats} lockstep resends` : ""})`;
 }
 const out = [
   check("plant_state.csv", ["x1", "x2"], "plant/state"),
