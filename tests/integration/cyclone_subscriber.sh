@@ -17,9 +17,10 @@ trap 'kill $cyc 2> /dev/null; cleanup' EXIT
   { cat "$WORK/run.out"; fail "pamctl run failed"; }
 wait $cyc || { cat "$WORK/cyclone.err"; fail "the Cyclone subscriber did not get the $N iteration summaries"; }
 run_sim --iterations $N --trace-period 0
-node - "$WORK/cyclone" "$WORK/sim" "$RUN" $N <<'JS' > "$WORK/compare.out" || { head -30 "$WORK/compare.out"; fail "what Cyclone received differs from the run"; }
+node - "$WORK/cyclone" "$WORK/sim" "$RUN" $N "$ROOT/tests/tools/sample_count.js" <<'JS' > "$WORK/compare.out" || { head -30 "$WORK/compare.out"; fail "what Cyclone received differs from the run"; }
 const fs = require("fs");
-const [dir, sim, run, n] = process.argv.slice(2);
+const [dir, sim, run, n, sampleCount] = process.argv.slice(2);
+const { SampleCount } = require(sampleCount);
 const N = +n, Ts = 1e-4;
 const csv = (f) => fs.readFileSync(f, "utf8").trim().split("\n").slice(1).map((l) => l.split(","));
 const cols = (f) => fs.readFileSync(f, "utf8").split("\n")[0].split(",");
@@ -35,17 +36,14 @@ for (let k = 1; k <= N; k++)
 const per = trace[1].length;
 function check(file, fields, what) {
   const c = cols(`${dir}/${file}`), rows = csv(`${dir}/${file}`);
-  // Distinct samples per iteration: a lockstep resend (the plant sends a state again after 0.1 s without a
-  // command, the controller answers it again) is a second message of its sample on the wire, counted
-  // apart; like every row, it must carry pam-sim's values for that sample.
-  const seen = {}, got = new Set();
-  let repeats = 0;
+  // Distinct samples per iteration, a lockstep resend apart (tests/tools/sample_count.js); like every row,
+  // a resend must carry pam-sim's values for its sample, and its first copy's.
+  const count = new SampleCount();
   for (const r of rows) {
     const v = Object.fromEntries(c.map((name, i) => [name, +r[i]]));
     const k = v.iteration, s = v.sample;
     if (!(k >= 1 && k <= N && s >= 0 && s < per)) { report(`${what}: iteration ${k} sample ${s} out of range`); continue; }
-    if (got.has(`${k}/${s}`)) repeats++;
-    else { got.add(`${k}/${s}`); seen[k] = (seen[k] || 0) + 1; }
+    count.add(k, s, r.join(","));
     if ("t" in v && !near(v.t, s * Ts, 1e-9)) report(`${what} ${k}/${s}: t ${v.t}`);
     for (const f of fields) if (!near(v[f], trace[k][s][f])) report(`${what} ${k}/${s}: ${f} ${v[f]}, pam-sim ${trace[k][s][f]}`);
   }
@@ -53,11 +51,13 @@ function check(file, fields, what) {
   // two on a loaded machine, longer than an iteration here: seen in a fresh clone, matched at iteration
   // 2 sample 500), at the latest in iteration 2: from the iteration after it on, every sample (reliable
   // readers).
+  const seen = count.distinct;
+  for (const x of count.conflicts.slice(0, 5)) report(`${what}: a resend differs from its first copy: ${x}`);
   const first = Math.min(...Object.keys(seen).map(Number));
   if (!(first <= 2)) report(`${what}: first sample in iteration ${first}, expected by iteration 2`);
   for (let k = first + 1; k <= N; k++) if (seen[k] !== per) report(`${what}: ${seen[k] || 0} of ${per} samples of iteration ${k}`);
   firsts[what] = first;
-  return `${what} ${rows.length} (whole from iteration ${first + 1}${repeats ? `, ${repeats} lockstep resends` : ""})`;
+  return `${what} ${rows.length} (whole from iteration ${first + 1}${count.repeats ? `, ${count.repeats} lockstep resends` : ""})`;
 }
 const out = [
   check("plant_state.csv", ["x1", "x2"], "plant/state"),

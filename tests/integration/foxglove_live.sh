@@ -78,10 +78,10 @@ for (const k of seen) {
 }
 const frames = got.frames["plant/state"], states = Object.values(got.states).reduce((a, m) => a + Object.keys(m).length, 0);
 // One frame per sample, and a lockstep resend one more (the same value again: foxglove_check.js)
-if (frames !== states + got.repeats) no(`${frames} plant/state frames for ${states} samples and ${got.repeats} resends (one frame per sample)`);
-for (const x of got.repeatConflicts.slice(0, 5)) no(`plant/state: a resend differs from its first frame: ${x}`);
+if (frames !== states + got.stateCount.repeats) no(`${frames} plant/state frames for ${states} samples and ${got.stateCount.repeats} resends (one frame per sample)`);
+for (const x of got.stateCount.conflicts.slice(0, 5)) no(`plant/state: a resend differs from its first frame: ${x}`);
 if (bad) { console.log(`${bad} mismatches`); process.exit(1); }
-console.log(`${got.channels} channels advertised, every schema parsed by Foxglove's omgidl and ros2msg parsers; iterations ${seen.join(",")} whole: ${seen.length} x ${per} states (omgidl = ros2msg; ${got.repeats} lockstep resends) and commands, ${values} trace rows and ${seen.length} J equal to the run's${simTraced.length ? ` (iteration ${simTraced.join(",")}: not traced by the monitor, pam-sim's trace)` : ""}`);
+console.log(`${got.channels} channels advertised, every schema parsed by Foxglove's omgidl and ros2msg parsers; iterations ${seen.join(",")} whole: ${seen.length} x ${per} states (omgidl = ros2msg; ${got.stateCount.repeats} lockstep resends) and commands, ${values} trace rows and ${seen.length} J equal to the run's${simTraced.length ? ` (iteration ${simTraced.join(",")}: not traced by the monitor, pam-sim's trace)` : ""}`);
 JS
 slow_frames=$(node -e 'const g = JSON.parse(require("fs").readFileSync(process.argv[1])); console.log(Object.values(g.frames).reduce((a, b) => a + b, 0))' "$WORK/slow.json" 2> /dev/null)
 pass "a Foxglove client during the run: $(cat "$WORK/verdict.out"); a client that stopped reading: $dropped frames dropped (${slow_frames:-?} read before it stopped), the other lost none"

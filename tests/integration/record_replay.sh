@@ -59,12 +59,12 @@ let repeats = 0;
 for (const [what, w] of Object.entries(want)) {
   const c = dec.channels[`pam/${rig}/${what}`];
   for (let k = 1; k <= N; k++) {
-    const got = (c.samples ? c.samples[k] : c.iterations[k]) || 0;
+    const got = (c.samples ? c.samples.distinct[k] : c.iterations[k]) || 0;
     if (got !== w) no(`${what}: ${got} ${c.samples ? "distinct samples" : "messages"} of iteration ${k}, the run had ${w}`);
   }
   if (c.samples) {
-    repeats += c.repeats;
-    for (const x of c.conflicts.slice(0, 5)) no(`${what}: a repeat differs from its first copy: ${x}`);
+    repeats += c.samples.repeats;
+    for (const x of c.samples.conflicts.slice(0, 5)) no(`${what}: a repeat differs from its first copy: ${x}`);
   }
 }
 for (const r of summary) {

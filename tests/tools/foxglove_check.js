@@ -17,13 +17,15 @@ const { parseIDL } = require("@foxglove/omgidl-parser");
 const { MessageReader } = require("@foxglove/omgidl-serialization");
 const { parse: parseRosmsg } = require("@foxglove/rosmsg");
 const { MessageReader: Ros2Reader } = require("@foxglove/rosmsg2-serialization");
+const { SampleCount } = require("./sample_count.js");
 
 const [url, rig, seconds, mode] = process.argv.slice(2);
 const fail = (m) => { process.stderr.write(`foxglove_check: ${m}\n`); process.exit(1); };
 if (!url || !rig || !seconds) fail("usage: foxglove_check.js URL RIG SECONDS [--slow]");
 const slow = mode === "--slow";
 const deadline = Date.now() + 1000 * +seconds;
-const out = { serverInfo: null, channels: 0, states: {}, repeats: 0, repeatConflicts: [], ros2States: {}, commands: {}, metrics: [], frames: {}, statuses: [] };
+const stateCount = new SampleCount();
+const out = { serverInfo: null, channels: 0, states: {}, stateCount, ros2States: {}, commands: {}, metrics: [], frames: {}, statuses: [] };
 const done = () => { process.stdout.write(JSON.stringify(out) + "\n"); process.exit(0); };
 setTimeout(() => (slow ? done() : fail(`the server did not close the connection within ${seconds} s`)), deadline - Date.now());
 process.on("SIGTERM", () => (slow ? done() : fail("stopped (SIGTERM) before the server closed the connection")));
@@ -84,14 +86,8 @@ function connect() {
     try { m = s.decode(data); } catch (e) { fail(`a message of ${s.what} does not decode: ${e.message}`); }
     const k = m.iteration, n = Number(m.sample);
     if (s.what === "plant/state") {
-      // A lockstep resend (the plant sends a state again when no command came within 0.1 s) is a second
-      // frame of the same sample: counted apart, and it must carry the same value.
-      const st = (out.states[k] ??= {});
-      if (st[n] !== undefined) {
-        out.repeats++;
-        if (st[n] !== m.x1) out.repeatConflicts.push(`${k}/${n}: ${m.x1} after ${st[n]}`);
-      }
-      st[n] = st[n] ?? m.x1;
+      // (a lockstep resend is a second frame of its sample: counted apart, equal to the first: sample_count.js)
+      if (stateCount.add(k, n, String(m.x1))) (out.states[k] ??= {})[n] = m.x1;
     }
     else if (s.what === "ros2:plant/state") (out.ros2States[k] ??= {})[n] = m.x1;
     else if (s.what === "controller/telemetry") // the commands, 100 rows a message (a dashboard may not read valve/command)

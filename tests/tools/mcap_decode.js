@@ -4,10 +4,8 @@
 // and Foxglove's own OMG IDL parser and CDR reader (@foxglove/omgidl-parser,
 // @foxglove/omgidl-serialization: what Foxglove uses for "omgidl"/"cdr" channels), each channel with
 // its schema's text only. Prints JSON: per channel the schema's name and text, and per iteration the
-// message count, and for the per-sample topics (plant/state, valve/command) the distinct samples per
-// iteration (`samples`) and the repeats: a lockstep resend (a plant state sent again when no command came
-// in time, the same command answered again) is a real second message on the wire, and a repeat that
-// differs from its first copy is listed in `conflicts`; every controller/metrics message; the plant
+// message count, and for the per-sample topics (plant/state, valve/command) `samples`: the distinct
+// samples per iteration, the lockstep resends and any that differs from its first copy (sample_count.js); every controller/metrics message; the plant
 // states as {iteration: {sample: x1}}; the Statistics' message count. Exit 1 (message on stderr) if anything does not decode, or if the
 // indexes do not lead to every message the Statistics count.
 //   usage: node tests/tools/mcap_decode.js FILE
@@ -18,6 +16,7 @@ const { loadDecompressHandlers } = require("@mcap/support");
 const fileReadable = require("./file_readable.js");
 const { parseIDL } = require("@foxglove/omgidl-parser");
 const { MessageReader } = require("@foxglove/omgidl-serialization");
+const { SampleCount } = require("./sample_count.js");
 
 const fail = (m) => { process.stderr.write(`mcap_decode: ${m}\n`); process.exit(1); };
 const file = process.argv[2];
@@ -28,7 +27,6 @@ async function main() {
   const reader = await McapIndexedReader.Initialize({ readable, decompressHandlers: await loadDecompressHandlers() });
   const out = { channels: {}, metrics: [], states: {}, messages: 0, statisticsMessages: null };
   const decoders = new Map();
-  const firsts = {};
   for (const ch of reader.channelsById.values()) {
     const s = reader.schemasById.get(ch.schemaId);
     if (!s) fail(`channel ${ch.topic}: no schema ${ch.schemaId}`);
@@ -37,7 +35,7 @@ async function main() {
       decoders.set(ch.id, new MessageReader(s.name, parseIDL(text)));
     } catch (e) { fail(`channel ${ch.topic}: schema ${s.name} does not parse: ${e.message}`); }
     out.channels[ch.topic] = { schema: s.name, encoding: s.encoding, messageEncoding: ch.messageEncoding, text, iterations: {}, messages: 0 };
-    if (/\/(plant\/state|valve\/command)$/.test(ch.topic)) Object.assign(out.channels[ch.topic], { samples: {}, repeats: 0, conflicts: [] });
+    if (/\/(plant\/state|valve\/command)$/.test(ch.topic)) out.channels[ch.topic].samples = new SampleCount();
   }
   for await (const rec of reader.readMessages()) {
     const ch = reader.channelsById.get(rec.channelId);
@@ -46,17 +44,7 @@ async function main() {
     const c = out.channels[ch.topic];
     c.messages++;
     c.iterations[m.iteration ?? "-"] = (c.iterations[m.iteration ?? "-"] || 0) + 1;
-    if (c.samples) {  // per sample: the first copy's values, to which a repeat must be equal
-      const seen = (firsts[ch.topic] ??= {}), key = `${m.iteration}/${m.sample}`;
-      const values = JSON.stringify(m, (k, v) => (typeof v === "bigint" ? v.toString() : v));
-      if (seen[key] === undefined) {
-        seen[key] = values;
-        c.samples[m.iteration] = (c.samples[m.iteration] || 0) + 1;
-      } else {
-        c.repeats++;
-        if (seen[key] !== values) c.conflicts.push(`${key}: ${values} after ${seen[key]}`);
-      }
-    }
+    if (c.samples) c.samples.add(m.iteration, m.sample, JSON.stringify(m, (k, v) => (typeof v === "bigint" ? v.toString() : v)));
     out.messages++;
     if (ch.topic.endsWith("/controller/metrics")) out.metrics.push({ iteration: m.iteration, J: m.J, samples: Number(m.samples) });
     if (ch.topic.endsWith("/plant/state")) (out.states[m.iteration] ??= {})[Number(m.sample)] = m.x1;
