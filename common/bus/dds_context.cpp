@@ -142,6 +142,7 @@ DdsContext::DdsContext(const DdsOptions& options, const std::string& name) {
   if (const std::string w = expiry_warning(options.security); !w.empty()) spdlog::warn("{}", w);
   apply_security(options.security, qos);
   register_type_objects();
+  qos.name(name);  // what other participants' discovery calls this one (ReaderRoster)
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), qos, options.listener,
                                              fdds::StatusMask::none());
   if (!participant_)
@@ -209,7 +210,8 @@ void keep_all(Qos& qos) {
 }
 }  // namespace
 
-fdds::DataWriter* DdsContext::make_writer(fdds::Topic* topic, const std::string& profile, History history) {
+fdds::DataWriter* DdsContext::make_writer(fdds::Topic* topic, const std::string& profile, History history,
+                                          fdds::DataWriterListener* listener) {
   auto* pub = profile == kTransferProfile ? transfer_publisher_ : publisher_;
   fdds::DataWriterQos qos;
   if (pub->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
@@ -218,7 +220,8 @@ fdds::DataWriter* DdsContext::make_writer(fdds::Topic* topic, const std::string&
     keep_all(qos);
     qos.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(1, 0);
   }
-  auto* w = pub->create_datawriter(topic, qos);
+  auto* w = listener ? pub->create_datawriter(topic, qos, listener, fdds::StatusMask::publication_matched())
+                     : pub->create_datawriter(topic, qos);
   if (!w) throw DdsError("dds: cannot create a writer of " + topic->get_name() + " with profile '" + profile + "'");
   return w;
 }

@@ -154,6 +154,7 @@ class Reader {
 
 class DdsContext {
  public:
+  // `name` is the participant's name in discovery (what ReaderRoster and DDS tools see) and in errors.
   DdsContext(const DdsOptions& options, const std::string& name);
   ~DdsContext();
   DdsContext(const DdsContext&) = delete;
@@ -161,11 +162,13 @@ class DdsContext {
 
   // A writer/reader of a row's topic for `rig` (common/bus/topic_table.hpp), with the row's profile:
   // what every service uses. DdsError when PubSubType is not the row's type.
+  // `listener`, when given, hears the writer's matches from its creation on (ReaderRoster).
   template <typename PubSubType>
   Writer<typename PubSubType::type> writer(const TopicRow& row, const std::string& rig,
-                                           History history = History::Profile) {
+                                           History history = History::Profile,
+                                           fdds::DataWriterListener* listener = nullptr) {
     check_type(row, PubSubType().getName());
-    return writer<PubSubType>(row.name(rig), row.profile, history);
+    return writer<PubSubType>(row.name(rig), row.profile, history, listener);
   }
   template <typename PubSubType>
   Reader<typename PubSubType::type> reader(const TopicRow& row, const std::string& rig,
@@ -178,8 +181,9 @@ class DdsContext {
   // A writer/reader of topic `topic_name` with the data_writer/data_reader profile `profile`.
   template <typename PubSubType>
   Writer<typename PubSubType::type> writer(const std::string& topic_name, const std::string& profile,
-                                           History history = History::Profile) {
-    return Writer<typename PubSubType::type>(make_writer(topic<PubSubType>(topic_name), profile, history));
+                                           History history = History::Profile,
+                                           fdds::DataWriterListener* listener = nullptr) {
+    return Writer<typename PubSubType::type>(make_writer(topic<PubSubType>(topic_name), profile, history, listener));
   }
   template <typename PubSubType>
   Reader<typename PubSubType::type> reader(const std::string& topic_name, const std::string& profile,
@@ -232,7 +236,8 @@ class DdsContext {
 
  private:
   static void check_type(const TopicRow& row, const char* type);
-  fdds::DataWriter* make_writer(fdds::Topic* topic, const std::string& profile, History history);
+  fdds::DataWriter* make_writer(fdds::Topic* topic, const std::string& profile, History history,
+                                fdds::DataWriterListener* listener);
   fdds::DataReader* make_reader(fdds::Topic* topic, const std::string& profile, Transport transport, History history);
 
   fdds::DomainParticipant* participant_ = nullptr;

@@ -90,7 +90,13 @@ up() {
   for s in "${SERVICES[@]}"; do
     local args=("${common[@]}")
     [ "$s" = memory ] && args+=(--database "$db")
-    [ "$s" = controller ] && [ ${#record[@]} -gt 0 ] && args+=(--wait-readers 2)  # the monitor and the recorder
+    if [ "$s" = controller ]; then
+      # Before its first iteration the controller waits (at most 10 s) for these readers of its telemetry
+      # by name, not for any reader: a Foxglove client's reader in pam-foxglove could match first, and
+      # the monitor then missed the start of iteration 1.
+      case " ${SERVICES[*]} " in *" monitor "*) args+=(--wait-for pam-monitor) ;; esac
+      [ ${#record[@]} -gt 0 ] && args+=(--wait-readers 2 --wait-for "pam-topic record")  # and the recorder
+    fi
     supervise "$s" "$dir" "$(binary "$s")" "${args[@]}" &
     record_pid "$dir/$s.super" $!
   done

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <thread>
 
+#include "bus/reader_roster.hpp"
 #include "bus/topics.hpp"
 #include "pam_memoryPubSubTypes.h"
 #include "pam_plantPubSubTypes.h"
@@ -26,10 +27,17 @@
 namespace pam::services {
 namespace {
 
+// The service's DDS options with the roster as the participant's listener (the names of the
+// participants discovered, for telemetry_reader_of).
+bus::DdsOptions with_listener(bus::DdsOptions o, bus::ReaderRoster* roster) {
+  o.listener = roster;
+  return o;
+}
+
 class DdsControllerPort final : public ControllerPort {
  public:
   DdsControllerPort(const config::Experiment& e, const ServiceOptions& o)
-      : ctx_(o.dds, "pam-controller"),
+      : ctx_(with_listener(o.dds, &telemetry_roster_), "pam-controller"),
         state_r_(
             ctx_.reader<msg::PlantStatePubSubType>(bus::topic::plant_loop_state(), e.rig, bus::Transport::OwnPort)),
         status_r_(ctx_.reader<msg::TrialStatusPubSubType>(bus::topic::trial_loop_status(), e.rig)),
@@ -38,7 +46,8 @@ class DdsControllerPort final : public ControllerPort {
             ctx_.reader<msg::ProfileChunkPubSubType>(bus::topic::memory_download(), e.rig, bus::Transport::OwnPort)),
         command_w_(ctx_.writer<msg::ValveCommandPubSubType>(bus::topic::valve_command(), e.rig)),
         trial_w_(ctx_.writer<msg::TrialCommandPubSubType>(bus::topic::trial_command(), e.rig)),
-        telemetry_w_(ctx_.writer<msg::ControllerTelemetryPubSubType>(bus::topic::telemetry(), e.rig)),
+        telemetry_w_(ctx_.writer<msg::ControllerTelemetryPubSubType>(bus::topic::telemetry(), e.rig,
+                                                                     bus::History::Profile, &telemetry_roster_)),
         flat_w_(ctx_.writer<msg::TelemetrySamplePubSubType>(bus::topic::telemetry_sample(), e.rig)),
         metrics_w_(ctx_.writer<msg::IterationSummaryPubSubType>(bus::topic::metrics(), e.rig)),
         request_w_(ctx_.writer<msg::MemoryRequestPubSubType>(bus::topic::memory_request(), e.rig)),
@@ -99,12 +108,17 @@ class DdsControllerPort final : public ControllerPort {
   double now() override { return util::monotonic_seconds(); }
   bool stop_requested() override { return g_stop; }
   std::size_t telemetry_readers() override { return telemetry_w_.matched(); }
+  bool telemetry_reader_of(const std::string& participant) override {
+    return telemetry_roster_.matched_reader_of(participant);
+  }
+  std::string telemetry_reader_names() override { return telemetry_roster_.describe(); }
   std::size_t telemetry_sample_readers() override { return flat_w_.matched(); }
   std::size_t upload_readers() override { return upload_w_.matched(); }
   HealthSink& health() override { return health_; }
   void ready() { health_.ready(); }
 
  private:
+  bus::ReaderRoster telemetry_roster_;  // before ctx_: the participant's listener outlives it
   bus::DdsContext ctx_;
   WakeOnStop wake_on_stop_{ctx_};
   bus::Reader<msg::PlantState> state_r_;
@@ -134,6 +148,7 @@ class DdsControllerPort final : public ControllerPort {
 };
 
 std::size_t g_wait_readers = 1;
+std::vector<std::string> g_wait_for;
 
 int run_controller(const config::Experiment& e, const ServiceOptions& o) {
   enter_realtime(e, "pam-controller", LoopRole::Controller);  // before any thread: Fast DDS's inherit it
@@ -143,7 +158,7 @@ int run_controller(const config::Experiment& e, const ServiceOptions& o) {
       std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
           .count());
   ControllerSession session(e, port, o.run_dir, first_id);
-  session.wait_for_readers(g_wait_readers);
+  session.wait_for_readers(g_wait_readers, g_wait_for);
   port.attach(session);
   port.ready();
   return session.run();
@@ -161,6 +176,11 @@ int main(int argc, char** argv) {
                        "the monitor, and a recorder (pamctl up --record passes 2)")
             ->capture_default_str()
             ->check(CLI::Range(std::size_t{0}, std::size_t{16}));
+        app.add_option("--wait-for", pam::services::g_wait_for,
+                       "participants (by name, e.g. pam-monitor) whose reader of controller/telemetry must be "
+                       "matched before the first iteration, within the same 10 s (pamctl up passes pam-monitor "
+                       "when it starts the monitor): another reader matching first does not start the run")
+            ->allow_extra_args(false);
       },
       pam::services::run_controller);
 }

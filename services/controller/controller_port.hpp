@@ -43,6 +43,9 @@ class ControllerPort {
   virtual bool stop_requested() = 0;
   // Readers matched on the telemetry topic (a monitor that starts with us).
   virtual std::size_t telemetry_readers() = 0;
+  // Whether one of those readers is of the participant named so (pam-monitor), and their names.
+  virtual bool telemetry_reader_of(const std::string& participant) = 0;
+  virtual std::string telemetry_reader_names() = 0;
   // Readers matched on telemetry_sample: the flat samples are written only while there are some.
   virtual std::size_t telemetry_sample_readers() = 0;
   // Readers matched on memory/upload (pam-memory's, and any other: each one must acknowledge).

@@ -84,12 +84,23 @@ int ControllerSession::run() {
 // it sees the first iteration whole (bounded: the loop never waits for a reader once it runs).
 void ControllerSession::wait_for_listeners() {
   const double start = port_.now();
-  while (port_.telemetry_readers() < wait_readers_ && port_.now() - start < kListenerWait && !port_.stop_requested())
+  const auto missing = [this] {
+    std::string m;
+    for (const auto& p : wait_for_)
+      if (!port_.telemetry_reader_of(p)) m += (m.empty() ? "" : ", ") + p;
+    return m;
+  };
+  while ((port_.telemetry_readers() < wait_readers_ || !missing().empty()) && port_.now() - start < kListenerWait &&
+         !port_.stop_requested())
     port_.wait(0.05);
+  if (port_.stop_requested()) return;
+  const std::string after = " after " + std::to_string(static_cast<int>(kListenerWait)) + " s";
   if (port_.telemetry_readers() < wait_readers_)
     health_.event(0, "starting with " + std::to_string(port_.telemetry_readers()) + " of " +
-                         std::to_string(wait_readers_) + " telemetry readers after " +
-                         std::to_string(static_cast<int>(kListenerWait)) + " s");
+                         std::to_string(wait_readers_) + " telemetry readers" + after);
+  if (const std::string m = missing(); !m.empty())
+    health_.event(0, "starting without a telemetry reader of " + m + after +
+                         " (matched: " + port_.telemetry_reader_names() + ")");
 }
 
 void ControllerSession::on_state(const PlantSample& s) {

@@ -41,9 +41,14 @@ class ControllerSession {
   void on_state(const PlantSample& s);
 
   // Readers of controller/telemetry to wait for (at most kListenerWait s) before the first
-  // iteration: 1, the monitor; pamctl up --record adds its recorder.
+  // iteration: 1, the monitor; pamctl up --record adds its recorder. `participants`: whose reader
+  // must be among them (pamctl: pam-monitor), so that a dashboard's reader matching first does not
+  // start the run before the monitor hears it.
   static constexpr double kListenerWait = 10.0;
-  void wait_for_readers(std::size_t n) { wait_readers_ = n; }
+  void wait_for_readers(std::size_t n, std::vector<std::string> participants = {}) {
+    wait_readers_ = n;
+    wait_for_ = std::move(participants);
+  }
 
   std::uint64_t dropped_states() const { return dropped_states_; }
   const ControllerCore& core() const { return core_; }
@@ -88,6 +93,7 @@ class ControllerSession {
   std::vector<math::IterationMetrics> rows_;
   TelemetryBatch batch_;
   bool flat_wanted_ = false;
+  std::vector<std::string> wait_for_;
   std::size_t wait_readers_ = 1;  // a reader of telemetry_sample is matched (asked at sample 0 and once per batch)
   std::uint64_t dropped_states_ = 0;
   // The per-sample path (on_state) and the main thread share loop_ and the core under mutex_.

@@ -188,6 +188,8 @@ class Rig final : public services::ControllerPort, public services::HealthSink {
     return stopped;
   }
   std::size_t telemetry_readers() override { return in_.pick(16) == 15 ? 0 : 1; }
+  bool telemetry_reader_of(const std::string&) override { return in_.pick(16) != 15; }
+  std::string telemetry_reader_names() override { return "?"; }
   std::size_t telemetry_sample_readers() override { return in_.pick(2); }
   std::size_t upload_readers() override { return 1; }
   HealthSink& health() override { return *this; }

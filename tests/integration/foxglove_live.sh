@@ -16,16 +16,22 @@ N=4
 SLOW_PORT=$((PAM_WS_PORT + 1000))
 "$TOOLS/npm_install.sh" > "$WORK/npm.log" 2>&1 || { cat "$WORK/npm.log"; fail "the node clients of tests/tools cannot be installed"; }
 
+# The slow client's own server: the same binary, a 16 KiB queue, the run's domain and keystore. It and
+# its client come first, so that its reader of the controller's telemetry is there before the run: the
+# controller must still wait for the monitor's (pamctl: --wait-for pam-monitor), which then traces
+# iteration 1 whole (before, the first reader to match started the run, and the monitor missed it).
+"$BUILD/services/foxglove/pam-foxglove" "${COMMON[@]}" --run-dir "$WORK/slowfx" --ws-port $SLOW_PORT --ws-queue-kb 16 \
+  > "$WORK/slowfx.log" 2>&1 &
+slowfx_pid=$!
+wait_line "$WORK/slowfx.log" "foxglove on ws://" 10 || { cat "$WORK/slowfx.log"; fail "the slow client's pam-foxglove did not start"; }
+node "$TOOLS/foxglove_check.js" "ws://127.0.0.1:$SLOW_PORT" "$RIG" 60 --slow > "$WORK/slow.json" 2> "$WORK/slow.err" &
+slow_pid=$!
+for _ in $(seq 1 200); do grep -q "reading pam/$RIG/controller/telemetry$" "$WORK/slowfx.log" && break; nap 0.05; done
+grep -q "reading pam/$RIG/controller/telemetry$" "$WORK/slowfx.log" || { cat "$WORK/slowfx.log" "$WORK/slow.err"; kill $slowfx_pid $slow_pid; fail "the slow client's server never read the telemetry"; }
 "$PAMCTL" run --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > "$WORK/run.out" 2>&1 &
 run_pid=$!
 node "$TOOLS/foxglove_check.js" "ws://127.0.0.1:$PAM_WS_PORT" "$RIG" 120 > "$WORK/fast.json" 2> "$WORK/fast.err" &
 fast_pid=$!
-# The slow client's own server: the same binary, a 16 KiB queue, the run's domain and keystore.
-"$BUILD/services/foxglove/pam-foxglove" "${COMMON[@]}" --run-dir "$WORK/slowfx" --ws-port $SLOW_PORT --ws-queue-kb 16 \
-  > "$WORK/slowfx.log" 2>&1 &
-slowfx_pid=$!
-node "$TOOLS/foxglove_check.js" "ws://127.0.0.1:$SLOW_PORT" "$RIG" 60 --slow > "$WORK/slow.json" 2> "$WORK/slow.err" &
-slow_pid=$!
 wait $run_pid || { cat "$WORK/run.out"; kill $slowfx_pid $slow_pid 2> /dev/null; fail "pamctl run failed"; }
 grep -qF "pamctl: foxglove: ws://127.0.0.1:$PAM_WS_PORT" "$WORK/run.out" || { cat "$WORK/run.out"; fail "pamctl run did not print the Foxglove server's address"; }
 wait $fast_pid || { cat "$WORK/fast.err"; kill $slowfx_pid $slow_pid 2> /dev/null; fail "the Foxglove client failed"; }
@@ -39,14 +45,15 @@ dropped=$(grep -o "stopped: [0-9]* frames sent, [0-9]* dropped" "$WORK/slowfx.lo
 [ "$(grep -c "warning: client .* frames dropped in the last second" "$WORK/slowfx.log")" = 1 ] ||
   { grep "dropped" "$WORK/slowfx.log" | head -5; fail "pam-foxglove did not warn once of the slow client's drops"; }
 
-# An iteration the monitor did not trace (it missed some of its telemetry: summary_unverified.txt; a
-# client's reader in pam-foxglove can match before the monitor's, and the controller starts on the first
-# telemetry reader) is compared with pam-sim's trace of it, which equals the monitor's
-# (Distributed.equivalence).
-run_sim --iterations $N
-node - "$WORK/fast.json" "$RUN" $N "$WORK/sim" <<'JS' > "$WORK/verdict.out" || { cat "$WORK/verdict.out"; FAILED=1; fail "what the Foxglove client decoded is not the run"; }
+# The monitor traced every iteration (a reader of another matched first: see above).
+for k in $(seq 1 $N); do
+  [ -f "$RUN/iteration_$k.csv" ] || { cat "$RUN/summary_unverified.txt" 2> /dev/null; grep "telemetry reader" "$RUN/controller.log"; fail "the monitor did not trace iteration $k"; }
+done
+[ ! -e "$RUN/summary_unverified.txt" ] || { cat "$RUN/summary_unverified.txt"; fail "the monitor missed telemetry"; }
+! grep -q "starting without a telemetry reader" "$RUN/controller.log" || fail "$(grep "starting without" "$RUN/controller.log")"
+node - "$WORK/fast.json" "$RUN" $N <<'JS' > "$WORK/verdict.out" || { cat "$WORK/verdict.out"; FAILED=1; fail "what the Foxglove client decoded is not the run"; }
 const fs = require("fs");
-const [file, run, n, sim] = process.argv.slice(2);
+const [file, run, n] = process.argv.slice(2);
 const N = +n, got = JSON.parse(fs.readFileSync(file));
 let bad = 0;
 const no = (m) => { console.log(m); bad++; };
@@ -59,15 +66,12 @@ const per = Math.round(0.5 / 1e-4);
 const seen = Object.keys(got.states).map(Number).filter((k) => got.states[k][0] !== undefined);
 if (seen.length < 2) no(`the client saw ${seen.length} whole iterations of ${N} (at least 2 wanted) (${Object.keys(got.states)})`);
 let values = 0;
-const simTraced = [];
 for (const k of seen) {
   for (const [what, m] of [["plant/state", got.states[k]], ["telemetry u", got.commands[k] || {}], ["ros2 plant/state", got.ros2States[k] || {}]])
     for (let s = 0; s < per; s++) if (m[s] === undefined) { no(`${what}: iteration ${k} lacks sample ${s}`); break; }
   for (let s = 0; s < per; s++)
     if (got.ros2States[k] && got.ros2States[k][s] !== got.states[k][s]) { no(`iteration ${k} sample ${s}: ros2msg x1 ${got.ros2States[k][s]}, omgidl ${got.states[k][s]}`); break; }
-  const traced = fs.existsSync(`${run}/iteration_${k}.csv`);
-  if (!traced) { simTraced.push(k); if (!fs.readFileSync(`${run}/summary_unverified.txt`, "utf8").includes(`iteration ${k}:`)) no(`no trace of iteration ${k}, and the monitor did not say why`); }
-  for (const l of fs.readFileSync(traced ? `${run}/iteration_${k}.csv` : `${sim}/iteration_${k}.csv`, "utf8").trim().split("\n").slice(1)) {
+  for (const l of fs.readFileSync(`${run}/iteration_${k}.csv`, "utf8").trim().split("\n").slice(1)) {
     const c = l.split(","), s = Math.round(+c[0] / 1e-4);
     const x = got.states[k][s], u = (got.commands[k] || {})[s];
     const close = (a, b) => a !== undefined && Math.abs(a - b) <= 1e-8 * Math.max(1, Math.abs(b));
@@ -81,7 +85,7 @@ const frames = got.frames["plant/state"], states = Object.values(got.states).red
 if (frames !== states + got.stateCount.repeats) no(`${frames} plant/state frames for ${states} samples and ${got.stateCount.repeats} resends (one frame per sample)`);
 for (const x of got.stateCount.conflicts.slice(0, 5)) no(`plant/state: a resend differs from its first frame: ${x}`);
 if (bad) { console.log(`${bad} mismatches`); process.exit(1); }
-console.log(`${got.channels} channels advertised, every schema parsed by Foxglove's omgidl and ros2msg parsers; iterations ${seen.join(",")} whole: ${seen.length} x ${per} states (omgidl = ros2msg; ${got.stateCount.repeats} lockstep resends) and commands, ${values} trace rows and ${seen.length} J equal to the run's${simTraced.length ? ` (iteration ${simTraced.join(",")}: not traced by the monitor, pam-sim's trace)` : ""}`);
+console.log(`${got.channels} channels advertised, every schema parsed by Foxglove's omgidl and ros2msg parsers; iterations ${seen.join(",")} whole: ${seen.length} x ${per} states (omgidl = ros2msg; ${got.stateCount.repeats} lockstep resends) and commands, ${values} trace rows and ${seen.length} J equal to the run's`);
 JS
 slow_frames=$(node -e 'const g = JSON.parse(require("fs").readFileSync(process.argv[1])); console.log(Object.values(g.frames).reduce((a, b) => a + b, 0))' "$WORK/slow.json" 2> /dev/null)
 pass "a Foxglove client during the run: $(cat "$WORK/verdict.out"); a client that stopped reading: $dropped frames dropped (${slow_frames:-?} read before it stopped), the other lost none"

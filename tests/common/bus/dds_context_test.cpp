@@ -1,6 +1,7 @@
 // The project's DDS participant: loads the loopback profile, talks between two participants,
 // binds nothing but 127.0.0.1, and refuses to run without its profile file.
 #include "bus/dds_context.hpp"
+#include "bus/reader_roster.hpp"
 #include "util/udp_sockets.hpp"
 
 #include <gtest/gtest.h>
@@ -55,6 +56,43 @@ TEST(DdsContext, TwoParticipantsExchangeASampleOverTheLoopbackProfile) {
   EXPECT_EQ(got.iteration(), 3u);
   EXPECT_EQ(got.sample(), 42u);
   EXPECT_DOUBLE_EQ(got.x1(), 0.7);
+}
+
+// What pam-controller waits for before its first iteration: the reader of a participant by name, not
+// the first reader that matches (a dashboard's).
+TEST(DdsContext, TheRosterNamesTheParticipantsWhoseReadersAreMatched) {
+  bus::ReaderRoster roster;
+  bus::DdsOptions o = options();
+  o.listener = &roster;
+  bus::DdsContext writer_side(o, "test-roster-writer");
+  auto w = writer_side.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(), "roster-test",
+                                                         bus::History::Profile, &roster);
+  const auto wait_until = [](const auto& done) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (!done() && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return done();
+  };
+  bus::DdsContext dashboard(options(), "test-dashboard");
+  [[maybe_unused]] auto r1 = dashboard.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(), "roster-test");
+  ASSERT_TRUE(wait_until([&] { return roster.matched_reader_of("test-dashboard"); })) << roster.describe();
+  EXPECT_FALSE(roster.matched_reader_of("test-monitor")) << "a reader that is not there";
+  EXPECT_EQ(w.matched(), 1u);
+  {
+    bus::DdsContext monitor(options(), "test-monitor");
+    // A reader of another topic of the same participant is not one of the writer's.
+    [[maybe_unused]] auto other = monitor.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(), "another-rig");
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    EXPECT_FALSE(roster.matched_reader_of("test-monitor")) << roster.describe();
+    [[maybe_unused]] auto r2 = monitor.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(), "roster-test");
+    ASSERT_TRUE(wait_until([&] { return roster.matched_reader_of("test-monitor"); })) << roster.describe();
+    EXPECT_EQ(w.matched(), 2u);
+    const std::string names = roster.describe();  // in GUID order
+    EXPECT_TRUE(names == "test-dashboard, test-monitor" || names == "test-monitor, test-dashboard") << names;
+  }
+  // The monitor's participant gone: its reader is no longer counted.
+  EXPECT_TRUE(wait_until([&] { return !roster.matched_reader_of("test-monitor"); })) << roster.describe();
+  EXPECT_TRUE(roster.matched_reader_of("test-dashboard"));
 }
 
 TEST(DdsContext, BindsUdpOnLoopbackOnly) {

@@ -81,6 +81,7 @@ class FakeRig final : public ControllerPort, public HealthSink {
   std::size_t flat_readers = 0;
   double readers_at = 0;  // from this time on, telemetry_reader_count readers
   std::size_t telemetry_reader_count = 1;
+  double monitor_at = 0;  // from this time on, a reader of pam-monitor is among them
   std::vector<msg::ValveCommand> commands;
   std::vector<std::string> faults, events;
   std::vector<double> fault_times;  // the fake clock at each fault
@@ -284,6 +285,11 @@ class FakeRig final : public ControllerPort, public HealthSink {
   double now() override { return clock; }
   bool stop_requested() override { return clock > 3600.0; }  // a hang ends the test, and fails it
   std::size_t telemetry_readers() override { return clock >= readers_at ? telemetry_reader_count : 1; }
+  // The first reader is a dashboard's; monitor_at on, the monitor's is matched too.
+  bool telemetry_reader_of(const std::string& name) override { return name == "pam-monitor" && clock >= monitor_at; }
+  std::string telemetry_reader_names() override {
+    return clock >= monitor_at ? "pam-foxglove, pam-monitor" : "pam-foxglove";
+  }
   std::size_t telemetry_sample_readers() override { return flat_readers; }
   std::size_t upload_readers() override { return 1 + stuck_upload_readers; }
   HealthSink& health() override { return *this; }
@@ -519,6 +525,43 @@ TEST(ControllerSession, ItWaitsForTheReadersItIsToldOfBoundedAndSaysWhenTheyDidN
   bool said = false;
   for (const auto& ev : rig.events)
     said = said || ev.find("starting with 1 of 2 telemetry readers") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
+TEST(ControllerSession, ItWaitsForTheMonitorsReaderNotJustAnyReader) {
+  const config::Experiment e = experiment("blf", 1);
+  {
+    FakeRig rig(e);  // a dashboard's reader is there from the start, the monitor's matches after 2.5 s
+    rig.monitor_at = 2.5;
+    ControllerSession s(e, rig, run_dir("wait_monitor"), 0);
+    s.wait_for_readers(1, {"pam-monitor"});
+    rig.attach(s);
+    ASSERT_EQ(s.run(), 0);
+    ASSERT_FALSE(rig.trial.empty());
+    EXPECT_GE(rig.clock, 2.5);
+    EXPECT_LT(rig.clock, ControllerSession::kListenerWait);
+    for (const auto& ev : rig.events) EXPECT_EQ(ev.find("starting without"), std::string::npos) << ev;
+  }
+  {
+    FakeRig rig(e);  // without --wait-for, the dashboard's reader is enough (as before)
+    rig.monitor_at = 1e9;
+    ControllerSession s(e, rig, run_dir("wait_monitor_not_asked"), 0);
+    rig.attach(s);
+    ASSERT_EQ(s.run(), 0);
+    EXPECT_LT(rig.clock, 2.0);
+  }
+  FakeRig rig(e);  // no monitor at all: the run starts after kListenerWait anyway, and says whose reader it missed
+  rig.monitor_at = 1e9;
+  ControllerSession s(e, rig, run_dir("wait_monitor_none"), 0);
+  s.wait_for_readers(1, {"pam-monitor"});
+  rig.attach(s);
+  ASSERT_EQ(s.run(), 0);
+  EXPECT_GE(rig.clock, ControllerSession::kListenerWait);
+  EXPECT_EQ(rig.summaries.size(), 1u);
+  bool said = false;
+  for (const auto& ev : rig.events)
+    said = said || ev.find("starting without a telemetry reader of pam-monitor after 10 s (matched: pam-foxglove)") !=
+                       std::string::npos;
   EXPECT_TRUE(said);
 }
 
