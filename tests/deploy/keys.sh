@@ -172,12 +172,18 @@ rm "$KS/identities/memory/key.pem"
 "$PAMCTL" keys init --keystore "$KS" > "$WORK/inc.out" 2>&1 && fail "init accepted an incomplete keystore"
 grep -q "incomplete (identities/memory/key.pem is missing)" "$WORK/inc.out" || fail "the message: $(cat "$WORK/inc.out")"
 "$PAMCTL" keys frobnicate > /dev/null 2>&1; [ $? = 2 ] || fail "an unknown keys command did not exit 2"
+# Nowhere to put a keystore (no --keystore, PAM_KEYSTORE, XDG_STATE_HOME or HOME): refused, nothing made
+# (it went on with an empty path before).
+(cd "$WORK" && env -u HOME -u PAM_KEYSTORE -u XDG_STATE_HOME "$PAMCTL" keys init > "$WORK/nohome.out" 2>&1); rc=$?
+[ $rc = 2 ] || fail "keys init without HOME exited $rc: $(cat "$WORK/nohome.out")"
+grep -q "neither PAM_KEYSTORE nor HOME is set" "$WORK/nohome.out" || fail "keys init without HOME said: $(cat "$WORK/nohome.out")"
+[ "$(wc -l < "$WORK/nohome.out")" = 1 ] || fail "keys init without HOME went on: $(cat "$WORK/nohome.out")"
 for h in "--help" "export --help" "-h"; do
   # shellcheck disable=SC2086
   "$PAMCTL" keys $h > "$WORK/help.out" 2>&1 || fail "pamctl keys $h did not exit 0: $(cat "$WORK/help.out")"
   grep -q "pamctl keys export --role" "$WORK/help.out" || fail "pamctl keys $h printed no usage: $(cat "$WORK/help.out")"
 done
-pass "an incomplete keystore and an unknown command are refused with a reason; keys --help prints the usage"
+pass "an incomplete keystore, an unknown command and no place for a keystore are refused with a reason; keys --help prints the usage"
 
 # 6b. One keystore per host of several (pamctl keys export --role): the CA's certificate, never its
 # key, and that role's identities only; it is a keystore init accepts, and that cannot sign.
