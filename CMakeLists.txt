@@ -10,7 +10,11 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 include(CTest)
-option(PAM_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" ON)
+option(PAM_BUILD_BENCHMARKS "Define the bench programs of tests/bench (each bench script builds its own)" ON)
+# Not in the default build (issue 25: 48 s of compiler time at -O3 that no test runs; Bench.compile
+# compiles their sources with -fsyntax-only): `cmake --build build --target pam_benches`, or ON here.
+option(PAM_BENCHMARKS_IN_ALL "Build the bench programs with everything else" OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)  # build/compile_commands.json: Bench.compile, and editors' tooling
 option(PAM_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; instruments every library with ASan/UBSan)" OFF)
 # A unity build by default (issue 25): each target's sources compiled a few at a time (a test program
 # as one), so the headers' inline code (Eigen, spdlog, Fast DDS, gtest) is compiled and optimised once

@@ -47,11 +47,13 @@ add_subdirectory(style)  # the committed .clang-format, applied
 add_subdirectory(fuzz)  # PAM_FUZZ=ON (clang): the libFuzzer harnesses; otherwise only their smoke test (tests/fuzz/smoke.sh)
 add_subdirectory(interop)  # another vendor's DDS (Cyclone) reading the topics
 add_subdirectory(tools)  # reference readers (node) for the files pam-ilc writes
-if(PAM_BUILD_BENCHMARKS)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)  # Tests.tiers, Bench.compile
+if(PAM_BUILD_BENCHMARKS AND PAM_BENCHMARKS_IN_ALL)
   add_subdirectory(bench)
+elseif(PAM_BUILD_BENCHMARKS)
+  add_subdirectory(bench EXCLUDE_FROM_ALL)  # built on demand by the bench scripts (tests/bench/bench_lib.sh)
 endif()
 
 # Tests.tiers: every test carries exactly one of the labels unit, service, long (tests/tiers.py).
-find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME Tests.tiers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tiers.py ${PROJECT_BINARY_DIR})
 set_tests_properties(Tests.tiers PROPERTIES LABELS unit TIMEOUT 60)

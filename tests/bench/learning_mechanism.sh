@@ -6,8 +6,8 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${1:-$ROOT/build}
 OUT=$(mkdir -p "${2:-$ROOT/deploy/report/figures}" && cd "${2:-$ROOT/deploy/report/figures}" && pwd)
-M=$BUILD/tests/bench/learning_mechanism
-[ -x "$M" ] || { echo "learning_mechanism.sh: $M is missing (deploy/build.sh builds it)" >&2; exit 2; }
+source "$ROOT/tests/bench/bench_lib.sh"
+M=$(bench_program "$BUILD" learning_mechanism) || exit 2
 D=$(mktemp -d)
 trap 'rm -rf "$D"' EXIT
 EXP=$ROOT/deploy/experiments

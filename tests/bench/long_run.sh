@@ -15,8 +15,9 @@ ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${1:-$ROOT/build}
 N=${2:-1000}
 SEEDS=${3:-1-10}
-BENCH=$BUILD/tests/bench/long_run_bench
-GW=$BUILD/tests/bench/gateway_loop_bench
+source "$ROOT/tests/bench/bench_lib.sh"
+BENCH=$(bench_program "$BUILD" long_run_bench) || exit 2
+GW=$(bench_program "$BUILD" gateway_loop_bench) || exit 2
 [ -x "$BENCH" ] || { echo "long_run.sh: $BENCH is missing (deploy/build.sh builds it)" >&2; exit 2; }
 EXP=$ROOT/deploy/experiments
 echo "# long_run.sh $(date -u +%F), $(nproc) cores, $N iterations, seeds $SEEDS"

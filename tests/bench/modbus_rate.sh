@@ -5,6 +5,8 @@
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${1:-$ROOT/build}
+source "$ROOT/tests/bench/bench_lib.sh"
+POLL=$(bench_program "$BUILD" modbus_poll_bench) || exit 2
 PERIODS=${2:-20000}
 PORT=15199
 LOG=$(mktemp)
@@ -13,5 +15,5 @@ LOG=$(mktemp)
 emu=$!
 trap 'kill $emu 2> /dev/null; rm -f "$LOG"' EXIT
 for _ in $(seq 1 50); do grep -q listening "$LOG" && break; sleep 0.1; done
-"$BUILD/tests/bench/modbus_poll_bench" --config "$ROOT/deploy/experiments/gateway-emulator.yaml" --set gateway.port=$PORT \
+"$POLL" --config "$ROOT/deploy/experiments/gateway-emulator.yaml" --set gateway.port=$PORT \
   --periods "$PERIODS"

@@ -55,7 +55,8 @@ else
   n_on=$(damon_on | wc -l)
   echo "# DAMON: $([ "$n_on" -gt 0 ] && echo "$n_on monitors on (PAM_BENCH_DAMON=off turns them off for the bench)" || echo off)"
 fi
-RT=$ROOT/build/tests/bench/pam_roundtrip_bench
+source "$ROOT/tests/bench/bench_lib.sh"
+RT=$(bench_program "$ROOT/build" pam_roundtrip_bench) || exit 2
 # The pipe round trip's median (us) on the loop's CPU and priority: the machine's floor for a hop.
 pipe_median() {
   [ -x "$RT" ] || { echo "?"; return; }

@@ -8,7 +8,8 @@ ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${1:-$ROOT/build}
 N=${2:-1000}
 SEED=${3:-1}
-BENCH=$BUILD/tests/bench/long_run_bench
+source "$ROOT/tests/bench/bench_lib.sh"
+BENCH=$(bench_program "$BUILD" long_run_bench) || exit 2
 [ -x "$BENCH" ] || { echo "robust_candidates.sh: $BENCH is missing (deploy/build.sh builds it)" >&2; exit 2; }
 echo "# robust_candidates.sh $(date -u +%F): fast-io-1khz.yaml, $N iterations, seed $SEED"
 one() {

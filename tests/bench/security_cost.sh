@@ -11,6 +11,8 @@
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${PAM_BUILD_DIR:-$ROOT/build}
+source "$ROOT/tests/bench/bench_lib.sh"
+RT=$(bench_program "$BUILD" pam_roundtrip_bench) || exit 2
 N=${1:-5000} REPEATS=${2:-3} DURATION=${3:-2}
 WORK=$(mktemp -d /tmp/pam-security-cost.XXXXXX)
 trap '"$ROOT/deploy/pamctl" down --run-dir "$WORK/run" > /dev/null 2>&1; rm -rf "$WORK"' EXIT
@@ -21,7 +23,7 @@ median() { sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] 
 echo "== round trip, $N each (median us)"
 declare -A rt
 for mode in udp udp-secure listener listener-secure; do
-  line=$("$BUILD/tests/bench/pam_roundtrip_bench" "$N" "$mode")
+  line=$("$RT" "$N" "$mode")
   echo "$line"
   rt[$mode]=$(echo "$line" | sed 's/.*median *\([0-9.]*\) us.*/\1/')
 done

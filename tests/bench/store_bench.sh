@@ -8,10 +8,12 @@
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${BUILD:-$ROOT/build}
+source "$ROOT/tests/bench/bench_lib.sh"
+STORE=$(bench_program "$BUILD" store_bench) || exit 2
 COMMITS=${1:-1000}
 WORK=$(mktemp -d /tmp/pam_store_bench.XXXXXX)
 trap 'rm -rf "$WORK"' EXIT
-"$BUILD/tests/bench/store_bench" --analyze --dump "$WORK/planes.bin" --commits "$COMMITS" --dir "$WORK/db"
+"$STORE" --analyze --dump "$WORK/planes.bin" --commits "$COMMITS" --dir "$WORK/db"
 raw=$(stat -c %s "$WORK/planes.bin")  # 8 planes of one byte a value: the raw size
 for tool in "zstd -19 -T1 -c" "xz -9e -T1 -c"; do
   start=$(date +%s.%N)
