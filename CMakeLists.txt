@@ -24,6 +24,21 @@ if(NOT DEFINED CMAKE_UNITY_BUILD)
   set(CMAKE_UNITY_BUILD ON CACHE BOOL "Compile each target's sources together (unity build)")
 endif()
 
+# The linker: lld when the compiler can use it (deploy/setup.sh installs it), else the system's (GNU ld).
+# The 56 executables of a build link in 4-5 s of CPU instead of 17 s (2026-12-25, AMD EPYC VM); the
+# session key memo's interposition (common/bus/session_key_cache.cpp) is exported the same way.
+# -DPAM_LINKER=default keeps the system's.
+set(PAM_LINKER "lld" CACHE STRING "Linker for -fuse-ld= (lld, gold, or default: the compiler's own)")
+if(NOT PAM_LINKER STREQUAL "default")
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=${PAM_LINKER}" PAM_LINKER_WORKS_${PAM_LINKER})
+  if(PAM_LINKER_WORKS_${PAM_LINKER})
+    add_link_options("-fuse-ld=${PAM_LINKER}")
+  else()
+    message(STATUS "pam-ilc: -fuse-ld=${PAM_LINKER} does not work here: the compiler's default linker")
+  endif()
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -5,6 +5,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake pkg-config
+  lld                      # the linker (CMakeLists.txt: PAM_LINKER), three to four times faster than GNU ld here
   libeigen3-dev            # the math
   libfastrtps-dev fastddsgen libfastcdr-dev  # DDS (Fast DDS 2.9 on Debian 12) and its IDL generator
   libspdlog-dev            # service logs
