@@ -25,7 +25,7 @@ if(NOT DEFINED CMAKE_UNITY_BUILD)
 endif()
 
 # The linker: lld when the compiler can use it (deploy/setup.sh installs it), else the system's (GNU ld).
-# The 56 executables of a build link in 4-5 s of CPU instead of 17 s (2026-12-25, AMD EPYC VM); the
+# The 56 executables of a build link in 6.8 s instead of 17.4 s (2026-12-25, AMD EPYC VM); the
 # session key memo's interposition (common/bus/session_key_cache.cpp) is exported the same way.
 # -DPAM_LINKER=default keeps the system's.
 set(PAM_LINKER "lld" CACHE STRING "Linker for -fuse-ld= (lld, gold, or default: the compiler's own)")
