@@ -83,6 +83,9 @@ bool announce_type_object(const std::string& type_name);
 // Writers and readers of this profile (memory/upload, memory/download) are in the partition
 // kTransferPartition: only pam's own transfer endpoints match them.
 inline constexpr const char* kTransferProfile = "chunks";
+// The data_reader profile of the loop's two readers (pam-plant's valve/command, pam-controller's
+// plant/loop_state) in real time: best effort (deploy/profiles/pam_loopback.xml says why).
+inline constexpr const char* kRealtimeLoopReaderProfile = "per_sample_realtime";
 inline constexpr const char* kTransferPartition = "pam.transfer";
 
 // How much history an endpoint keeps: its profile's, or all of it (the recorder's readers and the
@@ -176,6 +179,13 @@ class DdsContext {
                                            History history = History::Profile) {
     check_type(row, PubSubType().getName());
     return reader<PubSubType>(row.name(rig), row.profile, transport, history);
+  }
+  // The same with another data_reader profile than the row's (kRealtimeLoopReaderProfile).
+  template <typename PubSubType>
+  Reader<typename PubSubType::type> reader(const TopicRow& row, const std::string& rig, const std::string& profile,
+                                           Transport transport) {
+    check_type(row, PubSubType().getName());
+    return reader<PubSubType>(row.name(rig), profile, transport, History::Profile);
   }
 
   // A writer/reader of topic `topic_name` with the data_writer/data_reader profile `profile`.

@@ -135,6 +135,25 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
+    <!-- The loop's two readers in real time (plant.clock realtime): pam-plant's of valve/command and
+         pam-controller's of plant/loop_state, best effort. A resent command or state would come a
+         heartbeat (20 ms) later, dozens of periods past its tick, and be dropped as stale; and a reliable
+         reader restarts its writer's liveliness timer on Fast DDS's event thread for every sample it
+         takes, a second thread woken per sample on the loop's CPU. At 0.2 ms (5 iterations, security
+         on, 2026-12-25, AMD EPYC VM) the hop's median 96 -> 54-57 us, p99 205 -> 118-122 us, late
+         0.38 -> 0.11-0.12 %, safe events 1 -> 0 (tests/README.md, "Real time"). The writers stay
+         reliable: the recorder, the topic tools and dashboards (reliable readers) still match them,
+         and a best-effort reader matches a reliable writer. Lockstep keeps per_sample (every sample). -->
+    <data_reader profile_name="per_sample_realtime">
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
     <!-- Telemetry (controller/telemetry, batches of 100 samples): a dashboard's stream. Reliable, KEEP_LAST 1000 (10 s at 0.1 ms)
          history so the monitor sees every sample in normal operation, yet a slow or dead reader
          can never block the control loop (old samples are overwritten, never waited for). -->

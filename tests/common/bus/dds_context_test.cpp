@@ -95,6 +95,36 @@ TEST(DdsContext, TheRosterNamesTheParticipantsWhoseReadersAreMatched) {
   EXPECT_TRUE(roster.matched_reader_of("test-dashboard"));
 }
 
+// The loop's readers in real time (bus::kRealtimeLoopReaderProfile): best effort, and they match the
+// reliable per_sample writers, which other readers (a recorder, a dashboard) need reliable.
+TEST(DdsContext, TheRealtimeLoopReaderIsBestEffortAndMatchesTheReliableWriter) {
+  bus::DdsContext a(options(), "test-rt-writer");
+  bus::DdsContext b(options(), "test-rt-reader");
+  auto w = a.writer<msg::ValveCommandPubSubType>(bus::topic::valve_command(), "rt-test");
+  auto r = b.reader<msg::ValveCommandPubSubType>(bus::topic::valve_command(), "rt-test",
+                                                 bus::kRealtimeLoopReaderProfile, bus::Transport::OwnPort);
+  EXPECT_EQ(w.get()->get_qos().reliability().kind, bus::fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(r.get()->get_qos().reliability().kind, bus::fdds::BEST_EFFORT_RELIABILITY_QOS);
+  EXPECT_EQ(r.get()->get_qos().durability().kind, bus::fdds::VOLATILE_DURABILITY_QOS);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while ((w.matched() == 0 || r.matched() == 0) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(w.matched(), 1u) << "a best-effort reader matches a reliable writer";
+  msg::ValveCommand c;
+  c.sample(7);
+  c.u(1.25);
+  ASSERT_TRUE(w.write(c));
+  msg::ValveCommand got;
+  bool received = false;
+  while (!received && std::chrono::steady_clock::now() < deadline) {
+    b.wait(0.1);
+    received = r.take(got);
+  }
+  ASSERT_TRUE(received);
+  EXPECT_EQ(got.sample(), 7u);
+  EXPECT_DOUBLE_EQ(got.u(), 1.25);
+}
+
 TEST(DdsContext, BindsUdpOnLoopbackOnly) {
   bus::DdsContext a(options(), "test-sockets");
   auto w = a.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(), "dds-sockets");
