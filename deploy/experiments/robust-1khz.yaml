@@ -33,6 +33,8 @@ law:
 # controller on one CPU hold 1 ms and 0.5 ms best (0.05-0.13 % and 0.96 % late, no safe event); the
 # controller on CPU 0 (controller.realtime_cpus: 0, beside memory and monitor) doubles the late share
 # there, and is what makes 0.2 ms run at all. With more CPUs, give the controller one of its own.
+# 2026-12-25, the loop's readers best effort in real time (deploy/profiles/pam_loopback.xml), 15 iterations
+# a row with the live page and a browser: 1 ms 0.152 % late, 0.5 ms 0.169 %, 0.2 ms 0.492 %, no safe event.
 plant:
   realtime_priority: 80
   realtime_cpus: last
