@@ -501,6 +501,21 @@ TEST(ControllerSession, TheFlatSamplesAreTheBatchesRowsAndAreSentOnlyWhileSomeon
   EXPECT_EQ(a.row.u1, b.row.u1);
 }
 
+// The readers waited for never come: the run starts after kListenerWait anyway (its one iteration), and
+// an event says so.
+void expect_starts_without(const config::Experiment& e, FakeRig& rig, const std::string& dir, std::size_t n,
+                           std::vector<std::string> participants, const std::string& said) {
+  ControllerSession s(e, rig, run_dir(dir), 0);
+  s.wait_for_readers(n, std::move(participants));
+  rig.attach(s);
+  ASSERT_EQ(s.run(), 0);
+  EXPECT_GE(rig.clock, ControllerSession::kListenerWait);
+  EXPECT_EQ(rig.summaries.size(), 1u);
+  EXPECT_TRUE(std::any_of(rig.events.begin(), rig.events.end(),
+                          [&](const std::string& ev) { return ev.find(said) != std::string::npos; }))
+      << "no event says: " << said;
+}
+
 TEST(ControllerSession, ItWaitsForTheReadersItIsToldOfBoundedAndSaysWhenTheyDidNotCome) {
   const config::Experiment e = experiment("blf", 1);
   {
@@ -516,16 +531,7 @@ TEST(ControllerSession, ItWaitsForTheReadersItIsToldOfBoundedAndSaysWhenTheyDidN
     for (const auto& ev : rig.events) EXPECT_EQ(ev.find("telemetry readers"), std::string::npos) << ev;
   }
   FakeRig rig(e);  // it never comes: the run starts after kListenerWait anyway, and says so
-  ControllerSession s(e, rig, run_dir("wait_readers_none"), 0);
-  s.wait_for_readers(2);
-  rig.attach(s);
-  ASSERT_EQ(s.run(), 0);
-  EXPECT_GE(rig.clock, ControllerSession::kListenerWait);
-  EXPECT_EQ(rig.summaries.size(), 1u);
-  bool said = false;
-  for (const auto& ev : rig.events)
-    said = said || ev.find("starting with 1 of 2 telemetry readers") != std::string::npos;
-  EXPECT_TRUE(said);
+  expect_starts_without(e, rig, "wait_readers_none", 2, {}, "starting with 1 of 2 telemetry readers");
 }
 
 TEST(ControllerSession, ItWaitsForTheMonitorsReaderNotJustAnyReader) {
@@ -552,17 +558,8 @@ TEST(ControllerSession, ItWaitsForTheMonitorsReaderNotJustAnyReader) {
   }
   FakeRig rig(e);  // no monitor at all: the run starts after kListenerWait anyway, and says whose reader it missed
   rig.monitor_at = 1e9;
-  ControllerSession s(e, rig, run_dir("wait_monitor_none"), 0);
-  s.wait_for_readers(1, {"pam-monitor"});
-  rig.attach(s);
-  ASSERT_EQ(s.run(), 0);
-  EXPECT_GE(rig.clock, ControllerSession::kListenerWait);
-  EXPECT_EQ(rig.summaries.size(), 1u);
-  bool said = false;
-  for (const auto& ev : rig.events)
-    said = said || ev.find("starting without a telemetry reader of pam-monitor after 10 s (matched: pam-foxglove)") !=
-                       std::string::npos;
-  EXPECT_TRUE(said);
+  expect_starts_without(e, rig, "wait_monitor_none", 1, {"pam-monitor"},
+                        "starting without a telemetry reader of pam-monitor after 10 s (matched: pam-foxglove)");
 }
 
 TEST(ControllerSession, ARestartContinuesFromTheLatestCommittedProfile) {
