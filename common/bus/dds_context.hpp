@@ -86,6 +86,10 @@ inline constexpr const char* kTransferProfile = "chunks";
 // The data_reader profile of the loop's two readers (pam-plant's valve/command, pam-controller's
 // plant/loop_state) in real time: best effort (deploy/profiles/pam_loopback.xml says why).
 inline constexpr const char* kRealtimeLoopReaderProfile = "per_sample_realtime";
+// The profile of a loop reader: kRealtimeLoopReaderProfile in real time, the row's (reliable) in lockstep.
+inline std::string loop_reader_profile(const TopicRow& row, bool realtime) {
+  return realtime ? kRealtimeLoopReaderProfile : row.profile;
+}
 inline constexpr const char* kTransferPartition = "pam.transfer";
 
 // How much history an endpoint keeps: its profile's, or all of it (the recorder's readers and the

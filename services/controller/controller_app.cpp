@@ -38,10 +38,10 @@ class DdsControllerPort final : public ControllerPort {
  public:
   DdsControllerPort(const config::Experiment& e, const ServiceOptions& o)
       : ctx_(with_listener(o.dds, &telemetry_roster_), "pam-controller"),
-        // Real time: best effort (bus::kRealtimeLoopReaderProfile); lockstep: the row's reliable per_sample.
+        // Real time: best effort; lockstep: the row's reliable per_sample (bus::loop_reader_profile).
         state_r_(ctx_.reader<msg::PlantStatePubSubType>(
             bus::topic::plant_loop_state(), e.rig,
-            e.plant_service.realtime() ? bus::kRealtimeLoopReaderProfile : bus::topic::plant_loop_state().profile,
+            bus::loop_reader_profile(bus::topic::plant_loop_state(), e.plant_service.realtime()),
             bus::Transport::OwnPort)),
         status_r_(ctx_.reader<msg::TrialStatusPubSubType>(bus::topic::trial_loop_status(), e.rig)),
         reply_r_(ctx_.reader<msg::MemoryReplyPubSubType>(bus::topic::memory_reply(), e.rig)),

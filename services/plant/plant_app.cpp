@@ -83,11 +83,10 @@ int run_plant(const config::Experiment& e, const ServiceOptions& o) {
   bus::DdsContext ctx(o.dds, "pam-plant");
   WakeOnStop wake_on_stop(ctx);
   DdsPlantPort port(ctx, e.rig, o.run_dir);
-  // Real time: best effort (bus::kRealtimeLoopReaderProfile); lockstep: the row's reliable per_sample.
-  const bus::TopicRow& command_row = bus::topic::valve_command();
+  // Real time: best effort; lockstep: the row's reliable per_sample (bus::loop_reader_profile).
   auto command_r = ctx.reader<msg::ValveCommandPubSubType>(
-      command_row, e.rig, e.plant_service.realtime() ? bus::kRealtimeLoopReaderProfile : command_row.profile,
-      bus::Transport::OwnPort);
+      bus::topic::valve_command(), e.rig,
+      bus::loop_reader_profile(bus::topic::valve_command(), e.plant_service.realtime()), bus::Transport::OwnPort);
   auto trial_r = ctx.reader<msg::TrialCommandPubSubType>(bus::topic::trial_command(), e.rig);
   auto operator_r = ctx.reader<msg::OperatorCommandPubSubType>(bus::topic::operator_command(), e.rig);
 

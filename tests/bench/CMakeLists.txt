@@ -22,8 +22,8 @@ add_executable(store_bench store_bench.cpp)
 target_include_directories(store_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(store_bench PRIVATE pam_memory_server pam_sim_core pam_config CLI11::CLI11 PkgConfig::ZSTD pam_warnings)
 
-set(PAM_BENCH_TARGETS pam_bench pam_roundtrip_bench gateway_loop_bench modbus_poll_bench long_run_bench learning_mechanism
-    store_bench)
+# Every program of this folder (so that one added later is built by pam_benches and checked by Bench.compile).
+get_property(PAM_BENCH_TARGETS DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
 add_custom_target(pam_benches DEPENDS ${PAM_BENCH_TARGETS})
 # Bench.compile: each bench program's sources compiled with the build's own command line, -fsyntax-only
 # (11 s instead of 48 s to compile them at -O3; the bench scripts build the programs they run).

@@ -30,6 +30,26 @@ bus::DdsOptions options() {
 // Socket inodes of this process.
 std::set<std::string> socket_inodes() { return util::socket_inodes("self"); }
 
+// `done()` polled every 10 ms for at most 10 s (discovery over 127.0.0.1); its last answer.
+template <typename F>
+bool within_10s(const F& done) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!done() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  return done();
+}
+
+// The next valid sample of `r` into `out`, waiting on `ctx` for at most 10 s.
+template <typename T>
+bool take_within_10s(bus::DdsContext& ctx, bus::Reader<T>& r, T& out) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (r.take(out)) return true;
+    ctx.wait(0.1);
+  }
+  return r.take(out);
+}
+
 }  // namespace
 
 TEST(DdsContext, TwoParticipantsExchangeASampleOverTheLoopbackProfile) {
@@ -37,9 +57,7 @@ TEST(DdsContext, TwoParticipantsExchangeASampleOverTheLoopbackProfile) {
   bus::DdsContext b(options(), "test-b");
   auto w = a.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(), "dds-test");
   auto r = b.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(), "dds-test");
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (w.matched() == 0 && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  within_10s([&] { return w.matched() > 0; });
   ASSERT_EQ(w.matched(), 1u) << "the participants did not discover each other over 127.0.0.1";
   msg::PlantState s;
   s.iteration(3);
@@ -47,12 +65,7 @@ TEST(DdsContext, TwoParticipantsExchangeASampleOverTheLoopbackProfile) {
   s.x1(0.7);
   ASSERT_TRUE(w.write(s));
   msg::PlantState got;
-  bool received = false;
-  while (!received && std::chrono::steady_clock::now() < deadline) {
-    b.wait(0.1);
-    received = r.take(got);
-  }
-  ASSERT_TRUE(received);
+  ASSERT_TRUE(take_within_10s(b, r, got));
   EXPECT_EQ(got.iteration(), 3u);
   EXPECT_EQ(got.sample(), 42u);
   EXPECT_DOUBLE_EQ(got.x1(), 0.7);
@@ -67,15 +80,9 @@ TEST(DdsContext, TheRosterNamesTheParticipantsWhoseReadersAreMatched) {
   bus::DdsContext writer_side(o, "test-roster-writer");
   auto w = writer_side.writer<msg::PlantStatePubSubType>(bus::topic::plant_state(), "roster-test",
                                                          bus::History::Profile, &roster);
-  const auto wait_until = [](const auto& done) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    while (!done() && std::chrono::steady_clock::now() < deadline)
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    return done();
-  };
   bus::DdsContext dashboard(options(), "test-dashboard");
   [[maybe_unused]] auto r1 = dashboard.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(), "roster-test");
-  ASSERT_TRUE(wait_until([&] { return roster.matched_reader_of("test-dashboard"); })) << roster.describe();
+  ASSERT_TRUE(within_10s([&] { return roster.matched_reader_of("test-dashboard"); })) << roster.describe();
   EXPECT_FALSE(roster.matched_reader_of("test-monitor")) << "a reader that is not there";
   EXPECT_EQ(w.matched(), 1u);
   {
@@ -85,13 +92,13 @@ TEST(DdsContext, TheRosterNamesTheParticipantsWhoseReadersAreMatched) {
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     EXPECT_FALSE(roster.matched_reader_of("test-monitor")) << roster.describe();
     [[maybe_unused]] auto r2 = monitor.reader<msg::PlantStatePubSubType>(bus::topic::plant_state(), "roster-test");
-    ASSERT_TRUE(wait_until([&] { return roster.matched_reader_of("test-monitor"); })) << roster.describe();
+    ASSERT_TRUE(within_10s([&] { return roster.matched_reader_of("test-monitor"); })) << roster.describe();
     EXPECT_EQ(w.matched(), 2u);
     const std::string names = roster.describe();  // in GUID order
     EXPECT_TRUE(names == "test-dashboard, test-monitor" || names == "test-monitor, test-dashboard") << names;
   }
   // The monitor's participant gone: its reader is no longer counted.
-  EXPECT_TRUE(wait_until([&] { return !roster.matched_reader_of("test-monitor"); })) << roster.describe();
+  EXPECT_TRUE(within_10s([&] { return !roster.matched_reader_of("test-monitor"); })) << roster.describe();
   EXPECT_TRUE(roster.matched_reader_of("test-dashboard"));
 }
 
@@ -106,21 +113,14 @@ TEST(DdsContext, TheRealtimeLoopReaderIsBestEffortAndMatchesTheReliableWriter) {
   EXPECT_EQ(w.get()->get_qos().reliability().kind, bus::fdds::RELIABLE_RELIABILITY_QOS);
   EXPECT_EQ(r.get()->get_qos().reliability().kind, bus::fdds::BEST_EFFORT_RELIABILITY_QOS);
   EXPECT_EQ(r.get()->get_qos().durability().kind, bus::fdds::VOLATILE_DURABILITY_QOS);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while ((w.matched() == 0 || r.matched() == 0) && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  within_10s([&] { return w.matched() > 0 && r.matched() > 0; });
   ASSERT_EQ(w.matched(), 1u) << "a best-effort reader matches a reliable writer";
   msg::ValveCommand c;
   c.sample(7);
   c.u(1.25);
   ASSERT_TRUE(w.write(c));
   msg::ValveCommand got;
-  bool received = false;
-  while (!received && std::chrono::steady_clock::now() < deadline) {
-    b.wait(0.1);
-    received = r.take(got);
-  }
-  ASSERT_TRUE(received);
+  ASSERT_TRUE(take_within_10s(b, r, got));
   EXPECT_EQ(got.sample(), 7u);
   EXPECT_DOUBLE_EQ(got.u(), 1.25);
 }
