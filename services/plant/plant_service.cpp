@@ -230,6 +230,7 @@ void PlantService::poll(double now) {
   if (!realtime_ && core_.mode() == PlantMode::Running && now - last_progress_ > 0.1) {
     publish_state(now);
     last_progress_ = now;
+    ++resent_;
   }
   if (now - last_status_ > 1.0) {
     publish_status();
@@ -265,6 +266,14 @@ void PlantService::stop() {
         us(wakeup_, 0.5), us(wakeup_, 0.99), us(wakeup_, 0.999), us(wakeup_, 1.0), wakeup_.count(), n.dropped_stale,
         n.dropped_duplicate, n.dropped_session, n.dropped_idle, n.dropped_not_finite, n.dropped_future);
   }
+  // Lockstep: a state sent again may be answered twice (both answers were on their way), the second
+  // dropped as a duplicate, or as idle after the last sample; the reasons say which.
+  if (!realtime_ && (n.dropped > 0 || resent_ > 0))
+    spdlog::info(
+        "lockstep: {} states sent again (no command within 0.1 s); dropped {} stale, {} duplicate, {} session, "
+        "{} idle, {} not finite, {} future",
+        resent_, n.dropped_stale, n.dropped_duplicate, n.dropped_session, n.dropped_idle, n.dropped_not_finite,
+        n.dropped_future);
   spdlog::info("stopped: {} late of {} ticks, {} dropped commands, {} safe events", n.late, n.ticks, n.dropped,
                n.safe_events);
 }

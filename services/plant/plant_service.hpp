@@ -102,6 +102,7 @@ class PlantService {
   std::uint64_t operator_id_ = 0;         // the last operator command acted on
   double homing_since_ = 0.0;
   double last_progress_ = 0.0;  // lockstep: the last state that went out or was answered
+  std::uint64_t resent_ = 0;    // lockstep: states sent again after 0.1 s without a command
   double last_status_ = 0.0;
   double next_tick_ = 0.0;  // realtime
   // Realtime: the last two states out (the current sample's and the one before), for the timing.

@@ -303,6 +303,9 @@ TEST(Security, TheUnitsCredentialsFolderIsUsedWhenItHoldsAnIdentity) {
     auto w = plant.writer<msg::PlantStatePubSubType>(topic, "per_sample");
     auto r = controller.reader<msg::PlantStatePubSubType>(topic, "per_sample");
     EXPECT_TRUE(wait_matched(w, 15)) << "the plant from its credentials did not match the controller";
+    // (each side sees the match when its own discovery does: the reader a moment after the writer,
+    // seen 0 once beside other tests, 2026-12-25)
+    EXPECT_TRUE(wait_matched(r, 15)) << "the controller did not match the plant from its credentials";
     EXPECT_EQ(r.matched(), 1u);
   }
   ::unsetenv("CREDENTIALS_DIRECTORY");

@@ -230,6 +230,16 @@ TEST(PlantService, ALostLockstepStateIsSentAgainAfterATenthOfASecond) {
   ASSERT_EQ(r.port.states.size(), 4u);
   EXPECT_EQ(r.port.states[3].sample(), 1u);
   EXPECT_EQ(r.service.core().counters().safe_events, 0u);  // 0.11 s apart: the watchdog is quiet
+  // Both answers to the state sent twice arrive: the second is a duplicate, and the stop says why.
+  r.service.on_command(wire::from_wire(command(1, 1, 1)), 0.37);
+  r.service.on_command(wire::from_wire(command(1, 1, 1)), 0.37);
+  LogCapture log;
+  r.service.stop();
+  EXPECT_NE(log.text().find("info: lockstep: 2 states sent again (no command within 0.1 s); dropped 0 stale, 1 "
+                            "duplicate, 0 session, 0 idle, 0 not finite, 0 future\n"
+                            "info: stopped: 0 late of 0 ticks, 1 dropped commands, 0 safe events\n"),
+            std::string::npos)
+      << log.text();
 }
 
 TEST(PlantService, TheStatusGoesOutOnceASecondAndHealthTicksOnEveryPoll) {
