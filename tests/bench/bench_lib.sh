@@ -16,3 +16,22 @@ bench_program() {
   rm -f "$log"
   echo "$build/tests/bench/$target"
 }
+
+# preemption_model: the kernel's preemption model (none, voluntary, full, lazy; PREEMPT_RT: rt), from
+# debugfs where it can be read, else the boot line's preempt= or the kernel's configured default
+# (/proc/config.gz), else "unknown". Under "none" a task in the kernel keeps the CPU until it gives it
+# up, whatever the priority of the thread that is waiting for it (tests/README.md, "Real time").
+preemption_model() {
+  local m
+  m=$(grep -o '([a-z]*)' /sys/kernel/debug/sched/preempt 2> /dev/null | tr -d '()')
+  [ -n "$m" ] || m=$(grep -o 'preempt=[a-z]*' /proc/cmdline 2> /dev/null | tail -1 | cut -d= -f2)
+  if [ -z "$m" ] && [ -r /proc/config.gz ]; then
+    local cfg; cfg=$(zcat /proc/config.gz 2> /dev/null)
+    if grep -q '^CONFIG_PREEMPT_RT=y' <<< "$cfg"; then m=rt
+    elif grep -q '^CONFIG_PREEMPT_NONE=y' <<< "$cfg"; then m=none
+    elif grep -q '^CONFIG_PREEMPT_VOLUNTARY=y' <<< "$cfg"; then m=voluntary
+    elif grep -q '^CONFIG_PREEMPT_LAZY=y' <<< "$cfg"; then m=lazy
+    elif grep -q '^CONFIG_PREEMPT=y' <<< "$cfg"; then m=full; fi
+  fi
+  echo "${m:-unknown}"
+}

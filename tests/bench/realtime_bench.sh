@@ -16,7 +16,10 @@
 # response median the pipe round trip (pam_roundtrip_bench pipe) measured just before on the same CPU
 # and priority, with their ratio.
 # PAM_BENCH_ROWS adds rows "SETTING:PERIOD", SETTING one of page (the live page on, one headless
-# Chromium), nosec (DDS Security off), ctl=LIST (controller.realtime_cpus=LIST: 0 puts the
+# Chromium kept off the loop's CPUs, as deploy/README.md says to run a dashboard's browser; the CPUs
+# in PAM_BENCH_BROWSER_CPUS if set), page-any (the same browser on any CPU, the loop's included: on a
+# kernel whose preemption model is none, as the header says, it holds up a SCHED_FIFO wake-up on its
+# CPU for up to 100 ms, tests/bench/browser_wakeup.sh), nosec (DDS Security off), ctl=LIST (controller.realtime_cpus=LIST: 0 puts the
 # controller on CPU 0, beside the plant's last CPU; plant = on the plant's CPUs) or set=K=V+K=V (any
 # keys, e.g. set=plant.watchdog=0.005+controller.realtime_cpus=0), e.g.
 #   PAM_BENCH_ROWS="ctl=0:0.0005 ctl=0:0.0002" tests/bench/realtime_bench.sh 15 0.001 0.0005 0.0002
@@ -27,6 +30,7 @@
 # Needs root (or CAP_SYS_NICE and a memory-lock limit) for SCHED_FIFO and mlockall, as the services do.
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+source "$ROOT/tests/bench/bench_lib.sh"
 N=${1:-15}; shift || true
 PERIODS=${*:-"0.005 0.002 0.001 0.0005 0.0002"}
 CONFIG=${PAM_BENCH_CONFIG:-$ROOT/deploy/experiments/robust-1khz.yaml}
@@ -46,8 +50,20 @@ print_key() { "$ROOT/build/services/sim/pam-sim" --config "$CONFIG" --print-conf
 PRIO=$(print_key realtime_priority); CPUS=$(print_key realtime_cpus)
 [ "$CPUS" = last ] && CPUS=$(($(nproc) - 1))
 [ -n "$PRIO" ] && [ "$PRIO" != 0 ] || PRIO=80
+# The CPUs the loop does not use, for the page rows' browser: every online CPU but the plant's and the
+# controller's (controller.realtime_cpus: plant = the plant's).
+expand_cpus() { tr ',' '\n' <<< "$1" | awk -F- 'NF == 2 { for (c = $1; c <= $2; c++) print c; next } NF == 1 && $1 != "" { print $1 }'; }
+CTL_CPUS=$("$ROOT/build/services/sim/pam-sim" --config "$CONFIG" --print-config 2> /dev/null |
+  awk '/^[a-z]/ { c = ($1 == "controller:") } c && $1 == "realtime_cpus:" { gsub(/"/, "", $2); print $2; exit }')
+[ "$CTL_CPUS" = plant ] && CTL_CPUS=$CPUS
+[ -n "$CTL_CPUS" ] || CTL_CPUS=0-$(($(nproc) - 1))  # not pinned: any CPU may be the loop's
+[ -n "$CPUS" ] || CTL_CPUS=0-$(($(nproc) - 1))
+[ "$CTL_CPUS" = last ] && CTL_CPUS=$(($(nproc) - 1))
+loop_cpus=$( { expand_cpus "$CPUS"; expand_cpus "$CTL_CPUS"; } | sort -un | paste -sd, -)
+BROWSER_CPUS=${PAM_BENCH_BROWSER_CPUS:-$(seq 0 $(($(nproc) - 1)) | grep -vxF -f <(tr ',' '\n' <<< "$loop_cpus") | paste -sd, -)}
 
 echo "# $(date -u +%Y-%m-%dT%H:%MZ), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(nproc) CPUs, kernel $(uname -r)"
+echo "# kernel preemption model: $(preemption_model); the loop on CPUs $loop_cpus (SCHED_FIFO $PRIO); the page rows' browser on CPUs ${BROWSER_CPUS:-any} (page-any: any)"
 if [ "${PAM_BENCH_DAMON:-}" = off ]; then
   for f in $(damon_on); do echo off > "$f" && DAMON_TURNED_OFF+=("$f"); done
   echo "# DAMON: turned off for the bench (${#DAMON_TURNED_OFF[@]} monitors), on again at its end"
@@ -55,7 +71,6 @@ else
   n_on=$(damon_on | wc -l)
   echo "# DAMON: $([ "$n_on" -gt 0 ] && echo "$n_on monitors on (PAM_BENCH_DAMON=off turns them off for the bench)" || echo off)"
 fi
-source "$ROOT/tests/bench/bench_lib.sh"
 RT=$(bench_program "$ROOT/build" pam_roundtrip_bench) || exit 2
 # The pipe round trip's median (us) on the loop's CPU and priority: the machine's floor for a hop.
 pipe_median() {
@@ -92,9 +107,10 @@ runs="$PERIODS"
 runs="$runs ${PAM_BENCH_ROWS:-}"
 i=0
 for spec in $runs; do
-  i=$((i + 1)); p=${spec##*:}; page=off; extra=()
+  i=$((i + 1)); p=${spec##*:}; page=off; extra=(); browser=()
   case $spec in
-    page:*) page=on ;;
+    page:*) page=on; browser=(taskset -c "${BROWSER_CPUS:-0-$(($(nproc) - 1))}") ;;
+    page-any:*) page="on, browser on any CPU"; browser=() ;;
     nosec:*) page="security off"; extra=(--set security.enabled=false) ;;
     ctl=*) c=${spec%:*}; c=${c#ctl=}; page="controller on CPUs $c"; extra=(--set "controller.realtime_cpus=$c") ;;
     set=*) c=${spec%:*}; c=${c#set=}; page="${c//+/, }"; IFS=+ read -ra kv <<< "$c"; for x in "${kv[@]}"; do extra+=(--set "$x"); done ;;
@@ -102,10 +118,10 @@ for spec in $runs; do
   read -r ct_med ct_99 ct_999 ct_max ct_over ct_n < <(cyclic "$p")
   pipe=$(pipe_median)
   dir=$WORK/run-$i
-  port=0; [ "$page" = on ] && port=$PORT
-  if [ "$page" = on ]; then  # one browser on the live page for the whole run
+  port=0; [ "${page:0:2}" = on ] && port=$PORT
+  if [ "${page:0:2}" = on ]; then  # one browser on the live page for the whole run
     ( for _ in $(seq 1 100); do curl -s -o /dev/null "http://127.0.0.1:$port/" && break; sleep 0.2; done
-      exec chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking \
+      exec "${browser[@]}" chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking \
         --disable-component-update --disable-sync "--user-data-dir=$WORK/profile-$i" "http://127.0.0.1:$port/" ) > /dev/null 2>&1 &
     disown
   fi
