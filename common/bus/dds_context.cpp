@@ -1,4 +1,5 @@
 #include "bus/dds_context.hpp"
+#include "bus/rand_buffer.hpp"
 #include "bus/session_key_cache.hpp"
 
 #include <spdlog/spdlog.h>
@@ -175,11 +176,18 @@ DdsContext::DdsContext(const DdsOptions& options, const std::string& name) {
 
 DdsContext::~DdsContext() {
   if (!participant_) return;
-  // (also what links session_key_cache.cpp's memo into every program that makes a participant)
+  // (also what links session_key_cache.cpp's memo and rand_buffer.cpp into every program that makes a
+  // participant)
   const SessionKeyMemoStats keys = session_key_memo_stats();
   if (keys.hits + keys.misses > 0)
     spdlog::debug("dds: session keys: {} derived, {} remembered (common/bus/session_key_cache.hpp)", keys.misses,
                   keys.hits);
+  const RandBufferStats rand = rand_buffer_stats();
+  if (rand.served + rand.passed > 0)
+    spdlog::debug(
+        "dds: random bytes: {} requests served from {} buffer fills, {} passed to libcrypto "
+        "(common/bus/rand_buffer.hpp)",
+        rand.served, rand.fills, rand.passed);
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }

@@ -15,3 +15,5 @@ target_compile_definitions(pam_topic_table_test PRIVATE PAM_ACCESS_CONF="${PROJE
   PAM_IDL_DIR="${PROJECT_SOURCE_DIR}/idl")
 # The session key memo against libfastrtps's own derivation (no participant).
 pam_test(pam_session_key_memo_test SOURCES session_key_cache_test.cpp LIBS pam_dds)
+# The RAND_bytes buffer in front of libcrypto (no participant).
+pam_test(pam_rand_buffer_test SOURCES rand_buffer_test.cpp LIBS pam_dds OpenSSL::Crypto)
