@@ -3,6 +3,7 @@
 #include "bus/rand_buffer.hpp"
 
 #include <dlfcn.h>
+#include <openssl/crypto.h>
 #include <pthread.h>
 
 #include <atomic>
@@ -33,10 +34,7 @@ bool buffer_on() {
   return on;
 }
 
-void wipe(unsigned char* p, std::size_t n) {
-  volatile unsigned char* v = p;
-  for (std::size_t i = 0; i < n; ++i) v[i] = 0;
-}
+void wipe(unsigned char* p, std::size_t n) { OPENSSL_cleanse(p, n); }  // libcrypto's, never elided
 
 struct Buffer {
   unsigned char data[kSize];

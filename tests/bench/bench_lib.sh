@@ -3,6 +3,11 @@
 # sources): each script builds the ones it runs on first use, with the tree's own flags (Release: -O3).
 # `cmake --build build --target pam_benches` builds them all.
 
+# The headless Chromium the page benches open the live page with (then "--user-data-dir=DIR" URL; the
+# benches kill it by its --user-data-dir).
+HEADLESS_CHROMIUM=(chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run
+  --disable-background-networking --disable-component-update --disable-sync)
+
 # bench_program BUILD TARGET: builds TARGET in BUILD if it is missing or out of date, prints its path.
 bench_program() {
   local build=$1 target=$2 log

@@ -52,9 +52,8 @@ echo "| browser | wake-ups | median (us) | p99.9 (us) | max (us) | over 1 ms | o
 echo "|---|---|---|---|---|---|---|"
 row() {  # NAME CPUS (empty: no browser)
   if [ -n "$2" ]; then
-    ( exec taskset -c "$2" chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
-      --disable-background-networking --disable-component-update --disable-sync "--user-data-dir=$WORK/profile-$2" \
-      "http://127.0.0.1:$PORT/" ) > /dev/null 2>&1 &
+    ( exec taskset -c "$2" "${HEADLESS_CHROMIUM[@]}" "--user-data-dir=$WORK/profile-$2" "http://127.0.0.1:$PORT/" ) \
+      > /dev/null 2>&1 &
     disown
     sleep 3  # the page loaded and streaming
   fi

@@ -9,6 +9,7 @@
 #   (PAM_BENCH_MODES="off 1-browser" runs only those; PAM_BIN names the build's services folder)
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+source "$ROOT/tests/bench/bench_lib.sh"
 N=${1:-3}
 ROUNDS=${2:-2}
 export PAM_DDS_DOMAIN=${PAM_DDS_DOMAIN:-97}
@@ -20,8 +21,7 @@ trap 'pkill -KILL -f -- "--user-data-dir=$WORK/" 2> /dev/null; [ ${#readers[@]} 
 
 browsers() {  # n: headless Chromium pages on the live page, left open
   for i in $(seq 1 "$1"); do
-    chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking \
-      --disable-component-update --disable-sync "--user-data-dir=$WORK/profile-$run-$i" "$URL" > /dev/null 2>&1 &
+    "${HEADLESS_CHROMIUM[@]}" "--user-data-dir=$WORK/profile-$run-$i" "$URL" > /dev/null 2>&1 &
     disown
   done
 }

@@ -121,8 +121,7 @@ for spec in $runs; do
   port=0; [ "${page:0:2}" = on ] && port=$PORT
   if [ "${page:0:2}" = on ]; then  # one browser on the live page for the whole run
     ( for _ in $(seq 1 100); do curl -s -o /dev/null "http://127.0.0.1:$port/" && break; sleep 0.2; done
-      exec "${browser[@]}" chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking \
-        --disable-component-update --disable-sync "--user-data-dir=$WORK/profile-$i" "http://127.0.0.1:$port/" ) > /dev/null 2>&1 &
+      exec "${browser[@]}" "${HEADLESS_CHROMIUM[@]}" "--user-data-dir=$WORK/profile-$i" "http://127.0.0.1:$port/" ) > /dev/null 2>&1 &
     disown
   fi
   t0=$SECONDS
