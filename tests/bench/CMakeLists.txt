@@ -22,6 +22,9 @@ add_executable(store_bench store_bench.cpp)
 target_include_directories(store_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(store_bench PRIVATE pam_memory_server pam_sim_core pam_config CLI11::CLI11 PkgConfig::ZSTD pam_warnings)
 
+add_executable(host_stall_bench host_stall_bench.cpp)
+target_link_libraries(host_stall_bench PRIVATE CLI11::CLI11 Threads::Threads pam_warnings)
+
 # Every program of this folder (so that one added later is built by pam_benches and checked by Bench.compile).
 get_property(PAM_BENCH_TARGETS DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
 add_custom_target(pam_benches DEPENDS ${PAM_BENCH_TARGETS})
