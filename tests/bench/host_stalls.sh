@@ -26,7 +26,7 @@ fi
 
 echo "# $(date -u +%Y-%m-%dT%H:%MZ), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(nproc) CPUs, kernel $(uname -r), preemption model $(preemption_model)"
 echo "# host_stall_bench, $SECS s a row; $([ $use_perf = 1 ] && echo "each gap over 10 ms checked against its CPU's timer ticks and switches (perf)" || echo "no perf (root and linux-perf): gaps not checked against timer ticks")"
-echo "| load | CPU | busy % | gaps > 1 ms | > 10 ms | > 50 ms | longest (ms) | time in gaps > 10 ms | gaps > 10 ms with no tick and no switch on their CPU |"
+echo "| load | CPU | time spun % | gaps > 1 ms | > 10 ms | > 50 ms | longest (ms) | time in gaps > 10 ms | gaps > 10 ms with no tick and no switch on their CPU |"
 echo "|---|---|---|---|---|---|---|---|---|"
 # (each gap over 10 ms: what its CPU's timer and scheduler did inside it, after the table)
 row() {  # NAME ARGS...

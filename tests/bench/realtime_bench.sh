@@ -99,6 +99,17 @@ cyclic() {
     }' "$WORK/ct.txt"
 }
 
+# PAM_BENCH_PERF=1: the plant's CPU recorded with perf through each run, and its slow ticks (no answer
+# within a period, as the scheduler saw it) put down to their cause after the table
+# (tests/bench/loop_stalls.py: the vCPU not run by the hypervisor, other tasks, the loop only).
+PERF_CPU=""
+causes=()
+if [ "${PAM_BENCH_PERF:-0}" = 1 ]; then
+  command -v perf > /dev/null || { echo "realtime_bench: PAM_BENCH_PERF=1 needs perf (Debian's linux-perf)" >&2; exit 2; }
+  PERF_CPU=$(expand_cpus "$CPUS" | head -1)
+  [ -n "$PERF_CPU" ] || { echo "realtime_bench: PAM_BENCH_PERF=1 needs plant.realtime_cpus set (the CPU to record)" >&2; exit 2; }
+  echo "# perf: CPU $PERF_CPU recorded through each run (sched_switch, local timer); the slow ticks' causes after the table"
+fi
 echo "| period | setting | ticks | late | late % | cyclictest later than a period % | lateness median / p99 / p99.9 / max (us) | response median / p99 / p99.9 / max (us) | pipe round trip median (us) | response / pipe | dropped | safe events | plant wake-up p99 / max (us) | cyclictest median / p99 / p99.9 / max (us) | cyclictest wake-ups later than a period |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 runs="$PERIODS"
@@ -125,6 +136,12 @@ for spec in $runs; do
     disown
   fi
   t0=$SECONDS
+  perf_pid=""
+  if [ -n "$PERF_CPU" ]; then  # the plant's CPU recorded through the run (loop_stalls.py reads it)
+    perf record -q -k CLOCK_MONOTONIC -e sched:sched_switch -e irq_vectors:local_timer_entry -C "$PERF_CPU" \
+      -o "$WORK/perf-$i.data" > "$WORK/perf-$i.log" 2>&1 &
+    perf_pid=$!
+  fi
   PAM_HTTP_PORT=$port "$ROOT/deploy/pamctl" run --run-dir "$dir" --config "$CONFIG" --set plant.clock=realtime \
     --set trial.period="$p" --set trial.iterations="$N" "${extra[@]}" > "$dir.out" 2>&1 &
   run_pid=$!
@@ -135,11 +152,17 @@ for spec in $runs; do
     "$ROOT/deploy/pamctl" down --run-dir "$dir" > /dev/null 2>&1
     echo "| $(awk -v p="$p" 'BEGIN { print p * 1000 }') ms | $page | did not finish in $limit s: $(grep -c 'info: committed iteration' "$dir/controller.log" 2> /dev/null) iterations committed, $(grep -c 'iteration [0-9]*: safe output:' "$dir/plant.log" 2> /dev/null) safe events, $(cat "$dir/plant.log" "$dir/controller.log" 2> /dev/null | grep "exited with" | grep -vc "not restarted") restarts; cyclictest $ct_over of $ct_n later than a period, pipe $pipe us ||||||||||||"
     wait $run_pid 2> /dev/null
+    [ -n "$perf_pid" ] && { kill -INT "$perf_pid" 2> /dev/null; wait "$perf_pid" 2> /dev/null; rm -f "$WORK/perf-$i.data"; }
     continue
   fi
   wait $run_pid
   rc=$?
   pkill -KILL -f -- "--user-data-dir=$WORK/profile-$i" 2> /dev/null
+  if [ -n "$perf_pid" ]; then
+    kill -INT "$perf_pid" 2> /dev/null; wait "$perf_pid" 2> /dev/null
+    causes+=("$(awk -v p="$p" 'BEGIN { printf "%g", p * 1000 }') ms, $page: $(python3 "$ROOT/tests/bench/loop_stalls.py" "$WORK/perf-$i.data" "$dir/plant.log" "$p" --summary 2>&1)")
+    rm -f "$WORK/perf-$i.data"
+  fi
   stop=$(grep -h "stopped:" "$dir/plant.log" 2> /dev/null | tail -1)
   timing=$(grep -h "timing:" "$dir/plant.log" 2> /dev/null | tail -1)
   if [ -z "$stop" ]; then
@@ -164,3 +187,8 @@ for spec in $runs; do
   drop_why=$(echo "$timing" | sed -nE 's/.*; dropped (.*)$/\1/p')
   echo "| $ms ms | $page | $ticks | $late | $pct % | $ct_pct % | $(four lateness) | $resp | $pipe | $ratio | $dropped${drop_why:+ ($drop_why)} | $safe$note | $wake | $ct_med / $ct_99 / $ct_999 / $ct_max | $ct_over of $ct_n ($((SECONDS - t0)) s) |"
 done
+if [ ${#causes[@]} -gt 0 ]; then
+  echo
+  echo "Slow ticks by cause (tests/bench/loop_stalls.py: no switch to the plant's receive thread within a period, or no tick for two):"
+  for c in "${causes[@]}"; do echo "- $c"; done
+fi
