@@ -69,7 +69,7 @@ def events(data, t_from, t_to):
 def main():
     args = [a for a in sys.argv[1:] if a != "--summary"]
     if len(args) != 3:
-        sys.exit(__doc__.split("\n\n")[-2])
+        sys.exit(next(p for p in __doc__.split("\n\n") if p.lstrip().startswith("usage:")))
     data, plant_log, period = args[0], args[1], float(args[2])
     wins = iterations(plant_log)
     if not wins:
