@@ -49,8 +49,9 @@ pam_service_tests(Distributed 400 TESTS
 pam_service_tests(Distributed 400 SERIAL TESTS realtime_short)
 # The hardware gateway against pam-rig-emulator (Modbus TCP on 127.0.0.1), realtime at 5 ms.
 pam_service_tests(GatewayRig 600 SERIAL TESTS
-  gateway_run gateway_controller_crash plant_killed gateway_sensor_faults gateway_startup_errors gateway_sigterm
-  fault_survives_restart module_watchdog_refused)
+  gateway_run gateway_controller_crash plant_killed gateway_sensor_faults gateway_sigterm fault_survives_restart)
+# These two run no loop and assert no deadline (a start-up error within 5 s): beside other tests.
+pam_service_tests(GatewayRig 600 TESTS gateway_startup_errors module_watchdog_refused)
 # Reads its recording with the node reference readers of tests/tools.
 set_tests_properties(Distributed.record_replay Distributed.foxglove_live PROPERTIES FIXTURES_REQUIRED pam_npm)
 
