@@ -10,7 +10,7 @@ TEST_DURATION=2.0
 source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/gateway_lib.sh"
 N=3
-"$PAMCTL" up --emulator --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
+"$PAMCTL" up --emulator --run-dir "$RUN" "${COMMON[@]}" "${RETURNING_REFERENCE[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
 kill_in_iteration controller 2 "1.$((RANDOM % 9))"
 wait_controller_exit 240
 [ "$(cat "$RUN/controller.exit")" = 0 ] || fail "the controller ended with $(cat "$RUN/controller.exit")"

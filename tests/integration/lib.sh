@@ -29,6 +29,13 @@ export PAM_KEYSTORE=${PAM_KEYSTORE:-$BUILD/keystore}
 "$PAMCTL" keys init --quiet || { echo "FAIL: cannot create the keystore $PAM_KEYSTORE"; exit 1; }
 # A short trial keeps the test quick: 0.5 s at 0.1 ms = 5,000 samples per iteration.
 COMMON=(--set "rig=$RIG" --set trial.duration=${TEST_DURATION:-0.5})
+# For the real-time gateway tests whose checks are about faults, not the trajectory (each adds it to its
+# command): a reference that ends where it starts, x1d = 0.5 + 0.2 cos(2 pi t / T), the start state's
+# 0.7 rad at 0 and at T, at Section V's top speed (0.63 rad/s) for T = 2 s, the iterations of the three
+# tests that use it (gateway_controller_crash, plant_killed, multi_host_gateway). The joint then ends each
+# iteration next to the next start state, and homing is mostly its 0.3 s hold (0.4-0.5 s instead of
+# 1.9-2.0 s: Section V's reference ends 1.1 rad away after 2 s; issue 25).
+RETURNING_REFERENCE=(--set reference.offset=0.5 --set reference.amplitude=0.2 --set "reference.period=${TEST_DURATION:-0.5}")
 
 cleanup() {
   "$PAMCTL" down --run-dir "$RUN" > /dev/null 2>&1 || true

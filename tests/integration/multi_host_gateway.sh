@@ -14,7 +14,8 @@ source "$(dirname "$0")/netns_lib.sh"
 netns_up
 export_keystores
 N=4
-COMMON+=(--config "$ROOT/deploy/experiments/gateway-emulator.yaml" --set trial.iterations=$N --set memory.retention.max_mb=0)
+COMMON+=(--config "$ROOT/deploy/experiments/gateway-emulator.yaml" --set trial.iterations=$N --set memory.retention.max_mb=0
+  "${RETURNING_REFERENCE[@]}")
 start_host rig up --emulator > "$WORK/up-rig.txt" 2>&1 || { cat "$WORK/up-rig.txt"; fail "pamctl up --role rig --emulator"; }
 start_host dashboard up > "$WORK/up-dashboard.txt" 2>&1 || { cat "$WORK/up-dashboard.txt"; fail "pamctl up --role dashboard"; }
 start_host control run > "$WORK/run-control.txt" 2>&1 &

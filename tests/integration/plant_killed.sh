@@ -12,7 +12,7 @@ source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/gateway_lib.sh"
 N=3
 WATCHDOG=0.2 PERIOD=0.005
-"$PAMCTL" up --emulator --run-dir "$RUN" "${COMMON[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
+"$PAMCTL" up --emulator --run-dir "$RUN" "${COMMON[@]}" "${RETURNING_REFERENCE[@]}" --set trial.iterations=$N > /dev/null || fail "pamctl up"
 kill_in_iteration plant 2
 grep -q "register 4096 set to 2 (watchdog 0.2" "$RUN/emulator.log" || fail "pam-plant did not set the module's watchdog"
 # The restarted plant latches "plant process lost" from its record, before anything moves.
