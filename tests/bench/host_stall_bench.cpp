@@ -60,6 +60,7 @@ void run(Result& r, double t0, double seconds, double duty, double period, doubl
   CPU_ZERO(&set);
   CPU_SET(r.cpu, &set);
   r.pinned = pthread_setaffinity_np(pthread_self(), sizeof set, &set) == 0;
+  if (!r.pinned) return;  // (main says so; a thread on any CPU would measure nothing of one)
   timespec start{};
   start.tv_sec = static_cast<time_t>(t0);
   start.tv_nsec = static_cast<long>((t0 - static_cast<double>(start.tv_sec)) * 1e9);
