@@ -20,6 +20,7 @@ PACKAGES=(
   clang-format             # Style.format: the committed .clang-format (clang-format 14)
   strace                   # the loopback-only traffic test
   rt-tests                 # cyclictest: the machine's own wake-up latency in the real-time bench
+  linux-perf               # perf: the benches that read the scheduler (suite_cpu.py, host_stalls.sh, PAM_BENCH_PERF=1)
   fastdds-tools            # fast-discovery-server: discovery servers for several hosts (pamctl server)
   iproute2 nftables        # the multi-host tests: network namespaces, veth pairs, loss and partitions
   python3                  # tests/docs/links.py: the links between the markdown files
