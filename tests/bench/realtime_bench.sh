@@ -42,7 +42,9 @@ DAMON_DIR=/sys/kernel/mm/damon/admin/kdamonds
 damon_on() { for f in "$DAMON_DIR"/*/state; do [ -f "$f" ] && [ "$(cat "$f")" = on ] && echo "$f"; done; }
 DAMON_TURNED_OFF=()
 restore_damon() { for f in "${DAMON_TURNED_OFF[@]}"; do echo on > "$f" 2> /dev/null; done; }
-trap 'restore_damon; pkill -KILL -f -- "--user-data-dir=$WORK/" 2> /dev/null; for d in "$WORK"/run-*; do [ -d "$d" ] && "$ROOT/deploy/pamctl" down --run-dir "$d" > /dev/null 2>&1; done; if [ "${PAM_BENCH_KEEP:-}" = 1 ]; then echo "# kept $WORK"; else rm -rf "$WORK"; fi' EXIT
+perf_pid=""  # PAM_BENCH_PERF=1: the row's perf recording, stopped at the row's end or on any exit
+stop_perf() { [ -n "$perf_pid" ] && { kill -INT "$perf_pid" 2> /dev/null; wait "$perf_pid" 2> /dev/null; }; perf_pid=""; }
+trap 'stop_perf; restore_damon; pkill -KILL -f -- "--user-data-dir=$WORK/" 2> /dev/null; for d in "$WORK"/run-*; do [ -d "$d" ] && "$ROOT/deploy/pamctl" down --run-dir "$d" > /dev/null 2>&1; done; if [ "${PAM_BENCH_KEEP:-}" = 1 ]; then echo "# kept $WORK"; else rm -rf "$WORK"; fi' EXIT
 command -v cyclictest > /dev/null || { echo "realtime_bench: cyclictest is missing (deploy/setup.sh installs rt-tests)" >&2; exit 1; }
 
 # The loop's CPU and priority as the experiment sets them (pam-sim resolves the file and defaults).
@@ -119,6 +121,7 @@ runs="$runs ${PAM_BENCH_ROWS:-}"
 i=0
 for spec in $runs; do
   i=$((i + 1)); p=${spec##*:}; page=off; extra=(); browser=()
+  ms=$(awk -v p="$p" 'BEGIN { printf "%g", p * 1000 }')
   case $spec in
     page:*) page=on; browser=(taskset -c "${BROWSER_CPUS:-0-$(($(nproc) - 1))}") ;;
     page-any:*) page="on, browser on any CPU"; browser=() ;;
@@ -136,7 +139,6 @@ for spec in $runs; do
     disown
   fi
   t0=$SECONDS
-  perf_pid=""
   if [ -n "$PERF_CPU" ]; then  # the plant's CPU recorded through the run (loop_stalls.py reads it)
     perf record -q -k CLOCK_MONOTONIC -e sched:sched_switch -e irq_vectors:local_timer_entry -C "$PERF_CPU" \
       -o "$WORK/perf-$i.data" > "$WORK/perf-$i.log" 2>&1 &
@@ -150,23 +152,23 @@ for spec in $runs; do
   while kill -0 $run_pid 2> /dev/null && [ $((SECONDS - t0)) -lt $limit ]; do sleep 1; done
   if kill -0 $run_pid 2> /dev/null; then
     "$ROOT/deploy/pamctl" down --run-dir "$dir" > /dev/null 2>&1
-    echo "| $(awk -v p="$p" 'BEGIN { print p * 1000 }') ms | $page | did not finish in $limit s: $(grep -c 'info: committed iteration' "$dir/controller.log" 2> /dev/null) iterations committed, $(grep -c 'iteration [0-9]*: safe output:' "$dir/plant.log" 2> /dev/null) safe events, $(cat "$dir/plant.log" "$dir/controller.log" 2> /dev/null | grep "exited with" | grep -vc "not restarted") restarts; cyclictest $ct_over of $ct_n later than a period, pipe $pipe us ||||||||||||"
+    echo "| $ms ms | $page | did not finish in $limit s: $(grep -c 'info: committed iteration' "$dir/controller.log" 2> /dev/null) iterations committed, $(grep -c 'iteration [0-9]*: safe output:' "$dir/plant.log" 2> /dev/null) safe events, $(cat "$dir/plant.log" "$dir/controller.log" 2> /dev/null | grep "exited with" | grep -vc "not restarted") restarts; cyclictest $ct_over of $ct_n later than a period, pipe $pipe us ||||||||||||"
     wait $run_pid 2> /dev/null
-    [ -n "$perf_pid" ] && { kill -INT "$perf_pid" 2> /dev/null; wait "$perf_pid" 2> /dev/null; rm -f "$WORK/perf-$i.data"; }
+    stop_perf; rm -f "$WORK/perf-$i.data"
     continue
   fi
   wait $run_pid
   rc=$?
   pkill -KILL -f -- "--user-data-dir=$WORK/profile-$i" 2> /dev/null
   if [ -n "$perf_pid" ]; then
-    kill -INT "$perf_pid" 2> /dev/null; wait "$perf_pid" 2> /dev/null
-    causes+=("$(awk -v p="$p" 'BEGIN { printf "%g", p * 1000 }') ms, $page: $(python3 "$ROOT/tests/bench/loop_stalls.py" "$WORK/perf-$i.data" "$dir/plant.log" "$p" --summary 2>&1)")
+    stop_perf
+    causes+=("$ms ms, $page: $(python3 "$ROOT/tests/bench/loop_stalls.py" "$WORK/perf-$i.data" "$dir/plant.log" "$p" --summary 2>&1)")
     rm -f "$WORK/perf-$i.data"
   fi
   stop=$(grep -h "stopped:" "$dir/plant.log" 2> /dev/null | tail -1)
   timing=$(grep -h "timing:" "$dir/plant.log" 2> /dev/null | tail -1)
   if [ -z "$stop" ]; then
-    echo "| $(awk -v p="$p" 'BEGIN { print p * 1000 }') ms | $page | failed (exit $rc): $(tail -1 "$dir.out") ||||||||||||"
+    echo "| $ms ms | $page | failed (exit $rc): $(tail -1 "$dir.out") ||||||||||||"
     continue
   fi
   restarts=$(cat "$dir/plant.log" "$dir/controller.log" 2> /dev/null | grep "exited with" | grep -vc "not restarted")
@@ -179,7 +181,6 @@ for spec in $runs; do
   dropped=$(num "$stop" ' ([0-9]+) dropped'); safe=$(num "$stop" ' ([0-9]+) safe events')
   wake=$(four "tick wake-up" | awk -F' / ' '{ print $2 " / " $4 }')
   note=""; [ "$restarts" -gt 0 ] && note=", ${restarts} service restarts"; [ $rc -ne 0 ] && note="$note, exit $rc"
-  ms=$(awk -v p="$p" 'BEGIN { printf "%g", p * 1000 }')
   pct=$(awk -v late="$late" -v ticks="$ticks" 'BEGIN { printf "%.3f", (ticks > 0 ? 100 * late / ticks : 0) }')
   ct_pct=$(awk -v o="$ct_over" -v n="$ct_n" 'BEGIN { printf "%.3f", (n > 0 ? 100 * o / n : 0) }')
   resp=$(four "command response")
